@@ -1,0 +1,50 @@
+cmake_minimum_required(VERSION 3.25)
+project(ariso VERSION 0.1.0 DESCRIPTION "Adaptive-resolution isosurfaces of 3D and 4D volumes" LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(ARISO_SANITIZE "Developer build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(ARISO_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(ARISO_BUILD_BENCH "Build the benchmarks (the VTK comparison needs libvtk9-dev)" ON)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+endif()
+
+find_package(absl CONFIG REQUIRED)
+find_package(TBB CONFIG REQUIRED)
+find_package(Qhull CONFIG REQUIRED)
+find_package(draco CONFIG REQUIRED)
+find_package(OpenEXR CONFIG REQUIRED)
+find_package(Imath CONFIG REQUIRED)
+find_package(ZLIB REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+
+# Warnings for our own code only (not for generated tables or dependencies).
+add_library(ariso_warnings INTERFACE)
+target_compile_options(ariso_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+
+# Sanitizers apply to everything built after this point except the table
+# generator, which only runs at build time.
+add_library(ariso_sanitize INTERFACE)
+if(ARISO_SANITIZE)
+  target_compile_options(ariso_sanitize INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  target_link_options(ariso_sanitize INTERFACE -fsanitize=address,undefined)
+endif()
+
+add_subdirectory(core)
+
+if(ARISO_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(ARISO_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

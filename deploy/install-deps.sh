@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# Installs every Debian 12 package ariso needs. Idempotent: packages already
+# present are left as they are, and nothing is done when all are there.
+#
+#   deploy/install-deps.sh           build + test dependencies
+#   deploy/install-deps.sh --bench   also the benchmark-only references (VTK)
+set -euo pipefail
+
+packages=(
+  build-essential cmake ninja-build ccache pkg-config git
+  libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler
+  libdraco-dev draco libopenexr-dev libimath-dev python3-imath
+  libgtest-dev libgmock-dev libbenchmark-dev libqhull-dev libtbb-dev libcli11-dev
+  libtomlplusplus-dev zlib1g-dev
+)
+if [[ "${1:-}" == "--bench" ]]; then
+  packages+=(libvtk9-dev)
+fi
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [[ ${#missing[@]} -eq 0 ]]; then
+  echo "install-deps: all ${#packages[@]} packages present"
+  exit 0
+fi
+
+sudo=""
+[[ $(id -u) -ne 0 ]] && sudo="sudo"
+echo "install-deps: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+$sudo apt-get update -qq
+$sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
