@@ -9,7 +9,11 @@
 //   auto mesh = ExtractFull(grid, iso, options, &progress);
 #pragma once
 
+#include <atomic>
+#include <cstdint>
+#include <string>
 #include <string_view>
+#include <utility>
 
 namespace ariso {
 
@@ -19,6 +23,40 @@ class Monitor {
   // `fraction` in [0, 1] of the named stage.
   virtual void Progress(std::string_view /*stage*/, double /*fraction*/) const {}
   virtual bool Cancelled() const { return false; }
+};
+
+}  // namespace ariso
+
+namespace ariso {
+
+// Counts work done by parallel tasks and forwards it to a Monitor about a
+// hundred times per stage. Thread-safe; a null monitor makes it a no-op.
+class StageProgress {
+ public:
+  StageProgress(const Monitor* monitor, std::string stage, int64_t total)
+      : monitor_(monitor), stage_(std::move(stage)), total_(total > 0 ? total : 1) {}
+
+  void Add(int64_t done) {
+    if (monitor_ == nullptr) return;
+    const int64_t now = done_.fetch_add(done, std::memory_order_relaxed) + done;
+    const int64_t percent = now * 100 / total_;
+    int64_t last = reported_.load(std::memory_order_relaxed);
+    while (percent > last) {
+      if (reported_.compare_exchange_weak(last, percent)) {
+        monitor_->Progress(stage_, static_cast<double>(now) / static_cast<double>(total_));
+        break;
+      }
+    }
+  }
+  // True once the monitor asks to stop.
+  bool Cancelled() const { return monitor_ != nullptr && monitor_->Cancelled(); }
+
+ private:
+  const Monitor* monitor_;
+  std::string stage_;
+  int64_t total_;
+  std::atomic<int64_t> done_{0};
+  std::atomic<int64_t> reported_{-1};
 };
 
 }  // namespace ariso
