@@ -1,0 +1,54 @@
+// The stats object of one extraction, as written by `ariso extract --stats`
+// (and, later, in the service's response header). One JSON object:
+//
+//   {"dimension": 3, "mode": "full", "isovalue": 0.5, "grid": [64, 64, 64],
+//    "vertices": V, "triangles": T, "tetrahedra": 0,
+//    "topology": {"components", "euler", "euler_per_component": [...],
+//                 "boundary_edges", "border_boundary_edges", "nonmanifold_edges",
+//                 "orientation_consistent",
+//                 4D only: "boundary_faces", "border_boundary_faces", "nonmanifold_faces"},
+//    "seconds": {"load", <pipeline stages>, "total", ...}}
+//
+// `boundary_edges` counts boundary faces that are not on the grid border
+// (cracks). In 4D the codimension-1 faces of the tetrahedra are triangles:
+// they are reported as `boundary_faces`, `border_boundary_faces` and
+// `nonmanifold_faces`, and under the 3D names as well, so one check reads
+// the same keys in both dimensions.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "ariso/isosurface.h"
+#include "ariso/mesh_check.h"
+
+namespace ariso {
+
+struct ExtractStats {
+  int dimension = 3;
+  std::string mode = "full";
+  double isovalue = 0;
+  std::vector<int64_t> grid;
+  int64_t vertices = 0;
+  int64_t simplices = 0;
+  std::optional<MeshTopology> topology;
+  StageSeconds seconds;  // written in order
+};
+
+template <int D>
+ExtractStats MakeExtractStats(const Mesh<D>& mesh, double isovalue, std::string mode) {
+  ExtractStats s;
+  s.dimension = D;
+  s.mode = std::move(mode);
+  s.isovalue = isovalue;
+  s.grid.assign(mesh.grid_dims.begin(), mesh.grid_dims.end());
+  s.vertices = static_cast<int64_t>(mesh.positions.size());
+  s.simplices = static_cast<int64_t>(mesh.simplices.size());
+  return s;
+}
+
+std::string ExtractStatsJson(const ExtractStats& stats);
+
+}  // namespace ariso

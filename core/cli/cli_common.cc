@@ -1,0 +1,98 @@
+#include "cli_common.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <mutex>
+
+#include "absl/strings/str_cat.h"
+#include "ariso/raw.h"
+#include "ariso/synthetic.h"
+#include "ariso/volume_io.h"
+
+namespace ariso::cli {
+
+void AddRawOptions(CLI::App* app, RawArgs* raw) {
+  app->add_option("--raw-dims", raw->dims, "Headerless raw input: vertex counts, e.g. 64,64,93 (x fastest; 4 values for 4D)")
+      ->delimiter(',')
+      ->group("Raw input");
+  app->add_option("--raw-type", raw->type, "Raw sample type: uint8 int8 uint16 int16 uint32 int32 float32 float64")
+      ->group("Raw input");
+  app->add_flag("--raw-big-endian", raw->big_endian, "Raw samples are big-endian (default little)")->group("Raw input");
+  app->add_option("--raw-header-bytes", raw->header_bytes, "Bytes to skip at the start of a raw file")
+      ->check(CLI::NonNegativeNumber)
+      ->group("Raw input");
+  app->add_option("--raw-spacing", raw->spacing, "Raw voxel spacing per axis, e.g. 1,1,1.5")
+      ->delimiter(',')
+      ->group("Raw input");
+}
+
+absl::StatusOr<Volume> LoadVolume(const std::string& spec, const RawArgs& raw, const Monitor* monitor) {
+  if (IsSyntheticSpec(spec)) return ParseSyntheticSpec(spec);
+  ReadOptions options;
+  options.monitor = monitor;
+  if (!raw.dims.empty() || !raw.type.empty()) {
+    if (raw.dims.empty() || raw.type.empty()) {
+      return absl::InvalidArgumentError("a raw file needs both --raw-dims and --raw-type");
+    }
+    RawFormat format;
+    format.dims = raw.dims;
+    auto type = ParseScalarType(raw.type);
+    if (!type.ok()) return type.status();
+    format.type = *type;
+    format.big_endian = raw.big_endian;
+    format.header_bytes = raw.header_bytes;
+    format.spacing = raw.spacing;
+    return ReadRaw(spec, format, options);
+  }
+  return ReadVolume(spec, options);
+}
+
+TerminalProgress::TerminalProgress() : enabled_(isatty(STDERR_FILENO) == 1) {}
+
+TerminalProgress::~TerminalProgress() {
+  if (dirty_) std::fprintf(stderr, "\r\033[K");
+}
+
+void TerminalProgress::Progress(std::string_view stage, double fraction) const {
+  if (!enabled_) return;
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::fprintf(stderr, "\r\033[K  %-10.*s %3d%%", static_cast<int>(stage.size()), stage.data(),
+               static_cast<int>(fraction * 100));
+  std::fflush(stderr);
+  dirty_ = true;
+}
+
+ThreadLimit::ThreadLimit(int threads) {
+  if (threads > 0) {
+    control_ = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
+                                                     static_cast<size_t>(threads));
+  }
+}
+
+int Fail(const absl::Status& status) { return Fail(std::string(status.message())); }
+
+int Fail(const std::string& message) {
+  std::string line = message;
+  for (char& c : line) {
+    if (c == '\n') c = ' ';
+  }
+  std::fprintf(stderr, "ariso: %s\n", line.c_str());
+  return 1;
+}
+
+absl::Status WriteText(const std::string& path, const std::string& text) {
+  if (path == "-") {
+    std::cout << text << std::flush;
+    return absl::OkStatus();
+  }
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+  out.close();
+  if (!out) return absl::UnavailableError(absl::StrCat("cannot write ", path));
+  return absl::OkStatus();
+}
+
+}  // namespace ariso::cli

@@ -1,0 +1,64 @@
+// Shared pieces of the `ariso` command line: loading a volume argument,
+// progress on a terminal, thread limits, error reporting.
+#pragma once
+
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <tbb/global_control.h>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "ariso/grid.h"
+#include "ariso/monitor.h"
+
+namespace ariso::cli {
+
+// Options that say how to read a headerless raw file.
+struct RawArgs {
+  std::vector<int64_t> dims;
+  std::string type;
+  bool big_endian = false;
+  int64_t header_bytes = 0;
+  std::vector<double> spacing;
+};
+void AddRawOptions(CLI::App* app, RawArgs* raw);
+
+// A volume argument: a file (NRRD, OpenEXR, or raw with --raw-dims/--raw-type)
+// or a built-in synthetic volume "synth:NAME[:DIMS[:NOISE[:SEED]]]".
+absl::StatusOr<Volume> LoadVolume(const std::string& spec, const RawArgs& raw, const Monitor* monitor);
+
+// Progress lines on stderr, only when stderr is a terminal:
+//   "  read     42%"  rewritten in place, cleared when done.
+class TerminalProgress : public Monitor {
+ public:
+  TerminalProgress();
+  ~TerminalProgress() override;
+  void Progress(std::string_view stage, double fraction) const override;
+
+ private:
+  bool enabled_;
+  mutable std::mutex mutex_;
+  mutable bool dirty_ = false;
+};
+
+// Limits TBB to `threads` (0: all cores) for the lifetime of the object.
+class ThreadLimit {
+ public:
+  explicit ThreadLimit(int threads);
+
+ private:
+  std::unique_ptr<tbb::global_control> control_;
+};
+
+// Prints "ariso: <message>" on one line to stderr; returns the exit code 1.
+int Fail(const absl::Status& status);
+int Fail(const std::string& message);
+
+// Writes text to a path, or to stdout for "-".
+absl::Status WriteText(const std::string& path, const std::string& text);
+
+}  // namespace ariso::cli

@@ -1,0 +1,129 @@
+// ariso extract FILE --iso V: an isosurface, its stats, a mesh file.
+#include <chrono>
+#include <cstdio>
+
+#include "absl/strings/str_cat.h"
+#include "ariso/draco_codec.h"
+#include "ariso/extract_stats.h"
+#include "ariso/isosurface.h"
+#include "ariso/mesh_check.h"
+#include "ariso/mesh_io.h"
+#include "ariso/synthetic.h"
+#include "cli_common.h"
+#include "commands.h"
+
+namespace ariso::cli {
+namespace {
+
+struct ExtractArgs {
+  std::string input;
+  RawArgs raw;
+  std::optional<double> iso;
+  bool full = false;
+  bool normals = false;
+  std::string out;
+  std::string stats;
+  int threads = 0;
+  int draco_bits = 14;
+  int draco_speed = 5;
+};
+
+double Seconds(std::chrono::steady_clock::time_point since) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
+}
+
+template <int D>
+int Run(const Grid<D>& grid, const ExtractArgs& args, double isovalue, double load_seconds,
+        std::chrono::steady_clock::time_point start, const TerminalProgress& progress) {
+  IsosurfaceRequest request;
+  request.isovalue = isovalue;
+  request.normals = args.normals;
+  auto iso = ExtractIsosurface(grid, request, &progress);
+  if (!iso.ok()) return Fail(iso.status());
+  ExtractStats stats = MakeExtractStats(iso->mesh, isovalue, "full");
+  stats.seconds.emplace_back("load", load_seconds);
+  double extract_seconds = 0;
+  for (const auto& stage : iso->seconds) {
+    stats.seconds.push_back(stage);
+    extract_seconds += stage.second;
+  }
+  if (!args.out.empty()) {
+    const auto t = std::chrono::steady_clock::now();
+    absl::Status written;
+    if constexpr (D == 3) {
+      DracoOptions draco;
+      draco.position_bits = args.draco_bits;
+      draco.speed = args.draco_speed;
+      draco.normals = args.normals;
+      written = WriteMesh(iso->mesh, args.out, MeshWriteOptions{.world = true, .normals = args.normals}, draco);
+    } else {
+      written = WriteMesh(iso->mesh, args.out, MeshWriteOptions{.world = true, .normals = args.normals});
+    }
+    if (!written.ok()) return Fail(written);
+    stats.seconds.emplace_back("write", Seconds(t));
+  }
+  if (!args.stats.empty()) {
+    const auto t = std::chrono::steady_clock::now();
+    stats.topology = AnalyzeMesh(iso->mesh);
+    stats.seconds.emplace_back("analyze", Seconds(t));
+  }
+  stats.seconds.emplace_back("total", Seconds(start));
+  if (!args.stats.empty()) {
+    if (auto status = WriteText(args.stats, ExtractStatsJson(stats)); !status.ok()) return Fail(status);
+  }
+  if (args.stats != "-") {
+    std::fprintf(stderr, "ariso: %s isosurface at %g: %lld vertices, %lld %s in %.3f s%s%s\n",
+                 D == 3 ? "3D" : "4D", isovalue, static_cast<long long>(stats.vertices),
+                 static_cast<long long>(stats.simplices), D == 3 ? "triangles" : "tetrahedra", extract_seconds,
+                 args.out.empty() ? "" : " -> ", args.out.c_str());
+  }
+  return 0;
+}
+
+}  // namespace
+
+Command AddExtract(CLI::App& app) {
+  auto args = std::make_shared<ExtractArgs>();
+  CLI::App* sub = app.add_subcommand(
+      "extract",
+      "Extract an isosurface: triangles from a 3D volume, tetrahedra in R^4 from a 4D (time-varying) one.\n"
+      "Example: ariso extract synth:torus --full --out torus.ply --stats -");
+  sub->add_option("input", args->input, "Volume file (NRRD, OpenEXR, raw) or synth:NAME[:DIMS[:NOISE[:SEED]]]")
+      ->required();
+  sub->add_option("--iso", args->iso,
+                  "Isovalue: vertices with larger values are inside (+). Required for files; synthetic volumes "
+                  "default to their own isovalue");
+  sub->add_flag("--full", args->full, "Full resolution: one patch per grid cube (currently the only mode)");
+  sub->add_flag("--normals", args->normals, "Add vertex normals from the field's gradient");
+  sub->add_option("--out", args->out,
+                  "Mesh file: .ply .obj .drc .vtk for 3D; .vtk (tetrahedra, 4th coordinate as point scalar w) for 4D");
+  sub->add_option("--stats", args->stats, "Write the stats JSON (counts, topology checks, timings) to FILE, or - for stdout");
+  sub->add_option("--threads", args->threads, "Worker threads (default: all cores)")->check(CLI::PositiveNumber);
+  sub->add_option("--draco-bits", args->draco_bits, "Draco position quantization bits (.drc)", true)
+      ->check(CLI::Range(1, 30));
+  sub->add_option("--draco-speed", args->draco_speed, "Draco speed 0 (smallest) .. 10 (fastest) (.drc)", true)
+      ->check(CLI::Range(0, 10));
+  AddRawOptions(sub, &args->raw);
+  return [args] {
+    const auto start = std::chrono::steady_clock::now();
+    ThreadLimit threads(args->threads);
+    TerminalProgress progress;
+    double isovalue = 0;
+    if (args->iso) {
+      isovalue = *args->iso;
+    } else if (IsSyntheticSpec(args->input)) {
+      const std::string name = args->input.substr(6, args->input.find(':', 6) - 6);
+      for (const auto& f : SyntheticFields()) {
+        if (f.name == name) isovalue = f.default_isovalue;
+      }
+    } else {
+      return Fail(std::string("extract needs --iso VALUE"));
+    }
+    auto volume = LoadVolume(args->input, args->raw, &progress);
+    if (!volume.ok()) return Fail(volume.status());
+    const double load_seconds = Seconds(start);
+    return std::visit([&](const auto& g) { return Run(g, *args, isovalue, load_seconds, start, progress); }, *volume);
+  };
+}
+
+}  // namespace ariso::cli

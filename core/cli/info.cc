@@ -1,0 +1,83 @@
+// ariso info FILE: what a volume holds.
+#include <cstdio>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+#include "ariso/json.h"
+#include "cli_common.h"
+#include "commands.h"
+
+namespace ariso::cli {
+namespace {
+
+struct InfoArgs {
+  std::string input;
+  RawArgs raw;
+  bool json = false;
+};
+
+template <int D>
+std::string Describe(const Grid<D>& g, const std::string& input, bool json) {
+  if (json) {
+    JsonWriter j;
+    j.BeginObject();
+    j.Key("input");
+    j.String(input);
+    j.Key("dimension");
+    j.Int(D);
+    j.Key("grid");
+    j.BeginArray();
+    for (int64_t n : g.dims) j.Int(n);
+    j.EndArray();
+    j.Key("type");
+    j.String(ScalarName(g.type()));
+    j.Key("spacing");
+    j.BeginArray();
+    for (double s : g.spacing) j.Double(s);
+    j.EndArray();
+    j.Key("origin");
+    j.BeginArray();
+    for (double o : g.origin) j.Double(o);
+    j.EndArray();
+    j.Key("min");
+    j.Double(g.range.min);
+    j.Key("max");
+    j.Double(g.range.max);
+    j.Key("non_finite");
+    j.Int(g.range.non_finite);
+    j.Key("bytes");
+    j.Int(static_cast<int64_t>(g.sample_bytes()));
+    j.EndObject();
+    return j.str() + "\n";
+  }
+  std::string s = absl::StrCat(input, "\n  dimension   ", D, D == 4 ? " (last axis is time)" : "", "\n  grid        ",
+                               absl::StrJoin(g.dims, " x "), " vertices\n  type        ", std::string(ScalarName(g.type())),
+                               "\n  spacing     ", absl::StrJoin(g.spacing, " x "), "\n  origin      ",
+                               absl::StrJoin(g.origin, ", "), "\n  values      ", g.range.min, " .. ", g.range.max, "\n");
+  if (g.range.non_finite > 0) {
+    absl::StrAppend(&s, "  non-finite  ", g.range.non_finite, " samples (NaN or inf; they count as below any isovalue)\n");
+  }
+  absl::StrAppend(&s, "  memory      ", g.sample_bytes(), " bytes (", ScalarSize(g.type()), " per vertex)\n");
+  return s;
+}
+
+}  // namespace
+
+Command AddInfo(CLI::App& app) {
+  auto args = std::make_shared<InfoArgs>();
+  CLI::App* sub = app.add_subcommand("info", "Print a volume's grid size, sample type, spacing and value range");
+  sub->add_option("input", args->input, "Volume file (NRRD, OpenEXR, raw) or synth:NAME[:DIMS[:NOISE[:SEED]]]")
+      ->required();
+  sub->add_flag("--json", args->json, "Print one JSON object instead of text");
+  AddRawOptions(sub, &args->raw);
+  return [args] {
+    TerminalProgress progress;
+    auto volume = LoadVolume(args->input, args->raw, &progress);
+    if (!volume.ok()) return Fail(volume.status());
+    const std::string text = std::visit([&](const auto& g) { return Describe(g, args->input, args->json); }, *volume);
+    std::fputs(text.c_str(), stdout);
+    return 0;
+  };
+}
+
+}  // namespace ariso::cli

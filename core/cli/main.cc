@@ -1,0 +1,37 @@
+// ariso: adaptive-resolution isosurfaces of 3D and 4D volumes, on the command
+// line. See README.md, "The ariso command".
+#include <cstdio>
+#include <map>
+
+#include "commands.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "ariso: isosurfaces of 3D and 4D scalar volumes (NRRD, OpenEXR, raw, or built-in synth:NAME volumes).\n"
+      "Run 'ariso COMMAND --help' for the options of a command."};
+  app.require_subcommand(1);
+  std::map<CLI::App*, ariso::cli::Command> commands;
+  auto add = [&](ariso::cli::Command (*adder)(CLI::App&)) {
+    const size_t before = app.get_subcommands({}).size();
+    ariso::cli::Command run = adder(app);
+    commands[app.get_subcommands({})[before]] = std::move(run);
+  };
+  add(ariso::cli::AddInfo);
+  add(ariso::cli::AddSynth);
+  add(ariso::cli::AddConvert);
+  add(ariso::cli::AddExtract);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "ariso: %s (see --help)\n", e.what());
+    return 2;
+  }
+  for (auto& [sub, run] : commands) {
+    if (sub->parsed()) return run();
+  }
+  return 2;
+}

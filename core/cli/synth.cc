@@ -1,0 +1,67 @@
+// ariso synth NAME --dims ... --out FILE: write a synthetic volume.
+#include <cstdio>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+#include "ariso/synthetic.h"
+#include "ariso/volume_io.h"
+#include "cli_common.h"
+#include "commands.h"
+
+namespace ariso::cli {
+
+Command AddSynth(CLI::App& app) {
+  struct Args {
+    std::string name;
+    std::vector<int64_t> dims;
+    SynthOptions synth;
+    std::string out;
+    bool list = false;
+  };
+  auto args = std::make_shared<Args>();
+  CLI::App* sub = app.add_subcommand("synth", "Write a synthetic volume (sphere, torus, genus2, gyroid, "
+                                              "marschner-lobb, tangle, moving-spheres); --list describes them");
+  sub->add_option("name", args->name, "Field name");
+  sub->add_option("--dims", args->dims, "Vertex counts: one size (a cube) or one per axis, e.g. 64,64,64 or 48,48,48,24")
+      ->delimiter(',');
+  sub->add_option("--noise", args->synth.noise, "Add uniform noise of this amplitude")->check(CLI::NonNegativeNumber);
+  sub->add_option("--seed", args->synth.seed, "Seed of the noise");
+  sub->add_option("--out", args->out, "Output volume: .nrrd (gzip) or .exr");
+  sub->add_flag("--list", args->list, "List the fields with their default sizes and isovalues");
+  return [args] {
+    if (args->list || args->name.empty()) {
+      for (const auto& f : SyntheticFields()) {
+        std::printf("%-15s %dD  default %s, isovalue %g: %s\n", std::string(f.name).c_str(), f.dimension,
+                    absl::StrJoin(f.default_dims, "x").c_str(), f.default_isovalue, std::string(f.description).c_str());
+      }
+      return args->list ? 0 : Fail(std::string("give a field name (see the list above) and --out FILE"));
+    }
+    if (args->out.empty()) return Fail(std::string("synth needs --out FILE.nrrd or FILE.exr"));
+    auto volume = MakeSynthetic(args->name, args->dims, args->synth);
+    if (!volume.ok()) return Fail(volume.status());
+    if (auto status = WriteVolume(*volume, args->out); !status.ok()) return Fail(status);
+    return 0;
+  };
+}
+
+Command AddConvert(CLI::App& app) {
+  struct Args {
+    std::string input, output;
+    RawArgs raw;
+  };
+  auto args = std::make_shared<Args>();
+  CLI::App* sub = app.add_subcommand("convert", "Convert a volume between NRRD, OpenEXR and raw inputs "
+                                                "(writes .nrrd or .exr)");
+  sub->add_option("input", args->input, "Volume file or synth:NAME...")->required();
+  sub->add_option("output", args->output, "Output .nrrd or .exr")->required();
+  AddRawOptions(sub, &args->raw);
+  return [args] {
+    TerminalProgress progress;
+    auto volume = LoadVolume(args->input, args->raw, &progress);
+    if (!volume.ok()) return Fail(volume.status());
+    if (auto status = WriteVolume(*volume, args->output); !status.ok()) return Fail(status);
+    return 0;
+  };
+}
+
+}  // namespace ariso::cli

@@ -1,0 +1,60 @@
+// Every real volume of ../shared/data at each suggested isovalue (from
+// data/README.md): the full-resolution isosurface is manifold, crack-free
+// and consistently oriented.
+#include <gtest/gtest.h>
+
+#include "ariso/isosurface.h"
+#include "ariso/mesh_check.h"
+#include "ariso/volume_io.h"
+#include "test_util.h"
+
+namespace ariso {
+namespace {
+
+struct Case {
+  const char* file;
+  std::vector<double> isovalues;
+};
+
+class RealDataExtract : public ::testing::TestWithParam<Case> {};
+
+TEST_P(RealDataExtract, ManifoldCrackFreeAndOriented) {
+  const Case& c = GetParam();
+  auto volume = ReadVolume(testing::SharedData(c.file));
+  ASSERT_TRUE(volume.ok()) << volume.status() << " (is the shared folder at " << testing::SharedDir() << "?)";
+  for (double iso : c.isovalues) {
+    SCOPED_TRACE(::testing::Message() << c.file << " at " << iso);
+    std::visit(
+        [&](const auto& g) {
+          auto result = ExtractIsosurface(g, {.isovalue = iso});
+          ASSERT_TRUE(result.ok()) << result.status();
+          const MeshTopology t = AnalyzeMesh(result->mesh);
+          EXPECT_GT(t.simplices, 1000);
+          EXPECT_EQ(t.boundary_faces, 0);
+          EXPECT_EQ(t.nonmanifold_faces, 0);
+          EXPECT_TRUE(t.orientation_consistent);
+          EXPECT_EQ(t.degenerate_simplices, 0);
+        },
+        *volume);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    SharedData, RealDataExtract,
+    ::testing::Values(Case{"ct_head_headsq.nrrd", {1150, 500}}, Case{"walnut_ct.nrrd", {4000, 8000}},
+                      Case{"neghip.nrrd", {64, 128}}, Case{"nucleon.nrrd", {128, 180}},
+                      Case{"hydrogen.nrrd", {0.05, 0.1}}, Case{"ironprot.nrrd", {64, 128}},
+                      Case{"carotid.nrrd", {200, 100}}, Case{"embryo.nrrd", {34, 60}},
+                      Case{"mri_t1_chris.nrrd", {55, 115}}, Case{"mri4d_asl_mpld.nrrd", {615}},
+                      Case{"fmri4d_nibabel_example4d.nrrd", {250}}),
+    [](const ::testing::TestParamInfo<Case>& info) {
+      std::string name = info.param.file;
+      name = name.substr(0, name.find('.'));
+      for (char& ch : name) {
+        if (!isalnum(static_cast<unsigned char>(ch))) ch = '_';
+      }
+      return name;
+    });
+
+}  // namespace
+}  // namespace ariso
