@@ -1,6 +1,7 @@
-// Helpers for the volume I/O tests: sample patterns, and file bytes built
+// Helpers for the volume I/O tests: sample patterns, file bytes built
 // independently of the library's writers (byte order by shifting, gzip by
-// zlib directly), so readers are checked against bytes they did not make.
+// zlib directly) so readers are checked against bytes they did not make,
+// volume accessors and expectations, and a monitor that records progress.
 //
 //   std::vector<int16_t> v = ariso::testing::Pattern<int16_t>(24);
 //   std::string bytes = ariso::testing::EncodeSamples(v, /*big_endian=*/true);
@@ -12,12 +13,19 @@
 #include <bit>
 #include <cstdint>
 #include <limits>
+#include <mutex>
 #include <string>
+#include <string_view>
 #include <type_traits>
 #include <variant>
 #include <vector>
 
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
 #include "ariso/grid.h"
+#include "ariso/monitor.h"
+#include "test_util.h"
 
 namespace ariso::testing {
 
@@ -95,5 +103,58 @@ inline std::string EncodeSamples(const Samples& samples, bool big_endian) {
 inline constexpr ScalarType kAllTypes[] = {ScalarType::kUint8,  ScalarType::kInt8,    ScalarType::kUint16,
                                            ScalarType::kInt16,  ScalarType::kUint32,  ScalarType::kInt32,
                                            ScalarType::kFloat32, ScalarType::kFloat64};
+
+// A file in a fresh folder holding `bytes`.
+inline std::string WriteTemp(const std::string& name, const std::string& bytes) {
+  const std::string path = TempDir() + "/" + name;
+  WriteFile(path, bytes);
+  return path;
+}
+
+inline std::vector<int64_t> DimsOf(const Volume& v) {
+  return std::visit([](const auto& g) { return std::vector<int64_t>(g.dims.begin(), g.dims.end()); }, v);
+}
+inline std::vector<double> SpacingOf(const Volume& v) {
+  return std::visit([](const auto& g) { return std::vector<double>(g.spacing.begin(), g.spacing.end()); }, v);
+}
+inline std::vector<double> OriginOf(const Volume& v) {
+  return std::visit([](const auto& g) { return std::vector<double>(g.origin.begin(), g.origin.end()); }, v);
+}
+inline const Samples& SamplesOf(const Volume& v) {
+  return std::visit([](const auto& g) -> const Samples& { return g.samples; }, v);
+}
+
+inline void ExpectVolume(const absl::StatusOr<Volume>& v, const std::vector<int64_t>& dims, const Samples& samples) {
+  ASSERT_OK(v);
+  EXPECT_EQ(VolumeDimension(*v), static_cast<int>(dims.size()));
+  EXPECT_EQ(DimsOf(*v), dims);
+  EXPECT_EQ(SamplesType(SamplesOf(*v)), SamplesType(samples));
+  EXPECT_TRUE(SamplesOf(*v) == samples) << "samples differ";
+}
+
+inline void ExpectError(const absl::Status& status, absl::StatusCode code, const std::string& part) {
+  EXPECT_EQ(status.code(), code) << status;
+  EXPECT_THAT(std::string(status.message()), ::testing::HasSubstr(part)) << status;
+}
+
+// Records every Progress() call; Cancelled() answers `cancel`.
+class RecordingMonitor : public Monitor {
+ public:
+  explicit RecordingMonitor(bool cancel = false) : cancel_(cancel) {}
+  void Progress(std::string_view stage, double fraction) const override {
+    std::lock_guard<std::mutex> lock(mu_);
+    stages_.emplace_back(stage);
+    fractions_.push_back(fraction);
+  }
+  bool Cancelled() const override { return cancel_; }
+  std::vector<std::string> stages() const { return stages_; }
+  std::vector<double> fractions() const { return fractions_; }
+
+ private:
+  bool cancel_;
+  mutable std::mutex mu_;
+  mutable std::vector<std::string> stages_;
+  mutable std::vector<double> fractions_;
+};
 
 }  // namespace ariso::testing

@@ -6,7 +6,6 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
-#include <mutex>
 #include <tuple>
 
 #include <gmock/gmock.h>
@@ -20,11 +19,19 @@
 namespace ariso {
 namespace {
 
+using ::ariso::testing::DimsOf;
 using ::ariso::testing::EncodeSamples;
+using ::ariso::testing::ExpectError;
+using ::ariso::testing::ExpectVolume;
 using ::ariso::testing::Gzip;
+using ::ariso::testing::OriginOf;
 using ::ariso::testing::PatternSamples;
+using ::ariso::testing::RecordingMonitor;
+using ::ariso::testing::SamplesOf;
+using ::ariso::testing::SpacingOf;
 using ::ariso::testing::TempDir;
 using ::ariso::testing::WriteFile;
+using ::ariso::testing::WriteTemp;
 using ::testing::HasSubstr;
 
 // NRRD spellings that differ from ScalarName, to test the parser with them.
@@ -48,43 +55,11 @@ int64_t Product(const std::vector<int64_t>& dims) {
   return n;
 }
 
-// A file in a fresh folder holding `bytes`.
-std::string WriteTemp(const std::string& name, const std::string& bytes) {
-  const std::string path = TempDir() + "/" + name;
-  WriteFile(path, bytes);
-  return path;
-}
-
 // An attached NRRD: the magic, the given field lines, a blank line, the data.
 std::string Nrrd(const std::vector<std::string>& fields, const std::string& data) {
   return absl::StrCat("NRRD0004\n", absl::StrJoin(fields, "\n"), "\n\n", data);
 }
 
-std::vector<int64_t> DimsOf(const Volume& v) {
-  return std::visit([](const auto& g) { return std::vector<int64_t>(g.dims.begin(), g.dims.end()); }, v);
-}
-std::vector<double> SpacingOf(const Volume& v) {
-  return std::visit([](const auto& g) { return std::vector<double>(g.spacing.begin(), g.spacing.end()); }, v);
-}
-std::vector<double> OriginOf(const Volume& v) {
-  return std::visit([](const auto& g) { return std::vector<double>(g.origin.begin(), g.origin.end()); }, v);
-}
-const Samples& SamplesOf(const Volume& v) {
-  return std::visit([](const auto& g) -> const Samples& { return g.samples; }, v);
-}
-
-void ExpectVolume(const absl::StatusOr<Volume>& v, const std::vector<int64_t>& dims, const Samples& samples) {
-  ASSERT_OK(v);
-  EXPECT_EQ(VolumeDimension(*v), static_cast<int>(dims.size()));
-  EXPECT_EQ(DimsOf(*v), dims);
-  EXPECT_EQ(SamplesType(SamplesOf(*v)), SamplesType(samples));
-  EXPECT_TRUE(SamplesOf(*v) == samples) << "samples differ";
-}
-
-void ExpectError(const absl::Status& status, absl::StatusCode code, const std::string& part) {
-  EXPECT_EQ(status.code(), code) << status;
-  EXPECT_THAT(std::string(status.message()), HasSubstr(part)) << status;
-}
 
 // Peak resident memory of this process, in bytes.
 int64_t PeakRss() {
@@ -93,24 +68,6 @@ int64_t PeakRss() {
   return static_cast<int64_t>(usage.ru_maxrss) * 1024;
 }
 
-class RecordingMonitor : public Monitor {
- public:
-  explicit RecordingMonitor(bool cancel = false) : cancel_(cancel) {}
-  void Progress(std::string_view stage, double fraction) const override {
-    std::lock_guard<std::mutex> lock(mu_);
-    stages_.emplace_back(stage);
-    fractions_.push_back(fraction);
-  }
-  bool Cancelled() const override { return cancel_; }
-  std::vector<std::string> stages() const { return stages_; }
-  std::vector<double> fractions() const { return fractions_; }
-
- private:
-  bool cancel_;
-  mutable std::mutex mu_;
-  mutable std::vector<std::string> stages_;
-  mutable std::vector<double> fractions_;
-};
 
 // --- Every type x byte order x encoding x dimension, from hand-made bytes.
 
