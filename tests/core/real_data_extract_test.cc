@@ -47,8 +47,8 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{"carotid.nrrd", {200, 100}}, Case{"embryo.nrrd", {34, 60}},
                       Case{"mri_t1_chris.nrrd", {55, 115}}, Case{"mri4d_asl_mpld.nrrd", {615}},
                       Case{"fmri4d_nibabel_example4d.nrrd", {250}}),
-    [](const ::testing::TestParamInfo<Case>& info) {
-      std::string name = info.param.file;
+    [](const ::testing::TestParamInfo<Case>& param) {
+      std::string name = param.param.file;
       name = name.substr(0, name.find('.'));
       for (char& ch : name) {
         if (!isalnum(static_cast<unsigned char>(ch))) ch = '_';

@@ -144,7 +144,7 @@ void CheckRandomClosed(int trials, int64_t max_size, uint64_t seed) {
         EXPECT_EQ(e, 0);
       }
     }
-    if (HasFailure()) return;
+    if (::testing::Test::HasFailure()) return;
   }
 }
 
