@@ -4,9 +4,13 @@
 # libvtk9-dev); without it the target is skipped with a message.
 find_package(VTK 9 QUIET COMPONENTS CommonCore CommonDataModel CommonExecutionModel FiltersCore)
 if(VTK_FOUND)
+  # VTK 9.1's headers do not parse as C++20: its wrapper is a C++17 library.
+  add_library(ariso_vtk_reference STATIC vtk_flying_edges.cc)
+  set_target_properties(ariso_vtk_reference PROPERTIES CXX_STANDARD 17)
+  target_link_libraries(ariso_vtk_reference PRIVATE ${VTK_LIBRARIES})
+  vtk_module_autoinit(TARGETS ariso_vtk_reference MODULES ${VTK_LIBRARIES})
   add_executable(ariso_vs_flying_edges ariso_vs_flying_edges.cc)
-  target_link_libraries(ariso_vs_flying_edges PRIVATE ariso_core ${VTK_LIBRARIES})
-  vtk_module_autoinit(TARGETS ariso_vs_flying_edges MODULES ${VTK_LIBRARIES})
+  target_link_libraries(ariso_vs_flying_edges PRIVATE ariso_core ariso_vtk_reference)
 else()
   message(STATUS "VTK not found: the Flying Edges comparison (bench/ariso_vs_flying_edges) is not built")
 endif()

@@ -15,51 +15,26 @@
 #include <vector>
 
 #include <tbb/global_control.h>
-#include <vtkDataArray.h>
-#include <vtkFlyingEdges3D.h>
-#include <vtkImageData.h>
-#include <vtkNew.h>
-#include <vtkPointData.h>
-#include <vtkPolyData.h>
-#include <vtkSMPTools.h>
-#include <vtkSmartPointer.h>
-#include <vtkTypeFloat32Array.h>
-#include <vtkTypeFloat64Array.h>
-#include <vtkTypeInt16Array.h>
-#include <vtkTypeInt32Array.h>
-#include <vtkTypeInt8Array.h>
-#include <vtkTypeUInt16Array.h>
-#include <vtkTypeUInt32Array.h>
-#include <vtkTypeUInt8Array.h>
 
 #include "ariso/isosurface.h"
 #include "ariso/synthetic.h"
 #include "ariso/volume_io.h"
+#include "vtk_flying_edges.h"
 
 namespace {
 
-template <class T> struct VtkArray;
-template <> struct VtkArray<uint8_t> { using type = vtkTypeUInt8Array; };
-template <> struct VtkArray<int8_t> { using type = vtkTypeInt8Array; };
-template <> struct VtkArray<uint16_t> { using type = vtkTypeUInt16Array; };
-template <> struct VtkArray<int16_t> { using type = vtkTypeInt16Array; };
-template <> struct VtkArray<uint32_t> { using type = vtkTypeUInt32Array; };
-template <> struct VtkArray<int32_t> { using type = vtkTypeInt32Array; };
-template <> struct VtkArray<float> { using type = vtkTypeFloat32Array; };
-template <> struct VtkArray<double> { using type = vtkTypeFloat64Array; };
-
-// The same samples, shared without a copy, in the native type.
-vtkSmartPointer<vtkImageData> ToVtk(const ariso::Grid<3>& g) {
-  auto image = vtkSmartPointer<vtkImageData>::New();
-  image->SetDimensions(static_cast<int>(g.dims[0]), static_cast<int>(g.dims[1]), static_cast<int>(g.dims[2]));
-  g.Visit([&](const auto& v) {
-    using T = typename std::decay_t<decltype(v)>::value_type;
-    auto array = vtkSmartPointer<typename VtkArray<T>::type>::New();
-    array->SetArray(const_cast<T*>(v.data()), static_cast<vtkIdType>(v.size()), 1);
-    array->SetName("f");
-    image->GetPointData()->SetScalars(array);
-  });
-  return image;
+bench::VtkScalar ToVtk(ariso::ScalarType t) {
+  switch (t) {
+    case ariso::ScalarType::kUint8: return bench::VtkScalar::kUint8;
+    case ariso::ScalarType::kInt8: return bench::VtkScalar::kInt8;
+    case ariso::ScalarType::kUint16: return bench::VtkScalar::kUint16;
+    case ariso::ScalarType::kInt16: return bench::VtkScalar::kInt16;
+    case ariso::ScalarType::kUint32: return bench::VtkScalar::kUint32;
+    case ariso::ScalarType::kInt32: return bench::VtkScalar::kInt32;
+    case ariso::ScalarType::kFloat32: return bench::VtkScalar::kFloat32;
+    case ariso::ScalarType::kFloat64: return bench::VtkScalar::kFloat64;
+  }
+  return bench::VtkScalar::kFloat32;
 }
 
 double Median(std::vector<double> v) {
@@ -99,7 +74,7 @@ int main(int argc, char** argv) {
     const std::string data = std::string(shared ? shared : "../shared") + "/data/embryo.nrrd";
     cases = {{data, 34}, {data, 60}, {"synth:marschner-lobb:512,512,257", 0.5}};
   }
-  std::printf("VTK SMP backend: %s; %d repeats, median wall time\n\n", vtkSMPTools::GetBackend(), repeat);
+  std::printf("VTK SMP backend: %s; %d repeats, median wall time\n\n", bench::FlyingEdges::Backend(), repeat);
   std::printf("%-44s %8s %3s %12s %12s %10s %10s %8s\n", "volume", "iso", "thr", "ariso tris", "vtk tris",
               "ariso s", "vtk s", "ratio");
   for (const auto& [spec, iso] : cases) {
@@ -110,27 +85,18 @@ int main(int argc, char** argv) {
       return 1;
     }
     const ariso::Grid<3>& grid = std::get<ariso::Grid<3>>(*volume);
-    auto image = ToVtk(grid);
+    const void* samples = grid.Visit([](const auto& v) { return static_cast<const void*>(v.data()); });
+    bench::FlyingEdges fe(samples, ToVtk(grid.type()), grid.dims.data());
     for (int threads : {1, 2}) {
       tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(threads));
-      vtkSMPTools::Initialize(threads);
       int64_t ariso_tris = 0, vtk_tris = 0;
       const double ariso_s = Time(repeat, [&] {
         auto r = ariso::ExtractIsosurface(grid, {.isovalue = iso});
         if (!r.ok()) std::abort();
         ariso_tris = static_cast<int64_t>(r->mesh.simplices.size());
       });
-      vtkNew<vtkFlyingEdges3D> fe;
-      fe->SetInputData(image);
-      fe->SetValue(0, iso);
-      fe->ComputeNormalsOff();
-      fe->ComputeGradientsOff();
-      fe->ComputeScalarsOff();
-      fe->InterpolateAttributesOff();
       const double vtk_s = Time(repeat, [&] {
-        fe->Modified();
-        fe->Update();
-        vtk_tris = fe->GetOutput()->GetNumberOfCells();
+        vtk_tris = fe.Run(iso, threads);
       });
       std::printf("%-44s %8g %3d %12lld %12lld %10.4f %10.4f %8.3f\n", spec.c_str(), iso, threads,
                   static_cast<long long>(ariso_tris), static_cast<long long>(vtk_tris), ariso_s, vtk_s,
