@@ -4,6 +4,7 @@
 #include <array>
 #include <atomic>
 #include <bit>
+#include <functional>
 #include <memory>
 #include <numeric>
 #include <utility>
@@ -318,7 +319,7 @@ class Analyzer {
                 if (h->tag == 1) ++positive;
               }
               ++distinct;
-              if (kClassify) {
+              if constexpr (kClassify) {
                 if (oriented == 1) {
                   uint32_t mask = BorderMask(static_cast<uint32_t>(v));
                   for (uint32_t w : g->rest) mask &= BorderMask(w);

@@ -6,11 +6,14 @@
 
 #include <gtest/gtest.h>
 
+#include "mesh_fixtures.h"
 #include "tbb/global_control.h"
 
 namespace ariso {
 namespace {
 
+using testing::SimplexBoundary;
+using testing::TetrahedronSurface;
 using Topo = MeshTopology;
 using Counts = std::vector<int64_t>;
 
@@ -21,14 +24,6 @@ Mesh<3> TriMesh(std::vector<Point<3>> positions, std::vector<Simplex<3>> tris,
   m.simplices = std::move(tris);
   m.grid_dims = grid_dims;
   return m;
-}
-
-// Surface of the tetrahedron (1,1,1) + {0, e_x, e_y, e_z}, each triangle
-// counter-clockwise seen from outside; every edge is used once in each
-// direction (listed in the comments: 0->2 2->1 1->0 | 0->1 1->3 3->0 | ...).
-Mesh<3> TetrahedronSurface() {
-  return TriMesh({{1, 1, 1}, {2, 1, 1}, {1, 2, 1}, {1, 1, 2}},
-                 {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}});
 }
 
 // Unit cube at (1,1,1), vertex x + 2y + 4z; two outward triangles per side.
@@ -44,25 +39,6 @@ Mesh<3> CubeSurface() {
                      {2, 6, 7}, {2, 7, 3},    // y = 1
                      {0, 4, 6}, {0, 6, 2},    // x = 0
                      {1, 3, 7}, {1, 7, 5}});  // x = 1
-}
-
-// n x n quads on a torus, each split (a, b, c), (a, c, d) the same way:
-// V = n^2, E = 3 n^2, F = 2 n^2, Euler 0.
-Mesh<3> Torus(int n) {
-  Mesh<3> m;
-  m.grid_dims = {0, 0, 0};  // unknown grid: no border
-  auto id = [n](int i, int j) { return static_cast<uint32_t>((i % n) * n + (j % n)); };
-  for (int i = 0; i < n; ++i) {
-    for (int j = 0; j < n; ++j) {
-      const double u = 2 * M_PI * i / n, v = 2 * M_PI * j / n;
-      m.positions.push_back({static_cast<float>((3 + std::cos(v)) * std::cos(u)),
-                             static_cast<float>((3 + std::cos(v)) * std::sin(u)), static_cast<float>(std::sin(v))});
-      const uint32_t a = id(i, j), b = id(i + 1, j), c = id(i + 1, j + 1), d = id(i, j + 1);
-      m.simplices.push_back({a, b, c});
-      m.simplices.push_back({a, c, d});
-    }
-  }
-  return m;
 }
 
 template <int D>
@@ -115,14 +91,14 @@ TEST(MeshCheck, TwoDisjointTetrahedra) {
 }
 
 TEST(MeshCheck, ComponentsAreSortedBySize) {
-  const Topo t = AnalyzeMesh(Concat(TetrahedronSurface(), Concat(Torus(4), CubeSurface())));
+  const Topo t = AnalyzeMesh(Concat(TetrahedronSurface(), Concat(testing::TorusMesh(4), CubeSurface())));
   EXPECT_EQ(t.component_simplices, (Counts{32, 12, 4}));
   EXPECT_EQ(t.euler_per_component, (Counts{0, 2, 2}));
   EXPECT_EQ(t.euler, 4);
 }
 
 TEST(MeshCheck, TorusHasEulerZero) {
-  const Topo t = AnalyzeMesh(Torus(4));
+  const Topo t = AnalyzeMesh(testing::TorusMesh(4));
   EXPECT_EQ(t.vertices, 16);
   EXPECT_EQ(t.simplices, 32);
   EXPECT_EQ(t.euler, 0);  // 16 - 48 + 32
@@ -253,13 +229,6 @@ Mesh<4> TetMeshOf(std::vector<Point<4>> positions, std::vector<Simplex<4>> tets,
   m.simplices = std::move(tets);
   m.grid_dims = dims;
   return m;
-}
-
-// Boundary of the 4-simplex [0 1 2 3 4] at (1,1,1,1) + {0, e_0 .. e_3}:
-// sum_i (-1)^i [0 .. î .. 4], odd terms written with two vertices swapped.
-Mesh<4> SimplexBoundary() {
-  return TetMeshOf({{1, 1, 1, 1}, {2, 1, 1, 1}, {1, 2, 1, 1}, {1, 1, 2, 1}, {1, 1, 1, 2}},
-                   {{1, 2, 3, 4}, {2, 0, 3, 4}, {0, 1, 3, 4}, {1, 0, 2, 4}, {0, 1, 2, 3}});
 }
 
 double Det4(const std::array<std::array<double, 4>, 4>& m) {
@@ -408,9 +377,9 @@ void ExpectInvariant(const Mesh<D>& m) {
 }
 
 TEST(MeshCheck, InvariantUnderRenumberingAndEvenPermutations) {
-  ExpectInvariant(Torus(5));
+  ExpectInvariant(testing::TorusMesh(5));
   ExpectInvariant(CubeSurface());
-  Mesh<3> messy = Concat(Concat(TetrahedronSurface(), Square(0, 1, 1, {2, 4, 4})), Torus(3));
+  Mesh<3> messy = Concat(Concat(TetrahedronSurface(), Square(0, 1, 1, {2, 4, 4})), testing::TorusMesh(3));
   messy.simplices.push_back({0, 0, 1});
   messy.simplices.push_back({0, 1, 4});  // non-manifold edge {0, 1}
   messy.simplices.push_back({5, 6, 7});
@@ -425,7 +394,7 @@ TEST(MeshCheck, InvariantUnderRenumberingAndEvenPermutations) {
 
 TEST(MeshCheck, ResultDoesNotDependOnThreadCount) {
   // Big enough for many parallel chunks, with every kind of defect.
-  Mesh<3> m = Torus(300);
+  Mesh<3> m = testing::TorusMesh(300);
   std::mt19937 rng(7);
   std::uniform_int_distribution<uint32_t> pick(0, static_cast<uint32_t>(m.positions.size() - 1));
   std::uniform_int_distribution<size_t> tri(0, m.simplices.size() - 1);

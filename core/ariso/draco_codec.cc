@@ -1,0 +1,150 @@
+#include "ariso/draco_codec.h"
+
+#include <cstdint>
+#include <vector>
+
+#include "absl/strings/str_cat.h"
+#include "ariso/mesh_io.h"
+#include "ariso/status_macros.h"
+
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wconversion"
+#pragma GCC diagnostic ignored "-Wshadow"
+#pragma GCC diagnostic ignored "-Wpedantic"
+#pragma GCC diagnostic ignored "-Wunused-parameter"
+#include "draco/compression/decode.h"
+#include "draco/compression/encode.h"
+#include "draco/mesh/mesh.h"
+#pragma GCC diagnostic pop
+
+namespace ariso {
+namespace {
+
+absl::Status CheckRange(const char* name, int value, int lo, int hi) {
+  if (value >= lo && value <= hi) return absl::OkStatus();
+  return absl::InvalidArgumentError(
+      absl::StrCat("Draco option ", name, " is ", value, "; it must be in ", lo, "..", hi));
+}
+
+int AddFloat3Attribute(draco::Mesh& dm, draco::GeometryAttribute::Type type, size_t n) {
+  draco::GeometryAttribute ga;
+  ga.Init(type, nullptr, 3, draco::DT_FLOAT32, false, sizeof(float) * 3, 0);
+  return dm.AddAttribute(ga, true, static_cast<uint32_t>(n));
+}
+
+// Reads a 3-component attribute of every point, or fails on inconsistent data.
+absl::Status ReadFloat3(const draco::PointCloud& pc, const draco::PointAttribute& attr,
+                        const char* what, std::vector<Point<3>>& out) {
+  if (attr.num_components() != 3) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("Draco ", what, " attribute has ", attr.num_components(), " components, expected 3"));
+  }
+  out.resize(pc.num_points());
+  for (uint32_t i = 0; i < pc.num_points(); ++i) {
+    const draco::AttributeValueIndex vi = attr.mapped_index(draco::PointIndex(i));
+    if (vi.value() >= attr.size() || !attr.ConvertValue<float>(vi, 3, out[i].data())) {
+      return absl::InvalidArgumentError(absl::StrCat("Draco ", what, " of point ", i, " is unreadable"));
+    }
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+absl::Status ValidateDracoOptions(const DracoOptions& options) {
+  ARISO_RETURN_IF_ERROR(CheckRange("position_bits", options.position_bits, 1, 30));
+  ARISO_RETURN_IF_ERROR(CheckRange("normal_bits", options.normal_bits, 1, 30));
+  return CheckRange("speed", options.speed, 0, 10);
+}
+
+absl::StatusOr<std::string> EncodeDraco(const Mesh<3>& mesh, const DracoOptions& options, bool world) {
+  ARISO_RETURN_IF_ERROR(ValidateDracoOptions(options));
+  ARISO_RETURN_IF_ERROR(ValidateMesh(mesh));
+  if (mesh.simplices.empty()) return std::string();
+  if (mesh.positions.size() > UINT32_MAX) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("Draco cannot hold ", mesh.positions.size(), " points (at most 2^32 - 1)"));
+  }
+
+  const size_t n = mesh.positions.size();
+  draco::Mesh dm;
+  dm.set_num_points(static_cast<uint32_t>(n));
+  draco::PointAttribute* pos = dm.attribute(AddFloat3Attribute(dm, draco::GeometryAttribute::POSITION, n));
+  for (size_t i = 0; i < n; ++i) {
+    const Point<3> p = world ? ToWorld(mesh, mesh.positions[i]) : mesh.positions[i];
+    pos->SetAttributeValue(draco::AttributeValueIndex(static_cast<uint32_t>(i)), p.data());
+  }
+  const bool normals = options.normals && !mesh.normals.empty();
+  if (normals) {
+    draco::PointAttribute* nrm = dm.attribute(AddFloat3Attribute(dm, draco::GeometryAttribute::NORMAL, n));
+    for (size_t i = 0; i < n; ++i) {
+      const Point<3> v = world ? NormalToWorld(mesh, mesh.normals[i]) : mesh.normals[i];
+      nrm->SetAttributeValue(draco::AttributeValueIndex(static_cast<uint32_t>(i)), v.data());
+    }
+  }
+  dm.SetNumFaces(mesh.simplices.size());
+  for (size_t f = 0; f < mesh.simplices.size(); ++f) {
+    const Simplex<3>& t = mesh.simplices[f];
+    dm.SetFace(draco::FaceIndex(static_cast<uint32_t>(f)),
+               {draco::PointIndex(t[0]), draco::PointIndex(t[1]), draco::PointIndex(t[2])});
+  }
+
+  draco::Encoder encoder;
+  encoder.SetAttributeQuantization(draco::GeometryAttribute::POSITION, options.position_bits);
+  if (normals) encoder.SetAttributeQuantization(draco::GeometryAttribute::NORMAL, options.normal_bits);
+  encoder.SetSpeedOptions(options.speed, options.speed);
+  draco::EncoderBuffer buffer;
+  const draco::Status st = encoder.EncodeMeshToBuffer(dm, &buffer);
+  if (!st.ok()) {
+    return absl::InvalidArgumentError(absl::StrCat("Draco cannot encode this mesh (", n, " points, ",
+                                                   mesh.simplices.size(), " triangles): ", st.error_msg_string()));
+  }
+  return std::string(buffer.data(), buffer.size());
+}
+
+absl::StatusOr<Mesh<3>> DecodeDraco(std::string_view bytes) {
+  Mesh<3> mesh;
+  if (bytes.empty()) return mesh;
+  draco::DecoderBuffer buffer;
+  buffer.Init(bytes.data(), bytes.size());
+  const auto type = draco::Decoder::GetEncodedGeometryType(&buffer);
+  if (!type.ok()) {
+    return absl::InvalidArgumentError(absl::StrCat("not a Draco stream: ", type.status().error_msg_string()));
+  }
+  if (type.value() != draco::TRIANGULAR_MESH) {
+    return absl::InvalidArgumentError("the Draco stream holds a point cloud, not a triangle mesh");
+  }
+  draco::Decoder decoder;
+  auto decoded = decoder.DecodeMeshFromBuffer(&buffer);
+  if (!decoded.ok()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("cannot decode the Draco mesh: ", decoded.status().error_msg_string()));
+  }
+  const draco::Mesh& dm = *decoded.value();
+  const draco::PointAttribute* pos = dm.GetNamedAttribute(draco::GeometryAttribute::POSITION);
+  if (pos == nullptr) return absl::InvalidArgumentError("the Draco mesh has no POSITION attribute");
+  ARISO_RETURN_IF_ERROR(ReadFloat3(dm, *pos, "POSITION", mesh.positions));
+  if (const draco::PointAttribute* nrm = dm.GetNamedAttribute(draco::GeometryAttribute::NORMAL)) {
+    ARISO_RETURN_IF_ERROR(ReadFloat3(dm, *nrm, "NORMAL", mesh.normals));
+  }
+  mesh.simplices.resize(dm.num_faces());
+  for (uint32_t f = 0; f < dm.num_faces(); ++f) {
+    const draco::Mesh::Face& face = dm.face(draco::FaceIndex(f));
+    for (int k = 0; k < 3; ++k) {
+      if (face[k].value() >= dm.num_points()) {
+        return absl::InvalidArgumentError(
+            absl::StrCat("Draco face ", f, " refers to point ", face[k].value(), " of ", dm.num_points()));
+      }
+      mesh.simplices[f][k] = face[k].value();
+    }
+  }
+  return mesh;
+}
+
+absl::Status WriteDraco(const Mesh<3>& mesh, const std::string& path, const DracoOptions& options,
+                        bool world) {
+  ARISO_ASSIGN_OR_RETURN(const std::string bytes, EncodeDraco(mesh, options, world));
+  return WriteFileBytes(path, bytes);
+}
+
+}  // namespace ariso
