@@ -6,6 +6,7 @@
 #include <bit>
 #include <functional>
 #include <memory>
+#include <new>
 #include <numeric>
 #include <utility>
 
@@ -114,6 +115,14 @@ constexpr std::array<int, 16> kBitCount = [] {
   return c;
 }();
 
+template <int K>
+bool SameRest(const FaceEntry<K>& a, const FaceEntry<K>& b) {
+  for (int k = 0; k < K - 1; ++k) {
+    if (a.rest[k] != b.rest[k]) return false;
+  }
+  return true;
+}
+
 // Calls emit(smallest_vertex, entry) for every K-vertex face of `s`. With
 // K == D - 1 and a non-degenerate simplex these are its codimension-1 faces
 // with their induced orientations; otherwise all K-subsets of its distinct
@@ -184,6 +193,14 @@ class Analyzer {
     ScanSimplices(t);
     const std::vector<int64_t> component_simplices = LabelComponents(t);
 
+    // The largest pass needs at most 48 bytes per simplex (see the header);
+    // its buffer and the bucket offsets are reused by every pass.
+    offsets_.resize(num_vertices_ + 1);
+    storage_bytes_ = 0;
+    AddPassBytes<2>();
+    AddPassBytes<3>();
+    if constexpr (D == 4) AddPassBytes<4>();
+    storage_ = std::make_unique_for_overwrite<std::byte[]>(storage_bytes_);
     FaceCounts faces;
     RunPass<2>(faces);
     RunPass<3>(faces);
@@ -275,7 +292,8 @@ class Analyzer {
   template <int K>
   void RunPass(FaceCounts& total) {
     using Entry = FaceEntry<K>;
-    std::vector<uint64_t> offsets(num_vertices_ + 1, 0);
+    std::vector<uint64_t>& offsets = offsets_;
+    std::fill(offsets.begin(), offsets.end(), uint64_t{0});
     auto for_each_face = [&](auto&& emit) {
       tbb::parallel_for(tbb::blocked_range<size_t>(0, num_simplices_, kSimplexGrain),
                         [&](const tbb::blocked_range<size_t>& r) {
@@ -295,7 +313,8 @@ class Analyzer {
       offsets[v] = sum;  // end of bucket v; filling moves it back to the start
     }
     offsets[num_vertices_] = sum;
-    auto entries = std::make_unique_for_overwrite<Entry[]>(sum);
+    Entry* const entries = std::launder(reinterpret_cast<Entry*>(storage_.get()));
+    std::uninitialized_default_construct_n(entries, sum);  // starts lifetimes; no code
     for_each_face([&](uint32_t v, const Entry& e) {
       entries[Atomic(offsets[v]).fetch_sub(1, std::memory_order_relaxed) - 1] = e;
     });
@@ -306,15 +325,15 @@ class Analyzer {
         tbb::blocked_range<uint64_t>(0, num_vertices_, kVertexGrain), FaceCounts{},
         [&](const tbb::blocked_range<uint64_t>& r, FaceCounts c) {
           for (uint64_t v = r.begin(); v != r.end(); ++v) {
-            Entry* const begin = entries.get() + offsets[v];
-            Entry* const end = entries.get() + offsets[v + 1];
+            Entry* const begin = entries + offsets[v];
+            Entry* const end = entries + offsets[v + 1];
             if (begin == end) continue;
             std::sort(begin, end);
             int32_t distinct = 0;
             for (Entry* g = begin; g != end;) {
               Entry* h = g;
               int oriented = 0, positive = 0;
-              for (; h != end && h->rest == g->rest; ++h) {
+              for (; h != end && SameRest(*h, *g); ++h) {
                 if (h->tag != kUnoriented) ++oriented;
                 if (h->tag == 1) ++positive;
               }
@@ -343,6 +362,13 @@ class Analyzer {
     total.Add(counts);
   }
 
+  // Grows storage_bytes_ to hold the faces of pass K for every simplex.
+  template <int K>
+  void AddPassBytes() {
+    constexpr uint64_t kFacesPerSimplex = K == 2 ? D * (D - 1) / 2 : K == 3 ? D * (D - 1) * (D - 2) / 6 : 1;
+    storage_bytes_ = std::max<uint64_t>(storage_bytes_, num_simplices_ * kFacesPerSimplex * sizeof(FaceEntry<K>));
+  }
+
   const Mesh<D>& mesh_;
   const uint64_t num_simplices_;
   const uint64_t num_vertices_;
@@ -351,6 +377,11 @@ class Analyzer {
   std::vector<int32_t> tally_;
   // Per vertex: union-find parent, then component label.
   std::vector<uint32_t> parent_;
+  // Per vertex + 1: bucket offsets of the current pass.
+  std::vector<uint64_t> offsets_;
+  // The face entries of the current pass.
+  uint64_t storage_bytes_ = 0;
+  std::unique_ptr<std::byte[]> storage_;
 };
 
 }  // namespace
