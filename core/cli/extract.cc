@@ -99,9 +99,11 @@ Command AddExtract(CLI::App& app) {
                   "Mesh file: .ply .obj .drc .vtk for 3D; .vtk (tetrahedra, 4th coordinate as point scalar w) for 4D");
   sub->add_option("--stats", args->stats, "Write the stats JSON (counts, topology checks, timings) to FILE, or - for stdout");
   sub->add_option("--threads", args->threads, "Worker threads (default: all cores)")->check(CLI::PositiveNumber);
-  sub->add_option("--draco-bits", args->draco_bits, "Draco position quantization bits (.drc)", true)
+  sub->add_option("--draco-bits", args->draco_bits, "Draco position quantization bits (.drc)")
+      ->capture_default_str()
       ->check(CLI::Range(1, 30));
-  sub->add_option("--draco-speed", args->draco_speed, "Draco speed 0 (smallest) .. 10 (fastest) (.drc)", true)
+  sub->add_option("--draco-speed", args->draco_speed, "Draco speed 0 (smallest) .. 10 (fastest) (.drc)")
+      ->capture_default_str()
       ->check(CLI::Range(0, 10));
   AddRawOptions(sub, &args->raw);
   return [args] {
