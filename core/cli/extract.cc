@@ -98,7 +98,7 @@ Command AddExtract(CLI::App& app) {
   sub->add_option("--out", args->out,
                   "Mesh file: .ply .obj .drc .vtk for 3D; .vtk (tetrahedra, 4th coordinate as point scalar w) for 4D");
   sub->add_option("--stats", args->stats, "Write the stats JSON (counts, topology checks, timings) to FILE, or - for stdout");
-  sub->add_option("--threads", args->threads, "Worker threads (default: all cores)")->check(CLI::PositiveNumber);
+  sub->add_option("--threads", args->threads, "Worker threads (default: all cores)")->check(CLI::Range(1, 1024));
   sub->add_option("--draco-bits", args->draco_bits, "Draco position quantization bits (.drc)")
       ->capture_default_str()
       ->check(CLI::Range(1, 30));

@@ -1,5 +1,6 @@
 // ariso: adaptive-resolution isosurfaces of 3D and 4D volumes, on the command
 // line. See README.md, "The ariso command".
+#include <algorithm>
 #include <cstdio>
 #include <map>
 
@@ -20,6 +21,14 @@ int main(int argc, char** argv) {
   add(ariso::cli::AddSynth);
   add(ariso::cli::AddConvert);
   add(ariso::cli::AddExtract);
+  const bool known = argc >= 2 && std::any_of(commands.begin(), commands.end(), [&](const auto& c) {
+    return c.first->get_name() == argv[1];
+  });
+  if (argc >= 2 && argv[1][0] != '-' && !known) {
+    std::fprintf(stderr, "ariso: unknown command '%s' (commands: info, synth, convert, extract; see --help)\n",
+                 argv[1]);
+    return 2;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

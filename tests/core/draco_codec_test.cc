@@ -231,7 +231,8 @@ TEST(Draco, CorruptedStreamsNeverCrash) {
 }
 
 TEST(Draco, DebianDracoDecoderReadsOurFiles) {
-  if (testing::Run("command -v draco_decoder").exit_code != 0) GTEST_SKIP() << "draco_decoder (Debian package draco) missing";
+  ASSERT_EQ(testing::Run("command -v draco_decoder").exit_code, 0)
+      << "draco_decoder missing: deploy/install-deps.sh installs Debian's draco package";
   const Mesh<3> m = ScaledTorus(12);
   const std::string dir = TempDir();
   ASSERT_OK(WriteDraco(m, dir + "/t.drc", {.position_bits = 16, .speed = 7}));
@@ -244,7 +245,8 @@ TEST(Draco, DebianDracoDecoderReadsOurFiles) {
 }
 
 TEST(Draco, DebianDracoEncoderReadsOurPlyAndObj) {
-  if (testing::Run("command -v draco_encoder").exit_code != 0) GTEST_SKIP() << "draco_encoder missing";
+  ASSERT_EQ(testing::Run("command -v draco_encoder").exit_code, 0)
+      << "draco_encoder missing: deploy/install-deps.sh installs Debian's draco package";
   const Mesh<3> m = ScaledTorus(12);
   const std::vector<Point<3>> world = WorldPositions(m);
   const std::string dir = TempDir();

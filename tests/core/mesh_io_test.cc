@@ -307,14 +307,13 @@ TEST(MeshIo, VtkTrianglesWithNormals) {
   EXPECT_TRUE(vtk.AtEnd());
 }
 
-// VTK's own readers (python3-vtk9, a benchmark-only dependency) open what we
+// VTK's own readers (python3-vtk9, installed with the benchmark references) open what we
 // write, and slicing the 3-sphere SimplexBoundary at w between its two time
 // values gives a closed surface: the 4 triangles around vertex 4.
 TEST(MeshIo, VtkReadsOurFiles) {
   const std::string python = "/usr/bin/python3";
-  if (testing::Run(python + " -c 'import vtkmodules.vtkIOLegacy'").exit_code != 0) {
-    GTEST_SKIP() << "python3-vtk9 not installed";
-  }
+  ASSERT_EQ(testing::Run(python + " -c 'import vtkmodules.vtkIOLegacy'").exit_code, 0)
+      << "VTK's Python modules are missing: deploy/install-deps.sh --bench installs them (python3-vtk9)";
   const std::string dir = TempDir();
   Mesh<4> m4 = testing::SimplexBoundary();
   m4.spacing = {1, 1, 1, 0.5};

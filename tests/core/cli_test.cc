@@ -1,0 +1,121 @@
+// The `ariso` command line, run as a real process.
+#include <gtest/gtest.h>
+
+#include "test_util.h"
+
+namespace ariso {
+namespace {
+
+testing::CommandResult Ariso(const std::string& args) { return testing::Run(ARISO_CLI " " + args); }
+
+
+
+// Evaluates a Python expression over the JSON object read from `json_path`
+// (bound to `d`) with Debian's python3, an independent JSON parser.
+std::string JsonQuery(const std::string& json_path, const std::string& expr) {
+  const std::string script = testing::TempDir() + "/query.py";
+  testing::WriteFile(script, "import json, sys\nd = json.load(open(sys.argv[1]))\nprint(" + expr + ")\n");
+  const auto r = testing::Run("/usr/bin/python3 " + script + " " + json_path);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  std::string out = r.out;
+  while (!out.empty() && out.back() == '\n') out.pop_back();
+  return out;
+}
+
+// One line on stderr, starting with "ariso: ".
+void ExpectOneLineError(const testing::CommandResult& r, const std::string& needle) {
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_EQ(r.err.rfind("ariso: ", 0), 0u) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_NE(r.err.find(needle), std::string::npos) << r.err;
+}
+
+TEST(Cli, ExtractWritesStatsWithTheDocumentedKeys3D) {
+  const std::string dir = testing::TempDir();
+  const auto r = Ariso("extract synth:torus:40 --full --out " + dir + "/t.ply --stats " + dir + "/s.json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string s = dir + "/s.json";
+  EXPECT_EQ(JsonQuery(s, "d['dimension'], d['mode'], d['isovalue'], d['grid']"), "3 full 0 [40, 40, 40]");
+  EXPECT_EQ(JsonQuery(s, "d['tetrahedra'], d['triangles'] > 1000, d['vertices'] > 500"), "0 True True");
+  EXPECT_EQ(JsonQuery(s, "[d['topology'][k] for k in ('components', 'euler', 'euler_per_component', "
+                         "'boundary_edges', 'border_boundary_edges', 'nonmanifold_edges', 'orientation_consistent')]"),
+            "[1, 0, [0], 0, 0, 0, True]");
+  EXPECT_EQ(JsonQuery(s, "sorted(k for k in ('load', 'extract', 'total') if d['seconds'][k] >= 0)"),
+            "['extract', 'load', 'total']");
+  EXPECT_GT(testing::ReadFile(dir + "/t.ply").size(), 1000u);
+}
+
+TEST(Cli, ExtractWritesStatsWithTheDocumentedKeys4D) {
+  const std::string dir = testing::TempDir();
+  const auto r = Ariso("extract synth:moving-spheres:24,24,24,12 --iso 0.5 --full --out " + dir +
+                     "/m.vtk --stats " + dir + "/s.json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string s = dir + "/s.json";
+  EXPECT_EQ(JsonQuery(s, "d['dimension'], d['triangles'], d['tetrahedra'] > 1000, d['grid']"),
+            "4 0 True [24, 24, 24, 12]");
+  EXPECT_EQ(JsonQuery(s, "[d['topology'][k] for k in ('boundary_faces', 'nonmanifold_faces', "
+                         "'orientation_consistent')], d['topology']['border_boundary_faces'] > 0"),
+            "[0, 0, True] True");
+  EXPECT_EQ(testing::ReadFile(dir + "/m.vtk").rfind("# vtk DataFile Version", 0), 0u);
+}
+
+TEST(Cli, StatsToStdoutIsOneJsonObject) {
+  const std::string dir = testing::TempDir();
+  const auto r = Ariso("extract synth:sphere:20 --stats -");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  testing::WriteFile(dir + "/s.json", r.out);
+  EXPECT_EQ(JsonQuery(dir + "/s.json", "d['topology']['euler']"), "2");
+}
+
+TEST(Cli, SynthInfoAndConvertRoundTrip) {
+  const std::string dir = testing::TempDir();
+  ASSERT_EQ(Ariso("synth genus2 --dims 30,20,20 --out " + dir + "/g.nrrd").exit_code, 0);
+  ASSERT_EQ(Ariso("convert " + dir + "/g.nrrd " + dir + "/g.exr").exit_code, 0);
+  for (const char* f : {"/g.nrrd", "/g.exr"}) {
+    const auto r = Ariso("info --json " + dir + f);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    testing::WriteFile(dir + "/i.json", r.out);
+    EXPECT_EQ(JsonQuery(dir + "/i.json", "d['grid'], d['type'], d['dimension']"), "[30, 20, 20] float32 3") << f;
+  }
+  const auto list = Ariso("synth --list");
+  EXPECT_EQ(list.exit_code, 0);
+  EXPECT_NE(list.out.find("moving-spheres"), std::string::npos);
+}
+
+TEST(Cli, InfoReadsRawWithGivenLayout) {
+  const std::string dir = testing::TempDir();
+  std::string bytes;
+  for (int i = 0; i < 2 * 3 * 4; ++i) bytes += static_cast<char>(i);
+  testing::WriteFile(dir + "/v.raw", bytes);
+  const auto r = Ariso("info --json --raw-dims 2,3,4 --raw-type uint8 " + dir + "/v.raw");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  testing::WriteFile(dir + "/i.json", r.out);
+  EXPECT_EQ(JsonQuery(dir + "/i.json", "d['grid'], d['min'], d['max']"), "[2, 3, 4] 0 23");
+}
+
+TEST(Cli, BadArgumentsAndFilesFailWithOneLine) {
+  const std::string dir = testing::TempDir();
+  ExpectOneLineError(Ariso("extract"), "input");
+  ExpectOneLineError(Ariso("extract synth:sphere --threads 0"), "threads");
+  ExpectOneLineError(Ariso("extract " + dir + "/missing.nrrd --iso 1"), "missing.nrrd");
+  ExpectOneLineError(Ariso("extract synth:sphere:10 --iso nan"), "finite");
+  ExpectOneLineError(Ariso("extract synth:sphere:10 --out " + dir + "/x.xyz"), "x.xyz");
+  ExpectOneLineError(Ariso("extract synth:moving-spheres:8 --out " + dir + "/x.ply"), "x.ply");
+  ExpectOneLineError(Ariso("extract synth:nosuch"), "nosuch");
+  ExpectOneLineError(Ariso("extract synth:sphere:10 --draco-bits 40"), "draco-bits");
+  ExpectOneLineError(Ariso("frobnicate"), "frobnicate");
+  testing::WriteFile(dir + "/bad.nrrd", "NRRD0004\ntype: float\ndimension: 3\nsizes: 10 10 10\nencoding: raw\n\nxx");
+  ExpectOneLineError(Ariso("extract " + dir + "/bad.nrrd --iso 0"), "bad.nrrd");
+  ExpectOneLineError(Ariso("extract " + dir + "/bad.nrrd"), "--iso");
+}
+
+TEST(Cli, HelpExplainsEachCommand) {
+  for (const char* cmd : {"", " info", " synth", " convert", " extract"}) {
+    const auto r = Ariso(std::string(cmd) + " --help");
+    EXPECT_EQ(r.exit_code, 0) << cmd;
+    EXPECT_NE(r.out.find("Usage:"), std::string::npos) << cmd;
+  }
+}
+
+}  // namespace
+}  // namespace ariso
