@@ -1,5 +1,10 @@
 # Benchmarks. Speed is measured here, never asserted in tests.
-#
+
+# Stage micro-benchmarks (Google Benchmark).
+find_package(benchmark CONFIG REQUIRED)
+add_executable(ariso_extract_benchmark extract_benchmark.cc)
+target_link_libraries(ariso_extract_benchmark PRIVATE ariso_core benchmark::benchmark)
+
 # ariso_vs_flying_edges needs VTK (deploy/install-deps.sh --bench installs
 # libvtk9-dev); without it the target is skipped with a message.
 find_package(VTK 9 QUIET COMPONENTS CommonCore CommonDataModel CommonExecutionModel FiltersCore)
