@@ -237,7 +237,8 @@ absl::StatusOr<std::string> FormatName(absl::string_view format, int64_t value) 
       return absl::InvalidArgumentError(
           absl::StrCat("data file format ", Quote(format), " must hold exactly one %d, %0Nd, %i or %u"));
     }
-    const std::string digits = std::to_string(value < 0 ? -value : value);
+    const uint64_t magnitude = value < 0 ? 0 - static_cast<uint64_t>(value) : static_cast<uint64_t>(value);
+    const std::string digits = std::to_string(magnitude);
     const std::string sign = value < 0 ? "-" : "";
     const size_t length = digits.size() + sign.size();
     const std::string pad(width > length ? width - length : 0, zero ? '0' : ' ');
@@ -285,14 +286,14 @@ absl::StatusOr<DataFiles> ParseDataFiles(const HeaderText& h, const Field& field
   }
   const int64_t min = *ParseInt(tokens[1]), max = *ParseInt(tokens[2]), step = *ParseInt(tokens[3]);
   if (tokens.size() == 5) ARISO_RETURN_IF_ERROR(parse_subdim(tokens[4]));
-  if (step == 0 || (max - min) / step < 0 || std::abs(min) > kMaxDataFiles * 16 ||
-      std::abs(max) > kMaxDataFiles * 16 || (max - min) / step >= kMaxDataFiles) {
+  int64_t span = 0;
+  if (step == 0 || __builtin_sub_overflow(max, min, &span) || span / step < 0 || span / step >= kMaxDataFiles) {
     return FieldError(field, "data file",
                       absl::StrCat("range ", min, " ", max, " ", step, " must step from min towards max, with at most ",
                                    kMaxDataFiles, " files"));
   }
-  for (int64_t i = min; step > 0 ? i <= max : i >= max; i += step) {
-    auto name = FormatName(tokens[0], i);
+  for (int64_t k = 0; k <= span / step; ++k) {
+    auto name = FormatName(tokens[0], min + k * step);
     if (!name.ok()) return FieldError(field, "data file", name.status().message());
     files.names.push_back(*std::move(name));
   }
@@ -568,7 +569,9 @@ absl::Status InflateSamples(InputFile& file, int64_t skip, int64_t bytes, Sample
 absl::StatusOr<int64_t> RawStart(InputFile& file, int64_t base, const Layout& layout, int64_t bytes) {
   ARISO_RETURN_IF_ERROR(file.Seek(base));
   ARISO_RETURN_IF_ERROR(SkipLines(file, layout.line_skip));
-  const int64_t start = layout.byte_skip == -1 ? file.size() - bytes : file.position() + layout.byte_skip;
+  const int64_t position = file.position();
+  if (layout.byte_skip > file.size() - position) return TruncatedError(file, bytes, 0);
+  const int64_t start = layout.byte_skip == -1 ? file.size() - bytes : position + layout.byte_skip;
   const int64_t available = file.size() - std::max(start, base);
   if (start < base || available < bytes) return TruncatedError(file, bytes, std::max<int64_t>(0, available));
   return start;
@@ -577,35 +580,39 @@ absl::StatusOr<int64_t> RawStart(InputFile& file, int64_t base, const Layout& la
 absl::Status ReadSamples(InputFile& header_file, const Layout& layout, const ReadOptions& options,
                          SampleBuffer& buffer) {
   ReadProgress progress(options.monitor, layout.bytes);
+  // Attached samples follow the header in its file; detached ones fill
+  // equal slabs, one file each.
   const bool attached = layout.data_files.empty();
   const size_t count = attached ? 1 : layout.data_files.size();
   const int64_t bytes_per_file = layout.bytes / static_cast<int64_t>(count);
-  auto open = [&](size_t i) -> absl::StatusOr<InputFile> {
-    if (attached) return std::move(header_file);
-    return InputFile::Open(layout.data_files[i]);
-  };
   const int64_t base = attached ? layout.data_offset : 0;
+  std::optional<InputFile> data_file;
+  auto open = [&](size_t i) -> absl::StatusOr<InputFile*> {
+    if (attached) return &header_file;
+    ARISO_ASSIGN_OR_RETURN(InputFile f, InputFile::Open(layout.data_files[i]));
+    data_file.emplace(std::move(f));
+    return &*data_file;
+  };
   if (layout.encoding == Encoding::kRaw) {
-    // Check every file holds its samples before committing any memory.
+    // Check that every file holds its samples before committing memory.
     std::vector<int64_t> starts;
     for (size_t i = 0; i < count; ++i) {
-      ARISO_ASSIGN_OR_RETURN(InputFile file, open(i));
-      ARISO_ASSIGN_OR_RETURN(const int64_t start, RawStart(file, base, layout, bytes_per_file));
+      ARISO_ASSIGN_OR_RETURN(InputFile* file, open(i));
+      ARISO_ASSIGN_OR_RETURN(const int64_t start, RawStart(*file, base, layout, bytes_per_file));
       starts.push_back(start);
-      if (attached) header_file = std::move(file);
     }
     for (size_t i = 0; i < count; ++i) {
-      ARISO_ASSIGN_OR_RETURN(InputFile file, open(i));
-      ARISO_RETURN_IF_ERROR(file.Seek(starts[i]));
-      ARISO_RETURN_IF_ERROR(io_internal::ReadSampleBytes(file, bytes_per_file, buffer, progress));
+      ARISO_ASSIGN_OR_RETURN(InputFile* file, open(i));
+      ARISO_RETURN_IF_ERROR(file->Seek(starts[i]));
+      ARISO_RETURN_IF_ERROR(io_internal::ReadSampleBytes(*file, bytes_per_file, buffer, progress));
     }
     return absl::OkStatus();
   }
   for (size_t i = 0; i < count; ++i) {
-    ARISO_ASSIGN_OR_RETURN(InputFile file, open(i));
-    ARISO_RETURN_IF_ERROR(file.Seek(base));
-    ARISO_RETURN_IF_ERROR(SkipLines(file, layout.line_skip));
-    ARISO_RETURN_IF_ERROR(InflateSamples(file, layout.byte_skip, bytes_per_file, buffer, progress));
+    ARISO_ASSIGN_OR_RETURN(InputFile* file, open(i));
+    ARISO_RETURN_IF_ERROR(file->Seek(base));
+    ARISO_RETURN_IF_ERROR(SkipLines(*file, layout.line_skip));
+    ARISO_RETURN_IF_ERROR(InflateSamples(*file, layout.byte_skip, bytes_per_file, buffer, progress));
   }
   return absl::OkStatus();
 }

@@ -275,14 +275,21 @@ TEST(ExrBad, CorruptChunks) {
   EXPECT_EQ(status.code(), absl::StatusCode::kDataLoss) << status;
 }
 
-TEST(ExrBad, EveryTruncatedPrefixFails) {
-  const std::string bytes = SmallWrittenExr();
+void ExpectEveryPrefixFails(const std::string& bytes) {
   const std::string dir = TempDir();
+  ASSERT_OK(ReadExrVolume(WriteTemp("full.exr", bytes)));
   for (size_t n = 0; n < bytes.size(); ++n) {
     const std::string path = dir + absl::StrCat("/prefix", n, ".exr");
     WriteFile(path, bytes.substr(0, n));
     EXPECT_FALSE(ReadExrVolume(path).ok()) << "prefix of " << n << " of " << bytes.size() << " bytes was accepted";
   }
+}
+
+TEST(ExrBad, EveryTruncatedPrefixOfAWrittenFileFails) { ExpectEveryPrefixFails(SmallWrittenExr()); }
+
+TEST(ExrBad, EveryTruncatedPrefixOfAnUncompressedFileFails) {
+  ExpectEveryPrefixFails(PlainExr({Part(3, 1, 0), Part(3, 1, 1)}));
+  ExpectEveryPrefixFails(PlainExr({Part(4, 1, 0)}));
 }
 
 }  // namespace

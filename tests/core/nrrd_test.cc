@@ -465,6 +465,14 @@ std::vector<BadCase> BadCases() {
       {"NegativeByteSkip", Nrrd(with({"byte skip: -2"}), data), kInvalid, "'byte skip' must be an integer >= -1"},
       {"ByteSkipPastData", Nrrd(with({"byte skip: 100"}), data), kDataLoss,
        "truncated: expected 120 bytes of samples, got 20"},
+      {"HugeByteSkip", Nrrd(with({"byte skip: 9223372036854775807"}), data), kDataLoss,
+       "truncated: expected 120 bytes of samples, got 0"},
+      {"HugeByteSkipGzip", Nrrd(with({"encoding: gzip", "byte skip: 9223372036854775807"}), Gzip(data)), kDataLoss,
+       "truncated"},
+      {"FormatAtInt64Limits", Nrrd(with({"data file: s%d.raw -9223372036854775808 -9223372036854775808 1"}), ""),
+       kInvalid, "names 1 files"},
+      {"FormatRangeOverflow", Nrrd(with({"data file: s%d.raw -9223372036854775808 9223372036854775807 1"}), ""),
+       kInvalid, "must step from min towards max"},
   };
 }
 
