@@ -12,10 +12,17 @@ endif()
 option(ARISO_SANITIZE "Developer build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(ARISO_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(ARISO_BUILD_BENCH "Build the benchmarks (the VTK comparison needs libvtk9-dev)" ON)
+# Extraction counts sign bits with popcount; without x86-64-v2 (POPCNT,
+# SSE4.2: every x86-64 server CPU since 2009) it becomes a libgcc call.
+option(ARISO_X86_64_V2 "Target x86-64-v2 on x86_64 (POPCNT, SSE4.2)" ON)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
   set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+endif()
+
+if(ARISO_X86_64_V2 AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  add_compile_options(-march=x86-64-v2)
 endif()
 
 find_package(absl CONFIG REQUIRED)

@@ -1,5 +1,6 @@
 // Google Benchmark micro-benchmarks of the full-resolution stages on
-// synthetic fields: sign labelling, extraction, and the mesh checks.
+// synthetic fields: sign labelling, extraction, and the mesh checks
+// (3D: Marschner-Lobb 256x256x129; 4D: moving spheres 64^3 x 32).
 //
 //   build/release/bench/ariso_extract_benchmark [--benchmark_filter=...]
 #include <benchmark/benchmark.h>
@@ -49,12 +50,19 @@ void BM_AnalyzeMesh(benchmark::State& state, const ariso::Grid<D>& (*field)(), d
   state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(mesh.simplices.size()));
 }
 
-BENCHMARK_CAPTURE(BM_SignLabels<3>, ml_256x256x129, Field3, 0.5)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_ExtractFull<3>, ml_256x256x129, Field3, 0.5)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_AnalyzeMesh<3>, ml_256x256x129, Field3, 0.5)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_SignLabels<4>, spheres_64x64x64x32, Field4, 0.5)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_ExtractFull<4>, spheres_64x64x64x32, Field4, 0.5)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_AnalyzeMesh<4>, spheres_64x64x64x32, Field4, 0.5)->Unit(benchmark::kMillisecond);
+// One registration per (stage, field); Arg: 1 computes normals.
+void BM_SignLabels3D(benchmark::State& s) { BM_SignLabels<3>(s, Field3, 0.5); }
+void BM_ExtractFull3D(benchmark::State& s) { BM_ExtractFull<3>(s, Field3, 0.5); }
+void BM_AnalyzeMesh3D(benchmark::State& s) { BM_AnalyzeMesh<3>(s, Field3, 0.5); }
+void BM_SignLabels4D(benchmark::State& s) { BM_SignLabels<4>(s, Field4, 0.5); }
+void BM_ExtractFull4D(benchmark::State& s) { BM_ExtractFull<4>(s, Field4, 0.5); }
+void BM_AnalyzeMesh4D(benchmark::State& s) { BM_AnalyzeMesh<4>(s, Field4, 0.5); }
+BENCHMARK(BM_SignLabels3D)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ExtractFull3D)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_AnalyzeMesh3D)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SignLabels4D)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ExtractFull4D)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_AnalyzeMesh4D)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
