@@ -3,8 +3,8 @@
 //
 //   JsonWriter j;
 //   j.BeginObject();
-//   j.Key("vertices"); j.Int(12);
-//   j.Key("grid"); j.BeginArray(); j.Int(64); j.Int(64); j.EndArray();
+//   j.Member("vertices", 12);
+//   j.ArrayMember("grid", std::vector<int64_t>{64, 64});
 //   j.EndObject();
 //   std::string text = j.str();
 #pragma once
@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <vector>
 
 namespace ariso {
@@ -28,6 +29,34 @@ class JsonWriter {
   void Bool(bool v);
   void String(std::string_view v);
   void Null();
+  // A value written as bool, integer, floating point or string according to
+  // its type.
+  template <class T>
+  void Value(const T& v) {
+    if constexpr (std::is_same_v<T, bool>) {
+      Bool(v);
+    } else if constexpr (std::is_integral_v<T>) {
+      Int(static_cast<int64_t>(v));
+    } else if constexpr (std::is_floating_point_v<T>) {
+      Double(static_cast<double>(v));
+    } else {
+      String(v);
+    }
+  }
+  // An object member: the key, then the value.
+  template <class T>
+  void Member(std::string_view key, const T& v) {
+    Key(key);
+    Value(v);
+  }
+  // An object member whose value is an array of the elements of `values`.
+  template <class Container>
+  void ArrayMember(std::string_view key, const Container& values) {
+    Key(key);
+    BeginArray();
+    for (const auto& v : values) Value(v);
+    EndArray();
+  }
   const std::string& str() const { return out_; }
 
  private:

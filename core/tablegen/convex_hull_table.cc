@@ -9,6 +9,7 @@
 #include <set>
 
 #include "ariso/cube.h"
+#include "tablegen/exact_geometry.h"
 
 extern "C" {
 #include "libqhull_r/qhull_ra.h"
@@ -20,46 +21,10 @@ namespace {
 // All coordinates are doubled so that corners are in {0, 2}^D and edge
 // midpoints have one coordinate equal to 1: every computation below is exact
 // integer arithmetic.
-template <int D>
-using IPoint = std::array<int64_t, D>;
 
 [[noreturn]] void Fail(const char* what, uint32_t labels) {
   std::fprintf(stderr, "ariso_tablegen: %s (labelling 0x%x)\n", what, labels);
   std::abort();
-}
-
-template <int N>
-int64_t Det(std::array<std::array<int64_t, N>, N> m) {
-  if constexpr (N == 1) {
-    return m[0][0];
-  } else {
-    int64_t sum = 0;
-    for (int col = 0; col < N; ++col) {
-      std::array<std::array<int64_t, N - 1>, N - 1> minor{};
-      for (int r = 1; r < N; ++r) {
-        for (int c = 0, k = 0; c < N; ++c) {
-          if (c != col) minor[r - 1][k++] = m[r][c];
-        }
-      }
-      const int64_t term = m[0][col] * Det<N - 1>(minor);
-      sum += (col % 2 == 0) ? term : -term;
-    }
-    return sum;
-  }
-}
-
-template <int D>
-IPoint<D> Sub(const IPoint<D>& a, const IPoint<D>& b) {
-  IPoint<D> r{};
-  for (int i = 0; i < D; ++i) r[i] = a[i] - b[i];
-  return r;
-}
-
-template <int D>
-int64_t Dot(const IPoint<D>& a, const IPoint<D>& b) {
-  int64_t s = 0;
-  for (int i = 0; i < D; ++i) s += a[i] * b[i];
-  return s;
 }
 
 // Normal of the hyperplane through D points (generalised cross product of the

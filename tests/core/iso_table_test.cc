@@ -17,12 +17,14 @@
 #include <gtest/gtest.h>
 
 #include "ariso/cube.h"
+#include "tablegen/exact_geometry.h"
 
 namespace ariso {
 namespace {
 
+using tablegen::Det;
 template <int D>
-using IVec = std::array<int64_t, D>;
+using IVec = tablegen::IPoint<D>;
 
 // Doubled coordinates: corners in {0,2}^D, midpoints with one coordinate 1.
 template <int D>
@@ -36,25 +38,6 @@ IVec<D> Midpoint2(int e) {
   IVec<D> p = Corner2<D>(CubeEdges<D>()[e].lo);
   p[CubeEdges<D>()[e].axis] = 1;
   return p;
-}
-
-template <int N>
-int64_t Det(const std::array<std::array<int64_t, N>, N>& m) {
-  if constexpr (N == 1) {
-    return m[0][0];
-  } else {
-    int64_t sum = 0;
-    for (int col = 0; col < N; ++col) {
-      std::array<std::array<int64_t, N - 1>, N - 1> minor{};
-      for (int r = 1; r < N; ++r) {
-        for (int c = 0, k = 0; c < N; ++c) {
-          if (c != col) minor[r - 1][k++] = m[r][c];
-        }
-      }
-      sum += (col % 2 ? -1 : 1) * m[0][col] * Det<N - 1>(minor);
-    }
-    return sum;
-  }
 }
 
 // The normal n of an oriented simplex: det(p1-p0, ..., p_{D-1}-p0, x) = n . x.

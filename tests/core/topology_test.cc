@@ -34,37 +34,29 @@ void ExpectClosedSurface(const MeshTopology& t) {
   EXPECT_EQ(t.degenerate_simplices, 0);
 }
 
-TEST(Topology, SphereIsOneClosedSphereAtManyIsovalues) {
-  const Grid<3> g = Synth<3>("synth:sphere:41,37,45");
-  for (double iso = -0.2; iso <= 0.6; iso += 0.05) {
-    SCOPED_TRACE(iso);
+// One closed connected surface of Euler characteristic `euler` at every
+// isovalue in [lo, hi] (steps of `step`).
+void ExpectShapeAtManyIsovalues(const std::string& spec, double lo, double hi, double step, int64_t euler) {
+  const Grid<3> g = Synth<3>(spec);
+  for (double iso = lo; iso <= hi + 1e-9; iso += step) {
+    SCOPED_TRACE(::testing::Message() << spec << " at " << iso);
     const MeshTopology t = Topology(g, iso);
     ExpectClosedSurface(t);
     EXPECT_EQ(t.components, 1);
-    EXPECT_EQ(t.euler, 2);
+    EXPECT_EQ(t.euler, euler);
   }
+}
+
+TEST(Topology, SphereIsOneClosedSphereAtManyIsovalues) {
+  ExpectShapeAtManyIsovalues("synth:sphere:41,37,45", -0.2, 0.6, 0.05, 2);
 }
 
 TEST(Topology, TorusHasEulerZeroAtManyIsovalues) {
-  const Grid<3> g = Synth<3>("synth:torus:64");
-  for (double iso = -0.12; iso <= 0.15; iso += 0.03) {
-    SCOPED_TRACE(iso);
-    const MeshTopology t = Topology(g, iso);
-    ExpectClosedSurface(t);
-    EXPECT_EQ(t.components, 1);
-    EXPECT_EQ(t.euler, 0);
-  }
+  ExpectShapeAtManyIsovalues("synth:torus:64", -0.12, 0.15, 0.03, 0);
 }
 
 TEST(Topology, GenusTwoHasEulerMinusTwoAtManyIsovalues) {
-  const Grid<3> g = Synth<3>("synth:genus2:96,64,64");
-  for (double iso = -0.08; iso <= 0.05; iso += 0.01) {
-    SCOPED_TRACE(iso);
-    const MeshTopology t = Topology(g, iso);
-    ExpectClosedSurface(t);
-    EXPECT_EQ(t.components, 1);
-    EXPECT_EQ(t.euler, -2);
-  }
+  ExpectShapeAtManyIsovalues("synth:genus2:96,64,64", -0.08, 0.05, 0.01, -2);
 }
 
 TEST(Topology, TangleAndMarschnerLobbAreClosed) {
