@@ -153,6 +153,23 @@ struct VertexMaker {
     const double t = (iso - f0) / (f1 - f0);
     return t >= 0.0 && t <= 1.0 ? t : 0.5;  // NaN or inf at an end
   }
+  // Unit normal against the gradient, interpolated between the ends of the
+  // edge from grid vertex p (linear index i) along `axis`; 0 where flat.
+  Point<D> Normal(const std::array<int64_t, D>& p, int axis, int64_t i, double t) const {
+    std::array<int64_t, D> p1 = p;
+    ++p1[axis];
+    const auto g0 = Gradient(p, i), g1 = Gradient(p1, i + stride[axis]);
+    std::array<double, D> g{};
+    double len = 0;
+    for (int k = 0; k < D; ++k) {
+      g[k] = (1 - t) * g0[k] + t * g1[k];
+      len += g[k] * g[k];
+    }
+    len = std::sqrt(len);
+    Point<D> n{};
+    for (int k = 0; k < D; ++k) n[k] = len > 0 ? static_cast<float>(-g[k] / len) : 0.0f;
+    return n;
+  }
   // Central-difference gradient at a vertex (one-sided at the border).
   std::array<double, D> Gradient(const std::array<int64_t, D>& p, int64_t i) const {
     std::array<double, D> g{};
@@ -261,21 +278,7 @@ absl::StatusOr<Mesh<D>> ExtractFull(const Grid<D>& grid, const SignLabels<D>& la
               Point<D>& pos = mesh.positions[id];
               for (int k = 0; k < D; ++k) pos[k] = static_cast<float>(q[k]);
               pos[a] = static_cast<float>(static_cast<double>(q[a]) + t);
-              if (options.normals) {
-                const auto g0 = maker.Gradient(q, i0);
-                std::array<int64_t, D> q1 = q;
-                ++q1[a];
-                const auto g1 = maker.Gradient(q1, i1);
-                double len = 0;
-                std::array<double, D> g{};
-                for (int k = 0; k < D; ++k) {
-                  g[k] = (1 - t) * g0[k] + t * g1[k];
-                  len += g[k] * g[k];
-                }
-                len = std::sqrt(len);
-                Point<D>& n = mesh.normals[id];
-                for (int k = 0; k < D; ++k) n[k] = len > 0 ? static_cast<float>(-g[k] / len) : 0.0f;
-              }
+              if (options.normals) mesh.normals[id] = maker.Normal(q, a, i0, t);
               ++id;
             }
           }

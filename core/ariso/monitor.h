@@ -25,10 +25,6 @@ class Monitor {
   virtual bool Cancelled() const { return false; }
 };
 
-}  // namespace ariso
-
-namespace ariso {
-
 // Counts work done by parallel tasks and forwards it to a Monitor about a
 // hundred times per stage. Thread-safe; a null monitor makes it a no-op.
 class StageProgress {

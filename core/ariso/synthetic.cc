@@ -150,6 +150,12 @@ absl::StatusOr<Volume> MakeSynthetic(std::string_view name, const std::vector<in
 
 bool IsSyntheticSpec(std::string_view spec) { return spec.substr(0, 6) == "synth:"; }
 
+const SyntheticField* SyntheticFieldOfSpec(std::string_view spec) {
+  if (!IsSyntheticSpec(spec)) return nullptr;
+  const std::string_view rest = spec.substr(6);
+  return Find(rest.substr(0, rest.find(':')));
+}
+
 absl::StatusOr<Volume> ParseSyntheticSpec(std::string_view spec) {
   if (!IsSyntheticSpec(spec)) return absl::InvalidArgumentError("a synthetic volume is written synth:NAME[:DIMS[:NOISE[:SEED]]]");
   const std::vector<std::string> parts = absl::StrSplit(std::string(spec.substr(6)), ':');

@@ -56,6 +56,8 @@ absl::StatusOr<Volume> MakeSynthetic(std::string_view name, const std::vector<in
 // "synth:NAME[:DIMS[:NOISE[:SEED]]]" with DIMS like 64 or 64,64,93 — the
 // form a volume argument may take wherever a file is expected.
 bool IsSyntheticSpec(std::string_view spec);
+// The field a spec names, or null when it names none.
+const SyntheticField* SyntheticFieldOfSpec(std::string_view spec);
 absl::StatusOr<Volume> ParseSyntheticSpec(std::string_view spec);
 
 }  // namespace ariso

@@ -113,12 +113,9 @@ Command AddExtract(CLI::App& app) {
     double isovalue = 0;
     if (args->iso) {
       isovalue = *args->iso;
-    } else if (IsSyntheticSpec(args->input)) {
-      const std::string name = args->input.substr(6, args->input.find(':', 6) - 6);
-      for (const auto& f : SyntheticFields()) {
-        if (f.name == name) isovalue = f.default_isovalue;
-      }
-    } else {
+    } else if (const SyntheticField* field = SyntheticFieldOfSpec(args->input)) {
+      isovalue = field->default_isovalue;
+    } else if (!IsSyntheticSpec(args->input)) {
       return Fail(std::string("extract needs --iso VALUE"));
     }
     auto volume = LoadVolume(args->input, args->raw, &progress);

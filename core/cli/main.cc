@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <map>
+#include <string>
 
 #include "commands.h"
 
@@ -25,8 +26,9 @@ int main(int argc, char** argv) {
     return c.first->get_name() == argv[1];
   });
   if (argc >= 2 && argv[1][0] != '-' && !known) {
-    std::fprintf(stderr, "ariso: unknown command '%s' (commands: info, synth, convert, extract; see --help)\n",
-                 argv[1]);
+    std::string names;
+    for (const CLI::App* sub : app.get_subcommands({})) names += (names.empty() ? "" : ", ") + sub->get_name();
+    std::fprintf(stderr, "ariso: unknown command '%s' (commands: %s; see --help)\n", argv[1], names.c_str());
     return 2;
   }
   try {
