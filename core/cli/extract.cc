@@ -49,6 +49,7 @@ int Run(const Grid<D>& grid, const ExtractArgs& args, double isovalue, double lo
   }
   if (!args.out.empty()) {
     const auto t = std::chrono::steady_clock::now();
+    progress.Progress("write", 0.0);  // no finer progress inside the writers
     absl::Status written;
     if constexpr (D == 3) {
       DracoOptions draco;
@@ -64,6 +65,7 @@ int Run(const Grid<D>& grid, const ExtractArgs& args, double isovalue, double lo
   }
   if (!args.stats.empty()) {
     const auto t = std::chrono::steady_clock::now();
+    progress.Progress("analyze", 0.0);
     stats.topology = AnalyzeMesh(iso->mesh);
     stats.seconds.emplace_back("analyze", Seconds(t));
   }
