@@ -3,9 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <bit>
-#include <cerrno>
 #include <charconv>
-#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <limits>
@@ -14,23 +12,26 @@
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
+#include "ariso/io_common.h"
+#include "ariso/scalar_type.h"
 #include "ariso/status_macros.h"
 
 namespace ariso {
 namespace {
 
-// Buffered binary/text output; remembers the first error.
-class OutputFile {
+// Buffered binary/text output over io_internal::OutputFile; remembers the
+// first error.
+class BufferedWriter {
  public:
-  explicit OutputFile(const std::string& path) : path_(path), file_(std::fopen(path.c_str(), "wb")) {
-    if (file_ == nullptr) status_ = absl::ErrnoToStatus(errno, absl::StrCat("cannot open '", path, "' for writing"));
+  explicit BufferedWriter(const std::string& path) {
+    auto file = io_internal::OutputFile::Open(path);
+    if (file.ok()) {
+      file_.emplace(std::move(*file));
+    } else {
+      status_ = file.status();
+    }
     buffer_.reserve(kBufferSize);
   }
-  ~OutputFile() {
-    if (file_ != nullptr) std::fclose(file_);
-  }
-  OutputFile(const OutputFile&) = delete;
-  OutputFile& operator=(const OutputFile&) = delete;
 
   const absl::Status& status() const { return status_; }
 
@@ -43,29 +44,21 @@ class OutputFile {
   void Put(T value, std::endian order) {
     auto bytes = std::bit_cast<std::array<char, sizeof(T)>>(value);
     if (order != std::endian::native) std::reverse(bytes.begin(), bytes.end());
-    buffer_.append(bytes.data(), bytes.size());
-    if (buffer_.size() >= kBufferSize) Flush();
+    Write(std::string_view(bytes.data(), bytes.size()));
   }
 
-  // Text form of a float that reads back to the same value.
-  void PutText(float value) {
+  // Text form of a number that reads back to the same value.
+  template <class T>
+  void PutText(T value) {
     char text[32];
-    const auto r = std::to_chars(text, text + sizeof(text), value);
-    Write(std::string_view(text, static_cast<size_t>(r.ptr - text)));
-  }
-  void PutText(uint64_t value) {
-    char text[24];
     const auto r = std::to_chars(text, text + sizeof(text), value);
     Write(std::string_view(text, static_cast<size_t>(r.ptr - text)));
   }
 
   absl::Status Close() {
     Flush();
-    if (file_ != nullptr) {
-      const int rc = std::fclose(file_);
-      file_ = nullptr;
-      if (rc != 0 && status_.ok()) status_ = absl::ErrnoToStatus(errno, absl::StrCat("cannot write '", path_, "'"));
-    }
+    if (file_ && status_.ok()) status_ = file_->Close();
+    file_.reset();
     return status_;
   }
 
@@ -73,15 +66,11 @@ class OutputFile {
   static constexpr size_t kBufferSize = size_t{1} << 20;
 
   void Flush() {
-    if (file_ != nullptr && status_.ok() && !buffer_.empty() &&
-        std::fwrite(buffer_.data(), 1, buffer_.size(), file_) != buffer_.size()) {
-      status_ = absl::ErrnoToStatus(errno, absl::StrCat("cannot write '", path_, "'"));
-    }
+    if (file_ && status_.ok() && !buffer_.empty()) status_ = file_->Write(buffer_.data(), buffer_.size());
     buffer_.clear();
   }
 
-  std::string path_;
-  std::FILE* file_;
+  std::optional<io_internal::OutputFile> file_;
   std::string buffer_;
   absl::Status status_;
 };
@@ -110,7 +99,7 @@ absl::Status WriteVtkImpl(const Mesh<D>& mesh, const std::string& path, const Me
                                                    " cells are too many for legacy VTK's 32-bit ints"));
   }
   constexpr auto kBig = std::endian::big;
-  OutputFile out(path);
+  BufferedWriter out(path);
   ARISO_RETURN_IF_ERROR(out.status());
   const uint64_t n = mesh.positions.size();
   out.Write(D == 4 ? "# vtk DataFile Version 3.0\nariso tetrahedra in R^4: POINTS are x y z, scalar w is the 4th coordinate\n"
@@ -152,54 +141,35 @@ absl::Status WriteVtkImpl(const Mesh<D>& mesh, const std::string& path, const Me
 // ---- Reading -------------------------------------------------------------
 
 absl::Status ReadWholeFile(const std::string& path, std::string& bytes) {
-  std::FILE* f = std::fopen(path.c_str(), "rb");
-  if (f == nullptr) return absl::ErrnoToStatus(errno, absl::StrCat("cannot open '", path, "'"));
-  char chunk[1 << 16];
-  size_t got;
-  while ((got = std::fread(chunk, 1, sizeof(chunk), f)) > 0) bytes.append(chunk, got);
-  const bool failed = std::ferror(f) != 0;
-  std::fclose(f);
-  if (failed) return absl::DataLossError(absl::StrCat("cannot read '", path, "'"));
+  ARISO_ASSIGN_OR_RETURN(io_internal::InputFile file, io_internal::InputFile::Open(path));
+  bytes.resize(static_cast<size_t>(file.size()));
+  ARISO_ASSIGN_OR_RETURN(const int64_t got, file.Read(bytes.data(), file.size()));
+  bytes.resize(static_cast<size_t>(got));
   return absl::OkStatus();
 }
 
-enum class PlyType { kInt8, kUint8, kInt16, kUint16, kInt32, kUint32, kFloat32, kFloat64 };
-
-std::optional<PlyType> ParsePlyType(std::string_view name) {
-  static constexpr std::pair<std::string_view, PlyType> kNames[] = {
-      {"char", PlyType::kInt8},     {"int8", PlyType::kInt8},       {"uchar", PlyType::kUint8},
-      {"uint8", PlyType::kUint8},   {"short", PlyType::kInt16},     {"int16", PlyType::kInt16},
-      {"ushort", PlyType::kUint16}, {"uint16", PlyType::kUint16},   {"int", PlyType::kInt32},
-      {"int32", PlyType::kInt32},   {"uint", PlyType::kUint32},     {"uint32", PlyType::kUint32},
-      {"float", PlyType::kFloat32}, {"float32", PlyType::kFloat32}, {"double", PlyType::kFloat64},
-      {"float64", PlyType::kFloat64}};
+// PLY property type names.
+std::optional<ScalarType> ParsePlyType(std::string_view name) {
+  static constexpr std::pair<std::string_view, ScalarType> kNames[] = {
+      {"char", ScalarType::kInt8},     {"int8", ScalarType::kInt8},       {"uchar", ScalarType::kUint8},
+      {"uint8", ScalarType::kUint8},   {"short", ScalarType::kInt16},     {"int16", ScalarType::kInt16},
+      {"ushort", ScalarType::kUint16}, {"uint16", ScalarType::kUint16},   {"int", ScalarType::kInt32},
+      {"int32", ScalarType::kInt32},   {"uint", ScalarType::kUint32},     {"uint32", ScalarType::kUint32},
+      {"float", ScalarType::kFloat32}, {"float32", ScalarType::kFloat32}, {"double", ScalarType::kFloat64},
+      {"float64", ScalarType::kFloat64}};
   for (const auto& [n, t] : kNames) {
     if (n == name) return t;
   }
   return std::nullopt;
 }
 
-size_t PlyTypeSize(PlyType t) {
-  switch (t) {
-    case PlyType::kInt8:
-    case PlyType::kUint8: return 1;
-    case PlyType::kInt16:
-    case PlyType::kUint16: return 2;
-    case PlyType::kInt32:
-    case PlyType::kUint32:
-    case PlyType::kFloat32: return 4;
-    case PlyType::kFloat64: return 8;
-  }
-  return 0;
-}
-
-bool IsIntegral(PlyType t) { return t != PlyType::kFloat32 && t != PlyType::kFloat64; }
+bool IsIntegral(ScalarType t) { return t != ScalarType::kFloat32 && t != ScalarType::kFloat64; }
 
 struct PlyProperty {
   std::string name;
-  PlyType type;
+  ScalarType type;
   bool is_list = false;
-  PlyType count_type = PlyType::kUint8;
+  ScalarType count_type = ScalarType::kUint8;
 };
 
 struct PlyElement {
@@ -209,7 +179,7 @@ struct PlyElement {
 
   uint64_t MinRecordBytes() const {
     uint64_t b = 0;
-    for (const PlyProperty& p : properties) b += PlyTypeSize(p.is_list ? p.count_type : p.type);
+    for (const PlyProperty& p : properties) b += ScalarSize(p.is_list ? p.count_type : p.type);
     return b;
   }
 };
@@ -230,17 +200,17 @@ class PlyCursor {
   }
 
   // Reads one value; false when the body is too short.
-  bool Read(PlyType t, double& out) {
-    if (remaining() < PlyTypeSize(t)) return false;
+  bool Read(ScalarType t, double& out) {
+    if (remaining() < ScalarSize(t)) return false;
     switch (t) {
-      case PlyType::kInt8: out = Take<int8_t>(); break;
-      case PlyType::kUint8: out = Take<uint8_t>(); break;
-      case PlyType::kInt16: out = Take<int16_t>(); break;
-      case PlyType::kUint16: out = Take<uint16_t>(); break;
-      case PlyType::kInt32: out = Take<int32_t>(); break;
-      case PlyType::kUint32: out = Take<uint32_t>(); break;
-      case PlyType::kFloat32: out = Take<float>(); break;
-      case PlyType::kFloat64: out = Take<double>(); break;
+      case ScalarType::kInt8: out = Take<int8_t>(); break;
+      case ScalarType::kUint8: out = Take<uint8_t>(); break;
+      case ScalarType::kInt16: out = Take<int16_t>(); break;
+      case ScalarType::kUint16: out = Take<uint16_t>(); break;
+      case ScalarType::kInt32: out = Take<int32_t>(); break;
+      case ScalarType::kUint32: out = Take<uint32_t>(); break;
+      case ScalarType::kFloat32: out = Take<float>(); break;
+      case ScalarType::kFloat64: out = Take<double>(); break;
     }
     return true;
   }
@@ -314,7 +284,7 @@ absl::Status ParsePlyHeader(std::string_view bytes, const std::string& name,
     } else if (w[0] == "property") {
       if (elements.empty()) return bad("property before any element");
       PlyProperty p;
-      std::optional<PlyType> t, c;
+      std::optional<ScalarType> t, c;
       if (w.size() == 5 && w[1] == "list" && (c = ParsePlyType(w[2])) && (t = ParsePlyType(w[3])) && IsIntegral(*c)) {
         p.is_list = true;
         p.count_type = *c;
@@ -370,7 +340,7 @@ template absl::Status ValidateMesh<3>(const Mesh<3>&);
 template absl::Status ValidateMesh<4>(const Mesh<4>&);
 
 absl::Status WriteFileBytes(const std::string& path, std::string_view bytes) {
-  OutputFile out(path);
+  BufferedWriter out(path);
   ARISO_RETURN_IF_ERROR(out.status());
   out.Write(bytes);
   return out.Close();
@@ -382,7 +352,7 @@ absl::Status WritePly(const Mesh<3>& mesh, const std::string& path, const MeshWr
   const uint64_t n = mesh.positions.size();
   const bool normals = options.normals && !mesh.normals.empty();
   const bool signed_indices = n <= static_cast<uint64_t>(std::numeric_limits<int32_t>::max()) + 1;
-  OutputFile out(path);
+  BufferedWriter out(path);
   ARISO_RETURN_IF_ERROR(out.status());
   out.Write(absl::StrCat("ply\nformat binary_little_endian 1.0\ncomment written by ariso\nelement vertex ", n,
                          "\nproperty float x\nproperty float y\nproperty float z\n",
@@ -405,7 +375,7 @@ absl::Status WritePly(const Mesh<3>& mesh, const std::string& path, const MeshWr
 absl::Status WriteObj(const Mesh<3>& mesh, const std::string& path, const MeshWriteOptions& options) {
   ARISO_RETURN_IF_ERROR(ValidateMesh(mesh));
   const bool normals = options.normals && !mesh.normals.empty();
-  OutputFile out(path);
+  BufferedWriter out(path);
   ARISO_RETURN_IF_ERROR(out.status());
   out.Write("# written by ariso\n");
   for (size_t i = 0; i < mesh.positions.size(); ++i) {
@@ -527,7 +497,7 @@ absl::StatusOr<Mesh<3>> ParsePly(std::string_view bytes, const std::string& name
           return bad(absl::StrCat("element '", e.name, "' is truncated or has a negative list size"));
         }
         const uint64_t c = static_cast<uint64_t>(count);
-        if (c > cur.remaining() / PlyTypeSize(p.type)) return bad(absl::StrCat("element '", e.name, "' is truncated"));
+        if (c > cur.remaining() / ScalarSize(p.type)) return bad(absl::StrCat("element '", e.name, "' is truncated"));
         if (is_face && k == index_list) corners.clear();
         for (uint64_t j = 0; j < c; ++j) {
           double v = 0;

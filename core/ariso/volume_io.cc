@@ -24,8 +24,8 @@ absl::StatusOr<Volume> ReadVolume(const std::string& path, const ReadOptions& op
   if (got == 0) return absl::InvalidArgumentError(absl::StrCat(path, ": file is empty, not a volume"));
   return absl::InvalidArgumentError(absl::StrCat(
       path, ": unknown volume format (the file starts with ", io_internal::Quote(start),
-      "); supported: NRRD (.nrrd, .nhdr) and OpenEXR volumes (.exr); headerless raw samples need ReadRaw with "
-      "their dims and type"));
+      "); supported: NRRD (.nrrd, .nhdr) and OpenEXR volumes (.exr); headerless raw samples need their dims and type "
+      "(ariso: --raw-dims and --raw-type)"));
 }
 
 template <int D>
