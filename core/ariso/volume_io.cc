@@ -25,7 +25,7 @@ absl::StatusOr<Volume> ReadVolume(const std::string& path, const ReadOptions& op
   return absl::InvalidArgumentError(absl::StrCat(
       path, ": unknown volume format (the file starts with ", io_internal::Quote(start),
       "); supported: NRRD (.nrrd, .nhdr) and OpenEXR volumes (.exr); headerless raw samples need their dims and type "
-      "(ariso: --raw-dims and --raw-type)"));
+      "(ReadRaw; with the ariso command, --raw-dims and --raw-type)"));
 }
 
 template <int D>
