@@ -91,7 +91,7 @@ int main(int argc, char** argv) {
       tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(threads));
       int64_t ariso_tris = 0, vtk_tris = 0;
       const double ariso_s = Time(repeat, [&] {
-        auto r = ariso::ExtractIsosurface(grid, {.isovalue = iso});
+        auto r = ariso::ExtractIsosurface(grid, {.isovalue = iso, .full = true});
         if (!r.ok()) std::abort();
         ariso_tris = static_cast<int64_t>(r->mesh.simplices.size());
       });

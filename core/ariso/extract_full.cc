@@ -11,6 +11,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "ariso/cube.h"
+#include "ariso/edge_vertex.h"
 #include "ariso/iso_table.h"
 
 namespace ariso {
@@ -149,38 +150,16 @@ struct VertexMaker {
   double iso;
 
   double Interpolant(int64_t i0, int64_t i1) const {
-    const double f0 = static_cast<double>(s[i0]), f1 = static_cast<double>(s[i1]);
-    const double t = (iso - f0) / (f1 - f0);
-    return t >= 0.0 && t <= 1.0 ? t : 0.5;  // NaN or inf at an end
+    return EdgeInterpolant(static_cast<double>(s[i0]), static_cast<double>(s[i1]), iso);
   }
   // Unit normal against the gradient, interpolated between the ends of the
   // edge from grid vertex p (linear index i) along `axis`; 0 where flat.
   Point<D> Normal(const std::array<int64_t, D>& p, int axis, int64_t i, double t) const {
     std::array<int64_t, D> p1 = p;
     ++p1[axis];
-    const auto g0 = Gradient(p, i), g1 = Gradient(p1, i + stride[axis]);
-    std::array<double, D> g{};
-    double len = 0;
-    for (int k = 0; k < D; ++k) {
-      g[k] = (1 - t) * g0[k] + t * g1[k];
-      len += g[k] * g[k];
-    }
-    len = std::sqrt(len);
-    Point<D> n{};
-    for (int k = 0; k < D; ++k) n[k] = len > 0 ? static_cast<float>(-g[k] / len) : 0.0f;
-    return n;
-  }
-  // Central-difference gradient at a vertex (one-sided at the border).
-  std::array<double, D> Gradient(const std::array<int64_t, D>& p, int64_t i) const {
-    std::array<double, D> g{};
-    for (int a = 0; a < D; ++a) {
-      const bool lo = p[a] > 0, hi = p[a] + 1 < grid.dims[a];
-      if (!lo && !hi) continue;
-      const double f_hi = static_cast<double>(s[hi ? i + stride[a] : i]);
-      const double f_lo = static_cast<double>(s[lo ? i - stride[a] : i]);
-      g[a] = (f_hi - f_lo) / ((lo && hi) ? 2.0 : 1.0);
-    }
-    return g;
+    auto value = [this](int64_t j) { return static_cast<double>(s[j]); };
+    return BlendNormal<D>(Gradient<D>(value, grid.dims, stride, p, i),
+                          Gradient<D>(value, grid.dims, stride, p1, i + stride[axis]), t);
   }
 };
 

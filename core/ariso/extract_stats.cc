@@ -14,6 +14,20 @@ std::string ExtractStatsJson(const ExtractStats& s) {
   j.Member("vertices", s.vertices);
   j.Member("triangles", s.dimension == 3 ? s.simplices : 0);
   j.Member("tetrahedra", s.dimension == 4 ? s.simplices : 0);
+  if (s.adaptive) {
+    const AdaptiveCounts& a = *s.adaptive;
+    j.ArrayMember("band", std::vector<double>{a.band.lo, a.band.hi});
+    j.Member("min_component", a.min_component);
+    j.Member("max_box", a.max_box);
+    j.Member("ratio", a.ratio);
+    j.Member("cleanup_vertices", a.overlay_vertices);
+    j.Member("boxes", a.boxes);
+    j.Member("balanced_boxes", a.balanced_boxes);
+    j.Member("elements", a.elements);
+    j.Member("all_elements", a.all_elements);
+    j.Member("hanging_moved", a.hanging_moved);
+    j.Member("refinements", a.refinements);
+  }
   if (s.topology) {
     const MeshTopology& t = *s.topology;
     j.Key("topology");

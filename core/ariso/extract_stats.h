@@ -1,13 +1,22 @@
 // The stats object of one extraction, as written by `ariso extract --stats`
 // (and, later, in the service's response header). One JSON object:
 //
-//   {"dimension": 3, "mode": "full", "isovalue": 0.5, "grid": [64, 64, 64],
+//   {"dimension": 3, "mode": "full" | "adaptive", "isovalue": 0.5, "grid": [64, 64, 64],
 //    "vertices": V, "triangles": T, "tetrahedra": 0,
+//    adaptive only: "band": [lo, hi], "min_component", "max_box", "ratio",
+//                   "cleanup_vertices", "boxes", "balanced_boxes", "elements",
+//                   "all_elements", "hanging_moved", "refinements",
 //    "topology": {"components", "euler", "euler_per_component": [...],
 //                 "boundary_edges", "border_boundary_edges", "nonmanifold_edges",
 //                 "orientation_consistent",
 //                 4D only: "boundary_faces", "border_boundary_faces", "nonmanifold_faces"},
 //    "seconds": {"load", <pipeline stages>, "total", ...}}
+//
+// The adaptive stages are "cleanup", "flags", "partition", "conform" and
+// "extract"; full resolution has one, "extract". `boxes` counts the initial
+// partition, `elements` the contracted elements that can carry surface,
+// `hanging_moved` the distinct vertices moved, `refinements` the boxes
+// halved by the topology fix (conform.h).
 //
 // `boundary_edges` counts boundary faces that are not on the grid border
 // (cracks). In 4D the codimension-1 faces of the tetrahedra are triangles:
@@ -33,6 +42,7 @@ struct ExtractStats {
   std::vector<int64_t> grid;
   int64_t vertices = 0;
   int64_t simplices = 0;
+  std::optional<AdaptiveCounts> adaptive;  // mode "adaptive" only
   std::optional<MeshTopology> topology;
   StageSeconds seconds;  // written in order
 };

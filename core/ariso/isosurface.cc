@@ -1,41 +1,74 @@
 #include "ariso/isosurface.h"
 
-#include <chrono>
 #include <cmath>
 
+#include "absl/strings/str_cat.h"
 #include "ariso/extract_full.h"
 #include "ariso/sign_labels.h"
 #include "ariso/status_macros.h"
 
 namespace ariso {
-namespace {
 
-class Stopwatch {
- public:
-  double Lap() {
-    const auto now = std::chrono::steady_clock::now();
-    const double s = std::chrono::duration<double>(now - last_).count();
-    last_ = now;
-    return s;
+template <int D>
+absl::StatusOr<PartitionOptions<D>> PartitionOptionsOf(const IsosurfaceRequest& request) {
+  PartitionOptions<D> options{.max_box = request.max_box, .ratio = request.ratio};
+  if (!request.roi_lo.empty() || !request.roi_hi.empty()) {
+    if (request.roi_lo.size() != D || request.roi_hi.size() != D) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("the region of interest of a ", D, "D volume needs ", D, " coordinates per corner"));
+    }
+    Box<D> roi;
+    for (int a = 0; a < D; ++a) {
+      const auto clamp = [](int64_t v) {
+        return static_cast<int32_t>(std::clamp<int64_t>(v, -1, std::numeric_limits<int32_t>::max()));
+      };
+      roi.lo[a] = clamp(request.roi_lo[static_cast<size_t>(a)]);
+      roi.hi[a] = clamp(request.roi_hi[static_cast<size_t>(a)]);
+    }
+    options.roi = roi;
   }
-
- private:
-  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
-};
-
-}  // namespace
+  return options;
+}
 
 template <int D>
 absl::StatusOr<Isosurface<D>> ExtractIsosurface(const Grid<D>& grid, const IsosurfaceRequest& request,
                                                 const Monitor* monitor) {
   if (!std::isfinite(request.isovalue)) return absl::InvalidArgumentError("the isovalue must be a finite number");
   Isosurface<D> result;
-  Stopwatch watch;
-  const SignLabels<D> labels = ComputeSignLabels(grid, request.isovalue, monitor);
-  if (monitor != nullptr && monitor->Cancelled()) return absl::CancelledError("extraction cancelled");
-  ARISO_ASSIGN_OR_RETURN(result.mesh,
-                         ExtractFull(grid, labels, request.isovalue, {.normals = request.normals}, monitor));
-  result.seconds.emplace_back("extract", watch.Lap());
+  if (request.full) {
+    Stopwatch watch;
+    const SignLabels<D> labels = ComputeSignLabels(grid, request.isovalue, monitor);
+    if (monitor != nullptr && monitor->Cancelled()) return absl::CancelledError("extraction cancelled");
+    ARISO_ASSIGN_OR_RETURN(result.mesh,
+                           ExtractFull(grid, labels, request.isovalue, {.normals = request.normals}, monitor));
+    result.seconds.emplace_back("extract", watch.Lap());
+    return result;
+  }
+  const Band band = request.band.value_or(Band::Of(request.isovalue));
+  ARISO_RETURN_IF_ERROR(CheckBand(band));
+  if (!band.Contains(request.isovalue)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("the isovalue ", request.isovalue, " lies outside the band [", band.lo, ", ", band.hi, "]"));
+  }
+  ARISO_ASSIGN_OR_RETURN(const PartitionOptions<D> options, PartitionOptionsOf<D>(request));
+  ARISO_RETURN_IF_ERROR(CheckPartitionOptions<D>(grid.dims, options));
+  ARISO_ASSIGN_OR_RETURN(const BandFlags<D> flags,
+                         PrepareBand(grid, band, request.min_component, &result.seconds, monitor));
+  ARISO_ASSIGN_OR_RETURN(const AdaptiveMesh<D> elements, PreparePartition(flags, options, &result.seconds, monitor));
+  ARISO_ASSIGN_OR_RETURN(result.mesh, ExtractAdaptive(grid, flags, elements, request.isovalue,
+                                                      {.normals = request.normals}, &result.seconds, monitor));
+  AdaptiveCounts& counts = result.adaptive.emplace();
+  counts.band = band;
+  counts.min_component = request.min_component;
+  counts.max_box = request.max_box;
+  counts.ratio = request.ratio;
+  counts.overlay_vertices = static_cast<int64_t>(flags.overlay.size());
+  counts.boxes = elements.boxes;
+  counts.balanced_boxes = elements.mesh.balanced_boxes;
+  counts.elements = static_cast<int64_t>(elements.mesh.elements.corners.size());
+  counts.all_elements = elements.mesh.pieces;
+  counts.hanging_moved = elements.mesh.hanging_moved;
+  counts.refinements = elements.mesh.refinements;
   return result;
 }
 
@@ -43,5 +76,7 @@ template absl::StatusOr<Isosurface<3>> ExtractIsosurface<3>(const Grid<3>&, cons
                                                             const Monitor*);
 template absl::StatusOr<Isosurface<4>> ExtractIsosurface<4>(const Grid<4>&, const IsosurfaceRequest&,
                                                             const Monitor*);
+template absl::StatusOr<PartitionOptions<3>> PartitionOptionsOf<3>(const IsosurfaceRequest&);
+template absl::StatusOr<PartitionOptions<4>> PartitionOptionsOf<4>(const IsosurfaceRequest&);
 
 }  // namespace ariso

@@ -2,7 +2,10 @@
 #include <chrono>
 #include <cstdio>
 
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_split.h"
+#include "ariso/status_macros.h"
 #include "ariso/draco_codec.h"
 #include "ariso/extract_stats.h"
 #include "ariso/isosurface.h"
@@ -21,12 +24,47 @@ struct ExtractArgs {
   std::optional<double> iso;
   bool full = false;
   bool normals = false;
+  std::string band;
+  std::string roi;
+  int64_t min_component = 0;
+  int max_box = 8;
+  int ratio = 4;
   std::string out;
   std::string stats;
   int threads = 0;
   int draco_bits = 14;
   int draco_speed = 5;
 };
+
+// "LO:HI".
+absl::StatusOr<Band> ParseBand(const std::string& text) {
+  const std::vector<std::string> parts = absl::StrSplit(text, ':');
+  Band band;
+  if (parts.size() != 2 || !absl::SimpleAtod(parts[0], &band.lo) || !absl::SimpleAtod(parts[1], &band.hi)) {
+    return absl::InvalidArgumentError(absl::StrCat("--band wants LO:HI (two numbers), not '", text, "'"));
+  }
+  ARISO_RETURN_IF_ERROR(CheckBand(band));
+  return band;
+}
+
+// "X0,Y0,Z0[,T0]:X1,Y1,Z1[,T1]".
+absl::StatusOr<std::pair<std::vector<int64_t>, std::vector<int64_t>>> ParseRoi(const std::string& text) {
+  const std::vector<std::string> corners = absl::StrSplit(text, ':');
+  std::pair<std::vector<int64_t>, std::vector<int64_t>> roi;
+  bool ok = corners.size() == 2;
+  for (size_t c = 0; ok && c < 2; ++c) {
+    for (const absl::string_view v : absl::StrSplit(corners[c], ',')) {
+      int64_t x = 0;
+      ok &= absl::SimpleAtoi(v, &x);
+      (c == 0 ? roi.first : roi.second).push_back(x);
+    }
+  }
+  if (!ok || roi.first.size() != roi.second.size()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--roi wants X0,Y0,Z0[,T0]:X1,Y1,Z1[,T1] (grid vertex coordinates), not '", text, "'"));
+  }
+  return roi;
+}
 
 double Seconds(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
@@ -38,9 +76,25 @@ int Run(const Grid<D>& grid, const ExtractArgs& args, double isovalue, double lo
   IsosurfaceRequest request;
   request.isovalue = isovalue;
   request.normals = args.normals;
+  request.full = args.full;
+  request.min_component = args.min_component;
+  request.max_box = args.max_box;
+  request.ratio = args.ratio;
+  if (!args.band.empty()) {
+    auto band = ParseBand(args.band);
+    if (!band.ok()) return Fail(band.status());
+    request.band = *band;
+  }
+  if (!args.roi.empty()) {
+    auto roi = ParseRoi(args.roi);
+    if (!roi.ok()) return Fail(roi.status());
+    request.roi_lo = roi->first;
+    request.roi_hi = roi->second;
+  }
   auto iso = ExtractIsosurface(grid, request, &progress);
   if (!iso.ok()) return Fail(iso.status());
-  ExtractStats stats = MakeExtractStats(iso->mesh, isovalue, "full");
+  ExtractStats stats = MakeExtractStats(iso->mesh, isovalue, args.full ? "full" : "adaptive");
+  stats.adaptive = iso->adaptive;
   stats.seconds.emplace_back("load", load_seconds);
   double extract_seconds = 0;
   for (const auto& stage : iso->seconds) {
@@ -95,7 +149,24 @@ Command AddExtract(CLI::App& app) {
   sub->add_option("--iso", args->iso,
                   "Isovalue: vertices with larger values are inside (+). Required for files; synthetic volumes "
                   "default to their own isovalue");
-  sub->add_flag("--full", args->full, "Full resolution: one patch per grid cube (currently the only mode)");
+  sub->add_flag("--full", args->full,
+                "Full resolution: one patch per grid cube. Default: adaptive resolution (DESIGN.md §2): merged "
+                "monotonic boxes, crack-free, and without --band/--min-component the same topology");
+  sub->add_option("--band", args->band,
+                  "Monotonicity band LO:HI around the isovalue (which must lie inside): coarser, may simplify "
+                  "topology; one partition serves every isovalue in the band");
+  sub->add_option("--max-box", args->max_box, "Largest box side in voxels, a power of two up to 32")
+      ->capture_default_str();
+  sub->add_option("--ratio", args->ratio, "Largest ratio between the sides of a box")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1 << 20));
+  sub->add_option("--min-component", args->min_component,
+                  "Cleanup: connected + and - regions with fewer vertices change sign (0: none)")
+      ->capture_default_str()
+      ->check(CLI::Range(int64_t{0}, int64_t{1} << 40));
+  sub->add_option("--roi", args->roi,
+                  "Region of interest X0,Y0,Z0[,T0]:X1,Y1,Z1[,T1] in grid vertex coordinates, kept at full "
+                  "resolution");
   sub->add_flag("--normals", args->normals, "Add vertex normals from the field's gradient");
   sub->add_option("--out", args->out,
                   "Mesh file: .ply .obj .drc .vtk for 3D; .vtk (tetrahedra, 4th coordinate as point scalar w) for 4D");

@@ -26,7 +26,7 @@ TEST_P(RealDataExtract, ManifoldCrackFreeAndOriented) {
     SCOPED_TRACE(::testing::Message() << c.file << " at " << iso);
     std::visit(
         [&](const auto& g) {
-          auto result = ExtractIsosurface(g, {.isovalue = iso});
+          auto result = ExtractIsosurface(g, {.isovalue = iso, .full = true});
           ASSERT_TRUE(result.ok()) << result.status();
           const MeshTopology t = AnalyzeMesh(result->mesh);
           EXPECT_GT(t.simplices, 1000);

@@ -16,7 +16,7 @@ namespace {
 
 template <int D>
 MeshTopology Topology(const Grid<D>& g, double iso) {
-  auto result = ExtractIsosurface(g, {.isovalue = iso});
+  auto result = ExtractIsosurface(g, {.isovalue = iso, .full = true});
   EXPECT_TRUE(result.ok()) << result.status();
   return AnalyzeMesh(result->mesh);
 }

@@ -1,0 +1,64 @@
+#include "ariso/adaptive.h"
+
+#include "absl/strings/str_cat.h"
+#include "ariso/cleanup.h"
+#include "ariso/status_macros.h"
+
+namespace ariso {
+
+template <int D>
+absl::StatusOr<BandFlags<D>> PrepareBand(const Grid<D>& grid, const Band& band, int64_t min_component,
+                                         StageSeconds* seconds, const Monitor* monitor) {
+  ARISO_RETURN_IF_ERROR(CheckBand(band));
+  Stopwatch watch;
+  ARISO_ASSIGN_OR_RETURN(ValueOverlay overlay, RemoveSmallComponents(grid, band, min_component, monitor));
+  seconds->emplace_back("cleanup", watch.Lap());
+  BandFlags<D> flags = ComputeBandFlags(grid, band, min_component, std::move(overlay), monitor);
+  if (monitor != nullptr && monitor->Cancelled()) return absl::CancelledError("cancelled");
+  seconds->emplace_back("flags", watch.Lap());
+  return flags;
+}
+
+template <int D>
+absl::StatusOr<AdaptiveMesh<D>> PreparePartition(const BandFlags<D>& flags, const PartitionOptions<D>& options,
+                                                 StageSeconds* seconds, const Monitor* monitor) {
+  Stopwatch watch;
+  AdaptiveMesh<D> out;
+  out.options = options;
+  ARISO_ASSIGN_OR_RETURN(const Partition<D> partition, ComputePartition(flags, options, monitor));
+  out.boxes = static_cast<int64_t>(partition.boxes.size());
+  seconds->emplace_back("partition", watch.Lap());
+  ARISO_ASSIGN_OR_RETURN(out.mesh, Conform(partition, flags, monitor));
+  seconds->emplace_back("conform", watch.Lap());
+  return out;
+}
+
+template <int D>
+absl::StatusOr<Mesh<D>> ExtractAdaptive(const Grid<D>& grid, const BandFlags<D>& flags,
+                                        const AdaptiveMesh<D>& elements, double isovalue,
+                                        const ElementExtractOptions& options, StageSeconds* seconds,
+                                        const Monitor* monitor) {
+  if (!flags.band.Contains(isovalue)) {
+    return absl::InvalidArgumentError(absl::StrCat("the isovalue ", isovalue, " lies outside the band [",
+                                                   flags.band.lo, ", ", flags.band.hi, "]"));
+  }
+  Stopwatch watch;
+  ARISO_ASSIGN_OR_RETURN(Mesh<D> mesh,
+                         ExtractElements(grid, flags.overlay, elements.mesh.elements, isovalue, options, monitor));
+  seconds->emplace_back("extract", watch.Lap());
+  return mesh;
+}
+
+#define ARISO_INSTANTIATE(D)                                                                                   \
+  template absl::StatusOr<BandFlags<D>> PrepareBand<D>(const Grid<D>&, const Band&, int64_t, StageSeconds*,    \
+                                                       const Monitor*);                                        \
+  template absl::StatusOr<AdaptiveMesh<D>> PreparePartition<D>(const BandFlags<D>&, const PartitionOptions<D>&, \
+                                                               StageSeconds*, const Monitor*);                 \
+  template absl::StatusOr<Mesh<D>> ExtractAdaptive<D>(const Grid<D>&, const BandFlags<D>&,                    \
+                                                      const AdaptiveMesh<D>&, double,                          \
+                                                      const ElementExtractOptions&, StageSeconds*, const Monitor*);
+ARISO_INSTANTIATE(3)
+ARISO_INSTANTIATE(4)
+#undef ARISO_INSTANTIATE
+
+}  // namespace ariso

@@ -1,0 +1,128 @@
+#include "ariso/balance.h"
+
+#include <deque>
+
+#include "ariso/box_index.h"
+
+namespace ariso {
+namespace {
+
+// The axis along which P must be halved because of its neighbour Q, or -1.
+template <int D>
+int AxisToSplit(const Box<D>& p, const Box<D>& q) {
+  std::array<bool, D> touch{};
+  int p_larger = -1;
+  bool q_larger = false;
+  for (int a = 0; a < D; ++a) {
+    touch[a] = p.hi[a] == q.lo[a] || q.hi[a] == p.lo[a];
+    if (touch[a]) continue;
+    if (p.size(a) > q.size(a) && p_larger < 0) p_larger = a;
+    q_larger |= q.size(a) > p.size(a);
+  }
+  // Partial overlap: the contact is a face of neither box.
+  if (p_larger >= 0 && q_larger) return p_larger;
+  // An edge of P along a properly containing an edge of Q more than twice shorter.
+  for (int a = 0; a < D; ++a) {
+    if (touch[a] || p.size(a) <= 2 * q.size(a)) continue;
+    bool on_edge_line = true;
+    for (int b = 0; b < D && on_edge_line; ++b) {
+      if (b == a) continue;
+      on_edge_line = p.lo[b] == q.lo[b] || p.lo[b] == q.hi[b] || p.hi[b] == q.lo[b] || p.hi[b] == q.hi[b];
+    }
+    if (on_edge_line) return a;
+  }
+  return -1;
+}
+
+// Distinct boxes other than `self` owning a cube next to `box` (sharing at
+// least a vertex with it).
+template <int D>
+void Neighbours(const BoxIndex<D>& index, const Box<D>& box, int32_t self, std::vector<int32_t>& out) {
+  out.clear();
+  Coord<D> c{};
+  for (int a = 0; a < D; ++a) c[a] = box.lo[a] - 1;
+  while (true) {
+    bool inside = true;
+    for (int a = 0; a < D && inside; ++a) inside = c[a] >= box.lo[a] && c[a] < box.hi[a];
+    if (!inside) {
+      const int32_t id = index.Owner(c);
+      if (id >= 0 && id != self) out.push_back(id);
+    }
+    int a = 0;
+    while (a < D && c[a] == box.hi[a]) {
+      c[a] = box.lo[a] - 1;
+      ++a;
+    }
+    if (a == D) break;
+    // Jump over the interior of the box along axis 0.
+    if (a == 0 && c[0] == box.lo[0] - 1) {
+      bool interior_row = true;
+      for (int b = 1; b < D && interior_row; ++b) interior_row = c[b] >= box.lo[b] && c[b] < box.hi[b];
+      if (interior_row) {
+        c[0] = box.hi[0];
+        continue;
+      }
+    }
+    ++c[a];
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+}
+
+}  // namespace
+
+template <int D>
+absl::StatusOr<Partition<D>> Balance(const Partition<D>& partition, const Monitor* monitor) {
+  std::vector<Box<D>> boxes = partition.boxes;
+  std::vector<uint8_t> alive(boxes.size(), 1), queued(boxes.size(), 1);
+  BoxIndex<D> index(partition.dims);
+  for (size_t i = 0; i < boxes.size(); ++i) index.Assign(boxes[i], static_cast<int32_t>(i));
+  std::deque<int32_t> queue(boxes.size());
+  for (size_t i = 0; i < boxes.size(); ++i) queue[i] = static_cast<int32_t>(i);
+  std::vector<int32_t> neighbours;
+  int64_t steps = 0;
+  auto push = [&](int32_t id) {
+    if (alive[static_cast<size_t>(id)] && !queued[static_cast<size_t>(id)]) {
+      queued[static_cast<size_t>(id)] = 1;
+      queue.push_back(id);
+    }
+  };
+  while (!queue.empty()) {
+    if ((++steps & 0xFFFF) == 0 && monitor != nullptr && monitor->Cancelled()) {
+      return absl::CancelledError("balancing cancelled");
+    }
+    const int32_t id = queue.front();
+    queue.pop_front();
+    queued[static_cast<size_t>(id)] = 0;
+    if (!alive[static_cast<size_t>(id)]) continue;
+    const Box<D> box = boxes[static_cast<size_t>(id)];
+    Neighbours(index, box, id, neighbours);
+    int axis = -1;
+    for (int32_t n : neighbours) {
+      axis = AxisToSplit(box, boxes[static_cast<size_t>(n)]);
+      if (axis >= 0) break;
+    }
+    if (axis < 0) continue;
+    alive[static_cast<size_t>(id)] = 0;
+    for (const Box<D>& half : box.Halves(axis)) {
+      const auto half_id = static_cast<int32_t>(boxes.size());
+      boxes.push_back(half);
+      alive.push_back(1);
+      queued.push_back(0);
+      index.Assign(half, half_id);
+      push(half_id);
+    }
+    for (int32_t n : neighbours) push(n);
+  }
+  Partition<D> out;
+  out.dims = partition.dims;
+  for (size_t i = 0; i < boxes.size(); ++i) {
+    if (alive[i]) out.boxes.push_back(boxes[i]);
+  }
+  return out;
+}
+
+template absl::StatusOr<Partition<3>> Balance<3>(const Partition<3>&, const Monitor*);
+template absl::StatusOr<Partition<4>> Balance<4>(const Partition<4>&, const Monitor*);
+
+}  // namespace ariso

@@ -1,0 +1,81 @@
+// Boxes and box partitions of a grid (DESIGN.md §2.2-2.3), shared by the
+// partition, the conforming steps and their tests.
+//
+// A Box<D> is an axis-parallel union of grid cubes given by the integer
+// vertex coordinates of its lowest and highest corners, lo[a] < hi[a]. The
+// partitions built by ariso hold dyadic boxes: along each axis the size is a
+// power of two 2^k and lo is a multiple of 2^k. A Partition<D> covers every
+// cube of a grid with `dims` vertices exactly once.
+//
+// Cost: 8*D bytes per box (24 in 3D, 32 in 4D).
+//
+//   Box<3> b{{0, 0, 0}, {4, 2, 2}};          // 4 x 2 x 2 cubes
+//   int64_t n = b.num_cubes();               // 16
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace ariso {
+
+template <int D>
+using Coord = std::array<int32_t, D>;
+
+template <int D>
+struct Box {
+  Coord<D> lo{};
+  Coord<D> hi{};
+
+  int32_t size(int a) const { return hi[a] - lo[a]; }
+  int64_t num_cubes() const {
+    int64_t n = 1;
+    for (int a = 0; a < D; ++a) n *= size(a);
+    return n;
+  }
+  bool is_unit() const { return num_cubes() == 1; }
+  // Corner c: bit a of c picks hi (1) or lo (0) along axis a.
+  Coord<D> corner(int c) const {
+    Coord<D> p{};
+    for (int a = 0; a < D; ++a) p[a] = (c >> a & 1) ? hi[a] : lo[a];
+    return p;
+  }
+  // The two halves along `a` (size(a) must be even).
+  std::array<Box, 2> Halves(int a) const {
+    Box low = *this, high = *this;
+    low.hi[a] = high.lo[a] = lo[a] + size(a) / 2;
+    return {low, high};
+  }
+  // True when the open boxes intersect (they share at least one cube).
+  bool Overlaps(const Box& o) const {
+    for (int a = 0; a < D; ++a) {
+      if (lo[a] >= o.hi[a] || o.lo[a] >= hi[a]) return false;
+    }
+    return true;
+  }
+  bool operator==(const Box&) const = default;
+};
+
+// Appends the 2^popcount(axes) pieces of `box` halved along every axis in
+// the bit set `axes` (each of those sides must be even), low pieces first.
+template <int D>
+void AppendPieces(const Box<D>& box, unsigned axes, std::vector<Box<D>>& out) {
+  for (unsigned pick = 0; pick < (1u << D); ++pick) {
+    if ((pick & ~axes) != 0) continue;
+    Box<D> piece = box;
+    for (int a = 0; a < D; ++a) {
+      if (axes >> a & 1) (pick >> a & 1 ? piece.lo[a] : piece.hi[a]) = box.lo[a] + box.size(a) / 2;
+    }
+    out.push_back(piece);
+  }
+}
+
+template <int D>
+struct Partition {
+  std::array<int64_t, D> dims{};  // grid vertex counts
+  std::vector<Box<D>> boxes;
+  size_t memory_bytes() const { return boxes.size() * sizeof(Box<D>); }
+};
+
+}  // namespace ariso

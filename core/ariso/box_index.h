@@ -1,0 +1,86 @@
+// Point location in a box partition: which box owns each grid cube. Used by
+// the conforming steps (balance, preprocess split, contraction) to find a
+// box's neighbours and the boxes around a vertex.
+//
+// Cost: 4 bytes per grid cube while a conforming step runs (never cached).
+//
+//   BoxIndex<3> index(partition.dims);
+//   for (int32_t id = 0; id < n; ++id) index.Assign(boxes[id], id);
+//   int32_t owner = index.Owner({3, 4, 5});   // -1 outside the grid
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "ariso/box.h"
+
+namespace ariso {
+
+template <int D>
+class BoxIndex {
+ public:
+  explicit BoxIndex(const std::array<int64_t, D>& dims) {
+    int64_t n = 1;
+    for (int a = 0; a < D; ++a) {
+      cubes_[a] = std::max<int64_t>(dims[a] - 1, 0);
+      stride_[a] = n;
+      n *= cubes_[a];
+    }
+    owner_.assign(static_cast<size_t>(n), -1);
+  }
+
+  void Assign(const Box<D>& box, int32_t id) {
+    Coord<D> c = box.lo;
+    while (true) {
+      owner_[static_cast<size_t>(Linear(c))] = id;
+      int a = 0;
+      while (a < D && c[a] + 1 == box.hi[a]) {
+        c[a] = box.lo[a];
+        ++a;
+      }
+      if (a == D) return;
+      ++c[a];
+    }
+  }
+  // Owner of the cube whose lowest vertex is `c`, or -1 outside the grid.
+  int32_t Owner(const Coord<D>& c) const {
+    for (int a = 0; a < D; ++a) {
+      if (c[a] < 0 || c[a] >= cubes_[a]) return -1;
+    }
+    return owner_[static_cast<size_t>(Linear(c))];
+  }
+  // The distinct boxes having vertex v in their closure (up to 2^D), in
+  // increasing id order; returns their count.
+  int BoxesAt(const Coord<D>& v, std::array<int32_t, (1 << D)>& out) const {
+    int n = 0;
+    for (int d = 0; d < (1 << D); ++d) {
+      Coord<D> c = v;
+      for (int a = 0; a < D; ++a) c[a] -= d >> a & 1;
+      const int32_t id = Owner(c);
+      if (id < 0) continue;
+      // Insert in order, skipping duplicates (n <= 2^D: a linear scan is best).
+      int k = 0;
+      while (k < n && out[k] < id) ++k;
+      if (k < n && out[k] == id) continue;
+      for (int m = n; m > k; --m) out[m] = out[m - 1];
+      out[k] = id;
+      ++n;
+    }
+    return n;
+  }
+
+ private:
+  int64_t Linear(const Coord<D>& c) const {
+    int64_t i = 0;
+    for (int a = 0; a < D; ++a) i += c[a] * stride_[a];
+    return i;
+  }
+
+  std::array<int64_t, D> cubes_{};
+  std::array<int64_t, D> stride_{};
+  std::vector<int32_t> owner_;
+};
+
+}  // namespace ariso

@@ -1,0 +1,40 @@
+// Topological cleanup (DESIGN.md §2.5, the paper's first step): small
+// connected components of `+` and of `-` vertices change sign.
+//
+// For a band [lo, hi] (lo = hi = the isovalue without a band):
+//   1. components of vertices with value > lo, joined across every cube
+//      (3^D - 1 neighbours: the convex-hull table joins all `+` corners of a
+//      cube), with fewer than `min_size` vertices get the largest value of
+//      their outside neighbours (<= lo), so they are `-` for every
+//      threshold of the band;
+//   2. then components of vertices with value <= hi, joined along grid
+//      edges (2D neighbours: the table separates `-` corners that only share
+//      a face diagonal), with fewer than `min_size` vertices get the
+//      smallest value of their outside neighbours (> hi).
+// So no `+` or `-` component smaller than `min_size` is left for any
+// isovalue in the band. The grid is untouched; the result is a sparse
+// overlay (value_overlay.h). A component without outside neighbours (the
+// whole grid) is kept.
+//
+// Cost: one bit per vertex while it runs, plus the queue of one component;
+// time linear in the vertices times the neighbour count.
+//
+//   ARISO_ASSIGN_OR_RETURN(ValueOverlay overlay, RemoveSmallComponents(grid, {1000, 1200}, 100));
+#pragma once
+
+#include <cstdint>
+
+#include "absl/status/statusor.h"
+#include "ariso/band.h"
+#include "ariso/grid.h"
+#include "ariso/monitor.h"
+#include "ariso/value_overlay.h"
+
+namespace ariso {
+
+// `min_size` <= 1 returns an empty overlay. Errors: Cancelled.
+template <int D>
+absl::StatusOr<ValueOverlay> RemoveSmallComponents(const Grid<D>& grid, const Band& band, int64_t min_size,
+                                                   const Monitor* monitor = nullptr);
+
+}  // namespace ariso

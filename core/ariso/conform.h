@@ -1,0 +1,54 @@
+// From a box partition to a crack-free mesh of elements (DESIGN.md §2.3 and
+// §2.3.1): balance (balance.h), preprocessing split (preprocess_split.h),
+// hanging-vertex contraction (contract.h), with the fix of DESIGN.md §2.3.1:
+//
+//   A move that gives a vertex's slot the sign of a vertex of the other sign
+//   can change a box's patch from a disk into something else. A move is
+//   safe when both its ends are at or below the band's lo threshold, or both
+//   above its hi threshold: then no isovalue in the band sees a sign change.
+//   (Only lo and hi would not do: a move between an in-band vertex and
+//   another can change the sign at an isovalue between them, and random
+//   fields showed non-manifold edges from that.) When any move is unsafe,
+//   each box of the balanced
+//   partition that hosted such a move is halved along the axes where the
+//   moved vertex is inside it; then balance, split and contract again, until
+//   no move is unsafe. Only halving happens, so this ends (at worst at
+//   unit cubes, where nothing hangs).
+//
+// Then the elements whose corners are all above the band's hi threshold or
+// all at or below its lo threshold are dropped: they carry no surface for
+// any isovalue in the band (the patch depends only on the corner signs).
+//
+// Memory: the kept elements (elements.h); while it runs, a BoxIndex
+// (4 bytes per cube) and the partitions.
+//
+//   ARISO_ASSIGN_OR_RETURN(ConformedMesh<3> mesh, Conform(partition, flags));
+#pragma once
+
+#include <cstdint>
+
+#include "absl/status/statusor.h"
+#include "ariso/band_flags.h"
+#include "ariso/box.h"
+#include "ariso/elements.h"
+#include "ariso/monitor.h"
+
+namespace ariso {
+
+template <int D>
+struct ConformedMesh {
+  Elements<D> elements;       // the elements that can carry surface
+  int64_t balanced_boxes = 0;  // boxes after the last balance
+  int64_t pieces = 0;          // boxes after the preprocessing split (all elements)
+  int64_t hanging_moved = 0;   // distinct vertices moved by the contraction
+  int64_t refinements = 0;     // boxes halved because a move changed a sign
+  int rounds = 0;              // balance-split-contract rounds
+  size_t memory_bytes() const { return elements.memory_bytes(); }
+};
+
+// Errors: Cancelled.
+template <int D>
+absl::StatusOr<ConformedMesh<D>> Conform(const Partition<D>& partition, const BandFlags<D>& flags,
+                                         const Monitor* monitor = nullptr);
+
+}  // namespace ariso

@@ -1,0 +1,43 @@
+// Hanging-vertex contraction (DESIGN.md §2.3 step 4 and §2.3.1, the paper's
+// §5) of a split partition (preprocess_split.h).
+//
+// A vertex hangs when it lies in the interior of a face (of any dimension
+// >= 1) of some box that does not have it as a vertex. It moves to the
+// lowest-coordinate corner of the largest such face (most dimensions, then
+// most cubes; ties: the lower box index). The paper says a target never
+// hangs itself; it can (DESIGN.md §2.3.1), so moves are followed
+// transitively until the target does not hang (every coordinate only
+// decreases, so this ends). Each box becomes an element whose corner slots
+// name the final targets.
+//
+// Serial; extra memory: a BoxIndex (4 bytes per cube) plus the moves.
+//
+//   const Contraction<3> c = ContractHangingVertices(split.pieces);
+//   // c.elements.corners[k] belongs to split.pieces.boxes[k]
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "ariso/box.h"
+#include "ariso/elements.h"
+
+namespace ariso {
+
+template <int D>
+struct Move {
+  Coord<D> from;  // the hanging vertex
+  Coord<D> to;    // where it ends after every chained move
+  int32_t host;   // the box whose face held `from` (first move)
+};
+
+template <int D>
+struct Contraction {
+  Elements<D> elements;         // one per input box, in input order
+  std::vector<Move<D>> moves;   // one per moved vertex, sorted by `from` (x fastest)
+};
+
+template <int D>
+Contraction<D> ContractHangingVertices(const Partition<D>& pieces);
+
+}  // namespace ariso

@@ -1,0 +1,283 @@
+#include "ariso/monotonicity.h"
+
+#include <bit>
+
+namespace ariso {
+namespace {
+
+inline uint64_t LowBits(int k) { return k >= 64 ? ~uint64_t{0} : (uint64_t{1} << k) - 1; }
+
+// Up/down bits of one axis and threshold t (0 = lo, 1 = hi) in face flags.
+inline FaceFlags EdgeBits(bool up, bool down, int axis, int t) {
+  return (static_cast<FaceFlags>(up) | static_cast<FaceFlags>(down) << 1) << (4 * axis + 2 * t);
+}
+
+// 64 labels of global row `row` starting at x.
+template <int D>
+uint64_t Window(const SignLabels<D>& labels, int64_t row, int64_t x) {
+  const uint64_t* r = labels.row(row);
+  const int64_t w = x / 64, off = x % 64;
+  uint64_t word = r[w] >> off;
+  if (off != 0 && w + 1 < labels.words_per_row) word |= r[w + 1] << (64 - off);
+  return word;
+}
+
+}  // namespace
+
+template <int D>
+void BlockMonotonicity<D>::Load(const BandFlags<D>& flags, const Coord<D>& origin, int block) {
+  origin_ = origin;
+  block_ = block;
+  levels_ = std::countr_zero(static_cast<unsigned>(block));
+  for (int a = 0; a < D; ++a) {
+    extent_[a] = static_cast<int>(std::min<int64_t>(block, flags.lo.dims[a] - 1 - origin[a]));
+  }
+  int rows = 1;
+  for (int a = 1; a < D; ++a) {
+    row_stride_[a] = rows;
+    rows *= extent_[a] + 1;
+  }
+  // The block's x-rows as words, for both thresholds.
+  const SignLabels<D>* labels[2] = {&flags.lo, &flags.labels_hi()};
+  for (int t = 0; t < 2; ++t) {
+    words_[t].resize(static_cast<size_t>(rows));
+    for (int r = 0; r < rows; ++r) {
+      std::array<int64_t, D - 1> q{};
+      int rest = r;
+      for (int a = 1; a < D; ++a) {
+        q[a - 1] = origin[a] + rest % (extent_[a] + 1);
+        rest /= extent_[a] + 1;
+      }
+      words_[t][static_cast<size_t>(r)] = Window(*labels[t], labels[t]->RowIndex(q), origin[0]);
+    }
+  }
+
+  per_axis_ = 2 * block - 1;
+  level_offset_[0] = 0;
+  for (int l = 1; l <= levels_; ++l) level_offset_[l] = level_offset_[l - 1] + (block >> (l - 1));
+  size_t entries = 1;
+  for (int a = 0; a < D; ++a) entries *= static_cast<size_t>(per_axis_);
+  table_.resize(entries);  // every entry inside the grid is written below
+
+  // Unit cubes: the OR over their edges, a cube row at a time.
+  const uint64_t cube_mask = LowBits(extent_[0]);
+  int cube_rows = 1;
+  for (int a = 1; a < D; ++a) cube_rows *= extent_[a];
+  for (int cr = 0; cr < cube_rows; ++cr) {
+    std::array<int, D> c{};
+    int rest = cr, row = 0;
+    for (int a = 1; a < D; ++a) {
+      c[a] = rest % extent_[a];
+      rest /= extent_[a];
+      row += c[a] * row_stride_[a];
+    }
+    std::array<uint64_t, 4 * D> bits{};  // [4a + 2t + down]
+    for (int t = 0; t < 2; ++t) {
+      for (int j = 0; j < (1 << (D - 1)); ++j) {
+        int r = row;
+        for (int a = 1; a < D; ++a) r += (j >> (a - 1) & 1) * row_stride_[a];
+        const uint64_t s = words_[t][static_cast<size_t>(r)], n = s >> 1;
+        bits[2 * t] |= ~s & n;
+        bits[2 * t + 1] |= s & ~n;
+        for (int a = 1; a < D; ++a) {
+          if (j >> (a - 1) & 1) continue;
+          const uint64_t s2 = words_[t][static_cast<size_t>(r + row_stride_[a])];
+          const uint64_t up = ~s & s2, down = s & ~s2;
+          bits[4 * a + 2 * t] |= up | up >> 1;
+          bits[4 * a + 2 * t + 1] |= down | down >> 1;
+        }
+      }
+    }
+    for (auto& b : bits) b &= cube_mask;
+    size_t base = 0, step = 1;
+    for (int a = 0; a < D; ++a) {
+      base += static_cast<size_t>(c[a]) * step;
+      step *= static_cast<size_t>(per_axis_);
+    }
+    for (int x = 0; x < extent_[0]; ++x) {
+      FaceFlags f = 0;
+      for (int k = 0; k < 4 * D; ++k) f |= static_cast<FaceFlags>(bits[k] >> x & 1) << k;
+      table_[base + static_cast<size_t>(x)] = f;
+    }
+  }
+
+  // Every larger dyadic box: the OR of its halves along its first axis of size > 1.
+  std::array<int, D> level{};
+  while (true) {
+    int a0 = 0;
+    while (a0 < D && level[a0] == 0) ++a0;
+    if (a0 < D) {
+      std::array<int, D> count{}, p{};
+      int total = 1;
+      for (int a = 0; a < D; ++a) {
+        count[a] = extent_[a] >> level[a];
+        total *= count[a];
+      }
+      for (int k = 0; k < total; ++k) {
+        int rest = k;
+        size_t index = 0, half = 0, step = 1;
+        for (int a = 0; a < D; ++a) {
+          p[a] = rest % count[a];
+          rest /= count[a];
+          index += static_cast<size_t>(level_offset_[level[a]] + p[a]) * step;
+          const int l = a == a0 ? level[a] - 1 : level[a];
+          const int q = a == a0 ? 2 * p[a] : p[a];
+          half += static_cast<size_t>(level_offset_[l] + q) * step;
+          step *= static_cast<size_t>(per_axis_);
+        }
+        size_t step_a0 = 1;
+        for (int a = 0; a < a0; ++a) step_a0 *= static_cast<size_t>(per_axis_);
+        table_[index] = table_[half] | table_[half + step_a0];
+      }
+    }
+    int a = 0;
+    while (a < D && level[a] == levels_) level[a++] = 0;
+    if (a == D) break;
+    ++level[a];
+  }
+}
+
+template <int D>
+size_t BlockMonotonicity<D>::TableIndex(const Box<D>& box) const {
+  size_t index = 0, step = 1;
+  for (int a = 0; a < D; ++a) {
+    const int l = std::countr_zero(static_cast<unsigned>(box.size(a)));
+    index += static_cast<size_t>(level_offset_[l] + ((box.lo[a] - origin_[a]) >> l)) * step;
+    step *= static_cast<size_t>(per_axis_);
+  }
+  return index;
+}
+
+template <int D>
+FaceFlags BlockMonotonicity<D>::ScanFlags(const std::array<int, D>& lo, const std::array<int, D>& hi) const {
+  const uint64_t edge_mask = LowBits(hi[0]) & ~LowBits(lo[0]);
+  const uint64_t vertex_mask = LowBits(hi[0] + 1) & ~LowBits(lo[0]);
+  std::array<uint64_t, 4 * D> bits{};
+  std::array<int, D> q = lo;
+  while (true) {
+    int r = 0;
+    for (int a = 1; a < D; ++a) r += q[a] * row_stride_[a];
+    for (int t = 0; t < 2; ++t) {
+      const uint64_t s = words_[t][static_cast<size_t>(r)];
+      if (hi[0] > lo[0]) {
+        const uint64_t n = s >> 1;
+        bits[2 * t] |= ~s & n & edge_mask;
+        bits[2 * t + 1] |= s & ~n & edge_mask;
+      }
+      for (int a = 1; a < D; ++a) {
+        if (q[a] >= hi[a]) continue;
+        const uint64_t s2 = words_[t][static_cast<size_t>(r + row_stride_[a])];
+        bits[4 * a + 2 * t] |= ~s & s2 & vertex_mask;
+        bits[4 * a + 2 * t + 1] |= s & ~s2 & vertex_mask;
+      }
+    }
+    int a = 1;
+    while (a < D && q[a] == hi[a]) {
+      q[a] = lo[a];
+      ++a;
+    }
+    if (a == D) break;
+    ++q[a];
+  }
+  FaceFlags f = 0;
+  for (int k = 0; k < 4 * D; ++k) f |= static_cast<FaceFlags>(bits[k] != 0) << k;
+  return f;
+}
+
+template <int D>
+bool BlockMonotonicity<D>::HasMP(const Box<D>& box) {
+  if (BoxFlags(box) == 0) return true;  // no sign change at all
+  for (int a = 0; a < D; ++a) {
+    box_lo_[a] = box.lo[a] - origin_[a];
+    box_hi_[a] = box.hi[a] - origin_[a];
+  }
+  memo_.fill(-1);
+  int full = 0;
+  for (int a = D - 1; a >= 0; --a) full = full * 3 + 2;
+  return FaceMP(full);
+}
+
+template <int D>
+bool BlockMonotonicity<D>::FaceMP(int code) {
+  if (memo_[static_cast<size_t>(code)] >= 0) return memo_[static_cast<size_t>(code)];
+  std::array<int, D> lo{}, hi{}, digit{};
+  bool all_free = true, any_free = false;
+  for (int a = 0, c = code; a < D; ++a, c /= 3) {
+    digit[a] = c % 3;
+    lo[a] = digit[a] == 1 ? box_hi_[a] : box_lo_[a];
+    hi[a] = digit[a] == 0 ? box_lo_[a] : box_hi_[a];
+    all_free &= digit[a] == 2;
+    any_free |= digit[a] == 2;
+  }
+  bool mp = !any_free;
+  if (any_free) {
+    Box<D> box;
+    for (int a = 0; a < D; ++a) {
+      box.lo[a] = lo[a] + origin_[a];
+      box.hi[a] = hi[a] + origin_[a];
+    }
+    const FaceFlags flags = all_free ? BoxFlags(box) : ScanFlags(lo, hi);
+    for (int a = 0, p = 1; a < D && !mp; ++a, p *= 3) {
+      if (digit[a] != 2 || !Monotonic(flags, a)) continue;
+      mp = flags == 0 || (FaceMP(code - 2 * p) && FaceMP(code - p));
+    }
+  }
+  memo_[static_cast<size_t>(code)] = static_cast<int8_t>(mp);
+  return mp;
+}
+
+template <int D>
+FaceFlags ReferenceFaceFlags(const BandFlags<D>& flags, const Coord<D>& lo, const Coord<D>& hi) {
+  const SignLabels<D>* labels[2] = {&flags.lo, &flags.labels_hi()};
+  auto label = [&](int t, Coord<D> p) {
+    std::array<int64_t, D - 1> q{};
+    for (int a = 1; a < D; ++a) q[a - 1] = p[a];
+    return labels[t]->Get(labels[t]->RowIndex(q), p[0]);
+  };
+  FaceFlags f = 0;
+  Coord<D> p = lo;
+  while (true) {
+    for (int a = 0; a < D; ++a) {
+      if (p[a] >= hi[a]) continue;
+      Coord<D> p1 = p;
+      ++p1[a];
+      for (int t = 0; t < 2; ++t) {
+        const bool s0 = label(t, p), s1 = label(t, p1);
+        f |= EdgeBits(!s0 && s1, s0 && !s1, a, t);
+      }
+    }
+    int a = 0;
+    while (a < D && p[a] == hi[a]) {
+      p[a] = lo[a];
+      ++a;
+    }
+    if (a == D) break;
+    ++p[a];
+  }
+  return f;
+}
+
+template <int D>
+bool ReferenceHasMP(const BandFlags<D>& flags, const Coord<D>& lo, const Coord<D>& hi) {
+  const FaceFlags f = ReferenceFaceFlags<D>(flags, lo, hi);
+  bool any_free = false;
+  for (int a = 0; a < D; ++a) {
+    if (hi[a] == lo[a]) continue;
+    any_free = true;
+    if (!Monotonic(f, a)) continue;
+    Coord<D> low_hi = hi, high_lo = lo;
+    low_hi[a] = lo[a];
+    high_lo[a] = hi[a];
+    if (ReferenceHasMP<D>(flags, lo, low_hi) && ReferenceHasMP<D>(flags, high_lo, hi)) return true;
+  }
+  return !any_free;
+}
+
+template class BlockMonotonicity<3>;
+template class BlockMonotonicity<4>;
+template FaceFlags ReferenceFaceFlags<3>(const BandFlags<3>&, const Coord<3>&, const Coord<3>&);
+template FaceFlags ReferenceFaceFlags<4>(const BandFlags<4>&, const Coord<4>&, const Coord<4>&);
+template bool ReferenceHasMP<3>(const BandFlags<3>&, const Coord<3>&, const Coord<3>&);
+template bool ReferenceHasMP<4>(const BandFlags<4>&, const Coord<4>&, const Coord<4>&);
+
+}  // namespace ariso

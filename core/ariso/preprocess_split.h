@@ -1,0 +1,31 @@
+// The preprocessing split (DESIGN.md §2.3 step 3, the paper's §5): every box
+// edge whose interior holds a vertex of a neighbour is split by the
+// hyperplane through that vertex perpendicular to the edge. In a balanced
+// partition (balance.h) such a vertex is the edge's midpoint, so a box is
+// halved along each axis that has one, into up to 2^D pieces. Afterwards no
+// vertex of the balanced partition hangs; only vertices made by the splits
+// can (contract.h moves them).
+//
+// Serial; extra memory: a BoxIndex (4 bytes per cube).
+//
+//   const SplitPartition<3> split = PreprocessSplit(balanced);
+//   // split.pieces.boxes[k] lies inside balanced.boxes[split.parent[k]]
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "ariso/box.h"
+
+namespace ariso {
+
+template <int D>
+struct SplitPartition {
+  Partition<D> pieces;
+  std::vector<int32_t> parent;  // per piece: index of its box in the input
+};
+
+template <int D>
+SplitPartition<D> PreprocessSplit(const Partition<D>& balanced);
+
+}  // namespace ariso

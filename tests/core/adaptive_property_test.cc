@@ -1,0 +1,101 @@
+// DESIGN.md §2.7 on many random fields: the adaptive isosurface is crack-free,
+// manifold and oriented, and without band or cleanup it has the topology of
+// the full-resolution one (components and Euler characteristic per
+// component). Every trial has its own seed, printed on failure; set
+// ARISO_ADAPTIVE_SEED to replay one trial, ARISO_ADAPTIVE_TRIALS to change the
+// count.
+#include <cstdlib>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "adaptive_test_util.h"
+#include "ariso/isosurface.h"
+#include "ariso/mesh_check.h"
+
+namespace ariso {
+namespace {
+
+using testing::ExpectCrackFree;
+using testing::FullTopology;
+using testing::RandomField;
+using testing::SortedEuler;
+
+struct Setting {
+  int max_box, ratio;
+};
+constexpr Setting kSettings[] = {{8, 4}, {4, 2}, {8, 1}, {16, 8}, {2, 4}};
+
+int Trials(int default_count) {
+  const char* env = std::getenv("ARISO_ADAPTIVE_TRIALS");
+  return env != nullptr ? std::atoi(env) : default_count;
+}
+
+// Runs `check(seed)` for `trials` seeds from `base`, or only $ARISO_ADAPTIVE_SEED.
+template <class F>
+void ForEachSeed(uint64_t base, int trials, F check) {
+  if (const char* env = std::getenv("ARISO_ADAPTIVE_SEED")) {
+    check(std::strtoull(env, nullptr, 10));
+    return;
+  }
+  for (int t = 0; t < trials && !::testing::Test::HasFailure(); ++t) check(base + static_cast<uint64_t>(t));
+}
+
+template <int D>
+void CheckSameTopology(uint64_t seed, int64_t max_size) {
+  std::mt19937_64 rng(seed);
+  const double noise = std::uniform_real_distribution<double>(0, 0.3)(rng);
+  const Grid<D> g = RandomField<D>(rng, 5, max_size, noise);
+  const Setting s = kSettings[seed % std::size(kSettings)];
+  const double iso = std::uniform_real_distribution<double>(-0.3, 0.3)(rng);
+  SCOPED_TRACE(::testing::Message() << "replay with ARISO_ADAPTIVE_SEED=" << seed << " (" << D << "D, iso " << iso
+                                    << ", max box " << s.max_box << ", ratio " << s.ratio << ")");
+  IsosurfaceRequest request{.isovalue = iso, .max_box = s.max_box, .ratio = s.ratio};
+  auto adaptive = ExtractIsosurface(g, request);
+  ASSERT_TRUE(adaptive.ok()) << adaptive.status();
+  const MeshTopology a = AnalyzeMesh(adaptive->mesh);
+  const MeshTopology f = FullTopology(g, iso);
+  ExpectCrackFree(a);
+  EXPECT_EQ(a.components, f.components);
+  EXPECT_EQ(SortedEuler(a), SortedEuler(f));
+  EXPECT_LE(a.simplices, f.simplices);
+}
+
+template <int D>
+void CheckBandCrackFree(uint64_t seed, int64_t max_size) {
+  std::mt19937_64 rng(seed);
+  const double noise = std::uniform_real_distribution<double>(0, 0.3)(rng);
+  const Grid<D> g = RandomField<D>(rng, 5, max_size, noise);
+  const Setting s = kSettings[seed % std::size(kSettings)];
+  const double iso = std::uniform_real_distribution<double>(-0.3, 0.3)(rng);
+  const double below = std::uniform_real_distribution<double>(0, 0.3)(rng);
+  const double above = std::uniform_real_distribution<double>(0, 0.3)(rng);
+  const int64_t cleanup = std::uniform_int_distribution<int64_t>(0, 40)(rng);
+  SCOPED_TRACE(::testing::Message() << "replay with ARISO_ADAPTIVE_SEED=" << seed << " (" << D << "D, iso " << iso
+                                    << ", band " << iso - below << ":" << iso + above << ", cleanup " << cleanup
+                                    << ", max box " << s.max_box << ", ratio " << s.ratio << ")");
+  IsosurfaceRequest request{.isovalue = iso,
+                            .band = Band{iso - below, iso + above},
+                            .min_component = cleanup,
+                            .max_box = s.max_box,
+                            .ratio = s.ratio};
+  auto adaptive = ExtractIsosurface(g, request);
+  ASSERT_TRUE(adaptive.ok()) << adaptive.status();
+  ExpectCrackFree(AnalyzeMesh(adaptive->mesh));
+}
+
+TEST(AdaptiveProperty, SameTopologyAsFullResolution3D) {
+  ForEachSeed(1000000, Trials(10000), [](uint64_t seed) { CheckSameTopology<3>(seed, 33); });
+}
+TEST(AdaptiveProperty, SameTopologyAsFullResolution4D) {
+  ForEachSeed(2000000, Trials(1000), [](uint64_t seed) { CheckSameTopology<4>(seed, 9); });
+}
+TEST(AdaptiveProperty, BandAndCleanupStayCrackFree3D) {
+  ForEachSeed(3000000, Trials(2000), [](uint64_t seed) { CheckBandCrackFree<3>(seed, 33); });
+}
+TEST(AdaptiveProperty, BandAndCleanupStayCrackFree4D) {
+  ForEachSeed(4000000, Trials(300), [](uint64_t seed) { CheckBandCrackFree<4>(seed, 9); });
+}
+
+}  // namespace
+}  // namespace ariso

@@ -1,0 +1,76 @@
+// Random fields and topology comparisons for the adaptive tests.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "ariso/grid.h"
+#include "ariso/isosurface.h"
+#include "ariso/mesh_check.h"
+
+namespace ariso::testing {
+
+// A smooth random field (a few Gaussian blobs of both signs) plus uniform
+// noise of amplitude `noise`, sizes in [min_size, max_size] per axis.
+template <int D>
+Grid<D> RandomField(std::mt19937_64& rng, int64_t min_size, int64_t max_size, double noise) {
+  std::array<int64_t, D> dims{};
+  for (auto& d : dims) d = std::uniform_int_distribution<int64_t>(min_size, max_size)(rng);
+  int64_t n = 1;
+  for (auto d : dims) n *= d;
+  struct Blob {
+    std::array<double, D> c;
+    double r, w;
+  };
+  std::vector<Blob> blobs(std::uniform_int_distribution<int>(1, 5)(rng));
+  for (auto& b : blobs) {
+    for (int a = 0; a < D; ++a) b.c[a] = std::uniform_real_distribution<double>(0, static_cast<double>(dims[a] - 1))(rng);
+    b.r = std::uniform_real_distribution<double>(1.5, 0.4 * static_cast<double>(*std::max_element(dims.begin(), dims.end())))(rng);
+    b.w = std::uniform_real_distribution<double>(-1, 1)(rng);
+  }
+  std::uniform_real_distribution<double> u(-noise, noise);
+  std::vector<float> v(static_cast<size_t>(n));
+  for (int64_t i = 0; i < n; ++i) {
+    int64_t rest = i;
+    std::array<double, D> p{};
+    for (int a = 0; a < D; ++a) {
+      p[a] = static_cast<double>(rest % dims[a]);
+      rest /= dims[a];
+    }
+    double f = 0;
+    for (const auto& b : blobs) {
+      double r2 = 0;
+      for (int a = 0; a < D; ++a) r2 += (p[a] - b.c[a]) * (p[a] - b.c[a]);
+      f += b.w * std::exp(-r2 / (2 * b.r * b.r));
+    }
+    v[static_cast<size_t>(i)] = static_cast<float>(f + u(rng));
+  }
+  return *MakeGrid<D>(dims, std::move(v));
+}
+
+inline std::vector<int64_t> SortedEuler(const MeshTopology& t) {
+  std::vector<int64_t> e = t.euler_per_component;
+  std::sort(e.begin(), e.end());
+  return e;
+}
+
+// Crack-free, manifold, oriented, no degenerate or invalid simplex.
+inline void ExpectCrackFree(const MeshTopology& t) {
+  EXPECT_EQ(t.boundary_faces, 0);
+  EXPECT_EQ(t.nonmanifold_faces, 0);
+  EXPECT_TRUE(t.orientation_consistent) << t.inconsistent_faces << " inconsistent faces";
+  EXPECT_EQ(t.degenerate_simplices, 0);
+  EXPECT_EQ(t.invalid_simplices, 0);
+}
+
+template <int D>
+MeshTopology FullTopology(const Grid<D>& g, double iso) {
+  auto r = ExtractIsosurface(g, {.isovalue = iso, .full = true});
+  EXPECT_TRUE(r.ok()) << r.status();
+  return r.ok() ? AnalyzeMesh(r->mesh) : MeshTopology{};
+}
+
+}  // namespace ariso::testing
