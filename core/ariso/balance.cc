@@ -72,14 +72,28 @@ void Neighbours(const BoxIndex<D>& index, const Box<D>& box, int32_t self, std::
 }  // namespace
 
 template <int D>
-absl::StatusOr<Partition<D>> Balance(const Partition<D>& partition, const Monitor* monitor) {
+absl::StatusOr<Partition<D>> Balance(const Partition<D>& partition, const Monitor* monitor,
+                                     const std::vector<int32_t>* seeds) {
   std::vector<Box<D>> boxes = partition.boxes;
-  std::vector<uint8_t> alive(boxes.size(), 1), queued(boxes.size(), 1);
+  std::vector<uint8_t> alive(boxes.size(), 1), queued(boxes.size(), seeds == nullptr);
   BoxIndex<D> index(partition.dims);
   for (size_t i = 0; i < boxes.size(); ++i) index.Assign(boxes[i], static_cast<int32_t>(i));
-  std::deque<int32_t> queue(boxes.size());
-  for (size_t i = 0; i < boxes.size(); ++i) queue[i] = static_cast<int32_t>(i);
+  std::deque<int32_t> queue;
   std::vector<int32_t> neighbours;
+  if (seeds == nullptr) {
+    for (size_t i = 0; i < boxes.size(); ++i) queue.push_back(static_cast<int32_t>(i));
+  } else {
+    for (int32_t id : *seeds) {
+      Neighbours(index, boxes[static_cast<size_t>(id)], id, neighbours);
+      neighbours.push_back(id);
+      for (int32_t n : neighbours) {
+        if (!queued[static_cast<size_t>(n)]) {
+          queued[static_cast<size_t>(n)] = 1;
+          queue.push_back(n);
+        }
+      }
+    }
+  }
   int64_t steps = 0;
   auto push = [&](int32_t id) {
     if (alive[static_cast<size_t>(id)] && !queued[static_cast<size_t>(id)]) {
@@ -122,7 +136,7 @@ absl::StatusOr<Partition<D>> Balance(const Partition<D>& partition, const Monito
   return out;
 }
 
-template absl::StatusOr<Partition<3>> Balance<3>(const Partition<3>&, const Monitor*);
-template absl::StatusOr<Partition<4>> Balance<4>(const Partition<4>&, const Monitor*);
+template absl::StatusOr<Partition<3>> Balance<3>(const Partition<3>&, const Monitor*, const std::vector<int32_t>*);
+template absl::StatusOr<Partition<4>> Balance<4>(const Partition<4>&, const Monitor*, const std::vector<int32_t>*);
 
 }  // namespace ariso

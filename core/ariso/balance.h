@@ -14,14 +14,21 @@
 //   ARISO_ASSIGN_OR_RETURN(Partition<3> balanced, Balance(partition));
 #pragma once
 
+#include <cstdint>
+#include <vector>
+
 #include "absl/status/statusor.h"
 #include "ariso/box.h"
 #include "ariso/monitor.h"
 
 namespace ariso {
 
-// Errors: Cancelled.
+// `seeds`, when given, lists the only boxes (indices into `partition`) that
+// may break a condition: the others are known to be balanced among
+// themselves; the seeds and their neighbours are checked first. Errors:
+// Cancelled.
 template <int D>
-absl::StatusOr<Partition<D>> Balance(const Partition<D>& partition, const Monitor* monitor = nullptr);
+absl::StatusOr<Partition<D>> Balance(const Partition<D>& partition, const Monitor* monitor = nullptr,
+                                     const std::vector<int32_t>* seeds = nullptr);
 
 }  // namespace ariso

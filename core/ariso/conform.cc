@@ -58,12 +58,16 @@ absl::StatusOr<ConformedMesh<D>> Conform(const Partition<D>& partition, const Ba
     out.refinements += static_cast<int64_t>(halve.size());
     Partition<D> refined;
     refined.dims = balanced.dims;
+    std::vector<int32_t> changed;
     for (size_t i = 0; i < balanced.boxes.size(); ++i) {
       const Box<D>& box = balanced.boxes[i];
       const auto it = halve.find(static_cast<int32_t>(i));
+      const size_t first = refined.boxes.size();
       AppendPieces(box, it == halve.end() ? 0u : it->second, refined.boxes);
+      if (it == halve.end()) continue;
+      for (size_t k = first; k < refined.boxes.size(); ++k) changed.push_back(static_cast<int32_t>(k));
     }
-    ARISO_ASSIGN_OR_RETURN(balanced, Balance(refined, monitor));
+    ARISO_ASSIGN_OR_RETURN(balanced, Balance(refined, monitor, &changed));
   }
   out.hanging_moved = static_cast<int64_t>(contraction.moves.size());
   out.elements.dims = contraction.elements.dims;

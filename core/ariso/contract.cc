@@ -2,6 +2,9 @@
 
 #include <algorithm>
 
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
+
 #include "ariso/box_index.h"
 
 namespace ariso {
@@ -57,29 +60,51 @@ class Contractor {
     return host;
   }
 
+  Coord<D> Unlinear(int64_t i) const {
+    Coord<D> v{};
+    for (int a = 0; a < D; ++a) {
+      v[a] = static_cast<int32_t>(i % pieces_.dims[a]);
+      i /= pieces_.dims[a];
+    }
+    return v;
+  }
+
   Contraction<D> Run() const {
+    constexpr int kCorners = 1 << D;
+    const auto& boxes = pieces_.boxes;
     Contraction<D> out;
     out.elements.dims = pieces_.dims;
-    out.elements.corners.resize(pieces_.boxes.size());
-    for (size_t i = 0; i < pieces_.boxes.size(); ++i) {
-      const Box<D>& box = pieces_.boxes[i];
-      for (int c = 0; c < (1 << D); ++c) {
-        const Coord<D> v = box.corner(c);
-        Coord<D> at = v, next{};
-        int32_t first = -1;
-        for (int32_t host = Step(at, next); host >= 0; host = Step(at, next)) {
-          if (first < 0) first = host;
-          at = next;
-        }
-        out.elements.corners[i][static_cast<size_t>(c)] = Linear(at);
-        if (first >= 0) out.moves.push_back({v, at, first});
+    out.elements.corners.resize(boxes.size());
+    // Every distinct box corner once.
+    std::vector<int64_t> vertices(boxes.size() * kCorners);
+    tbb::parallel_for(size_t{0}, boxes.size(), [&](size_t i) {
+      for (int c = 0; c < kCorners; ++c) vertices[i * kCorners + static_cast<size_t>(c)] = Linear(boxes[i].corner(c));
+    });
+    tbb::parallel_sort(vertices.begin(), vertices.end());
+    vertices.erase(std::unique(vertices.begin(), vertices.end()), vertices.end());
+    // Where each goes, following chained moves.
+    std::vector<int64_t> target(vertices.size());
+    std::vector<int32_t> host(vertices.size());
+    tbb::parallel_for(size_t{0}, vertices.size(), [&](size_t k) {
+      Coord<D> at = Unlinear(vertices[k]), next{};
+      int32_t first = -1;
+      for (int32_t h = Step(at, next); h >= 0; h = Step(at, next)) {
+        if (first < 0) first = h;
+        at = next;
       }
+      target[k] = Linear(at);
+      host[k] = first;
+    });
+    tbb::parallel_for(size_t{0}, boxes.size(), [&](size_t i) {
+      for (int c = 0; c < kCorners; ++c) {
+        const int64_t v = Linear(boxes[i].corner(c));
+        const size_t k = static_cast<size_t>(std::lower_bound(vertices.begin(), vertices.end(), v) - vertices.begin());
+        out.elements.corners[i][static_cast<size_t>(c)] = target[k];
+      }
+    });
+    for (size_t k = 0; k < vertices.size(); ++k) {
+      if (host[k] >= 0) out.moves.push_back({Unlinear(vertices[k]), Unlinear(target[k]), host[k]});
     }
-    auto key = [&](const Move<D>& m) { return Linear(m.from); };
-    std::sort(out.moves.begin(), out.moves.end(), [&](const auto& x, const auto& y) { return key(x) < key(y); });
-    out.moves.erase(std::unique(out.moves.begin(), out.moves.end(),
-                                [&](const auto& x, const auto& y) { return key(x) == key(y); }),
-                    out.moves.end());
     return out;
   }
 

@@ -10,7 +10,8 @@
 // decreases, so this ends). Each box becomes an element whose corner slots
 // name the final targets.
 //
-// Serial; extra memory: a BoxIndex (4 bytes per cube) plus the moves.
+// Parallel over distinct vertices (TBB), same result for any thread count.
+// Extra memory: a BoxIndex (4 bytes per cube) and 20 bytes per box corner.
 //
 //   const Contraction<3> c = ContractHangingVertices(split.pieces);
 //   // c.elements.corners[k] belongs to split.pieces.boxes[k]

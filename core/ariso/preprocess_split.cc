@@ -1,5 +1,7 @@
 #include "ariso/preprocess_split.h"
 
+#include <tbb/parallel_for.h>
+
 #include "ariso/box_index.h"
 
 namespace ariso {
@@ -45,9 +47,10 @@ SplitPartition<D> PreprocessSplit(const Partition<D>& balanced) {
   for (size_t i = 0; i < boxes.size(); ++i) index.Assign(boxes[i], static_cast<int32_t>(i));
   SplitPartition<D> out;
   out.pieces.dims = balanced.dims;
+  std::vector<unsigned> axes(boxes.size());
+  tbb::parallel_for(size_t{0}, boxes.size(), [&](size_t i) { axes[i] = AxesToSplit(index, boxes, boxes[i]); });
   for (size_t i = 0; i < boxes.size(); ++i) {
-    const Box<D>& box = boxes[i];
-    AppendPieces(box, AxesToSplit(index, boxes, box), out.pieces.boxes);
+    AppendPieces(boxes[i], axes[i], out.pieces.boxes);
     out.parent.resize(out.pieces.boxes.size(), static_cast<int32_t>(i));
   }
   return out;

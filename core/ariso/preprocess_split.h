@@ -6,7 +6,8 @@
 // vertex of the balanced partition hangs; only vertices made by the splits
 // can (contract.h moves them).
 //
-// Serial; extra memory: a BoxIndex (4 bytes per cube).
+// Parallel over boxes (TBB), same result for any thread count. Extra
+// memory: a BoxIndex (4 bytes per cube).
 //
 //   const SplitPartition<3> split = PreprocessSplit(balanced);
 //   // split.pieces.boxes[k] lies inside balanced.boxes[split.parent[k]]
