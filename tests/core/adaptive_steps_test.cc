@@ -1,0 +1,440 @@
+// Each adaptive step on hand-made inputs (DESIGN.md §2.1-2.5), and the
+// regression cases of DESIGN.md §2.3.1 and docs/adaptive.md.
+#include <map>
+#include <random>
+
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
+#include "adaptive_test_util.h"
+#include "ariso/adaptive.h"
+#include "ariso/balance.h"
+#include "ariso/cleanup.h"
+#include "ariso/contract.h"
+#include "ariso/monotonicity.h"
+#include "ariso/preprocess_split.h"
+#include "ariso/synthetic.h"
+#include "ariso/volume_io.h"
+#include "test_util.h"
+
+namespace ariso {
+namespace {
+
+using testing::ExpectCrackFree;
+using testing::FullTopology;
+using testing::RandomField;
+using testing::SortedEuler;
+
+// A partition of a grid with `dims` vertices: `boxes`, then unit cubes
+// everywhere else.
+template <int D>
+Partition<D> WithUnitCubes(const std::array<int64_t, D>& dims, std::vector<Box<D>> boxes) {
+  Partition<D> p;
+  p.dims = dims;
+  p.boxes = boxes;
+  Coord<D> c{};
+  while (true) {
+    Box<D> cube{c, c};
+    for (int a = 0; a < D; ++a) ++cube.hi[a];
+    bool covered = false;
+    for (const auto& b : boxes) covered |= b.Overlaps(cube);
+    if (!covered) p.boxes.push_back(cube);
+    int a = 0;
+    while (a < D && c[a] + 2 == dims[a]) c[a++] = 0;
+    if (a == D) break;
+    ++c[a];
+  }
+  return p;
+}
+
+// Independent checks of the conditions of DESIGN.md §2.3, pair by pair.
+template <int D>
+bool Touch(const Box<D>& p, const Box<D>& q) {
+  for (int a = 0; a < D; ++a) {
+    if (p.hi[a] < q.lo[a] || q.hi[a] < p.lo[a]) return false;
+  }
+  return !p.Overlaps(q);
+}
+// The contact of two touching boxes is a face of p when, on every axis, the
+// contact interval is p's whole interval or one of its ends.
+template <int D>
+bool ContactIsFaceOf(const Box<D>& p, const Box<D>& q) {
+  for (int a = 0; a < D; ++a) {
+    const int32_t lo = std::max(p.lo[a], q.lo[a]), hi = std::min(p.hi[a], q.hi[a]);
+    const bool whole = lo == p.lo[a] && hi == p.hi[a];
+    const bool end = lo == hi && (lo == p.lo[a] || lo == p.hi[a]);
+    if (!whole && !end) return false;
+  }
+  return true;
+}
+template <int D>
+int64_t PartialOverlaps(const Partition<D>& part) {
+  int64_t n = 0;
+  for (const auto& p : part.boxes) {
+    for (const auto& q : part.boxes) {
+      if (&p < &q && Touch(p, q) && !ContactIsFaceOf(p, q) && !ContactIsFaceOf(q, p)) ++n;
+    }
+  }
+  return n;
+}
+// Pairs where an edge of p properly contains an edge of q more than twice shorter.
+template <int D>
+int64_t UnbalancedEdges(const Partition<D>& part) {
+  int64_t n = 0;
+  for (const auto& p : part.boxes) {
+    for (const auto& q : part.boxes) {
+      if (&p == &q || !Touch(p, q)) continue;
+      for (int a = 0; a < D; ++a) {
+        if (!(p.lo[a] <= q.lo[a] && q.hi[a] <= p.hi[a] && q.size(a) < p.size(a))) continue;
+        for (int c = 0; c < (1 << D); ++c) {  // does an a-edge of q lie on an a-edge line of p?
+          const Coord<D> qc = q.corner(c);
+          bool on = true;
+          for (int b = 0; b < D && on; ++b) on = b == a || qc[b] == p.lo[b] || qc[b] == p.hi[b];
+          if (on && p.size(a) > 2 * q.size(a)) ++n;
+        }
+      }
+    }
+  }
+  return n;
+}
+template <int D>
+bool Covers(const Partition<D>& part) {
+  int64_t cubes = 1, sum = 0;
+  for (int a = 0; a < D; ++a) cubes *= part.dims[a] - 1;
+  for (const auto& b : part.boxes) sum += b.num_cubes();
+  for (const auto& p : part.boxes) {
+    for (const auto& q : part.boxes) {
+      if (&p < &q && p.Overlaps(q)) return false;
+    }
+  }
+  return sum == cubes;
+}
+
+TEST(Balance, SplitsThePartialOverlapOfDesign) {
+  // A = [0,2]x[0,4]x[0,1] and B = [2,4]x[0,1]x[0,4] touch in [0,1]x[0,1] at x = 2:
+  // a face of neither.
+  const Box<3> a{{0, 0, 0}, {2, 4, 1}}, b{{2, 0, 0}, {4, 1, 4}};
+  const Partition<3> p = WithUnitCubes<3>({5, 5, 5}, {a, b});
+  ASSERT_EQ(PartialOverlaps(p), 1);
+  auto balanced = Balance(p);
+  ASSERT_OK(balanced);
+  EXPECT_TRUE(Covers(*balanced));
+  EXPECT_EQ(PartialOverlaps(*balanced), 0);
+  EXPECT_EQ(UnbalancedEdges(*balanced), 0);
+}
+
+TEST(Balance, MakesEdgesTwoToOne) {
+  // An 8-cube beside unit cubes: its edges hold unit edges, 8:1.
+  const Partition<3> p = WithUnitCubes<3>({10, 9, 9}, {Box<3>{{0, 0, 0}, {8, 8, 8}}});
+  ASSERT_GT(UnbalancedEdges(p), 0);
+  auto balanced = Balance(p);
+  ASSERT_OK(balanced);
+  EXPECT_TRUE(Covers(*balanced));
+  EXPECT_EQ(UnbalancedEdges(*balanced), 0);
+  EXPECT_EQ(PartialOverlaps(*balanced), 0);
+  // Only the edges on the x = 8 face hold unit edges: the box is cut along
+  // y and z to 2, and keeps its full length along x (its x-edges contain no
+  // other box's edge).
+  for (const auto& b : balanced->boxes) {
+    if (b.lo[0] == 0) {
+      EXPECT_EQ(b.size(0), 8);
+      EXPECT_EQ(b.size(1), 2);
+      EXPECT_EQ(b.size(2), 2);
+    }
+  }
+}
+
+TEST(Balance, RandomPartitionsEndBalanced) {
+  std::mt19937_64 rng(7);
+  for (int trial = 0; trial < 60; ++trial) {
+    const Grid<3> g = RandomField<3>(rng, 5, 20, 0.2);
+    const BandFlags<3> flags = ComputeBandFlags(g, Band::Of(0.0), 0, {});
+    auto p = ComputePartition(flags, {.max_box = trial % 2 ? 8 : 4, .ratio = trial % 3 ? 4 : 2});
+    ASSERT_OK(p);
+    ASSERT_TRUE(Covers(*p));
+    auto balanced = Balance(*p);
+    ASSERT_OK(balanced);
+    EXPECT_TRUE(Covers(*balanced));
+    EXPECT_EQ(PartialOverlaps(*balanced), 0) << "trial " << trial;
+    EXPECT_EQ(UnbalancedEdges(*balanced), 0) << "trial " << trial;
+  }
+}
+
+TEST(PreprocessSplit, SplitsEdgesHoldingANeighboursVertex) {
+  // P = [0,2]^3 with unit cubes on its x = 2 side: their vertices sit at the
+  // midpoints of P's edges along y and z, none along x.
+  const Partition<3> p = WithUnitCubes<3>({4, 3, 3}, {Box<3>{{0, 0, 0}, {2, 2, 2}}});
+  const SplitPartition<3> split = PreprocessSplit(p);
+  int pieces_of_p = 0;
+  for (size_t i = 0; i < split.pieces.boxes.size(); ++i) {
+    if (split.parent[i] != 0) continue;
+    ++pieces_of_p;
+    const Box<3>& b = split.pieces.boxes[i];
+    EXPECT_EQ(b.size(0), 2);
+    EXPECT_EQ(b.size(1), 1);
+    EXPECT_EQ(b.size(2), 1);
+  }
+  EXPECT_EQ(pieces_of_p, 4);
+  // Afterwards no original vertex hangs: nothing moves.
+  EXPECT_TRUE(ContractHangingVertices(split.pieces).moves.empty());
+}
+
+TEST(Contract, HangingVertexMovesToTheLowestCornerOfTheLargestFace) {
+  // P = [0,2]^3 unsplit, beside four unit cubes at x in [2,3]: (2,1,1) is
+  // inside P's facet x = 2, (2,1,0) (2,1,2) (2,0,1) (2,2,1) inside its edges.
+  Partition<3> p;
+  p.dims = {4, 3, 3};
+  p.boxes = {Box<3>{{0, 0, 0}, {2, 2, 2}}};
+  for (int y = 0; y < 2; ++y) {
+    for (int z = 0; z < 2; ++z) p.boxes.push_back(Box<3>{{2, y, z}, {3, y + 1, z + 1}});
+  }
+  const Contraction<3> c = ContractHangingVertices(p);
+  std::map<Coord<3>, Coord<3>> moved;
+  for (const auto& m : c.moves) {
+    moved[m.from] = m.to;
+    EXPECT_EQ(m.host, 0);
+  }
+  const std::map<Coord<3>, Coord<3>> expected = {{{2, 1, 1}, {2, 0, 0}}, {{2, 1, 0}, {2, 0, 0}},
+                                                 {{2, 1, 2}, {2, 0, 2}}, {{2, 0, 1}, {2, 0, 0}},
+                                                 {{2, 2, 1}, {2, 2, 0}}};
+  EXPECT_EQ(moved, expected);
+  // The unit cube [2,3]x[1,2]x[1,2] keeps its far corners and takes the moved near ones.
+  const auto& e = c.elements.corners[4];
+  auto linear = [](int x, int y, int z) { return int64_t{x + 4 * (y + 3 * z)}; };
+  EXPECT_EQ(e[0], linear(2, 0, 0));  // (2,1,1) moved
+  EXPECT_EQ(e[1], linear(3, 1, 1));
+}
+
+TEST(ExtractElements, CollapsedElementsCarryNoSurface) {
+  // One cube whose top face is contracted onto its bottom: every z-edge has
+  // length 0, so its patch welds flat and is dropped, whatever the signs.
+  std::vector<float> v = {1, -1, -1, -1, 1, -1, -1, -1};
+  const Grid<3> g = *MakeGrid<3>({2, 2, 2}, v);
+  Elements<3> e;
+  e.dims = g.dims;
+  e.corners.push_back({0, 1, 2, 3, 0, 1, 2, 3});
+  auto mesh = ExtractElements(g, {}, e, 0.0);
+  ASSERT_OK(mesh);
+  EXPECT_TRUE(mesh->simplices.empty());
+  // The same cube uncontracted has a patch.
+  e.corners[0] = {0, 1, 2, 3, 4, 5, 6, 7};
+  mesh = ExtractElements(g, {}, e, 0.0);
+  ASSERT_OK(mesh);
+  EXPECT_FALSE(mesh->simplices.empty());
+}
+
+TEST(Monotonicity, BlockTableAgreesWithTheDefinition) {
+  std::mt19937_64 rng(11);
+  for (int trial = 0; trial < 40; ++trial) {
+    const Grid<3> g = RandomField<3>(rng, 5, 19, trial % 4 * 0.1);
+    const Band band = trial % 2 ? Band::Of(0.0) : Band{-0.1, 0.1};
+    const BandFlags<3> flags = ComputeBandFlags(g, band, 0, {});
+    BlockMonotonicity<3> mono;
+    const int block = 8;
+    for (int32_t bz = 0; bz < g.dims[2] - 1; bz += block) {
+      for (int32_t bx = 0; bx < g.dims[0] - 1; bx += block) {
+        mono.Load(flags, {bx, 0, bz}, block);
+        // Every dyadic box of the block that fits the grid.
+        for (int lx = 1; lx <= block; lx *= 2) {
+          for (int ly = 1; ly <= block; ly *= 2) {
+            for (int lz = 1; lz <= block; lz *= 2) {
+              for (int x = 0; x + lx <= mono.extent()[0]; x += lx) {
+                for (int y = 0; y + ly <= mono.extent()[1]; y += ly) {
+                  for (int z = 0; z + lz <= mono.extent()[2]; z += lz) {
+                    const Box<3> b{{bx + x, y, bz + z}, {bx + x + lx, y + ly, bz + z + lz}};
+                    ASSERT_EQ(mono.BoxFlags(b), ReferenceFaceFlags<3>(flags, b.lo, b.hi));
+                    ASSERT_EQ(mono.HasMP(b), ReferenceHasMP<3>(flags, b.lo, b.hi))
+                        << "trial " << trial << " box " << b.lo[0] << "," << b.lo[1] << "," << b.lo[2];
+                  }
+                }
+              }
+            }
+          }
+        }
+      }
+    }
+  }
+}
+
+TEST(Monotonicity, AgreesWithTheDefinitionIn4D) {
+  std::mt19937_64 rng(12);
+  for (int trial = 0; trial < 20; ++trial) {
+    const Grid<4> g = RandomField<4>(rng, 3, 9, 0.1);
+    const BandFlags<4> flags = ComputeBandFlags(g, Band::Of(0.0), 0, {});
+    BlockMonotonicity<4> mono;
+    mono.Load(flags, {0, 0, 0, 0}, 4);
+    for (int s = 1; s <= 4; s *= 2) {
+      for (int t = 1; t <= 4; t *= 2) {
+        Box<4> b{{0, 0, 0, 0}, {s, t, s, t}};
+        bool fits = true;
+        for (int a = 0; a < 4; ++a) fits &= b.hi[a] <= mono.extent()[a];
+        if (!fits) continue;
+        EXPECT_EQ(mono.BoxFlags(b), ReferenceFaceFlags<4>(flags, b.lo, b.hi));
+        EXPECT_EQ(mono.HasMP(b), ReferenceHasMP<4>(flags, b.lo, b.hi));
+      }
+    }
+  }
+}
+
+TEST(Monotonicity, MPBoxWithUniformCornersIsUniformInside) {
+  // DESIGN.md §2.1: the fact that lets extraction skip such boxes.
+  std::mt19937_64 rng(13);
+  int checked = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    const Grid<3> g = RandomField<3>(rng, 9, 17, 0.2);
+    const BandFlags<3> flags = ComputeBandFlags(g, Band::Of(0.0), 0, {});
+    auto p = ComputePartition(flags, {});
+    ASSERT_OK(p);
+    for (const auto& b : p->boxes) {
+      if (b.is_unit()) continue;
+      auto label = [&](const Coord<3>& v) { return flags.lo.Get(flags.lo.RowIndex({v[1], v[2]}), v[0]); };
+      const bool first = label(b.lo);
+      bool uniform_corners = true;
+      for (int c = 0; c < 8; ++c) uniform_corners &= label(b.corner(c)) == first;
+      if (!uniform_corners) continue;
+      ++checked;
+      for (int32_t z = b.lo[2]; z <= b.hi[2]; ++z) {
+        for (int32_t y = b.lo[1]; y <= b.hi[1]; ++y) {
+          for (int32_t x = b.lo[0]; x <= b.hi[0]; ++x) ASSERT_EQ(label({x, y, z}), first);
+        }
+      }
+    }
+  }
+  EXPECT_GT(checked, 100);
+}
+
+TEST(Cleanup, SmallComponentsOfBothSignsChangeSign) {
+  // A 9^3 field at -1 with one + vertex, and a + block of 3^3 holding one - vertex.
+  std::vector<float> v(9 * 9 * 9, -1.0f);
+  auto at = [](int x, int y, int z) { return static_cast<size_t>(x + 9 * (y + 9 * z)); };
+  v[at(1, 1, 1)] = 2.0f;
+  for (int z = 4; z < 7; ++z) {
+    for (int y = 4; y < 7; ++y) {
+      for (int x = 4; x < 7; ++x) v[at(x, y, z)] = 3.0f;
+    }
+  }
+  v[at(5, 5, 5)] = -5.0f;
+  const Grid<3> g = *MakeGrid<3>({9, 9, 9}, v);
+  auto overlay = RemoveSmallComponents(g, Band::Of(0.0), 2);
+  ASSERT_OK(overlay);
+  ASSERT_EQ(overlay->size(), 2u);
+  EXPECT_LE(overlay->Value(g, static_cast<int64_t>(at(1, 1, 1))), 0.0);  // took its neighbours' -1
+  EXPECT_GT(overlay->Value(g, static_cast<int64_t>(at(5, 5, 5))), 0.0);  // took its neighbours' 3
+  EXPECT_EQ(overlay->Value(g, static_cast<int64_t>(at(4, 4, 4))), 3.0);  // untouched
+  // The block's 26 + vertices survive a size of 26, not 27 (its hole then
+  // joins the outside and is no component of its own).
+  EXPECT_EQ(RemoveSmallComponents(g, Band::Of(0.0), 26)->size(), 2u);
+  EXPECT_EQ(RemoveSmallComponents(g, Band::Of(0.0), 27)->size(), 1u + 26u);
+  EXPECT_TRUE(RemoveSmallComponents(g, Band::Of(0.0), 1)->empty());
+  // With the cleanup the adaptive surface has one component, not two.
+  auto iso = ExtractIsosurface(g, {.isovalue = 0.0, .min_component = 2});
+  ASSERT_OK(iso);
+  EXPECT_EQ(AnalyzeMesh(iso->mesh).components, 1);
+}
+
+TEST(Regression, TopologyCase1KeepsFullResolutionTopology) {
+  // DESIGN.md §2.3.1: the literal paper §5 gives Euler -25 for the big
+  // component here instead of -23.
+  auto volume = ReadVolume(testing::SharedDir() + "/cases/topology-case-1.nrrd");
+  ASSERT_OK(volume);
+  const Grid<3>& g = std::get<Grid<3>>(*volume);
+  const double iso = -0.181;
+  const Partition<3> p = WithUnitCubes<3>(
+      g.dims, {Box<3>{{10, 6, 8}, {11, 8, 10}}, Box<3>{{11, 6, 8}, {12, 8, 10}}, Box<3>{{10, 6, 10}, {11, 8, 11}},
+               Box<3>{{10, 6, 11}, {11, 8, 12}}, Box<3>{{11, 6, 10}, {12, 8, 11}}, Box<3>{{11, 6, 11}, {12, 8, 12}},
+               Box<3>{{12, 6, 8}, {14, 8, 10}}, Box<3>{{12, 6, 10}, {14, 8, 12}}});
+  ASSERT_TRUE(Covers(p));
+  const BandFlags<3> flags = ComputeBandFlags(g, Band::Of(iso), 0, {});
+  auto conformed = Conform(p, flags);
+  ASSERT_OK(conformed);
+  EXPECT_GT(conformed->refinements, 0);  // the fix had to act
+  auto mesh = ExtractElements(g, {}, conformed->elements, iso);
+  ASSERT_OK(mesh);
+  const MeshTopology a = AnalyzeMesh(*mesh), f = FullTopology(g, iso);
+  ExpectCrackFree(a);
+  EXPECT_EQ(f.euler_per_component[0], -23);
+  EXPECT_EQ(a.components, f.components);
+  EXPECT_EQ(SortedEuler(a), SortedEuler(f));
+  // And the partition ariso builds itself.
+  auto own = ExtractIsosurface(g, {.isovalue = iso});
+  ASSERT_OK(own);
+  EXPECT_EQ(SortedEuler(AnalyzeMesh(own->mesh)), SortedEuler(f));
+}
+
+TEST(Regression, FoldedTetrahedraIn4D) {
+  // docs/adaptive.md: two degenerate elements produced the same tetrahedron
+  // with opposite orientations (4 non-manifold faces) before folds cancelled.
+  std::mt19937_64 rng(2002669);
+  const double noise = std::uniform_real_distribution<double>(0, 0.3)(rng);
+  const Grid<4> g = RandomField<4>(rng, 5, 9, noise);
+  const double iso = std::uniform_real_distribution<double>(-0.3, 0.3)(rng);
+  auto a = ExtractIsosurface(g, {.isovalue = iso, .max_box = 2, .ratio = 4});
+  ASSERT_OK(a);
+  const MeshTopology t = AnalyzeMesh(a->mesh), f = FullTopology(g, iso);
+  ExpectCrackFree(t);
+  EXPECT_EQ(SortedEuler(t), SortedEuler(f));
+}
+
+TEST(AdaptiveStages, CachedPartitionServesEveryIsovalueInTheBand) {
+  std::mt19937_64 rng(21);
+  const Grid<3> g = RandomField<3>(rng, 20, 30, 0.05);
+  const Band band{-0.1, 0.1};
+  StageSeconds seconds;
+  auto flags = PrepareBand(g, band, 0, &seconds);
+  ASSERT_OK(flags);
+  auto elements = PreparePartition(*flags, {}, &seconds);
+  ASSERT_OK(elements);
+  EXPECT_GT(elements->memory_bytes(), 0u);
+  EXPECT_GT(flags->memory_bytes(), 0u);
+  for (double iso : {-0.1, -0.03, 0.0, 0.07, 0.1}) {
+    auto cached = ExtractAdaptive(g, *flags, *elements, iso, {}, &seconds);
+    ASSERT_OK(cached);
+    auto cold = ExtractIsosurface(g, {.isovalue = iso, .band = band});
+    ASSERT_OK(cold);
+    EXPECT_EQ(cached->simplices, cold->mesh.simplices);
+    EXPECT_EQ(cached->positions, cold->mesh.positions);
+    ExpectCrackFree(AnalyzeMesh(*cached));
+  }
+  auto outside = ExtractAdaptive(g, *flags, *elements, 0.2, {}, &seconds);
+  EXPECT_EQ(outside.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(outside.status().message().find("outside the band"), std::string::npos);
+}
+
+TEST(AdaptiveStages, SameMeshForAnyThreadCount) {
+  std::mt19937_64 rng(22);
+  const Grid<3> g = RandomField<3>(rng, 30, 40, 0.1);
+  auto run = [&](int threads) {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(threads));
+    return ExtractIsosurface(g, {.isovalue = 0.0, .normals = true});
+  };
+  auto one = run(1), two = run(2);
+  ASSERT_OK(one);
+  ASSERT_OK(two);
+  EXPECT_EQ(one->mesh.positions, two->mesh.positions);
+  EXPECT_EQ(one->mesh.normals, two->mesh.normals);
+  EXPECT_EQ(one->mesh.simplices, two->mesh.simplices);
+}
+
+TEST(AdaptiveStages, RoiStaysAtFullResolutionAndBadRequestsFail) {
+  auto volume = ParseSyntheticSpec("synth:sphere:32");
+  const Grid<3>& g = std::get<Grid<3>>(*volume);
+  IsosurfaceRequest request{.isovalue = 0.5, .roi_lo = {0, 0, 0}, .roi_hi = {31, 31, 31}};
+  auto roi = ExtractIsosurface(g, request);
+  ASSERT_OK(roi);
+  auto full = ExtractIsosurface(g, {.isovalue = 0.5, .full = true});
+  EXPECT_EQ(roi->mesh.simplices.size(), full->mesh.simplices.size());
+  auto adaptive = ExtractIsosurface(g, {.isovalue = 0.5});
+  EXPECT_LT(adaptive->mesh.simplices.size(), full->mesh.simplices.size() / 2);
+
+  const auto code = [&](IsosurfaceRequest r) { return ExtractIsosurface(g, r).status().code(); };
+  EXPECT_EQ(code({.isovalue = 0.5, .band = Band{0.6, 0.7}}), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(code({.isovalue = 0.5, .max_box = 6}), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(code({.isovalue = 0.5, .max_box = 64}), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(code({.isovalue = 0.5, .ratio = 0}), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(code({.isovalue = 0.5, .roi_lo = {0, 0, 0}, .roi_hi = {40, 5, 5}}), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(code({.isovalue = 0.5, .roi_lo = {5, 5, 5}, .roi_hi = {5, 9, 9}}), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(code({.isovalue = 0.5, .roi_lo = {0, 0}, .roi_hi = {5, 5}}), absl::StatusCode::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace ariso
