@@ -4,6 +4,18 @@
 
 namespace ariso {
 
+void WriteDistanceMembers(JsonWriter& j, const MeshDistance& d) {
+  for (const auto& [name, s] : {std::pair{"reference_to_mesh", d.to_mesh}, std::pair{"mesh_to_reference", d.to_reference}}) {
+    j.Key(name);
+    j.BeginObject();
+    j.Member("mean", s.mean);
+    j.Member("p99", s.p99);
+    j.Member("max", s.max);
+    j.Member("samples", s.samples);
+    j.EndObject();
+  }
+}
+
 std::string ExtractStatsJson(const ExtractStats& s) {
   JsonWriter j;
   j.BeginObject();
@@ -45,6 +57,12 @@ std::string ExtractStatsJson(const ExtractStats& s) {
       j.Member("nonmanifold_faces", t.nonmanifold_faces);
     }
     j.Member("degenerate_simplices", t.degenerate_simplices);
+    j.EndObject();
+  }
+  if (s.error) {
+    j.Key("error");
+    j.BeginObject();
+    WriteDistanceMembers(j, *s.error);
     j.EndObject();
   }
   j.Key("seconds");

@@ -10,6 +10,8 @@
 //                 "boundary_edges", "border_boundary_edges", "nonmanifold_edges",
 //                 "orientation_consistent",
 //                 4D only: "boundary_faces", "border_boundary_faces", "nonmanifold_faces"},
+//    with --error: "error": {"reference_to_mesh": {"mean", "p99", "max", "samples"},
+//                            "mesh_to_reference": {...}}   (voxel units)
 //    "seconds": {"load", <pipeline stages>, "total", ...}}
 //
 // The adaptive stages are "cleanup", "flags", "partition", "conform" and
@@ -31,7 +33,9 @@
 #include <vector>
 
 #include "ariso/isosurface.h"
+#include "ariso/json.h"
 #include "ariso/mesh_check.h"
+#include "ariso/mesh_distance.h"
 
 namespace ariso {
 
@@ -44,6 +48,7 @@ struct ExtractStats {
   int64_t simplices = 0;
   std::optional<AdaptiveCounts> adaptive;  // mode "adaptive" only
   std::optional<MeshTopology> topology;
+  std::optional<MeshDistance> error;  // against full resolution (extract --error)
   StageSeconds seconds;  // written in order
 };
 
@@ -60,5 +65,8 @@ ExtractStats MakeExtractStats(const Mesh<D>& mesh, double isovalue, std::string 
 }
 
 std::string ExtractStatsJson(const ExtractStats& stats);
+
+// "reference_to_mesh": {"mean", "p99", "max", "samples"}, "mesh_to_reference": {...}
+void WriteDistanceMembers(JsonWriter& j, const MeshDistance& d);
 
 }  // namespace ariso

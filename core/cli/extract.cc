@@ -24,6 +24,7 @@ struct ExtractArgs {
   std::optional<double> iso;
   bool full = false;
   bool normals = false;
+  bool error = false;
   std::string band;
   std::string roi;
   int64_t min_component = 0;
@@ -117,6 +118,22 @@ int Run(const Grid<D>& grid, const ExtractArgs& args, double isovalue, double lo
     if (!written.ok()) return Fail(written);
     stats.seconds.emplace_back("write", Seconds(t));
   }
+  if (args.error) {
+    if constexpr (D == 3) {
+      const auto t = std::chrono::steady_clock::now();
+      progress.Progress("error", 0.0);
+      IsosurfaceRequest full = request;
+      full.full = true;
+      auto reference = ExtractIsosurface(grid, full, &progress);
+      if (!reference.ok()) return Fail(reference.status());
+      auto error = CompareMeshes(reference->mesh, iso->mesh);
+      if (!error.ok()) return Fail(error.status());
+      stats.error = *error;
+      stats.seconds.emplace_back("error", Seconds(t));
+    } else {
+      return Fail(std::string("--error measures 3D surfaces only"));
+    }
+  }
   if (!args.stats.empty()) {
     const auto t = std::chrono::steady_clock::now();
     progress.Progress("analyze", 0.0);
@@ -152,6 +169,9 @@ Command AddExtract(CLI::App& app) {
   sub->add_flag("--full", args->full,
                 "Full resolution: one patch per grid cube. Default: adaptive resolution (DESIGN.md §2): merged "
                 "monotonic boxes, crack-free, and without --band/--min-component the same topology");
+  sub->add_flag("--error", args->error,
+                "Also extract at full resolution and put the distances between the two surfaces (mean, 99th "
+                "percentile, max, in voxels) in the stats as \"error\"");
   sub->add_option("--band", args->band,
                   "Monotonicity band LO:HI around the isovalue (which must lie inside): coarser, may simplify "
                   "topology; one partition serves every isovalue in the band");

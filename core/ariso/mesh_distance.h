@@ -1,0 +1,36 @@
+// Geometric error between two triangle meshes (DESIGN.md §2.7): for every
+// vertex of one mesh, the distance to the nearest point of the other's
+// surface; both directions, summarized as mean, 99th percentile and max.
+// Distances are in the meshes' position units (grid index units for meshes
+// from the pipeline, i.e. voxels).
+//
+// Method: a uniform grid of cells over both meshes' bounds (about two
+// triangles per cell); each query searches rings of cells outwards until no
+// unsearched cell can be closer. Parallel over query points (TBB). Memory:
+// 4 bytes per (triangle, cell) overlap plus 4 per cell.
+//
+//   ARISO_ASSIGN_OR_RETURN(MeshDistance d, CompareMeshes(full, adaptive));
+//   // d.to_mesh.mean: from full-resolution vertices to the adaptive surface
+#pragma once
+
+#include "absl/status/statusor.h"
+#include "ariso/mesh.h"
+
+namespace ariso {
+
+struct DistanceSummary {
+  double mean = 0;
+  double p99 = 0;
+  double max = 0;
+  int64_t samples = 0;
+};
+
+struct MeshDistance {
+  DistanceSummary to_mesh;       // reference vertices -> mesh surface
+  DistanceSummary to_reference;  // mesh vertices -> reference surface
+};
+
+// Errors: InvalidArgument when a mesh has no triangles.
+absl::StatusOr<MeshDistance> CompareMeshes(const Mesh<3>& reference, const Mesh<3>& mesh);
+
+}  // namespace ariso
