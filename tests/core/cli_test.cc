@@ -59,6 +59,48 @@ TEST(Cli, ExtractWritesStatsWithTheDocumentedKeys4D) {
   EXPECT_EQ(testing::ReadFile(dir + "/m.vtk").rfind("# vtk DataFile Version", 0), 0u);
 }
 
+TEST(Cli, AdaptiveIsTheDefaultAndReportsItsStages) {
+  const std::string dir = testing::TempDir();
+  const auto r = Ariso("extract synth:torus:40 --out " + dir + "/a.ply --error --stats " + dir + "/a.json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string s = dir + "/a.json";
+  EXPECT_EQ(JsonQuery(s, "d['mode'], d['band'], d['max_box'], d['ratio'], d['min_component']"), "adaptive [0, 0] 8 4 0");
+  EXPECT_EQ(JsonQuery(s, "d['boxes'] > 100, d['elements'] > 100, d['hanging_moved'] > 0"), "True True True");
+  EXPECT_EQ(JsonQuery(s, "sorted(k for k in ('cleanup', 'flags', 'partition', 'conform', 'extract') "
+                         "if d['seconds'][k] >= 0)"),
+            "['cleanup', 'conform', 'extract', 'flags', 'partition']");
+  EXPECT_EQ(JsonQuery(s, "[d['topology'][k] for k in ('components', 'euler', 'boundary_edges', 'nonmanifold_edges', "
+                         "'orientation_consistent')]"),
+            "[1, 0, 0, 0, True]");
+  EXPECT_EQ(JsonQuery(s, "0 < d['error']['reference_to_mesh']['mean'] < 1, d['error']['mesh_to_reference']['max'] < 2"),
+            "True True");
+  // ariso compare reads both meshes back and agrees in size.
+  ASSERT_EQ(Ariso("extract synth:torus:40 --full --out " + dir + "/f.ply").exit_code, 0);
+  const auto c = Ariso("compare " + dir + "/f.ply " + dir + "/a.ply");
+  ASSERT_EQ(c.exit_code, 0) << c.err;
+  testing::WriteFile(dir + "/c.json", c.out);
+  EXPECT_EQ(JsonQuery(dir + "/c.json", "d['mesh_triangles'] < d['reference_triangles'] / 4, "
+                                      "d['reference_to_mesh']['p99'] >= d['reference_to_mesh']['mean'] > 0"),
+            "True True");
+  // A band and a cleanup.
+  const auto b = Ariso("extract synth:torus:40 --band -0.05:0.1 --min-component 10 --max-box 16 --ratio 2 --stats -");
+  ASSERT_EQ(b.exit_code, 0) << b.err;
+  testing::WriteFile(dir + "/b.json", b.out);
+  EXPECT_EQ(JsonQuery(dir + "/b.json", "d['band'], d['max_box'], d['ratio'], d['topology']['boundary_edges']"),
+            "[-0.05, 0.1] 16 2 0");
+}
+
+TEST(Cli, AdaptiveOptionsFailClearly) {
+  ExpectOneLineError(Ariso("extract synth:sphere:10 --band 0.6:0.7"), "outside the band");
+  ExpectOneLineError(Ariso("extract synth:sphere:10 --band 0.7"), "LO:HI");
+  ExpectOneLineError(Ariso("extract synth:sphere:10 --band 0.7:0.2"), "empty");
+  ExpectOneLineError(Ariso("extract synth:sphere:10 --max-box 6"), "power of two");
+  ExpectOneLineError(Ariso("extract synth:sphere:10 --roi 0,0,0:20,5,5"), "region of interest");
+  ExpectOneLineError(Ariso("extract synth:sphere:10 --roi 0,0:5,5"), "3 coordinates");
+  ExpectOneLineError(Ariso("extract synth:sphere:10 --roi abc"), "--roi");
+  ExpectOneLineError(Ariso("compare nosuch.ply other.ply"), "nosuch.ply");
+}
+
 TEST(Cli, StatsToStdoutIsOneJsonObject) {
   const std::string dir = testing::TempDir();
   const auto r = Ariso("extract synth:sphere:20 --stats -");
@@ -110,7 +152,7 @@ TEST(Cli, BadArgumentsAndFilesFailWithOneLine) {
 }
 
 TEST(Cli, HelpExplainsEachCommand) {
-  for (const char* cmd : {"", " info", " synth", " convert", " extract"}) {
+  for (const char* cmd : {"", " info", " synth", " convert", " extract", " compare"}) {
     const auto r = Ariso(std::string(cmd) + " --help");
     EXPECT_EQ(r.exit_code, 0) << cmd;
     EXPECT_NE(r.out.find("Usage:"), std::string::npos) << cmd;
