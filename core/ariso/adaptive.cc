@@ -1,6 +1,5 @@
 #include "ariso/adaptive.h"
 
-#include "absl/strings/str_cat.h"
 #include "ariso/cleanup.h"
 #include "ariso/status_macros.h"
 
@@ -38,10 +37,7 @@ absl::StatusOr<Mesh<D>> ExtractAdaptive(const Grid<D>& grid, const BandFlags<D>&
                                         const AdaptiveMesh<D>& elements, double isovalue,
                                         const ElementExtractOptions& options, StageSeconds* seconds,
                                         const Monitor* monitor) {
-  if (!flags.band.Contains(isovalue)) {
-    return absl::InvalidArgumentError(absl::StrCat("the isovalue ", isovalue, " lies outside the band [",
-                                                   flags.band.lo, ", ", flags.band.hi, "]"));
-  }
+  ARISO_RETURN_IF_ERROR(CheckIsovalueInBand(flags.band, isovalue));
   Stopwatch watch;
   ARISO_ASSIGN_OR_RETURN(Mesh<D> mesh,
                          ExtractElements(grid, flags.overlay, elements.mesh.elements, isovalue, options, monitor));

@@ -30,4 +30,11 @@ inline absl::Status CheckBand(const Band& band) {
   return absl::OkStatus();
 }
 
+// InvalidArgument unless `isovalue` lies inside the band.
+inline absl::Status CheckIsovalueInBand(const Band& band, double isovalue) {
+  if (band.Contains(isovalue)) return absl::OkStatus();
+  return absl::InvalidArgumentError(
+      absl::StrCat("the isovalue ", isovalue, " lies outside the band [", band.lo, ", ", band.hi, "]"));
+}
+
 }  // namespace ariso

@@ -41,6 +41,15 @@ struct Box {
     for (int a = 0; a < D; ++a) p[a] = (c >> a & 1) ? hi[a] : lo[a];
     return p;
   }
+  // Bit set of the axes along which v lies strictly inside the box. For a
+  // vertex in the box's closure, 0 means v is one of its corners.
+  unsigned InteriorAxes(const Coord<D>& v) const {
+    unsigned axes = 0;
+    for (int a = 0; a < D; ++a) {
+      if (lo[a] < v[a] && v[a] < hi[a]) axes |= 1u << a;
+    }
+    return axes;
+  }
   // The two halves along `a` (size(a) must be even).
   std::array<Box, 2> Halves(int a) const {
     Box low = *this, high = *this;

@@ -71,7 +71,7 @@ class ComponentRemover {
         const int64_t i = queue[head];
         if (small) component.push_back(i);
         if (static_cast<int64_t>(component.size()) >= min_size_) small = false;
-        const auto p = Coords(i);
+        const auto p = IndexCoords<D>(grid_.dims, i);
         for (const auto& d : offsets) {
           int64_t j = i;
           bool ok = true;
@@ -114,14 +114,6 @@ class ComponentRemover {
   double Value(int64_t i) const {
     if (replaced_bits_[static_cast<size_t>(i >> 6)] >> (i & 63) & 1) return replaced_.at(i);
     return grid_.Value(i);
-  }
-  std::array<int64_t, D> Coords(int64_t i) const {
-    std::array<int64_t, D> p{};
-    for (int a = 0; a < D; ++a) {
-      p[a] = i % grid_.dims[a];
-      i /= grid_.dims[a];
-    }
-    return p;
   }
 
   const Grid<D>& grid_;

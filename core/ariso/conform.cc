@@ -45,12 +45,7 @@ absl::StatusOr<ConformedMesh<D>> Conform(const Partition<D>& partition, const Ba
       const bool below = !Label(lo, m.from) && !Label(lo, m.to), above = Label(hi, m.from) && Label(hi, m.to);
       if (below || above) continue;
       const int32_t parent = split.parent[static_cast<size_t>(m.host)];
-      const Box<D>& box = balanced.boxes[static_cast<size_t>(parent)];
-      unsigned axes = 0;
-      for (int a = 0; a < D; ++a) {
-        if (box.lo[a] < m.from[a] && m.from[a] < box.hi[a]) axes |= 1u << a;
-      }
-      halve[parent] |= axes;
+      halve[parent] |= balanced.boxes[static_cast<size_t>(parent)].InteriorAxes(m.from);
     }
     out.balanced_boxes = static_cast<int64_t>(balanced.boxes.size());
     out.pieces = static_cast<int64_t>(split.pieces.boxes.size());

@@ -1,6 +1,7 @@
 #include "ariso/contract.h"
 
 #include <algorithm>
+#include <bit>
 
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_sort.h>
@@ -38,13 +39,11 @@ class Contractor {
     int64_t best_cubes = 0;
     for (int k = 0; k < n; ++k) {
       const Box<D>& q = pieces_.boxes[static_cast<size_t>(around[k])];
-      int dim = 0;
+      const unsigned axes = q.InteriorAxes(v);
+      const int dim = std::popcount(axes);
       int64_t cubes = 1;
       for (int a = 0; a < D; ++a) {
-        if (q.lo[a] < v[a] && v[a] < q.hi[a]) {
-          ++dim;
-          cubes *= q.size(a);
-        }
+        if (axes >> a & 1) cubes *= q.size(a);
       }
       if (dim == 0 || dim < best_dim || (dim == best_dim && cubes <= best_cubes)) continue;
       best_dim = dim;
@@ -53,9 +52,10 @@ class Contractor {
     }
     if (host < 0) return -1;
     const Box<D>& q = pieces_.boxes[static_cast<size_t>(host)];
+    const unsigned axes = q.InteriorAxes(v);
     target = v;
     for (int a = 0; a < D; ++a) {
-      if (q.lo[a] < v[a] && v[a] < q.hi[a]) target[a] = q.lo[a];
+      if (axes >> a & 1) target[a] = q.lo[a];
     }
     return host;
   }

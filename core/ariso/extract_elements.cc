@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <limits>
-#include <type_traits>
 
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_sort.h>
@@ -20,28 +19,6 @@ struct EdgeKey {
   bool operator==(const EdgeKey&) const = default;
   bool operator<(const EdgeKey& o) const { return u != o.u ? u < o.u : w < o.w; }
 };
-
-template <int D, class T>
-struct FieldReader {
-  const std::vector<T>& s;
-  const ValueOverlay& overlay;
-  double operator()(int64_t i) const {
-    if (!overlay.empty()) {
-      if (const double* v = overlay.Find(i)) return *v;
-    }
-    return static_cast<double>(s[i]);
-  }
-};
-
-template <int D>
-std::array<int64_t, D> Coords(const std::array<int64_t, D>& dims, int64_t i) {
-  std::array<int64_t, D> p{};
-  for (int a = 0; a < D; ++a) {
-    p[a] = i % dims[a];
-    i /= dims[a];
-  }
-  return p;
-}
 
 // Removes pairs of simplices with the same vertices and opposite orientation.
 template <int D>
@@ -111,8 +88,7 @@ absl::StatusOr<Mesh<D>> ExtractElements(const Grid<D>& grid, const ValueOverlay&
   bool too_many = false;
 
   grid.Visit([&](const auto& samples) {
-    using T = typename std::decay_t<decltype(samples)>::value_type;
-    const FieldReader<D, T> value{samples, overlay};
+    auto value = [&](int64_t i) { return overlay.Value(samples, i); };
     auto plus = [&](int64_t i) { return value(i) > isovalue; };
 
     // 1. Patch simplices of every element, as D edge keys each.
@@ -176,8 +152,8 @@ absl::StatusOr<Mesh<D>> ExtractElements(const Grid<D>& grid, const ValueOverlay&
     if (options.normals) mesh.normals.resize(unique.size());
     tbb::parallel_for(size_t{0}, unique.size(), [&](size_t v) {
       const auto [u, w] = unique[v];
-      auto pu = Coords<D>(grid.dims, u);
-      const auto pw = Coords<D>(grid.dims, w);
+      auto pu = IndexCoords<D>(grid.dims, u);
+      const auto pw = IndexCoords<D>(grid.dims, w);
       int axis = -1, differing = 0;
       for (int a = 0; a < D; ++a) {
         if (pu[a] != pw[a]) {

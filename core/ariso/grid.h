@@ -103,6 +103,18 @@ absl::StatusOr<Grid<D>> MakeGrid(const std::array<int64_t, D>& dims, Samples sam
                                  const std::array<double, D>& spacing = UnitSpacing<D>(),
                                  const std::array<double, D>& origin = {});
 
+// Coordinates of the vertex with linear index i (x fastest): the inverse of
+// Grid::Index.
+template <int D>
+std::array<int64_t, D> IndexCoords(const std::array<int64_t, D>& dims, int64_t i) {
+  std::array<int64_t, D> p{};
+  for (int a = 0; a < D; ++a) {
+    p[a] = i % dims[a];
+    i /= dims[a];
+  }
+  return p;
+}
+
 // A volume read from a file whose dimension is known only at run time.
 using Volume = std::variant<Grid<3>, Grid<4>>;
 

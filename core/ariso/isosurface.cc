@@ -46,10 +46,7 @@ absl::StatusOr<Isosurface<D>> ExtractIsosurface(const Grid<D>& grid, const Isosu
   }
   const Band band = request.band.value_or(Band::Of(request.isovalue));
   ARISO_RETURN_IF_ERROR(CheckBand(band));
-  if (!band.Contains(request.isovalue)) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("the isovalue ", request.isovalue, " lies outside the band [", band.lo, ", ", band.hi, "]"));
-  }
+  ARISO_RETURN_IF_ERROR(CheckIsovalueInBand(band, request.isovalue));  // before any work
   ARISO_ASSIGN_OR_RETURN(const PartitionOptions<D> options, PartitionOptionsOf<D>(request));
   ARISO_RETURN_IF_ERROR(CheckPartitionOptions<D>(grid.dims, options));
   ARISO_ASSIGN_OR_RETURN(const BandFlags<D> flags,

@@ -7,14 +7,6 @@
 namespace ariso {
 namespace {
 
-template <int D>
-bool IsVertexOf(const Box<D>& box, const std::type_identity_t<Coord<D>>& v) {
-  for (int a = 0; a < D; ++a) {
-    if (v[a] != box.lo[a] && v[a] != box.hi[a]) return false;
-  }
-  return true;
-}
-
 // Axes along which some edge of `box` has a neighbour's vertex at its midpoint.
 template <int D>
 unsigned AxesToSplit(const BoxIndex<D>& index, const std::vector<Box<D>>& boxes, const Box<D>& box) {
@@ -28,7 +20,7 @@ unsigned AxesToSplit(const BoxIndex<D>& index, const std::vector<Box<D>>& boxes,
       mid[a] += box.size(a) / 2;
       const int n = index.BoxesAt(mid, around);
       for (int k = 0; k < n; ++k) {
-        if (IsVertexOf(boxes[static_cast<size_t>(around[k])], mid)) {
+        if (boxes[static_cast<size_t>(around[k])].InteriorAxes(mid) == 0) {  // mid is one of its corners
           axes |= 1u << a;
           break;
         }

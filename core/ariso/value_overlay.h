@@ -27,12 +27,18 @@ struct ValueOverlay {
     const auto it = std::lower_bound(index.begin(), index.end(), i);
     return it != index.end() && *it == i ? &value[static_cast<size_t>(it - index.begin())] : nullptr;
   }
-  template <int D>
-  double Value(const Grid<D>& grid, int64_t i) const {
+  // The value of vertex i over `samples` (a grid's typed vector, for hot
+  // loops) or over a grid.
+  template <class T>
+  double Value(const std::vector<T>& samples, int64_t i) const {
     if (!empty()) {
       if (const double* v = Find(i)) return *v;
     }
-    return grid.Value(i);
+    return static_cast<double>(samples[static_cast<size_t>(i)]);
+  }
+  template <int D>
+  double Value(const Grid<D>& grid, int64_t i) const {
+    return grid.Visit([&](const auto& samples) { return Value(samples, i); });
   }
 };
 
