@@ -5,6 +5,7 @@
 #include <memory>
 #include <mutex>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include <CLI/CLI.hpp>
@@ -12,10 +13,32 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_split.h"
+#include "absl/strings/string_view.h"
 #include "ariso/grid.h"
 #include "ariso/monitor.h"
 
 namespace ariso::cli {
+
+// Splits `text` at `sep` and parses every piece as a number (T = double or
+// int64_t) into `out`; false when a piece is not one.
+template <class T>
+bool ParseList(absl::string_view text, char sep, std::vector<T>* out) {
+  out->clear();
+  for (const absl::string_view piece : absl::StrSplit(text, sep)) {
+    T v{};
+    bool ok;
+    if constexpr (std::is_floating_point_v<T>) {
+      ok = absl::SimpleAtod(piece, &v);
+    } else {
+      ok = absl::SimpleAtoi(piece, &v);
+    }
+    if (!ok) return false;
+    out->push_back(v);
+  }
+  return true;
+}
 
 // Options that say how to read a headerless raw file.
 struct RawArgs {

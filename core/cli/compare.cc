@@ -2,8 +2,7 @@
 #include <algorithm>
 
 #include "absl/strings/match.h"
-#include "absl/strings/numbers.h"
-#include "absl/strings/str_split.h"
+#include "absl/strings/str_cat.h"
 #include "ariso/extract_stats.h"
 #include "ariso/json.h"
 #include "ariso/mesh_distance.h"
@@ -41,11 +40,10 @@ Command AddCompare(CLI::App& app) {
   sub->add_option("mesh", args->mesh, "Mesh to compare (.ply or .obj)")->required();
   sub->add_option("--spacing", args->spacing, "SX,SY,SZ: world units per voxel, to report voxel units (default 1,1,1)");
   return [args] {
-    std::array<double, 3> spacing{1, 1, 1};
+    std::vector<double> spacing = {1, 1, 1};
     if (!args->spacing.empty()) {
-      const std::vector<std::string> parts = absl::StrSplit(args->spacing, ',');
-      bool ok = parts.size() == 3;
-      for (size_t k = 0; ok && k < 3; ++k) ok = absl::SimpleAtod(parts[k], &spacing[k]) && spacing[k] > 0;
+      const bool ok = ParseList(args->spacing, ',', &spacing) && spacing.size() == 3 &&
+                      std::all_of(spacing.begin(), spacing.end(), [](double s) { return s > 0; });
       if (!ok) return Fail(absl::StrCat("--spacing wants three positive numbers SX,SY,SZ, not '", args->spacing, "'"));
     }
     auto reference = ReadAnyMesh(args->reference);

@@ -2,7 +2,6 @@
 #include <chrono>
 #include <cstdio>
 
-#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
 #include "ariso/status_macros.h"
@@ -39,11 +38,11 @@ struct ExtractArgs {
 
 // "LO:HI".
 absl::StatusOr<Band> ParseBand(const std::string& text) {
-  const std::vector<std::string> parts = absl::StrSplit(text, ':');
-  Band band;
-  if (parts.size() != 2 || !absl::SimpleAtod(parts[0], &band.lo) || !absl::SimpleAtod(parts[1], &band.hi)) {
+  std::vector<double> ends;
+  if (!ParseList(text, ':', &ends) || ends.size() != 2) {
     return absl::InvalidArgumentError(absl::StrCat("--band wants LO:HI (two numbers), not '", text, "'"));
   }
+  const Band band{ends[0], ends[1]};
   ARISO_RETURN_IF_ERROR(CheckBand(band));
   return band;
 }
@@ -52,15 +51,9 @@ absl::StatusOr<Band> ParseBand(const std::string& text) {
 absl::StatusOr<std::pair<std::vector<int64_t>, std::vector<int64_t>>> ParseRoi(const std::string& text) {
   const std::vector<std::string> corners = absl::StrSplit(text, ':');
   std::pair<std::vector<int64_t>, std::vector<int64_t>> roi;
-  bool ok = corners.size() == 2;
-  for (size_t c = 0; ok && c < 2; ++c) {
-    for (const absl::string_view v : absl::StrSplit(corners[c], ',')) {
-      int64_t x = 0;
-      ok &= absl::SimpleAtoi(v, &x);
-      (c == 0 ? roi.first : roi.second).push_back(x);
-    }
-  }
-  if (!ok || roi.first.size() != roi.second.size()) {
+  const bool ok = corners.size() == 2 && ParseList(corners[0], ',', &roi.first) &&
+                  ParseList(corners[1], ',', &roi.second) && roi.first.size() == roi.second.size();
+  if (!ok) {
     return absl::InvalidArgumentError(
         absl::StrCat("--roi wants X0,Y0,Z0[,T0]:X1,Y1,Z1[,T1] (grid vertex coordinates), not '", text, "'"));
   }
