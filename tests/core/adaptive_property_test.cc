@@ -41,13 +41,27 @@ void ForEachSeed(uint64_t base, int trials, F check) {
   for (int t = 0; t < trials && !::testing::Test::HasFailure(); ++t) check(base + static_cast<uint64_t>(t));
 }
 
+// The field, isovalue and partition setting of one trial; `rng` goes on for
+// the trial's further draws.
+template <int D>
+struct Trial {
+  Trial(uint64_t seed, int64_t max_size)
+      : rng(seed),
+        g(RandomField<D>(rng, 5, max_size, std::uniform_real_distribution<double>(0, 0.3)(rng))),
+        s(kSettings[seed % std::size(kSettings)]),
+        iso(std::uniform_real_distribution<double>(-0.3, 0.3)(rng)) {}
+  std::mt19937_64 rng;
+  Grid<D> g;
+  Setting s;
+  double iso;
+};
+
 template <int D>
 void CheckSameTopology(uint64_t seed, int64_t max_size) {
-  std::mt19937_64 rng(seed);
-  const double noise = std::uniform_real_distribution<double>(0, 0.3)(rng);
-  const Grid<D> g = RandomField<D>(rng, 5, max_size, noise);
-  const Setting s = kSettings[seed % std::size(kSettings)];
-  const double iso = std::uniform_real_distribution<double>(-0.3, 0.3)(rng);
+  Trial<D> t(seed, max_size);
+  const Grid<D>& g = t.g;
+  const Setting& s = t.s;
+  const double iso = t.iso;
   SCOPED_TRACE(::testing::Message() << "replay with ARISO_ADAPTIVE_SEED=" << seed << " (" << D << "D, iso " << iso
                                     << ", max box " << s.max_box << ", ratio " << s.ratio << ")");
   IsosurfaceRequest request{.isovalue = iso, .max_box = s.max_box, .ratio = s.ratio};
@@ -63,11 +77,11 @@ void CheckSameTopology(uint64_t seed, int64_t max_size) {
 
 template <int D>
 void CheckBandCrackFree(uint64_t seed, int64_t max_size) {
-  std::mt19937_64 rng(seed);
-  const double noise = std::uniform_real_distribution<double>(0, 0.3)(rng);
-  const Grid<D> g = RandomField<D>(rng, 5, max_size, noise);
-  const Setting s = kSettings[seed % std::size(kSettings)];
-  const double iso = std::uniform_real_distribution<double>(-0.3, 0.3)(rng);
+  Trial<D> t(seed, max_size);
+  const Grid<D>& g = t.g;
+  const Setting& s = t.s;
+  const double iso = t.iso;
+  std::mt19937_64& rng = t.rng;
   const double below = std::uniform_real_distribution<double>(0, 0.3)(rng);
   const double above = std::uniform_real_distribution<double>(0, 0.3)(rng);
   const int64_t cleanup = std::uniform_int_distribution<int64_t>(0, 40)(rng);
@@ -90,6 +104,10 @@ TEST(AdaptiveProperty, SameTopologyAsFullResolution3D) {
 TEST(AdaptiveProperty, SameTopologyAsFullResolution4D) {
   ForEachSeed(2000000, Trials(1000), [](uint64_t seed) { CheckSameTopology<4>(seed, 9); });
 }
+// docs/adaptive.md: two degenerate elements produced the same tetrahedron
+// with opposite orientations (4 non-manifold faces) before folds cancelled.
+TEST(AdaptiveProperty, RegressionFoldedTetrahedra4D) { CheckSameTopology<4>(2002669, 9); }
+
 TEST(AdaptiveProperty, BandAndCleanupStayCrackFree3D) {
   ForEachSeed(3000000, Trials(2000), [](uint64_t seed) { CheckBandCrackFree<3>(seed, 33); });
 }

@@ -1,5 +1,5 @@
 // Each adaptive step on hand-made inputs (DESIGN.md §2.1-2.5), and the
-// regression cases of DESIGN.md §2.3.1 and docs/adaptive.md.
+// regression case of DESIGN.md §2.3.1.
 #include <map>
 #include <random>
 
@@ -359,20 +359,6 @@ TEST(Regression, TopologyCase1KeepsFullResolutionTopology) {
   auto own = ExtractIsosurface(g, {.isovalue = iso});
   ASSERT_OK(own);
   EXPECT_EQ(SortedEuler(AnalyzeMesh(own->mesh)), SortedEuler(f));
-}
-
-TEST(Regression, FoldedTetrahedraIn4D) {
-  // docs/adaptive.md: two degenerate elements produced the same tetrahedron
-  // with opposite orientations (4 non-manifold faces) before folds cancelled.
-  std::mt19937_64 rng(2002669);
-  const double noise = std::uniform_real_distribution<double>(0, 0.3)(rng);
-  const Grid<4> g = RandomField<4>(rng, 5, 9, noise);
-  const double iso = std::uniform_real_distribution<double>(-0.3, 0.3)(rng);
-  auto a = ExtractIsosurface(g, {.isovalue = iso, .max_box = 2, .ratio = 4});
-  ASSERT_OK(a);
-  const MeshTopology t = AnalyzeMesh(a->mesh), f = FullTopology(g, iso);
-  ExpectCrackFree(t);
-  EXPECT_EQ(SortedEuler(t), SortedEuler(f));
 }
 
 TEST(AdaptiveStages, CachedPartitionServesEveryIsovalueInTheBand) {

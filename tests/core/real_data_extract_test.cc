@@ -1,8 +1,16 @@
 // Every real volume of ../shared/data at each suggested isovalue (from
 // data/README.md): the full-resolution isosurface is manifold, crack-free
 // and consistently oriented.
+//
+// The adaptive surface (RealDataAdaptive) without band has the
+// full-resolution topology; with a band (1 % of the value range on each
+// side) and a cleanup it stays crack-free and manifold; the 4D volume gives
+// a closed tetrahedral mesh. embryo, walnut_ct, mri_t1_chris and
+// mri4d_asl_mpld are left out there: conforming takes 20-80 s on each (see
+// docs/adaptive.md), too long for every test run.
 #include <gtest/gtest.h>
 
+#include "adaptive_test_util.h"
 #include "ariso/isosurface.h"
 #include "ariso/mesh_check.h"
 #include "ariso/volume_io.h"
@@ -15,6 +23,15 @@ struct Case {
   const char* file;
   std::vector<double> isovalues;
 };
+
+std::string CaseName(const ::testing::TestParamInfo<Case>& param) {
+  std::string name = param.param.file;
+  name = name.substr(0, name.find('.'));
+  for (char& ch : name) {
+    if (!isalnum(static_cast<unsigned char>(ch))) ch = '_';
+  }
+  return name;
+}
 
 class RealDataExtract : public ::testing::TestWithParam<Case> {};
 
@@ -47,14 +64,46 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{"carotid.nrrd", {200, 100}}, Case{"embryo.nrrd", {34, 60}},
                       Case{"mri_t1_chris.nrrd", {55, 115}}, Case{"mri4d_asl_mpld.nrrd", {615}},
                       Case{"fmri4d_nibabel_example4d.nrrd", {250}}),
-    [](const ::testing::TestParamInfo<Case>& param) {
-      std::string name = param.param.file;
-      name = name.substr(0, name.find('.'));
-      for (char& ch : name) {
-        if (!isalnum(static_cast<unsigned char>(ch))) ch = '_';
-      }
-      return name;
-    });
+    CaseName);
+
+class RealDataAdaptive : public ::testing::TestWithParam<Case> {};
+
+TEST_P(RealDataAdaptive, TopologyOfFullResolutionAndCrackFreeWithBand) {
+  const Case& c = GetParam();
+  auto volume = ReadVolume(testing::SharedData(c.file));
+  ASSERT_TRUE(volume.ok()) << volume.status();
+  for (double iso : c.isovalues) {
+    SCOPED_TRACE(::testing::Message() << c.file << " at " << iso);
+    std::visit(
+        [&](const auto& g) {
+          constexpr int D = std::decay_t<decltype(g)>::kDim;
+          auto adaptive = ExtractIsosurface(g, {.isovalue = iso});
+          ASSERT_TRUE(adaptive.ok()) << adaptive.status();
+          const MeshTopology a = AnalyzeMesh(adaptive->mesh);
+          testing::ExpectCrackFree(a);
+          EXPECT_GT(a.simplices, 100);
+          if constexpr (D == 3) {
+            const MeshTopology f = testing::FullTopology(g, iso);
+            EXPECT_EQ(a.components, f.components);
+            EXPECT_EQ(testing::SortedEuler(a), testing::SortedEuler(f));
+            EXPECT_LT(a.simplices, f.simplices);
+          }
+          const double width = 0.01 * (g.range.max - g.range.min);
+          auto band = ExtractIsosurface(g, {.isovalue = iso, .band = Band{iso - width, iso + width}, .min_component = 20});
+          ASSERT_TRUE(band.ok()) << band.status();
+          testing::ExpectCrackFree(AnalyzeMesh(band->mesh));
+        },
+        *volume);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    SharedData, RealDataAdaptive,
+    ::testing::Values(Case{"ct_head_headsq.nrrd", {1150, 500}}, Case{"neghip.nrrd", {64, 128}},
+                      Case{"nucleon.nrrd", {128, 180}}, Case{"hydrogen.nrrd", {0.05, 0.1}},
+                      Case{"ironprot.nrrd", {64, 128}}, Case{"carotid.nrrd", {200, 100}},
+                      Case{"fmri4d_nibabel_example4d.nrrd", {250}}),
+    CaseName);
 
 }  // namespace
 }  // namespace ariso
