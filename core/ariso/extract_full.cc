@@ -17,8 +17,6 @@
 namespace ariso {
 namespace {
 
-inline uint64_t LowBits(int k) { return k >= 64 ? ~uint64_t{0} : (uint64_t{1} << k) - 1; }
-
 // Geometry of the x-rows of a grid: a row is identified by its coordinates
 // on axes 1..D-1; row r holds samples [r * nx, (r + 1) * nx).
 template <int D>

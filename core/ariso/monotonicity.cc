@@ -5,8 +5,6 @@
 namespace ariso {
 namespace {
 
-inline uint64_t LowBits(int k) { return k >= 64 ? ~uint64_t{0} : (uint64_t{1} << k) - 1; }
-
 // Up/down bits of one axis and threshold t (0 = lo, 1 = hi) in face flags.
 inline FaceFlags EdgeBits(bool up, bool down, int axis, int t) {
   return (static_cast<FaceFlags>(up) | static_cast<FaceFlags>(down) << 1) << (4 * axis + 2 * t);

@@ -19,6 +19,9 @@
 
 namespace ariso {
 
+// The k lowest bits of a label word set (k in 0..64).
+inline uint64_t LowBits(int k) { return k >= 64 ? ~uint64_t{0} : (uint64_t{1} << k) - 1; }
+
 template <int D>
 struct SignLabels {
   std::array<int64_t, D> dims{};
