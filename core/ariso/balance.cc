@@ -34,48 +34,13 @@ int AxisToSplit(const Box<D>& p, const Box<D>& q) {
   return -1;
 }
 
-// Distinct boxes other than `self` owning a cube next to `box` (sharing at
-// least a vertex with it).
-template <int D>
-void Neighbours(const BoxIndex<D>& index, const Box<D>& box, int32_t self, std::vector<int32_t>& out) {
-  out.clear();
-  Coord<D> c{};
-  for (int a = 0; a < D; ++a) c[a] = box.lo[a] - 1;
-  while (true) {
-    bool inside = true;
-    for (int a = 0; a < D && inside; ++a) inside = c[a] >= box.lo[a] && c[a] < box.hi[a];
-    if (!inside) {
-      const int32_t id = index.Owner(c);
-      if (id >= 0 && id != self) out.push_back(id);
-    }
-    int a = 0;
-    while (a < D && c[a] == box.hi[a]) {
-      c[a] = box.lo[a] - 1;
-      ++a;
-    }
-    if (a == D) break;
-    // Jump over the interior of the box along axis 0.
-    if (a == 0 && c[0] == box.lo[0] - 1) {
-      bool interior_row = true;
-      for (int b = 1; b < D && interior_row; ++b) interior_row = c[b] >= box.lo[b] && c[b] < box.hi[b];
-      if (interior_row) {
-        c[0] = box.hi[0];
-        continue;
-      }
-    }
-    ++c[a];
-  }
-  std::sort(out.begin(), out.end());
-  out.erase(std::unique(out.begin(), out.end()), out.end());
-}
-
 }  // namespace
 
 template <int D>
 absl::StatusOr<Partition<D>> Balance(const Partition<D>& partition, const Monitor* monitor,
-                                     const std::vector<int32_t>* seeds) {
+                                     const std::vector<int32_t>* seeds, std::vector<int32_t>* changed) {
   std::vector<Box<D>> boxes = partition.boxes;
-  std::vector<uint8_t> alive(boxes.size(), 1), queued(boxes.size(), seeds == nullptr);
+  std::vector<uint8_t> alive(boxes.size(), 1), queued(boxes.size(), seeds == nullptr), seed(boxes.size(), 0);
   BoxIndex<D> index(partition.dims);
   for (size_t i = 0; i < boxes.size(); ++i) index.Assign(boxes[i], static_cast<int32_t>(i));
   std::deque<int32_t> queue;
@@ -84,7 +49,8 @@ absl::StatusOr<Partition<D>> Balance(const Partition<D>& partition, const Monito
     for (size_t i = 0; i < boxes.size(); ++i) queue.push_back(static_cast<int32_t>(i));
   } else {
     for (int32_t id : *seeds) {
-      Neighbours(index, boxes[static_cast<size_t>(id)], id, neighbours);
+      seed[static_cast<size_t>(id)] = 1;
+      index.Neighbours(boxes[static_cast<size_t>(id)], id, neighbours);
       neighbours.push_back(id);
       for (int32_t n : neighbours) {
         if (!queued[static_cast<size_t>(n)]) {
@@ -110,7 +76,7 @@ absl::StatusOr<Partition<D>> Balance(const Partition<D>& partition, const Monito
     queued[static_cast<size_t>(id)] = 0;
     if (!alive[static_cast<size_t>(id)]) continue;
     const Box<D> box = boxes[static_cast<size_t>(id)];
-    Neighbours(index, box, id, neighbours);
+    index.Neighbours(box, id, neighbours);
     int axis = -1;
     for (int32_t n : neighbours) {
       axis = AxisToSplit(box, boxes[static_cast<size_t>(n)]);
@@ -130,13 +96,18 @@ absl::StatusOr<Partition<D>> Balance(const Partition<D>& partition, const Monito
   }
   Partition<D> out;
   out.dims = partition.dims;
+  if (changed != nullptr) changed->clear();
   for (size_t i = 0; i < boxes.size(); ++i) {
-    if (alive[i]) out.boxes.push_back(boxes[i]);
+    if (!alive[i]) continue;
+    if (changed != nullptr && (i >= seed.size() || seed[i])) changed->push_back(static_cast<int32_t>(out.boxes.size()));
+    out.boxes.push_back(boxes[i]);
   }
   return out;
 }
 
-template absl::StatusOr<Partition<3>> Balance<3>(const Partition<3>&, const Monitor*, const std::vector<int32_t>*);
-template absl::StatusOr<Partition<4>> Balance<4>(const Partition<4>&, const Monitor*, const std::vector<int32_t>*);
+template absl::StatusOr<Partition<3>> Balance<3>(const Partition<3>&, const Monitor*, const std::vector<int32_t>*,
+                                                 std::vector<int32_t>*);
+template absl::StatusOr<Partition<4>> Balance<4>(const Partition<4>&, const Monitor*, const std::vector<int32_t>*,
+                                                 std::vector<int32_t>*);
 
 }  // namespace ariso

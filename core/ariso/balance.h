@@ -26,9 +26,12 @@ namespace ariso {
 // `seeds`, when given, lists the only boxes (indices into `partition`) that
 // may break a condition: the others are known to be balanced among
 // themselves; the seeds and their neighbours are checked first. Errors:
-// Cancelled.
+// Cancelled. `changed`, when given, receives the indices (into the result) of
+// the boxes that are seeds or were made by halving: every other box of the
+// result is a box of `partition` that no step touched.
 template <int D>
 absl::StatusOr<Partition<D>> Balance(const Partition<D>& partition, const Monitor* monitor = nullptr,
-                                     const std::vector<int32_t>* seeds = nullptr);
+                                     const std::vector<int32_t>* seeds = nullptr,
+                                     std::vector<int32_t>* changed = nullptr);
 
 }  // namespace ariso

@@ -71,6 +71,40 @@ class BoxIndex {
     return n;
   }
 
+  // The distinct boxes other than `self` owning a cube next to `box` (sharing
+  // at least a vertex with it), in increasing id order.
+  void Neighbours(const Box<D>& box, int32_t self, std::vector<int32_t>& out) const {
+    out.clear();
+    Coord<D> c{};
+    for (int a = 0; a < D; ++a) c[a] = box.lo[a] - 1;
+    while (true) {
+      bool inside = true;
+      for (int a = 0; a < D && inside; ++a) inside = c[a] >= box.lo[a] && c[a] < box.hi[a];
+      if (!inside) {
+        const int32_t id = Owner(c);
+        if (id >= 0 && id != self && (out.empty() || out.back() != id)) out.push_back(id);
+      }
+      int a = 0;
+      while (a < D && c[a] == box.hi[a]) {
+        c[a] = box.lo[a] - 1;
+        ++a;
+      }
+      if (a == D) break;
+      // Jump over the interior of the box along axis 0.
+      if (a == 0 && c[0] == box.lo[0] - 1) {
+        bool interior_row = true;
+        for (int b = 1; b < D && interior_row; ++b) interior_row = c[b] >= box.lo[b] && c[b] < box.hi[b];
+        if (interior_row) {
+          c[0] = box.hi[0];
+          continue;
+        }
+      }
+      ++c[a];
+    }
+    std::sort(out.begin(), out.end());
+    out.erase(std::unique(out.begin(), out.end()), out.end());
+  }
+
  private:
   int64_t Linear(const Coord<D>& c) const {
     int64_t i = 0;

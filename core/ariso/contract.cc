@@ -30,32 +30,38 @@ class Contractor {
   }
 
   // One move of v: the lowest corner of the largest face holding v in its
-  // interior, and that face's box; host -1 when v does not hang.
+  // interior, and that face's box; host -1 when v does not hang. Ties go to
+  // the lower box index, so the result does not depend on the scan order.
   int32_t Step(const Coord<D>& v, Coord<D>& target) const {
-    std::array<int32_t, (1 << D)> around{};
-    const int n = index_.BoxesAt(v, around);
-    int32_t host = -1;
+    int32_t host = -1, last = -1;
     int best_dim = 0;
     int64_t best_cubes = 0;
-    for (int k = 0; k < n; ++k) {
-      const Box<D>& q = pieces_.boxes[static_cast<size_t>(around[k])];
+    unsigned best_axes = 0;
+    for (int d = 0; d < (1 << D); ++d) {
+      Coord<D> c = v;
+      for (int a = 0; a < D; ++a) c[a] -= d >> a & 1;
+      const int32_t id = index_.Owner(c);
+      if (id < 0 || id == last) continue;  // neighbouring cubes often share a box
+      last = id;
+      const Box<D>& q = pieces_.boxes[static_cast<size_t>(id)];
       const unsigned axes = q.InteriorAxes(v);
+      if (axes == 0) continue;
       const int dim = std::popcount(axes);
       int64_t cubes = 1;
       for (int a = 0; a < D; ++a) {
         if (axes >> a & 1) cubes *= q.size(a);
       }
-      if (dim == 0 || dim < best_dim || (dim == best_dim && cubes <= best_cubes)) continue;
+      if (dim < best_dim || (dim == best_dim && (cubes < best_cubes || (cubes == best_cubes && id > host)))) continue;
       best_dim = dim;
       best_cubes = cubes;
-      host = around[k];
+      best_axes = axes;
+      host = id;
     }
     if (host < 0) return -1;
     const Box<D>& q = pieces_.boxes[static_cast<size_t>(host)];
-    const unsigned axes = q.InteriorAxes(v);
     target = v;
     for (int a = 0; a < D; ++a) {
-      if (axes >> a & 1) target[a] = q.lo[a];
+      if (best_axes >> a & 1) target[a] = q.lo[a];
     }
     return host;
   }
@@ -69,42 +75,44 @@ class Contractor {
     return v;
   }
 
+  // Every box corner follows its chain of moves on its own. A vertex shared
+  // by several boxes is resolved once per box: that is cheaper than finding
+  // the distinct vertices first (Step is a few cache-resident lookups).
   Contraction<D> Run() const {
     constexpr int kCorners = 1 << D;
     const auto& boxes = pieces_.boxes;
     Contraction<D> out;
     out.elements.dims = pieces_.dims;
     out.elements.corners.resize(boxes.size());
-    // Every distinct box corner once.
-    std::vector<int64_t> vertices(boxes.size() * kCorners);
-    tbb::parallel_for(size_t{0}, boxes.size(), [&](size_t i) {
-      for (int c = 0; c < kCorners; ++c) vertices[i * kCorners + static_cast<size_t>(c)] = Linear(boxes[i].corner(c));
-    });
-    tbb::parallel_sort(vertices.begin(), vertices.end());
-    vertices.erase(std::unique(vertices.begin(), vertices.end()), vertices.end());
-    // Where each goes, following chained moves.
-    std::vector<int64_t> target(vertices.size());
-    std::vector<int32_t> host(vertices.size());
-    tbb::parallel_for(size_t{0}, vertices.size(), [&](size_t k) {
-      Coord<D> at = Unlinear(vertices[k]), next{};
-      int32_t first = -1;
-      for (int32_t h = Step(at, next); h >= 0; h = Step(at, next)) {
-        if (first < 0) first = h;
-        at = next;
-      }
-      target[k] = Linear(at);
-      host[k] = first;
-    });
+    std::vector<std::array<int32_t, kCorners>> first_host(boxes.size());
     tbb::parallel_for(size_t{0}, boxes.size(), [&](size_t i) {
       for (int c = 0; c < kCorners; ++c) {
-        const int64_t v = Linear(boxes[i].corner(c));
-        const size_t k = static_cast<size_t>(std::lower_bound(vertices.begin(), vertices.end(), v) - vertices.begin());
-        out.elements.corners[i][static_cast<size_t>(c)] = target[k];
+        Coord<D> at = boxes[i].corner(c), next{};
+        int32_t first = -1;
+        for (int32_t h = Step(at, next); h >= 0; h = Step(at, next)) {
+          if (first < 0) first = h;
+          at = next;
+        }
+        out.elements.corners[i][static_cast<size_t>(c)] = Linear(at);
+        first_host[i][static_cast<size_t>(c)] = first;
       }
     });
-    for (size_t k = 0; k < vertices.size(); ++k) {
-      if (host[k] >= 0) out.moves.push_back({Unlinear(vertices[k]), Unlinear(target[k]), host[k]});
+    struct Moved {
+      int64_t from, to;
+      int32_t host;
+    };
+    std::vector<Moved> moved;
+    for (size_t i = 0; i < boxes.size(); ++i) {
+      for (int c = 0; c < kCorners; ++c) {
+        const int32_t host = first_host[i][static_cast<size_t>(c)];
+        if (host >= 0) moved.push_back({Linear(boxes[i].corner(c)), out.elements.corners[i][static_cast<size_t>(c)], host});
+      }
     }
+    tbb::parallel_sort(moved.begin(), moved.end(), [](const Moved& a, const Moved& b) { return a.from < b.from; });
+    moved.erase(std::unique(moved.begin(), moved.end(), [](const Moved& a, const Moved& b) { return a.from == b.from; }),
+                moved.end());
+    out.moves.reserve(moved.size());
+    for (const Moved& m : moved) out.moves.push_back({Unlinear(m.from), Unlinear(m.to), m.host});
     return out;
   }
 

@@ -11,7 +11,8 @@
 // name the final targets.
 //
 // Parallel over distinct vertices (TBB), same result for any thread count.
-// Extra memory: a BoxIndex (4 bytes per cube) and 20 bytes per box corner.
+// Extra memory: a BoxIndex (4 bytes per cube) and 4 bytes per box corner,
+// plus 20 bytes per moved box corner.
 //
 //   const Contraction<3> c = ContractHangingVertices(split.pieces);
 //   // c.elements.corners[k] belongs to split.pieces.boxes[k]
