@@ -1,6 +1,12 @@
 #include "vtk_flying_edges.h"
 
+#include <algorithm>
+
+#include <vtkCellArray.h>
 #include <vtkFlyingEdges3D.h>
+#include <vtkIdList.h>
+#include <vtkPoints.h>
+#include <vtkQuadricDecimation.h>
 #include <vtkImageData.h>
 #include <vtkNew.h>
 #include <vtkPointData.h>
@@ -62,6 +68,31 @@ int64_t FlyingEdges::Run(double isovalue, int threads) {
   impl_->filter->Modified();
   impl_->filter->Update();
   return impl_->filter->GetOutput()->GetNumberOfCells();
+}
+
+ReferenceMesh FlyingEdges::Decimate(int64_t target) const {
+  vtkPolyData* input = impl_->filter->GetOutput();
+  const double n = static_cast<double>(input->GetNumberOfCells());
+  vtkNew<vtkQuadricDecimation> decimate;
+  decimate->SetInputData(input);
+  decimate->SetTargetReduction(n > 0 ? std::max(0.0, 1.0 - static_cast<double>(target) / n) : 0.0);
+  decimate->Update();
+  vtkPolyData* out = decimate->GetOutput();
+  ReferenceMesh mesh;
+  mesh.points.reserve(static_cast<size_t>(3 * out->GetNumberOfPoints()));
+  for (vtkIdType i = 0; i < out->GetNumberOfPoints(); ++i) {
+    double p[3];
+    out->GetPoint(i, p);
+    for (double c : p) mesh.points.push_back(static_cast<float>(c));
+  }
+  vtkNew<vtkIdList> ids;
+  vtkCellArray* polys = out->GetPolys();
+  polys->InitTraversal();
+  while (polys->GetNextCell(ids)) {
+    if (ids->GetNumberOfIds() != 3) continue;
+    for (vtkIdType k = 0; k < 3; ++k) mesh.triangles.push_back(static_cast<uint32_t>(ids->GetId(k)));
+  }
+  return mesh;
 }
 
 const char* FlyingEdges::Backend() { return vtkSMPTools::GetBackend(); }

@@ -1,9 +1,11 @@
-// A thin wrapper over VTK's vtkFlyingEdges3D, compiled as C++17 (VTK 9.1's
+// A thin wrapper over VTK's vtkFlyingEdges3D and vtkQuadricDecimation, compiled as C++17 (VTK 9.1's
 // headers do not parse as C++20), so the benchmark can call it from C++20.
 #pragma once
 
 #include <cstdint>
 #include <memory>
+
+#include "reference_mesh.h"
 
 namespace bench {
 
@@ -17,6 +19,9 @@ class FlyingEdges {
   // Runs the filter (no normals, gradients or scalars) with `threads` SMP
   // threads; returns the triangle count.
   int64_t Run(double isovalue, int threads);
+  // vtkQuadricDecimation of the last Run's triangles down to about `target`
+  // triangles (default settings: no boundary or volume constraints).
+  ReferenceMesh Decimate(int64_t target) const;
   static const char* Backend();
 
  private:

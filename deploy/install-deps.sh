@@ -3,7 +3,7 @@
 # present are left as they are, and nothing is done when all are there.
 #
 #   deploy/install-deps.sh           build + test dependencies
-#   deploy/install-deps.sh --bench   also VTK, the reference the benchmarks measure
+#   deploy/install-deps.sh --bench   also VTK and OpenVDB, the references the benchmarks measure
 #                                    against and the tests read our files with
 set -euo pipefail
 
@@ -15,7 +15,7 @@ packages=(
   libtomlplusplus-dev zlib1g-dev
 )
 if [[ "${1:-}" == "--bench" ]]; then
-  packages+=(libvtk9-dev python3-vtk9)
+  packages+=(libvtk9-dev python3-vtk9 libopenvdb-dev)
 fi
 
 missing=()

@@ -2,7 +2,6 @@
 
 #include <deque>
 
-#include "ariso/box_index.h"
 
 namespace ariso {
 namespace {
@@ -37,36 +36,30 @@ int AxisToSplit(const Box<D>& p, const Box<D>& q) {
 }  // namespace
 
 template <int D>
-absl::StatusOr<Partition<D>> Balance(const Partition<D>& partition, const Monitor* monitor,
-                                     const std::vector<int32_t>* seeds, std::vector<int32_t>* changed) {
-  std::vector<Box<D>> boxes = partition.boxes;
-  std::vector<uint8_t> alive(boxes.size(), 1), queued(boxes.size(), seeds == nullptr), seed(boxes.size(), 0);
-  BoxIndex<D> index(partition.dims);
-  for (size_t i = 0; i < boxes.size(); ++i) index.Assign(boxes[i], static_cast<int32_t>(i));
+absl::Status Rebalance(BoxSet<D>& set, const Monitor* monitor, const std::vector<int32_t>* seeds,
+                       std::vector<int32_t>* changed) {
+  auto& boxes = set.boxes;
+  auto& alive = set.alive;
+  const size_t first_new = boxes.size();
+  std::vector<uint8_t> queued(boxes.size(), 0);
   std::deque<int32_t> queue;
-  std::vector<int32_t> neighbours;
-  if (seeds == nullptr) {
-    for (size_t i = 0; i < boxes.size(); ++i) queue.push_back(static_cast<int32_t>(i));
-  } else {
-    for (int32_t id : *seeds) {
-      seed[static_cast<size_t>(id)] = 1;
-      index.Neighbours(boxes[static_cast<size_t>(id)], id, neighbours);
-      neighbours.push_back(id);
-      for (int32_t n : neighbours) {
-        if (!queued[static_cast<size_t>(n)]) {
-          queued[static_cast<size_t>(n)] = 1;
-          queue.push_back(n);
-        }
-      }
-    }
-  }
-  int64_t steps = 0;
+  std::vector<int32_t> neighbours, halves;
   auto push = [&](int32_t id) {
     if (alive[static_cast<size_t>(id)] && !queued[static_cast<size_t>(id)]) {
       queued[static_cast<size_t>(id)] = 1;
       queue.push_back(id);
     }
   };
+  if (seeds == nullptr) {
+    for (size_t i = 0; i < boxes.size(); ++i) push(static_cast<int32_t>(i));
+  } else {
+    for (int32_t id : *seeds) {
+      set.index.Neighbours(boxes[static_cast<size_t>(id)], id, neighbours);
+      for (int32_t n : neighbours) push(n);
+      push(id);
+    }
+  }
+  int64_t steps = 0;
   while (!queue.empty()) {
     if ((++steps & 0xFFFF) == 0 && monitor != nullptr && monitor->Cancelled()) {
       return absl::CancelledError("balancing cancelled");
@@ -76,38 +69,46 @@ absl::StatusOr<Partition<D>> Balance(const Partition<D>& partition, const Monito
     queued[static_cast<size_t>(id)] = 0;
     if (!alive[static_cast<size_t>(id)]) continue;
     const Box<D> box = boxes[static_cast<size_t>(id)];
-    index.Neighbours(box, id, neighbours);
+    set.index.Neighbours(box, id, neighbours);
     int axis = -1;
     for (int32_t n : neighbours) {
       axis = AxisToSplit(box, boxes[static_cast<size_t>(n)]);
       if (axis >= 0) break;
     }
     if (axis < 0) continue;
-    alive[static_cast<size_t>(id)] = 0;
-    for (const Box<D>& half : box.Halves(axis)) {
-      const auto half_id = static_cast<int32_t>(boxes.size());
-      boxes.push_back(half);
-      alive.push_back(1);
-      queued.push_back(0);
-      index.Assign(half, half_id);
-      push(half_id);
-    }
+    halves.clear();
+    set.Halve(id, 1u << axis, halves);
+    queued.resize(boxes.size(), 0);
+    for (int32_t h : halves) push(h);
     for (int32_t n : neighbours) push(n);
   }
+  if (changed != nullptr) {
+    changed->clear();
+    if (seeds != nullptr) {
+      for (int32_t id : *seeds) {
+        if (alive[static_cast<size_t>(id)]) changed->push_back(id);
+      }
+    }
+    for (size_t i = first_new; i < boxes.size(); ++i) {
+      if (alive[i]) changed->push_back(static_cast<int32_t>(i));
+    }
+  }
+  return absl::OkStatus();
+}
+
+template <int D>
+absl::StatusOr<Partition<D>> Balance(const Partition<D>& partition, const Monitor* monitor) {
+  BoxSet<D> set(partition);
+  if (absl::Status s = Rebalance(set, monitor); !s.ok()) return s;
   Partition<D> out;
   out.dims = partition.dims;
-  if (changed != nullptr) changed->clear();
-  for (size_t i = 0; i < boxes.size(); ++i) {
-    if (!alive[i]) continue;
-    if (changed != nullptr && (i >= seed.size() || seed[i])) changed->push_back(static_cast<int32_t>(out.boxes.size()));
-    out.boxes.push_back(boxes[i]);
-  }
+  for (int32_t id : set.AliveIds()) out.boxes.push_back(set.boxes[static_cast<size_t>(id)]);
   return out;
 }
 
-template absl::StatusOr<Partition<3>> Balance<3>(const Partition<3>&, const Monitor*, const std::vector<int32_t>*,
-                                                 std::vector<int32_t>*);
-template absl::StatusOr<Partition<4>> Balance<4>(const Partition<4>&, const Monitor*, const std::vector<int32_t>*,
-                                                 std::vector<int32_t>*);
+template absl::Status Rebalance<3>(BoxSet<3>&, const Monitor*, const std::vector<int32_t>*, std::vector<int32_t>*);
+template absl::Status Rebalance<4>(BoxSet<4>&, const Monitor*, const std::vector<int32_t>*, std::vector<int32_t>*);
+template absl::StatusOr<Partition<3>> Balance<3>(const Partition<3>&, const Monitor*);
+template absl::StatusOr<Partition<4>> Balance<4>(const Partition<4>&, const Monitor*);
 
 }  // namespace ariso

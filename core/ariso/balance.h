@@ -9,7 +9,9 @@
 // axis where it is the larger one; its neighbours are checked again. Only
 // halving happens, so boxes stay dyadic and the loop ends.
 //
-// Serial; extra memory: a BoxIndex (4 bytes per cube) and a flag per box.
+// Serial. Memory: a BoxIndex (4 bytes per cube) and 2*D*4 + 1 bytes per box
+// ever made. Conform (conform.h) keeps a BoxSet across its rounds and
+// rebalances it in place after each refinement; the others call Balance.
 //
 //   ARISO_ASSIGN_OR_RETURN(Partition<3> balanced, Balance(partition));
 #pragma once
@@ -17,21 +19,60 @@
 #include <cstdint>
 #include <vector>
 
+#include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "ariso/box.h"
+#include "ariso/box_index.h"
 #include "ariso/monitor.h"
 
 namespace ariso {
 
-// `seeds`, when given, lists the only boxes (indices into `partition`) that
-// may break a condition: the others are known to be balanced among
-// themselves; the seeds and their neighbours are checked first. Errors:
-// Cancelled. `changed`, when given, receives the indices (into the result) of
-// the boxes that are seeds or were made by halving: every other box of the
-// result is a box of `partition` that no step touched.
+// Every box ever made while balancing; the alive ones form the partition,
+// and the index names an alive box for each cube.
 template <int D>
-absl::StatusOr<Partition<D>> Balance(const Partition<D>& partition, const Monitor* monitor = nullptr,
-                                     const std::vector<int32_t>* seeds = nullptr,
-                                     std::vector<int32_t>* changed = nullptr);
+struct BoxSet {
+  explicit BoxSet(const Partition<D>& partition) : dims(partition.dims), index(partition.dims) {
+    for (const Box<D>& box : partition.boxes) Add(box);
+  }
+  int32_t Add(const Box<D>& box) {
+    const auto id = static_cast<int32_t>(boxes.size());
+    boxes.push_back(box);
+    alive.push_back(1);
+    index.Assign(box, id);
+    return id;
+  }
+  // Halves box `id` along `axes` (a bit set), appending the pieces' ids.
+  void Halve(int32_t id, unsigned axes, std::vector<int32_t>& pieces) {
+    alive[static_cast<size_t>(id)] = 0;
+    std::vector<Box<D>> halves;
+    AppendPieces(boxes[static_cast<size_t>(id)], axes, halves);
+    for (const Box<D>& half : halves) pieces.push_back(Add(half));
+  }
+  std::vector<int32_t> AliveIds() const {
+    std::vector<int32_t> ids;
+    for (size_t i = 0; i < boxes.size(); ++i) {
+      if (alive[i]) ids.push_back(static_cast<int32_t>(i));
+    }
+    return ids;
+  }
+
+  std::array<int64_t, D> dims;
+  std::vector<Box<D>> boxes;
+  std::vector<uint8_t> alive;
+  BoxIndex<D> index;
+};
+
+// Halves alive boxes of `set` until both conditions hold. `seeds`, when
+// given, lists the only boxes that may break a condition (the others are
+// balanced among themselves); they and their neighbours are checked first.
+// `changed`, when given, receives the seeds still alive and every box made,
+// alive. Errors: Cancelled.
+template <int D>
+absl::Status Rebalance(BoxSet<D>& set, const Monitor* monitor = nullptr, const std::vector<int32_t>* seeds = nullptr,
+                       std::vector<int32_t>* changed = nullptr);
+
+// The balanced partition of `partition`. Errors: Cancelled.
+template <int D>
+absl::StatusOr<Partition<D>> Balance(const Partition<D>& partition, const Monitor* monitor = nullptr);
 
 }  // namespace ariso

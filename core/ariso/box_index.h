@@ -21,7 +21,7 @@ namespace ariso {
 template <int D>
 class BoxIndex {
  public:
-  explicit BoxIndex(const std::array<int64_t, D>& dims) {
+  explicit BoxIndex(const std::array<int64_t, D>& dims) : dims_(dims) {
     int64_t n = 1;
     for (int a = 0; a < D; ++a) {
       cubes_[a] = std::max<int64_t>(dims[a] - 1, 0);
@@ -31,6 +31,9 @@ class BoxIndex {
     owner_.assign(static_cast<size_t>(n), -1);
   }
 
+  const std::array<int64_t, D>& dims() const { return dims_; }
+
+  // Names `id` (-1: none) as the owner of every cube of `box`.
   void Assign(const Box<D>& box, int32_t id) {
     Coord<D> c = box.lo;
     while (true) {
@@ -112,6 +115,7 @@ class BoxIndex {
     return i;
   }
 
+  std::array<int64_t, D> dims_{};
   std::array<int64_t, D> cubes_{};
   std::array<int64_t, D> stride_{};
   std::vector<int32_t> owner_;

@@ -4,7 +4,6 @@
 #include <map>
 
 #include "ariso/balance.h"
-#include "ariso/box_index.h"
 #include "ariso/contract.h"
 #include "ariso/preprocess_split.h"
 #include "ariso/status_macros.h"
@@ -28,34 +27,29 @@ bool Label(const SignLabels<D>& labels, int64_t i) {
 // Rings of neighbours around the boxes that changed in a round. A box's
 // split depends on the boxes touching it, a vertex's move on the pieces
 // around it, so only moves hosted within kChecked rings of a change can
-// differ from the last round; their splits are right when kRings rings are
-// present. (A chain of moves can reach further: the full round that ends
-// the loop catches what this misses.)
+// differ from the last round. (A chain of moves can reach further: the full
+// round that ends the loop catches what this misses.)
 constexpr int kChecked = 2;
-constexpr int kRings = kChecked + 1;
 
-// The boxes of `balanced` within kRings rings of `changed`, and each one's ring.
+// The alive boxes of `set` within kChecked + 1 rings of `changed` (ids), and
+// ring[id] for each of them (ring has one entry per box of `set`; -1 for the
+// others).
 template <int D>
-void Surroundings(const Partition<D>& balanced, const std::vector<int32_t>& changed, std::vector<int32_t>& ids,
-                  std::vector<int>& ring) {
-  BoxIndex<D> index(balanced.dims);
-  for (size_t i = 0; i < balanced.boxes.size(); ++i) index.Assign(balanced.boxes[i], static_cast<int32_t>(i));
-  std::vector<int> level(balanced.boxes.size(), -1);
-  ids = changed;
-  for (int32_t id : changed) level[static_cast<size_t>(id)] = 0;
-  std::vector<int32_t> neighbours;
+std::vector<int32_t> Surroundings(const BoxSet<D>& set, const std::vector<int32_t>& changed, std::vector<int>& ring) {
+  ring.assign(set.boxes.size(), -1);
+  std::vector<int32_t> ids = changed, neighbours;
+  for (int32_t id : changed) ring[static_cast<size_t>(id)] = 0;
   for (size_t k = 0; k < ids.size(); ++k) {
     const int32_t id = ids[k];
-    if (level[static_cast<size_t>(id)] == kRings) continue;
-    index.Neighbours(balanced.boxes[static_cast<size_t>(id)], id, neighbours);
+    if (ring[static_cast<size_t>(id)] > kChecked) continue;
+    set.index.Neighbours(set.boxes[static_cast<size_t>(id)], id, neighbours);
     for (int32_t n : neighbours) {
-      if (level[static_cast<size_t>(n)] >= 0) continue;
-      level[static_cast<size_t>(n)] = level[static_cast<size_t>(id)] + 1;
+      if (ring[static_cast<size_t>(n)] >= 0) continue;
+      ring[static_cast<size_t>(n)] = ring[static_cast<size_t>(id)] + 1;
       ids.push_back(n);
     }
   }
-  ring.resize(ids.size());
-  for (size_t k = 0; k < ids.size(); ++k) ring[k] = level[static_cast<size_t>(ids[k])];
+  return ids;
 }
 
 }  // namespace
@@ -66,40 +60,35 @@ absl::StatusOr<ConformedMesh<D>> Conform(const Partition<D>& partition, const Ba
   ConformedMesh<D> out;
   const SignLabels<D>& lo = flags.lo;
   const SignLabels<D>& hi = flags.labels_hi();
-  ARISO_ASSIGN_OR_RETURN(Partition<D> balanced, Balance(partition, monitor));
+  BoxSet<D> set(partition);
+  ARISO_RETURN_IF_ERROR(Rebalance(set, monitor));
+  BoxIndex<D> scratch(partition.dims);
   Contraction<D> contraction;
-  // A full round splits and contracts the whole partition; after a
+  // A full round splits and contracts the whole partition. After a
   // refinement, rounds look only around the boxes that changed, until one
   // finds nothing to refine; then a full round confirms it (or goes on).
   bool full = true;
-  std::vector<int32_t> changed, ids;
+  std::vector<int32_t> changed;
   std::vector<int> ring;
-  Partition<D> region;
-  region.dims = balanced.dims;
   while (true) {
     ++out.rounds;
     if (monitor != nullptr && monitor->Cancelled()) return absl::CancelledError("conforming cancelled");
-    if (!full) {
-      Surroundings(balanced, changed, ids, ring);
-      region.boxes.clear();
-      for (int32_t id : ids) region.boxes.push_back(balanced.boxes[static_cast<size_t>(id)]);
-    }
-    const SplitPartition<D> split = PreprocessSplit(full ? balanced : region);
-    contraction = ContractHangingVertices(split.pieces);
-    // Balanced boxes to halve, with the axes to halve them along.
+    const std::vector<int32_t> ids = full ? set.AliveIds() : Surroundings(set, changed, ring);
+    const SplitPartition<D> split = PreprocessSplit(set.boxes, set.index, ids);
+    contraction = ContractHangingVertices(split.pieces, &scratch);
+    // Boxes to halve, with the axes to halve them along.
     std::map<int32_t, unsigned> halve;
     for (const Move<D>& m : contraction.moves) {
       // Safe: both ends on the same side of every threshold in the band.
       const bool below = !Label(lo, m.from) && !Label(lo, m.to), above = Label(hi, m.from) && Label(hi, m.to);
       if (below || above) continue;
-      const auto parent = static_cast<size_t>(split.parent[static_cast<size_t>(m.host)]);
-      if (!full && ring[parent] > kChecked) continue;
-      const int32_t host = full ? static_cast<int32_t>(parent) : ids[parent];
-      halve[host] |= balanced.boxes[static_cast<size_t>(host)].InteriorAxes(m.from);
+      const int32_t host = split.parent[static_cast<size_t>(m.host)];
+      if (!full && ring[static_cast<size_t>(host)] > kChecked) continue;
+      halve[host] |= set.boxes[static_cast<size_t>(host)].InteriorAxes(m.from);
     }
     if (halve.empty()) {
       if (full) {
-        out.balanced_boxes = static_cast<int64_t>(balanced.boxes.size());
+        out.balanced_boxes = static_cast<int64_t>(ids.size());
         out.pieces = static_cast<int64_t>(split.pieces.boxes.size());
         break;
       }
@@ -108,18 +97,9 @@ absl::StatusOr<ConformedMesh<D>> Conform(const Partition<D>& partition, const Ba
     }
     full = false;
     out.refinements += static_cast<int64_t>(halve.size());
-    Partition<D> refined;
-    refined.dims = balanced.dims;
     std::vector<int32_t> seeds;
-    for (size_t i = 0; i < balanced.boxes.size(); ++i) {
-      const Box<D>& box = balanced.boxes[i];
-      const auto it = halve.find(static_cast<int32_t>(i));
-      const size_t first = refined.boxes.size();
-      AppendPieces(box, it == halve.end() ? 0u : it->second, refined.boxes);
-      if (it == halve.end()) continue;
-      for (size_t k = first; k < refined.boxes.size(); ++k) seeds.push_back(static_cast<int32_t>(k));
-    }
-    ARISO_ASSIGN_OR_RETURN(balanced, Balance(refined, monitor, &seeds, &changed));
+    for (const auto& [id, axes] : halve) set.Halve(id, axes, seeds);
+    ARISO_RETURN_IF_ERROR(Rebalance(set, monitor, &seeds, &changed));
   }
   out.hanging_moved = static_cast<int64_t>(contraction.moves.size());
   out.elements.dims = contraction.elements.dims;

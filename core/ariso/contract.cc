@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <optional>
 
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_sort.h>
@@ -14,13 +15,18 @@ namespace {
 template <int D>
 class Contractor {
  public:
-  explicit Contractor(const Partition<D>& pieces) : pieces_(pieces), index_(pieces.dims) {
+  Contractor(const Partition<D>& pieces, BoxIndex<D>* scratch)
+      : pieces_(pieces), index_(scratch != nullptr ? *scratch : own_.emplace(pieces.dims)), scratch_(scratch) {
     for (size_t i = 0; i < pieces.boxes.size(); ++i) index_.Assign(pieces.boxes[i], static_cast<int32_t>(i));
     int64_t s = 1;
     for (int a = 0; a < D; ++a) {
       stride_[a] = s;
       s *= pieces.dims[a];
     }
+  }
+  ~Contractor() {
+    if (scratch_ == nullptr) return;
+    for (const Box<D>& box : pieces_.boxes) index_.Assign(box, -1);
   }
 
   int64_t Linear(const Coord<D>& v) const {
@@ -118,18 +124,20 @@ class Contractor {
 
  private:
   const Partition<D>& pieces_;
-  BoxIndex<D> index_;
+  std::optional<BoxIndex<D>> own_;
+  BoxIndex<D>& index_;
+  BoxIndex<D>* scratch_;
   std::array<int64_t, D> stride_{};
 };
 
 }  // namespace
 
 template <int D>
-Contraction<D> ContractHangingVertices(const Partition<D>& pieces) {
-  return Contractor<D>(pieces).Run();
+Contraction<D> ContractHangingVertices(const Partition<D>& pieces, BoxIndex<D>* scratch) {
+  return Contractor<D>(pieces, scratch).Run();
 }
 
-template Contraction<3> ContractHangingVertices<3>(const Partition<3>&);
-template Contraction<4> ContractHangingVertices<4>(const Partition<4>&);
+template Contraction<3> ContractHangingVertices<3>(const Partition<3>&, BoxIndex<3>*);
+template Contraction<4> ContractHangingVertices<4>(const Partition<4>&, BoxIndex<4>*);
 
 }  // namespace ariso

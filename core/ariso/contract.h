@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "ariso/box.h"
+#include "ariso/box_index.h"
 #include "ariso/elements.h"
 
 namespace ariso {
@@ -39,7 +40,10 @@ struct Contraction {
   std::vector<Move<D>> moves;   // one per moved vertex, sorted by `from` (x fastest)
 };
 
+// `scratch`, when given, is an index of the grid with no owners: it is used
+// instead of a new one (so a caller contracting many small partitions pays
+// per box, not per grid cube) and left with no owners again.
 template <int D>
-Contraction<D> ContractHangingVertices(const Partition<D>& pieces);
+Contraction<D> ContractHangingVertices(const Partition<D>& pieces, BoxIndex<D>* scratch = nullptr);
 
 }  // namespace ariso

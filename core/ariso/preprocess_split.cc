@@ -2,7 +2,6 @@
 
 #include <tbb/parallel_for.h>
 
-#include "ariso/box_index.h"
 
 namespace ariso {
 namespace {
@@ -33,22 +32,34 @@ unsigned AxesToSplit(const BoxIndex<D>& index, const std::vector<Box<D>>& boxes,
 }  // namespace
 
 template <int D>
-SplitPartition<D> PreprocessSplit(const Partition<D>& balanced) {
-  const auto& boxes = balanced.boxes;
-  BoxIndex<D> index(balanced.dims);
-  for (size_t i = 0; i < boxes.size(); ++i) index.Assign(boxes[i], static_cast<int32_t>(i));
+SplitPartition<D> PreprocessSplit(const std::vector<Box<D>>& boxes, const BoxIndex<D>& index,
+                                  const std::vector<int32_t>& which) {
   SplitPartition<D> out;
-  out.pieces.dims = balanced.dims;
-  std::vector<unsigned> axes(boxes.size());
-  tbb::parallel_for(size_t{0}, boxes.size(), [&](size_t i) { axes[i] = AxesToSplit(index, boxes, boxes[i]); });
-  for (size_t i = 0; i < boxes.size(); ++i) {
-    AppendPieces(boxes[i], axes[i], out.pieces.boxes);
-    out.parent.resize(out.pieces.boxes.size(), static_cast<int32_t>(i));
+  out.pieces.dims = index.dims();
+  std::vector<unsigned> axes(which.size());
+  tbb::parallel_for(size_t{0}, which.size(),
+                    [&](size_t k) { axes[k] = AxesToSplit(index, boxes, boxes[static_cast<size_t>(which[k])]); });
+  for (size_t k = 0; k < which.size(); ++k) {
+    AppendPieces(boxes[static_cast<size_t>(which[k])], axes[k], out.pieces.boxes);
+    out.parent.resize(out.pieces.boxes.size(), which[k]);
   }
   return out;
 }
 
+template <int D>
+SplitPartition<D> PreprocessSplit(const Partition<D>& balanced) {
+  BoxIndex<D> index(balanced.dims);
+  std::vector<int32_t> all(balanced.boxes.size());
+  for (size_t i = 0; i < all.size(); ++i) {
+    all[i] = static_cast<int32_t>(i);
+    index.Assign(balanced.boxes[i], all[i]);
+  }
+  return PreprocessSplit(balanced.boxes, index, all);
+}
+
 template SplitPartition<3> PreprocessSplit<3>(const Partition<3>&);
 template SplitPartition<4> PreprocessSplit<4>(const Partition<4>&);
+template SplitPartition<3> PreprocessSplit<3>(const std::vector<Box<3>>&, const BoxIndex<3>&, const std::vector<int32_t>&);
+template SplitPartition<4> PreprocessSplit<4>(const std::vector<Box<4>>&, const BoxIndex<4>&, const std::vector<int32_t>&);
 
 }  // namespace ariso

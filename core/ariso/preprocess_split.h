@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "ariso/box.h"
+#include "ariso/box_index.h"
 
 namespace ariso {
 
@@ -28,5 +29,12 @@ struct SplitPartition {
 
 template <int D>
 SplitPartition<D> PreprocessSplit(const Partition<D>& balanced);
+
+// The same for the boxes `which` of `boxes` only, with `index` naming the
+// box (in `boxes`) that owns each cube; `parent` then holds ids in `boxes`.
+// No extra memory beyond the output.
+template <int D>
+SplitPartition<D> PreprocessSplit(const std::vector<Box<D>>& boxes, const BoxIndex<D>& index,
+                                  const std::vector<int32_t>& which);
 
 }  // namespace ariso
