@@ -165,8 +165,9 @@ int main(int argc, char** argv) {
     const void* samples = grid.Visit([](const auto& v) { return static_cast<const void*>(v.data()); });
     bench::FlyingEdges fe(samples, ToVtk(grid.type()), grid.dims.data());
     start = Clock::now();
-    const int64_t fe_triangles = fe.Run(c.iso, threads);
+    fe.Run(c.iso, threads);
     ref.fe_seconds = Since(start);
+    const ariso::Mesh<3> fe_mesh = ToMesh(fe.Output(), grid.dims);
     Row("full", ref.mesh, ref.seconds, ref, "");
 
     start = Clock::now();
@@ -199,7 +200,7 @@ int main(int argc, char** argv) {
                   cached_s / band_s);
     Row("cached", cached, cached_s, ref, note);
 
-    Row("FE", ref.mesh, ref.fe_seconds, ref, std::to_string(fe_triangles) + " triangles (VTK's count)");
+    Row("FE", fe_mesh, ref.fe_seconds, ref, "");
 
     start = Clock::now();
     fe.Run(c.iso, threads);

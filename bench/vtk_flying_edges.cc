@@ -70,14 +70,8 @@ int64_t FlyingEdges::Run(double isovalue, int threads) {
   return impl_->filter->GetOutput()->GetNumberOfCells();
 }
 
-ReferenceMesh FlyingEdges::Decimate(int64_t target) const {
-  vtkPolyData* input = impl_->filter->GetOutput();
-  const double n = static_cast<double>(input->GetNumberOfCells());
-  vtkNew<vtkQuadricDecimation> decimate;
-  decimate->SetInputData(input);
-  decimate->SetTargetReduction(n > 0 ? std::max(0.0, 1.0 - static_cast<double>(target) / n) : 0.0);
-  decimate->Update();
-  vtkPolyData* out = decimate->GetOutput();
+namespace {
+ReferenceMesh Copy(vtkPolyData* out) {
   ReferenceMesh mesh;
   mesh.points.reserve(static_cast<size_t>(3 * out->GetNumberOfPoints()));
   for (vtkIdType i = 0; i < out->GetNumberOfPoints(); ++i) {
@@ -93,6 +87,19 @@ ReferenceMesh FlyingEdges::Decimate(int64_t target) const {
     for (vtkIdType k = 0; k < 3; ++k) mesh.triangles.push_back(static_cast<uint32_t>(ids->GetId(k)));
   }
   return mesh;
+}
+}  // namespace
+
+ReferenceMesh FlyingEdges::Output() const { return Copy(impl_->filter->GetOutput()); }
+
+ReferenceMesh FlyingEdges::Decimate(int64_t target) const {
+  vtkPolyData* input = impl_->filter->GetOutput();
+  const double n = static_cast<double>(input->GetNumberOfCells());
+  vtkNew<vtkQuadricDecimation> decimate;
+  decimate->SetInputData(input);
+  decimate->SetTargetReduction(n > 0 ? std::max(0.0, 1.0 - static_cast<double>(target) / n) : 0.0);
+  decimate->Update();
+  return Copy(decimate->GetOutput());
 }
 
 const char* FlyingEdges::Backend() { return vtkSMPTools::GetBackend(); }

@@ -19,6 +19,8 @@ class FlyingEdges {
   // Runs the filter (no normals, gradients or scalars) with `threads` SMP
   // threads; returns the triangle count.
   int64_t Run(double isovalue, int threads);
+  // The last Run's triangles.
+  ReferenceMesh Output() const;
   // vtkQuadricDecimation of the last Run's triangles down to about `target`
   // triangles (default settings: no boundary or volume constraints).
   ReferenceMesh Decimate(int64_t target) const;

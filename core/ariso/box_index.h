@@ -35,10 +35,12 @@ class BoxIndex {
 
   // Names `id` (-1: none) as the owner of every cube of `box`.
   void Assign(const Box<D>& box, int32_t id) {
+    // One x-run of cubes per row of the box.
+    const auto run = static_cast<size_t>(box.size(0));
     Coord<D> c = box.lo;
     while (true) {
-      owner_[static_cast<size_t>(Linear(c))] = id;
-      int a = 0;
+      std::fill_n(owner_.begin() + Linear(c), run, id);
+      int a = 1;
       while (a < D && c[a] + 1 == box.hi[a]) {
         c[a] = box.lo[a];
         ++a;

@@ -24,16 +24,14 @@ bool Label(const SignLabels<D>& labels, int64_t i) {
   return labels.Get(i / nx, i % nx);
 }
 
-// Rings of neighbours around the boxes that changed in a round. A box's
-// split depends on the boxes touching it, a vertex's move on the pieces
-// around it, so only moves hosted within kChecked rings of a change can
-// differ from the last round. (A chain of moves can reach further: the full
-// round that ends the loop catches what this misses.)
-constexpr int kChecked = 2;
+// Rings of neighbours around the boxes that changed in a round (ring 0).
+// Only boxes of rings 0-1 can be split differently (a box's split depends on
+// the boxes touching it), so only moves of vertices on those boxes can
+// differ from the last round; every box holding such a vertex is within
+// ring 2. (A chain of moves can reach further: the full round that ends the
+// loop catches what this misses.)
+constexpr int kResplit = 1;
 
-// The alive boxes of `set` within kChecked + 1 rings of `changed` (ids), and
-// ring[id] for each of them (ring has one entry per box of `set`; -1 for the
-// others).
 template <int D>
 std::vector<int32_t> Surroundings(const BoxSet<D>& set, const std::vector<int32_t>& changed, std::vector<int>& ring) {
   ring.assign(set.boxes.size(), -1);
@@ -41,7 +39,7 @@ std::vector<int32_t> Surroundings(const BoxSet<D>& set, const std::vector<int32_
   for (int32_t id : changed) ring[static_cast<size_t>(id)] = 0;
   for (size_t k = 0; k < ids.size(); ++k) {
     const int32_t id = ids[k];
-    if (ring[static_cast<size_t>(id)] > kChecked) continue;
+    if (ring[static_cast<size_t>(id)] > kResplit) continue;
     set.index.Neighbours(set.boxes[static_cast<size_t>(id)], id, neighbours);
     for (int32_t n : neighbours) {
       if (ring[static_cast<size_t>(n)] >= 0) continue;
@@ -50,6 +48,18 @@ std::vector<int32_t> Surroundings(const BoxSet<D>& set, const std::vector<int32_
     }
   }
   return ids;
+}
+
+// Whether vertex v lies on a box of rings 0 to kResplit.
+template <int D>
+bool Resplit(const BoxSet<D>& set, const std::vector<int>& ring, const std::type_identity_t<Coord<D>>& v) {
+  for (int d = 0; d < (1 << D); ++d) {
+    Coord<D> c = v;
+    for (int a = 0; a < D; ++a) c[a] -= d >> a & 1;
+    const int32_t id = set.index.Owner(c);
+    if (id >= 0 && ring[static_cast<size_t>(id)] >= 0 && ring[static_cast<size_t>(id)] <= kResplit) return true;
+  }
+  return false;
 }
 
 }  // namespace
@@ -83,7 +93,7 @@ absl::StatusOr<ConformedMesh<D>> Conform(const Partition<D>& partition, const Ba
       const bool below = !Label(lo, m.from) && !Label(lo, m.to), above = Label(hi, m.from) && Label(hi, m.to);
       if (below || above) continue;
       const int32_t host = split.parent[static_cast<size_t>(m.host)];
-      if (!full && ring[static_cast<size_t>(host)] > kChecked) continue;
+      if (!full && !Resplit(set, ring, m.from)) continue;
       halve[host] |= set.boxes[static_cast<size_t>(host)].InteriorAxes(m.from);
     }
     if (halve.empty()) {

@@ -9,18 +9,24 @@
 //   (Only lo and hi would not do: a move between an in-band vertex and
 //   another can change the sign at an isovalue between them, and random
 //   fields showed non-manifold edges from that.) When any move is unsafe,
-//   each box of the balanced
-//   partition that hosted such a move is halved along the axes where the
-//   moved vertex is inside it; then balance, split and contract again, until
-//   no move is unsafe. Only halving happens, so this ends (at worst at
-//   unit cubes, where nothing hangs).
+//   each box of the balanced partition that hosted such a move is halved
+//   along the axes where the moved vertex is inside it; then balance, split
+//   and contract again, until no move is unsafe. Only halving happens, so
+//   this ends (at worst at unit cubes, where nothing hangs).
+//
+// The rounds after a refinement are local: they rebalance the kept box set
+// in place and split and contract only the boxes within two rings of the
+// boxes that changed (a box's split depends on the boxes touching it, a
+// move on the pieces around its vertex). When a local round finds nothing,
+// a full round over every box confirms it, or goes on refining.
 //
 // Then the elements whose corners are all above the band's hi threshold or
 // all at or below its lo threshold are dropped: they carry no surface for
 // any isovalue in the band (the patch depends only on the corner signs).
 //
-// Memory: the kept elements (elements.h); while it runs, a BoxIndex
-// (4 bytes per cube) and the partitions.
+// Memory: the kept elements (elements.h); while it runs, two BoxIndexes
+// (8 bytes per cube: the balanced boxes, and the pieces being contracted)
+// and the box lists.
 //
 //   ARISO_ASSIGN_OR_RETURN(ConformedMesh<3> mesh, Conform(partition, flags));
 #pragma once

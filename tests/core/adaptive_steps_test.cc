@@ -1,5 +1,6 @@
 // Each adaptive step on hand-made inputs (DESIGN.md §2.1-2.5), and the
 // regression case of DESIGN.md §2.3.1.
+#include <algorithm>
 #include <map>
 #include <random>
 
@@ -157,6 +158,52 @@ TEST(Balance, RandomPartitionsEndBalanced) {
     EXPECT_TRUE(Covers(*balanced));
     EXPECT_EQ(PartialOverlaps(*balanced), 0) << "trial " << trial;
     EXPECT_EQ(UnbalancedEdges(*balanced), 0) << "trial " << trial;
+  }
+}
+
+// Conform's rounds: halve a few boxes of a balanced set, rebalance in place
+// from them; the set stays a balanced cover, and `changed` lists exactly the
+// alive boxes that were not in it before.
+TEST(Balance, RebalancingInPlaceAfterHalvingsEndsBalanced) {
+  std::mt19937_64 rng(11);
+  for (int trial = 0; trial < 40; ++trial) {
+    const Grid<3> g = RandomField<3>(rng, 9, 24, 0.1);
+    const BandFlags<3> flags = ComputeBandFlags(g, Band::Of(0.0), 0, {});
+    auto p = ComputePartition(flags, {.max_box = 8, .ratio = 4});
+    ASSERT_OK(p);
+    BoxSet<3> set(*p);
+    ASSERT_TRUE(Rebalance(set).ok());
+    for (int round = 0; round < 3; ++round) {
+      std::vector<int32_t> before = set.AliveIds(), seeds, changed;
+      std::shuffle(before.begin(), before.end(), rng);
+      for (size_t k = 0; k < std::min<size_t>(4, before.size()); ++k) {
+        const int32_t id = before[k];
+        unsigned axes = 0;
+        for (int a = 0; a < 3; ++a) axes |= (set.boxes[static_cast<size_t>(id)].size(a) > 1 ? 1u : 0u) << a;
+        if (axes != 0) set.Halve(id, axes, seeds);
+      }
+      ASSERT_TRUE(Rebalance(set, nullptr, &seeds, &changed).ok());
+      Partition<3> now;
+      now.dims = p->dims;
+      std::vector<int32_t> fresh;
+      for (int32_t id : set.AliveIds()) {
+        now.boxes.push_back(set.boxes[static_cast<size_t>(id)]);
+        const bool was_alive_before_halving = std::find(before.begin(), before.end(), id) != before.end();
+        if (!was_alive_before_halving) fresh.push_back(id);
+      }
+      EXPECT_TRUE(Covers(now)) << "trial " << trial;
+      EXPECT_EQ(PartialOverlaps(now), 0) << "trial " << trial;
+      EXPECT_EQ(UnbalancedEdges(now), 0) << "trial " << trial;
+      std::sort(changed.begin(), changed.end());
+      EXPECT_EQ(changed, fresh) << "trial " << trial;
+      // The index names an alive box for every cube.
+      for (const Box<3>& b : now.boxes) {
+        const int32_t owner = set.index.Owner(b.lo);
+        ASSERT_GE(owner, 0);
+        EXPECT_TRUE(set.alive[static_cast<size_t>(owner)]);
+        EXPECT_EQ(set.boxes[static_cast<size_t>(owner)].lo, b.lo);
+      }
+    }
   }
 }
 
