@@ -80,34 +80,37 @@ class BoxIndex {
   // at least a vertex with it), in increasing id order.
   void Neighbours(const Box<D>& box, int32_t self, std::vector<int32_t>& out) const {
     out.clear();
-    Coord<D> c{};
-    for (int a = 0; a < D; ++a) c[a] = box.lo[a] - 1;
+    auto add = [&](int32_t id) {
+      if (id < 0 || id == self || (!out.empty() && out.back() == id)) return;
+      if (std::find(out.begin(), out.end(), id) == out.end()) out.push_back(id);
+    };
+    const int64_t x0 = std::max<int64_t>(box.lo[0] - 1, 0), x1 = std::min<int64_t>(box.hi[0], cubes_[0] - 1);
+    // Rows along x of the shell one cube thick around the box.
+    std::array<int64_t, D> c{};
+    for (int a = 1; a < D; ++a) c[a] = box.lo[a] - 1;
     while (true) {
-      bool inside = true;
-      for (int a = 0; a < D && inside; ++a) inside = c[a] >= box.lo[a] && c[a] < box.hi[a];
-      if (!inside) {
-        const int32_t id = Owner(c);
-        if (id >= 0 && id != self && (out.empty() || out.back() != id)) out.push_back(id);
+      bool valid = true, interior = true;
+      int64_t row = 0;
+      for (int a = 1; a < D; ++a) {
+        valid &= c[a] >= 0 && c[a] < cubes_[a];
+        interior &= c[a] >= box.lo[a] && c[a] < box.hi[a];
+        row += c[a] * stride_[a];
       }
-      int a = 0;
+      if (valid && interior) {  // only the two cubes beyond the box's x ends
+        if (box.lo[0] >= 1) add(owner_[static_cast<size_t>(row + box.lo[0] - 1)]);
+        if (box.hi[0] < cubes_[0]) add(owner_[static_cast<size_t>(row + box.hi[0])]);
+      } else if (valid) {
+        for (int64_t x = x0; x <= x1; ++x) add(owner_[static_cast<size_t>(row + x)]);
+      }
+      int a = 1;
       while (a < D && c[a] == box.hi[a]) {
         c[a] = box.lo[a] - 1;
         ++a;
       }
       if (a == D) break;
-      // Jump over the interior of the box along axis 0.
-      if (a == 0 && c[0] == box.lo[0] - 1) {
-        bool interior_row = true;
-        for (int b = 1; b < D && interior_row; ++b) interior_row = c[b] >= box.lo[b] && c[b] < box.hi[b];
-        if (interior_row) {
-          c[0] = box.hi[0];
-          continue;
-        }
-      }
       ++c[a];
     }
     std::sort(out.begin(), out.end());
-    out.erase(std::unique(out.begin(), out.end()), out.end());
   }
 
  private:

@@ -85,7 +85,7 @@ absl::StatusOr<ConformedMesh<D>> Conform(const Partition<D>& partition, const Ba
     if (monitor != nullptr && monitor->Cancelled()) return absl::CancelledError("conforming cancelled");
     const std::vector<int32_t> ids = full ? set.AliveIds() : Surroundings(set, changed, ring);
     const SplitPartition<D> split = PreprocessSplit(set.boxes, set.index, ids);
-    contraction = ContractHangingVertices(split.pieces, &scratch);
+    contraction = ContractHangingVertices(split.pieces, &scratch, &split.created);
     // Boxes to halve, with the axes to halve them along.
     std::map<int32_t, unsigned> halve;
     for (const Move<D>& m : contraction.moves) {

@@ -2,7 +2,7 @@
 
 #include <algorithm>
 #include <bit>
-#include <optional>
+#include <memory>
 
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_sort.h>
@@ -16,7 +16,10 @@ template <int D>
 class Contractor {
  public:
   Contractor(const Partition<D>& pieces, BoxIndex<D>* scratch)
-      : pieces_(pieces), index_(scratch != nullptr ? *scratch : own_.emplace(pieces.dims)), scratch_(scratch) {
+      : pieces_(pieces),
+        own_(scratch != nullptr ? nullptr : std::make_unique<BoxIndex<D>>(pieces.dims)),
+        index_(scratch != nullptr ? *scratch : *own_),
+        scratch_(scratch) {
     for (size_t i = 0; i < pieces.boxes.size(); ++i) index_.Assign(pieces.boxes[i], static_cast<int32_t>(i));
     int64_t s = 1;
     for (int a = 0; a < D; ++a) {
@@ -81,50 +84,63 @@ class Contractor {
     return v;
   }
 
-  // Every box corner follows its chain of moves on its own. A vertex shared
-  // by several boxes is resolved once per box: that is cheaper than finding
-  // the distinct vertices first (Step is a few cache-resident lookups).
-  Contraction<D> Run() const {
+  // Resolves each candidate vertex's chain of moves once; box corners are
+  // then mapped through the moves found (a bit per grid vertex marks them).
+  Contraction<D> Run(const std::vector<int64_t>* candidates) const {
     constexpr int kCorners = 1 << D;
     const auto& boxes = pieces_.boxes;
+    std::vector<int64_t> all;
+    if (candidates == nullptr) {
+      all.reserve(boxes.size() * kCorners);
+      for (const Box<D>& box : boxes) {
+        for (int c = 0; c < kCorners; ++c) all.push_back(Linear(box.corner(c)));
+      }
+      tbb::parallel_sort(all.begin(), all.end());
+      all.erase(std::unique(all.begin(), all.end()), all.end());
+      candidates = &all;
+    }
+    const std::vector<int64_t>& vertices = *candidates;
+    std::vector<int64_t> target(vertices.size());
+    std::vector<int32_t> host(vertices.size());
+    tbb::parallel_for(size_t{0}, vertices.size(), [&](size_t k) {
+      Coord<D> at = Unlinear(vertices[k]), next{};
+      int32_t first = -1;
+      for (int32_t h = Step(at, next); h >= 0; h = Step(at, next)) {
+        if (first < 0) first = h;
+        at = next;
+      }
+      target[k] = Linear(at);
+      host[k] = first;
+    });
     Contraction<D> out;
+    std::vector<int64_t> from, to;
+    int64_t n = 1;
+    for (int a = 0; a < D; ++a) n *= pieces_.dims[a];
+    std::vector<uint64_t> moved(static_cast<size_t>(n / 64 + 1), 0);
+    for (size_t k = 0; k < vertices.size(); ++k) {
+      if (host[k] < 0) continue;
+      out.moves.push_back({Unlinear(vertices[k]), Unlinear(target[k]), host[k]});
+      from.push_back(vertices[k]);
+      to.push_back(target[k]);
+      moved[static_cast<size_t>(vertices[k] >> 6)] |= uint64_t{1} << (vertices[k] & 63);
+    }
     out.elements.dims = pieces_.dims;
     out.elements.corners.resize(boxes.size());
-    std::vector<std::array<int32_t, kCorners>> first_host(boxes.size());
     tbb::parallel_for(size_t{0}, boxes.size(), [&](size_t i) {
       for (int c = 0; c < kCorners; ++c) {
-        Coord<D> at = boxes[i].corner(c), next{};
-        int32_t first = -1;
-        for (int32_t h = Step(at, next); h >= 0; h = Step(at, next)) {
-          if (first < 0) first = h;
-          at = next;
+        int64_t v = Linear(boxes[i].corner(c));
+        if (moved[static_cast<size_t>(v >> 6)] >> (v & 63) & 1) {
+          v = to[static_cast<size_t>(std::lower_bound(from.begin(), from.end(), v) - from.begin())];
         }
-        out.elements.corners[i][static_cast<size_t>(c)] = Linear(at);
-        first_host[i][static_cast<size_t>(c)] = first;
+        out.elements.corners[i][static_cast<size_t>(c)] = v;
       }
     });
-    struct Moved {
-      int64_t from, to;
-      int32_t host;
-    };
-    std::vector<Moved> moved;
-    for (size_t i = 0; i < boxes.size(); ++i) {
-      for (int c = 0; c < kCorners; ++c) {
-        const int32_t host = first_host[i][static_cast<size_t>(c)];
-        if (host >= 0) moved.push_back({Linear(boxes[i].corner(c)), out.elements.corners[i][static_cast<size_t>(c)], host});
-      }
-    }
-    tbb::parallel_sort(moved.begin(), moved.end(), [](const Moved& a, const Moved& b) { return a.from < b.from; });
-    moved.erase(std::unique(moved.begin(), moved.end(), [](const Moved& a, const Moved& b) { return a.from == b.from; }),
-                moved.end());
-    out.moves.reserve(moved.size());
-    for (const Moved& m : moved) out.moves.push_back({Unlinear(m.from), Unlinear(m.to), m.host});
     return out;
   }
 
  private:
   const Partition<D>& pieces_;
-  std::optional<BoxIndex<D>> own_;
+  std::unique_ptr<BoxIndex<D>> own_;
   BoxIndex<D>& index_;
   BoxIndex<D>* scratch_;
   std::array<int64_t, D> stride_{};
@@ -133,11 +149,12 @@ class Contractor {
 }  // namespace
 
 template <int D>
-Contraction<D> ContractHangingVertices(const Partition<D>& pieces, BoxIndex<D>* scratch) {
-  return Contractor<D>(pieces, scratch).Run();
+Contraction<D> ContractHangingVertices(const Partition<D>& pieces, BoxIndex<D>* scratch,
+                                       const std::vector<int64_t>* candidates) {
+  return Contractor<D>(pieces, scratch).Run(candidates);
 }
 
-template Contraction<3> ContractHangingVertices<3>(const Partition<3>&, BoxIndex<3>*);
-template Contraction<4> ContractHangingVertices<4>(const Partition<4>&, BoxIndex<4>*);
+template Contraction<3> ContractHangingVertices<3>(const Partition<3>&, BoxIndex<3>*, const std::vector<int64_t>*);
+template Contraction<4> ContractHangingVertices<4>(const Partition<4>&, BoxIndex<4>*, const std::vector<int64_t>*);
 
 }  // namespace ariso

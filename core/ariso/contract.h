@@ -11,8 +11,8 @@
 // name the final targets.
 //
 // Parallel over distinct vertices (TBB), same result for any thread count.
-// Extra memory: a BoxIndex (4 bytes per cube) and 4 bytes per box corner,
-// plus 20 bytes per moved box corner.
+// Extra memory: a BoxIndex (4 bytes per cube), a bit per grid vertex, and
+// 12 bytes per candidate vertex.
 //
 //   const Contraction<3> c = ContractHangingVertices(split.pieces);
 //   // c.elements.corners[k] belongs to split.pieces.boxes[k]
@@ -42,8 +42,12 @@ struct Contraction {
 
 // `scratch`, when given, is an index of the grid with no owners: it is used
 // instead of a new one (so a caller contracting many small partitions pays
-// per box, not per grid cube) and left with no owners again.
+// per box, not per grid cube) and left with no owners again. `candidates`,
+// when given, lists (sorted linear vertex ids, x fastest) the only vertices
+// that may hang, e.g. SplitPartition::created; by default every box corner
+// is checked.
 template <int D>
-Contraction<D> ContractHangingVertices(const Partition<D>& pieces, BoxIndex<D>* scratch = nullptr);
+Contraction<D> ContractHangingVertices(const Partition<D>& pieces, BoxIndex<D>* scratch = nullptr,
+                                       const std::vector<int64_t>* candidates = nullptr);
 
 }  // namespace ariso

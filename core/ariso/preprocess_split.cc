@@ -1,7 +1,10 @@
 #include "ariso/preprocess_split.h"
 
-#include <tbb/parallel_for.h>
+#include <algorithm>
+#include <type_traits>
 
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
 
 namespace ariso {
 namespace {
@@ -29,6 +32,31 @@ unsigned AxesToSplit(const BoxIndex<D>& index, const std::vector<Box<D>>& boxes,
   return axes;
 }
 
+// Appends the vertices that halving `box` along `axes` makes on its
+// boundary: a lattice point with a midpoint coordinate on some split axis
+// and an end coordinate on some axis.
+template <int D>
+void AppendCreated(const Box<D>& box, unsigned axes, const std::type_identity_t<std::array<int64_t, D>>& dims,
+                   std::vector<int64_t>& out) {
+  if (axes == 0) return;
+  int count = 1;
+  for (int a = 0; a < D; ++a) count *= 3;
+  for (int code = 0; code < count; ++code) {
+    int64_t linear = 0, stride = 1;
+    bool mid = false, end = false, valid = true;
+    for (int a = 0, rest = code; a < D; ++a, rest /= 3) {
+      const int pick = rest % 3;  // 0: lo, 1: mid, 2: hi
+      if (pick == 1 && !(axes >> a & 1)) valid = false;
+      mid |= pick == 1;
+      end |= pick != 1;
+      const int64_t x = pick == 0 ? box.lo[a] : pick == 2 ? box.hi[a] : box.lo[a] + box.size(a) / 2;
+      linear += x * stride;
+      stride *= dims[a];
+    }
+    if (valid && mid && end) out.push_back(linear);
+  }
+}
+
 }  // namespace
 
 template <int D>
@@ -40,9 +68,13 @@ SplitPartition<D> PreprocessSplit(const std::vector<Box<D>>& boxes, const BoxInd
   tbb::parallel_for(size_t{0}, which.size(),
                     [&](size_t k) { axes[k] = AxesToSplit(index, boxes, boxes[static_cast<size_t>(which[k])]); });
   for (size_t k = 0; k < which.size(); ++k) {
-    AppendPieces(boxes[static_cast<size_t>(which[k])], axes[k], out.pieces.boxes);
+    const Box<D>& box = boxes[static_cast<size_t>(which[k])];
+    AppendPieces(box, axes[k], out.pieces.boxes);
     out.parent.resize(out.pieces.boxes.size(), which[k]);
+    AppendCreated(box, axes[k], out.pieces.dims, out.created);
   }
+  tbb::parallel_sort(out.created.begin(), out.created.end());
+  out.created.erase(std::unique(out.created.begin(), out.created.end()), out.created.end());
   return out;
 }
 

@@ -25,6 +25,11 @@ template <int D>
 struct SplitPartition {
   Partition<D> pieces;
   std::vector<int32_t> parent;  // per piece: index of its box in the input
+  // The vertices the split made on the boundary of their box, as linear
+  // grid vertex ids (x fastest), sorted, each once: the only vertices that
+  // can hang (a vertex the split made inside its box is a corner of every
+  // piece around it).
+  std::vector<int64_t> created;
 };
 
 template <int D>
