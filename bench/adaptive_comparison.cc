@@ -5,6 +5,7 @@
 //   adaptive  ariso adaptive without band, cold: nothing cached
 //   band      ariso adaptive with the band ISO±W, cold
 //   cached    a new isovalue (ISO + W/2) from the band's cached partition
+//             (its % and error against full resolution at that isovalue)
 //   FE        vtkFlyingEdges3D
 //   FE+QD     Flying Edges, then vtkQuadricDecimation to the adaptive count
 //   VDB       OpenVDB volumeToMesh, at the adaptivity whose count comes
@@ -195,10 +196,13 @@ int main(int argc, char** argv) {
     start = Clock::now();
     const ariso::Mesh<3> cached = Ok(ariso::ExtractAdaptive(grid, flags, elements, iso2, {}, &seconds), "cached");
     const double cached_s = Since(start);
+    Reference ref2 = ref;  // times stay those of the first isovalue
+    ref2.mesh = Ok(ariso::ExtractIsosurface(grid, {.isovalue = iso2, .full = true}), "full").mesh;
+    ref2.topology = ariso::AnalyzeMesh(ref2.mesh);
     char note[128];
-    std::snprintf(note, sizeof note, "isovalue %g (no reference at it: error vs %g); %.3fx the cold band run", iso2, c.iso,
+    std::snprintf(note, sizeof note, "isovalue %g, against full resolution there; %.3fx the cold band run", iso2,
                   cached_s / band_s);
-    Row("cached", cached, cached_s, ref, note);
+    Row("cached", cached, cached_s, ref2, note);
 
     Row("FE", fe_mesh, ref.fe_seconds, ref, "");
 

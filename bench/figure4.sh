@@ -37,7 +37,9 @@ for c in "${cases[@]}"; do
   IFS=: read -r file iso w <<<"$c"
   lo=$(python3 -c "print($iso - $w)"); hi=$(python3 -c "print($iso + $w)")
   run full "$data/$file" --iso "$iso" --full
-  run adaptive "$data/$file" --iso "$iso" --error
+  error=(--error)
+  [[ $file == *4d* ]] && error=()  # --error measures 3D surfaces only
+  run adaptive "$data/$file" --iso "$iso" "${error[@]}"
   run band "$data/$file" --iso "$iso" --band "$lo:$hi" --min-component "$cleanup"
   python3 - "$tmp" "$file" "$iso" "$w" <<'PY'
 import json, sys

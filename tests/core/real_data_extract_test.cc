@@ -5,9 +5,9 @@
 // The adaptive surface (RealDataAdaptive) without band has the
 // full-resolution topology; with a band (1 % of the value range on each
 // side) and a cleanup it stays crack-free and manifold; the 4D volume gives
-// a closed tetrahedral mesh. embryo, walnut_ct, mri_t1_chris and
-// mri4d_asl_mpld are left out there: conforming takes 20-80 s on each (see
-// docs/adaptive.md), too long for every test run.
+// a closed tetrahedral mesh. The large volumes (embryo, walnut_ct,
+// mri_t1_chris, mri4d_asl_mpld) take 5-40 s each there (docs/adaptive.md);
+// the sanitizer run leaves this suite out.
 #include <gtest/gtest.h>
 
 #include "adaptive_test_util.h"
@@ -99,9 +99,11 @@ TEST_P(RealDataAdaptive, TopologyOfFullResolutionAndCrackFreeWithBand) {
 
 INSTANTIATE_TEST_SUITE_P(
     SharedData, RealDataAdaptive,
-    ::testing::Values(Case{"ct_head_headsq.nrrd", {1150, 500}}, Case{"neghip.nrrd", {64, 128}},
-                      Case{"nucleon.nrrd", {128, 180}}, Case{"hydrogen.nrrd", {0.05, 0.1}},
-                      Case{"ironprot.nrrd", {64, 128}}, Case{"carotid.nrrd", {200, 100}},
+    ::testing::Values(Case{"ct_head_headsq.nrrd", {1150, 500}}, Case{"walnut_ct.nrrd", {4000, 8000}},
+                      Case{"neghip.nrrd", {64, 128}}, Case{"nucleon.nrrd", {128, 180}},
+                      Case{"hydrogen.nrrd", {0.05, 0.1}}, Case{"ironprot.nrrd", {64, 128}},
+                      Case{"carotid.nrrd", {200, 100}}, Case{"embryo.nrrd", {34, 60}},
+                      Case{"mri_t1_chris.nrrd", {55, 115}}, Case{"mri4d_asl_mpld.nrrd", {615}},
                       Case{"fmri4d_nibabel_example4d.nrrd", {250}}),
     CaseName);
 
