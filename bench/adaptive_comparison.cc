@@ -39,6 +39,7 @@
 #include "ariso/volume_io.h"
 #include "openvdb_mesher.h"
 #include "vtk_flying_edges.h"
+#include "vtk_scalar.h"
 
 namespace {
 
@@ -55,20 +56,6 @@ template <class T>
 T Ok(absl::StatusOr<T> r, const std::string& what) {
   if (!r.ok()) Fail(what, r.status());
   return *std::move(r);
-}
-
-bench::VtkScalar ToVtk(ariso::ScalarType t) {
-  switch (t) {
-    case ariso::ScalarType::kUint8: return bench::VtkScalar::kUint8;
-    case ariso::ScalarType::kInt8: return bench::VtkScalar::kInt8;
-    case ariso::ScalarType::kUint16: return bench::VtkScalar::kUint16;
-    case ariso::ScalarType::kInt16: return bench::VtkScalar::kInt16;
-    case ariso::ScalarType::kUint32: return bench::VtkScalar::kUint32;
-    case ariso::ScalarType::kInt32: return bench::VtkScalar::kInt32;
-    case ariso::ScalarType::kFloat32: return bench::VtkScalar::kFloat32;
-    case ariso::ScalarType::kFloat64: return bench::VtkScalar::kFloat64;
-  }
-  return bench::VtkScalar::kFloat32;
 }
 
 ariso::Mesh<3> ToMesh(const bench::ReferenceMesh& r, const std::array<int64_t, 3>& dims) {
@@ -164,7 +151,7 @@ int main(int argc, char** argv) {
     ref.topology = ariso::AnalyzeMesh(ref.mesh);
 
     const void* samples = grid.Visit([](const auto& v) { return static_cast<const void*>(v.data()); });
-    bench::FlyingEdges fe(samples, ToVtk(grid.type()), grid.dims.data());
+    bench::FlyingEdges fe(samples, bench::ToVtk(grid.type()), grid.dims.data());
     start = Clock::now();
     fe.Run(c.iso, threads);
     ref.fe_seconds = Since(start);

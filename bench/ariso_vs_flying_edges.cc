@@ -20,22 +20,9 @@
 #include "ariso/synthetic.h"
 #include "ariso/volume_io.h"
 #include "vtk_flying_edges.h"
+#include "vtk_scalar.h"
 
 namespace {
-
-bench::VtkScalar ToVtk(ariso::ScalarType t) {
-  switch (t) {
-    case ariso::ScalarType::kUint8: return bench::VtkScalar::kUint8;
-    case ariso::ScalarType::kInt8: return bench::VtkScalar::kInt8;
-    case ariso::ScalarType::kUint16: return bench::VtkScalar::kUint16;
-    case ariso::ScalarType::kInt16: return bench::VtkScalar::kInt16;
-    case ariso::ScalarType::kUint32: return bench::VtkScalar::kUint32;
-    case ariso::ScalarType::kInt32: return bench::VtkScalar::kInt32;
-    case ariso::ScalarType::kFloat32: return bench::VtkScalar::kFloat32;
-    case ariso::ScalarType::kFloat64: return bench::VtkScalar::kFloat64;
-  }
-  return bench::VtkScalar::kFloat32;
-}
 
 double Median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
@@ -86,7 +73,7 @@ int main(int argc, char** argv) {
     }
     const ariso::Grid<3>& grid = std::get<ariso::Grid<3>>(*volume);
     const void* samples = grid.Visit([](const auto& v) { return static_cast<const void*>(v.data()); });
-    bench::FlyingEdges fe(samples, ToVtk(grid.type()), grid.dims.data());
+    bench::FlyingEdges fe(samples, bench::ToVtk(grid.type()), grid.dims.data());
     for (int threads : {1, 2}) {
       tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(threads));
       int64_t ariso_tris = 0, vtk_tris = 0;
