@@ -59,6 +59,12 @@ class BlockPartitioner {
     }
     return true;
   }
+  bool Inside(const Box<D>& box) const {
+    for (int a = 0; a < D; ++a) {
+      if (box.hi[a] > origin_[a] + mono_.extent()[a]) return false;
+    }
+    return true;
+  }
   bool Starts(const Coord<D>& lo) const {
     for (int a = 0; a < D; ++a) {
       if (lo[a] >= origin_[a] + mono_.extent()[a]) return false;
@@ -86,12 +92,15 @@ class BlockPartitioner {
       for (int a = 0; a < D; ++a) child[a] += (c >> a & 1) * half;
       if (Starts(child)) Solve(i - 1, child, out);
     }
-    if (!Inside(lo, side)) return;
+    // A block cut by the grid's end takes a candidate only if each of its
+    // parts lies wholly inside the grid or wholly beyond it (the latter are
+    // left out): a grid one cube thick along an axis still merges.
+    const bool whole = Inside(lo, side);
     const size_t children = out.size() - start;
     for (const auto& j : candidates_[static_cast<size_t>(i)]) {
       int k = 0;
       for (int x : j) k += x;
-      if ((size_t{1} << k) >= children) break;
+      if (whole && (size_t{1} << k) >= children) break;
       // Parts of sides side >> j[a], in x-fastest order.
       parts_.clear();
       std::array<int, D> count{}, p{};
@@ -107,10 +116,11 @@ class BlockPartitioner {
           part.lo[a] = lo[a] + p[a] * s;
           part.hi[a] = part.lo[a] + s;
         }
-        ok = Accepts(part);
+        if (!Starts(part.lo)) continue;
+        ok = Inside(part) && Accepts(part);
         parts_.push_back(part);
       }
-      if (!ok) continue;
+      if (!ok || parts_.size() >= children) continue;
       out.resize(start);
       out.insert(out.end(), parts_.begin(), parts_.end());
       return;

@@ -108,6 +108,35 @@ TEST(AdaptiveProperty, SameTopologyAsFullResolution4D) {
 // with opposite orientations (4 non-manifold faces) before folds cancelled.
 TEST(AdaptiveProperty, RegressionFoldedTetrahedra4D) { CheckSameTopology<4>(2002669, 9); }
 
+// Grids one cube thick along an axis (a 4D volume of two time steps, a 3D
+// volume of two slices): every block is cut by the grid's end there, and
+// boxes must still merge, with the full-resolution topology.
+template <int D>
+void CheckThinGrids(uint64_t base, int trials, int64_t max_size) {
+  int64_t adaptive_simplices = 0, full_simplices = 0;
+  ForEachSeed(base, trials, [&](uint64_t seed) {
+    std::mt19937_64 rng(seed);
+    const Grid<D> g = RandomField<D>(rng, 5, max_size, 0.05, static_cast<int>(seed % D));
+    const double iso = std::uniform_real_distribution<double>(-0.2, 0.2)(rng);
+    SCOPED_TRACE(::testing::Message() << "replay with ARISO_ADAPTIVE_SEED=" << seed << " (" << D << "D, iso " << iso
+                                      << ", thin axis " << seed % D << ")");
+    auto adaptive = ExtractIsosurface(g, {.isovalue = iso});
+    ASSERT_TRUE(adaptive.ok()) << adaptive.status();
+    const MeshTopology a = AnalyzeMesh(adaptive->mesh);
+    const MeshTopology f = FullTopology(g, iso);
+    ExpectCrackFree(a);
+    EXPECT_EQ(a.components, f.components);
+    EXPECT_EQ(SortedEuler(a), SortedEuler(f));
+    adaptive_simplices += a.simplices;
+    full_simplices += f.simplices;
+  });
+  if (std::getenv("ARISO_ADAPTIVE_SEED") == nullptr) {
+    EXPECT_LT(adaptive_simplices, full_simplices);
+  }
+}
+TEST(AdaptiveProperty, ThinGridsMergeAndKeepTopology3D) { CheckThinGrids<3>(5000000, Trials(300), 40); }
+TEST(AdaptiveProperty, ThinGridsMergeAndKeepTopology4D) { CheckThinGrids<4>(6000000, Trials(300), 14); }
+
 TEST(AdaptiveProperty, BandAndCleanupStayCrackFree3D) {
   ForEachSeed(3000000, Trials(2000), [](uint64_t seed) { CheckBandCrackFree<3>(seed, 33); });
 }

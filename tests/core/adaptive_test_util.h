@@ -14,11 +14,13 @@
 namespace ariso::testing {
 
 // A smooth random field (a few Gaussian blobs of both signs) plus uniform
-// noise of amplitude `noise`, sizes in [min_size, max_size] per axis.
+// noise of amplitude `noise`, sizes in [min_size, max_size] per axis, except
+// 2 vertices (one cube) along `thin_axis` when that is >= 0.
 template <int D>
-Grid<D> RandomField(std::mt19937_64& rng, int64_t min_size, int64_t max_size, double noise) {
+Grid<D> RandomField(std::mt19937_64& rng, int64_t min_size, int64_t max_size, double noise, int thin_axis = -1) {
   std::array<int64_t, D> dims{};
   for (auto& d : dims) d = std::uniform_int_distribution<int64_t>(min_size, max_size)(rng);
+  if (thin_axis >= 0) dims[static_cast<size_t>(thin_axis)] = 2;
   int64_t n = 1;
   for (auto d : dims) n *= d;
   struct Blob {
