@@ -1,6 +1,5 @@
 #include "ariso/conform.h"
 
-#include <algorithm>
 #include <map>
 
 #include "ariso/balance.h"
@@ -32,6 +31,8 @@ bool Label(const SignLabels<D>& labels, int64_t i) {
 // loop catches what this misses.)
 constexpr int kResplit = 1;
 
+// The alive boxes within kResplit + 1 rings of `changed`; ring[id] is each
+// one's ring (-1 for the other boxes of `set`).
 template <int D>
 std::vector<int32_t> Surroundings(const BoxSet<D>& set, const std::vector<int32_t>& changed, std::vector<int>& ring) {
   ring.assign(set.boxes.size(), -1);
@@ -52,7 +53,7 @@ std::vector<int32_t> Surroundings(const BoxSet<D>& set, const std::vector<int32_
 
 // Whether vertex v lies on a box of rings 0 to kResplit.
 template <int D>
-bool Resplit(const BoxSet<D>& set, const std::vector<int>& ring, const std::type_identity_t<Coord<D>>& v) {
+bool OnResplitBox(const BoxSet<D>& set, const std::vector<int>& ring, const std::type_identity_t<Coord<D>>& v) {
   for (int d = 0; d < (1 << D); ++d) {
     Coord<D> c = v;
     for (int a = 0; a < D; ++a) c[a] -= d >> a & 1;
@@ -93,7 +94,7 @@ absl::StatusOr<ConformedMesh<D>> Conform(const Partition<D>& partition, const Ba
       const bool below = !Label(lo, m.from) && !Label(lo, m.to), above = Label(hi, m.from) && Label(hi, m.to);
       if (below || above) continue;
       const int32_t host = split.parent[static_cast<size_t>(m.host)];
-      if (!full && !Resplit(set, ring, m.from)) continue;
+      if (!full && !OnResplitBox(set, ring, m.from)) continue;
       halve[host] |= set.boxes[static_cast<size_t>(host)].InteriorAxes(m.from);
     }
     if (halve.empty()) {
