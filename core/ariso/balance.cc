@@ -53,11 +53,7 @@ absl::Status Rebalance(BoxSet<D>& set, const Monitor* monitor, const std::vector
   if (seeds == nullptr) {
     for (size_t i = 0; i < boxes.size(); ++i) push(static_cast<int32_t>(i));
   } else {
-    for (int32_t id : *seeds) {
-      set.index.Neighbours(boxes[static_cast<size_t>(id)], id, neighbours);
-      for (int32_t n : neighbours) push(n);
-      push(id);
-    }
+    for (int32_t id : *seeds) push(id);
   }
   int64_t steps = 0;
   while (!queue.empty()) {
@@ -70,17 +66,19 @@ absl::Status Rebalance(BoxSet<D>& set, const Monitor* monitor, const std::vector
     if (!alive[static_cast<size_t>(id)]) continue;
     const Box<D> box = boxes[static_cast<size_t>(id)];
     set.index.Neighbours(box, id, neighbours);
+    // Both ways: a neighbour that must split because of this box is queued
+    // (so only changed boxes need queueing, not their neighbours).
     int axis = -1;
     for (int32_t n : neighbours) {
-      axis = AxisToSplit(box, boxes[static_cast<size_t>(n)]);
-      if (axis >= 0) break;
+      const Box<D>& q = boxes[static_cast<size_t>(n)];
+      if (axis < 0) axis = AxisToSplit(box, q);
+      if (AxisToSplit(q, box) >= 0) push(n);
     }
     if (axis < 0) continue;
     halves.clear();
     set.Halve(id, 1u << axis, halves);
     queued.resize(boxes.size(), 0);
     for (int32_t h : halves) push(h);
-    for (int32_t n : neighbours) push(n);
   }
   if (changed != nullptr) {
     changed->clear();
