@@ -6,8 +6,9 @@
 //   2. 2:1 balance: where an edge of one box properly contains an edge of
 //      another, it is exactly twice as long.
 // A box that breaks a condition against a neighbour is halved along the
-// axis where it is the larger one; its neighbours are checked again. Only
-// halving happens, so boxes stay dyadic and the loop ends.
+// axis where it is the larger one, and its halves are checked again; each
+// check looks both ways, queueing a neighbour that must split because of
+// the box. Only halving happens, so boxes stay dyadic and the loop ends.
 //
 // Serial. Memory: a BoxIndex (4 bytes per cube) and 2*D*4 + 1 bytes per box
 // ever made. Conform (conform.h) keeps a BoxSet across its rounds and
@@ -31,7 +32,7 @@ namespace ariso {
 // and the index names an alive box for each cube.
 template <int D>
 struct BoxSet {
-  explicit BoxSet(const Partition<D>& partition) : dims(partition.dims), index(partition.dims) {
+  explicit BoxSet(const Partition<D>& partition) : index(partition.dims) {
     for (const Box<D>& box : partition.boxes) Add(box);
   }
   int32_t Add(const Box<D>& box) {
@@ -56,7 +57,6 @@ struct BoxSet {
     return ids;
   }
 
-  std::array<int64_t, D> dims;
   std::vector<Box<D>> boxes;
   std::vector<uint8_t> alive;
   BoxIndex<D> index;
@@ -64,7 +64,7 @@ struct BoxSet {
 
 // Halves alive boxes of `set` until both conditions hold. `seeds`, when
 // given, lists the only boxes that may break a condition (the others are
-// balanced among themselves); they and their neighbours are checked first.
+// balanced among themselves); only they are queued at first.
 // `changed`, when given, receives the seeds still alive and every box made,
 // alive. Errors: Cancelled.
 template <int D>

@@ -5,6 +5,7 @@
 // ARISO_ADAPTIVE_SEED to replay one trial, ARISO_ADAPTIVE_TRIALS to change the
 // count.
 #include <cstdlib>
+#include <utility>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -56,6 +57,21 @@ struct Trial {
   double iso;
 };
 
+// Extracts adaptively and expects a crack-free mesh with the
+// full-resolution topology; returns the adaptive and full simplex counts.
+template <int D>
+std::pair<int64_t, int64_t> ExpectFullResolutionTopology(const Grid<D>& g, const IsosurfaceRequest& request) {
+  auto adaptive = ExtractIsosurface(g, request);
+  EXPECT_TRUE(adaptive.ok()) << adaptive.status();
+  if (!adaptive.ok()) return {0, 0};
+  const MeshTopology a = AnalyzeMesh(adaptive->mesh);
+  const MeshTopology f = FullTopology(g, request.isovalue);
+  ExpectCrackFree(a);
+  EXPECT_EQ(a.components, f.components);
+  EXPECT_EQ(SortedEuler(a), SortedEuler(f));
+  return {a.simplices, f.simplices};
+}
+
 template <int D>
 void CheckSameTopology(uint64_t seed, int64_t max_size) {
   Trial<D> t(seed, max_size);
@@ -64,15 +80,8 @@ void CheckSameTopology(uint64_t seed, int64_t max_size) {
   const double iso = t.iso;
   SCOPED_TRACE(::testing::Message() << "replay with ARISO_ADAPTIVE_SEED=" << seed << " (" << D << "D, iso " << iso
                                     << ", max box " << s.max_box << ", ratio " << s.ratio << ")");
-  IsosurfaceRequest request{.isovalue = iso, .max_box = s.max_box, .ratio = s.ratio};
-  auto adaptive = ExtractIsosurface(g, request);
-  ASSERT_TRUE(adaptive.ok()) << adaptive.status();
-  const MeshTopology a = AnalyzeMesh(adaptive->mesh);
-  const MeshTopology f = FullTopology(g, iso);
-  ExpectCrackFree(a);
-  EXPECT_EQ(a.components, f.components);
-  EXPECT_EQ(SortedEuler(a), SortedEuler(f));
-  EXPECT_LE(a.simplices, f.simplices);
+  const auto [adaptive, full] = ExpectFullResolutionTopology(g, {.isovalue = iso, .max_box = s.max_box, .ratio = s.ratio});
+  EXPECT_LE(adaptive, full);
 }
 
 template <int D>
@@ -120,15 +129,9 @@ void CheckThinGrids(uint64_t base, int trials, int64_t max_size) {
     const double iso = std::uniform_real_distribution<double>(-0.2, 0.2)(rng);
     SCOPED_TRACE(::testing::Message() << "replay with ARISO_ADAPTIVE_SEED=" << seed << " (" << D << "D, iso " << iso
                                       << ", thin axis " << seed % D << ")");
-    auto adaptive = ExtractIsosurface(g, {.isovalue = iso});
-    ASSERT_TRUE(adaptive.ok()) << adaptive.status();
-    const MeshTopology a = AnalyzeMesh(adaptive->mesh);
-    const MeshTopology f = FullTopology(g, iso);
-    ExpectCrackFree(a);
-    EXPECT_EQ(a.components, f.components);
-    EXPECT_EQ(SortedEuler(a), SortedEuler(f));
-    adaptive_simplices += a.simplices;
-    full_simplices += f.simplices;
+    const auto [adaptive, full] = ExpectFullResolutionTopology(g, {.isovalue = iso});
+    adaptive_simplices += adaptive;
+    full_simplices += full;
   });
   if (std::getenv("ARISO_ADAPTIVE_SEED") == nullptr) {
     EXPECT_LT(adaptive_simplices, full_simplices);
