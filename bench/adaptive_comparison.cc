@@ -196,7 +196,7 @@ int main(int argc, char** argv) {
     start = Clock::now();
     fe.Run(c.iso, threads);
     const ariso::Mesh<3> decimated = ToMesh(fe.Decimate(target), grid.dims);
-    Row("FE+QD", decimated, Since(start), ref, "to the adaptive count");
+    Row("FE+QD", decimated, Since(start), ref, "target: the adaptive count, " + std::to_string(target));
 
     std::vector<float> values(static_cast<size_t>(grid.num_vertices()));
     grid.Visit([&](const auto& v) { std::copy(v.begin(), v.end(), values.begin()); });
