@@ -50,12 +50,6 @@ struct Box {
     }
     return axes;
   }
-  // The two halves along `a` (size(a) must be even).
-  std::array<Box, 2> Halves(int a) const {
-    Box low = *this, high = *this;
-    low.hi[a] = high.lo[a] = lo[a] + size(a) / 2;
-    return {low, high};
-  }
   // True when the open boxes intersect (they share at least one cube).
   bool Overlaps(const Box& o) const {
     for (int a = 0; a < D; ++a) {
@@ -78,6 +72,27 @@ void AppendPieces(const Box<D>& box, unsigned axes, std::vector<Box<D>>& out) {
     }
     out.push_back(piece);
   }
+}
+
+// Linear id of grid vertex v (x fastest, as Grid::Index) in a grid with
+// `dims` vertices, and back.
+template <int D>
+int64_t VertexId(const std::array<int64_t, D>& dims, const Coord<D>& v) {
+  int64_t id = 0, stride = 1;
+  for (int a = 0; a < D; ++a) {
+    id += v[a] * stride;
+    stride *= dims[a];
+  }
+  return id;
+}
+template <int D>
+Coord<D> VertexCoord(const std::array<int64_t, D>& dims, int64_t id) {
+  Coord<D> v{};
+  for (int a = 0; a < D; ++a) {
+    v[a] = static_cast<int32_t>(id % dims[a]);
+    id /= dims[a];
+  }
+  return v;
 }
 
 template <int D>

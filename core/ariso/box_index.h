@@ -56,14 +56,19 @@ class BoxIndex {
     }
     return owner_[static_cast<size_t>(Linear(c))];
   }
+  // Owner of cube d of the 2^D cubes around vertex v (bit a of d: the cube
+  // below v along axis a), or -1 outside the grid.
+  int32_t OwnerAround(const Coord<D>& v, int d) const {
+    Coord<D> c = v;
+    for (int a = 0; a < D; ++a) c[a] -= d >> a & 1;
+    return Owner(c);
+  }
   // The distinct boxes having vertex v in their closure (up to 2^D), in
   // increasing id order; returns their count.
   int BoxesAt(const Coord<D>& v, std::array<int32_t, (1 << D)>& out) const {
     int n = 0;
     for (int d = 0; d < (1 << D); ++d) {
-      Coord<D> c = v;
-      for (int a = 0; a < D; ++a) c[a] -= d >> a & 1;
-      const int32_t id = Owner(c);
+      const int32_t id = OwnerAround(v, d);
       if (id < 0) continue;
       // Insert in order, skipping duplicates (n <= 2^D: a linear scan is best).
       int k = 0;

@@ -10,17 +10,15 @@
 namespace ariso {
 namespace {
 
-template <int D>
-bool Label(const SignLabels<D>& labels, const std::type_identity_t<Coord<D>>& v) {
-  std::array<int64_t, D - 1> q{};
-  for (int a = 1; a < D; ++a) q[a - 1] = v[a];
-  return labels.Get(labels.RowIndex(q), v[0]);
-}
-
+// The label of grid vertex `i` (a linear id: rows of x are y-, then z-major).
 template <int D>
 bool Label(const SignLabels<D>& labels, int64_t i) {
   const int64_t nx = labels.dims[0];
   return labels.Get(i / nx, i % nx);
+}
+template <int D>
+bool Label(const SignLabels<D>& labels, const std::type_identity_t<Coord<D>>& v) {
+  return Label(labels, VertexId<D>(labels.dims, v));
 }
 
 // Rings of neighbours around the boxes that changed in a round (ring 0).
@@ -55,9 +53,7 @@ std::vector<int32_t> Surroundings(const BoxSet<D>& set, const std::vector<int32_
 template <int D>
 bool OnResplitBox(const BoxSet<D>& set, const std::vector<int>& ring, const std::type_identity_t<Coord<D>>& v) {
   for (int d = 0; d < (1 << D); ++d) {
-    Coord<D> c = v;
-    for (int a = 0; a < D; ++a) c[a] -= d >> a & 1;
-    const int32_t id = set.index.Owner(c);
+    const int32_t id = set.index.OwnerAround(v, d);
     if (id >= 0 && ring[static_cast<size_t>(id)] >= 0 && ring[static_cast<size_t>(id)] <= kResplit) return true;
   }
   return false;

@@ -21,21 +21,10 @@ class Contractor {
         index_(scratch != nullptr ? *scratch : *own_),
         scratch_(scratch) {
     for (size_t i = 0; i < pieces.boxes.size(); ++i) index_.Assign(pieces.boxes[i], static_cast<int32_t>(i));
-    int64_t s = 1;
-    for (int a = 0; a < D; ++a) {
-      stride_[a] = s;
-      s *= pieces.dims[a];
-    }
   }
   ~Contractor() {
     if (scratch_ == nullptr) return;
     for (const Box<D>& box : pieces_.boxes) index_.Assign(box, -1);
-  }
-
-  int64_t Linear(const Coord<D>& v) const {
-    int64_t i = 0;
-    for (int a = 0; a < D; ++a) i += v[a] * stride_[a];
-    return i;
   }
 
   // One move of v: the lowest corner of the largest face holding v in its
@@ -47,9 +36,7 @@ class Contractor {
     int64_t best_cubes = 0;
     unsigned best_axes = 0;
     for (int d = 0; d < (1 << D); ++d) {
-      Coord<D> c = v;
-      for (int a = 0; a < D; ++a) c[a] -= d >> a & 1;
-      const int32_t id = index_.Owner(c);
+      const int32_t id = index_.OwnerAround(v, d);
       if (id < 0 || id == last) continue;  // neighbouring cubes often share a box
       last = id;
       const Box<D>& q = pieces_.boxes[static_cast<size_t>(id)];
@@ -75,15 +62,6 @@ class Contractor {
     return host;
   }
 
-  Coord<D> Unlinear(int64_t i) const {
-    Coord<D> v{};
-    for (int a = 0; a < D; ++a) {
-      v[a] = static_cast<int32_t>(i % pieces_.dims[a]);
-      i /= pieces_.dims[a];
-    }
-    return v;
-  }
-
   // Resolves each candidate vertex's chain of moves once; box corners are
   // then mapped through the moves found (a bit per grid vertex marks them).
   Contraction<D> Run(const std::vector<int64_t>* candidates) const {
@@ -93,7 +71,7 @@ class Contractor {
     if (candidates == nullptr) {
       all.reserve(boxes.size() * kCorners);
       for (const Box<D>& box : boxes) {
-        for (int c = 0; c < kCorners; ++c) all.push_back(Linear(box.corner(c)));
+        for (int c = 0; c < kCorners; ++c) all.push_back(VertexId<D>(pieces_.dims, box.corner(c)));
       }
       tbb::parallel_sort(all.begin(), all.end());
       all.erase(std::unique(all.begin(), all.end()), all.end());
@@ -103,13 +81,13 @@ class Contractor {
     std::vector<int64_t> target(vertices.size());
     std::vector<int32_t> host(vertices.size());
     tbb::parallel_for(size_t{0}, vertices.size(), [&](size_t k) {
-      Coord<D> at = Unlinear(vertices[k]), next{};
+      Coord<D> at = VertexCoord<D>(pieces_.dims, vertices[k]), next{};
       int32_t first = -1;
       for (int32_t h = Step(at, next); h >= 0; h = Step(at, next)) {
         if (first < 0) first = h;
         at = next;
       }
-      target[k] = Linear(at);
+      target[k] = VertexId<D>(pieces_.dims, at);
       host[k] = first;
     });
     Contraction<D> out;
@@ -119,7 +97,7 @@ class Contractor {
     std::vector<uint64_t> moved(static_cast<size_t>(n / 64 + 1), 0);
     for (size_t k = 0; k < vertices.size(); ++k) {
       if (host[k] < 0) continue;
-      out.moves.push_back({Unlinear(vertices[k]), Unlinear(target[k]), host[k]});
+      out.moves.push_back({VertexCoord<D>(pieces_.dims, vertices[k]), VertexCoord<D>(pieces_.dims, target[k]), host[k]});
       from.push_back(vertices[k]);
       to.push_back(target[k]);
       moved[static_cast<size_t>(vertices[k] >> 6)] |= uint64_t{1} << (vertices[k] & 63);
@@ -128,7 +106,7 @@ class Contractor {
     out.elements.corners.resize(boxes.size());
     tbb::parallel_for(size_t{0}, boxes.size(), [&](size_t i) {
       for (int c = 0; c < kCorners; ++c) {
-        int64_t v = Linear(boxes[i].corner(c));
+        int64_t v = VertexId<D>(pieces_.dims, boxes[i].corner(c));
         if (moved[static_cast<size_t>(v >> 6)] >> (v & 63) & 1) {
           v = to[static_cast<size_t>(std::lower_bound(from.begin(), from.end(), v) - from.begin())];
         }
@@ -143,7 +121,6 @@ class Contractor {
   std::unique_ptr<BoxIndex<D>> own_;
   BoxIndex<D>& index_;
   BoxIndex<D>* scratch_;
-  std::array<int64_t, D> stride_{};
 };
 
 }  // namespace

@@ -42,18 +42,16 @@ void AppendCreated(const Box<D>& box, unsigned axes, const std::type_identity_t<
   int count = 1;
   for (int a = 0; a < D; ++a) count *= 3;
   for (int code = 0; code < count; ++code) {
-    int64_t linear = 0, stride = 1;
+    Coord<D> v{};
     bool mid = false, end = false, valid = true;
     for (int a = 0, rest = code; a < D; ++a, rest /= 3) {
       const int pick = rest % 3;  // 0: lo, 1: mid, 2: hi
       if (pick == 1 && !(axes >> a & 1)) valid = false;
       mid |= pick == 1;
       end |= pick != 1;
-      const int64_t x = pick == 0 ? box.lo[a] : pick == 2 ? box.hi[a] : box.lo[a] + box.size(a) / 2;
-      linear += x * stride;
-      stride *= dims[a];
+      v[a] = pick == 0 ? box.lo[a] : pick == 2 ? box.hi[a] : box.lo[a] + box.size(a) / 2;
     }
-    if (valid && mid && end) out.push_back(linear);
+    if (valid && mid && end) out.push_back(VertexId<D>(dims, v));
   }
 }
 
