@@ -68,12 +68,6 @@ ariso::Mesh<3> ToMesh(const bench::ReferenceMesh& r, const std::array<int64_t, 3
   return m;
 }
 
-std::vector<int64_t> SortedEuler(const ariso::MeshTopology& t) {
-  std::vector<int64_t> e = t.euler_per_component;
-  std::sort(e.begin(), e.end());
-  return e;
-}
-
 struct Reference {
   ariso::Mesh<3> mesh;
   ariso::MeshTopology topology;
@@ -91,7 +85,7 @@ void Row(const char* name, const ariso::Mesh<3>& mesh, double seconds, const Ref
                   std::max(d.to_mesh.max, d.to_reference.max));
     error = buf;
     const ariso::MeshTopology t = ariso::AnalyzeMesh(mesh);
-    const bool same = t.components == ref.topology.components && SortedEuler(t) == SortedEuler(ref.topology);
+    const bool same = t.components == ref.topology.components && ariso::SortedEuler(t) == ariso::SortedEuler(ref.topology);
     const bool closed = t.boundary_faces == 0 && t.nonmanifold_faces == 0;
     topology = std::string(same ? "same" : "differs") + (closed ? ", closed" : ", open/non-manifold");
   }

@@ -394,6 +394,12 @@ MeshTopology AnalyzeMesh(const Mesh<D>& mesh) {
 template MeshTopology AnalyzeMesh<3>(const Mesh<3>&);
 template MeshTopology AnalyzeMesh<4>(const Mesh<4>&);
 
+std::vector<int64_t> SortedEuler(const MeshTopology& t) {
+  std::vector<int64_t> e = t.euler_per_component;
+  std::sort(e.begin(), e.end());
+  return e;
+}
+
 std::string ToString(const MeshTopology& t) {
   return absl::StrCat(
       "vertices ", t.vertices, ", simplices ", t.simplices, ", components ", t.components,

@@ -83,6 +83,10 @@ MeshTopology AnalyzeMesh(const Mesh<D>& mesh);
 extern template MeshTopology AnalyzeMesh<3>(const Mesh<3>&);
 extern template MeshTopology AnalyzeMesh<4>(const Mesh<4>&);
 
+// The Euler characteristic of each component, sorted: two meshes have the
+// same topology when their component counts and these agree.
+std::vector<int64_t> SortedEuler(const MeshTopology& t);
+
 // One line per field, for logs and test failure messages.
 std::string ToString(const MeshTopology& t);
 

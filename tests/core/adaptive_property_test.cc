@@ -5,7 +5,6 @@
 // ARISO_ADAPTIVE_SEED to replay one trial, ARISO_ADAPTIVE_TRIALS to change the
 // count.
 #include <cstdlib>
-#include <utility>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -18,9 +17,8 @@ namespace ariso {
 namespace {
 
 using testing::ExpectCrackFree;
-using testing::FullTopology;
+using testing::ExpectFullResolutionTopology;
 using testing::RandomField;
-using testing::SortedEuler;
 
 struct Setting {
   int max_box, ratio;
@@ -56,21 +54,6 @@ struct Trial {
   Setting s;
   double iso;
 };
-
-// Extracts adaptively and expects a crack-free mesh with the
-// full-resolution topology; returns the adaptive and full simplex counts.
-template <int D>
-std::pair<int64_t, int64_t> ExpectFullResolutionTopology(const Grid<D>& g, const IsosurfaceRequest& request) {
-  auto adaptive = ExtractIsosurface(g, request);
-  EXPECT_TRUE(adaptive.ok()) << adaptive.status();
-  if (!adaptive.ok()) return {0, 0};
-  const MeshTopology a = AnalyzeMesh(adaptive->mesh);
-  const MeshTopology f = FullTopology(g, request.isovalue);
-  ExpectCrackFree(a);
-  EXPECT_EQ(a.components, f.components);
-  EXPECT_EQ(SortedEuler(a), SortedEuler(f));
-  return {a.simplices, f.simplices};
-}
 
 template <int D>
 void CheckSameTopology(uint64_t seed, int64_t max_size) {

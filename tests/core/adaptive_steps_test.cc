@@ -24,7 +24,6 @@ namespace {
 using testing::ExpectCrackFree;
 using testing::FullTopology;
 using testing::RandomField;
-using testing::SortedEuler;
 
 // A partition of a grid with `dims` vertices: `boxes`, then unit cubes
 // everywhere else.

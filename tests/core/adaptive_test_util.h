@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <utility>
 
 #include <gtest/gtest.h>
 
@@ -53,12 +54,6 @@ Grid<D> RandomField(std::mt19937_64& rng, int64_t min_size, int64_t max_size, do
   return *MakeGrid<D>(dims, std::move(v));
 }
 
-inline std::vector<int64_t> SortedEuler(const MeshTopology& t) {
-  std::vector<int64_t> e = t.euler_per_component;
-  std::sort(e.begin(), e.end());
-  return e;
-}
-
 // Crack-free, manifold, oriented, no degenerate or invalid simplex.
 inline void ExpectCrackFree(const MeshTopology& t) {
   EXPECT_EQ(t.boundary_faces, 0);
@@ -73,6 +68,21 @@ MeshTopology FullTopology(const Grid<D>& g, double iso) {
   auto r = ExtractIsosurface(g, {.isovalue = iso, .full = true});
   EXPECT_TRUE(r.ok()) << r.status();
   return r.ok() ? AnalyzeMesh(r->mesh) : MeshTopology{};
+}
+
+// Extracts adaptively and expects a crack-free mesh with the
+// full-resolution topology; returns the adaptive and full simplex counts.
+template <int D>
+std::pair<int64_t, int64_t> ExpectFullResolutionTopology(const Grid<D>& g, const IsosurfaceRequest& request) {
+  auto adaptive = ExtractIsosurface(g, request);
+  EXPECT_TRUE(adaptive.ok()) << adaptive.status();
+  if (!adaptive.ok()) return {0, 0};
+  const MeshTopology a = AnalyzeMesh(adaptive->mesh);
+  const MeshTopology f = FullTopology(g, request.isovalue);
+  ExpectCrackFree(a);
+  EXPECT_EQ(a.components, f.components);
+  EXPECT_EQ(SortedEuler(a), SortedEuler(f));
+  return {a.simplices, f.simplices};
 }
 
 }  // namespace ariso::testing

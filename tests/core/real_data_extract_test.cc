@@ -24,6 +24,14 @@ struct Case {
   std::vector<double> isovalues;
 };
 
+// Every volume of ../shared/data at its suggested isovalues.
+const Case kVolumes[] = {
+    {"ct_head_headsq.nrrd", {1150, 500}}, {"walnut_ct.nrrd", {4000, 8000}},      {"neghip.nrrd", {64, 128}},
+    {"nucleon.nrrd", {128, 180}},         {"hydrogen.nrrd", {0.05, 0.1}},         {"ironprot.nrrd", {64, 128}},
+    {"carotid.nrrd", {200, 100}},         {"embryo.nrrd", {34, 60}},              {"mri_t1_chris.nrrd", {55, 115}},
+    {"mri4d_asl_mpld.nrrd", {615}},       {"fmri4d_nibabel_example4d.nrrd", {250}},
+};
+
 std::string CaseName(const ::testing::TestParamInfo<Case>& param) {
   std::string name = param.param.file;
   name = name.substr(0, name.find('.'));
@@ -58,12 +66,7 @@ TEST_P(RealDataExtract, ManifoldCrackFreeAndOriented) {
 
 INSTANTIATE_TEST_SUITE_P(
     SharedData, RealDataExtract,
-    ::testing::Values(Case{"ct_head_headsq.nrrd", {1150, 500}}, Case{"walnut_ct.nrrd", {4000, 8000}},
-                      Case{"neghip.nrrd", {64, 128}}, Case{"nucleon.nrrd", {128, 180}},
-                      Case{"hydrogen.nrrd", {0.05, 0.1}}, Case{"ironprot.nrrd", {64, 128}},
-                      Case{"carotid.nrrd", {200, 100}}, Case{"embryo.nrrd", {34, 60}},
-                      Case{"mri_t1_chris.nrrd", {55, 115}}, Case{"mri4d_asl_mpld.nrrd", {615}},
-                      Case{"fmri4d_nibabel_example4d.nrrd", {250}}),
+    ::testing::ValuesIn(kVolumes),
     CaseName);
 
 class RealDataAdaptive : public ::testing::TestWithParam<Case> {};
@@ -85,7 +88,7 @@ TEST_P(RealDataAdaptive, TopologyOfFullResolutionAndCrackFreeWithBand) {
           if constexpr (D == 3) {
             const MeshTopology f = testing::FullTopology(g, iso);
             EXPECT_EQ(a.components, f.components);
-            EXPECT_EQ(testing::SortedEuler(a), testing::SortedEuler(f));
+            EXPECT_EQ(SortedEuler(a), SortedEuler(f));
             EXPECT_LT(a.simplices, f.simplices);
           }
           const double width = 0.01 * (g.range.max - g.range.min);
@@ -99,12 +102,7 @@ TEST_P(RealDataAdaptive, TopologyOfFullResolutionAndCrackFreeWithBand) {
 
 INSTANTIATE_TEST_SUITE_P(
     SharedData, RealDataAdaptive,
-    ::testing::Values(Case{"ct_head_headsq.nrrd", {1150, 500}}, Case{"walnut_ct.nrrd", {4000, 8000}},
-                      Case{"neghip.nrrd", {64, 128}}, Case{"nucleon.nrrd", {128, 180}},
-                      Case{"hydrogen.nrrd", {0.05, 0.1}}, Case{"ironprot.nrrd", {64, 128}},
-                      Case{"carotid.nrrd", {200, 100}}, Case{"embryo.nrrd", {34, 60}},
-                      Case{"mri_t1_chris.nrrd", {55, 115}}, Case{"mri4d_asl_mpld.nrrd", {615}},
-                      Case{"fmri4d_nibabel_example4d.nrrd", {250}}),
+    ::testing::ValuesIn(kVolumes),
     CaseName);
 
 }  // namespace
