@@ -11,6 +11,7 @@ endif()
 
 option(ARISO_SANITIZE "Developer build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(ARISO_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(ARISO_BUILD_SERVICE "Build the gRPC service (proto, ariso-server, ariso-client)" ON)
 option(ARISO_BUILD_BENCH "Build the benchmarks (the VTK comparison needs libvtk9-dev)" ON)
 # Extraction counts sign bits with popcount; without x86-64-v2 (POPCNT,
 # SSE4.2: every x86-64 server CPU since 2009) it becomes a libgcc call.
@@ -47,6 +48,14 @@ if(ARISO_SANITIZE)
 endif()
 
 add_subdirectory(core)
+if(ARISO_BUILD_SERVICE)
+  find_package(Protobuf REQUIRED)
+  find_package(gRPC CONFIG REQUIRED)
+  find_package(tomlplusplus CONFIG REQUIRED)
+  add_subdirectory(proto)
+  add_subdirectory(server)
+  add_subdirectory(client)
+endif()
 
 if(ARISO_BUILD_TESTS)
   enable_testing()

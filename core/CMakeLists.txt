@@ -19,8 +19,12 @@ target_link_libraries(ariso_core
   PUBLIC absl::status absl::statusor absl::strings TBB::tbb ariso_sanitize
   PRIVATE draco::draco OpenEXR::OpenEXR Imath::Imath ZLIB::ZLIB ariso_warnings)
 
+# Command-line pieces shared by `ariso` and `ariso-client`.
+add_library(ariso_cli_common STATIC cli/cli_common.cc)
+target_include_directories(ariso_cli_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli)
+target_link_libraries(ariso_cli_common PUBLIC ariso_core CLI11::CLI11 PRIVATE ariso_warnings)
+
 file(GLOB ARISO_CLI_SOURCES CONFIGURE_DEPENDS cli/*.cc)
-if(ARISO_CLI_SOURCES)
-  add_executable(ariso ${ARISO_CLI_SOURCES})
-  target_link_libraries(ariso PRIVATE ariso_core CLI11::CLI11 ariso_warnings)
-endif()
+list(REMOVE_ITEM ARISO_CLI_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_common.cc)
+add_executable(ariso ${ARISO_CLI_SOURCES})
+target_link_libraries(ariso PRIVATE ariso_cli_common ariso_warnings)

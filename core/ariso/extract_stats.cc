@@ -69,6 +69,13 @@ std::string ExtractStatsJson(const ExtractStats& s) {
   j.BeginObject();
   for (const auto& [stage, seconds] : s.seconds) j.Member(stage, seconds);
   j.EndObject();
+  if (!s.cache.empty()) {
+    j.Key("cache");
+    j.BeginObject();
+    for (const auto& [name, use] : s.cache) j.Member(name, use);
+    j.EndObject();
+  }
+  if (s.bytes) j.Member("bytes", *s.bytes);
   j.EndObject();
   return j.str() + "\n";
 }

@@ -12,7 +12,9 @@
 //                 4D only: "boundary_faces", "border_boundary_faces", "nonmanifold_faces"},
 //    with --error: "error": {"reference_to_mesh": {"mean", "p99", "max", "samples"},
 //                            "mesh_to_reference": {...}}   (voxel units)
-//    "seconds": {"load", <pipeline stages>, "total", ...}}
+//    "seconds": {"load", <pipeline stages>, "total", ...},
+//    from the service (ariso-client): "cache": {"flags", "partition", "mesh": "hit" | "miss" | "unused"},
+//                                     "bytes": encoded mesh bytes}
 //
 // The adaptive stages are "cleanup", "flags", "partition", "conform" and
 // "extract"; full resolution has one, "extract". `boxes` counts the initial
@@ -50,6 +52,9 @@ struct ExtractStats {
   std::optional<MeshTopology> topology;
   std::optional<MeshDistance> error;  // against full resolution (extract --error)
   StageSeconds seconds;  // written in order
+  // The service's response header only.
+  std::vector<std::pair<std::string, std::string>> cache;  // cache name, "hit" | "miss" | "unused"
+  std::optional<int64_t> bytes;
 };
 
 template <int D>

@@ -31,9 +31,39 @@ absl::StatusOr<PartitionOptions<D>> PartitionOptionsOf(const IsosurfaceRequest& 
 }
 
 template <int D>
+absl::StatusOr<PartitionOptions<D>> ValidateRequest(const Grid<D>& grid, const IsosurfaceRequest& request) {
+  if (!std::isfinite(request.isovalue)) return absl::InvalidArgumentError("the isovalue must be a finite number");
+  if (request.full) return PartitionOptions<D>{};
+  const Band band = request.band.value_or(Band::Of(request.isovalue));
+  ARISO_RETURN_IF_ERROR(CheckBand(band));
+  ARISO_RETURN_IF_ERROR(CheckIsovalueInBand(band, request.isovalue));
+  if (request.min_component < 0) return absl::InvalidArgumentError("min_component must be >= 0");
+  ARISO_ASSIGN_OR_RETURN(const PartitionOptions<D> options, PartitionOptionsOf<D>(request));
+  ARISO_RETURN_IF_ERROR(CheckPartitionOptions<D>(grid.dims, options));
+  return options;
+}
+
+template <int D>
+AdaptiveCounts CountsOf(const IsosurfaceRequest& request, const BandFlags<D>& flags, const AdaptiveMesh<D>& elements) {
+  AdaptiveCounts counts;
+  counts.band = flags.band;
+  counts.min_component = request.min_component;
+  counts.max_box = request.max_box;
+  counts.ratio = request.ratio;
+  counts.overlay_vertices = static_cast<int64_t>(flags.overlay.size());
+  counts.boxes = elements.boxes;
+  counts.balanced_boxes = elements.mesh.balanced_boxes;
+  counts.elements = static_cast<int64_t>(elements.mesh.elements.corners.size());
+  counts.all_elements = elements.mesh.pieces;
+  counts.hanging_moved = elements.mesh.hanging_moved;
+  counts.refinements = elements.mesh.refinements;
+  return counts;
+}
+
+template <int D>
 absl::StatusOr<Isosurface<D>> ExtractIsosurface(const Grid<D>& grid, const IsosurfaceRequest& request,
                                                 const Monitor* monitor) {
-  if (!std::isfinite(request.isovalue)) return absl::InvalidArgumentError("the isovalue must be a finite number");
+  ARISO_ASSIGN_OR_RETURN(const PartitionOptions<D> options, ValidateRequest(grid, request));  // before any work
   Isosurface<D> result;
   if (request.full) {
     Stopwatch watch;
@@ -45,27 +75,12 @@ absl::StatusOr<Isosurface<D>> ExtractIsosurface(const Grid<D>& grid, const Isosu
     return result;
   }
   const Band band = request.band.value_or(Band::Of(request.isovalue));
-  ARISO_RETURN_IF_ERROR(CheckBand(band));
-  ARISO_RETURN_IF_ERROR(CheckIsovalueInBand(band, request.isovalue));  // before any work
-  ARISO_ASSIGN_OR_RETURN(const PartitionOptions<D> options, PartitionOptionsOf<D>(request));
-  ARISO_RETURN_IF_ERROR(CheckPartitionOptions<D>(grid.dims, options));
   ARISO_ASSIGN_OR_RETURN(const BandFlags<D> flags,
                          PrepareBand(grid, band, request.min_component, &result.seconds, monitor));
   ARISO_ASSIGN_OR_RETURN(const AdaptiveMesh<D> elements, PreparePartition(flags, options, &result.seconds, monitor));
   ARISO_ASSIGN_OR_RETURN(result.mesh, ExtractAdaptive(grid, flags, elements, request.isovalue,
                                                       {.normals = request.normals}, &result.seconds, monitor));
-  AdaptiveCounts& counts = result.adaptive.emplace();
-  counts.band = band;
-  counts.min_component = request.min_component;
-  counts.max_box = request.max_box;
-  counts.ratio = request.ratio;
-  counts.overlay_vertices = static_cast<int64_t>(flags.overlay.size());
-  counts.boxes = elements.boxes;
-  counts.balanced_boxes = elements.mesh.balanced_boxes;
-  counts.elements = static_cast<int64_t>(elements.mesh.elements.corners.size());
-  counts.all_elements = elements.mesh.pieces;
-  counts.hanging_moved = elements.mesh.hanging_moved;
-  counts.refinements = elements.mesh.refinements;
+  result.adaptive = CountsOf(request, flags, elements);
   return result;
 }
 
@@ -75,5 +90,9 @@ template absl::StatusOr<Isosurface<4>> ExtractIsosurface<4>(const Grid<4>&, cons
                                                             const Monitor*);
 template absl::StatusOr<PartitionOptions<3>> PartitionOptionsOf<3>(const IsosurfaceRequest&);
 template absl::StatusOr<PartitionOptions<4>> PartitionOptionsOf<4>(const IsosurfaceRequest&);
+template absl::StatusOr<PartitionOptions<3>> ValidateRequest<3>(const Grid<3>&, const IsosurfaceRequest&);
+template absl::StatusOr<PartitionOptions<4>> ValidateRequest<4>(const Grid<4>&, const IsosurfaceRequest&);
+template AdaptiveCounts CountsOf<3>(const IsosurfaceRequest&, const BandFlags<3>&, const AdaptiveMesh<3>&);
+template AdaptiveCounts CountsOf<4>(const IsosurfaceRequest&, const BandFlags<4>&, const AdaptiveMesh<4>&);
 
 }  // namespace ariso

@@ -79,4 +79,13 @@ absl::StatusOr<Isosurface<D>> ExtractIsosurface(const Grid<D>& grid, const Isosu
 template <int D>
 absl::StatusOr<PartitionOptions<D>> PartitionOptionsOf(const IsosurfaceRequest& request);
 
+// Checks a request against a grid before any work, with the errors of
+// ExtractIsosurface, and gives its partition options (defaults when full).
+template <int D>
+absl::StatusOr<PartitionOptions<D>> ValidateRequest(const Grid<D>& grid, const IsosurfaceRequest& request);
+
+// The counts of an adaptive extraction from its stages.
+template <int D>
+AdaptiveCounts CountsOf(const IsosurfaceRequest& request, const BandFlags<D>& flags, const AdaptiveMesh<D>& elements);
+
 }  // namespace ariso

@@ -1,5 +1,6 @@
-// Shared pieces of the `ariso` command line: loading a volume argument,
-// progress on a terminal, thread limits, error reporting.
+// Shared pieces of the `ariso` and `ariso-client` command lines: loading a
+// volume argument, band and ROI arguments, progress on a terminal, thread
+// limits, error reporting.
 #pragma once
 
 #include <memory>
@@ -16,6 +17,7 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_split.h"
 #include "absl/strings/string_view.h"
+#include "ariso/band.h"
 #include "ariso/grid.h"
 #include "ariso/monitor.h"
 
@@ -39,6 +41,11 @@ bool ParseList(absl::string_view text, char sep, std::vector<T>* out) {
   }
   return true;
 }
+
+// --band "LO:HI" (a valid band).
+absl::StatusOr<Band> ParseBand(const std::string& text);
+// --roi "X0,Y0,Z0[,T0]:X1,Y1,Z1[,T1]": the two corners.
+absl::StatusOr<std::pair<std::vector<int64_t>, std::vector<int64_t>>> ParseRoi(const std::string& text);
 
 // Options that say how to read a headerless raw file.
 struct RawArgs {

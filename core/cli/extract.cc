@@ -36,30 +36,6 @@ struct ExtractArgs {
   int draco_speed = 5;
 };
 
-// "LO:HI".
-absl::StatusOr<Band> ParseBand(const std::string& text) {
-  std::vector<double> ends;
-  if (!ParseList(text, ':', &ends) || ends.size() != 2) {
-    return absl::InvalidArgumentError(absl::StrCat("--band wants LO:HI (two numbers), not '", text, "'"));
-  }
-  const Band band{ends[0], ends[1]};
-  ARISO_RETURN_IF_ERROR(CheckBand(band));
-  return band;
-}
-
-// "X0,Y0,Z0[,T0]:X1,Y1,Z1[,T1]".
-absl::StatusOr<std::pair<std::vector<int64_t>, std::vector<int64_t>>> ParseRoi(const std::string& text) {
-  const std::vector<std::string> corners = absl::StrSplit(text, ':');
-  std::pair<std::vector<int64_t>, std::vector<int64_t>> roi;
-  const bool ok = corners.size() == 2 && ParseList(corners[0], ',', &roi.first) &&
-                  ParseList(corners[1], ',', &roi.second) && roi.first.size() == roi.second.size();
-  if (!ok) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("--roi wants X0,Y0,Z0[,T0]:X1,Y1,Z1[,T1] (grid vertex coordinates), not '", text, "'"));
-  }
-  return roi;
-}
-
 double Seconds(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
 }

@@ -1,0 +1,456 @@
+// ariso-client: talks to ariso-server (ariso.v1) from the command line.
+//
+//   ariso-client list
+//   ariso-client info ID
+//   ariso-client extract ID --iso V [--band LO:HI] [--full] [--roi ...] [--out mesh.drc|.ply|.obj] [--stats -]
+//   ariso-client prepare ID --band LO:HI
+//   ariso-client stats
+//
+// Exit codes: 0 ok; 1 with "ariso-client: STATUS_NAME: message" on stderr
+// when the server (or the connection) fails; 2 for bad arguments.
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+#include <CLI/CLI.hpp>
+#include <grpcpp/grpcpp.h>
+
+#include "absl/strings/ascii.h"
+#include "absl/strings/str_cat.h"
+#include "ariso/draco_codec.h"
+#include "ariso/extract_stats.h"
+#include "ariso/json.h"
+#include "ariso/mesh_io.h"
+#include "isosurface.grpc.pb.h"
+#include "cli_common.h"
+
+namespace {
+
+namespace v1 = ariso::v1;
+
+struct Connection {
+  std::string server = "127.0.0.1:50051";
+  std::string token_file;
+  std::string tls_ca;
+  double timeout = 600;
+};
+
+int Fail(const grpc::Status& s) {
+  std::fprintf(stderr, "ariso-client: %s: %s\n",
+               absl::StatusCodeToString(static_cast<absl::StatusCode>(s.error_code())).c_str(),
+               s.error_message().c_str());
+  return 1;
+}
+
+int Usage(const std::string& message) {
+  std::fprintf(stderr, "ariso-client: %s\n", message.c_str());
+  return 2;
+}
+
+absl::StatusOr<std::string> ReadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return absl::NotFoundError(absl::StrCat(path, ": cannot open"));
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+class Client {
+ public:
+  static absl::StatusOr<Client> Connect(const Connection& c) {
+    Client client;
+    std::shared_ptr<grpc::ChannelCredentials> credentials = grpc::InsecureChannelCredentials();
+    if (!c.tls_ca.empty()) {
+      auto ca = ReadFile(c.tls_ca);
+      if (!ca.ok()) return ca.status();
+      grpc::SslCredentialsOptions ssl;
+      ssl.pem_root_certs = *ca;
+      credentials = grpc::SslCredentials(ssl);
+    }
+    if (!c.token_file.empty()) {
+      auto token = ReadFile(c.token_file);
+      if (!token.ok()) return token.status();
+      client.token_ = std::string(absl::StripAsciiWhitespace(*token));
+    }
+    client.timeout_ = c.timeout;
+    client.stub_ = v1::IsosurfaceService::NewStub(grpc::CreateChannel(c.server, credentials));
+    return client;
+  }
+
+  // A context with the token, the deadline and the volume id as
+  // `x-ariso-volume` (what the load balancer hashes on).
+  std::unique_ptr<grpc::ClientContext> Context(const std::string& volume_id = "") const {
+    auto context = std::make_unique<grpc::ClientContext>();
+    if (!token_.empty()) context->AddMetadata("authorization", "Bearer " + token_);
+    if (!volume_id.empty()) context->AddMetadata("x-ariso-volume", volume_id);
+    context->set_deadline(std::chrono::system_clock::now() +
+                          std::chrono::milliseconds(static_cast<int64_t>(timeout_ * 1000)));
+    return context;
+  }
+  v1::IsosurfaceService::Stub& stub() { return *stub_; }
+
+ private:
+  std::unique_ptr<v1::IsosurfaceService::Stub> stub_;
+  std::string token_;
+  double timeout_ = 600;
+};
+
+std::string VolumeJson(const v1::VolumeInfo& v) {
+  ariso::JsonWriter j;
+  j.BeginObject();
+  j.Member("id", v.id());
+  j.Member("dimension", static_cast<int64_t>(v.dimension()));
+  j.ArrayMember("dims", v.dims());
+  j.ArrayMember("spacing", v.spacing());
+  j.ArrayMember("origin", v.origin());
+  j.Member("scalar_type", v.scalar_type());
+  j.ArrayMember("value_range", std::vector<double>{v.min_value(), v.max_value()});
+  j.Member("non_finite", v.non_finite());
+  j.Member("sample_bytes", static_cast<int64_t>(v.sample_bytes()));
+  if (v.has_default_isovalue()) j.Member("default_isovalue", v.default_isovalue());
+  j.Member("description", v.description());
+  j.EndObject();
+  return j.str();
+}
+
+std::string_view CacheText(v1::CacheResult r) {
+  switch (r) {
+    case v1::CACHE_RESULT_HIT: return "hit";
+    case v1::CACHE_RESULT_MISS: return "miss";
+    default: return "unused";
+  }
+}
+
+// The header as `ariso extract --stats` writes it, plus cache and bytes.
+ariso::ExtractStats StatsOf(const v1::ExtractHeader& h, double total_seconds) {
+  ariso::ExtractStats s;
+  s.dimension = static_cast<int>(h.dimension());
+  s.mode = h.mode();
+  s.isovalue = h.isovalue();
+  s.grid.assign(h.grid().begin(), h.grid().end());
+  s.vertices = h.vertices();
+  s.simplices = h.dimension() == 3 ? h.triangles() : h.tetrahedra();
+  if (h.has_adaptive()) {
+    const v1::AdaptiveCounts& a = h.adaptive();
+    ariso::AdaptiveCounts& c = s.adaptive.emplace();
+    c.band = {a.band().lo(), a.band().hi()};
+    c.min_component = static_cast<int64_t>(a.min_component());
+    c.max_box = static_cast<int>(a.max_box());
+    c.ratio = static_cast<int>(a.ratio());
+    c.overlay_vertices = a.cleanup_vertices();
+    c.boxes = a.boxes();
+    c.balanced_boxes = a.balanced_boxes();
+    c.elements = a.elements();
+    c.all_elements = a.all_elements();
+    c.hanging_moved = a.hanging_moved();
+    c.refinements = a.refinements();
+  }
+  if (h.has_topology()) {
+    const v1::Topology& t = h.topology();
+    ariso::MeshTopology& m = s.topology.emplace();
+    m.components = t.components();
+    m.euler = t.euler();
+    m.euler_per_component.assign(t.euler_per_component().begin(), t.euler_per_component().end());
+    m.boundary_faces = t.boundary_edges();
+    m.border_boundary_faces = t.border_boundary_edges();
+    m.nonmanifold_faces = t.nonmanifold_edges();
+    m.orientation_consistent = t.orientation_consistent();
+    m.degenerate_simplices = t.degenerate_simplices();
+  }
+  for (const v1::StageTime& t : h.seconds()) s.seconds.emplace_back(t.stage(), t.seconds());
+  s.seconds.emplace_back("total", total_seconds);
+  s.cache = {{"flags", std::string(CacheText(h.cache().flags()))},
+             {"partition", std::string(CacheText(h.cache().partition()))},
+             {"mesh", std::string(CacheText(h.cache().mesh()))}};
+  s.bytes = static_cast<int64_t>(h.bytes());
+  return s;
+}
+
+// MESH_ENCODING_TETRA_RAW back to a mesh (world positions, unit spacing).
+absl::StatusOr<ariso::Mesh<4>> DecodeTetraRaw(const std::string& bytes) {
+  uint32_t v = 0, t = 0;
+  if (bytes.size() < 8) return absl::DataLossError("tetrahedral mesh shorter than its counts");
+  std::memcpy(&v, bytes.data(), 4);
+  std::memcpy(&t, bytes.data() + 4, 4);
+  if (bytes.size() != 8 + 16 * size_t{v} + 16 * size_t{t}) {
+    return absl::DataLossError("tetrahedral mesh size does not match its counts");
+  }
+  ariso::Mesh<4> mesh;
+  mesh.positions.resize(v);
+  mesh.simplices.resize(t);
+  std::memcpy(mesh.positions.data(), bytes.data() + 8, 16 * size_t{v});
+  std::memcpy(mesh.simplices.data(), bytes.data() + 8 + 16 * size_t{v}, 16 * size_t{t});
+  for (const auto& s : mesh.simplices) {
+    for (uint32_t i : s) {
+      if (i >= v) return absl::DataLossError("tetrahedral mesh index out of range");
+    }
+  }
+  return mesh;
+}
+
+struct ExtractArgs {
+  std::string id;
+  std::optional<double> iso;
+  std::string band, roi, out, stats;
+  bool full = false, normals = false;
+  uint32_t max_box = 0, ratio = 0;
+  uint64_t min_component = 0;
+  std::optional<double> time;
+  uint32_t draco_bits = 14, draco_speed = 5;
+};
+
+absl::Status WriteOutput(const v1::ExtractHeader& h, const std::string& bytes, const std::string& path) {
+  const bool raw = path.ends_with(h.encoding() == v1::MESH_ENCODING_DRACO ? ".drc" : ".tet");
+  if (raw) return ariso::WriteFileBytes(path, bytes);
+  if (h.encoding() == v1::MESH_ENCODING_DRACO) {
+    auto mesh = ariso::DecodeDraco(bytes);
+    if (!mesh.ok()) return mesh.status();
+    return ariso::WriteMesh(*mesh, path, ariso::MeshWriteOptions{.world = true, .normals = !mesh->normals.empty()});
+  }
+  auto mesh = DecodeTetraRaw(bytes);
+  if (!mesh.ok()) return mesh.status();
+  return ariso::WriteMesh(*mesh, path, ariso::MeshWriteOptions{.world = true});
+}
+
+int RunExtract(Client& client, const ExtractArgs& a) {
+  const auto start = std::chrono::steady_clock::now();
+  v1::ExtractRequest r;
+  r.set_volume_id(a.id);
+  if (!a.iso) {
+    v1::GetVolumeRequest q;
+    q.set_volume_id(a.id);
+    v1::VolumeInfo info;
+    if (grpc::Status s = client.stub().GetVolume(client.Context(a.id).get(), q, &info); !s.ok()) return Fail(s);
+    if (!info.has_default_isovalue()) return Usage("volume '" + a.id + "' has no default isovalue: give --iso");
+    r.set_isovalue(info.default_isovalue());
+  } else {
+    r.set_isovalue(*a.iso);
+  }
+  r.set_full(a.full);
+  r.set_normals(a.normals);
+  if (!a.band.empty()) {
+    auto band = ariso::cli::ParseBand(a.band);
+    if (!band.ok()) return Usage(std::string(band.status().message()));
+    r.mutable_band()->set_lo(band->lo);
+    r.mutable_band()->set_hi(band->hi);
+  }
+  if (!a.roi.empty()) {
+    auto roi = ariso::cli::ParseRoi(a.roi);
+    if (!roi.ok()) return Usage(std::string(roi.status().message()));
+    for (int64_t v : roi->first) r.mutable_roi()->add_lo(v);
+    for (int64_t v : roi->second) r.mutable_roi()->add_hi(v);
+  }
+  r.set_max_box(a.max_box);
+  r.set_ratio(a.ratio);
+  r.set_min_component(a.min_component);
+  if (a.time) r.set_time(*a.time);
+  r.set_draco_position_bits(a.draco_bits);
+  r.set_draco_speed(a.draco_speed);
+  r.set_analyze(!a.stats.empty());
+
+  auto context = client.Context(a.id);
+  std::unique_ptr<grpc::ClientReader<v1::ExtractResponse>> reader = client.stub().Extract(context.get(), r);
+  v1::ExtractResponse message;
+  std::optional<v1::ExtractHeader> header;
+  std::string bytes;
+  while (reader->Read(&message)) {
+    if (message.has_header()) {
+      header = message.header();
+      bytes.reserve(header->bytes());
+    } else {
+      bytes += message.chunk();
+    }
+  }
+  if (grpc::Status s = reader->Finish(); !s.ok()) return Fail(s);
+  if (!header) return Fail(grpc::Status(grpc::StatusCode::DATA_LOSS, "the server sent no header"));
+  if (bytes.size() != header->bytes()) {
+    return Fail(grpc::Status(grpc::StatusCode::DATA_LOSS,
+                             absl::StrCat("got ", bytes.size(), " mesh bytes, the header announced ", header->bytes())));
+  }
+  if (!a.out.empty()) {
+    if (absl::Status s = WriteOutput(*header, bytes, a.out); !s.ok()) return Usage(std::string(s.message()));
+  }
+  const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (!a.stats.empty()) {
+    if (absl::Status s = ariso::cli::WriteText(a.stats, ariso::ExtractStatsJson(StatsOf(*header, total))); !s.ok()) {
+      return Usage(std::string(s.message()));
+    }
+  }
+  if (a.stats != "-") {
+    std::fprintf(stderr, "ariso-client: %s at %g: %lld %s, %zu bytes, cache %s/%s/%s, %.3f s%s%s\n", a.id.c_str(),
+                 header->isovalue(),
+                 static_cast<long long>(header->dimension() == 3 ? header->triangles() : header->tetrahedra()),
+                 header->dimension() == 3 ? "triangles" : "tetrahedra", bytes.size(),
+                 std::string(CacheText(header->cache().flags())).c_str(),
+                 std::string(CacheText(header->cache().partition())).c_str(),
+                 std::string(CacheText(header->cache().mesh())).c_str(), total, a.out.empty() ? "" : " -> ",
+                 a.out.c_str());
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "ariso-client: isosurfaces from an ariso-server (ariso.v1).\n"
+      "Example: ariso-client extract genus2 --out genus2.ply --stats -"};
+  app.require_subcommand(1);
+  Connection connection;
+  app.add_option("--server", connection.server, "Server address HOST:PORT")->capture_default_str();
+  app.add_option("--token-file", connection.token_file, "File holding the bearer token the server wants");
+  app.add_option("--tls-ca", connection.tls_ca, "PEM CA certificate: connect with TLS, trusting it");
+  app.add_option("--timeout", connection.timeout, "Deadline of each call, seconds")
+      ->capture_default_str()
+      ->check(CLI::Range(0.001, 1e6));
+
+  CLI::App* list = app.add_subcommand("list", "The server's volumes, one line each");
+  std::string info_id;
+  CLI::App* info = app.add_subcommand("info", "One volume's description as JSON");
+  info->add_option("id", info_id, "Volume id")->required();
+
+  ExtractArgs ea;
+  CLI::App* extract = app.add_subcommand("extract", "Fetch an isosurface mesh (adaptive unless --full)");
+  extract->add_option("id", ea.id, "Volume id")->required();
+  extract->add_option("--iso", ea.iso, "Isovalue (default: the volume's default isovalue)");
+  extract->add_option("--band", ea.band, "Monotonicity band LO:HI around the isovalue (coarser; cached per band)");
+  extract->add_flag("--full", ea.full, "Full resolution instead of adaptive");
+  extract->add_option("--roi", ea.roi, "Region of interest X0,Y0,Z0[,T0]:X1,Y1,Z1[,T1] kept at full resolution");
+  extract->add_option("--max-box", ea.max_box, "Largest box side, a power of two up to 32 (default 8)");
+  extract->add_option("--ratio", ea.ratio, "Largest side ratio of a box (default 4)");
+  extract->add_option("--min-component", ea.min_component, "Cleanup: components with fewer vertices change sign");
+  extract->add_option("--time", ea.time, "4D: slice time (not served yet)");
+  extract->add_flag("--normals", ea.normals, "Vertex normals in the mesh");
+  extract->add_option("--draco-bits", ea.draco_bits, "Draco position quantization bits")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 30));
+  extract->add_option("--draco-speed", ea.draco_speed, "Draco speed 0 (smallest) .. 10 (fastest)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 10));
+  extract->add_option("--out", ea.out,
+                      "Mesh file: .drc (the bytes as received), .ply, .obj, .vtk; 4D: .vtk or .tet (raw bytes)");
+  extract->add_option("--stats", ea.stats,
+                      "Write the response header as JSON (the keys of `ariso extract --stats`, plus cache and "
+                      "bytes) to FILE, or - for stdout");
+
+  std::string prepare_id, prepare_band, prepare_roi;
+  std::optional<double> prepare_iso;
+  uint32_t prepare_max_box = 0, prepare_ratio = 0;
+  uint64_t prepare_min_component = 0;
+  CLI::App* prepare = app.add_subcommand("prepare", "Warm the flags and partition caches for a band");
+  prepare->add_option("id", prepare_id, "Volume id")->required();
+  prepare->add_option("--band", prepare_band, "Band LO:HI");
+  prepare->add_option("--iso", prepare_iso, "Without --band: the single isovalue to prepare");
+  prepare->add_option("--roi", prepare_roi, "Region of interest, as for extract");
+  prepare->add_option("--max-box", prepare_max_box, "As for extract");
+  prepare->add_option("--ratio", prepare_ratio, "As for extract");
+  prepare->add_option("--min-component", prepare_min_component, "As for extract");
+
+  CLI::App* stats = app.add_subcommand("stats", "The server's cache and request counters as JSON");
+  CLI11_PARSE(app, argc, argv);
+
+  auto client = Client::Connect(connection);
+  if (!client.ok()) return Usage(std::string(client.status().message()));
+
+  if (list->parsed()) {
+    v1::ListVolumesResponse response;
+    if (grpc::Status s = client->stub().ListVolumes(client->Context().get(), {}, &response); !s.ok()) return Fail(s);
+    for (const v1::VolumeInfo& v : response.volumes()) {
+      std::string dims;
+      for (int64_t d : v.dims()) absl::StrAppend(&dims, dims.empty() ? "" : "x", d);
+      std::printf("%-20s %uD %-16s %-8s [%g, %g]%s  %s\n", v.id().c_str(), v.dimension(), dims.c_str(),
+                  v.scalar_type().c_str(), v.min_value(), v.max_value(),
+                  v.has_default_isovalue() ? absl::StrCat("  iso ", v.default_isovalue()).c_str() : "",
+                  v.description().c_str());
+    }
+    return 0;
+  }
+  if (info->parsed()) {
+    v1::GetVolumeRequest q;
+    q.set_volume_id(info_id);
+    v1::VolumeInfo v;
+    if (grpc::Status s = client->stub().GetVolume(client->Context(info_id).get(), q, &v); !s.ok()) return Fail(s);
+    std::printf("%s\n", VolumeJson(v).c_str());
+    return 0;
+  }
+  if (extract->parsed()) return RunExtract(*client, ea);
+  if (prepare->parsed()) {
+    v1::PrepareRequest q;
+    q.set_volume_id(prepare_id);
+    if (!prepare_band.empty()) {
+      auto band = ariso::cli::ParseBand(prepare_band);
+      if (!band.ok()) return Usage(std::string(band.status().message()));
+      q.mutable_band()->set_lo(band->lo);
+      q.mutable_band()->set_hi(band->hi);
+    } else if (prepare_iso) {
+      q.set_isovalue(*prepare_iso);
+    } else {
+      return Usage("prepare needs --band LO:HI or --iso V");
+    }
+    if (!prepare_roi.empty()) {
+      auto roi = ariso::cli::ParseRoi(prepare_roi);
+      if (!roi.ok()) return Usage(std::string(roi.status().message()));
+      for (int64_t v : roi->first) q.mutable_roi()->add_lo(v);
+      for (int64_t v : roi->second) q.mutable_roi()->add_hi(v);
+    }
+    q.set_max_box(prepare_max_box);
+    q.set_ratio(prepare_ratio);
+    q.set_min_component(prepare_min_component);
+    v1::PrepareResponse response;
+    if (grpc::Status s = client->stub().Prepare(client->Context(prepare_id).get(), q, &response); !s.ok()) {
+      return Fail(s);
+    }
+    ariso::JsonWriter j;
+    j.BeginObject();
+    j.Key("cache");
+    j.BeginObject();
+    j.Member("flags", CacheText(response.cache().flags()));
+    j.Member("partition", CacheText(response.cache().partition()));
+    j.EndObject();
+    j.Member("boxes", response.adaptive().boxes());
+    j.Member("elements", response.adaptive().elements());
+    j.Member("flags_bytes", static_cast<int64_t>(response.flags_bytes()));
+    j.Member("partition_bytes", static_cast<int64_t>(response.partition_bytes()));
+    j.Key("seconds");
+    j.BeginObject();
+    for (const v1::StageTime& t : response.seconds()) j.Member(t.stage(), t.seconds());
+    j.EndObject();
+    j.EndObject();
+    std::printf("%s\n", j.str().c_str());
+    return 0;
+  }
+  if (stats->parsed()) {
+    v1::ServerStats response;
+    if (grpc::Status s = client->stub().GetStats(client->Context().get(), {}, &response); !s.ok()) return Fail(s);
+    ariso::JsonWriter j;
+    j.BeginObject();
+    j.Key("caches");
+    j.BeginObject();
+    for (const v1::CacheStats& c : response.caches()) {
+      j.Key(c.name());
+      j.BeginObject();
+      j.Member("hits", static_cast<int64_t>(c.hits()));
+      j.Member("misses", static_cast<int64_t>(c.misses()));
+      j.Member("computed", static_cast<int64_t>(c.computed()));
+      j.Member("evictions", static_cast<int64_t>(c.evictions()));
+      j.Member("entries", static_cast<int64_t>(c.entries()));
+      j.Member("bytes", static_cast<int64_t>(c.bytes()));
+      j.EndObject();
+    }
+    j.EndObject();
+    j.Member("cache_budget_bytes", static_cast<int64_t>(response.cache_budget_bytes()));
+    j.Member("cache_used_bytes", static_cast<int64_t>(response.cache_used_bytes()));
+    j.Member("volume_bytes", static_cast<int64_t>(response.volume_bytes()));
+    j.Member("extract_requests", static_cast<int64_t>(response.extract_requests()));
+    j.Member("prepare_requests", static_cast<int64_t>(response.prepare_requests()));
+    j.Member("rejected_busy", static_cast<int64_t>(response.rejected_busy()));
+    j.Member("inflight", static_cast<int64_t>(response.inflight()));
+    j.Member("max_inflight", static_cast<int64_t>(response.max_inflight()));
+    j.EndObject();
+    std::printf("%s\n", j.str().c_str());
+    return 0;
+  }
+  return 2;
+}

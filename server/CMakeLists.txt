@@ -1,0 +1,10 @@
+# The service's library (catalog, caches, engine, gRPC handlers) and the
+# ariso-server executable.
+add_library(ariso_service STATIC catalog.cc stage_cache.cc engine.cc service.cc)
+target_include_directories(ariso_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(ariso_service
+  PUBLIC ariso_core ariso_proto gRPC::grpc++
+  PRIVATE tomlplusplus::tomlplusplus ariso_warnings)
+
+add_executable(ariso-server main.cc)
+target_link_libraries(ariso-server PRIVATE ariso_service gRPC::grpc++_reflection CLI11::CLI11 ariso_warnings)

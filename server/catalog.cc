@@ -1,0 +1,199 @@
+#include "catalog.h"
+
+#include <chrono>
+#include <filesystem>
+#include <set>
+
+#include <tbb/parallel_for.h>
+#include <toml++/toml.h>
+
+#include "absl/strings/str_cat.h"
+#include "ariso/synthetic.h"
+#include "ariso/volume_io.h"
+
+namespace ariso::server {
+namespace {
+
+bool ValidId(std::string_view id) {
+  if (id.empty() || id.size() > 64) return false;
+  for (char c : id) {
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' ||
+                    c == '.' || c == '-';
+    if (!ok) return false;
+  }
+  return true;
+}
+
+template <class T>
+absl::StatusOr<std::vector<T>> NumberArray(const toml::table& t, std::string_view key, const std::string& where) {
+  std::vector<T> out;
+  const toml::array* a = t[key].as_array();
+  if (a == nullptr) return absl::InvalidArgumentError(absl::StrCat(where, ": '", std::string(key), "' must be an array of numbers"));
+  for (const toml::node& n : *a) {
+    std::optional<T> v = n.value<T>();
+    if (!v) return absl::InvalidArgumentError(absl::StrCat(where, ": '", std::string(key), "' must be an array of numbers"));
+    out.push_back(*v);
+  }
+  return out;
+}
+
+absl::StatusOr<CatalogEntry> ParseEntry(const toml::table& t, const std::string& folder, const std::string& where) {
+  CatalogEntry e;
+  const std::optional<std::string> id = t["id"].value<std::string>();
+  if (!id) return absl::InvalidArgumentError(absl::StrCat(where, ": needs id = \"...\""));
+  e.id = *id;
+  if (!ValidId(e.id)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(where, ": id '", e.id, "' must be 1-64 characters of A-Z a-z 0-9 _ . -"));
+  }
+  const std::string at = absl::StrCat(where, " (id '", e.id, "')");
+  const std::optional<std::string> path = t["path"].value<std::string>();
+  if (!path || path->empty()) return absl::InvalidArgumentError(absl::StrCat(at, ": needs path = \"...\""));
+  if (IsSyntheticSpec(*path)) {
+    e.path = *path;
+  } else {
+    const std::filesystem::path p(*path);
+    e.path = p.is_absolute() ? p.string() : (std::filesystem::path(folder) / p).lexically_normal().string();
+  }
+  if (t.contains("isovalue")) {
+    e.isovalue = t["isovalue"].value<double>();
+    if (!e.isovalue) return absl::InvalidArgumentError(absl::StrCat(at, ": isovalue must be a number"));
+  }
+  if (t.contains("description")) {
+    std::optional<std::string> d = t["description"].value<std::string>();
+    if (!d) return absl::InvalidArgumentError(absl::StrCat(at, ": description must be a string"));
+    e.description = *d;
+  }
+  const bool raw = t.contains("dims") || t.contains("type");
+  if (!raw) {
+    for (std::string_view key : {"big_endian", "header_bytes", "spacing"}) {
+      if (t.contains(key)) return absl::InvalidArgumentError(absl::StrCat(at, ": '", std::string(key), "' is for raw files (with dims and type)"));
+    }
+    return e;
+  }
+  if (!t.contains("dims") || !t.contains("type")) {
+    return absl::InvalidArgumentError(absl::StrCat(at, ": a raw file needs both dims and type"));
+  }
+  RawFormat& f = e.raw.emplace();
+  auto dims = NumberArray<int64_t>(t, "dims", at);
+  if (!dims.ok()) return dims.status();
+  f.dims = *dims;
+  const std::optional<std::string> type = t["type"].value<std::string>();
+  if (!type) return absl::InvalidArgumentError(absl::StrCat(at, ": type must be a string like \"uint16\""));
+  auto parsed = ParseScalarType(*type);
+  if (!parsed.ok()) return absl::InvalidArgumentError(absl::StrCat(at, ": ", parsed.status().message()));
+  f.type = *parsed;
+  if (t.contains("big_endian")) {
+    std::optional<bool> b = t["big_endian"].value<bool>();
+    if (!b) return absl::InvalidArgumentError(absl::StrCat(at, ": big_endian must be true or false"));
+    f.big_endian = *b;
+  }
+  if (t.contains("header_bytes")) {
+    std::optional<int64_t> h = t["header_bytes"].value<int64_t>();
+    if (!h || *h < 0) return absl::InvalidArgumentError(absl::StrCat(at, ": header_bytes must be a count >= 0"));
+    f.header_bytes = *h;
+  }
+  if (t.contains("spacing")) {
+    auto spacing = NumberArray<double>(t, "spacing", at);
+    if (!spacing.ok()) return spacing.status();
+    f.spacing = *spacing;
+  }
+  return e;
+}
+
+}  // namespace
+
+absl::StatusOr<std::vector<CatalogEntry>> ParseCatalog(std::string_view text, const std::string& folder,
+                                                       const std::string& name) {
+  toml::table root;
+  try {
+    root = toml::parse(text, name);
+  } catch (const toml::parse_error& e) {
+    const auto& where = e.source().begin;
+    return absl::InvalidArgumentError(
+        absl::StrCat(name, ":", where.line, ":", where.column, ": ", std::string(e.description())));
+  }
+  for (const auto& [key, node] : root) {
+    if (key.str() != "volume") {
+      return absl::InvalidArgumentError(absl::StrCat(name, ": unknown key '", std::string(key.str()), "' (only [[volume]] tables)"));
+    }
+  }
+  const toml::array* volumes = root["volume"].as_array();
+  if (volumes == nullptr || volumes->empty()) {
+    return absl::InvalidArgumentError(absl::StrCat(name, ": no [[volume]] tables"));
+  }
+  std::vector<CatalogEntry> entries;
+  std::set<std::string> ids;
+  for (size_t i = 0; i < volumes->size(); ++i) {
+    const std::string where = absl::StrCat(name, ": volume ", i + 1);
+    const toml::table* t = (*volumes)[i].as_table();
+    if (t == nullptr) return absl::InvalidArgumentError(absl::StrCat(where, " is not a table"));
+    for (const auto& [key, node] : *t) {
+      static const std::set<std::string, std::less<>> kKeys = {
+          "id", "path", "isovalue", "description", "dims", "type", "big_endian", "header_bytes", "spacing"};
+      if (!kKeys.contains(key.str())) {
+        return absl::InvalidArgumentError(absl::StrCat(where, ": unknown key '", std::string(key.str()), "'"));
+      }
+    }
+    auto entry = ParseEntry(*t, folder, where);
+    if (!entry.ok()) return entry.status();
+    if (!ids.insert(entry->id).second) {
+      return absl::InvalidArgumentError(absl::StrCat(where, ": id '", entry->id, "' is used twice"));
+    }
+    entries.push_back(std::move(*entry));
+  }
+  return entries;
+}
+
+absl::StatusOr<std::vector<CatalogEntry>> ReadCatalog(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    return absl::NotFoundError(absl::StrCat(path, ": no such catalog file"));
+  }
+  std::string text;
+  {
+    FILE* f = std::fopen(path.c_str(), "rb");
+    if (f == nullptr) return absl::NotFoundError(absl::StrCat(path, ": cannot open the catalog"));
+    char buffer[1 << 14];
+    size_t n;
+    while ((n = std::fread(buffer, 1, sizeof buffer, f)) > 0) text.append(buffer, n);
+    std::fclose(f);
+  }
+  const std::string folder = std::filesystem::absolute(path, ec).parent_path().string();
+  return ParseCatalog(text, folder, path);
+}
+
+std::vector<CatalogEntry> BuiltinCatalog() {
+  return {
+      {.id = "genus2", .path = "synth:genus2", .raw = std::nullopt, .isovalue = 0.0,
+       .description = "two rings fused at x = 0 (Euler -2), 96x64x64"},
+      {.id = "marschner-lobb", .path = "synth:marschner-lobb:128", .raw = std::nullopt, .isovalue = 0.5,
+       .description = "Marschner-Lobb test signal, 128^3"},
+      {.id = "moving-spheres", .path = "synth:moving-spheres", .raw = std::nullopt, .isovalue = 0.5,
+       .description = "4D: two metaballs that merge and split over time, 48^3 x 24"},
+  };
+}
+
+std::vector<LoadResult> LoadCatalog(const std::vector<CatalogEntry>& entries) {
+  std::vector<LoadResult> results(entries.size());
+  tbb::parallel_for(size_t{0}, entries.size(), [&](size_t i) {
+    const CatalogEntry& e = entries[i];
+    const auto start = std::chrono::steady_clock::now();
+    absl::StatusOr<Volume> volume = IsSyntheticSpec(e.path) ? ParseSyntheticSpec(e.path)
+                                    : e.raw                 ? ReadRaw(e.path, *e.raw)
+                                                            : ReadVolume(e.path);
+    results[i].id = e.id;
+    if (!volume.ok()) {
+      results[i].volume = volume.status();
+      return;
+    }
+    auto loaded = std::make_shared<LoadedVolume>();
+    loaded->entry = e;
+    loaded->volume = std::move(*volume);
+    loaded->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    results[i].volume = std::shared_ptr<const LoadedVolume>(std::move(loaded));
+  });
+  return results;
+}
+
+}  // namespace ariso::server

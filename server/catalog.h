@@ -1,0 +1,75 @@
+// The server's volumes: the TOML catalog that names them, and loading them.
+//
+// A catalog is a TOML file with one [[volume]] table per volume; paths are
+// relative to the catalog's folder:
+//
+//   [[volume]]
+//   id = "head"                       # [A-Za-z0-9_.-]{1,64}, unique
+//   path = "volumes/head.nrrd"        # NRRD or OpenEXR (found by content), or
+//                                     # synth:NAME[:DIMS[:NOISE[:SEED]]]
+//   isovalue = 1150                   # optional: the suggested isovalue
+//   description = "CT head, quarter"  # optional
+//
+//   [[volume]]                        # a headerless raw file
+//   id = "scan"
+//   path = "scan.raw"
+//   dims = [256, 256, 128]            # 3 or 4 sizes: raw only
+//   type = "uint16"                   # raw only: uint8 ... float64
+//   big_endian = false                # raw only, optional
+//   header_bytes = 0                  # raw only, optional
+//   spacing = [1.0, 1.0, 2.0]         # raw only, optional
+//
+// Without a catalog the server serves BuiltinCatalog(): synthetic volumes
+// that need no data (3D and 4D).
+//
+//   ARISO_ASSIGN_OR_RETURN(std::vector<CatalogEntry> entries, ReadCatalog("catalog.toml"));
+//   std::vector<LoadResult> loaded = LoadCatalog(entries, &log);
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "ariso/grid.h"
+#include "ariso/raw.h"
+
+namespace ariso::server {
+
+struct CatalogEntry {
+  std::string id;
+  std::string path;  // absolute or relative to the working folder, or a synth: spec
+  std::optional<RawFormat> raw;
+  std::optional<double> isovalue;
+  std::string description;
+};
+
+// Errors (InvalidArgument, naming the file and the volume): unreadable or
+// malformed TOML, a missing or repeated id, a bad id, a missing path, raw
+// keys without both dims and type, values of the wrong type.
+absl::StatusOr<std::vector<CatalogEntry>> ReadCatalog(const std::string& path);
+// The same from TOML text; relative paths are resolved against `folder`.
+absl::StatusOr<std::vector<CatalogEntry>> ParseCatalog(std::string_view toml, const std::string& folder,
+                                                       const std::string& name = "<catalog>");
+
+// The volumes served with no catalog: genus2 (3D), marschner-lobb at 128^3
+// (3D) and moving-spheres (4D).
+std::vector<CatalogEntry> BuiltinCatalog();
+
+struct LoadedVolume {
+  CatalogEntry entry;
+  Volume volume;
+  double seconds = 0;
+};
+
+struct LoadResult {
+  std::string id;
+  absl::StatusOr<std::shared_ptr<const LoadedVolume>> volume;
+};
+
+// Loads every entry, several at a time (TBB), in catalog order. Each
+// failure is kept with its id; the others still load.
+std::vector<LoadResult> LoadCatalog(const std::vector<CatalogEntry>& entries);
+
+}  // namespace ariso::server

@@ -1,0 +1,106 @@
+// The service's work without gRPC: the isosurface pipeline of isosurface.h
+// run through the caches of DESIGN.md §3.
+//
+//   Volume ─ BandFlags  key (volume, lo, hi, cleanup)
+//              └─ Partition  key (+ roi, max_box, ratio)
+//                   └─ Mesh  key (+ isovalue, normals, Draco options, analyze)
+//
+// A request first looks for its encoded mesh; on a miss it finds or computes
+// the band's flags, then the partition, and extracts only the last stage. A
+// full-resolution request uses the mesh cache alone.
+//
+//   Engine engine(volumes, 512 << 20);
+//   ExtractQuery q{.volume_id = "head"};  q.request.isovalue = 1150;
+//   ARISO_ASSIGN_OR_RETURN(ExtractAnswer a, engine.Extract(q, &monitor));
+//   // a.mesh->bytes (Draco), a.mesh->stats, a.cache.partition == CacheUse::kHit, a.seconds
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "ariso/draco_codec.h"
+#include "ariso/extract_stats.h"
+#include "ariso/isosurface.h"
+#include "catalog.h"
+#include "stage_cache.h"
+
+namespace ariso::server {
+
+struct ExtractQuery {
+  std::string volume_id;
+  IsosurfaceRequest request;
+  DracoOptions draco;
+  bool analyze = false;                     // topology in the stats
+  std::optional<double> time;               // 4D slice: not served yet
+  std::vector<double> interval_isovalues;   // 3D interval volume: not served yet
+};
+
+enum class CacheUse { kNotUsed, kHit, kMiss };
+struct CacheReport {
+  CacheUse flags = CacheUse::kNotUsed;
+  CacheUse partition = CacheUse::kNotUsed;
+  CacheUse mesh = CacheUse::kNotUsed;
+};
+std::string_view CacheUseName(CacheUse use);  // "unused", "hit", "miss"
+
+enum class MeshEncoding { kDraco, kTetraRaw };
+
+// The mesh cache's entry: what a response sends.
+struct EncodedMesh {
+  ExtractStats stats;  // counts, adaptive counts, topology when analyzed (no seconds)
+  std::vector<double> bounds_min, bounds_max;  // world units; empty for an empty mesh
+  MeshEncoding encoding = MeshEncoding::kDraco;
+  std::string bytes;
+  size_t memory_bytes() const { return sizeof(*this) + bytes.size(); }
+};
+
+struct ExtractAnswer {
+  std::shared_ptr<const EncodedMesh> mesh;
+  CacheReport cache;
+  StageSeconds seconds;  // the stages this request ran (none on a mesh hit)
+};
+
+struct PrepareAnswer {
+  CacheReport cache;  // flags and partition
+  AdaptiveCounts counts;
+  size_t flags_bytes = 0;
+  size_t partition_bytes = 0;
+  StageSeconds seconds;
+};
+
+// The tetrahedral encoding of ariso.v1 (MESH_ENCODING_TETRA_RAW): uint32 V,
+// uint32 T, V x 4 float32 world positions, T x 4 uint32 indices, little
+// endian.
+std::string EncodeTetraRaw(const Mesh<4>& mesh);
+
+class Engine {
+ public:
+  Engine(std::vector<std::shared_ptr<const LoadedVolume>> volumes, size_t cache_budget_bytes);
+
+  const std::vector<std::shared_ptr<const LoadedVolume>>& volumes() const { return volumes_; }
+  // Null for an unknown id.
+  const LoadedVolume* Find(std::string_view id) const;
+  size_t volume_bytes() const;
+
+  // Errors: NotFound (volume), InvalidArgument (ExtractIsosurface's, plus
+  // options that do not apply: band / ROI / cleanup with full resolution,
+  // a time for a 3D volume, interval isovalues for a 4D one, bad Draco
+  // options), Unimplemented (4D slices, interval volumes), ResourceExhausted
+  // (a stage larger than the cache budget), Cancelled.
+  absl::StatusOr<ExtractAnswer> Extract(const ExtractQuery& query, const Monitor* monitor) const;
+  // The flags and partition of an adaptive request (its isovalue only
+  // chooses the band when none is given).
+  absl::StatusOr<PrepareAnswer> Prepare(const std::string& volume_id, const IsosurfaceRequest& request,
+                                        const Monitor* monitor) const;
+
+  const StageCache& cache() const { return cache_; }
+
+ private:
+  std::vector<std::shared_ptr<const LoadedVolume>> volumes_;
+  mutable StageCache cache_;
+};
+
+}  // namespace ariso::server

@@ -1,0 +1,189 @@
+// ariso-server: serves isosurfaces of preloaded volumes over gRPC (ariso.v1).
+#include <csignal>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include <CLI/CLI.hpp>
+#include <grpcpp/ext/proto_server_reflection_plugin.h>
+#include <grpcpp/grpcpp.h>
+#include <grpcpp/health_check_service_interface.h>
+#include <tbb/global_control.h>
+
+#include "absl/strings/ascii.h"
+#include "absl/strings/str_cat.h"
+#include "catalog.h"
+#include "engine.h"
+#include "service.h"
+
+namespace {
+
+absl::StatusOr<std::string> ReadFile(const std::string& path, const std::string& what) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return absl::NotFoundError(absl::StrCat(what, " ", path, ": cannot open"));
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string MiB(size_t bytes) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.1f MiB", static_cast<double>(bytes) / (1 << 20));
+  return text;
+}
+
+std::string DimsText(const ariso::Volume& v) {
+  return std::visit(
+      [](const auto& g) {
+        std::string s;
+        for (int a = 0; a < g.kDim; ++a) absl::StrAppend(&s, a == 0 ? "" : "x", g.dims[a]);
+        return absl::StrCat(s, " ", std::string(ariso::ScalarName(g.type())));
+      },
+      v);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "ariso-server: isosurfaces of preloaded 3D and 4D volumes over gRPC (ariso.v1), adaptive by default,\n"
+      "with per-band caches of flags and partitions and Draco-compressed meshes streamed in 1 MiB chunks.\n"
+      "Example: ariso-server --catalog deploy/catalog.toml --listen 127.0.0.1:50051"};
+  std::string listen = "127.0.0.1:50051";
+  std::string catalog;
+  int64_t cache_mb = 1024;
+  int max_inflight = 4;
+  int threads = 0;
+  std::string tls_cert, tls_key, token_file;
+  bool quiet = false;
+  app.add_option("--listen", listen, "Address to listen on, HOST:PORT (port 0 picks a free one, printed)")
+      ->capture_default_str();
+  app.add_option("--catalog", catalog,
+                 "TOML catalog of [[volume]] tables (id, path relative to the catalog's folder; see docs/service.md). "
+                 "Default: built-in synthetic volumes genus2, marschner-lobb, moving-spheres");
+  app.add_option("--cache-mb", cache_mb, "Memory budget shared by the flags, partition and mesh caches (MiB)")
+      ->capture_default_str()
+      ->check(CLI::Range(int64_t{1}, int64_t{1} << 24));
+  app.add_option("--max-inflight", max_inflight,
+                 "Extract/Prepare requests running at once; more are refused with RESOURCE_EXHAUSTED")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 4096));
+  app.add_option("--threads", threads, "Worker threads for the geometry (default: all cores)")
+      ->check(CLI::Range(1, 1024));
+  app.add_option("--tls-cert", tls_cert, "PEM certificate chain: serve TLS (needs --tls-key)");
+  app.add_option("--tls-key", tls_key, "PEM private key of --tls-cert");
+  app.add_option("--token-file", token_file,
+                 "File holding a bearer token; requests then need 'authorization: Bearer TOKEN' "
+                 "(health and reflection stay open)");
+  app.add_flag("--quiet", quiet, "No line per request on stderr");
+  CLI11_PARSE(app, argc, argv);
+
+  // SIGINT / SIGTERM are taken by sigwait at the end; block them before any
+  // thread starts so that every thread inherits the mask.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
+  if (tls_cert.empty() != tls_key.empty()) {
+    std::fprintf(stderr, "ariso-server: --tls-cert and --tls-key go together\n");
+    return 2;
+  }
+  std::unique_ptr<tbb::global_control> limit;
+  if (threads > 0) {
+    limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
+                                                  static_cast<size_t>(threads));
+  }
+  ariso::server::ServiceOptions service_options;
+  service_options.max_inflight = max_inflight;
+  service_options.log = !quiet;
+  if (!token_file.empty()) {
+    auto token = ReadFile(token_file, "--token-file");
+    if (!token.ok()) {
+      std::fprintf(stderr, "ariso-server: %s\n", std::string(token.status().message()).c_str());
+      return 2;
+    }
+    service_options.token = std::string(absl::StripAsciiWhitespace(*token));
+    if (service_options.token.empty()) {
+      std::fprintf(stderr, "ariso-server: --token-file %s is empty\n", token_file.c_str());
+      return 2;
+    }
+  }
+
+  std::vector<ariso::server::CatalogEntry> entries;
+  if (catalog.empty()) {
+    entries = ariso::server::BuiltinCatalog();
+  } else {
+    auto read = ariso::server::ReadCatalog(catalog);
+    if (!read.ok()) {
+      std::fprintf(stderr, "ariso-server: %s\n", std::string(read.status().message()).c_str());
+      return 2;
+    }
+    entries = std::move(*read);
+  }
+  std::fprintf(stderr, "ariso-server: loading %zu volume(s)%s\n", entries.size(),
+               catalog.empty() ? " (built-in)" : absl::StrCat(" from ", catalog).c_str());
+  std::vector<std::shared_ptr<const ariso::server::LoadedVolume>> volumes;
+  for (auto& result : ariso::server::LoadCatalog(entries)) {
+    if (!result.volume.ok()) {
+      std::fprintf(stderr, "ariso-server: volume '%s' failed to load: %s\n", result.id.c_str(),
+                   std::string(result.volume.status().message()).c_str());
+      continue;
+    }
+    const auto& v = *result.volume;
+    const size_t bytes = std::visit([](const auto& g) { return g.sample_bytes(); }, v->volume);
+    std::fprintf(stderr, "ariso-server: volume '%s': %s, %s, loaded in %.2f s\n", result.id.c_str(),
+                 DimsText(v->volume).c_str(), MiB(bytes).c_str(), v->seconds);
+    volumes.push_back(v);
+  }
+  if (volumes.empty()) {
+    std::fprintf(stderr, "ariso-server: no volume loaded; not starting\n");
+    return 1;
+  }
+  ariso::server::Engine engine(std::move(volumes), static_cast<size_t>(cache_mb) << 20);
+  std::fprintf(stderr, "ariso-server: %zu volume(s), %s of samples; cache budget %s\n", engine.volumes().size(),
+               MiB(engine.volume_bytes()).c_str(), MiB(engine.cache().budget_bytes()).c_str());
+
+  std::shared_ptr<grpc::ServerCredentials> credentials = grpc::InsecureServerCredentials();
+  if (!tls_cert.empty()) {
+    auto cert = ReadFile(tls_cert, "--tls-cert");
+    auto key = ReadFile(tls_key, "--tls-key");
+    if (!cert.ok() || !key.ok()) {
+      std::fprintf(stderr, "ariso-server: %s\n",
+                   std::string((cert.ok() ? key.status() : cert.status()).message()).c_str());
+      return 2;
+    }
+    grpc::SslServerCredentialsOptions ssl;
+    ssl.pem_key_cert_pairs.push_back({*key, *cert});
+    credentials = grpc::SslServerCredentials(ssl);
+  }
+
+  grpc::EnableDefaultHealthCheckService(true);
+  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+  ariso::server::IsosurfaceServiceImpl service(engine, service_options);
+  grpc::ServerBuilder builder;
+  int port = 0;
+  builder.AddListeningPort(listen, credentials, &port);
+  builder.RegisterService(&service);
+  builder.SetMaxReceiveMessageSize(1 << 20);  // requests are small
+  std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
+  if (server == nullptr || port == 0) {
+    std::fprintf(stderr, "ariso-server: cannot listen on %s\n", listen.c_str());
+    return 1;
+  }
+  server->GetHealthCheckService()->SetServingStatus("ariso.v1.IsosurfaceService", true);
+  const std::string host = listen.substr(0, listen.rfind(':'));
+  std::fprintf(stderr, "ariso-server: listening on %s:%d%s%s\n", host.c_str(), port, tls_cert.empty() ? "" : " (TLS)",
+               service_options.token.empty() ? "" : " (bearer token)");
+
+  // Stop cleanly on SIGINT / SIGTERM (blocked above in every thread).
+  std::thread waiter([&] { server->Wait(); });
+  int sig = 0;
+  sigwait(&signals, &sig);
+  std::fprintf(stderr, "ariso-server: signal %d, shutting down\n", sig);
+  server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(5));
+  waiter.join();
+  return 0;
+}

@@ -1,0 +1,324 @@
+#include "service.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <mutex>
+
+#include "absl/strings/str_cat.h"
+#include "ariso/scalar_type.h"
+
+namespace ariso::server {
+namespace {
+
+grpc::Status ToGrpc(const absl::Status& s) {
+  if (s.ok()) return grpc::Status::OK;
+  return grpc::Status(static_cast<grpc::StatusCode>(s.code()), std::string(s.message()));
+}
+
+// Cancellation and deadline of one call, polled by the pipeline's threads.
+class CallMonitor : public Monitor {
+ public:
+  explicit CallMonitor(grpc::ServerContext* context) : context_(context), deadline_(context->deadline()) {}
+  bool Cancelled() const override {
+    if (std::chrono::system_clock::now() > deadline_) return true;
+    std::lock_guard lock(mutex_);  // one thread at a time asks the call
+    return context_->IsCancelled();
+  }
+  // The status to answer once the pipeline stopped for us.
+  grpc::Status Stopped(const absl::Status& s) const {
+    if (!absl::IsCancelled(s)) return ToGrpc(s);
+    if (std::chrono::system_clock::now() > deadline_) {
+      return grpc::Status(grpc::StatusCode::DEADLINE_EXCEEDED, "the deadline passed during the extraction");
+    }
+    return grpc::Status(grpc::StatusCode::CANCELLED, "the request was cancelled");
+  }
+
+ private:
+  grpc::ServerContext* context_;
+  std::chrono::system_clock::time_point deadline_;
+  mutable std::mutex mutex_;
+};
+
+// Extract and Prepare hold one of these while they run.
+class InflightSlot {
+ public:
+  InflightSlot(std::atomic<int>& count, int limit) : count_(count) { ok_ = count_.fetch_add(1) < limit; }
+  ~InflightSlot() { count_.fetch_sub(1); }
+  bool ok() const { return ok_; }
+
+ private:
+  std::atomic<int>& count_;
+  bool ok_ = false;
+};
+
+v1::CacheResult ToProto(CacheUse use) {
+  switch (use) {
+    case CacheUse::kNotUsed: return v1::CACHE_RESULT_NOT_USED;
+    case CacheUse::kHit: return v1::CACHE_RESULT_HIT;
+    case CacheUse::kMiss: return v1::CACHE_RESULT_MISS;
+  }
+  return v1::CACHE_RESULT_UNSPECIFIED;
+}
+
+void ToProto(const CacheReport& r, v1::CacheUse* out) {
+  out->set_flags(ToProto(r.flags));
+  out->set_partition(ToProto(r.partition));
+  out->set_mesh(ToProto(r.mesh));
+}
+
+void ToProto(const AdaptiveCounts& a, v1::AdaptiveCounts* out) {
+  out->mutable_band()->set_lo(a.band.lo);
+  out->mutable_band()->set_hi(a.band.hi);
+  out->set_min_component(static_cast<uint64_t>(a.min_component));
+  out->set_max_box(static_cast<uint32_t>(a.max_box));
+  out->set_ratio(static_cast<uint32_t>(a.ratio));
+  out->set_cleanup_vertices(a.overlay_vertices);
+  out->set_boxes(a.boxes);
+  out->set_balanced_boxes(a.balanced_boxes);
+  out->set_elements(a.elements);
+  out->set_all_elements(a.all_elements);
+  out->set_hanging_moved(a.hanging_moved);
+  out->set_refinements(a.refinements);
+}
+
+void ToProto(const StageSeconds& seconds, google::protobuf::RepeatedPtrField<v1::StageTime>* out) {
+  for (const auto& [stage, s] : seconds) {
+    v1::StageTime* t = out->Add();
+    t->set_stage(stage);
+    t->set_seconds(s);
+  }
+}
+
+void FillVolumeInfo(const LoadedVolume& v, v1::VolumeInfo* out) {
+  out->set_id(v.entry.id);
+  out->set_description(v.entry.description);
+  if (v.entry.isovalue) out->set_default_isovalue(*v.entry.isovalue);
+  std::visit(
+      [&](const auto& g) {
+        out->set_dimension(static_cast<uint32_t>(g.kDim));
+        for (int a = 0; a < g.kDim; ++a) {
+          out->add_dims(g.dims[a]);
+          out->add_spacing(g.spacing[a]);
+          out->add_origin(g.origin[a]);
+        }
+        out->set_scalar_type(std::string(ScalarName(g.type())));
+        out->set_min_value(g.range.min);
+        out->set_max_value(g.range.max);
+        out->set_non_finite(g.range.non_finite);
+        out->set_sample_bytes(g.sample_bytes());
+      },
+      v.volume);
+}
+
+// The partition fields shared by Extract and Prepare.
+absl::Status FillPartitionRequest(bool has_band, const v1::Band& band, bool has_roi, const v1::Roi& roi,
+                                  uint32_t max_box, uint32_t ratio, uint64_t min_component,
+                                  IsosurfaceRequest* r) {
+  if (has_band) r->band = Band{band.lo(), band.hi()};
+  if (has_roi) {
+    if (roi.lo_size() == 0 || roi.lo_size() != roi.hi_size()) {
+      return absl::InvalidArgumentError("the ROI needs lo and hi with one coordinate per axis each");
+    }
+    r->roi_lo.assign(roi.lo().begin(), roi.lo().end());
+    r->roi_hi.assign(roi.hi().begin(), roi.hi().end());
+  }
+  if (max_box > 1024) return absl::InvalidArgumentError(absl::StrCat("max_box ", max_box, " is too large"));
+  if (ratio > (1u << 20)) return absl::InvalidArgumentError(absl::StrCat("ratio ", ratio, " is above 2^20"));
+  if (min_component > (uint64_t{1} << 40)) {
+    return absl::InvalidArgumentError(absl::StrCat("min_component ", min_component, " is above 2^40"));
+  }
+  r->max_box = max_box == 0 ? 8 : static_cast<int>(max_box);
+  r->ratio = ratio == 0 ? 4 : static_cast<int>(ratio);
+  r->min_component = static_cast<int64_t>(min_component);
+  return absl::OkStatus();
+}
+
+absl::StatusOr<ExtractQuery> QueryOf(const v1::ExtractRequest& p) {
+  ExtractQuery q;
+  q.volume_id = p.volume_id();
+  q.request.isovalue = p.isovalue();
+  q.request.full = p.full();
+  q.request.normals = p.normals();
+  if (absl::Status s = FillPartitionRequest(p.has_band(), p.band(), p.has_roi(), p.roi(), p.max_box(), p.ratio(),
+                                            p.min_component(), &q.request);
+      !s.ok()) {
+    return s;
+  }
+  if (p.draco_position_bits() > 30) {
+    return absl::InvalidArgumentError(absl::StrCat("draco_position_bits ", p.draco_position_bits(), " must be 1..30"));
+  }
+  if (p.draco_position_bits() != 0) q.draco.position_bits = static_cast<int>(p.draco_position_bits());
+  if (p.has_draco_speed()) {
+    if (p.draco_speed() > 10) return absl::InvalidArgumentError("draco_speed must be 0..10");
+    q.draco.speed = static_cast<int>(p.draco_speed());
+  }
+  q.analyze = p.analyze();
+  if (p.has_time()) q.time = p.time();
+  q.interval_isovalues.assign(p.interval_isovalues().begin(), p.interval_isovalues().end());
+  return q;
+}
+
+void FillHeader(const ExtractAnswer& a, v1::ExtractHeader* h) {
+  const ExtractStats& s = a.mesh->stats;
+  h->set_dimension(static_cast<uint32_t>(s.dimension));
+  h->set_mode(s.mode);
+  h->set_isovalue(s.isovalue);
+  for (int64_t d : s.grid) h->add_grid(d);
+  h->set_vertices(s.vertices);
+  h->set_triangles(s.dimension == 3 ? s.simplices : 0);
+  h->set_tetrahedra(s.dimension == 4 ? s.simplices : 0);
+  if (s.adaptive) ToProto(*s.adaptive, h->mutable_adaptive());
+  if (s.topology) {
+    const MeshTopology& t = *s.topology;
+    v1::Topology* out = h->mutable_topology();
+    out->set_components(t.components);
+    out->set_euler(t.euler);
+    for (int64_t e : t.euler_per_component) out->add_euler_per_component(e);
+    out->set_boundary_edges(t.boundary_faces);
+    out->set_border_boundary_edges(t.border_boundary_faces);
+    out->set_nonmanifold_edges(t.nonmanifold_faces);
+    out->set_orientation_consistent(t.orientation_consistent);
+    out->set_degenerate_simplices(t.degenerate_simplices);
+  }
+  for (double v : a.mesh->bounds_min) h->add_bounds_min(v);
+  for (double v : a.mesh->bounds_max) h->add_bounds_max(v);
+  ToProto(a.seconds, h->mutable_seconds());
+  ToProto(a.cache, h->mutable_cache());
+  h->set_encoding(a.mesh->encoding == MeshEncoding::kDraco ? v1::MESH_ENCODING_DRACO : v1::MESH_ENCODING_TETRA_RAW);
+  h->set_bytes(a.mesh->bytes.size());
+}
+
+double SecondsSince(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+}  // namespace
+
+grpc::Status IsosurfaceServiceImpl::Authenticate(const grpc::ServerContext& context) const {
+  if (options_.token.empty()) return grpc::Status::OK;
+  const auto& metadata = context.client_metadata();
+  const auto it = metadata.find("authorization");
+  if (it == metadata.end()) {
+    return grpc::Status(grpc::StatusCode::UNAUTHENTICATED, "this server wants 'authorization: Bearer TOKEN'");
+  }
+  const std::string given(it->second.data(), it->second.size());
+  const std::string want = "Bearer " + options_.token;
+  // Constant time in the token's length.
+  unsigned diff = given.size() == want.size() ? 0u : 1u;
+  for (size_t i = 0; i < want.size(); ++i) diff |= static_cast<unsigned>(want[i] ^ (i < given.size() ? given[i] : 0));
+  if (diff != 0) return grpc::Status(grpc::StatusCode::UNAUTHENTICATED, "wrong bearer token");
+  return grpc::Status::OK;
+}
+
+grpc::Status IsosurfaceServiceImpl::ListVolumes(grpc::ServerContext* context, const v1::ListVolumesRequest*,
+                                                v1::ListVolumesResponse* response) {
+  if (grpc::Status s = Authenticate(*context); !s.ok()) return s;
+  for (const auto& v : engine_.volumes()) FillVolumeInfo(*v, response->add_volumes());
+  return grpc::Status::OK;
+}
+
+grpc::Status IsosurfaceServiceImpl::GetVolume(grpc::ServerContext* context, const v1::GetVolumeRequest* request,
+                                              v1::VolumeInfo* response) {
+  if (grpc::Status s = Authenticate(*context); !s.ok()) return s;
+  const LoadedVolume* v = engine_.Find(request->volume_id());
+  if (v == nullptr) {
+    return grpc::Status(grpc::StatusCode::NOT_FOUND, absl::StrCat("no volume '", request->volume_id(), "' on this server"));
+  }
+  FillVolumeInfo(*v, response);
+  return grpc::Status::OK;
+}
+
+grpc::Status IsosurfaceServiceImpl::Extract(grpc::ServerContext* context, const v1::ExtractRequest* request,
+                                            grpc::ServerWriter<v1::ExtractResponse>* writer) {
+  if (grpc::Status s = Authenticate(*context); !s.ok()) return s;
+  ++extract_requests_;
+  const auto start = std::chrono::steady_clock::now();
+  InflightSlot slot(inflight_, options_.max_inflight);
+  if (!slot.ok()) {
+    ++rejected_busy_;
+    return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                        absl::StrCat("server busy: ", options_.max_inflight, " requests in flight (--max-inflight)"));
+  }
+  absl::StatusOr<ExtractQuery> query = QueryOf(*request);
+  if (!query.ok()) return ToGrpc(query.status());
+  const CallMonitor monitor(context);
+  absl::StatusOr<ExtractAnswer> answer = engine_.Extract(*query, &monitor);
+  if (options_.log) {
+    std::fprintf(stderr, "ariso-server: extract %s iso %g %s: %s\n", request->volume_id().c_str(),
+                 request->isovalue(), request->full() ? "full" : "adaptive",
+                 answer.ok() ? absl::StrCat(answer->mesh->stats.simplices, " simplices, ", answer->mesh->bytes.size(),
+                                            " bytes, cache ", std::string(CacheUseName(answer->cache.flags)), "/",
+                                            std::string(CacheUseName(answer->cache.partition)), "/",
+                                            std::string(CacheUseName(answer->cache.mesh)), ", ", SecondsSince(start), " s")
+                                   .c_str()
+                             : answer.status().ToString().c_str());
+  }
+  if (!answer.ok()) return monitor.Stopped(answer.status());
+  v1::ExtractResponse header;
+  FillHeader(*answer, header.mutable_header());
+  if (!writer->Write(header)) return grpc::Status(grpc::StatusCode::CANCELLED, "the client went away");
+  const std::string& bytes = answer->mesh->bytes;
+  for (size_t at = 0; at < bytes.size(); at += kChunkBytes) {
+    v1::ExtractResponse chunk;
+    chunk.set_chunk(bytes.substr(at, kChunkBytes));
+    if (!writer->Write(chunk)) return grpc::Status(grpc::StatusCode::CANCELLED, "the client went away");
+  }
+  return grpc::Status::OK;
+}
+
+grpc::Status IsosurfaceServiceImpl::Prepare(grpc::ServerContext* context, const v1::PrepareRequest* request,
+                                            v1::PrepareResponse* response) {
+  if (grpc::Status s = Authenticate(*context); !s.ok()) return s;
+  ++prepare_requests_;
+  InflightSlot slot(inflight_, options_.max_inflight);
+  if (!slot.ok()) {
+    ++rejected_busy_;
+    return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                        absl::StrCat("server busy: ", options_.max_inflight, " requests in flight (--max-inflight)"));
+  }
+  IsosurfaceRequest r;
+  r.isovalue = request->has_band() ? request->band().lo() : request->isovalue();
+  if (absl::Status s = FillPartitionRequest(request->has_band(), request->band(), request->has_roi(), request->roi(),
+                                            request->max_box(), request->ratio(), request->min_component(), &r);
+      !s.ok()) {
+    return ToGrpc(s);
+  }
+  const CallMonitor monitor(context);
+  absl::StatusOr<PrepareAnswer> answer = engine_.Prepare(request->volume_id(), r, &monitor);
+  if (!answer.ok()) return monitor.Stopped(answer.status());
+  ToProto(answer->cache, response->mutable_cache());
+  ToProto(answer->counts, response->mutable_adaptive());
+  response->set_flags_bytes(answer->flags_bytes);
+  response->set_partition_bytes(answer->partition_bytes);
+  ToProto(answer->seconds, response->mutable_seconds());
+  return grpc::Status::OK;
+}
+
+grpc::Status IsosurfaceServiceImpl::GetStats(grpc::ServerContext* context, const v1::GetStatsRequest*,
+                                             v1::ServerStats* response) {
+  if (grpc::Status s = Authenticate(*context); !s.ok()) return s;
+  const auto counters = engine_.cache().counters();
+  for (int k = 0; k < kCacheKinds; ++k) {
+    const CacheCounters& c = counters[k];
+    v1::CacheStats* out = response->add_caches();
+    out->set_name(std::string(CacheName(static_cast<CacheKind>(k))));
+    out->set_hits(c.hits);
+    out->set_misses(c.misses);
+    out->set_computed(c.computed);
+    out->set_evictions(c.evictions);
+    out->set_entries(c.entries);
+    out->set_bytes(c.bytes);
+  }
+  response->set_cache_budget_bytes(engine_.cache().budget_bytes());
+  response->set_cache_used_bytes(engine_.cache().used_bytes());
+  response->set_volume_bytes(engine_.volume_bytes());
+  response->set_extract_requests(extract_requests_);
+  response->set_prepare_requests(prepare_requests_);
+  response->set_rejected_busy(rejected_busy_);
+  response->set_inflight(static_cast<uint32_t>(std::max(0, inflight_.load())));
+  response->set_max_inflight(static_cast<uint32_t>(options_.max_inflight));
+  return grpc::Status::OK;
+}
+
+}  // namespace ariso::server

@@ -1,0 +1,56 @@
+// The ariso.v1 gRPC handlers: each converts its request, calls the Engine,
+// and converts the answer back. No geometry here.
+//
+// Every handler first checks the bearer token (when the server has one:
+// metadata `authorization: Bearer TOKEN`, else UNAUTHENTICATED). Extract and
+// Prepare count against `max_inflight`: a request beyond it is refused at
+// once with RESOURCE_EXHAUSTED (clients retry with backoff) rather than
+// queued, so a busy server answers fast and its memory stays bounded.
+// Cancellation and deadlines reach the pipeline through a Monitor that polls
+// the call.
+#pragma once
+
+#include <atomic>
+#include <string>
+
+#include <grpcpp/grpcpp.h>
+
+#include "isosurface.grpc.pb.h"
+#include "engine.h"
+
+namespace ariso::server {
+
+struct ServiceOptions {
+  std::string token;      // empty: no authentication
+  int max_inflight = 4;   // Extract + Prepare running at once
+  bool log = true;        // one line per request on stderr
+};
+
+class IsosurfaceServiceImpl final : public ariso::v1::IsosurfaceService::Service {
+ public:
+  IsosurfaceServiceImpl(const Engine& engine, ServiceOptions options) : engine_(engine), options_(std::move(options)) {}
+
+  grpc::Status ListVolumes(grpc::ServerContext* context, const v1::ListVolumesRequest* request,
+                           v1::ListVolumesResponse* response) override;
+  grpc::Status GetVolume(grpc::ServerContext* context, const v1::GetVolumeRequest* request,
+                         v1::VolumeInfo* response) override;
+  grpc::Status Extract(grpc::ServerContext* context, const v1::ExtractRequest* request,
+                       grpc::ServerWriter<v1::ExtractResponse>* writer) override;
+  grpc::Status Prepare(grpc::ServerContext* context, const v1::PrepareRequest* request,
+                       v1::PrepareResponse* response) override;
+  grpc::Status GetStats(grpc::ServerContext* context, const v1::GetStatsRequest* request,
+                        v1::ServerStats* response) override;
+
+ private:
+  grpc::Status Authenticate(const grpc::ServerContext& context) const;
+
+  const Engine& engine_;
+  const ServiceOptions options_;
+  std::atomic<int> inflight_{0};
+  std::atomic<uint64_t> extract_requests_{0}, prepare_requests_{0}, rejected_busy_{0};
+};
+
+// At most this many bytes per chunk message.
+inline constexpr size_t kChunkBytes = size_t{1} << 20;
+
+}  // namespace ariso::server
