@@ -16,3 +16,18 @@ if(TARGET ariso)
   add_dependencies(ariso_core_tests ariso)
 endif()
 gtest_discover_tests(ariso_core_tests PROPERTIES LABELS core DISCOVERY_TIMEOUT 60)
+
+# Service tests: ariso-server and ariso-client as real processes on loopback.
+if(TARGET ariso-server)
+  file(GLOB ARISO_SERVER_TESTS CONFIGURE_DEPENDS server/*.cc)
+  add_executable(ariso_server_tests ${ARISO_SERVER_TESTS} test_util.cc)
+  target_include_directories(ariso_server_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/server)
+  target_link_libraries(ariso_server_tests PRIVATE ariso_service GTest::gtest_main ariso_warnings)
+  target_compile_definitions(ariso_server_tests PRIVATE
+    ARISO_SHARED_DIR="${ARISO_SHARED_DIR}"
+    ARISO_SERVER="$<TARGET_FILE:ariso-server>"
+    ARISO_CLIENT="$<TARGET_FILE:ariso-client>"
+    ARISO_CLI="$<TARGET_FILE:ariso>")
+  add_dependencies(ariso_server_tests ariso-server ariso-client ariso)
+  gtest_discover_tests(ariso_server_tests PROPERTIES LABELS service DISCOVERY_TIMEOUT 60)
+endif()

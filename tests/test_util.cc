@@ -9,6 +9,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <gtest/gtest.h>
+
 namespace ariso::testing {
 
 std::string SharedDir() {
@@ -61,6 +63,16 @@ CommandResult Run(const std::string& command) {
   r.out = ReadFile(out);
   r.err = ReadFile(err);
   return r;
+}
+
+std::string JsonQuery(const std::string& json_path, const std::string& expr) {
+  const std::string script = TempDir() + "/query.py";
+  WriteFile(script, "import json, sys\nd = json.load(open(sys.argv[1]))\nprint(" + expr + ")\n");
+  const auto r = Run("/usr/bin/python3 " + script + " " + json_path);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  std::string out = r.out;
+  while (!out.empty() && out.back() == '\n') out.pop_back();
+  return out;
 }
 
 }  // namespace ariso::testing

@@ -31,6 +31,11 @@ struct CommandResult {
 };
 CommandResult Run(const std::string& command);
 
+// Evaluates a Python expression over the JSON object read from `json_path`
+// (bound to `d`) with Debian's python3, an independent JSON parser; returns
+// what it prints, without the final newline.
+std::string JsonQuery(const std::string& json_path, const std::string& expr);
+
 }  // namespace ariso::testing
 
 #define ASSERT_OK(expr)                                              \

@@ -8,19 +8,7 @@ namespace {
 
 testing::CommandResult Ariso(const std::string& args) { return testing::Run(ARISO_CLI " " + args); }
 
-
-
-// Evaluates a Python expression over the JSON object read from `json_path`
-// (bound to `d`) with Debian's python3, an independent JSON parser.
-std::string JsonQuery(const std::string& json_path, const std::string& expr) {
-  const std::string script = testing::TempDir() + "/query.py";
-  testing::WriteFile(script, "import json, sys\nd = json.load(open(sys.argv[1]))\nprint(" + expr + ")\n");
-  const auto r = testing::Run("/usr/bin/python3 " + script + " " + json_path);
-  EXPECT_EQ(r.exit_code, 0) << r.err;
-  std::string out = r.out;
-  while (!out.empty() && out.back() == '\n') out.pop_back();
-  return out;
-}
+using testing::JsonQuery;
 
 // One line on stderr, starting with "ariso: ".
 void ExpectOneLineError(const testing::CommandResult& r, const std::string& needle) {

@@ -1,0 +1,78 @@
+#include "server_process.h"
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <regex>
+#include <thread>
+
+#include "test_util.h"
+
+namespace ariso::testing {
+
+ServerProcess::ServerProcess(const std::string& args) {
+  log_path_ = TempDir() + "/server.log";
+  const std::string command = std::string("exec ") + ARISO_SERVER + " --listen 127.0.0.1:0 " + args + " 2>" +
+                              log_path_ + " >/dev/null";
+  pid_ = fork();
+  if (pid_ == 0) {
+    execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  const std::regex listening("listening on 127\\.0\\.0\\.1:([0-9]+)");
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (std::chrono::steady_clock::now() < until) {
+    std::smatch m;
+    const std::string text = log();
+    if (std::regex_search(text, m, listening)) {
+      port_ = std::stoi(m[1]);
+      return;
+    }
+    int status = 0;
+    if (waitpid(pid_, &status, WNOHANG) == pid_) {
+      pid_ = -1;
+      return;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+}
+
+ServerProcess::~ServerProcess() {
+  if (pid_ <= 0) return;
+  kill(pid_, SIGTERM);
+  int status = 0;
+  waitpid(pid_, &status, 0);
+}
+
+std::string ServerProcess::log() const { return ReadFile(log_path_); }
+
+std::unique_ptr<ariso::v1::IsosurfaceService::Stub> ServerProcess::Stub() const {
+  return ariso::v1::IsosurfaceService::NewStub(grpc::CreateChannel(address(), grpc::InsecureChannelCredentials()));
+}
+
+ExtractResult CallExtract(ariso::v1::IsosurfaceService::Stub& stub, const ariso::v1::ExtractRequest& request,
+                          double timeout_seconds, const std::string& token) {
+  ExtractResult result;
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() +
+                       std::chrono::milliseconds(static_cast<int64_t>(timeout_seconds * 1000)));
+  if (!token.empty()) context.AddMetadata("authorization", "Bearer " + token);
+  auto reader = stub.Extract(&context, request);
+  ariso::v1::ExtractResponse message;
+  while (reader->Read(&message)) {
+    if (message.has_header()) {
+      result.header = message.header();
+      result.has_header = true;
+    } else {
+      result.bytes += message.chunk();
+      ++result.chunks;
+      result.largest_chunk = std::max(result.largest_chunk, message.chunk().size());
+    }
+  }
+  result.status = reader->Finish();
+  return result;
+}
+
+}  // namespace ariso::testing

@@ -1,0 +1,50 @@
+// A real ariso-server process on a free loopback port, for end-to-end tests.
+#pragma once
+
+#include <sys/types.h>
+
+#include <memory>
+#include <string>
+
+#include <grpcpp/grpcpp.h>
+
+#include "isosurface.grpc.pb.h"
+
+namespace ariso::testing {
+
+class ServerProcess {
+ public:
+  // Starts ARISO_SERVER with `args` plus --listen 127.0.0.1:0 and waits (up
+  // to 60 s) until it prints the port it listens on. ok() is false when it
+  // exited instead; log() then says why.
+  explicit ServerProcess(const std::string& args);
+  ~ServerProcess();  // SIGTERM, then waits for the exit
+  ServerProcess(const ServerProcess&) = delete;
+  ServerProcess& operator=(const ServerProcess&) = delete;
+
+  bool ok() const { return port_ > 0; }
+  std::string address() const { return "127.0.0.1:" + std::to_string(port_); }
+  std::string log() const;  // its stderr so far
+  // A stub on a plaintext channel to it.
+  std::unique_ptr<ariso::v1::IsosurfaceService::Stub> Stub() const;
+
+ private:
+  pid_t pid_ = -1;
+  int port_ = 0;
+  std::string log_path_;
+};
+
+// One Extract call through `stub`: the header, the concatenated chunks, the
+// number of chunk messages and the status.
+struct ExtractResult {
+  grpc::Status status;
+  ariso::v1::ExtractHeader header;
+  bool has_header = false;
+  std::string bytes;
+  int chunks = 0;
+  size_t largest_chunk = 0;
+};
+ExtractResult CallExtract(ariso::v1::IsosurfaceService::Stub& stub, const ariso::v1::ExtractRequest& request,
+                          double timeout_seconds = 300, const std::string& token = "");
+
+}  // namespace ariso::testing

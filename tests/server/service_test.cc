@@ -1,0 +1,447 @@
+// ariso-server and ariso-client as real processes on loopback: meshes,
+// errors, caches, single flight, cancellation, limits, TLS and tokens.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <future>
+#include <regex>
+#include <thread>
+
+#include <grpcpp/generic/generic_stub.h>
+
+#include "absl/strings/str_cat.h"
+#include "ariso/draco_codec.h"
+#include "server_process.h"
+#include "test_util.h"
+
+namespace ariso {
+namespace {
+
+namespace v1 = ariso::v1;
+using testing::CallExtract;
+using testing::JsonQuery;
+using testing::ServerProcess;
+
+std::string Catalog(const std::string& extra = "") {
+  const std::string dir = testing::TempDir();
+  const std::string path = dir + "/catalog.toml";
+  testing::WriteFile(path, absl::StrCat(R"([[volume]]
+id = "head"
+path = ")", testing::SharedData("ct_head_headsq.nrrd"), R"("
+isovalue = 1150
+[[volume]]
+id = "neghip"
+path = ")", testing::SharedData("neghip.nrrd"), R"("
+isovalue = 64
+[[volume]]
+id = "fmri"
+path = ")", testing::SharedData("fmri4d_nibabel_example4d.nrrd"), R"("
+isovalue = 250
+[[volume]]
+id = "embryo"
+path = ")", testing::SharedData("embryo.nrrd"), R"("
+isovalue = 60
+)", extra));
+  return path;
+}
+
+testing::CommandResult Client(const ServerProcess& server, const std::string& args) {
+  return testing::Run(std::string(ARISO_CLIENT) + " --server " + server.address() + " " + args);
+}
+
+v1::ServerStats Stats(v1::IsosurfaceService::Stub& stub) {
+  grpc::ClientContext context;
+  v1::ServerStats stats;
+  EXPECT_TRUE(stub.GetStats(&context, {}, &stats).ok());
+  return stats;
+}
+
+const v1::CacheStats& CacheOf(const v1::ServerStats& s, const std::string& name) {
+  for (const auto& c : s.caches()) {
+    if (c.name() == name) return c;
+  }
+  static v1::CacheStats none;
+  ADD_FAILURE() << "no cache " << name;
+  return none;
+}
+
+bool Answers(v1::IsosurfaceService::Stub& stub) {
+  grpc::ClientContext context;
+  v1::ListVolumesResponse r;
+  return stub.ListVolumes(&context, {}, &r).ok() && r.volumes_size() > 0;
+}
+
+v1::ExtractRequest Request(const std::string& id, double iso) {
+  v1::ExtractRequest r;
+  r.set_volume_id(id);
+  r.set_isovalue(iso);
+  return r;
+}
+
+class Service : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { server_ = new ServerProcess("--catalog " + Catalog() + " --max-inflight 32"); }
+  static void TearDownTestSuite() {
+    delete server_;
+    server_ = nullptr;
+  }
+  void SetUp() override { ASSERT_TRUE(server_->ok()) << server_->log(); }
+  static ServerProcess* server_;
+};
+ServerProcess* Service::server_ = nullptr;
+
+TEST_F(Service, ListsAndDescribesItsVolumes) {
+  const auto list = Client(*server_, "list");
+  ASSERT_EQ(list.exit_code, 0) << list.err;
+  for (const char* id : {"head", "neghip", "fmri", "embryo"}) EXPECT_NE(list.out.find(id), std::string::npos);
+  const std::string info = testing::TempDir() + "/info.json";
+  const auto r = Client(*server_, "info fmri");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  testing::WriteFile(info, r.out);
+  EXPECT_EQ(JsonQuery(info, "d['dimension'], d['dims'], d['scalar_type'], d['default_isovalue']"),
+            "4 [128, 96, 24, 2] int16 250");
+}
+
+// The client's mesh equals the header's counts, the independent Draco
+// decoder's, and a local `ariso extract` of the same request.
+TEST_F(Service, MeshesMatchTheHeaderTheDecoderAndALocalExtraction) {
+  struct Case {
+    std::string id, file, args;
+  };
+  const std::vector<Case> cases = {
+      {"head", "ct_head_headsq.nrrd", "--iso 1150"},
+      {"head", "ct_head_headsq.nrrd", "--iso 1150 --full"},
+      {"head", "ct_head_headsq.nrrd", "--iso 1150 --band 1100:1200 --min-component 100"},
+      {"neghip", "neghip.nrrd", "--iso 64 --max-box 4 --roi 10,10,10:40,40,40"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.id + " " + c.args);
+    const std::string dir = testing::TempDir();
+    const auto remote = Client(*server_, absl::StrCat("extract ", c.id, " ", c.args, " --out ", dir,
+                                                      "/m.drc --stats ", dir, "/remote.json"));
+    ASSERT_EQ(remote.exit_code, 0) << remote.err;
+    const auto local = testing::Run(absl::StrCat(ARISO_CLI, " extract ", testing::SharedData(c.file), " ", c.args,
+                                                 " --stats ", dir, "/local.json"));
+    ASSERT_EQ(local.exit_code, 0) << local.err;
+    const std::string counts = "d['mode'], d['vertices'], d['triangles'], d['topology']['euler_per_component']";
+    EXPECT_EQ(JsonQuery(dir + "/remote.json", counts), JsonQuery(dir + "/local.json", counts));
+    EXPECT_EQ(JsonQuery(dir + "/remote.json", "d['topology']['boundary_edges'], d['topology']['nonmanifold_edges']"),
+              "0 0");
+    const std::string bytes = testing::ReadFile(dir + "/m.drc");
+    EXPECT_EQ(JsonQuery(dir + "/remote.json", "d['bytes']"), std::to_string(bytes.size()));
+    auto decoded = DecodeDraco(bytes);
+    ASSERT_OK(decoded);
+    EXPECT_EQ(JsonQuery(dir + "/remote.json", "d['triangles']"), std::to_string(decoded->simplices.size()));
+    // Draco's own decoder agrees.
+    const auto d = testing::Run(absl::StrCat("draco_decoder -i ", dir, "/m.drc -o ", dir, "/m.ply"));
+    ASSERT_EQ(d.exit_code, 0) << d.err;
+    const std::string ply = testing::ReadFile(dir + "/m.ply");
+    EXPECT_NE(ply.find(absl::StrCat("element face ", decoded->simplices.size(), "\n")), std::string::npos);
+  }
+}
+
+TEST_F(Service, FourDVolumesGiveClosedTetrahedralMeshes) {
+  const std::string dir = testing::TempDir();
+  const auto remote = Client(*server_, absl::StrCat("extract fmri --out ", dir, "/m.vtk --stats ", dir, "/r.json"));
+  ASSERT_EQ(remote.exit_code, 0) << remote.err;
+  const auto local = testing::Run(absl::StrCat(ARISO_CLI, " extract ", testing::SharedData("fmri4d_nibabel_example4d.nrrd"),
+                                               " --iso 250 --stats ", dir, "/l.json"));
+  ASSERT_EQ(local.exit_code, 0) << local.err;
+  EXPECT_EQ(JsonQuery(dir + "/r.json", "d['dimension'], d['tetrahedra'] > 0"), "4 True");
+  EXPECT_EQ(JsonQuery(dir + "/r.json", "d['tetrahedra'], d['vertices']"), JsonQuery(dir + "/l.json", "d['tetrahedra'], d['vertices']"));
+  EXPECT_EQ(JsonQuery(dir + "/r.json", "d['topology']['boundary_faces'], d['topology']['nonmanifold_faces']"), "0 0");
+  EXPECT_EQ(testing::ReadFile(dir + "/m.vtk").rfind("# vtk DataFile Version", 0), 0u);
+}
+
+TEST_F(Service, LargeMeshesStreamInChunksOfAtMostOneMiB) {
+  auto stub = server_->Stub();
+  v1::ExtractRequest r = Request("embryo", 60);
+  r.set_full(true);
+  r.set_draco_position_bits(20);
+  const auto result = CallExtract(*stub, r);
+  ASSERT_TRUE(result.status.ok()) << result.status.error_message();
+  EXPECT_GT(result.chunks, 1);
+  EXPECT_LE(result.largest_chunk, size_t{1} << 20);
+  EXPECT_EQ(result.bytes.size(), result.header.bytes());
+  auto decoded = DecodeDraco(result.bytes);
+  ASSERT_OK(decoded);
+  EXPECT_EQ(static_cast<int64_t>(decoded->simplices.size()), result.header.triangles());
+}
+
+TEST_F(Service, BadRequestsGetTheirStatusAndTheServerKeepsServing) {
+  auto stub = server_->Stub();
+  auto with = [](v1::ExtractRequest r, auto change) {
+    change(r);
+    return r;
+  };
+  const v1::ExtractRequest head = Request("head", 1150);
+  const std::vector<std::tuple<std::string, v1::ExtractRequest, grpc::StatusCode>> cases = {
+      {"unknown volume", Request("nope", 1), grpc::StatusCode::NOT_FOUND},
+      {"NaN isovalue", Request("head", std::nan("")), grpc::StatusCode::INVALID_ARGUMENT},
+      {"infinite isovalue", Request("head", INFINITY), grpc::StatusCode::INVALID_ARGUMENT},
+      {"isovalue outside band", with(head, [](auto& r) { r.mutable_band()->set_lo(1200); r.mutable_band()->set_hi(1300); }),
+       grpc::StatusCode::INVALID_ARGUMENT},
+      {"empty band", with(head, [](auto& r) { r.mutable_band()->set_lo(1200); r.mutable_band()->set_hi(1100); }),
+       grpc::StatusCode::INVALID_ARGUMENT},
+      {"NaN band", with(head, [](auto& r) { r.mutable_band()->set_lo(std::nan("")); r.mutable_band()->set_hi(1200); }),
+       grpc::StatusCode::INVALID_ARGUMENT},
+      {"empty roi", with(head, [](auto& r) { r.mutable_roi(); }), grpc::StatusCode::INVALID_ARGUMENT},
+      {"roi without volume", with(head, [](auto& r) {
+         for (int v : {5, 5, 5}) r.mutable_roi()->add_lo(v);
+         for (int v : {5, 9, 9}) r.mutable_roi()->add_hi(v);
+       }), grpc::StatusCode::INVALID_ARGUMENT},
+      {"roi outside the grid", with(head, [](auto& r) {
+         for (int v : {0, 0, 0}) r.mutable_roi()->add_lo(v);
+         for (int v : {10, 10, 93}) r.mutable_roi()->add_hi(v);
+       }), grpc::StatusCode::INVALID_ARGUMENT},
+      {"roi of the wrong dimension", with(head, [](auto& r) {
+         for (int v : {0, 0, 0, 0}) r.mutable_roi()->add_lo(v);
+         for (int v : {1, 1, 1, 1}) r.mutable_roi()->add_hi(v);
+       }), grpc::StatusCode::INVALID_ARGUMENT},
+      {"max box not a power of two", with(head, [](auto& r) { r.set_max_box(12); }), grpc::StatusCode::INVALID_ARGUMENT},
+      {"huge max box", with(head, [](auto& r) { r.set_max_box(1u << 30); }), grpc::StatusCode::INVALID_ARGUMENT},
+      {"huge ratio", with(head, [](auto& r) { r.set_ratio(1u << 30); }), grpc::StatusCode::INVALID_ARGUMENT},
+      {"huge cleanup", with(head, [](auto& r) { r.set_min_component(uint64_t{1} << 50); }),
+       grpc::StatusCode::INVALID_ARGUMENT},
+      {"draco bits", with(head, [](auto& r) { r.set_draco_position_bits(31); }), grpc::StatusCode::INVALID_ARGUMENT},
+      {"draco speed", with(head, [](auto& r) { r.set_draco_speed(11); }), grpc::StatusCode::INVALID_ARGUMENT},
+      {"band with full", with(head, [](auto& r) { r.set_full(true); r.mutable_band()->set_lo(1100); r.mutable_band()->set_hi(1200); }),
+       grpc::StatusCode::INVALID_ARGUMENT},
+      {"time on 3D", with(head, [](auto& r) { r.set_time(0.5); }), grpc::StatusCode::INVALID_ARGUMENT},
+      {"time outside the steps", with(Request("fmri", 250), [](auto& r) { r.set_time(1.5); }),
+       grpc::StatusCode::INVALID_ARGUMENT},
+      {"slice (not served yet)", with(Request("fmri", 250), [](auto& r) { r.set_time(0.5); }),
+       grpc::StatusCode::UNIMPLEMENTED},
+      {"interval on 4D", with(Request("fmri", 250), [](auto& r) { r.add_interval_isovalues(1); r.add_interval_isovalues(2); }),
+       grpc::StatusCode::INVALID_ARGUMENT},
+  };
+  for (const auto& [name, request, code] : cases) {
+    SCOPED_TRACE(name);
+    const auto result = CallExtract(*stub, request);
+    EXPECT_EQ(result.status.error_code(), code) << result.status.error_message();
+    EXPECT_FALSE(result.status.error_message().empty());
+    EXPECT_FALSE(result.has_header);
+    EXPECT_TRUE(Answers(*stub));
+  }
+  // The client names the status and exits non-zero.
+  const auto r = Client(*server_, "extract nope --iso 1");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.err, "ariso-client: NOT_FOUND: no volume 'nope' on this server\n");
+  const auto p = Client(*server_, "prepare head --band 1200:1100");
+  EXPECT_EQ(p.exit_code, 2);  // refused before sending
+  grpc::ClientContext context;
+  v1::PrepareRequest prepare;
+  prepare.set_volume_id("head");
+  prepare.mutable_band()->set_lo(1200);
+  prepare.mutable_band()->set_hi(1100);
+  v1::PrepareResponse response;
+  EXPECT_EQ(stub->Prepare(&context, prepare, &response).error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_TRUE(Answers(*stub));
+}
+
+TEST_F(Service, ANewIsovalueInACachedBandSkipsFlagsAndPartition) {
+  auto stub = server_->Stub();
+  v1::ExtractRequest r = Request("neghip", 64);
+  r.mutable_band()->set_lo(50);
+  r.mutable_band()->set_hi(80);
+  const auto cold = CallExtract(*stub, r);
+  ASSERT_TRUE(cold.status.ok()) << cold.status.error_message();
+  EXPECT_EQ(cold.header.cache().flags(), v1::CACHE_RESULT_MISS);
+  EXPECT_EQ(cold.header.cache().partition(), v1::CACHE_RESULT_MISS);
+  EXPECT_EQ(cold.header.cache().mesh(), v1::CACHE_RESULT_MISS);
+  const v1::ServerStats before = Stats(*stub);
+
+  r.set_isovalue(72);
+  const auto warm = CallExtract(*stub, r);
+  ASSERT_TRUE(warm.status.ok()) << warm.status.error_message();
+  EXPECT_EQ(warm.header.cache().flags(), v1::CACHE_RESULT_HIT);
+  EXPECT_EQ(warm.header.cache().partition(), v1::CACHE_RESULT_HIT);
+  EXPECT_EQ(warm.header.cache().mesh(), v1::CACHE_RESULT_MISS);
+  EXPECT_NE(warm.header.triangles(), cold.header.triangles());
+  for (const auto& stage : warm.header.seconds()) {
+    EXPECT_NE(stage.stage(), "partition");
+    EXPECT_NE(stage.stage(), "conform");
+    EXPECT_NE(stage.stage(), "flags");
+  }
+  const v1::ServerStats after = Stats(*stub);
+  EXPECT_EQ(CacheOf(after, "partition").computed(), CacheOf(before, "partition").computed());
+  EXPECT_EQ(CacheOf(after, "flags").computed(), CacheOf(before, "flags").computed());
+  EXPECT_EQ(CacheOf(after, "mesh").computed(), CacheOf(before, "mesh").computed() + 1);
+
+  const auto again = CallExtract(*stub, r);
+  ASSERT_TRUE(again.status.ok());
+  EXPECT_EQ(again.header.cache().mesh(), v1::CACHE_RESULT_HIT);
+  EXPECT_EQ(again.bytes, warm.bytes);
+  EXPECT_EQ(CacheOf(Stats(*stub), "mesh").computed(), CacheOf(after, "mesh").computed());
+
+  // Prepare of the same band finds it; of a new band computes it.
+  grpc::ClientContext context;
+  v1::PrepareRequest prepare;
+  prepare.set_volume_id("neghip");
+  *prepare.mutable_band() = r.band();
+  v1::PrepareResponse prepared;
+  ASSERT_TRUE(stub->Prepare(&context, prepare, &prepared).ok());
+  EXPECT_EQ(prepared.cache().partition(), v1::CACHE_RESULT_HIT);
+  EXPECT_GT(prepared.partition_bytes(), 0u);
+}
+
+TEST_F(Service, ConcurrentIdenticalColdRequestsComputeOnce) {
+  auto stub = server_->Stub();
+  const v1::ServerStats before = Stats(*stub);
+  v1::ExtractRequest r = Request("neghip", 101.5);  // used by no other test
+  std::vector<std::future<testing::ExtractResult>> calls;
+  for (int i = 0; i < 16; ++i) {
+    calls.push_back(std::async(std::launch::async, [&] {
+      auto own = server_->Stub();
+      return CallExtract(*own, r);
+    }));
+  }
+  std::string bytes;
+  for (auto& c : calls) {
+    const auto result = c.get();
+    ASSERT_TRUE(result.status.ok()) << result.status.error_message();
+    if (bytes.empty()) bytes = result.bytes;
+    EXPECT_EQ(result.bytes, bytes);
+  }
+  const v1::ServerStats after = Stats(*stub);
+  for (const char* cache : {"flags", "partition", "mesh"}) {
+    EXPECT_EQ(CacheOf(after, cache).computed(), CacheOf(before, cache).computed() + 1) << cache;
+  }
+}
+
+TEST(ServiceLimits, CancelledExtractionFreesTheWorkerAndKeepsNoPartialEntry) {
+  ServerProcess server("--catalog " + Catalog() + " --max-inflight 1");
+  ASSERT_TRUE(server.ok()) << server.log();
+  auto stub = server.Stub();
+  // embryo's cold adaptive extraction takes seconds.
+  std::atomic<bool> done = false;
+  auto slow = std::async(std::launch::async, [&] {
+    auto own = server.Stub();
+    auto result = CallExtract(*own, Request("embryo", 60), /*timeout_seconds=*/1.5);
+    done = true;
+    return result;
+  });
+  // While it runs, a second request is refused (max-inflight 1).
+  while (!done && Stats(*stub).inflight() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  const auto busy = CallExtract(*stub, Request("head", 1150));
+  EXPECT_EQ(busy.status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << busy.status.error_message();
+  EXPECT_NE(busy.status.error_message().find("--max-inflight"), std::string::npos);
+
+  const auto cancelled = slow.get();
+  ASSERT_EQ(cancelled.status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED) << cancelled.status.error_message();
+  const auto at = std::chrono::steady_clock::now();
+  while (Stats(*stub).inflight() != 0 && std::chrono::steady_clock::now() - at < std::chrono::seconds(10)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  const double freed_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - at).count();
+  std::printf("worker freed %.0f ms after the deadline\n", freed_ms);
+  ::testing::Test::RecordProperty("freed_ms", static_cast<int>(freed_ms));
+  EXPECT_LT(freed_ms, 2000);  // generous on a shared machine; the benchmark measures it
+  const v1::ServerStats stats = Stats(*stub);
+  EXPECT_EQ(stats.rejected_busy(), 1u);
+  EXPECT_EQ(CacheOf(stats, "partition").entries(), 0u);
+  EXPECT_EQ(CacheOf(stats, "partition").computed(), 0u);
+  EXPECT_EQ(CacheOf(stats, "mesh").entries(), 0u);
+  // The next request is served.
+  v1::ExtractRequest next = Request("head", 1150);
+  next.set_full(true);
+  const auto served = CallExtract(*stub, next, 30);
+  EXPECT_TRUE(served.status.ok()) << served.status.error_message();
+  EXPECT_GT(served.header.triangles(), 0);
+}
+
+TEST(ServiceLimits, AResultLargerThanTheBudgetIsRefused) {
+  ServerProcess server("--catalog " + Catalog() + " --cache-mb 1");
+  ASSERT_TRUE(server.ok()) << server.log();
+  auto stub = server.Stub();
+  const auto big = CallExtract(*stub, Request("embryo", 60));
+  EXPECT_EQ(big.status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << big.status.error_message();
+  EXPECT_NE(big.status.error_message().find("--cache-mb"), std::string::npos);
+  v1::ExtractRequest small = Request("head", 1150);
+  small.set_full(true);
+  const auto ok = CallExtract(*stub, small);
+  EXPECT_TRUE(ok.status.ok()) << ok.status.error_message();
+  EXPECT_LE(Stats(*stub).cache_used_bytes(), size_t{1} << 20);
+}
+
+TEST(ServiceStart, ServesTheVolumesThatLoadAndRefusesWhenNoneDo) {
+  const std::string dir = testing::TempDir();
+  testing::WriteFile(dir + "/bad.nrrd", "NRRD0004\ngarbage\n");
+  testing::WriteFile(dir + "/some.toml", "[[volume]]\nid = \"bad\"\npath = \"bad.nrrd\"\n"
+                                         "[[volume]]\nid = \"torus\"\npath = \"synth:torus:24\"\n");
+  {
+    ServerProcess server("--catalog " + dir + "/some.toml");
+    ASSERT_TRUE(server.ok()) << server.log();
+    EXPECT_NE(server.log().find("volume 'bad' failed to load"), std::string::npos) << server.log();
+    auto stub = server.Stub();
+    EXPECT_TRUE(CallExtract(*stub, Request("torus", 0)).status.ok());
+    EXPECT_EQ(CallExtract(*stub, Request("bad", 0)).status.error_code(), grpc::StatusCode::NOT_FOUND);
+  }
+  testing::WriteFile(dir + "/none.toml", "[[volume]]\nid = \"bad\"\npath = \"bad.nrrd\"\n");
+  const auto none = testing::Run(std::string(ARISO_SERVER) + " --listen 127.0.0.1:0 --catalog " + dir + "/none.toml");
+  EXPECT_EQ(none.exit_code, 1);
+  EXPECT_NE(none.err.find("no volume loaded"), std::string::npos) << none.err;
+  testing::WriteFile(dir + "/broken.toml", "[[volume]\n");
+  const auto broken = testing::Run(std::string(ARISO_SERVER) + " --listen 127.0.0.1:0 --catalog " + dir + "/broken.toml");
+  EXPECT_EQ(broken.exit_code, 2);
+  EXPECT_NE(broken.err.find("broken.toml:1:"), std::string::npos) << broken.err;
+}
+
+// grpc.health.v1.Health/Check for the whole server, by hand: an empty
+// HealthCheckRequest, and SERVING is field 1 = 1 (bytes 08 01).
+grpc::Status HealthCheck(const std::shared_ptr<grpc::Channel>& channel, std::string* reply) {
+  grpc::GenericStub stub(channel);
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
+  grpc::Slice empty("");
+  grpc::ByteBuffer request(&empty, 1), response;
+  std::promise<grpc::Status> status;
+  stub.UnaryCall(&context, "/grpc.health.v1.Health/Check", grpc::StubOptions(), &request, &response,
+                 [&](grpc::Status s) { status.set_value(s); });
+  grpc::Status s = status.get_future().get();
+  std::vector<grpc::Slice> slices;
+  if (s.ok() && response.Dump(&slices).ok()) {
+    for (const auto& slice : slices) reply->append(reinterpret_cast<const char*>(slice.begin()), slice.size());
+  }
+  return s;
+}
+
+TEST(ServiceSecurity, TlsAndBearerToken) {
+  const std::string dir = testing::TempDir();
+  const auto gen = testing::Run(absl::StrCat(
+      "openssl req -x509 -newkey rsa:2048 -nodes -days 1 -subj /CN=localhost -addext "
+      "subjectAltName=IP:127.0.0.1,DNS:localhost -keyout ", dir, "/key.pem -out ", dir, "/cert.pem"));
+  ASSERT_EQ(gen.exit_code, 0) << gen.err;
+  testing::WriteFile(dir + "/token", "s3cret-token\n");
+  testing::WriteFile(dir + "/wrong", "guess\n");
+  ServerProcess server(absl::StrCat("--tls-cert ", dir, "/cert.pem --tls-key ", dir, "/key.pem --token-file ", dir,
+                                    "/token"));
+  ASSERT_TRUE(server.ok()) << server.log();
+  const std::string tls = absl::StrCat(" --tls-ca ", dir, "/cert.pem");
+
+  const auto good = Client(server, tls + " --token-file " + dir + "/token list");
+  EXPECT_EQ(good.exit_code, 0) << good.err;
+  EXPECT_NE(good.out.find("genus2"), std::string::npos);
+  const auto extract = Client(server, tls + " --token-file " + dir + "/token extract moving-spheres --stats -");
+  EXPECT_EQ(extract.exit_code, 0) << extract.err;
+  for (const std::string& args : {tls + " list", tls + " --token-file " + dir + "/wrong list",
+                                  tls + " extract genus2", tls + " stats"}) {
+    const auto r = Client(server, args);
+    EXPECT_EQ(r.exit_code, 1) << args;
+    EXPECT_EQ(r.err.rfind("ariso-client: UNAUTHENTICATED: ", 0), 0u) << r.err;
+  }
+  // Plaintext to a TLS server fails.
+  const auto plain = Client(server, "--token-file " + dir + "/token --timeout 5 list");
+  EXPECT_EQ(plain.exit_code, 1);
+  EXPECT_EQ(plain.err.rfind("ariso-client: UNAVAILABLE", 0), 0u) << plain.err;
+  // Health stays reachable without a token.
+  grpc::SslCredentialsOptions ssl;
+  ssl.pem_root_certs = testing::ReadFile(dir + "/cert.pem");
+  std::string reply;
+  const grpc::Status health = HealthCheck(grpc::CreateChannel(server.address(), grpc::SslCredentials(ssl)), &reply);
+  EXPECT_TRUE(health.ok()) << health.error_message();
+  EXPECT_EQ(reply, std::string("\x08\x01", 2));
+}
+
+}  // namespace
+}  // namespace ariso
