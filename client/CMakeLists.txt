@@ -1,3 +1,8 @@
-# ariso-client: the thin command-line client of the ariso.v1 service.
+# The client side of ariso.v1: the connection library (also used by the
+# service tests), ariso-client (thin CLI) and ariso-bench (load generator).
+add_library(ariso_client_lib STATIC connection.cc)
+target_include_directories(ariso_client_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(ariso_client_lib PUBLIC ariso_proto gRPC::grpc++ absl::strings absl::statusor PRIVATE ariso_warnings)
+
 add_executable(ariso-client ariso_client.cc)
-target_link_libraries(ariso-client PRIVATE ariso_proto ariso_cli_common gRPC::grpc++ ariso_warnings)
+target_link_libraries(ariso-client PRIVATE ariso_client_lib ariso_cli_common ariso_warnings)

@@ -11,36 +11,28 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
-#include <sstream>
 
 #include <CLI/CLI.hpp>
 #include <grpcpp/grpcpp.h>
 
-#include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
 #include "ariso/draco_codec.h"
 #include "ariso/extract_stats.h"
 #include "ariso/json.h"
 #include "ariso/mesh_io.h"
-#include "isosurface.grpc.pb.h"
 #include "cli_common.h"
+#include "connection.h"
 
+namespace ariso {
 namespace {
 
 namespace v1 = ariso::v1;
 
-struct Connection {
-  std::string server = "127.0.0.1:50051";
-  std::string token_file;
-  std::string tls_ca;
-  double timeout = 600;
-};
+using client::Client;
+using client::Connection;
 
 int Fail(const grpc::Status& s) {
-  std::fprintf(stderr, "ariso-client: %s: %s\n",
-               absl::StatusCodeToString(static_cast<absl::StatusCode>(s.error_code())).c_str(),
-               s.error_message().c_str());
+  std::fprintf(stderr, "ariso-client: %s\n", client::StatusText(s).c_str());
   return 1;
 }
 
@@ -49,56 +41,13 @@ int Usage(const std::string& message) {
   return 2;
 }
 
-absl::StatusOr<std::string> ReadFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return absl::NotFoundError(absl::StrCat(path, ": cannot open"));
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
+int Fail(const absl::Status& s) {
+  std::fprintf(stderr, "ariso-client: %s\n", std::string(s.message()).c_str());
+  return 1;
 }
 
-class Client {
- public:
-  static absl::StatusOr<Client> Connect(const Connection& c) {
-    Client client;
-    std::shared_ptr<grpc::ChannelCredentials> credentials = grpc::InsecureChannelCredentials();
-    if (!c.tls_ca.empty()) {
-      auto ca = ReadFile(c.tls_ca);
-      if (!ca.ok()) return ca.status();
-      grpc::SslCredentialsOptions ssl;
-      ssl.pem_root_certs = *ca;
-      credentials = grpc::SslCredentials(ssl);
-    }
-    if (!c.token_file.empty()) {
-      auto token = ReadFile(c.token_file);
-      if (!token.ok()) return token.status();
-      client.token_ = std::string(absl::StripAsciiWhitespace(*token));
-    }
-    client.timeout_ = c.timeout;
-    client.stub_ = v1::IsosurfaceService::NewStub(grpc::CreateChannel(c.server, credentials));
-    return client;
-  }
-
-  // A context with the token, the deadline and the volume id as
-  // `x-ariso-volume` (what the load balancer hashes on).
-  std::unique_ptr<grpc::ClientContext> Context(const std::string& volume_id = "") const {
-    auto context = std::make_unique<grpc::ClientContext>();
-    if (!token_.empty()) context->AddMetadata("authorization", "Bearer " + token_);
-    if (!volume_id.empty()) context->AddMetadata("x-ariso-volume", volume_id);
-    context->set_deadline(std::chrono::system_clock::now() +
-                          std::chrono::milliseconds(static_cast<int64_t>(timeout_ * 1000)));
-    return context;
-  }
-  v1::IsosurfaceService::Stub& stub() { return *stub_; }
-
- private:
-  std::unique_ptr<v1::IsosurfaceService::Stub> stub_;
-  std::string token_;
-  double timeout_ = 600;
-};
-
 std::string VolumeJson(const v1::VolumeInfo& v) {
-  ariso::JsonWriter j;
+  JsonWriter j;
   j.BeginObject();
   j.Member("id", v.id());
   j.Member("dimension", static_cast<int64_t>(v.dimension()));
@@ -124,8 +73,8 @@ std::string_view CacheText(v1::CacheResult r) {
 }
 
 // The header as `ariso extract --stats` writes it, plus cache and bytes.
-ariso::ExtractStats StatsOf(const v1::ExtractHeader& h, double total_seconds) {
-  ariso::ExtractStats s;
+ExtractStats StatsOf(const v1::ExtractHeader& h, double total_seconds) {
+  ExtractStats s;
   s.dimension = static_cast<int>(h.dimension());
   s.mode = h.mode();
   s.isovalue = h.isovalue();
@@ -134,7 +83,7 @@ ariso::ExtractStats StatsOf(const v1::ExtractHeader& h, double total_seconds) {
   s.simplices = h.dimension() == 3 ? h.triangles() : h.tetrahedra();
   if (h.has_adaptive()) {
     const v1::AdaptiveCounts& a = h.adaptive();
-    ariso::AdaptiveCounts& c = s.adaptive.emplace();
+    AdaptiveCounts& c = s.adaptive.emplace();
     c.band = {a.band().lo(), a.band().hi()};
     c.min_component = static_cast<int64_t>(a.min_component());
     c.max_box = static_cast<int>(a.max_box());
@@ -149,7 +98,7 @@ ariso::ExtractStats StatsOf(const v1::ExtractHeader& h, double total_seconds) {
   }
   if (h.has_topology()) {
     const v1::Topology& t = h.topology();
-    ariso::MeshTopology& m = s.topology.emplace();
+    MeshTopology& m = s.topology.emplace();
     m.components = t.components();
     m.euler = t.euler();
     m.euler_per_component.assign(t.euler_per_component().begin(), t.euler_per_component().end());
@@ -169,7 +118,7 @@ ariso::ExtractStats StatsOf(const v1::ExtractHeader& h, double total_seconds) {
 }
 
 // MESH_ENCODING_TETRA_RAW back to a mesh (world positions, unit spacing).
-absl::StatusOr<ariso::Mesh<4>> DecodeTetraRaw(const std::string& bytes) {
+absl::StatusOr<Mesh<4>> DecodeTetraRaw(const std::string& bytes) {
   uint32_t v = 0, t = 0;
   if (bytes.size() < 8) return absl::DataLossError("tetrahedral mesh shorter than its counts");
   std::memcpy(&v, bytes.data(), 4);
@@ -177,7 +126,7 @@ absl::StatusOr<ariso::Mesh<4>> DecodeTetraRaw(const std::string& bytes) {
   if (bytes.size() != 8 + 16 * size_t{v} + 16 * size_t{t}) {
     return absl::DataLossError("tetrahedral mesh size does not match its counts");
   }
-  ariso::Mesh<4> mesh;
+  Mesh<4> mesh;
   mesh.positions.resize(v);
   mesh.simplices.resize(t);
   std::memcpy(mesh.positions.data(), bytes.data() + 8, 16 * size_t{v});
@@ -203,18 +152,18 @@ struct ExtractArgs {
 
 absl::Status WriteOutput(const v1::ExtractHeader& h, const std::string& bytes, const std::string& path) {
   const bool raw = path.ends_with(h.encoding() == v1::MESH_ENCODING_DRACO ? ".drc" : ".tet");
-  if (raw) return ariso::WriteFileBytes(path, bytes);
+  if (raw) return WriteFileBytes(path, bytes);
   if (h.encoding() == v1::MESH_ENCODING_DRACO) {
-    auto mesh = ariso::DecodeDraco(bytes);
+    auto mesh = DecodeDraco(bytes);
     if (!mesh.ok()) return mesh.status();
-    return ariso::WriteMesh(*mesh, path, ariso::MeshWriteOptions{.world = true, .normals = !mesh->normals.empty()});
+    return WriteMesh(*mesh, path, MeshWriteOptions{.world = true, .normals = !mesh->normals.empty()});
   }
   auto mesh = DecodeTetraRaw(bytes);
   if (!mesh.ok()) return mesh.status();
-  return ariso::WriteMesh(*mesh, path, ariso::MeshWriteOptions{.world = true});
+  return WriteMesh(*mesh, path, MeshWriteOptions{.world = true});
 }
 
-int RunExtract(Client& client, const ExtractArgs& a) {
+int RunExtract(const Client& client, const ExtractArgs& a) {
   const auto start = std::chrono::steady_clock::now();
   v1::ExtractRequest r;
   r.set_volume_id(a.id);
@@ -231,13 +180,13 @@ int RunExtract(Client& client, const ExtractArgs& a) {
   r.set_full(a.full);
   r.set_normals(a.normals);
   if (!a.band.empty()) {
-    auto band = ariso::cli::ParseBand(a.band);
+    auto band = cli::ParseBand(a.band);
     if (!band.ok()) return Usage(std::string(band.status().message()));
     r.mutable_band()->set_lo(band->lo);
     r.mutable_band()->set_hi(band->hi);
   }
   if (!a.roi.empty()) {
-    auto roi = ariso::cli::ParseRoi(a.roi);
+    auto roi = cli::ParseRoi(a.roi);
     if (!roi.ok()) return Usage(std::string(roi.status().message()));
     for (int64_t v : roi->first) r.mutable_roi()->add_lo(v);
     for (int64_t v : roi->second) r.mutable_roi()->add_hi(v);
@@ -250,33 +199,16 @@ int RunExtract(Client& client, const ExtractArgs& a) {
   r.set_draco_speed(a.draco_speed);
   r.set_analyze(!a.stats.empty());
 
-  auto context = client.Context(a.id);
-  std::unique_ptr<grpc::ClientReader<v1::ExtractResponse>> reader = client.stub().Extract(context.get(), r);
-  v1::ExtractResponse message;
-  std::optional<v1::ExtractHeader> header;
-  std::string bytes;
-  while (reader->Read(&message)) {
-    if (message.has_header()) {
-      header = message.header();
-      bytes.reserve(header->bytes());
-    } else {
-      bytes += message.chunk();
-    }
-  }
-  if (grpc::Status s = reader->Finish(); !s.ok()) return Fail(s);
-  if (!header) return Fail(grpc::Status(grpc::StatusCode::DATA_LOSS, "the server sent no header"));
-  if (bytes.size() != header->bytes()) {
-    return Fail(grpc::Status(grpc::StatusCode::DATA_LOSS,
-                             absl::StrCat("got ", bytes.size(), " mesh bytes, the header announced ", header->bytes())));
-  }
+  const client::Received received = client.Extract(r);
+  if (!received.status.ok()) return Fail(received.status);
+  const v1::ExtractHeader* header = &received.header;
+  const std::string& bytes = received.bytes;
   if (!a.out.empty()) {
-    if (absl::Status s = WriteOutput(*header, bytes, a.out); !s.ok()) return Usage(std::string(s.message()));
+    if (absl::Status s = WriteOutput(*header, bytes, a.out); !s.ok()) return Fail(s);
   }
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (!a.stats.empty()) {
-    if (absl::Status s = ariso::cli::WriteText(a.stats, ariso::ExtractStatsJson(StatsOf(*header, total))); !s.ok()) {
-      return Usage(std::string(s.message()));
-    }
+    if (absl::Status s = cli::WriteText(a.stats, ExtractStatsJson(StatsOf(*header, total))); !s.ok()) return Fail(s);
   }
   if (a.stats != "-") {
     std::fprintf(stderr, "ariso-client: %s at %g: %lld %s, %zu bytes, cache %s/%s/%s, %.3f s%s%s\n", a.id.c_str(),
@@ -291,9 +223,7 @@ int RunExtract(Client& client, const ExtractArgs& a) {
   return 0;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int Main(int argc, char** argv) {
   CLI::App app{
       "ariso-client: isosurfaces from an ariso-server (ariso.v1).\n"
       "Example: ariso-client extract genus2 --out genus2.ply --stats -"};
@@ -380,7 +310,7 @@ int main(int argc, char** argv) {
     v1::PrepareRequest q;
     q.set_volume_id(prepare_id);
     if (!prepare_band.empty()) {
-      auto band = ariso::cli::ParseBand(prepare_band);
+      auto band = cli::ParseBand(prepare_band);
       if (!band.ok()) return Usage(std::string(band.status().message()));
       q.mutable_band()->set_lo(band->lo);
       q.mutable_band()->set_hi(band->hi);
@@ -390,7 +320,7 @@ int main(int argc, char** argv) {
       return Usage("prepare needs --band LO:HI or --iso V");
     }
     if (!prepare_roi.empty()) {
-      auto roi = ariso::cli::ParseRoi(prepare_roi);
+      auto roi = cli::ParseRoi(prepare_roi);
       if (!roi.ok()) return Usage(std::string(roi.status().message()));
       for (int64_t v : roi->first) q.mutable_roi()->add_lo(v);
       for (int64_t v : roi->second) q.mutable_roi()->add_hi(v);
@@ -402,7 +332,7 @@ int main(int argc, char** argv) {
     if (grpc::Status s = client->stub().Prepare(client->Context(prepare_id).get(), q, &response); !s.ok()) {
       return Fail(s);
     }
-    ariso::JsonWriter j;
+    JsonWriter j;
     j.BeginObject();
     j.Key("cache");
     j.BeginObject();
@@ -424,7 +354,7 @@ int main(int argc, char** argv) {
   if (stats->parsed()) {
     v1::ServerStats response;
     if (grpc::Status s = client->stub().GetStats(client->Context().get(), {}, &response); !s.ok()) return Fail(s);
-    ariso::JsonWriter j;
+    JsonWriter j;
     j.BeginObject();
     j.Key("caches");
     j.BeginObject();
@@ -454,3 +384,8 @@ int main(int argc, char** argv) {
   }
   return 2;
 }
+
+}  // namespace
+}  // namespace ariso
+
+int main(int argc, char** argv) { return ariso::Main(argc, argv); }

@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <mutex>
 
+#include <unistd.h>
+
 #include "absl/strings/str_cat.h"
 #include "ariso/scalar_type.h"
 
@@ -189,6 +191,16 @@ void FillHeader(const ExtractAnswer& a, v1::ExtractHeader* h) {
   h->set_bytes(a.mesh->bytes.size());
 }
 
+// Resident set size of this process, from /proc/self/statm (0 if unknown).
+uint64_t ResidentBytes() {
+  FILE* f = std::fopen("/proc/self/statm", "r");
+  if (f == nullptr) return 0;
+  unsigned long long pages = 0, resident = 0;
+  const int n = std::fscanf(f, "%llu %llu", &pages, &resident);
+  std::fclose(f);
+  return n == 2 ? resident * static_cast<uint64_t>(sysconf(_SC_PAGESIZE)) : 0;
+}
+
 double SecondsSince(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
@@ -245,14 +257,17 @@ grpc::Status IsosurfaceServiceImpl::Extract(grpc::ServerContext* context, const 
   const CallMonitor monitor(context);
   absl::StatusOr<ExtractAnswer> answer = engine_.Extract(*query, &monitor);
   if (options_.log) {
-    std::fprintf(stderr, "ariso-server: extract %s iso %g %s: %s\n", request->volume_id().c_str(),
-                 request->isovalue(), request->full() ? "full" : "adaptive",
-                 answer.ok() ? absl::StrCat(answer->mesh->stats.simplices, " simplices, ", answer->mesh->bytes.size(),
-                                            " bytes, cache ", std::string(CacheUseName(answer->cache.flags)), "/",
-                                            std::string(CacheUseName(answer->cache.partition)), "/",
-                                            std::string(CacheUseName(answer->cache.mesh)), ", ", SecondsSince(start), " s")
-                                   .c_str()
-                             : answer.status().ToString().c_str());
+    std::string what;
+    if (answer.ok()) {
+      what = absl::StrCat(answer->mesh->stats.simplices, " simplices, ", answer->mesh->bytes.size(), " bytes, cache ",
+                          std::string(CacheUseName(answer->cache.flags)), "/",
+                          std::string(CacheUseName(answer->cache.partition)), "/",
+                          std::string(CacheUseName(answer->cache.mesh)));
+    } else {
+      what = answer.status().ToString();
+    }
+    std::fprintf(stderr, "ariso-server: extract %s iso %g %s: %s, %.1f ms\n", request->volume_id().c_str(),
+                 request->isovalue(), request->full() ? "full" : "adaptive", what.c_str(), 1e3 * SecondsSince(start));
   }
   if (!answer.ok()) return monitor.Stopped(answer.status());
   v1::ExtractResponse header;
@@ -318,6 +333,7 @@ grpc::Status IsosurfaceServiceImpl::GetStats(grpc::ServerContext* context, const
   response->set_rejected_busy(rejected_busy_);
   response->set_inflight(static_cast<uint32_t>(std::max(0, inflight_.load())));
   response->set_max_inflight(static_cast<uint32_t>(options_.max_inflight));
+  response->set_rss_bytes(ResidentBytes());
   return grpc::Status::OK;
 }
 

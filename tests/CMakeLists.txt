@@ -22,7 +22,7 @@ if(TARGET ariso-server)
   file(GLOB ARISO_SERVER_TESTS CONFIGURE_DEPENDS server/*.cc)
   add_executable(ariso_server_tests ${ARISO_SERVER_TESTS} test_util.cc)
   target_include_directories(ariso_server_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/server)
-  target_link_libraries(ariso_server_tests PRIVATE ariso_service GTest::gtest_main ariso_warnings)
+  target_link_libraries(ariso_server_tests PRIVATE ariso_service ariso_client_lib GTest::gtest_main ariso_warnings)
   target_compile_definitions(ariso_server_tests PRIVATE
     ARISO_SHARED_DIR="${ARISO_SHARED_DIR}"
     ARISO_SERVER="$<TARGET_FILE:ariso-server>"

@@ -52,27 +52,17 @@ std::unique_ptr<ariso::v1::IsosurfaceService::Stub> ServerProcess::Stub() const 
   return ariso::v1::IsosurfaceService::NewStub(grpc::CreateChannel(address(), grpc::InsecureChannelCredentials()));
 }
 
-ExtractResult CallExtract(ariso::v1::IsosurfaceService::Stub& stub, const ariso::v1::ExtractRequest& request,
-                          double timeout_seconds, const std::string& token) {
-  ExtractResult result;
-  grpc::ClientContext context;
-  context.set_deadline(std::chrono::system_clock::now() +
-                       std::chrono::milliseconds(static_cast<int64_t>(timeout_seconds * 1000)));
-  if (!token.empty()) context.AddMetadata("authorization", "Bearer " + token);
-  auto reader = stub.Extract(&context, request);
-  ariso::v1::ExtractResponse message;
-  while (reader->Read(&message)) {
-    if (message.has_header()) {
-      result.header = message.header();
-      result.has_header = true;
-    } else {
-      result.bytes += message.chunk();
-      ++result.chunks;
-      result.largest_chunk = std::max(result.largest_chunk, message.chunk().size());
-    }
+client::Received ServerProcess::Extract(const ariso::v1::ExtractRequest& request, double timeout_seconds) const {
+  client::Connection connection;
+  connection.server = address();
+  connection.timeout = timeout_seconds;
+  auto c = client::Client::Connect(connection);
+  if (!c.ok()) {
+    client::Received failed;
+    failed.status = grpc::Status(grpc::StatusCode::INTERNAL, std::string(c.status().message()));
+    return failed;
   }
-  result.status = reader->Finish();
-  return result;
+  return c->Extract(request);
 }
 
 }  // namespace ariso::testing

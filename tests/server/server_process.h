@@ -8,6 +8,7 @@
 
 #include <grpcpp/grpcpp.h>
 
+#include "connection.h"
 #include "isosurface.grpc.pb.h"
 
 namespace ariso::testing {
@@ -27,24 +28,13 @@ class ServerProcess {
   std::string log() const;  // its stderr so far
   // A stub on a plaintext channel to it.
   std::unique_ptr<ariso::v1::IsosurfaceService::Stub> Stub() const;
+  // One Extract call with ariso-client's code, on a plaintext channel.
+  client::Received Extract(const ariso::v1::ExtractRequest& request, double timeout_seconds = 300) const;
 
  private:
   pid_t pid_ = -1;
   int port_ = 0;
   std::string log_path_;
 };
-
-// One Extract call through `stub`: the header, the concatenated chunks, the
-// number of chunk messages and the status.
-struct ExtractResult {
-  grpc::Status status;
-  ariso::v1::ExtractHeader header;
-  bool has_header = false;
-  std::string bytes;
-  int chunks = 0;
-  size_t largest_chunk = 0;
-};
-ExtractResult CallExtract(ariso::v1::IsosurfaceService::Stub& stub, const ariso::v1::ExtractRequest& request,
-                          double timeout_seconds = 300, const std::string& token = "");
 
 }  // namespace ariso::testing

@@ -18,7 +18,6 @@ namespace ariso {
 namespace {
 
 namespace v1 = ariso::v1;
-using testing::CallExtract;
 using testing::JsonQuery;
 using testing::ServerProcess;
 
@@ -158,7 +157,7 @@ TEST_F(Service, LargeMeshesStreamInChunksOfAtMostOneMiB) {
   v1::ExtractRequest r = Request("embryo", 60);
   r.set_full(true);
   r.set_draco_position_bits(20);
-  const auto result = CallExtract(*stub, r);
+  const auto result = server_->Extract(r);
   ASSERT_TRUE(result.status.ok()) << result.status.error_message();
   EXPECT_GT(result.chunks, 1);
   EXPECT_LE(result.largest_chunk, size_t{1} << 20);
@@ -217,10 +216,10 @@ TEST_F(Service, BadRequestsGetTheirStatusAndTheServerKeepsServing) {
   };
   for (const auto& [name, request, code] : cases) {
     SCOPED_TRACE(name);
-    const auto result = CallExtract(*stub, request);
+    const auto result = server_->Extract(request);
     EXPECT_EQ(result.status.error_code(), code) << result.status.error_message();
     EXPECT_FALSE(result.status.error_message().empty());
-    EXPECT_FALSE(result.has_header);
+    EXPECT_EQ(result.header.ByteSizeLong(), 0u);
     EXPECT_TRUE(Answers(*stub));
   }
   // The client names the status and exits non-zero.
@@ -244,7 +243,7 @@ TEST_F(Service, ANewIsovalueInACachedBandSkipsFlagsAndPartition) {
   v1::ExtractRequest r = Request("neghip", 64);
   r.mutable_band()->set_lo(50);
   r.mutable_band()->set_hi(80);
-  const auto cold = CallExtract(*stub, r);
+  const auto cold = server_->Extract(r);
   ASSERT_TRUE(cold.status.ok()) << cold.status.error_message();
   EXPECT_EQ(cold.header.cache().flags(), v1::CACHE_RESULT_MISS);
   EXPECT_EQ(cold.header.cache().partition(), v1::CACHE_RESULT_MISS);
@@ -252,7 +251,7 @@ TEST_F(Service, ANewIsovalueInACachedBandSkipsFlagsAndPartition) {
   const v1::ServerStats before = Stats(*stub);
 
   r.set_isovalue(72);
-  const auto warm = CallExtract(*stub, r);
+  const auto warm = server_->Extract(r);
   ASSERT_TRUE(warm.status.ok()) << warm.status.error_message();
   EXPECT_EQ(warm.header.cache().flags(), v1::CACHE_RESULT_HIT);
   EXPECT_EQ(warm.header.cache().partition(), v1::CACHE_RESULT_HIT);
@@ -268,7 +267,7 @@ TEST_F(Service, ANewIsovalueInACachedBandSkipsFlagsAndPartition) {
   EXPECT_EQ(CacheOf(after, "flags").computed(), CacheOf(before, "flags").computed());
   EXPECT_EQ(CacheOf(after, "mesh").computed(), CacheOf(before, "mesh").computed() + 1);
 
-  const auto again = CallExtract(*stub, r);
+  const auto again = server_->Extract(r);
   ASSERT_TRUE(again.status.ok());
   EXPECT_EQ(again.header.cache().mesh(), v1::CACHE_RESULT_HIT);
   EXPECT_EQ(again.bytes, warm.bytes);
@@ -289,11 +288,10 @@ TEST_F(Service, ConcurrentIdenticalColdRequestsComputeOnce) {
   auto stub = server_->Stub();
   const v1::ServerStats before = Stats(*stub);
   v1::ExtractRequest r = Request("neghip", 101.5);  // used by no other test
-  std::vector<std::future<testing::ExtractResult>> calls;
+  std::vector<std::future<client::Received>> calls;
   for (int i = 0; i < 16; ++i) {
     calls.push_back(std::async(std::launch::async, [&] {
-      auto own = server_->Stub();
-      return CallExtract(*own, r);
+      return server_->Extract(r);
     }));
   }
   std::string bytes;
@@ -316,14 +314,13 @@ TEST(ServiceLimits, CancelledExtractionFreesTheWorkerAndKeepsNoPartialEntry) {
   // embryo's cold adaptive extraction takes seconds.
   std::atomic<bool> done = false;
   auto slow = std::async(std::launch::async, [&] {
-    auto own = server.Stub();
-    auto result = CallExtract(*own, Request("embryo", 60), /*timeout_seconds=*/1.5);
+    auto result = server.Extract(Request("embryo", 60), /*timeout_seconds=*/1.5);
     done = true;
     return result;
   });
   // While it runs, a second request is refused (max-inflight 1).
   while (!done && Stats(*stub).inflight() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  const auto busy = CallExtract(*stub, Request("head", 1150));
+  const auto busy = server.Extract(Request("head", 1150));
   EXPECT_EQ(busy.status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << busy.status.error_message();
   EXPECT_NE(busy.status.error_message().find("--max-inflight"), std::string::npos);
 
@@ -345,7 +342,7 @@ TEST(ServiceLimits, CancelledExtractionFreesTheWorkerAndKeepsNoPartialEntry) {
   // The next request is served.
   v1::ExtractRequest next = Request("head", 1150);
   next.set_full(true);
-  const auto served = CallExtract(*stub, next, 30);
+  const auto served = server.Extract(next, 30);
   EXPECT_TRUE(served.status.ok()) << served.status.error_message();
   EXPECT_GT(served.header.triangles(), 0);
 }
@@ -354,12 +351,12 @@ TEST(ServiceLimits, AResultLargerThanTheBudgetIsRefused) {
   ServerProcess server("--catalog " + Catalog() + " --cache-mb 1");
   ASSERT_TRUE(server.ok()) << server.log();
   auto stub = server.Stub();
-  const auto big = CallExtract(*stub, Request("embryo", 60));
+  const auto big = server.Extract(Request("embryo", 60));
   EXPECT_EQ(big.status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << big.status.error_message();
   EXPECT_NE(big.status.error_message().find("--cache-mb"), std::string::npos);
   v1::ExtractRequest small = Request("head", 1150);
   small.set_full(true);
-  const auto ok = CallExtract(*stub, small);
+  const auto ok = server.Extract(small);
   EXPECT_TRUE(ok.status.ok()) << ok.status.error_message();
   EXPECT_LE(Stats(*stub).cache_used_bytes(), size_t{1} << 20);
 }
@@ -374,8 +371,8 @@ TEST(ServiceStart, ServesTheVolumesThatLoadAndRefusesWhenNoneDo) {
     ASSERT_TRUE(server.ok()) << server.log();
     EXPECT_NE(server.log().find("volume 'bad' failed to load"), std::string::npos) << server.log();
     auto stub = server.Stub();
-    EXPECT_TRUE(CallExtract(*stub, Request("torus", 0)).status.ok());
-    EXPECT_EQ(CallExtract(*stub, Request("bad", 0)).status.error_code(), grpc::StatusCode::NOT_FOUND);
+    EXPECT_TRUE(server.Extract(Request("torus", 0)).status.ok());
+    EXPECT_EQ(server.Extract(Request("bad", 0)).status.error_code(), grpc::StatusCode::NOT_FOUND);
   }
   testing::WriteFile(dir + "/none.toml", "[[volume]]\nid = \"bad\"\npath = \"bad.nrrd\"\n");
   const auto none = testing::Run(std::string(ARISO_SERVER) + " --listen 127.0.0.1:0 --catalog " + dir + "/none.toml");

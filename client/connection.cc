@@ -1,0 +1,85 @@
+#include "connection.h"
+
+#include <chrono>
+#include <fstream>
+#include <sstream>
+
+#include "absl/strings/ascii.h"
+#include "absl/strings/str_cat.h"
+
+namespace ariso::client {
+namespace {
+
+absl::StatusOr<std::string> ReadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return absl::NotFoundError(absl::StrCat(path, ": cannot open"));
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+}  // namespace
+
+absl::StatusOr<Client> Client::Connect(const Connection& c) {
+  Client client;
+  std::shared_ptr<grpc::ChannelCredentials> credentials = grpc::InsecureChannelCredentials();
+  if (!c.tls_ca.empty()) {
+    auto ca = ReadFile(c.tls_ca);
+    if (!ca.ok()) return ca.status();
+    grpc::SslCredentialsOptions ssl;
+    ssl.pem_root_certs = *ca;
+    credentials = grpc::SslCredentials(ssl);
+  }
+  if (!c.token_file.empty()) {
+    auto token = ReadFile(c.token_file);
+    if (!token.ok()) return token.status();
+    client.token_ = std::string(absl::StripAsciiWhitespace(*token));
+  }
+  client.timeout_ = c.timeout;
+  client.stub_ = ariso::v1::IsosurfaceService::NewStub(grpc::CreateChannel(c.server, credentials));
+  return client;
+}
+
+std::unique_ptr<grpc::ClientContext> Client::Context(const std::string& volume_id) const {
+  auto context = std::make_unique<grpc::ClientContext>();
+  if (!token_.empty()) context->AddMetadata("authorization", "Bearer " + token_);
+  if (!volume_id.empty()) context->AddMetadata("x-ariso-volume", volume_id);
+  context->set_deadline(std::chrono::system_clock::now() +
+                        std::chrono::microseconds(static_cast<int64_t>(timeout_ * 1e6)));
+  return context;
+}
+
+Received Client::Extract(const ariso::v1::ExtractRequest& request) const {
+  Received r;
+  auto context = Context(request.volume_id());
+  auto reader = stub_->Extract(context.get(), request);
+  ariso::v1::ExtractResponse message;
+  bool has_header = false;
+  while (reader->Read(&message)) {
+    if (message.has_header()) {
+      r.header = std::move(*message.mutable_header());
+      r.bytes.reserve(r.header.bytes());
+      has_header = true;
+    } else {
+      r.bytes += message.chunk();
+      ++r.chunks;
+      r.largest_chunk = std::max(r.largest_chunk, message.chunk().size());
+    }
+  }
+  r.status = reader->Finish();
+  if (r.status.ok() && !has_header) {
+    r.status = grpc::Status(grpc::StatusCode::DATA_LOSS, "the server sent no header");
+  } else if (r.status.ok() && r.bytes.size() != r.header.bytes()) {
+    r.status = grpc::Status(grpc::StatusCode::DATA_LOSS, absl::StrCat("got ", r.bytes.size(),
+                                                                      " mesh bytes, the header announced ",
+                                                                      r.header.bytes()));
+  }
+  return r;
+}
+
+std::string StatusText(const grpc::Status& s) {
+  return absl::StrCat(absl::StatusCodeToString(static_cast<absl::StatusCode>(s.error_code())), ": ",
+                      s.error_message());
+}
+
+}  // namespace ariso::client
