@@ -6,3 +6,6 @@ target_link_libraries(ariso_client_lib PUBLIC ariso_proto gRPC::grpc++ absl::str
 
 add_executable(ariso-client ariso_client.cc)
 target_link_libraries(ariso-client PRIVATE ariso_client_lib ariso_cli_common ariso_warnings)
+
+add_executable(ariso-bench ariso_bench.cc)
+target_link_libraries(ariso-bench PRIVATE ariso_client_lib ariso_cli_common ariso_warnings)

@@ -70,7 +70,9 @@ absl::StatusOr<Stages<D>> FindStages(StageCache& cache, const std::string& volum
     return PrepareBand(grid, band, request.min_component, seconds, monitor);
   }));
   report->flags = flags.hit ? CacheUse::kHit : CacheUse::kMiss;
-  Stages<D> stages{.flags = flags.value, .key = PartitionKey(flags_key, options)};
+  Stages<D> stages;
+  stages.flags = flags.value;
+  stages.key = PartitionKey(flags_key, options);
   ARISO_ASSIGN_OR_RETURN(auto partition,
                          cache.GetOrCompute<AdaptiveMesh<D>>(CacheKind::kPartition, stages.key, monitor, [&] {
                            return PreparePartition(*stages.flags, options, seconds, monitor);

@@ -1,6 +1,9 @@
 #include "ariso/draco_codec.h"
 
+#include <array>
+#include <cmath>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
@@ -49,6 +52,57 @@ absl::Status ReadFloat3(const draco::PointCloud& pc, const draco::PointAttribute
   return absl::OkStatus();
 }
 
+// Position quantization on a power-of-two step whose lattice contains the
+// grid's vertices when the spacing is a multiple of the step (spacing 1, 0.5,
+// 1.5, ...). Isosurface vertices lie on grid edges, so two of their three
+// coordinates are grid coordinates: on such a lattice they quantize exactly,
+// and Draco's parallelogram prediction hits them (about 5 % fewer bytes on
+// embryo). The step is the smallest power of two that covers the mesh's
+// extent in 2^bits - 3 steps (room for the rounded-down origin and one step
+// of float slack), so the error per axis, half a step, is below
+// extent / (2^bits - 3). Below 4 bits, and for flat meshes, Draco's own
+// bounding-box quantization (error extent / (2^bits - 1) / 2).
+void SetAlignedQuantization(const Mesh<3>& mesh, bool world, int bits, draco::Encoder* encoder) {
+  std::array<double, 3> lo, hi, base{};
+  lo.fill(std::numeric_limits<double>::infinity());
+  hi.fill(-std::numeric_limits<double>::infinity());
+  for (const Point<3>& q : mesh.positions) {
+    const Point<3> p = world ? ToWorld(mesh, q) : q;
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::min<double>(lo[a], p[a]);
+      hi[a] = std::max<double>(hi[a], p[a]);
+    }
+  }
+  if (world) base = mesh.origin;
+  const double steps = std::ldexp(1.0, bits) - 1;
+  double extent = 0;
+  for (int a = 0; a < 3; ++a) extent = std::max(extent, hi[a] - lo[a]);
+  if (bits < 4 || !(extent > 0) || !std::isfinite(extent)) {
+    encoder->SetAttributeQuantization(draco::GeometryAttribute::POSITION, bits);
+    return;
+  }
+  std::array<float, 3> origin{};
+  // The lattice point below each axis' minimum; the range from there must
+  // still reach the maximum (it may not after rounding down: double the step).
+  const auto fits = [&](double step) {
+    for (int a = 0; a < 3; ++a) {
+      origin[a] = static_cast<float>(base[a] + std::floor((lo[a] - base[a]) / step) * step);
+      // One step of slack above: Draco rounds in float.
+      if (origin[a] > lo[a] || origin[a] + step * (steps - 1) < hi[a]) return false;
+    }
+    return true;
+  };
+  double step = std::exp2(std::ceil(std::log2(extent / (steps - 2))));
+  for (int tries = 0; !fits(step); ++tries, step *= 2) {
+    if (tries == 8) {  // float rounding at huge coordinates: Draco's own
+      encoder->SetAttributeQuantization(draco::GeometryAttribute::POSITION, bits);
+      return;
+    }
+  }
+  encoder->SetAttributeExplicitQuantization(draco::GeometryAttribute::POSITION, bits, 3, origin.data(),
+                                            static_cast<float>(step * steps));
+}
+
 }  // namespace
 
 absl::Status ValidateDracoOptions(const DracoOptions& options) {
@@ -90,7 +144,7 @@ absl::StatusOr<std::string> EncodeDraco(const Mesh<3>& mesh, const DracoOptions&
   }
 
   draco::Encoder encoder;
-  encoder.SetAttributeQuantization(draco::GeometryAttribute::POSITION, options.position_bits);
+  SetAlignedQuantization(mesh, world, options.position_bits, &encoder);
   if (normals) encoder.SetAttributeQuantization(draco::GeometryAttribute::NORMAL, options.normal_bits);
   encoder.SetSpeedOptions(options.speed, options.speed);
   draco::EncoderBuffer buffer;

@@ -28,8 +28,9 @@ float Distance(const Point<3>& a, const Point<3>& b) {
   return std::hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
 }
 
-// Largest quantization error of `bits` over the bounding box of `points`
-// (Draco quantizes over the largest extent), with a little slack.
+// Largest quantization error of `bits` over the bounding box of `points`:
+// a power-of-two step below 2 extent / (2^bits - 3), aligned with the grid;
+// half a step per axis, with a little slack.
 float QuantizationError(const std::vector<Point<3>>& points, int bits) {
   float extent = 0;
   for (int a = 0; a < 3; ++a) {
@@ -37,7 +38,7 @@ float QuantizationError(const std::vector<Point<3>>& points, int bits) {
                                               [a](const Point<3>& p, const Point<3>& q) { return p[a] < q[a]; });
     extent = std::max(extent, (*hi)[a] - (*lo)[a]);
   }
-  return 1.01f * std::sqrt(3.0f) * extent / static_cast<float>((1 << bits) - 1) / 2 + 1e-6f;
+  return 1.01f * std::sqrt(3.0f) * extent / static_cast<float>((1 << bits) - 3) + 1e-6f;
 }
 
 // For each decoded point, the index of the nearest expected point.

@@ -1,0 +1,235 @@
+// ariso-bench: measures an ariso-server from the client side.
+//
+//   ariso-bench caches ID --iso V --iso2 V2 --band LO:HI [--reps N]
+//       per repetition, in one run: a cold query (new band: flags, partition
+//       and mesh computed), a new isovalue in that band (flags and partition
+//       cached), the identical query (mesh cached); then the full-resolution
+//       mesh served from the cache, Draco bytes per triangle at 11 and 14 bits,
+//       and the server's RSS against its volumes plus the cache budget.
+//   ariso-bench load ID --band LO:HI [--concurrency C] [--requests N]
+//       C clients ask N random isovalues inside a prepared band; throughput and
+//       latency percentiles.
+//
+// Latencies are wall-clock on the client (the call until the last chunk is
+// received), medians over the repetitions.
+#include <algorithm>
+#include <atomic>
+#include <map>
+#include <chrono>
+#include <cstdio>
+#include <mutex>
+#include <random>
+#include <thread>
+
+#include <CLI/CLI.hpp>
+
+#include "absl/strings/str_cat.h"
+#include "cli_common.h"
+#include "connection.h"
+
+namespace ariso {
+namespace {
+
+namespace v1 = ariso::v1;
+using client::Client;
+using client::Received;
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v.size() % 2 == 1 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+
+double Percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<size_t>(p * static_cast<double>(v.size())))];
+}
+
+struct Timed {
+  Received received;
+  double ms = 0;
+};
+
+Timed TimedExtract(const Client& client, const v1::ExtractRequest& r) {
+  const auto start = std::chrono::steady_clock::now();
+  Timed t{client.Extract(r), 0};
+  t.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  if (!t.received.status.ok()) {
+    std::fprintf(stderr, "ariso-bench: %s\n", client::StatusText(t.received.status).c_str());
+    std::exit(1);
+  }
+  return t;
+}
+
+std::string Cache(const v1::ExtractHeader& h) {
+  auto one = [](v1::CacheResult c) { return c == v1::CACHE_RESULT_HIT ? "hit" : c == v1::CACHE_RESULT_MISS ? "miss" : "-"; };
+  return absl::StrCat(one(h.cache().flags()), "/", one(h.cache().partition()), "/", one(h.cache().mesh()));
+}
+
+v1::ServerStats Stats(const Client& client) {
+  v1::ServerStats s;
+  const grpc::Status status = client.stub().GetStats(client.Context().get(), {}, &s);
+  if (!status.ok()) {
+    std::fprintf(stderr, "ariso-bench: %s\n", client::StatusText(status).c_str());
+    std::exit(1);
+  }
+  return s;
+}
+
+double MiB(uint64_t b) { return static_cast<double>(b) / (1 << 20); }
+
+int Caches(const Client& client, const std::string& id, double iso, double iso2, const Band& band, int reps) {
+  std::vector<double> cold, warm, same;
+  int64_t tri_cold = 0, tri_warm = 0;
+  std::printf("## %s: cold vs new isovalue in a cached band vs identical query\n\n", id.c_str());
+  std::printf("| rep | band | cold ms | caches | new iso ms | caches | identical ms | caches |\n|---|---|---|---|---|---|---|---|\n");
+  for (int rep = 0; rep < reps; ++rep) {
+    // A band the server has not seen: shifted by a hair per repetition.
+    const double lo = band.lo - (band.hi - band.lo) * 1e-6 * (rep + 1);
+    v1::ExtractRequest r;
+    r.set_volume_id(id);
+    r.mutable_band()->set_lo(lo);
+    r.mutable_band()->set_hi(band.hi);
+    r.set_isovalue(iso);
+    const Timed c = TimedExtract(client, r);
+    r.set_isovalue(iso2);
+    const Timed w = TimedExtract(client, r);
+    const Timed s = TimedExtract(client, r);
+    cold.push_back(c.ms);
+    warm.push_back(w.ms);
+    same.push_back(s.ms);
+    tri_cold = c.received.header.triangles() + c.received.header.tetrahedra();
+    tri_warm = w.received.header.triangles() + w.received.header.tetrahedra();
+    std::printf("| %d | [%.9g, %g] | %.1f | %s | %.1f | %s | %.2f | %s |\n", rep + 1, lo, band.hi, c.ms,
+                Cache(c.received.header).c_str(), w.ms, Cache(w.received.header).c_str(), s.ms,
+                Cache(s.received.header).c_str());
+  }
+  std::printf("\nmedians: cold %.1f ms (%lld simplices at %g), new isovalue %.1f ms (%lld at %g), identical %.2f ms\n",
+              Median(cold), static_cast<long long>(tri_cold), iso, Median(warm), static_cast<long long>(tri_warm), iso2,
+              Median(same));
+  std::printf("cold / new isovalue in the cached band: %.1fx (target >= 5x)\n\n", Median(cold) / Median(warm));
+
+  // The full-resolution mesh from the mesh cache, and Draco sizes.
+  std::printf("| mesh | bits | triangles | bytes | bytes/triangle | first ms | identical ms (median of 10) |\n|---|---|---|---|---|---|---|\n");
+  for (const bool full : {true, false}) {
+    for (const uint32_t bits : {11u, 14u}) {
+      v1::ExtractRequest r;
+      r.set_volume_id(id);
+      r.set_isovalue(iso);
+      r.set_full(full);
+      if (!full) {
+        r.mutable_band()->set_lo(band.lo - (band.hi - band.lo) * 1e-6);
+        r.mutable_band()->set_hi(band.hi);
+      }
+      r.set_draco_position_bits(bits);
+      const Timed first = TimedExtract(client, r);
+      std::vector<double> again;
+      for (int i = 0; i < 10; ++i) again.push_back(TimedExtract(client, r).ms);
+      const v1::ExtractHeader& h = first.received.header;
+      const int64_t n = h.triangles() + h.tetrahedra();
+      std::printf("| %s | %u | %lld | %llu | %.3f | %.1f | %.2f |\n", full ? "full" : "adaptive, band", bits,
+                  static_cast<long long>(n), static_cast<unsigned long long>(h.bytes()),
+                  n > 0 ? static_cast<double>(h.bytes()) / static_cast<double>(n) : 0.0, first.ms, Median(again));
+    }
+  }
+  const v1::ServerStats s = Stats(client);
+  std::printf("\nserver RSS %.1f MiB; volumes %.1f MiB + cache used %.1f MiB (budget %.1f MiB) = %.1f MiB\n\n",
+              MiB(s.rss_bytes()), MiB(s.volume_bytes()), MiB(s.cache_used_bytes()), MiB(s.cache_budget_bytes()),
+              MiB(s.volume_bytes() + s.cache_used_bytes()));
+  return 0;
+}
+
+int Load(const Client& client, const std::string& id, const Band& band, int concurrency, int requests) {
+  v1::PrepareRequest p;
+  p.set_volume_id(id);
+  p.mutable_band()->set_lo(band.lo);
+  p.mutable_band()->set_hi(band.hi);
+  v1::PrepareResponse prepared;
+  const auto t0 = std::chrono::steady_clock::now();
+  if (grpc::Status s = client.stub().Prepare(client.Context(id).get(), p, &prepared); !s.ok()) {
+    std::fprintf(stderr, "ariso-bench: %s\n", client::StatusText(s).c_str());
+    return 1;
+  }
+  std::printf("## %s: load, %d clients, %d random isovalues in [%g, %g]\n\nprepare %.1f ms\n", id.c_str(), concurrency,
+              requests, band.lo, band.hi,
+              std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  std::mutex mutex;
+  std::vector<double> latencies;
+  std::map<std::string, int> errors;
+  std::atomic<int> next = 0;
+  const auto start = std::chrono::steady_clock::now();
+  std::vector<std::thread> threads;
+  for (int c = 0; c < concurrency; ++c) {
+    threads.emplace_back([&, c] {
+      std::mt19937_64 rng(static_cast<uint64_t>(c) + 1);
+      std::uniform_real_distribution<double> pick(band.lo, band.hi);
+      while (next.fetch_add(1) < requests) {
+        v1::ExtractRequest r;
+        r.set_volume_id(id);
+        *r.mutable_band() = p.band();
+        r.set_isovalue(pick(rng));
+        const auto t = std::chrono::steady_clock::now();
+        const Received got = client.Extract(r);
+        const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
+        std::lock_guard lock(mutex);
+        if (got.status.ok()) {
+          latencies.push_back(ms);
+        } else {
+          ++errors[absl::StatusCodeToString(static_cast<absl::StatusCode>(got.status.error_code()))];
+        }
+      }
+    });
+  }
+  for (auto& t : threads) t.join();
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::printf("%zu ok in %.2f s: %.1f requests/s; latency p50 %.1f ms, p90 %.1f ms, p99 %.1f ms\n", latencies.size(),
+              seconds, static_cast<double>(latencies.size()) / seconds, Percentile(latencies, 0.5),
+              Percentile(latencies, 0.9), Percentile(latencies, 0.99));
+  for (const auto& [code, n] : errors) std::printf("%d failed with %s\n", n, code.c_str());
+  std::printf("\n");
+  return errors.empty() ? 0 : 1;
+}
+
+int Main(int argc, char** argv) {
+  CLI::App app{"ariso-bench: latency, cache effect, Draco size and load of an ariso-server.\n"
+               "Example: ariso-bench caches embryo --iso 60 --iso2 62 --band 55:65"};
+  app.require_subcommand(1);
+  client::Connection connection;
+  app.add_option("--server", connection.server, "Server address HOST:PORT")->capture_default_str();
+  app.add_option("--token-file", connection.token_file, "File holding the bearer token");
+  app.add_option("--tls-ca", connection.tls_ca, "PEM CA certificate: connect with TLS");
+  std::string id, band_text;
+  double iso = 0, iso2 = 0;
+  int reps = 3, concurrency = 8, requests = 200;
+  CLI::App* caches = app.add_subcommand("caches", "Cold vs new isovalue in a cached band vs identical query");
+  caches->add_option("id", id, "Volume id")->required();
+  caches->add_option("--iso", iso, "Isovalue of the cold query")->required();
+  caches->add_option("--iso2", iso2, "Second isovalue, inside the band")->required();
+  caches->add_option("--band", band_text, "Band LO:HI")->required();
+  caches->add_option("--reps", reps, "Repetitions (each with a band new to the server)")->capture_default_str()
+      ->check(CLI::Range(1, 100));
+  CLI::App* load = app.add_subcommand("load", "Many clients asking random isovalues inside a prepared band");
+  load->add_option("id", id, "Volume id")->required();
+  load->add_option("--band", band_text, "Band LO:HI")->required();
+  load->add_option("--concurrency", concurrency, "Concurrent clients")->capture_default_str()->check(CLI::Range(1, 1024));
+  load->add_option("--requests", requests, "Requests in all")->capture_default_str()->check(CLI::Range(1, 10000000));
+  CLI11_PARSE(app, argc, argv);
+  auto band = cli::ParseBand(band_text);
+  if (!band.ok()) {
+    std::fprintf(stderr, "ariso-bench: %s\n", std::string(band.status().message()).c_str());
+    return 2;
+  }
+  auto c = Client::Connect(connection);
+  if (!c.ok()) {
+    std::fprintf(stderr, "ariso-bench: %s\n", std::string(c.status().message()).c_str());
+    return 2;
+  }
+  if (caches->parsed()) return Caches(*c, id, iso, iso2, *band, reps);
+  return Load(*c, id, *band, concurrency, requests);
+}
+
+}  // namespace
+}  // namespace ariso
+
+int main(int argc, char** argv) { return ariso::Main(argc, argv); }
