@@ -139,6 +139,24 @@ absl::StatusOr<Mesh<4>> DecodeTetraRaw(const std::string& bytes) {
   return mesh;
 }
 
+// --band and --roi into a request's band and ROI (either may be empty).
+template <class Request>
+absl::Status SetBandAndRoi(const std::string& band_text, const std::string& roi_text, Request* r) {
+  if (!band_text.empty()) {
+    auto band = cli::ParseBand(band_text);
+    if (!band.ok()) return band.status();
+    r->mutable_band()->set_lo(band->lo);
+    r->mutable_band()->set_hi(band->hi);
+  }
+  if (!roi_text.empty()) {
+    auto roi = cli::ParseRoi(roi_text);
+    if (!roi.ok()) return roi.status();
+    for (int64_t v : roi->first) r->mutable_roi()->add_lo(v);
+    for (int64_t v : roi->second) r->mutable_roi()->add_hi(v);
+  }
+  return absl::OkStatus();
+}
+
 struct ExtractArgs {
   std::string id;
   std::optional<double> iso;
@@ -179,18 +197,7 @@ int RunExtract(const Client& client, const ExtractArgs& a) {
   }
   r.set_full(a.full);
   r.set_normals(a.normals);
-  if (!a.band.empty()) {
-    auto band = cli::ParseBand(a.band);
-    if (!band.ok()) return Usage(std::string(band.status().message()));
-    r.mutable_band()->set_lo(band->lo);
-    r.mutable_band()->set_hi(band->hi);
-  }
-  if (!a.roi.empty()) {
-    auto roi = cli::ParseRoi(a.roi);
-    if (!roi.ok()) return Usage(std::string(roi.status().message()));
-    for (int64_t v : roi->first) r.mutable_roi()->add_lo(v);
-    for (int64_t v : roi->second) r.mutable_roi()->add_hi(v);
-  }
+  if (absl::Status s = SetBandAndRoi(a.band, a.roi, &r); !s.ok()) return Usage(std::string(s.message()));
   r.set_max_box(a.max_box);
   r.set_ratio(a.ratio);
   r.set_min_component(a.min_component);
@@ -309,22 +316,9 @@ int Main(int argc, char** argv) {
   if (prepare->parsed()) {
     v1::PrepareRequest q;
     q.set_volume_id(prepare_id);
-    if (!prepare_band.empty()) {
-      auto band = cli::ParseBand(prepare_band);
-      if (!band.ok()) return Usage(std::string(band.status().message()));
-      q.mutable_band()->set_lo(band->lo);
-      q.mutable_band()->set_hi(band->hi);
-    } else if (prepare_iso) {
-      q.set_isovalue(*prepare_iso);
-    } else {
-      return Usage("prepare needs --band LO:HI or --iso V");
-    }
-    if (!prepare_roi.empty()) {
-      auto roi = cli::ParseRoi(prepare_roi);
-      if (!roi.ok()) return Usage(std::string(roi.status().message()));
-      for (int64_t v : roi->first) q.mutable_roi()->add_lo(v);
-      for (int64_t v : roi->second) q.mutable_roi()->add_hi(v);
-    }
+    if (prepare_band.empty() && !prepare_iso) return Usage("prepare needs --band LO:HI or --iso V");
+    if (prepare_iso) q.set_isovalue(*prepare_iso);
+    if (absl::Status s = SetBandAndRoi(prepare_band, prepare_roi, &q); !s.ok()) return Usage(std::string(s.message()));
     q.set_max_box(prepare_max_box);
     q.set_ratio(prepare_ratio);
     q.set_min_component(prepare_min_component);

@@ -301,6 +301,14 @@ grpc::Status IsosurfaceServiceImpl::Prepare(grpc::ServerContext* context, const 
   }
   const CallMonitor monitor(context);
   absl::StatusOr<PrepareAnswer> answer = engine_.Prepare(request->volume_id(), r, &monitor);
+  if (options_.log) {
+    std::fprintf(stderr, "ariso-server: prepare %s band [%g, %g]: %s\n", request->volume_id().c_str(),
+                 r.band ? r.band->lo : r.isovalue, r.band ? r.band->hi : r.isovalue,
+                 answer.ok() ? absl::StrCat("flags ", std::string(CacheUseName(answer->cache.flags)), ", partition ",
+                                            std::string(CacheUseName(answer->cache.partition)))
+                                   .c_str()
+                             : answer.status().ToString().c_str());
+  }
   if (!answer.ok()) return monitor.Stopped(answer.status());
   ToProto(answer->cache, response->mutable_cache());
   ToProto(answer->counts, response->mutable_adaptive());

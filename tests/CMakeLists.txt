@@ -27,7 +27,8 @@ if(TARGET ariso-server)
     ARISO_SHARED_DIR="${ARISO_SHARED_DIR}"
     ARISO_SERVER="$<TARGET_FILE:ariso-server>"
     ARISO_CLIENT="$<TARGET_FILE:ariso-client>"
-    ARISO_CLI="$<TARGET_FILE:ariso>")
+    ARISO_CLI="$<TARGET_FILE:ariso>"
+    ARISO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(ariso_server_tests ariso-server ariso-client ariso)
   gtest_discover_tests(ariso_server_tests PROPERTIES LABELS service DISCOVERY_TIMEOUT 60)
 endif()

@@ -384,6 +384,21 @@ TEST(ServiceStart, ServesTheVolumesThatLoadAndRefusesWhenNoneDo) {
   EXPECT_NE(broken.err.find("broken.toml:1:"), std::string::npos) << broken.err;
 }
 
+TEST(ServiceStart, TheExampleCatalogServes) {
+  ServerProcess server(std::string("--catalog ") + ARISO_SOURCE_DIR + "/deploy/catalog.example.toml");
+  ASSERT_TRUE(server.ok()) << server.log();
+  const auto list = Client(server, "list");
+  ASSERT_EQ(list.exit_code, 0) << list.err;
+  EXPECT_NE(list.out.find("torus"), std::string::npos);
+  EXPECT_NE(list.out.find("spheres4d"), std::string::npos);
+  const auto r = Client(server, "extract torus --stats -");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string stats = testing::TempDir() + "/s.json";
+  testing::WriteFile(stats, r.out);
+  EXPECT_EQ(JsonQuery(stats, "d['topology']['euler_per_component'], d['cache']"),
+            "[0] {'flags': 'miss', 'partition': 'miss', 'mesh': 'miss'}");
+}
+
 // grpc.health.v1.Health/Check for the whole server, by hand: an empty
 // HealthCheckRequest, and SERVING is field 1 = 1 (bytes 08 01).
 grpc::Status HealthCheck(const std::shared_ptr<grpc::Channel>& channel, std::string* reply) {
