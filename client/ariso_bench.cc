@@ -4,7 +4,9 @@
 //       per repetition, in one run: a cold query (new band: flags, partition
 //       and mesh computed), a new isovalue in that band (flags and partition
 //       cached), the identical query (mesh cached); then the full-resolution
-//       mesh served from the cache, Draco bytes per triangle at 11 and 14 bits,
+//       mesh served from the cache, Draco bytes per triangle at 11 and 14 bits
+//       and speeds 5 (the default) and 0 (smallest; "first ms" includes the
+//       encoding, and is a cache hit where an earlier row made that mesh),
 //       and the server's RSS against its volumes plus the cache budget.
 //   ariso-bench load ID --band LO:HI [--concurrency C] [--requests N]
 //       C clients ask N random isovalues inside a prepared band; throughput and
@@ -111,9 +113,9 @@ int Caches(const Client& client, const std::string& id, double iso, double iso2,
   std::printf("cold / new isovalue in the cached band: %.1fx (target >= 5x)\n\n", Median(cold) / Median(warm));
 
   // The full-resolution mesh from the mesh cache, and Draco sizes.
-  std::printf("| mesh | bits | triangles | bytes | bytes/triangle | first ms | identical ms (median of 10) |\n|---|---|---|---|---|---|---|\n");
+  std::printf("| mesh | bits | Draco speed | triangles | bytes | bytes/triangle | first ms | identical ms (median of 10) |\n|---|---|---|---|---|---|---|---|\n");
   for (const bool full : {true, false}) {
-    for (const uint32_t bits : {11u, 14u}) {
+    for (const auto& [bits, speed] : {std::pair{11u, 5u}, std::pair{14u, 5u}, std::pair{11u, 0u}, std::pair{14u, 0u}}) {
       v1::ExtractRequest r;
       r.set_volume_id(id);
       r.set_isovalue(iso);
@@ -123,12 +125,13 @@ int Caches(const Client& client, const std::string& id, double iso, double iso2,
         r.mutable_band()->set_hi(band.hi);
       }
       r.set_draco_position_bits(bits);
+      r.set_draco_speed(speed);
       const Timed first = TimedExtract(client, r);
       std::vector<double> again;
       for (int i = 0; i < 10; ++i) again.push_back(TimedExtract(client, r).ms);
       const v1::ExtractHeader& h = first.received.header;
       const int64_t n = h.triangles() + h.tetrahedra();
-      std::printf("| %s | %u | %lld | %llu | %.3f | %.1f | %.2f |\n", full ? "full" : "adaptive, band", bits,
+      std::printf("| %s | %u | %u | %lld | %llu | %.3f | %.1f | %.2f |\n", full ? "full" : "adaptive, band", bits, speed,
                   static_cast<long long>(n), static_cast<unsigned long long>(h.bytes()),
                   n > 0 ? static_cast<double>(h.bytes()) / static_cast<double>(n) : 0.0, first.ms, Median(again));
     }

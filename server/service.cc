@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <mutex>
 
+#include <malloc.h>
 #include <unistd.h>
 
 #include "absl/strings/str_cat.h"
@@ -201,6 +202,11 @@ uint64_t ResidentBytes() {
   return n == 2 ? resident * static_cast<uint64_t>(sysconf(_SC_PAGESIZE)) : 0;
 }
 
+// After a computation: hands the pages of its freed temporaries (hundreds
+// of MB on large volumes) back to the system, so the server's RSS stays near
+// its volumes plus its caches instead of its highest peak.
+void ReleaseFreedMemory() { malloc_trim(0); }
+
 double SecondsSince(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
@@ -269,7 +275,11 @@ grpc::Status IsosurfaceServiceImpl::Extract(grpc::ServerContext* context, const 
     std::fprintf(stderr, "ariso-server: extract %s iso %g %s: %s, %.1f ms\n", request->volume_id().c_str(),
                  request->isovalue(), request->full() ? "full" : "adaptive", what.c_str(), 1e3 * SecondsSince(start));
   }
-  if (!answer.ok()) return monitor.Stopped(answer.status());
+  if (!answer.ok()) {
+    ReleaseFreedMemory();
+    return monitor.Stopped(answer.status());
+  }
+  if (answer->cache.mesh == CacheUse::kMiss) ReleaseFreedMemory();
   v1::ExtractResponse header;
   FillHeader(*answer, header.mutable_header());
   if (!writer->Write(header)) return grpc::Status(grpc::StatusCode::CANCELLED, "the client went away");
@@ -309,6 +319,7 @@ grpc::Status IsosurfaceServiceImpl::Prepare(grpc::ServerContext* context, const 
                                    .c_str()
                              : answer.status().ToString().c_str());
   }
+  ReleaseFreedMemory();
   if (!answer.ok()) return monitor.Stopped(answer.status());
   ToProto(answer->cache, response->mutable_cache());
   ToProto(answer->counts, response->mutable_adaptive());
