@@ -14,10 +14,26 @@
 namespace ariso {
 namespace {
 
-struct EdgeKey {
-  int64_t u, w;  // u < w
-  bool operator==(const EdgeKey&) const = default;
-  bool operator<(const EdgeKey& o) const { return u != o.u ? u < o.u : w < o.w; }
+// The key of a patch vertex: the grid vertices u < w of its element edge.
+// Grids of up to 2^32 vertices pack both into 8 bytes (sorting them is
+// about twice as fast as sorting pairs); larger grids use the pair.
+struct PackedKeys {
+  using Key = uint64_t;
+  static Key Make(int64_t a, int64_t b) {
+    return static_cast<uint64_t>(std::min(a, b)) << 32 | static_cast<uint64_t>(std::max(a, b));
+  }
+  static std::pair<int64_t, int64_t> Split(Key k) {
+    return {static_cast<int64_t>(k >> 32), static_cast<int64_t>(k & 0xFFFFFFFFu)};
+  }
+};
+struct PairKeys {
+  struct Key {
+    int64_t u, w;
+    bool operator==(const Key&) const = default;
+    bool operator<(const Key& o) const { return u != o.u ? u < o.u : w < o.w; }
+  };
+  static Key Make(int64_t a, int64_t b) { return {std::min(a, b), std::max(a, b)}; }
+  static std::pair<int64_t, int64_t> Split(Key k) { return {k.u, k.w}; }
 };
 
 // Removes pairs of simplices with the same vertices and opposite orientation.
@@ -87,7 +103,9 @@ absl::StatusOr<Mesh<D>> ExtractElements(const Grid<D>& grid, const ValueOverlay&
   StageProgress progress(monitor, "extract", chunks + 2);
   bool too_many = false;
 
-  grid.Visit([&](const auto& samples) {
+  const auto extract = [&](const auto& samples, auto keys_of) {
+    using Keys = decltype(keys_of);
+    using EdgeKey = typename Keys::Key;
     auto value = [&](int64_t i) { return overlay.Value(samples, i); };
     auto plus = [&](int64_t i) { return value(i) > isovalue; };
 
@@ -107,7 +125,7 @@ absl::StatusOr<Mesh<D>> ExtractElements(const Grid<D>& grid, const ValueOverlay&
           for (int j = 0; j < D; ++j) {
             const CubeEdge& edge = CubeEdges<D>()[patch.simplex(s)[j]];
             const int64_t a = e[edge.lo], b = e[edge.hi];
-            simplex[static_cast<size_t>(j)] = {std::min(a, b), std::max(a, b)};
+            simplex[static_cast<size_t>(j)] = Keys::Make(a, b);
             for (int i = 0; i < j; ++i) degenerate |= simplex[static_cast<size_t>(i)] == simplex[static_cast<size_t>(j)];
           }
           if (!degenerate) out.insert(out.end(), simplex.begin(), simplex.end());
@@ -151,7 +169,7 @@ absl::StatusOr<Mesh<D>> ExtractElements(const Grid<D>& grid, const ValueOverlay&
     mesh.positions.resize(unique.size());
     if (options.normals) mesh.normals.resize(unique.size());
     tbb::parallel_for(size_t{0}, unique.size(), [&](size_t v) {
-      const auto [u, w] = unique[v];
+      const auto [u, w] = Keys::Split(unique[v]);
       auto pu = IndexCoords<D>(grid.dims, u);
       const auto pw = IndexCoords<D>(grid.dims, w);
       int axis = -1, differing = 0;
@@ -185,6 +203,13 @@ absl::StatusOr<Mesh<D>> ExtractElements(const Grid<D>& grid, const ValueOverlay&
       }
     });
     progress.Add(1);
+  };
+  grid.Visit([&](const auto& samples) {
+    if (grid.num_vertices() <= (int64_t{1} << 32)) {
+      extract(samples, PackedKeys{});
+    } else {
+      extract(samples, PairKeys{});
+    }
   });
   if (progress.Cancelled()) return absl::CancelledError("extraction cancelled");
   if (too_many) {

@@ -18,7 +18,7 @@
 //
 // Parallel over elements (TBB); vertices are numbered in key order, so the
 // mesh is the same for any thread count. Extra memory while it runs: 16
-// bytes per simplex corner.
+// bytes per simplex corner (32 on grids of more than 2^32 vertices).
 //
 //   ARISO_ASSIGN_OR_RETURN(Mesh<3> mesh, ExtractElements(grid, overlay, elements, 0.5, {}));
 #pragma once

@@ -5,7 +5,9 @@
 #include <unistd.h>
 
 #include <chrono>
-#include <regex>
+#include <cstdlib>
+
+#include <gtest/gtest.h>
 #include <thread>
 
 #include "test_util.h"
@@ -21,13 +23,12 @@ ServerProcess::ServerProcess(const std::string& args) {
     execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
-  const std::regex listening("listening on 127\\.0\\.0\\.1:([0-9]+)");
+  const std::string listening = "listening on 127.0.0.1:";
   const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(60);
   while (std::chrono::steady_clock::now() < until) {
-    std::smatch m;
     const std::string text = log();
-    if (std::regex_search(text, m, listening)) {
-      port_ = std::stoi(m[1]);
+    if (const size_t at = text.find(listening); at != std::string::npos && text.find('\n', at) != std::string::npos) {
+      port_ = std::atoi(text.c_str() + at + listening.size());
       return;
     }
     int status = 0;
@@ -44,6 +45,13 @@ ServerProcess::~ServerProcess() {
   kill(pid_, SIGTERM);
   int status = 0;
   waitpid(pid_, &status, 0);
+  // A clean shutdown exits 0; the sanitizer build also reports errors and
+  // leaks of the server here.
+  const std::string text = log();
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "ariso-server ended with " << status << "\n" << text;
+  for (const char* bad : {"AddressSanitizer", "LeakSanitizer", "runtime error:"}) {
+    EXPECT_EQ(text.find(bad), std::string::npos) << text;
+  }
 }
 
 std::string ServerProcess::log() const { return ReadFile(log_path_); }
