@@ -2,7 +2,7 @@
 # service tests), ariso-client (thin CLI) and ariso-bench (load generator).
 add_library(ariso_client_lib STATIC connection.cc)
 target_include_directories(ariso_client_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(ariso_client_lib PUBLIC ariso_proto gRPC::grpc++ absl::strings absl::statusor PRIVATE ariso_warnings)
+target_link_libraries(ariso_client_lib PUBLIC ariso_proto ariso_core gRPC::grpc++ PRIVATE ariso_warnings)
 
 add_executable(ariso-client ariso_client.cc)
 target_link_libraries(ariso-client PRIVATE ariso_client_lib ariso_cli_common ariso_warnings)

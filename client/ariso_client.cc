@@ -372,6 +372,7 @@ int Main(int argc, char** argv) {
     j.Member("rejected_busy", static_cast<int64_t>(response.rejected_busy()));
     j.Member("inflight", static_cast<int64_t>(response.inflight()));
     j.Member("max_inflight", static_cast<int64_t>(response.max_inflight()));
+    j.Member("rss_bytes", static_cast<int64_t>(response.rss_bytes()));
     j.EndObject();
     std::printf("%s\n", j.str().c_str());
     return 0;

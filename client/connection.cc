@@ -1,37 +1,25 @@
 #include "connection.h"
 
 #include <chrono>
-#include <fstream>
-#include <sstream>
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
+#include "ariso/mesh_io.h"
+#include "volume_id.h"
 
 namespace ariso::client {
-namespace {
-
-absl::StatusOr<std::string> ReadFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return absl::NotFoundError(absl::StrCat(path, ": cannot open"));
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-}  // namespace
-
 absl::StatusOr<Client> Client::Connect(const Connection& c) {
   Client client;
   std::shared_ptr<grpc::ChannelCredentials> credentials = grpc::InsecureChannelCredentials();
   if (!c.tls_ca.empty()) {
-    auto ca = ReadFile(c.tls_ca);
+    auto ca = ReadFileBytes(c.tls_ca);
     if (!ca.ok()) return ca.status();
     grpc::SslCredentialsOptions ssl;
     ssl.pem_root_certs = *ca;
     credentials = grpc::SslCredentials(ssl);
   }
   if (!c.token_file.empty()) {
-    auto token = ReadFile(c.token_file);
+    auto token = ReadFileBytes(c.token_file);
     if (!token.ok()) return token.status();
     client.token_ = std::string(absl::StripAsciiWhitespace(*token));
   }
@@ -43,7 +31,8 @@ absl::StatusOr<Client> Client::Connect(const Connection& c) {
 std::unique_ptr<grpc::ClientContext> Client::Context(const std::string& volume_id) const {
   auto context = std::make_unique<grpc::ClientContext>();
   if (!token_.empty()) context->AddMetadata("authorization", "Bearer " + token_);
-  if (!volume_id.empty()) context->AddMetadata("x-ariso-volume", volume_id);
+  // Metadata must be plain text: a malformed id is left to the server to refuse.
+  if (IsValidVolumeId(volume_id)) context->AddMetadata("x-ariso-volume", volume_id);
   context->set_deadline(std::chrono::system_clock::now() +
                         std::chrono::microseconds(static_cast<int64_t>(timeout_ * 1e6)));
   return context;
@@ -58,7 +47,7 @@ Received Client::Extract(const ariso::v1::ExtractRequest& request) const {
   while (reader->Read(&message)) {
     if (message.has_header()) {
       r.header = std::move(*message.mutable_header());
-      r.bytes.reserve(r.header.bytes());
+      r.bytes.reserve(std::min<uint64_t>(r.header.bytes(), uint64_t{1} << 28));  // not trusting it further
       has_header = true;
     } else {
       r.bytes += message.chunk();

@@ -2,7 +2,7 @@
 # own small target: the generated .grpc.pb.cc dominates build time.
 add_library(ariso_proto STATIC ariso/v1/isosurface.proto)
 target_link_libraries(ariso_proto PUBLIC protobuf::libprotobuf gRPC::grpc++ ariso_sanitize)
-target_include_directories(ariso_proto PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
+target_include_directories(ariso_proto PUBLIC ${CMAKE_CURRENT_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
 protobuf_generate(TARGET ariso_proto LANGUAGE cpp APPEND_PATH
                   PROTOC_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR})
 protobuf_generate(TARGET ariso_proto LANGUAGE grpc

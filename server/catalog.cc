@@ -1,6 +1,7 @@
 #include "catalog.h"
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <set>
 
@@ -8,21 +9,12 @@
 #include <toml++/toml.h>
 
 #include "absl/strings/str_cat.h"
+#include "ariso/mesh_io.h"
 #include "ariso/synthetic.h"
 #include "ariso/volume_io.h"
 
 namespace ariso::server {
 namespace {
-
-bool ValidId(std::string_view id) {
-  if (id.empty() || id.size() > 64) return false;
-  for (char c : id) {
-    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' ||
-                    c == '.' || c == '-';
-    if (!ok) return false;
-  }
-  return true;
-}
 
 template <class T>
 absl::StatusOr<std::vector<T>> NumberArray(const toml::table& t, std::string_view key, const std::string& where) {
@@ -42,7 +34,7 @@ absl::StatusOr<CatalogEntry> ParseEntry(const toml::table& t, const std::string&
   const std::optional<std::string> id = t["id"].value<std::string>();
   if (!id) return absl::InvalidArgumentError(absl::StrCat(where, ": needs id = \"...\""));
   e.id = *id;
-  if (!ValidId(e.id)) {
+  if (!IsValidVolumeId(e.id)) {
     return absl::InvalidArgumentError(
         absl::StrCat(where, ": id '", e.id, "' must be 1-64 characters of A-Z a-z 0-9 _ . -"));
   }
@@ -57,7 +49,9 @@ absl::StatusOr<CatalogEntry> ParseEntry(const toml::table& t, const std::string&
   }
   if (t.contains("isovalue")) {
     e.isovalue = t["isovalue"].value<double>();
-    if (!e.isovalue) return absl::InvalidArgumentError(absl::StrCat(at, ": isovalue must be a number"));
+    if (!e.isovalue || !std::isfinite(*e.isovalue)) {
+      return absl::InvalidArgumentError(absl::StrCat(at, ": isovalue must be a finite number"));
+    }
   }
   if (t.contains("description")) {
     std::optional<std::string> d = t["description"].value<std::string>();
@@ -150,17 +144,10 @@ absl::StatusOr<std::vector<CatalogEntry>> ReadCatalog(const std::string& path) {
   if (!std::filesystem::is_regular_file(path, ec)) {
     return absl::NotFoundError(absl::StrCat(path, ": no such catalog file"));
   }
-  std::string text;
-  {
-    FILE* f = std::fopen(path.c_str(), "rb");
-    if (f == nullptr) return absl::NotFoundError(absl::StrCat(path, ": cannot open the catalog"));
-    char buffer[1 << 14];
-    size_t n;
-    while ((n = std::fread(buffer, 1, sizeof buffer, f)) > 0) text.append(buffer, n);
-    std::fclose(f);
-  }
+  absl::StatusOr<std::string> text = ReadFileBytes(path);
+  if (!text.ok()) return text.status();
   const std::string folder = std::filesystem::absolute(path, ec).parent_path().string();
-  return ParseCatalog(text, folder, path);
+  return ParseCatalog(*text, folder, path);
 }
 
 std::vector<CatalogEntry> BuiltinCatalog() {

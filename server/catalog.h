@@ -23,7 +23,7 @@
 // that need no data (3D and 4D).
 //
 //   ARISO_ASSIGN_OR_RETURN(std::vector<CatalogEntry> entries, ReadCatalog("catalog.toml"));
-//   std::vector<LoadResult> loaded = LoadCatalog(entries, &log);
+//   std::vector<LoadResult> loaded = LoadCatalog(entries);
 #pragma once
 
 #include <memory>
@@ -34,6 +34,7 @@
 #include "absl/status/statusor.h"
 #include "ariso/grid.h"
 #include "ariso/raw.h"
+#include "volume_id.h"  // IsValidVolumeId: the ids a catalog may give
 
 namespace ariso::server {
 

@@ -42,6 +42,13 @@ namespace {
 // Doubles in keys by their bits: equal keys mean equal requests.
 std::string Bits(double v) { return absl::StrCat(absl::Hex(std::bit_cast<uint64_t>(v))); }
 
+// The flags' key. Cleanup below 2 vertices changes nothing: keyed as 0.
+std::string FlagsKey(const std::string& volume_id, const IsosurfaceRequest& r) {
+  const Band band = r.band.value_or(Band::Of(r.isovalue));
+  return absl::StrCat(volume_id, "|band ", Bits(band.lo), " ", Bits(band.hi), "|cleanup ",
+                      r.min_component < 2 ? 0 : r.min_component);
+}
+
 template <int D>
 std::string PartitionKey(const std::string& flags_key, const PartitionOptions<D>& o) {
   std::string key = absl::StrCat(flags_key, "|box ", o.max_box, "|ratio ", o.ratio);
@@ -64,8 +71,7 @@ absl::StatusOr<Stages<D>> FindStages(StageCache& cache, const std::string& volum
                                      const IsosurfaceRequest& request, const PartitionOptions<D>& options,
                                      const Monitor* monitor, CacheReport* report, StageSeconds* seconds) {
   const Band band = request.band.value_or(Band::Of(request.isovalue));
-  const std::string flags_key =
-      absl::StrCat(volume_id, "|band ", Bits(band.lo), " ", Bits(band.hi), "|cleanup ", request.min_component);
+  const std::string flags_key = FlagsKey(volume_id, request);
   ARISO_ASSIGN_OR_RETURN(auto flags, cache.GetOrCompute<BandFlags<D>>(CacheKind::kFlags, flags_key, monitor, [&] {
     return PrepareBand(grid, band, request.min_component, seconds, monitor);
   }));
@@ -124,15 +130,11 @@ absl::StatusOr<ExtractAnswer> ExtractFrom(StageCache& cache, const std::string& 
   ARISO_RETURN_IF_ERROR(CheckQuery(grid, query));
   ARISO_ASSIGN_OR_RETURN(const PartitionOptions<D> options, ValidateRequest(grid, r));
   ExtractAnswer answer;
-  const Band band = r.band.value_or(Band::Of(r.isovalue));
-  std::string mesh_key = absl::StrCat(volume_id, "|iso ", Bits(r.isovalue), "|normals ", r.normals, "|draco ",
-                                      query.draco.position_bits, " ", query.draco.speed, "|analyze ", query.analyze);
-  if (r.full) {
-    absl::StrAppend(&mesh_key, "|full");
-  } else {
-    absl::StrAppend(&mesh_key, "|band ", Bits(band.lo), " ", Bits(band.hi), "|cleanup ", r.min_component, "|",
-                    PartitionKey(std::string(), options));
-  }
+  // The partition's key (or the volume's at full resolution) and what the
+  // mesh adds; Draco settings only where they apply (3D).
+  std::string mesh_key = r.full ? absl::StrCat(volume_id, "|full") : PartitionKey(FlagsKey(volume_id, r), options);
+  absl::StrAppend(&mesh_key, "|iso ", Bits(r.isovalue), "|normals ", r.normals, "|analyze ", query.analyze);
+  if (D == 3) absl::StrAppend(&mesh_key, "|draco ", query.draco.position_bits, " ", query.draco.speed);
   ARISO_ASSIGN_OR_RETURN(auto found, cache.GetOrCompute<EncodedMesh>(CacheKind::kMesh, mesh_key, monitor, [&]()
                                                                          -> absl::StatusOr<EncodedMesh> {
     EncodedMesh out;
@@ -179,11 +181,14 @@ absl::StatusOr<ExtractAnswer> ExtractFrom(StageCache& cache, const std::string& 
 Engine::Engine(std::vector<std::shared_ptr<const LoadedVolume>> volumes, size_t cache_budget_bytes)
     : volumes_(std::move(volumes)), cache_(cache_budget_bytes) {}
 
-const LoadedVolume* Engine::Find(std::string_view id) const {
+absl::StatusOr<const LoadedVolume*> Engine::Find(const std::string& id) const {
+  if (!IsValidVolumeId(id)) {
+    return absl::InvalidArgumentError("volume ids are 1 to 64 characters of A-Z a-z 0-9 _ . -");
+  }
   for (const auto& v : volumes_) {
     if (v->entry.id == id) return v.get();
   }
-  return nullptr;
+  return absl::NotFoundError(absl::StrCat("no volume '", id, "' on this server"));
 }
 
 size_t Engine::volume_bytes() const {
@@ -195,16 +200,14 @@ size_t Engine::volume_bytes() const {
 }
 
 absl::StatusOr<ExtractAnswer> Engine::Extract(const ExtractQuery& query, const Monitor* monitor) const {
-  const LoadedVolume* volume = Find(query.volume_id);
-  if (volume == nullptr) return absl::NotFoundError(absl::StrCat("no volume '", query.volume_id, "' on this server"));
+  ARISO_ASSIGN_OR_RETURN(const LoadedVolume* volume, Find(query.volume_id));
   return std::visit([&](const auto& grid) { return ExtractFrom(cache_, volume->entry.id, grid, query, monitor); },
                     volume->volume);
 }
 
 absl::StatusOr<PrepareAnswer> Engine::Prepare(const std::string& volume_id, const IsosurfaceRequest& request,
                                               const Monitor* monitor) const {
-  const LoadedVolume* volume = Find(volume_id);
-  if (volume == nullptr) return absl::NotFoundError(absl::StrCat("no volume '", volume_id, "' on this server"));
+  ARISO_ASSIGN_OR_RETURN(const LoadedVolume* volume, Find(volume_id));
   if (request.full) return absl::InvalidArgumentError("full resolution has nothing to prepare");
   return std::visit(
       [&](const auto& grid) -> absl::StatusOr<PrepareAnswer> {

@@ -54,7 +54,10 @@ struct EncodedMesh {
   std::vector<double> bounds_min, bounds_max;  // world units; empty for an empty mesh
   MeshEncoding encoding = MeshEncoding::kDraco;
   std::string bytes;
-  size_t memory_bytes() const { return sizeof(*this) + bytes.size(); }
+  size_t memory_bytes() const {
+    return sizeof(*this) + bytes.size() + 8 * (bounds_min.size() + bounds_max.size()) +
+           (stats.topology ? 8 * stats.topology->euler_per_component.size() : 0);
+  }
 };
 
 struct ExtractAnswer {
@@ -81,8 +84,9 @@ class Engine {
   Engine(std::vector<std::shared_ptr<const LoadedVolume>> volumes, size_t cache_budget_bytes);
 
   const std::vector<std::shared_ptr<const LoadedVolume>>& volumes() const { return volumes_; }
-  // Null for an unknown id.
-  const LoadedVolume* Find(std::string_view id) const;
+  // NotFound for an unknown id, InvalidArgument for a malformed one (the
+  // message never repeats a malformed id).
+  absl::StatusOr<const LoadedVolume*> Find(const std::string& id) const;
   size_t volume_bytes() const;
 
   // Errors: NotFound (volume), InvalidArgument (ExtractIsosurface's, plus

@@ -1,8 +1,8 @@
 // ariso-server: serves isosurfaces of preloaded volumes over gRPC (ariso.v1).
 #include <csignal>
 #include <cstdio>
-#include <fstream>
-#include <sstream>
+#include <atomic>
+#include <future>
 #include <thread>
 
 #include <CLI/CLI.hpp>
@@ -13,19 +13,12 @@
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
+#include "ariso/mesh_io.h"
 #include "catalog.h"
 #include "engine.h"
 #include "service.h"
 
 namespace {
-
-absl::StatusOr<std::string> ReadFile(const std::string& path, const std::string& what) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return absl::NotFoundError(absl::StrCat(what, " ", path, ": cannot open"));
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 std::string MiB(size_t bytes) {
   char text[32];
@@ -79,13 +72,25 @@ int main(int argc, char** argv) {
   app.add_flag("--quiet", quiet, "No line per request on stderr");
   CLI11_PARSE(app, argc, argv);
 
-  // SIGINT / SIGTERM are taken by sigwait at the end; block them before any
-  // thread starts so that every thread inherits the mask.
+  // SIGINT / SIGTERM go to one thread (blocked here, before any other thread
+  // starts, so that all inherit the mask): while loading it exits at once,
+  // once serving it shuts the server down (5 s grace for calls in flight).
   sigset_t signals;
   sigemptyset(&signals);
   sigaddset(&signals, SIGINT);
   sigaddset(&signals, SIGTERM);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  std::atomic<grpc::Server*> serving{nullptr};
+  std::promise<void> stopped;
+  std::thread([&signals, &serving, &stopped] {
+    int sig = 0;
+    sigwait(&signals, &sig);
+    std::fprintf(stderr, "ariso-server: signal %d, shutting down\n", sig);
+    grpc::Server* server = serving.load();
+    if (server == nullptr) std::_Exit(0);
+    server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(5));
+    stopped.set_value();
+  }).detach();
 
   if (tls_cert.empty() != tls_key.empty()) {
     std::fprintf(stderr, "ariso-server: --tls-cert and --tls-key go together\n");
@@ -100,9 +105,9 @@ int main(int argc, char** argv) {
   service_options.max_inflight = max_inflight;
   service_options.log = !quiet;
   if (!token_file.empty()) {
-    auto token = ReadFile(token_file, "--token-file");
+    auto token = ariso::ReadFileBytes(token_file);
     if (!token.ok()) {
-      std::fprintf(stderr, "ariso-server: %s\n", std::string(token.status().message()).c_str());
+      std::fprintf(stderr, "ariso-server: --token-file: %s\n", std::string(token.status().message()).c_str());
       return 2;
     }
     service_options.token = std::string(absl::StripAsciiWhitespace(*token));
@@ -148,8 +153,8 @@ int main(int argc, char** argv) {
 
   std::shared_ptr<grpc::ServerCredentials> credentials = grpc::InsecureServerCredentials();
   if (!tls_cert.empty()) {
-    auto cert = ReadFile(tls_cert, "--tls-cert");
-    auto key = ReadFile(tls_key, "--tls-key");
+    auto cert = ariso::ReadFileBytes(tls_cert);
+    auto key = ariso::ReadFileBytes(tls_key);
     if (!cert.ok() || !key.ok()) {
       std::fprintf(stderr, "ariso-server: %s\n",
                    std::string((cert.ok() ? key.status() : cert.status()).message()).c_str());
@@ -178,12 +183,8 @@ int main(int argc, char** argv) {
   std::fprintf(stderr, "ariso-server: listening on %s:%d%s%s\n", host.c_str(), port, tls_cert.empty() ? "" : " (TLS)",
                service_options.token.empty() ? "" : " (bearer token)");
 
-  // Stop cleanly on SIGINT / SIGTERM (blocked above in every thread).
-  std::thread waiter([&] { server->Wait(); });
-  int sig = 0;
-  sigwait(&signals, &sig);
-  std::fprintf(stderr, "ariso-server: signal %d, shutting down\n", sig);
-  server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(5));
-  waiter.join();
+  serving = server.get();
+  server->Wait();  // until the signal thread shuts it down
+  stopped.get_future().wait();
   return 0;
 }

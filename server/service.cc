@@ -3,7 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <mutex>
+#include <atomic>
 
 #include <malloc.h>
 #include <unistd.h>
@@ -20,40 +20,63 @@ grpc::Status ToGrpc(const absl::Status& s) {
 }
 
 // Cancellation and deadline of one call, polled by the pipeline's threads.
+// Once it says "cancelled" it keeps saying so, so a stage that saw it
+// cannot be followed by one that did not.
 class CallMonitor : public Monitor {
  public:
-  explicit CallMonitor(grpc::ServerContext* context) : context_(context), deadline_(context->deadline()) {}
+  explicit CallMonitor(grpc::ServerContext* context) : context_(context) {
+    // On the steady clock: the system clock may step.
+    const auto left = context->deadline() - std::chrono::system_clock::now();
+    deadline_ = left > std::chrono::hours(24 * 365) ? std::chrono::steady_clock::time_point::max()
+                                                    : std::chrono::steady_clock::now() + left;
+  }
   bool Cancelled() const override {
-    if (std::chrono::system_clock::now() > deadline_) return true;
-    std::lock_guard lock(mutex_);  // one thread at a time asks the call
-    return context_->IsCancelled();
+    if (cancelled_.load(std::memory_order_relaxed)) return true;
+    if (std::chrono::steady_clock::now() > deadline_ || context_->IsCancelled()) {
+      cancelled_.store(true, std::memory_order_relaxed);
+      return true;
+    }
+    return false;
   }
   // The status to answer once the pipeline stopped for us.
   grpc::Status Stopped(const absl::Status& s) const {
     if (!absl::IsCancelled(s)) return ToGrpc(s);
-    if (std::chrono::system_clock::now() > deadline_) {
+    if (std::chrono::steady_clock::now() > deadline_) {
       return grpc::Status(grpc::StatusCode::DEADLINE_EXCEEDED, "the deadline passed during the extraction");
     }
     return grpc::Status(grpc::StatusCode::CANCELLED, "the request was cancelled");
   }
 
  private:
-  grpc::ServerContext* context_;
-  std::chrono::system_clock::time_point deadline_;
-  mutable std::mutex mutex_;
+  grpc::ServerContext* context_;  // IsCancelled is thread-safe
+  std::chrono::steady_clock::time_point deadline_;
+  mutable std::atomic<bool> cancelled_{false};
 };
 
-// Extract and Prepare hold one of these while they run.
+// Extract and Prepare hold one of these while they run; a call beyond the
+// limit is not counted.
 class InflightSlot {
  public:
-  InflightSlot(std::atomic<int>& count, int limit) : count_(count) { ok_ = count_.fetch_add(1) < limit; }
-  ~InflightSlot() { count_.fetch_sub(1); }
-  bool ok() const { return ok_; }
+  InflightSlot(std::atomic<int>& count, int limit) : count_(count) {
+    int now = count_.load();
+    while (now < limit && !count_.compare_exchange_weak(now, now + 1)) {
+    }
+    admitted_ = now < limit;
+  }
+  ~InflightSlot() {
+    if (admitted_) count_.fetch_sub(1);
+  }
+  bool admitted() const { return admitted_; }
 
  private:
   std::atomic<int>& count_;
-  bool ok_ = false;
+  bool admitted_ = false;
 };
+
+grpc::Status Busy(int max_inflight) {
+  return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                      absl::StrCat("server busy: ", max_inflight, " requests in flight (--max-inflight); retry later"));
+}
 
 v1::CacheResult ToProto(CacheUse use) {
   switch (use) {
@@ -126,6 +149,7 @@ absl::Status FillPartitionRequest(bool has_band, const v1::Band& band, bool has_
     r->roi_lo.assign(roi.lo().begin(), roi.lo().end());
     r->roi_hi.assign(roi.hi().begin(), roi.hi().end());
   }
+  // Bounded before the conversions to int (CheckPartitionOptions checks the rest).
   if (max_box > 1024) return absl::InvalidArgumentError(absl::StrCat("max_box ", max_box, " is too large"));
   if (ratio > (1u << 20)) return absl::InvalidArgumentError(absl::StrCat("ratio ", ratio, " is above 2^20"));
   if (min_component > (uint64_t{1} << 40)) {
@@ -207,6 +231,14 @@ uint64_t ResidentBytes() {
 // its volumes plus its caches instead of its highest peak.
 void ReleaseFreedMemory() { malloc_trim(0); }
 
+// Failures that come after some computation (not a refused request).
+bool WorkWasDone(const absl::Status& s) {
+  return absl::IsCancelled(s) || absl::IsDeadlineExceeded(s) || absl::IsResourceExhausted(s) || absl::IsInternal(s);
+}
+
+// Ids as they go into logs: only well-formed ones verbatim.
+std::string LoggedId(const std::string& id) { return IsValidVolumeId(id) ? id : "<malformed id>"; }
+
 double SecondsSince(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
@@ -239,11 +271,9 @@ grpc::Status IsosurfaceServiceImpl::ListVolumes(grpc::ServerContext* context, co
 grpc::Status IsosurfaceServiceImpl::GetVolume(grpc::ServerContext* context, const v1::GetVolumeRequest* request,
                                               v1::VolumeInfo* response) {
   if (grpc::Status s = Authenticate(*context); !s.ok()) return s;
-  const LoadedVolume* v = engine_.Find(request->volume_id());
-  if (v == nullptr) {
-    return grpc::Status(grpc::StatusCode::NOT_FOUND, absl::StrCat("no volume '", request->volume_id(), "' on this server"));
-  }
-  FillVolumeInfo(*v, response);
+  absl::StatusOr<const LoadedVolume*> v = engine_.Find(request->volume_id());
+  if (!v.ok()) return ToGrpc(v.status());
+  FillVolumeInfo(**v, response);
   return grpc::Status::OK;
 }
 
@@ -253,10 +283,9 @@ grpc::Status IsosurfaceServiceImpl::Extract(grpc::ServerContext* context, const 
   ++extract_requests_;
   const auto start = std::chrono::steady_clock::now();
   InflightSlot slot(inflight_, options_.max_inflight);
-  if (!slot.ok()) {
+  if (!slot.admitted()) {
     ++rejected_busy_;
-    return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
-                        absl::StrCat("server busy: ", options_.max_inflight, " requests in flight (--max-inflight)"));
+    return Busy(options_.max_inflight);
   }
   absl::StatusOr<ExtractQuery> query = QueryOf(*request);
   if (!query.ok()) return ToGrpc(query.status());
@@ -272,14 +301,11 @@ grpc::Status IsosurfaceServiceImpl::Extract(grpc::ServerContext* context, const 
     } else {
       what = answer.status().ToString();
     }
-    std::fprintf(stderr, "ariso-server: extract %s iso %g %s: %s, %.1f ms\n", request->volume_id().c_str(),
+    std::fprintf(stderr, "ariso-server: extract %s iso %g %s: %s, %.1f ms\n", LoggedId(request->volume_id()).c_str(),
                  request->isovalue(), request->full() ? "full" : "adaptive", what.c_str(), 1e3 * SecondsSince(start));
   }
-  if (!answer.ok()) {
-    ReleaseFreedMemory();
-    return monitor.Stopped(answer.status());
-  }
-  if (answer->cache.mesh == CacheUse::kMiss) ReleaseFreedMemory();
+  if (answer.ok() ? answer->cache.mesh == CacheUse::kMiss : WorkWasDone(answer.status())) ReleaseFreedMemory();
+  if (!answer.ok()) return monitor.Stopped(answer.status());
   v1::ExtractResponse header;
   FillHeader(*answer, header.mutable_header());
   if (!writer->Write(header)) return grpc::Status(grpc::StatusCode::CANCELLED, "the client went away");
@@ -297,10 +323,9 @@ grpc::Status IsosurfaceServiceImpl::Prepare(grpc::ServerContext* context, const 
   if (grpc::Status s = Authenticate(*context); !s.ok()) return s;
   ++prepare_requests_;
   InflightSlot slot(inflight_, options_.max_inflight);
-  if (!slot.ok()) {
+  if (!slot.admitted()) {
     ++rejected_busy_;
-    return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
-                        absl::StrCat("server busy: ", options_.max_inflight, " requests in flight (--max-inflight)"));
+    return Busy(options_.max_inflight);
   }
   IsosurfaceRequest r;
   r.isovalue = request->has_band() ? request->band().lo() : request->isovalue();
@@ -312,14 +337,14 @@ grpc::Status IsosurfaceServiceImpl::Prepare(grpc::ServerContext* context, const 
   const CallMonitor monitor(context);
   absl::StatusOr<PrepareAnswer> answer = engine_.Prepare(request->volume_id(), r, &monitor);
   if (options_.log) {
-    std::fprintf(stderr, "ariso-server: prepare %s band [%g, %g]: %s\n", request->volume_id().c_str(),
+    std::fprintf(stderr, "ariso-server: prepare %s band [%g, %g]: %s\n", LoggedId(request->volume_id()).c_str(),
                  r.band ? r.band->lo : r.isovalue, r.band ? r.band->hi : r.isovalue,
                  answer.ok() ? absl::StrCat("flags ", std::string(CacheUseName(answer->cache.flags)), ", partition ",
                                             std::string(CacheUseName(answer->cache.partition)))
                                    .c_str()
                              : answer.status().ToString().c_str());
   }
-  ReleaseFreedMemory();
+  if (answer.ok() ? answer->cache.partition == CacheUse::kMiss : WorkWasDone(answer.status())) ReleaseFreedMemory();
   if (!answer.ok()) return monitor.Stopped(answer.status());
   ToProto(answer->cache, response->mutable_cache());
   ToProto(answer->counts, response->mutable_adaptive());
@@ -350,7 +375,7 @@ grpc::Status IsosurfaceServiceImpl::GetStats(grpc::ServerContext* context, const
   response->set_extract_requests(extract_requests_);
   response->set_prepare_requests(prepare_requests_);
   response->set_rejected_busy(rejected_busy_);
-  response->set_inflight(static_cast<uint32_t>(std::max(0, inflight_.load())));
+  response->set_inflight(static_cast<uint32_t>(inflight_.load()));
   response->set_max_inflight(static_cast<uint32_t>(options_.max_inflight));
   response->set_rss_bytes(ResidentBytes());
   return grpc::Status::OK;

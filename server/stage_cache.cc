@@ -25,6 +25,12 @@ std::string MiB(size_t bytes) { return absl::StrCat(static_cast<double>(bytes) /
 
 }  // namespace
 
+absl::Status StageCache::TooLarge(CacheKind kind, size_t bytes) const {
+  return absl::ResourceExhaustedError(absl::StrCat("the ", std::string(CacheName(kind)), " of this request takes ",
+                                                   MiB(bytes), " MiB, more than the whole cache budget (", MiB(budget_),
+                                                   " MiB, --cache-mb); retrying will not help"));
+}
+
 absl::StatusOr<std::pair<std::shared_ptr<const void>, bool>> StageCache::GetOrComputeErased(
     CacheKind kind, const std::string& key, const Monitor* monitor,
     absl::FunctionRef<absl::StatusOr<Value>()> compute) {
@@ -43,7 +49,11 @@ absl::StatusOr<std::pair<std::shared_ptr<const void>, bool>> StageCache::GetOrCo
     const std::shared_ptr<Flight> f = flight->second;
     while (!f->done) {
       flight_done_.wait_for(lock, std::chrono::milliseconds(20));
-      if (!f->done && monitor != nullptr && monitor->Cancelled()) return absl::CancelledError("request cancelled");
+      if (f->done || monitor == nullptr) continue;
+      lock.unlock();  // asking the call may take a while: not under the cache's lock
+      const bool cancelled = monitor->Cancelled();
+      lock.lock();
+      if (cancelled && !f->done) return absl::CancelledError("request cancelled");
     }
     if (f->status.ok()) {
       ++counters.hits;
@@ -53,20 +63,26 @@ absl::StatusOr<std::pair<std::shared_ptr<const void>, bool>> StageCache::GetOrCo
     // Its request gave up: try again (we may compute it ourselves).
   }
   ++counters.misses;
+  if (auto it = too_large_.find(full_key); it != too_large_.end()) return TooLarge(kind, it->second);
   auto flight = std::make_shared<Flight>();
   flights_.emplace(full_key, flight);
   lock.unlock();
 
-  absl::StatusOr<Value> value = compute();
-  if (value.ok() && value->bytes > budget_) {
-    value = absl::ResourceExhaustedError(absl::StrCat("the ", std::string(CacheName(kind)), " of this request takes ",
-                                                      MiB(value->bytes), " MiB, more than the whole cache budget (",
-                                                      MiB(budget_), " MiB, --cache-mb)"));
+  absl::StatusOr<Value> value = absl::InternalError("not computed");
+  try {
+    value = compute();
+  } catch (const std::bad_alloc&) {
+    value = absl::ResourceExhaustedError(absl::StrCat("out of memory computing the ", std::string(CacheName(kind))));
+  } catch (const std::exception& e) {
+    value = absl::InternalError(absl::StrCat("computing the ", std::string(CacheName(kind)), ": ", e.what()));
   }
+  const size_t too_large = value.ok() && value->bytes > budget_ ? value->bytes : 0;
+  if (too_large > 0) value = TooLarge(kind, too_large);
 
   lock.lock();
   flights_.erase(full_key);
   flight->done = true;
+  if (too_large > 0 && too_large_.size() < kTooLargeKept) too_large_.emplace(full_key, too_large);
   if (!value.ok()) {
     flight->status = value.status();
     flight_done_.notify_all();

@@ -14,7 +14,10 @@
 // A waiter whose own monitor cancels stops waiting (Cancelled).
 //
 // A value larger than the whole budget is refused with ResourceExhausted
-// (nothing is kept). Thread-safe.
+// (nothing is kept), and its key is remembered so that asking again is
+// refused at once instead of recomputed. A computation that throws
+// (std::bad_alloc: ResourceExhausted, others: Internal) fails like one that
+// returns an error. Thread-safe.
 //
 // Cost: per entry its value's memory_bytes() (counted) plus ~200 bytes of
 // bookkeeping (not counted).
@@ -103,6 +106,8 @@ class StageCache {
       CacheKind kind, const std::string& key, const Monitor* monitor,
       absl::FunctionRef<absl::StatusOr<Value>()> compute);
   void EvictToFit();  // mutex_ held
+  absl::Status TooLarge(CacheKind kind, size_t bytes) const;
+  static constexpr size_t kTooLargeKept = 4096;
 
   const size_t budget_;
   mutable std::mutex mutex_;
@@ -110,6 +115,7 @@ class StageCache {
   std::unordered_map<std::string, Entry> entries_;        // key: kind byte + key
   std::list<std::string> lru_;                            // most recent first
   std::unordered_map<std::string, std::shared_ptr<Flight>> flights_;
+  std::unordered_map<std::string, size_t> too_large_;     // refused keys and their sizes
   std::array<CacheCounters, kCacheKinds> counters_{};
   size_t used_ = 0;
 };

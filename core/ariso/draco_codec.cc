@@ -60,9 +60,13 @@ absl::Status ReadFloat3(const draco::PointCloud& pc, const draco::PointAttribute
 // embryo). The step is the smallest power of two that covers the mesh's
 // extent in 2^bits - 3 steps (room for the rounded-down origin and one step
 // of float slack), so the error per axis, half a step, is below
-// extent / (2^bits - 3). Below 4 bits, and for flat meshes, Draco's own
-// bounding-box quantization (error extent / (2^bits - 1) / 2).
+// extent / (2^bits - 3). Draco's own bounding-box quantization (error
+// extent / (2^bits - 1) / 2) is used instead below 4 bits, above 23 bits
+// (where Draco's float arithmetic no longer resolves single steps), for a
+// mesh of one point, and where float rounding would break the bound.
 void SetAlignedQuantization(const Mesh<3>& mesh, bool world, int bits, draco::Encoder* encoder) {
+  const auto fallback = [&] { encoder->SetAttributeQuantization(draco::GeometryAttribute::POSITION, bits); };
+  if (bits < 4 || bits > 23) return fallback();
   std::array<double, 3> lo, hi, base{};
   lo.fill(std::numeric_limits<double>::infinity());
   hi.fill(-std::numeric_limits<double>::infinity());
@@ -77,30 +81,17 @@ void SetAlignedQuantization(const Mesh<3>& mesh, bool world, int bits, draco::En
   const double steps = std::ldexp(1.0, bits) - 1;
   double extent = 0;
   for (int a = 0; a < 3; ++a) extent = std::max(extent, hi[a] - lo[a]);
-  if (bits < 4 || !(extent > 0) || !std::isfinite(extent)) {
-    encoder->SetAttributeQuantization(draco::GeometryAttribute::POSITION, bits);
-    return;
-  }
+  if (!(extent > 0) || !std::isfinite(extent)) return fallback();
+  const double step = std::exp2(std::ceil(std::log2(extent / (steps - 2))));
+  const auto range = static_cast<float>(step * steps);
+  if (!std::isnormal(range) || !std::isfinite(range)) return fallback();
   std::array<float, 3> origin{};
-  // The lattice point below each axis' minimum; the range from there must
-  // still reach the maximum (it may not after rounding down: double the step).
-  const auto fits = [&](double step) {
-    for (int a = 0; a < 3; ++a) {
-      origin[a] = static_cast<float>(base[a] + std::floor((lo[a] - base[a]) / step) * step);
-      // One step of slack above: Draco rounds in float.
-      if (origin[a] > lo[a] || origin[a] + step * (steps - 1) < hi[a]) return false;
-    }
-    return true;
-  };
-  double step = std::exp2(std::ceil(std::log2(extent / (steps - 2))));
-  for (int tries = 0; !fits(step); ++tries, step *= 2) {
-    if (tries == 8) {  // float rounding at huge coordinates: Draco's own
-      encoder->SetAttributeQuantization(draco::GeometryAttribute::POSITION, bits);
-      return;
-    }
+  for (int a = 0; a < 3; ++a) {
+    // The lattice point at or below the minimum; one step of slack above.
+    origin[a] = static_cast<float>(base[a] + std::floor((lo[a] - base[a]) / step) * step);
+    if (!(origin[a] <= lo[a]) || !(origin[a] + step * (steps - 1) >= hi[a])) return fallback();
   }
-  encoder->SetAttributeExplicitQuantization(draco::GeometryAttribute::POSITION, bits, 3, origin.data(),
-                                            static_cast<float>(step * steps));
+  encoder->SetAttributeExplicitQuantization(draco::GeometryAttribute::POSITION, bits, 3, origin.data(), range);
 }
 
 }  // namespace

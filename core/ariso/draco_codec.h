@@ -5,9 +5,9 @@
 // mesh has normals) plus the triangles. Positions are quantized to
 // `position_bits` on a power-of-two step aligned with the grid (about 5 %
 // smaller than Draco's default), so the error per axis is below
-// extent / (2^bits - 3) for 4 bits or more, extent being the largest side of
+// extent / (2^bits - 3) for 4 to 23 bits, extent being the largest side of
 // the mesh's bounding box (Draco's default quantization, error
-// extent / (2^bits - 1) / 2, below 4 bits); normals use Draco's octahedral quantization
+// extent / (2^bits - 1) / 2, outside that range); normals use Draco's octahedral quantization
 // with `normal_bits`. With world = true positions are world coordinates
 // (origin + spacing * position) and normals are transformed to world
 // (componentwise / spacing, renormalized); otherwise grid index units.

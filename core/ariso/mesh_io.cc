@@ -140,14 +140,6 @@ absl::Status WriteVtkImpl(const Mesh<D>& mesh, const std::string& path, const Me
 
 // ---- Reading -------------------------------------------------------------
 
-absl::Status ReadWholeFile(const std::string& path, std::string& bytes) {
-  ARISO_ASSIGN_OR_RETURN(io_internal::InputFile file, io_internal::InputFile::Open(path));
-  bytes.resize(static_cast<size_t>(file.size()));
-  ARISO_ASSIGN_OR_RETURN(const int64_t got, file.Read(bytes.data(), file.size()));
-  bytes.resize(static_cast<size_t>(got));
-  return absl::OkStatus();
-}
-
 // PLY property type names.
 std::optional<ScalarType> ParsePlyType(std::string_view name) {
   static constexpr std::pair<std::string_view, ScalarType> kNames[] = {
@@ -338,6 +330,14 @@ absl::Status ValidateMesh(const Mesh<D>& mesh) {
 
 template absl::Status ValidateMesh<3>(const Mesh<3>&);
 template absl::Status ValidateMesh<4>(const Mesh<4>&);
+
+absl::StatusOr<std::string> ReadFileBytes(const std::string& path) {
+  ARISO_ASSIGN_OR_RETURN(io_internal::InputFile file, io_internal::InputFile::Open(path));
+  std::string bytes(static_cast<size_t>(file.size()), '\0');
+  ARISO_ASSIGN_OR_RETURN(const int64_t got, file.Read(bytes.data(), file.size()));
+  bytes.resize(static_cast<size_t>(got));
+  return bytes;
+}
 
 absl::Status WriteFileBytes(const std::string& path, std::string_view bytes) {
   BufferedWriter out(path);
@@ -598,14 +598,12 @@ absl::StatusOr<Mesh<3>> ParseObj(std::string_view bytes, const std::string& name
 }
 
 absl::StatusOr<Mesh<3>> ReadPly(const std::string& path) {
-  std::string bytes;
-  ARISO_RETURN_IF_ERROR(ReadWholeFile(path, bytes));
+  ARISO_ASSIGN_OR_RETURN(const std::string bytes, ReadFileBytes(path));
   return ParsePly(bytes, path);
 }
 
 absl::StatusOr<Mesh<3>> ReadObj(const std::string& path) {
-  std::string bytes;
-  ARISO_RETURN_IF_ERROR(ReadWholeFile(path, bytes));
+  ARISO_ASSIGN_OR_RETURN(const std::string bytes, ReadFileBytes(path));
   return ParseObj(bytes, path);
 }
 

@@ -111,6 +111,8 @@ absl::Status WriteMesh(const Mesh<4>& mesh, const std::string& path,
 // Writes `bytes` to `path`, replacing it; errors name the path and the OS
 // error.
 absl::Status WriteFileBytes(const std::string& path, std::string_view bytes);
+// The whole file; errors name the path and the OS error.
+absl::StatusOr<std::string> ReadFileBytes(const std::string& path);
 
 absl::StatusOr<Mesh<3>> ReadPly(const std::string& path);
 absl::StatusOr<Mesh<3>> ReadObj(const std::string& path);

@@ -109,7 +109,7 @@ TEST(Draco, RoundTripKeepsCountsGeometryAndOrientation) {
   const Mesh<3> m = ScaledTorus(12);
   const std::vector<Point<3>> world = WorldPositions(m);
   for (int speed : {0, 5, 10}) {
-    for (int bits : {11, 14, 20}) {
+    for (int bits : {11, 14, 20, 26}) {
       SCOPED_TRACE(::testing::Message() << "speed " << speed << " bits " << bits);
       auto bytes = EncodeDraco(m, {.position_bits = bits, .speed = speed});
       ASSERT_OK(bytes);

@@ -60,7 +60,8 @@ TEST(Catalog, ErrorsNameTheProblem) {
       {"[[volume]]\nid = \"a\"\npath = \"x\"\ndims = [1, 2, 3]\n", "needs both dims and type"},
       {"[[volume]]\nid = \"a\"\npath = \"x\"\ndims = [1, 2]\ntype = \"complex\"\n", "complex"},
       {"[[volume]]\nid = \"a\"\npath = \"x\"\nspacing = [1, 2, 3]\n", "for raw files"},
-      {"[[volume]]\nid = \"a\"\npath = \"x\"\nisovalue = \"high\"\n", "isovalue must be a number"},
+      {"[[volume]]\nid = \"a\"\npath = \"x\"\nisovalue = \"high\"\n", "isovalue must be a finite number"},
+      {"[[volume]]\nid = \"a\"\npath = \"x\"\nisovalue = nan\n", "isovalue must be a finite number"},
       {"[[volume]\nid = 1\n", "cat.toml:1:"},
   };
   for (const auto& [text, needle] : cases) {

@@ -176,6 +176,7 @@ TEST_F(Service, BadRequestsGetTheirStatusAndTheServerKeepsServing) {
   const v1::ExtractRequest head = Request("head", 1150);
   const std::vector<std::tuple<std::string, v1::ExtractRequest, grpc::StatusCode>> cases = {
       {"unknown volume", Request("nope", 1), grpc::StatusCode::NOT_FOUND},
+      {"malformed volume id", Request(std::string(100000, 'x') + "\n", 1), grpc::StatusCode::INVALID_ARGUMENT},
       {"NaN isovalue", Request("head", std::nan("")), grpc::StatusCode::INVALID_ARGUMENT},
       {"infinite isovalue", Request("head", INFINITY), grpc::StatusCode::INVALID_ARGUMENT},
       {"isovalue outside band", with(head, [](auto& r) { r.mutable_band()->set_lo(1200); r.mutable_band()->set_hi(1300); }),

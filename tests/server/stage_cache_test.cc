@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <stdexcept>
 #include <thread>
 #include <vector>
 
@@ -84,6 +85,33 @@ TEST(StageCache, ValueLargerThanBudgetIsRefusedAndNotKept) {
   EXPECT_NE(big.status().message().find("cache budget"), std::string::npos);
   EXPECT_EQ(cache.used_bytes(), 0u);
   EXPECT_EQ(cache.counters()[1].entries, 0u);
+}
+
+TEST(StageCache, AValueLargerThanTheBudgetIsRefusedAtOnceTheNextTime) {
+  StageCache cache(100);
+  std::atomic<int> calls = 0;
+  for (int i = 0; i < 3; ++i) {
+    auto big = cache.GetOrCompute<Blob>(CacheKind::kMesh, "big", nullptr, Make(500, 1, &calls));
+    EXPECT_TRUE(absl::IsResourceExhausted(big.status()));
+  }
+  EXPECT_EQ(calls, 1);
+}
+
+TEST(StageCache, AThrowingComputationFailsAndDoesNotWedgeItsKey) {
+  StageCache cache(100);
+  auto thrown = cache.GetOrCompute<Blob>(CacheKind::kFlags, "k", nullptr, []() -> absl::StatusOr<Blob> {
+    throw std::bad_alloc();
+  });
+  EXPECT_TRUE(absl::IsResourceExhausted(thrown.status())) << thrown.status();
+  auto other = cache.GetOrCompute<Blob>(CacheKind::kFlags, "k", nullptr, []() -> absl::StatusOr<Blob> {
+    throw std::runtime_error("boom");
+  });
+  EXPECT_TRUE(absl::IsInternal(other.status())) << other.status();
+  EXPECT_NE(other.status().message().find("boom"), std::string::npos);
+  auto after = cache.GetOrCompute<Blob>(CacheKind::kFlags, "k", nullptr, Make(8, 4));
+  ASSERT_OK(after);
+  EXPECT_FALSE(after->hit);
+  EXPECT_EQ(after->value->tag, 4);
 }
 
 TEST(StageCache, FailuresAreNotKept) {
