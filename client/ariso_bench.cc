@@ -217,7 +217,7 @@ int Main(int argc, char** argv) {
   load->add_option("--band", band_text, "Band LO:HI")->required();
   load->add_option("--concurrency", concurrency, "Concurrent clients")->capture_default_str()->check(CLI::Range(1, 1024));
   load->add_option("--requests", requests, "Requests in all")->capture_default_str()->check(CLI::Range(1, 10000000));
-  CLI11_PARSE(app, argc, argv);
+  if (const std::optional<int> code = cli::ParseArguments(app, argc, argv, "ariso-bench")) return *code;
   auto band = cli::ParseBand(band_text);
   if (!band.ok()) {
     std::fprintf(stderr, "ariso-bench: %s\n", std::string(band.status().message()).c_str());

@@ -286,7 +286,7 @@ int Main(int argc, char** argv) {
   prepare->add_option("--min-component", prepare_min_component, "As for extract");
 
   CLI::App* stats = app.add_subcommand("stats", "The server's cache and request counters as JSON");
-  CLI11_PARSE(app, argc, argv);
+  if (const std::optional<int> code = cli::ParseArguments(app, argc, argv, "ariso-client")) return *code;
 
   auto client = Client::Connect(connection);
   if (!client.ok()) return Usage(std::string(client.status().message()));

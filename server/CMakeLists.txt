@@ -7,4 +7,4 @@ target_link_libraries(ariso_service
   PRIVATE tomlplusplus::tomlplusplus ariso_warnings)
 
 add_executable(ariso-server main.cc)
-target_link_libraries(ariso-server PRIVATE ariso_service gRPC::grpc++_reflection CLI11::CLI11 ariso_warnings)
+target_link_libraries(ariso-server PRIVATE ariso_service ariso_cli_common gRPC::grpc++_reflection ariso_warnings)

@@ -63,7 +63,6 @@ template <int D>
 struct Stages {
   std::shared_ptr<const BandFlags<D>> flags;
   std::shared_ptr<const AdaptiveMesh<D>> partition;
-  std::string key;  // the partition's
 };
 
 template <int D>
@@ -76,16 +75,11 @@ absl::StatusOr<Stages<D>> FindStages(StageCache& cache, const std::string& volum
     return PrepareBand(grid, band, request.min_component, seconds, monitor);
   }));
   report->flags = flags.hit ? CacheUse::kHit : CacheUse::kMiss;
-  Stages<D> stages;
-  stages.flags = flags.value;
-  stages.key = PartitionKey(flags_key, options);
-  ARISO_ASSIGN_OR_RETURN(auto partition,
-                         cache.GetOrCompute<AdaptiveMesh<D>>(CacheKind::kPartition, stages.key, monitor, [&] {
-                           return PreparePartition(*stages.flags, options, seconds, monitor);
-                         }));
+  ARISO_ASSIGN_OR_RETURN(auto partition, cache.GetOrCompute<AdaptiveMesh<D>>(
+                                             CacheKind::kPartition, PartitionKey(flags_key, options), monitor,
+                                             [&] { return PreparePartition(*flags.value, options, seconds, monitor); }));
   report->partition = partition.hit ? CacheUse::kHit : CacheUse::kMiss;
-  stages.partition = partition.value;
-  return stages;
+  return Stages<D>{flags.value, partition.value};
 }
 
 template <int D>

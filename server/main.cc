@@ -14,6 +14,7 @@
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
 #include "ariso/mesh_io.h"
+#include "cli_common.h"
 #include "catalog.h"
 #include "engine.h"
 #include "service.h"
@@ -70,7 +71,7 @@ int main(int argc, char** argv) {
                  "File holding a bearer token; requests then need 'authorization: Bearer TOKEN' "
                  "(health and reflection stay open)");
   app.add_flag("--quiet", quiet, "No line per request on stderr");
-  CLI11_PARSE(app, argc, argv);
+  if (const std::optional<int> code = ariso::cli::ParseArguments(app, argc, argv, "ariso-server")) return *code;
 
   // SIGINT / SIGTERM go to one thread (blocked here, before any other thread
   // starts, so that all inherit the mask): while loading it exits at once,

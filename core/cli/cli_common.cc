@@ -15,6 +15,20 @@
 
 namespace ariso::cli {
 
+std::optional<int> ParseArguments(CLI::App& app, int argc, char** argv, const char* program) {
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "%s: %s (see --help)\n", program, e.what());
+    return 2;
+  }
+  return std::nullopt;
+}
+
 void AddRawOptions(CLI::App* app, RawArgs* raw) {
   app->add_option("--raw-dims", raw->dims, "Headerless raw input: vertex counts, e.g. 64,64,93 (x fastest; 4 values for 4D)")
       ->delimiter(',')

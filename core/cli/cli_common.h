@@ -5,6 +5,7 @@
 
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -83,6 +84,11 @@ class ThreadLimit {
  private:
   std::unique_ptr<tbb::global_control> control_;
 };
+
+// Parses the command line of `program`. Returns nothing when it parsed;
+// otherwise the exit code: 0 after printing --help, 2 after printing
+// "<program>: <reason> (see --help)" on stderr for a bad argument.
+std::optional<int> ParseArguments(CLI::App& app, int argc, char** argv, const char* program);
 
 // Prints "ariso: <message>" on one line to stderr; returns the exit code 1.
 int Fail(const absl::Status& status);

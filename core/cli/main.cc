@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <cstdio>
 #include <map>
+#include <optional>
 #include <string>
 
+#include "cli_common.h"
 #include "commands.h"
 
 int main(int argc, char** argv) {
@@ -32,16 +34,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "ariso: unknown command '%s' (commands: %s; see --help)\n", argv[1], names.c_str());
     return 2;
   }
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::fprintf(stderr, "ariso: %s (see --help)\n", e.what());
-    return 2;
-  }
+  if (const std::optional<int> code = ariso::cli::ParseArguments(app, argc, argv, "ariso")) return *code;
   for (auto& [sub, run] : commands) {
     if (sub->parsed()) return run();
   }

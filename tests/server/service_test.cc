@@ -229,6 +229,12 @@ TEST_F(Service, BadRequestsGetTheirStatusAndTheServerKeepsServing) {
   EXPECT_EQ(r.err, "ariso-client: NOT_FOUND: no volume 'nope' on this server\n");
   const auto p = Client(*server_, "prepare head --band 1200:1100");
   EXPECT_EQ(p.exit_code, 2);  // refused before sending
+  for (const char* bad : {"extract head --max-box -3", "extract", "frobnicate", "extract head --draco-bits 40"}) {
+    const auto b = Client(*server_, bad);
+    EXPECT_EQ(b.exit_code, 2) << bad;
+    EXPECT_EQ(b.err.rfind("ariso-client: ", 0), 0u) << b.err;
+    EXPECT_EQ(std::count(b.err.begin(), b.err.end(), '\n'), 1) << b.err;
+  }
   grpc::ClientContext context;
   v1::PrepareRequest prepare;
   prepare.set_volume_id("head");
