@@ -8,6 +8,8 @@
 //
 // Exit codes: 0 ok; 1 with "ariso-client: STATUS_NAME: message" on stderr
 // when the server (or the connection) fails; 2 for bad arguments.
+#include <unistd.h>
+
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -206,7 +208,11 @@ int RunExtract(const Client& client, const ExtractArgs& a) {
   r.set_draco_speed(a.draco_speed);
   r.set_analyze(!a.stats.empty());
 
-  const client::Received received = client.Extract(r);
+  // Progress of long computations on stderr, when it is a terminal.
+  const cli::TerminalProgress progress;
+  r.set_progress(isatty(STDERR_FILENO) == 1);
+  const client::Received received =
+      client.Extract(r, [&](const v1::Progress& p) { progress.Progress(p.stage(), p.fraction()); });
   if (!received.status.ok()) return Fail(received.status);
   const v1::ExtractHeader* header = &received.header;
   const std::string& bytes = received.bytes;

@@ -38,14 +38,17 @@ std::unique_ptr<grpc::ClientContext> Client::Context(const std::string& volume_i
   return context;
 }
 
-Received Client::Extract(const ariso::v1::ExtractRequest& request) const {
+Received Client::Extract(const ariso::v1::ExtractRequest& request,
+                         const std::function<void(const ariso::v1::Progress&)>& on_progress) const {
   Received r;
   auto context = Context(request.volume_id());
   auto reader = stub_->Extract(context.get(), request);
   ariso::v1::ExtractResponse message;
   bool has_header = false;
   while (reader->Read(&message)) {
-    if (message.has_header()) {
+    if (message.has_progress()) {
+      if (on_progress) on_progress(message.progress());
+    } else if (message.has_header()) {
       r.header = std::move(*message.mutable_header());
       r.bytes.reserve(std::min<uint64_t>(r.header.bytes(), uint64_t{1} << 28));  // not trusting it further
       has_header = true;

@@ -8,6 +8,7 @@
 //   if (!r.status.ok()) ...;  // r.header, r.bytes (header.bytes() of them)
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -45,7 +46,10 @@ class Client {
   std::unique_ptr<grpc::ClientContext> Context(const std::string& volume_id = "") const;
   ariso::v1::IsosurfaceService::Stub& stub() const { return *stub_; }
 
-  Received Extract(const ariso::v1::ExtractRequest& request) const;
+  // `on_progress` sees the progress messages (when the request asks for
+  // them), as they come.
+  Received Extract(const ariso::v1::ExtractRequest& request,
+                   const std::function<void(const ariso::v1::Progress&)>& on_progress = {}) const;
 
  private:
   std::shared_ptr<ariso::v1::IsosurfaceService::Stub> stub_;

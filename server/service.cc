@@ -3,7 +3,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <algorithm>
 #include <atomic>
+#include <mutex>
 
 #include <malloc.h>
 #include <unistd.h>
@@ -24,7 +26,9 @@ grpc::Status ToGrpc(const absl::Status& s) {
 // cannot be followed by one that did not.
 class CallMonitor : public Monitor {
  public:
-  explicit CallMonitor(grpc::ServerContext* context) : context_(context) {
+  // With a writer, progress goes to the client as `progress` messages.
+  explicit CallMonitor(grpc::ServerContext* context, grpc::ServerWriter<v1::ExtractResponse>* writer = nullptr)
+      : context_(context), writer_(writer) {
     // On the steady clock: the system clock may step.
     const auto left = context->deadline() - std::chrono::system_clock::now();
     deadline_ = left > std::chrono::hours(24 * 365) ? std::chrono::steady_clock::time_point::max()
@@ -37,6 +41,20 @@ class CallMonitor : public Monitor {
       return true;
     }
     return false;
+  }
+  // Called from the pipeline's threads: one message when a stage starts,
+  // then at most one per 100 ms.
+  void Progress(std::string_view stage, double fraction) const override {
+    if (writer_ == nullptr) return;
+    std::lock_guard lock(progress_mutex_);
+    const auto now = std::chrono::steady_clock::now();
+    if (stage == last_stage_ && now - last_sent_ < std::chrono::milliseconds(100)) return;
+    last_stage_ = std::string(stage);
+    last_sent_ = now;
+    v1::ExtractResponse message;
+    message.mutable_progress()->set_stage(last_stage_);
+    message.mutable_progress()->set_fraction(std::clamp(fraction, 0.0, 1.0));
+    writer_->Write(message);  // a client that went away shows up as cancellation
   }
   // The status to answer once the pipeline stopped for us.
   grpc::Status Stopped(const absl::Status& s) const {
@@ -51,6 +69,10 @@ class CallMonitor : public Monitor {
   grpc::ServerContext* context_;  // IsCancelled is thread-safe
   std::chrono::steady_clock::time_point deadline_;
   mutable std::atomic<bool> cancelled_{false};
+  grpc::ServerWriter<v1::ExtractResponse>* writer_;
+  mutable std::mutex progress_mutex_;  // one Write at a time
+  mutable std::string last_stage_;
+  mutable std::chrono::steady_clock::time_point last_sent_;
 };
 
 // Extract and Prepare hold one of these while they run; a call beyond the
@@ -289,7 +311,8 @@ grpc::Status IsosurfaceServiceImpl::Extract(grpc::ServerContext* context, const 
   }
   absl::StatusOr<ExtractQuery> query = QueryOf(*request);
   if (!query.ok()) return ToGrpc(query.status());
-  const CallMonitor monitor(context);
+  // Progress messages end before the header: the pipeline has returned.
+  const CallMonitor monitor(context, request->progress() ? writer : nullptr);
   absl::StatusOr<ExtractAnswer> answer = engine_.Extract(*query, &monitor);
   if (options_.log) {
     std::string what;

@@ -65,6 +65,7 @@ template <int D>
 absl::StatusOr<ConformedMesh<D>> Conform(const Partition<D>& partition, const BandFlags<D>& flags,
                                          const Monitor* monitor) {
   ConformedMesh<D> out;
+  if (monitor != nullptr) monitor->Progress("conform", 0.0);  // rounds: no known total
   const SignLabels<D>& lo = flags.lo;
   const SignLabels<D>& hi = flags.labels_hi();
   BoxSet<D> set(partition);

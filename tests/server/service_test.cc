@@ -4,7 +4,7 @@
 
 #include <atomic>
 #include <future>
-#include <regex>
+#include <set>
 #include <thread>
 
 #include <grpcpp/generic/generic_stub.h>
@@ -150,6 +150,37 @@ TEST_F(Service, FourDVolumesGiveClosedTetrahedralMeshes) {
   EXPECT_EQ(JsonQuery(dir + "/r.json", "d['tetrahedra'], d['vertices']"), JsonQuery(dir + "/l.json", "d['tetrahedra'], d['vertices']"));
   EXPECT_EQ(JsonQuery(dir + "/r.json", "d['topology']['boundary_faces'], d['topology']['nonmanifold_faces']"), "0 0");
   EXPECT_EQ(testing::ReadFile(dir + "/m.vtk").rfind("# vtk DataFile Version", 0), 0u);
+}
+
+TEST_F(Service, ProgressComesBeforeTheHeaderWhenAsked) {
+  auto connection = client::Client::Connect([&] {
+    client::Connection c;
+    c.server = server_->address();
+    return c;
+  }());
+  ASSERT_OK(connection);
+  v1::ExtractRequest r = Request("embryo", 59.5);  // used by no other test: computed
+  r.mutable_band()->set_lo(58);
+  r.mutable_band()->set_hi(61);
+  r.set_progress(true);
+  std::vector<v1::Progress> seen;
+  const client::Received got = connection->Extract(r, [&](const v1::Progress& p) { seen.push_back(p); });
+  ASSERT_TRUE(got.status.ok()) << got.status.error_message();
+  EXPECT_GT(got.header.triangles(), 0);
+  std::set<std::string> stages;
+  for (const v1::Progress& p : seen) {
+    stages.insert(p.stage());
+    EXPECT_GE(p.fraction(), 0.0);
+    EXPECT_LE(p.fraction(), 1.0);
+  }
+  for (const char* stage : {"partition", "conform", "extract"}) EXPECT_TRUE(stages.contains(stage)) << stage;
+  // Without asking, and from the mesh cache, none.
+  seen.clear();
+  r.set_progress(false);
+  EXPECT_TRUE(connection->Extract(r, [&](const v1::Progress& p) { seen.push_back(p); }).status.ok());
+  r.set_progress(true);
+  EXPECT_TRUE(connection->Extract(r, [&](const v1::Progress& p) { seen.push_back(p); }).status.ok());
+  EXPECT_TRUE(seen.empty());
 }
 
 TEST_F(Service, LargeMeshesStreamInChunksOfAtMostOneMiB) {
