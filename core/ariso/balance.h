@@ -32,8 +32,12 @@ namespace ariso {
 // and the index names an alive box for each cube.
 template <int D>
 struct BoxSet {
-  explicit BoxSet(const Partition<D>& partition) : index(partition.dims) {
-    for (const Box<D>& box : partition.boxes) Add(box);
+  // Stops early (an incomplete set) when `monitor` cancels.
+  explicit BoxSet(const Partition<D>& partition, const Monitor* monitor = nullptr) : index(partition.dims, monitor) {
+    for (size_t i = 0; i < partition.boxes.size(); ++i) {
+      if ((i & 4095) == 0 && IsCancelled(monitor)) break;
+      Add(partition.boxes[i]);
+    }
   }
   int32_t Add(const Box<D>& box) {
     const auto id = static_cast<int32_t>(boxes.size());

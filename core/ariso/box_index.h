@@ -15,20 +15,32 @@
 #include <vector>
 
 #include "ariso/box.h"
+#include "ariso/monitor.h"
 
 namespace ariso {
 
 template <int D>
 class BoxIndex {
  public:
-  explicit BoxIndex(const std::array<int64_t, D>& dims) : dims_(dims) {
+  // Filling the index takes long on large grids (0.3 s for 67 M cubes): with
+  // a monitor it is filled in slices and stops early, incomplete, when the
+  // monitor cancels (the caller checks the monitor).
+  explicit BoxIndex(const std::array<int64_t, D>& dims, const Monitor* monitor = nullptr) : dims_(dims) {
     int64_t n = 1;
     for (int a = 0; a < D; ++a) {
       cubes_[a] = std::max<int64_t>(dims[a] - 1, 0);
       stride_[a] = n;
       n *= cubes_[a];
     }
-    owner_.assign(static_cast<size_t>(n), -1);
+    if (monitor == nullptr) {
+      owner_.assign(static_cast<size_t>(n), -1);
+      return;
+    }
+    owner_.reserve(static_cast<size_t>(n));
+    constexpr size_t kSlice = size_t{1} << 22;
+    while (owner_.size() < static_cast<size_t>(n) && !monitor->Cancelled()) {
+      owner_.resize(std::min(static_cast<size_t>(n), owner_.size() + kSlice), -1);
+    }
   }
 
   const std::array<int64_t, D>& dims() const { return dims_; }

@@ -31,12 +31,15 @@ constexpr int kResplit = 1;
 
 // The alive boxes within kResplit + 1 rings of `changed`; ring[id] is each
 // one's ring (-1 for the other boxes of `set`).
+// Cancelled returns a partial list.
 template <int D>
-std::vector<int32_t> Surroundings(const BoxSet<D>& set, const std::vector<int32_t>& changed, std::vector<int>& ring) {
+std::vector<int32_t> Surroundings(const BoxSet<D>& set, const std::vector<int32_t>& changed, std::vector<int>& ring,
+                                  const Monitor* monitor) {
   ring.assign(set.boxes.size(), -1);
   std::vector<int32_t> ids = changed, neighbours;
   for (int32_t id : changed) ring[static_cast<size_t>(id)] = 0;
   for (size_t k = 0; k < ids.size(); ++k) {
+    if ((k & 1023) == 0 && IsCancelled(monitor)) break;
     const int32_t id = ids[k];
     if (ring[static_cast<size_t>(id)] > kResplit) continue;
     set.index.Neighbours(set.boxes[static_cast<size_t>(id)], id, neighbours);
@@ -68,9 +71,10 @@ absl::StatusOr<ConformedMesh<D>> Conform(const Partition<D>& partition, const Ba
   if (monitor != nullptr) monitor->Progress("conform", 0.0);  // rounds: no known total
   const SignLabels<D>& lo = flags.lo;
   const SignLabels<D>& hi = flags.labels_hi();
-  BoxSet<D> set(partition);
+  BoxSet<D> set(partition, monitor);
+  if (IsCancelled(monitor)) return absl::CancelledError("conforming cancelled");
   ARISO_RETURN_IF_ERROR(Rebalance(set, monitor));
-  BoxIndex<D> scratch(partition.dims);
+  BoxIndex<D> scratch(partition.dims, monitor);
   Contraction<D> contraction;
   // A full round splits and contracts the whole partition. After a
   // refinement, rounds look only around the boxes that changed, until one
@@ -80,10 +84,15 @@ absl::StatusOr<ConformedMesh<D>> Conform(const Partition<D>& partition, const Ba
   std::vector<int> ring;
   while (true) {
     ++out.rounds;
-    if (monitor != nullptr && monitor->Cancelled()) return absl::CancelledError("conforming cancelled");
-    const std::vector<int32_t> ids = full ? set.AliveIds() : Surroundings(set, changed, ring);
-    const SplitPartition<D> split = PreprocessSplit(set.boxes, set.index, ids);
-    contraction = ContractHangingVertices(split.pieces, &scratch, &split.created);
+    // The steps stop early when cancelled; then their results are not used.
+    const auto cancelled = [&] { return IsCancelled(monitor); };
+    if (cancelled()) return absl::CancelledError("conforming cancelled");
+    const std::vector<int32_t> ids = full ? set.AliveIds() : Surroundings(set, changed, ring, monitor);
+    if (cancelled()) return absl::CancelledError("conforming cancelled");
+    const SplitPartition<D> split = PreprocessSplit(set.boxes, set.index, ids, monitor);
+    if (cancelled()) return absl::CancelledError("conforming cancelled");
+    contraction = ContractHangingVertices(split.pieces, &scratch, &split.created, monitor);
+    if (cancelled()) return absl::CancelledError("conforming cancelled");
     // Boxes to halve, with the axes to halve them along.
     std::map<int32_t, unsigned> halve;
     for (const Move<D>& m : contraction.moves) {

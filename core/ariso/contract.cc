@@ -1,9 +1,11 @@
 #include "ariso/contract.h"
 
 #include <algorithm>
+#include <atomic>
 #include <bit>
 #include <memory>
 
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_sort.h>
 
@@ -15,12 +17,16 @@ namespace {
 template <int D>
 class Contractor {
  public:
-  Contractor(const Partition<D>& pieces, BoxIndex<D>* scratch)
+  Contractor(const Partition<D>& pieces, BoxIndex<D>* scratch, const Monitor* monitor)
       : pieces_(pieces),
         own_(scratch != nullptr ? nullptr : std::make_unique<BoxIndex<D>>(pieces.dims)),
         index_(scratch != nullptr ? *scratch : *own_),
-        scratch_(scratch) {
-    for (size_t i = 0; i < pieces.boxes.size(); ++i) index_.Assign(pieces.boxes[i], static_cast<int32_t>(i));
+        scratch_(scratch),
+        monitor_(monitor) {
+    for (size_t i = 0; i < pieces.boxes.size(); ++i) {
+      if ((i & 4095) == 0 && IsCancelled(monitor_)) break;
+      index_.Assign(pieces.boxes[i], static_cast<int32_t>(i));
+    }
   }
   ~Contractor() {
     if (scratch_ == nullptr) return;
@@ -64,8 +70,10 @@ class Contractor {
 
   // Resolves each candidate vertex's chain of moves once; box corners are
   // then mapped through the moves found (a bit per grid vertex marks them).
+  // Cancelled: an empty result.
   Contraction<D> Run(const std::vector<int64_t>* candidates) const {
     constexpr int kCorners = 1 << D;
+    if (IsCancelled(monitor_)) return {};
     const auto& boxes = pieces_.boxes;
     std::vector<int64_t> all;
     if (candidates == nullptr) {
@@ -80,16 +88,25 @@ class Contractor {
     const std::vector<int64_t>& vertices = *candidates;
     std::vector<int64_t> target(vertices.size());
     std::vector<int32_t> host(vertices.size());
-    tbb::parallel_for(size_t{0}, vertices.size(), [&](size_t k) {
-      Coord<D> at = VertexCoord<D>(pieces_.dims, vertices[k]), next{};
-      int32_t first = -1;
-      for (int32_t h = Step(at, next); h >= 0; h = Step(at, next)) {
-        if (first < 0) first = h;
-        at = next;
+    std::atomic<bool> stop = false;
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, vertices.size(), 4096), [&](const tbb::blocked_range<size_t>& r) {
+      if (stop.load(std::memory_order_relaxed)) return;
+      if (IsCancelled(monitor_)) {
+        stop = true;
+        return;
       }
-      target[k] = VertexId<D>(pieces_.dims, at);
-      host[k] = first;
+      for (size_t k = r.begin(); k < r.end(); ++k) {
+        Coord<D> at = VertexCoord<D>(pieces_.dims, vertices[k]), next{};
+        int32_t first = -1;
+        for (int32_t h = Step(at, next); h >= 0; h = Step(at, next)) {
+          if (first < 0) first = h;
+          at = next;
+        }
+        target[k] = VertexId<D>(pieces_.dims, at);
+        host[k] = first;
+      }
     });
+    if (stop) return {};
     Contraction<D> out;
     std::vector<int64_t> from, to;
     int64_t n = 1;
@@ -121,17 +138,20 @@ class Contractor {
   std::unique_ptr<BoxIndex<D>> own_;
   BoxIndex<D>& index_;
   BoxIndex<D>* scratch_;
+  const Monitor* monitor_;
 };
 
 }  // namespace
 
 template <int D>
 Contraction<D> ContractHangingVertices(const Partition<D>& pieces, BoxIndex<D>* scratch,
-                                       const std::vector<int64_t>* candidates) {
-  return Contractor<D>(pieces, scratch).Run(candidates);
+                                       const std::vector<int64_t>* candidates, const Monitor* monitor) {
+  return Contractor<D>(pieces, scratch, monitor).Run(candidates);
 }
 
-template Contraction<3> ContractHangingVertices<3>(const Partition<3>&, BoxIndex<3>*, const std::vector<int64_t>*);
-template Contraction<4> ContractHangingVertices<4>(const Partition<4>&, BoxIndex<4>*, const std::vector<int64_t>*);
+template Contraction<3> ContractHangingVertices<3>(const Partition<3>&, BoxIndex<3>*, const std::vector<int64_t>*,
+                                                   const Monitor*);
+template Contraction<4> ContractHangingVertices<4>(const Partition<4>&, BoxIndex<4>*, const std::vector<int64_t>*,
+                                                   const Monitor*);
 
 }  // namespace ariso

@@ -24,6 +24,7 @@
 #include "ariso/box.h"
 #include "ariso/box_index.h"
 #include "ariso/elements.h"
+#include "ariso/monitor.h"
 
 namespace ariso {
 
@@ -45,9 +46,11 @@ struct Contraction {
 // per box, not per grid cube) and left with no owners again. `candidates`,
 // when given, lists (sorted linear vertex ids, x fastest) the only vertices
 // that may hang, e.g. SplitPartition::created; by default every box corner
-// is checked.
+// is checked. When `monitor` cancels, the result is incomplete (the caller
+// checks the monitor).
 template <int D>
 Contraction<D> ContractHangingVertices(const Partition<D>& pieces, BoxIndex<D>* scratch = nullptr,
-                                       const std::vector<int64_t>* candidates = nullptr);
+                                       const std::vector<int64_t>* candidates = nullptr,
+                                       const Monitor* monitor = nullptr);
 
 }  // namespace ariso

@@ -3,7 +3,9 @@
 // Long steps (reading, extraction, ...) take an optional `const Monitor*`.
 // They call Progress() now and then (from any thread; implementations must be
 // thread-safe) and poll Cancelled() between stages and inside long loops; when
-// it returns true they stop and return absl::CancelledError.
+// it returns true they stop and return absl::CancelledError. Once it has
+// returned true it must keep doing so: steps that return plain values stop
+// early with an incomplete result, and their callers look again.
 //
 //   TerminalProgress progress;            // prints to stderr if it is a tty
 //   auto mesh = ExtractFull(grid, iso, options, &progress);
@@ -24,6 +26,9 @@ class Monitor {
   virtual void Progress(std::string_view /*stage*/, double /*fraction*/) const {}
   virtual bool Cancelled() const { return false; }
 };
+
+// True when `monitor` is set and asks to stop.
+inline bool IsCancelled(const Monitor* monitor) { return monitor != nullptr && monitor->Cancelled(); }
 
 // Counts work done by parallel tasks and forwards it to a Monitor about a
 // hundred times per stage. Thread-safe; a null monitor makes it a no-op.

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <type_traits>
 
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_sort.h>
 
@@ -59,12 +60,15 @@ void AppendCreated(const Box<D>& box, unsigned axes, const std::type_identity_t<
 
 template <int D>
 SplitPartition<D> PreprocessSplit(const std::vector<Box<D>>& boxes, const BoxIndex<D>& index,
-                                  const std::vector<int32_t>& which) {
+                                  const std::vector<int32_t>& which, const Monitor* monitor) {
   SplitPartition<D> out;
   out.pieces.dims = index.dims();
   std::vector<unsigned> axes(which.size());
-  tbb::parallel_for(size_t{0}, which.size(),
-                    [&](size_t k) { axes[k] = AxesToSplit(index, boxes, boxes[static_cast<size_t>(which[k])]); });
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, which.size(), 4096), [&](const tbb::blocked_range<size_t>& r) {
+    if (IsCancelled(monitor)) return;
+    for (size_t k = r.begin(); k < r.end(); ++k) axes[k] = AxesToSplit(index, boxes, boxes[static_cast<size_t>(which[k])]);
+  });
+  if (IsCancelled(monitor)) return out;
   for (size_t k = 0; k < which.size(); ++k) {
     const Box<D>& box = boxes[static_cast<size_t>(which[k])];
     AppendPieces(box, axes[k], out.pieces.boxes);
@@ -89,7 +93,9 @@ SplitPartition<D> PreprocessSplit(const Partition<D>& balanced) {
 
 template SplitPartition<3> PreprocessSplit<3>(const Partition<3>&);
 template SplitPartition<4> PreprocessSplit<4>(const Partition<4>&);
-template SplitPartition<3> PreprocessSplit<3>(const std::vector<Box<3>>&, const BoxIndex<3>&, const std::vector<int32_t>&);
-template SplitPartition<4> PreprocessSplit<4>(const std::vector<Box<4>>&, const BoxIndex<4>&, const std::vector<int32_t>&);
+template SplitPartition<3> PreprocessSplit<3>(const std::vector<Box<3>>&, const BoxIndex<3>&, const std::vector<int32_t>&,
+                                              const Monitor*);
+template SplitPartition<4> PreprocessSplit<4>(const std::vector<Box<4>>&, const BoxIndex<4>&, const std::vector<int32_t>&,
+                                              const Monitor*);
 
 }  // namespace ariso

@@ -18,6 +18,7 @@
 
 #include "ariso/box.h"
 #include "ariso/box_index.h"
+#include "ariso/monitor.h"
 
 namespace ariso {
 
@@ -37,9 +38,10 @@ SplitPartition<D> PreprocessSplit(const Partition<D>& balanced);
 
 // The same for the boxes `which` of `boxes` only, with `index` naming the
 // box (in `boxes`) that owns each cube; `parent` then holds ids in `boxes`.
-// No extra memory beyond the output.
+// No extra memory beyond the output. When `monitor` cancels, the result is
+// incomplete (the caller checks the monitor).
 template <int D>
 SplitPartition<D> PreprocessSplit(const std::vector<Box<D>>& boxes, const BoxIndex<D>& index,
-                                  const std::vector<int32_t>& which);
+                                  const std::vector<int32_t>& which, const Monitor* monitor = nullptr);
 
 }  // namespace ariso
