@@ -5,7 +5,8 @@
 #   - the full-resolution mesh (about 1M triangles on embryo) from the mesh cache,
 #   - Draco bytes per triangle at 11 and 14 bits,
 #   - server RSS against volumes + cache,
-#   - a load run: 8 clients, random isovalues in a prepared band.
+#   - a load run: 8 clients, random isovalues in a prepared band,
+#   - how soon a cancelled cold query frees its worker, at deadlines 0.3-9 s.
 #
 #   bench/service.sh            # after ./dev build (or: ./dev bench service)
 # Environment: ARISO_SHARED_DIR (default ../shared), REPS (default 3),
@@ -47,3 +48,5 @@ echo
 $bench caches embryo --iso 60 --iso2 62 --band 55:65 --reps "$reps"
 $bench caches ml512 --iso 0.5 --iso2 0.52 --band 0.45:0.55 --reps "$reps"
 $bench load embryo --band 55:65 --concurrency 8 --requests 200
+$bench cancel embryo --iso 60 --band 55:65
+$bench cancel ml512 --iso 0.5 --band 0.45:0.55

@@ -11,6 +11,10 @@
 //   ariso-bench load ID --band LO:HI [--concurrency C] [--requests N]
 //       C clients ask N random isovalues inside a prepared band; throughput and
 //       latency percentiles.
+//   ariso-bench cancel ID --iso V --band LO:HI
+//       cold queries (a new band each) with deadlines from 0.3 to 9 s: how long
+//       after the deadline the server's worker is free again (GetStats
+//       `inflight` back to 0).
 //
 // Latencies are wall-clock on the client (the call until the last chunk is
 // received), medians over the repetitions.
@@ -194,6 +198,41 @@ int Load(const Client& client, const std::string& id, const Band& band, int conc
   return errors.empty() ? 0 : 1;
 }
 
+int Cancel(const Client& client, const std::string& id, double iso, const Band& band) {
+  std::printf("## %s: worker freed after a deadline, cold queries (iso %g, band [%g, %g])\n\n", id.c_str(), iso,
+              band.lo, band.hi);
+  std::printf("| deadline s | answer | freed ms after it |\n|---|---|---|\n");
+  std::vector<double> freed;
+  for (const double deadline : {0.3, 0.8, 1.5, 2.5, 4.0, 6.0, 9.0}) {
+    v1::ExtractRequest r;
+    r.set_volume_id(id);
+    r.set_isovalue(iso);
+    r.mutable_band()->set_lo(band.lo - (band.hi - band.lo) * 1e-6 * deadline);  // new to the server
+    r.mutable_band()->set_hi(band.hi);
+    auto context = client.Context(id);
+    context->set_deadline(std::chrono::system_clock::now() +
+                          std::chrono::microseconds(static_cast<int64_t>(deadline * 1e6)));
+    v1::ExtractResponse message;
+    auto reader = client.stub().Extract(context.get(), r);
+    while (reader->Read(&message)) {
+    }
+    const grpc::Status status = reader->Finish();
+    const auto at = std::chrono::steady_clock::now();
+    double ms = 0;
+    while (Stats(client).inflight() != 0 && ms < 60000) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - at).count();
+    }
+    std::printf("| %.1f | %s | %.0f |\n", deadline,
+                status.ok() ? "done" : absl::StatusCodeToString(static_cast<absl::StatusCode>(status.error_code())).c_str(),
+                ms);
+    if (!status.ok()) freed.push_back(ms);
+  }
+  std::printf("\nworst %.0f ms after the deadline (target 100 ms)\n\n",
+              freed.empty() ? 0.0 : *std::max_element(freed.begin(), freed.end()));
+  return 0;
+}
+
 int Main(int argc, char** argv) {
   CLI::App app{"ariso-bench: latency, cache effect, Draco size and load of an ariso-server.\n"
                "Example: ariso-bench caches embryo --iso 60 --iso2 62 --band 55:65"};
@@ -212,6 +251,10 @@ int Main(int argc, char** argv) {
   caches->add_option("--band", band_text, "Band LO:HI")->required();
   caches->add_option("--reps", reps, "Repetitions (each with a band new to the server)")->capture_default_str()
       ->check(CLI::Range(1, 100));
+  CLI::App* cancel = app.add_subcommand("cancel", "How soon a cancelled cold query frees its worker");
+  cancel->add_option("id", id, "Volume id")->required();
+  cancel->add_option("--iso", iso, "Isovalue")->required();
+  cancel->add_option("--band", band_text, "Band LO:HI")->required();
   CLI::App* load = app.add_subcommand("load", "Many clients asking random isovalues inside a prepared band");
   load->add_option("id", id, "Volume id")->required();
   load->add_option("--band", band_text, "Band LO:HI")->required();
@@ -229,6 +272,7 @@ int Main(int argc, char** argv) {
     return 2;
   }
   if (caches->parsed()) return Caches(*c, id, iso, iso2, *band, reps);
+  if (cancel->parsed()) return Cancel(*c, id, iso, *band);
   return Load(*c, id, *band, concurrency, requests);
 }
 
