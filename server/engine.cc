@@ -145,6 +145,8 @@ absl::StatusOr<ExtractAnswer> ExtractFrom(StageCache& cache, const std::string& 
                                                    {.normals = r.normals}, &answer.seconds, monitor));
       counts = CountsOf(r, *stages.flags, *stages.partition);
     }
+    // Encoding does not poll: do not start it for a call that is gone.
+    if (IsCancelled(monitor)) return absl::CancelledError("extraction cancelled");
     Stopwatch watch;
     out.stats = MakeExtractStats(mesh, r.isovalue, r.full ? "full" : "adaptive");
     out.stats.adaptive = counts;

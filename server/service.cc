@@ -250,8 +250,20 @@ uint64_t ResidentBytes() {
 
 // After a computation: hands the pages of its freed temporaries (hundreds
 // of MB on large volumes) back to the system, so the server's RSS stays near
-// its volumes plus its caches instead of its highest peak.
-void ReleaseFreedMemory() { malloc_trim(0); }
+// its volumes plus its caches instead of its highest peak. Armed during a
+// call, it runs when the call's handler ends: declared before the call's
+// InflightSlot, it runs after the slot is freed, so the trim (up to ~100 ms
+// on a large heap) does not hold a place another call could take.
+class MemoryRelease {
+ public:
+  ~MemoryRelease() {
+    if (armed_) malloc_trim(0);
+  }
+  void Arm() { armed_ = true; }
+
+ private:
+  bool armed_ = false;
+};
 
 // Failures that come after some computation (not a refused request).
 bool WorkWasDone(const absl::Status& s) {
@@ -304,6 +316,7 @@ grpc::Status IsosurfaceServiceImpl::Extract(grpc::ServerContext* context, const 
   if (grpc::Status s = Authenticate(*context); !s.ok()) return s;
   ++extract_requests_;
   const auto start = std::chrono::steady_clock::now();
+  MemoryRelease release;
   InflightSlot slot(inflight_, options_.max_inflight);
   if (!slot.admitted()) {
     ++rejected_busy_;
@@ -327,7 +340,7 @@ grpc::Status IsosurfaceServiceImpl::Extract(grpc::ServerContext* context, const 
     std::fprintf(stderr, "ariso-server: extract %s iso %g %s: %s, %.1f ms\n", LoggedId(request->volume_id()).c_str(),
                  request->isovalue(), request->full() ? "full" : "adaptive", what.c_str(), 1e3 * SecondsSince(start));
   }
-  if (answer.ok() ? answer->cache.mesh == CacheUse::kMiss : WorkWasDone(answer.status())) ReleaseFreedMemory();
+  if (answer.ok() ? answer->cache.mesh == CacheUse::kMiss : WorkWasDone(answer.status())) release.Arm();
   if (!answer.ok()) return monitor.Stopped(answer.status());
   v1::ExtractResponse header;
   FillHeader(*answer, header.mutable_header());
@@ -345,6 +358,7 @@ grpc::Status IsosurfaceServiceImpl::Prepare(grpc::ServerContext* context, const 
                                             v1::PrepareResponse* response) {
   if (grpc::Status s = Authenticate(*context); !s.ok()) return s;
   ++prepare_requests_;
+  MemoryRelease release;
   InflightSlot slot(inflight_, options_.max_inflight);
   if (!slot.admitted()) {
     ++rejected_busy_;
@@ -367,7 +381,7 @@ grpc::Status IsosurfaceServiceImpl::Prepare(grpc::ServerContext* context, const 
                                    .c_str()
                              : answer.status().ToString().c_str());
   }
-  if (answer.ok() ? answer->cache.partition == CacheUse::kMiss : WorkWasDone(answer.status())) ReleaseFreedMemory();
+  if (answer.ok() ? answer->cache.partition == CacheUse::kMiss : WorkWasDone(answer.status())) release.Arm();
   if (!answer.ok()) return monitor.Stopped(answer.status());
   ToProto(answer->cache, response->mutable_cache());
   ToProto(answer->counts, response->mutable_adaptive());

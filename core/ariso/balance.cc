@@ -57,7 +57,7 @@ absl::Status Rebalance(BoxSet<D>& set, const Monitor* monitor, const std::vector
   }
   int64_t steps = 0;
   while (!queue.empty()) {
-    if ((++steps & 0xFFFF) == 0 && monitor != nullptr && monitor->Cancelled()) {
+    if ((++steps & 0xFFF) == 0 && IsCancelled(monitor)) {
       return absl::CancelledError("balancing cancelled");
     }
     const int32_t id = queue.front();

@@ -84,6 +84,31 @@ void CancelFolds(std::vector<Simplex<D>>& simplices) {
   simplices.resize(out);
 }
 
+// Sorts `keys` in slices sorted in parallel, then merged pairwise, looking
+// at the monitor between steps (tbb::parallel_sort cannot be stopped, and
+// takes 0.2 s on the 2.9 M keys of embryo). False when cancelled.
+template <class Key>
+bool SortCancellably(std::vector<Key>& keys, const StageProgress& progress) {
+  constexpr size_t kSlice = size_t{1} << 16;
+  const size_t n = keys.size();
+  const size_t slices = (n + kSlice - 1) / kSlice;
+  tbb::parallel_for(size_t{0}, slices, [&](size_t i) {
+    if (progress.Cancelled()) return;
+    std::sort(keys.begin() + static_cast<std::ptrdiff_t>(i * kSlice),
+              keys.begin() + static_cast<std::ptrdiff_t>(std::min(n, (i + 1) * kSlice)));
+  });
+  for (size_t width = kSlice; width < n; width *= 2) {
+    if (progress.Cancelled()) return false;
+    const size_t pairs = (n + 2 * width - 1) / (2 * width);
+    tbb::parallel_for(size_t{0}, pairs, [&](size_t p) {
+      const size_t lo = p * 2 * width, mid = std::min(n, lo + width), hi = std::min(n, lo + 2 * width);
+      std::inplace_merge(keys.begin() + static_cast<std::ptrdiff_t>(lo), keys.begin() + static_cast<std::ptrdiff_t>(mid),
+                         keys.begin() + static_cast<std::ptrdiff_t>(hi));
+    });
+  }
+  return !progress.Cancelled();
+}
+
 }  // namespace
 
 template <int D>
@@ -145,9 +170,10 @@ absl::StatusOr<Mesh<D>> ExtractElements(const Grid<D>& grid, const ValueOverlay&
 
     // 2. One vertex per distinct key, in key order.
     std::vector<EdgeKey> unique = corners;
-    tbb::parallel_sort(unique.begin(), unique.end());
+    if (!SortCancellably(unique, progress)) return;
     unique.erase(std::unique(unique.begin(), unique.end()), unique.end());
     progress.Add(1);
+    if (progress.Cancelled()) return;
     if (unique.size() > std::numeric_limits<uint32_t>::max()) {
       too_many = true;
       return;
@@ -164,6 +190,7 @@ absl::StatusOr<Mesh<D>> ExtractElements(const Grid<D>& grid, const ValueOverlay&
     // 3. A simplex made twice with opposite orientations (by two degenerate
     // elements folding onto each other) is a zero-volume fold: drop both.
     CancelFolds<D>(mesh.simplices);
+    if (progress.Cancelled()) return;
 
     // 4. Positions (and normals) from the key alone.
     mesh.positions.resize(unique.size());
