@@ -106,15 +106,9 @@ absl::Status CheckQuery(const Grid<D>& grid, const ExtractQuery& q) {
 template <int D>
 void Bounds(const Mesh<D>& mesh, EncodedMesh* out) {
   if (mesh.positions.empty()) return;
-  out->bounds_min.assign(D, std::numeric_limits<double>::infinity());
-  out->bounds_max.assign(D, -std::numeric_limits<double>::infinity());
-  for (const Point<D>& p : mesh.positions) {
-    const Point<D> w = ToWorld(mesh, p);
-    for (int a = 0; a < D; ++a) {
-      out->bounds_min[a] = std::min<double>(out->bounds_min[a], w[a]);
-      out->bounds_max[a] = std::max<double>(out->bounds_max[a], w[a]);
-    }
-  }
+  const auto [lo, hi] = PositionBounds(mesh);
+  out->bounds_min.assign(lo.begin(), lo.end());
+  out->bounds_max.assign(hi.begin(), hi.end());
 }
 
 template <int D>

@@ -67,16 +67,8 @@ absl::Status ReadFloat3(const draco::PointCloud& pc, const draco::PointAttribute
 void SetAlignedQuantization(const Mesh<3>& mesh, bool world, int bits, draco::Encoder* encoder) {
   const auto fallback = [&] { encoder->SetAttributeQuantization(draco::GeometryAttribute::POSITION, bits); };
   if (bits < 4 || bits > 23) return fallback();
-  std::array<double, 3> lo, hi, base{};
-  lo.fill(std::numeric_limits<double>::infinity());
-  hi.fill(-std::numeric_limits<double>::infinity());
-  for (const Point<3>& q : mesh.positions) {
-    const Point<3> p = world ? ToWorld(mesh, q) : q;
-    for (int a = 0; a < 3; ++a) {
-      lo[a] = std::min<double>(lo[a], p[a]);
-      hi[a] = std::max<double>(hi[a], p[a]);
-    }
-  }
+  const auto [lo, hi] = PositionBounds(mesh, world);
+  std::array<double, 3> base{};
   if (world) base = mesh.origin;
   const double steps = std::ldexp(1.0, bits) - 1;
   double extent = 0;

@@ -46,7 +46,10 @@
 //   ARISO_ASSIGN_OR_RETURN(Mesh<3> back, ReadPly("out/surface.ply"));
 #pragma once
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <string_view>
 #include <type_traits>
@@ -76,6 +79,27 @@ Point<D> ToWorld(const Mesh<D>& mesh, const std::type_identity_t<Point<D>>& p) {
     w[a] = static_cast<float>(mesh.origin[a] + mesh.spacing[a] * static_cast<double>(p[a]));
   }
   return w;
+}
+
+// The bounding box of a mesh's positions, per axis, in world coordinates
+// (or index units with world = false); lo > hi (infinities) for no points.
+template <int D>
+struct PositionBox {
+  std::array<double, D> lo, hi;
+};
+template <int D>
+PositionBox<D> PositionBounds(const Mesh<D>& mesh, bool world = true) {
+  PositionBox<D> box;
+  box.lo.fill(std::numeric_limits<double>::infinity());
+  box.hi.fill(-std::numeric_limits<double>::infinity());
+  for (const Point<D>& q : mesh.positions) {
+    const Point<D> p = world ? ToWorld(mesh, q) : q;
+    for (int a = 0; a < D; ++a) {
+      box.lo[a] = std::min<double>(box.lo[a], p[a]);
+      box.hi[a] = std::max<double>(box.hi[a], p[a]);
+    }
+  }
+  return box;
 }
 
 // A unit normal in index space mapped to world space (divide by spacing,
