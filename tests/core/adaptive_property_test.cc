@@ -18,27 +18,14 @@ namespace {
 
 using testing::ExpectCrackFree;
 using testing::ExpectFullResolutionTopology;
+using testing::ForEachSeed;
 using testing::RandomField;
+using testing::Trials;
 
 struct Setting {
   int max_box, ratio;
 };
 constexpr Setting kSettings[] = {{8, 4}, {4, 2}, {8, 1}, {16, 8}, {2, 4}};
-
-int Trials(int default_count) {
-  const char* env = std::getenv("ARISO_ADAPTIVE_TRIALS");
-  return env != nullptr ? std::atoi(env) : default_count;
-}
-
-// Runs `check(seed)` for `trials` seeds from `base`, or only $ARISO_ADAPTIVE_SEED.
-template <class F>
-void ForEachSeed(uint64_t base, int trials, F check) {
-  if (const char* env = std::getenv("ARISO_ADAPTIVE_SEED")) {
-    check(std::strtoull(env, nullptr, 10));
-    return;
-  }
-  for (int t = 0; t < trials && !::testing::Test::HasFailure(); ++t) check(base + static_cast<uint64_t>(t));
-}
 
 // The field, isovalue and partition setting of one trial; `rng` goes on for
 // the trial's further draws.

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <random>
 #include <utility>
 
@@ -13,6 +14,24 @@
 #include "ariso/mesh_check.h"
 
 namespace ariso::testing {
+
+// The number of trials of a property test: $ARISO_ADAPTIVE_TRIALS, else
+// `default_count`.
+inline int Trials(int default_count) {
+  const char* env = std::getenv("ARISO_ADAPTIVE_TRIALS");
+  return env != nullptr ? std::atoi(env) : default_count;
+}
+
+// Runs `check(seed)` for `trials` seeds from `base`, or only $ARISO_ADAPTIVE_SEED.
+template <class F>
+void ForEachSeed(uint64_t base, int trials, F check) {
+  if (const char* env = std::getenv("ARISO_ADAPTIVE_SEED")) {
+    check(std::strtoull(env, nullptr, 10));
+    return;
+  }
+  for (int t = 0; t < trials && !::testing::Test::HasFailure(); ++t) check(base + static_cast<uint64_t>(t));
+}
+
 
 // A smooth random field (a few Gaussian blobs of both signs) plus uniform
 // noise of amplitude `noise`, sizes in [min_size, max_size] per axis, except
