@@ -82,7 +82,9 @@ ExtractStats StatsOf(const v1::ExtractHeader& h, double total_seconds) {
   s.isovalue = h.isovalue();
   s.grid.assign(h.grid().begin(), h.grid().end());
   s.vertices = h.vertices();
-  s.simplices = h.dimension() == 3 ? h.triangles() : h.tetrahedra();
+  s.triangles = h.triangles();
+  s.tetrahedra = h.tetrahedra();
+  s.topology_dimension = static_cast<int>(h.dimension());
   if (h.has_adaptive()) {
     const v1::AdaptiveCounts& a = h.adaptive();
     AdaptiveCounts& c = s.adaptive.emplace();

@@ -215,8 +215,8 @@ void FillHeader(const ExtractAnswer& a, v1::ExtractHeader* h) {
   h->set_isovalue(s.isovalue);
   for (int64_t d : s.grid) h->add_grid(d);
   h->set_vertices(s.vertices);
-  h->set_triangles(s.dimension == 3 ? s.simplices : 0);
-  h->set_tetrahedra(s.dimension == 4 ? s.simplices : 0);
+  h->set_triangles(s.triangles);
+  h->set_tetrahedra(s.tetrahedra);
   if (s.adaptive) ToProto(*s.adaptive, h->mutable_adaptive());
   if (s.topology) {
     const MeshTopology& t = *s.topology;
@@ -330,7 +330,7 @@ grpc::Status IsosurfaceServiceImpl::Extract(grpc::ServerContext* context, const 
   if (options_.log) {
     std::string what;
     if (answer.ok()) {
-      what = absl::StrCat(answer->mesh->stats.simplices, " simplices, ", answer->mesh->bytes.size(), " bytes, cache ",
+      what = absl::StrCat(answer->mesh->stats.triangles + answer->mesh->stats.tetrahedra, " simplices, ", answer->mesh->bytes.size(), " bytes, cache ",
                           std::string(CacheUseName(answer->cache.flags)), "/",
                           std::string(CacheUseName(answer->cache.partition)), "/",
                           std::string(CacheUseName(answer->cache.mesh)));

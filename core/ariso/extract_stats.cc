@@ -16,16 +16,44 @@ void WriteDistanceMembers(JsonWriter& j, const MeshDistance& d) {
   }
 }
 
+namespace {
+
+void WriteTopology(JsonWriter& j, const MeshTopology& t, int dimension) {
+  j.BeginObject();
+  j.Member("components", t.components);
+  j.Member("euler", t.euler);
+  j.ArrayMember("euler_per_component", t.euler_per_component);
+  j.Member("boundary_edges", t.boundary_faces);
+  j.Member("border_boundary_edges", t.border_boundary_faces);
+  j.Member("nonmanifold_edges", t.nonmanifold_faces);
+  j.Member("orientation_consistent", t.orientation_consistent);
+  if (dimension == 4) {
+    j.Member("boundary_faces", t.boundary_faces);
+    j.Member("border_boundary_faces", t.border_boundary_faces);
+    j.Member("nonmanifold_faces", t.nonmanifold_faces);
+  }
+  j.Member("degenerate_simplices", t.degenerate_simplices);
+  j.EndObject();
+}
+
+}  // namespace
+
 std::string ExtractStatsJson(const ExtractStats& s) {
   JsonWriter j;
   j.BeginObject();
   j.Member("dimension", s.dimension);
   j.Member("mode", s.mode);
-  j.Member("isovalue", s.isovalue);
+  if (s.isovalues.empty()) {
+    j.Member("isovalue", s.isovalue);
+  } else {
+    j.ArrayMember("isovalues", s.isovalues);
+  }
   j.ArrayMember("grid", s.grid);
+  if (s.time) j.Member("time", *s.time);
   j.Member("vertices", s.vertices);
-  j.Member("triangles", s.dimension == 3 ? s.simplices : 0);
-  j.Member("tetrahedra", s.dimension == 4 ? s.simplices : 0);
+  j.Member("triangles", s.triangles);
+  j.Member("tetrahedra", s.tetrahedra);
+  if (s.interval_volume) j.Member("interval_volume", *s.interval_volume);
   if (s.adaptive) {
     const AdaptiveCounts& a = *s.adaptive;
     j.ArrayMember("band", std::vector<double>{a.band.lo, a.band.hi});
@@ -41,23 +69,26 @@ std::string ExtractStatsJson(const ExtractStats& s) {
     j.Member("refinements", a.refinements);
   }
   if (s.topology) {
-    const MeshTopology& t = *s.topology;
     j.Key("topology");
-    j.BeginObject();
-    j.Member("components", t.components);
-    j.Member("euler", t.euler);
-    j.ArrayMember("euler_per_component", t.euler_per_component);
-    j.Member("boundary_edges", t.boundary_faces);
-    j.Member("border_boundary_edges", t.border_boundary_faces);
-    j.Member("nonmanifold_edges", t.nonmanifold_faces);
-    j.Member("orientation_consistent", t.orientation_consistent);
-    if (s.dimension == 4) {
-      j.Member("boundary_faces", t.boundary_faces);
-      j.Member("border_boundary_faces", t.border_boundary_faces);
-      j.Member("nonmanifold_faces", t.nonmanifold_faces);
+    WriteTopology(j, *s.topology, s.topology_dimension);
+  }
+  if (!s.slices.empty()) {
+    j.Key("slices");
+    j.BeginArray();
+    for (const ExtractStats::Slice& slice : s.slices) {
+      j.BeginObject();
+      j.Member("time", slice.time);
+      if (!slice.file.empty()) j.Member("file", slice.file);
+      j.Member("vertices", slice.vertices);
+      j.Member("triangles", slice.triangles);
+      if (slice.topology) {
+        j.Key("topology");
+        WriteTopology(j, *slice.topology, 3);
+      }
+      j.Member("seconds", slice.seconds);
+      j.EndObject();
     }
-    j.Member("degenerate_simplices", t.degenerate_simplices);
-    j.EndObject();
+    j.EndArray();
   }
   if (s.error) {
     j.Key("error");

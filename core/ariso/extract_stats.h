@@ -3,6 +3,13 @@
 //
 //   {"dimension": 3, "mode": "full" | "adaptive", "isovalue": 0.5, "grid": [64, 64, 64],
 //    "vertices": V, "triangles": T, "tetrahedra": 0,
+//    a 4D slice (--time): "time": t; vertices and triangles are the slice's,
+//                         tetrahedra the 4D isosurface's, topology the slice's,
+//    a slice sequence (--times): "slices": [{"time", "file", "vertices", "triangles",
+//                                            "topology", "seconds"}, ...],
+//    an interval volume: "isovalues": [s1, ...], "interval_volume": world volume of the
+//                        tetrahedra; triangles and topology are the boundary surface's
+//                        (or the slice's, with --time),
 //    adaptive only: "band": [lo, hi], "min_component", "max_box", "ratio",
 //                   "cleanup_vertices", "boxes", "balanced_boxes", "elements",
 //                   "all_elements", "hanging_moved", "refinements",
@@ -47,9 +54,22 @@ struct ExtractStats {
   double isovalue = 0;
   std::vector<int64_t> grid;
   int64_t vertices = 0;
-  int64_t simplices = 0;
+  int64_t triangles = 0;
+  int64_t tetrahedra = 0;
+  std::optional<double> time;             // a slice of the 4D isosurface
+  std::vector<double> isovalues;          // an interval volume's (then `isovalue` is unused)
+  std::optional<double> interval_volume;  // world units
   std::optional<AdaptiveCounts> adaptive;  // mode "adaptive" only
   std::optional<MeshTopology> topology;
+  int topology_dimension = 3;  // of the mesh `topology` describes: triangles 3, tetrahedra 4
+  struct Slice {
+    double time = 0;
+    std::string file;
+    int64_t vertices = 0, triangles = 0;
+    std::optional<MeshTopology> topology;
+    double seconds = 0;
+  };
+  std::vector<Slice> slices;  // a slice sequence
   std::optional<MeshDistance> error;  // against full resolution (extract --error)
   StageSeconds seconds;  // written in order
   // The service's response header only.
@@ -65,7 +85,8 @@ ExtractStats MakeExtractStats(const Mesh<D>& mesh, double isovalue, std::string 
   s.isovalue = isovalue;
   s.grid.assign(mesh.grid_dims.begin(), mesh.grid_dims.end());
   s.vertices = static_cast<int64_t>(mesh.positions.size());
-  s.simplices = static_cast<int64_t>(mesh.simplices.size());
+  (D == 3 ? s.triangles : s.tetrahedra) = static_cast<int64_t>(mesh.simplices.size());
+  s.topology_dimension = D;
   return s;
 }
 

@@ -431,11 +431,16 @@ absl::Status WriteMesh(const Mesh<3>& mesh, const std::string& path, const MeshW
                                                  ext, "' (use .ply, .obj, .drc or .vtk)"));
 }
 
-absl::Status WriteMesh(const Mesh<4>& mesh, const std::string& path, const MeshWriteOptions& options) {
+absl::Status WriteMesh(const Mesh<4>& mesh, const std::string& path, const MeshWriteOptions& options,
+                       const TetOptions& tet) {
   const std::string ext = Extension(path);
   if (ext == ".vtk") return WriteVtk(mesh, path, options);
+  if (ext == ".tet") {
+    ARISO_ASSIGN_OR_RETURN(std::string bytes, EncodeTet(mesh, tet));
+    return WriteFileBytes(path, bytes);
+  }
   return absl::InvalidArgumentError(absl::StrCat("cannot write a 4D tetrahedral mesh to '", path,
-                                                 "': unknown extension '", ext, "' (only .vtk holds tetrahedra)"));
+                                                 "': unknown extension '", ext, "' (tetrahedra go to .vtk or .tet)"));
 }
 
 absl::StatusOr<Mesh<3>> ParsePly(std::string_view bytes, const std::string& name) {

@@ -17,6 +17,7 @@
 //          with normals, POINT_DATA NORMALS. Legacy cells use 32-bit ints, so
 //          5 * tetrahedra (4 * triangles) must stay below 2^31.
 //  - .drc  Draco (see draco_codec.h; DracoOptions decides normals and bits).
+//  - .tet  Mesh<4> in the compact encoding of tet_codec.h.
 // Tests check that Debian's draco_encoder reads our .ply and .obj, and (when
 // python3-vtk9 is installed) that VTK 9's readers read .ply, .obj and .vtk and
 // that contouring a 4D .vtk on w slices it.
@@ -58,6 +59,7 @@
 #include "absl/status/statusor.h"
 #include "ariso/draco_codec.h"
 #include "ariso/mesh.h"
+#include "ariso/tet_codec.h"
 
 namespace ariso {
 
@@ -125,12 +127,12 @@ absl::Status WriteVtk(const Mesh<4>& mesh, const std::string& path,
                       const MeshWriteOptions& options = {});
 
 // Dispatches on the extension (case-insensitive): .ply, .obj, .drc, .vtk for
-// Mesh<3>; .vtk only for Mesh<4>. Other extensions: InvalidArgument naming
+// Mesh<3>; .vtk and .tet (tet_codec.h; `options` do not apply) for Mesh<4>. Other extensions: InvalidArgument naming
 // the path and the accepted extensions.
 absl::Status WriteMesh(const Mesh<3>& mesh, const std::string& path,
                        const MeshWriteOptions& options = {}, const DracoOptions& draco = {});
 absl::Status WriteMesh(const Mesh<4>& mesh, const std::string& path,
-                       const MeshWriteOptions& options = {});
+                       const MeshWriteOptions& options = {}, const TetOptions& tet = {});
 
 // Writes `bytes` to `path`, replacing it; errors name the path and the OS
 // error.

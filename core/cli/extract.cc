@@ -1,5 +1,6 @@
 // ariso extract FILE --iso V: an isosurface, its stats, a mesh file.
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 
 #include "absl/strings/str_cat.h"
@@ -10,6 +11,7 @@
 #include "ariso/isosurface.h"
 #include "ariso/mesh_check.h"
 #include "ariso/mesh_io.h"
+#include "ariso/slice.h"
 #include "ariso/synthetic.h"
 #include "cli_common.h"
 #include "commands.h"
@@ -34,10 +36,105 @@ struct ExtractArgs {
   int threads = 0;
   int draco_bits = 14;
   int draco_speed = 5;
+  std::optional<double> time;
+  std::string times;
 };
 
 double Seconds(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
+}
+
+// Writes a mesh to `path` by its extension with the options of the command.
+template <int D>
+absl::Status Write(const Mesh<D>& mesh, const std::string& path, const ExtractArgs& args) {
+  const MeshWriteOptions options{.world = true, .normals = args.normals};
+  if constexpr (D == 3) {
+    DracoOptions draco;
+    draco.position_bits = args.draco_bits;
+    draco.speed = args.draco_speed;
+    draco.normals = args.normals;
+    return WriteMesh(mesh, path, options, draco);
+  } else {
+    return WriteMesh(mesh, path, options);
+  }
+}
+
+// --times T0:T1:STEP: T0, T0 + STEP, ... up to T1.
+absl::StatusOr<std::vector<double>> ParseTimes(const std::string& text) {
+  std::vector<double> v;
+  if (!ParseList(text, ':', &v) || v.size() != 3 || !std::isfinite(v[0]) || !std::isfinite(v[1]) ||
+      !std::isfinite(v[2])) {
+    return absl::InvalidArgumentError(absl::StrCat("--times wants T0:T1:STEP, got '", text, "'"));
+  }
+  if (v[2] <= 0 || v[1] < v[0]) return absl::InvalidArgumentError("--times wants T0 <= T1 and STEP > 0");
+  const double count = std::floor((v[1] - v[0]) / v[2] * (1 + 1e-12)) + 1;
+  if (count > 100000) return absl::InvalidArgumentError(absl::StrCat("--times asks for ", count, " slices (at most 100000)"));
+  std::vector<double> times;
+  for (int64_t i = 0; i < static_cast<int64_t>(count); ++i) times.push_back(std::min(v[1], v[0] + static_cast<double>(i) * v[2]));
+  return times;
+}
+
+// out.drc, 7 -> out_0007.drc
+std::string NumberedPath(const std::string& path, size_t i) {
+  const size_t slash = path.find_last_of('/');
+  const size_t dot = path.find_last_of('.');
+  const size_t cut = dot == std::string::npos || (slash != std::string::npos && dot < slash) ? path.size() : dot;
+  char number[32];
+  std::snprintf(number, sizeof number, "_%04zu", i);
+  return path.substr(0, cut) + number + path.substr(cut);
+}
+
+// --time / --times: slices of the 4D isosurface, written and counted.
+int RunSlices(const Mesh<4>& tets, const ExtractArgs& args, ExtractStats& stats, const TerminalProgress& progress) {
+  std::vector<double> times;
+  if (args.time) {
+    times = {*args.time};
+  } else {
+    auto parsed = ParseTimes(args.times);
+    if (!parsed.ok()) return Fail(parsed.status());
+    times = *parsed;
+    if (args.out.empty()) return Fail(std::string("--times needs --out FILE (written as FILE_0000.ext, ...)"));
+  }
+  const auto t_index = std::chrono::steady_clock::now();
+  const SliceIndex index = IndexForSlicing(tets);
+  stats.seconds.emplace_back("slice_index", Seconds(t_index));
+  double slicing = 0, writing = 0, analyzing = 0;
+  for (size_t i = 0; i < times.size(); ++i) {
+    progress.Progress("slice", static_cast<double>(i) / static_cast<double>(times.size()));
+    const auto t = std::chrono::steady_clock::now();
+    auto slice = SliceAtTime(tets, times[i], &index, &progress);
+    if (!slice.ok()) return Fail(slice.status());
+    ExtractStats::Slice s;
+    s.time = times[i];
+    s.vertices = static_cast<int64_t>(slice->positions.size());
+    s.triangles = static_cast<int64_t>(slice->simplices.size());
+    s.seconds = Seconds(t);
+    slicing += s.seconds;
+    if (!args.out.empty()) {
+      const auto w = std::chrono::steady_clock::now();
+      s.file = args.time ? args.out : NumberedPath(args.out, i);
+      if (auto status = Write(*slice, s.file, args); !status.ok()) return Fail(status);
+      writing += Seconds(w);
+    }
+    if (!args.stats.empty()) {
+      const auto a = std::chrono::steady_clock::now();
+      s.topology = AnalyzeMesh(*slice);
+      analyzing += Seconds(a);
+    }
+    if (args.time) {
+      stats.time = s.time;
+      stats.vertices = s.vertices;
+      stats.triangles = s.triangles;
+      stats.topology = s.topology;
+      stats.topology_dimension = 3;
+    } else {
+      stats.slices.push_back(std::move(s));
+    }
+  }
+  stats.seconds.emplace_back("slice", slicing);
+  if (!args.out.empty()) stats.seconds.emplace_back("write", writing);
+  if (!args.stats.empty()) stats.seconds.emplace_back("analyze", analyzing);
+  return 0;
 }
 
 template <int D>
@@ -71,20 +168,18 @@ int Run(const Grid<D>& grid, const ExtractArgs& args, double isovalue, double lo
     stats.seconds.push_back(stage);
     extract_seconds += stage.second;
   }
-  if (!args.out.empty()) {
+  const bool slicing = args.time || !args.times.empty();
+  if constexpr (D == 4) {
+    if (slicing) {
+      if (int code = RunSlices(iso->mesh, args, stats, progress); code != 0) return code;
+    }
+  } else if (slicing) {
+    return Fail(std::string("--time and --times slice 4D volumes; this volume is 3D"));
+  }
+  if (!args.out.empty() && !slicing) {
     const auto t = std::chrono::steady_clock::now();
     progress.Progress("write", 0.0);  // no finer progress inside the writers
-    absl::Status written;
-    if constexpr (D == 3) {
-      DracoOptions draco;
-      draco.position_bits = args.draco_bits;
-      draco.speed = args.draco_speed;
-      draco.normals = args.normals;
-      written = WriteMesh(iso->mesh, args.out, MeshWriteOptions{.world = true, .normals = args.normals}, draco);
-    } else {
-      written = WriteMesh(iso->mesh, args.out, MeshWriteOptions{.world = true, .normals = args.normals});
-    }
-    if (!written.ok()) return Fail(written);
+    if (auto status = Write(iso->mesh, args.out, args); !status.ok()) return Fail(status);
     stats.seconds.emplace_back("write", Seconds(t));
   }
   if (args.error) {
@@ -103,7 +198,7 @@ int Run(const Grid<D>& grid, const ExtractArgs& args, double isovalue, double lo
       return Fail(std::string("--error measures 3D surfaces only"));
     }
   }
-  if (!args.stats.empty()) {
+  if (!args.stats.empty() && !args.time) {
     const auto t = std::chrono::steady_clock::now();
     progress.Progress("analyze", 0.0);
     stats.topology = AnalyzeMesh(iso->mesh);
@@ -115,9 +210,18 @@ int Run(const Grid<D>& grid, const ExtractArgs& args, double isovalue, double lo
   }
   if (args.stats != "-") {
     std::fprintf(stderr, "ariso: %s isosurface at %g: %lld vertices, %lld %s in %.3f s%s%s\n",
-                 D == 3 ? "3D" : "4D", isovalue, static_cast<long long>(stats.vertices),
-                 static_cast<long long>(stats.simplices), D == 3 ? "triangles" : "tetrahedra", extract_seconds,
-                 args.out.empty() ? "" : " -> ", args.out.c_str());
+                 D == 3 ? "3D" : "4D", isovalue, static_cast<long long>(iso->mesh.positions.size()),
+                 static_cast<long long>(iso->mesh.simplices.size()), D == 3 ? "triangles" : "tetrahedra",
+                 extract_seconds, args.out.empty() || slicing ? "" : " -> ", slicing ? "" : args.out.c_str());
+    if (args.time) {
+      std::fprintf(stderr, "ariso: slice at time %g: %lld vertices, %lld triangles%s%s\n", *args.time,
+                   static_cast<long long>(stats.vertices), static_cast<long long>(stats.triangles),
+                   args.out.empty() ? "" : " -> ", args.out.c_str());
+    } else if (!stats.slices.empty()) {
+      std::fprintf(stderr, "ariso: %zu slices at times %g .. %g -> %s .. %s\n", stats.slices.size(),
+                   stats.slices.front().time, stats.slices.back().time, stats.slices.front().file.c_str(),
+                   stats.slices.back().file.c_str());
+    }
   }
   return 0;
 }
@@ -158,7 +262,15 @@ Command AddExtract(CLI::App& app) {
                   "resolution");
   sub->add_flag("--normals", args->normals, "Add vertex normals from the field's gradient");
   sub->add_option("--out", args->out,
-                  "Mesh file: .ply .obj .drc .vtk for 3D; .vtk (tetrahedra, 4th coordinate as point scalar w) for 4D");
+                  "Mesh file: .ply .obj .drc .vtk for 3D and 4D slices; for the 4D tetrahedra .vtk (4th coordinate "
+                  "as point scalar w) or .tet (compact, docs/tet-format.md)");
+  auto* time = sub->add_option("--time", args->time,
+                  "4D only: output the 3D slice of the tetrahedral isosurface at this time (world units of the "
+                  "4th axis, within its range) instead of the tetrahedra");
+  sub->add_option("--times", args->times,
+                  "4D only: slices at T0, T0+STEP, ... up to T1 (T0:T1:STEP), from one 4D extraction, written "
+                  "to --out with a number: out.drc -> out_0000.drc, out_0001.drc, ...")
+      ->excludes(time);
   sub->add_option("--stats", args->stats, "Write the stats JSON (counts, topology checks, timings) to FILE, or - for stdout");
   sub->add_option("--threads", args->threads, "Worker threads (default: all cores)")->check(CLI::Range(1, 1024));
   sub->add_option("--draco-bits", args->draco_bits, "Draco position quantization bits (.drc)")
