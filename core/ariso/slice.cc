@@ -11,16 +11,22 @@
 namespace ariso {
 namespace {
 
-// A cut point's key: the tet-mesh edge u < v it lies on, or (v, v) when it
-// is the vertex v itself (an end exactly at w = t).
 uint64_t PointKey(uint32_t u, uint32_t v) {
   return static_cast<uint64_t>(std::min(u, v)) << 32 | std::max(u, v);
 }
 
+// A cut point: on the tet-mesh edge from vertex `below` to vertex `above`;
+// `at` says which end, if any, lies exactly at w = t (0 below, 1 above).
+struct Corner {
+  uint32_t below, above;
+  int8_t at = -1;
+  uint32_t AtVertex() const { return at == 0 ? below : above; }
+};
+
 // The cut of one tetrahedron: a triangle or a quad, in cyclic order,
 // oriented as the boundary of the part below the hyperplane.
 struct Cut {
-  uint64_t keys[4];
+  Corner corners[4];
   int size;
 };
 
@@ -41,12 +47,9 @@ struct Side {
 // d) (worked out on the reference tetrahedron with w = (0, 0, 1, 1)), so it
 // carries the parity of that permutation.
 Cut CutOf(const Simplex<4>& tet, unsigned below, const std::array<bool, 4>& at_t) {
-  // A cut point on the edge from below vertex b to above vertex a; the
-  // point is a vertex when that vertex lies exactly at w = t.
+  // The cut point on the edge from below vertex b to above vertex a.
   auto point = [&](int b, int a) {
-    if (at_t[a]) return PointKey(tet[a], tet[a]);
-    if (at_t[b]) return PointKey(tet[b], tet[b]);
-    return PointKey(tet[b], tet[a]);
+    return Corner{tet[b], tet[a], static_cast<int8_t>(at_t[a] ? 1 : at_t[b] ? 0 : -1)};
   };
   Cut cut{};
   const int count = std::popcount(below);
@@ -57,11 +60,11 @@ Cut CutOf(const Simplex<4>& tet, unsigned below, const std::array<bool, 4>& at_t
     int n = 0;
     for (int j = 0; j < 4; ++j) {
       if (j == lone) continue;
-      cut.keys[n++] = lone_below ? point(lone, j) : point(j, lone);
+      cut.corners[n++] = lone_below ? point(lone, j) : point(j, lone);
     }
     cut.size = 3;
     const bool positive = (lone % 2 == 0) == lone_below;
-    if (!positive) std::swap(cut.keys[1], cut.keys[2]);
+    if (!positive) std::swap(cut.corners[1], cut.corners[2]);
     return cut;
   }
   int b[2], a[2], nb = 0, na = 0;
@@ -71,12 +74,12 @@ Cut CutOf(const Simplex<4>& tet, unsigned below, const std::array<bool, 4>& at_t
   for (int i = 0; i < 4; ++i) {
     for (int j = i + 1; j < 4; ++j) inversions += perm[i] > perm[j];
   }
-  cut.keys[0] = point(b[0], a[0]);
-  cut.keys[1] = point(b[0], a[1]);
-  cut.keys[2] = point(b[1], a[1]);
-  cut.keys[3] = point(b[1], a[0]);
+  cut.corners[0] = point(b[0], a[0]);
+  cut.corners[1] = point(b[0], a[1]);
+  cut.corners[2] = point(b[1], a[1]);
+  cut.corners[3] = point(b[1], a[0]);
   cut.size = 4;
-  if (inversions % 2 == 1) std::swap(cut.keys[1], cut.keys[3]);
+  if (inversions % 2 == 1) std::swap(cut.corners[1], cut.corners[3]);
   return cut;
 }
 
@@ -84,6 +87,144 @@ Cut CutOf(const Simplex<4>& tet, unsigned below, const std::array<bool, 4>& at_t
 // 4D convention of mesh.h that is the opposite of the 3D one, so every
 // triangle is written reversed (checked against 3D extraction in the tests).
 constexpr bool kReverse = true;
+
+// The key of a cut point: the edge it lies on, or (v, v) when it is
+// collapsed into the vertex v at w = t.
+uint64_t KeyOf(const Corner& c, const std::vector<uint32_t>& at_t, const std::vector<char>& collapsed) {
+  if (c.at >= 0) {
+    const uint32_t v = c.AtVertex();
+    if (collapsed[static_cast<size_t>(std::lower_bound(at_t.begin(), at_t.end(), v) - at_t.begin())]) {
+      return PointKey(v, v);
+    }
+  }
+  return PointKey(c.below, c.above);
+}
+
+// The slice of `cuts`: one vertex per distinct key, in key order (`keys`
+// gets them), quads split along the shorter diagonal, collapsed triangles
+// dropped.
+Mesh<3> Weld(const Mesh<4>& mesh, const Side& side, const std::vector<std::vector<Cut>>& cuts,
+             const std::vector<uint32_t>& at_t, const std::vector<char>& collapsed, std::vector<uint64_t>& keys) {
+  keys.clear();
+  for (const auto& block : cuts) {
+    for (const Cut& cut : block) {
+      for (int i = 0; i < cut.size; ++i) keys.push_back(KeyOf(cut.corners[i], at_t, collapsed));
+    }
+  }
+  tbb::parallel_sort(keys.begin(), keys.end());
+  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+
+  Mesh<3> out;
+  for (int a = 0; a < 3; ++a) {
+    out.grid_dims[a] = mesh.grid_dims[a];
+    out.spacing[a] = mesh.spacing[a];
+    out.origin[a] = mesh.origin[a];
+  }
+  const bool normals = !mesh.normals.empty();
+  out.positions.resize(keys.size());
+  if (normals) out.normals.resize(keys.size());
+  tbb::parallel_for(size_t{0}, keys.size(), [&](size_t i) {
+    uint32_t u = static_cast<uint32_t>(keys[i] >> 32), v = static_cast<uint32_t>(keys[i]);
+    if (!side.Below(mesh.positions[u][3])) std::swap(u, v);  // u below, v above
+    const Point<4>& pu = mesh.positions[u];
+    const Point<4>& pv = mesh.positions[v];
+    // An end at w = t is the point itself (s = 0 or 1 exactly).
+    const double s = u == v || pu[3] == side.t ? 0.0
+                     : pv[3] == side.t         ? 1.0
+                                               : (side.t - pu[3]) / (static_cast<double>(pv[3]) - pu[3]);
+    for (int a = 0; a < 3; ++a) {
+      out.positions[i][a] = s == 1.0 ? pv[a] : static_cast<float>(pu[a] + s * (static_cast<double>(pv[a]) - pu[a]));
+    }
+    if (normals) {
+      double n[3], len2 = 0;
+      for (int a = 0; a < 3; ++a) {
+        n[a] = mesh.normals[u][a] + s * (static_cast<double>(mesh.normals[v][a]) - mesh.normals[u][a]);
+        len2 += n[a] * n[a];
+      }
+      const double inv = len2 > 0 ? 1.0 / std::sqrt(len2) : 0.0;
+      for (int a = 0; a < 3; ++a) out.normals[i][a] = static_cast<float>(n[a] * inv);
+    }
+  });
+
+  auto id = [&](const Corner& c) {
+    return static_cast<uint32_t>(std::lower_bound(keys.begin(), keys.end(), KeyOf(c, at_t, collapsed)) - keys.begin());
+  };
+  auto dist2 = [&](uint32_t i, uint32_t j) {
+    double d = 0;
+    for (int a = 0; a < 3; ++a) {
+      const double e = static_cast<double>(out.positions[i][a]) - out.positions[j][a];
+      d += e * e;
+    }
+    return d;
+  };
+  auto add = [&](uint32_t a, uint32_t b, uint32_t c) {
+    if (a == b || b == c || a == c) return;
+    out.simplices.push_back(kReverse ? Simplex<3>{a, c, b} : Simplex<3>{a, b, c});
+  };
+  for (const auto& block : cuts) {
+    for (const Cut& cut : block) {
+      uint32_t q[4];
+      for (int i = 0; i < cut.size; ++i) q[i] = id(cut.corners[i]);
+      if (cut.size == 3) {
+        add(q[0], q[1], q[2]);
+      } else if (dist2(q[0], q[2]) <= dist2(q[1], q[3])) {
+        add(q[0], q[1], q[2]);
+        add(q[0], q[2], q[3]);
+      } else {
+        add(q[1], q[2], q[3]);
+        add(q[1], q[3], q[0]);
+      }
+    }
+  }
+  return out;
+}
+
+// The collapsed vertices (4D ids) on an edge in three or more triangles, on
+// an edge in one triangle off the grid border, or on a triangle that another
+// one repeats: the collapses that broke the manifold.
+std::vector<uint32_t> BrokenCollapses(const Mesh<3>& slice, const std::vector<uint64_t>& keys) {
+  std::vector<uint64_t> edges;
+  edges.reserve(slice.simplices.size() * 3);
+  std::vector<std::array<uint32_t, 3>> sorted(slice.simplices.size());
+  for (size_t i = 0; i < slice.simplices.size(); ++i) {
+    const Simplex<3>& t = slice.simplices[i];
+    for (int c = 0; c < 3; ++c) edges.push_back(PointKey(t[c], t[(c + 1) % 3]));
+    sorted[i] = t;
+    std::sort(sorted[i].begin(), sorted[i].end());
+  }
+  tbb::parallel_sort(edges.begin(), edges.end());
+  tbb::parallel_sort(sorted.begin(), sorted.end());
+  auto on_border = [&](uint32_t u, uint32_t v) {
+    for (int a = 0; a < 3; ++a) {
+      const float hi = static_cast<float>(slice.grid_dims[a] - 1);
+      if (slice.grid_dims[a] < 1) continue;
+      const float pu = slice.positions[u][a], pv = slice.positions[v][a];
+      if ((pu == 0 && pv == 0) || (pu == hi && pv == hi)) return true;
+    }
+    return false;
+  };
+  std::vector<uint32_t> broken;
+  auto blame = [&](uint32_t vertex) {
+    const uint64_t key = keys[vertex];
+    if ((key >> 32) == (key & 0xFFFFFFFFu)) broken.push_back(static_cast<uint32_t>(key));
+  };
+  for (size_t i = 0; i < edges.size();) {
+    size_t j = i + 1;
+    while (j < edges.size() && edges[j] == edges[i]) ++j;
+    const auto u = static_cast<uint32_t>(edges[i] >> 32), v = static_cast<uint32_t>(edges[i]);
+    if (j - i >= 3 || (j - i == 1 && !on_border(u, v))) {
+      blame(u);
+      blame(v);
+    }
+    i = j;
+  }
+  for (size_t i = 1; i < sorted.size(); ++i) {
+    if (sorted[i] == sorted[i - 1]) {
+      for (uint32_t v : sorted[i]) blame(v);
+    }
+  }
+  return broken;
+}
 
 }  // namespace
 
@@ -172,72 +313,31 @@ absl::StatusOr<Mesh<3>> SliceAtTime(const Mesh<4>& mesh, double time, const Slic
   });
   if (IsCancelled(monitor)) return absl::CancelledError("slicing cancelled");
 
-  // 2. Weld: one slice vertex per distinct key, in key order.
-  std::vector<uint64_t> keys;
-  for (const auto& block : cuts) {
-    for (const Cut& cut : block) keys.insert(keys.end(), cut.keys, cut.keys + cut.size);
-  }
-  tbb::parallel_sort(keys.begin(), keys.end());
-  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
-
-  Mesh<3> out;
-  for (int a = 0; a < 3; ++a) {
-    out.grid_dims[a] = mesh.grid_dims[a];
-    out.spacing[a] = mesh.spacing[a];
-    out.origin[a] = mesh.origin[a];
-  }
-  const bool normals = !mesh.normals.empty();
-  out.positions.resize(keys.size());
-  if (normals) out.normals.resize(keys.size());
-  tbb::parallel_for(size_t{0}, keys.size(), [&](size_t i) {
-    uint32_t u = static_cast<uint32_t>(keys[i] >> 32), v = static_cast<uint32_t>(keys[i]);
-    if (!side.Below(mesh.positions[u][3])) std::swap(u, v);  // u below, v above
-    const Point<4>& pu = mesh.positions[u];
-    const Point<4>& pv = mesh.positions[v];
-    const double s = u == v ? 0.0 : (side.t - pu[3]) / (static_cast<double>(pv[3]) - pu[3]);
-    for (int a = 0; a < 3; ++a) out.positions[i][a] = static_cast<float>(pu[a] + s * (static_cast<double>(pv[a]) - pu[a]));
-    if (normals) {
-      double n[3], len2 = 0;
-      for (int a = 0; a < 3; ++a) {
-        n[a] = mesh.normals[u][a] + s * (static_cast<double>(mesh.normals[v][a]) - mesh.normals[u][a]);
-        len2 += n[a] * n[a];
-      }
-      const double inv = len2 > 0 ? 1.0 / std::sqrt(len2) : 0.0;
-      for (int a = 0; a < 3; ++a) out.normals[i][a] = static_cast<float>(n[a] * inv);
-    }
-  });
-
-  // 3. Triangles: quads split along the shorter diagonal; those that
-  // collapsed at w = t are dropped.
-  auto id = [&](uint64_t key) {
-    return static_cast<uint32_t>(std::lower_bound(keys.begin(), keys.end(), key) - keys.begin());
-  };
-  auto dist2 = [&](uint32_t i, uint32_t j) {
-    double d = 0;
-    for (int a = 0; a < 3; ++a) d += (static_cast<double>(out.positions[i][a]) - out.positions[j][a]) *
-                                     (static_cast<double>(out.positions[i][a]) - out.positions[j][a]);
-    return d;
-  };
-  auto add = [&](uint32_t a, uint32_t b, uint32_t c) {
-    if (a == b || b == c || a == c) return;
-    out.simplices.push_back(kReverse ? Simplex<3>{a, c, b} : Simplex<3>{a, b, c});
-  };
+  // 2. Weld, collapsing the cut points at vertices exactly at w = t into
+  // those vertices; 3. undo the collapses that broke the manifold, until
+  // none does (at worst none is left: the slice at t - epsilon).
+  std::vector<uint32_t> at_t;  // vertices at w = t, sorted
   for (const auto& block : cuts) {
     for (const Cut& cut : block) {
-      uint32_t q[4];
-      for (int i = 0; i < cut.size; ++i) q[i] = id(cut.keys[i]);
-      if (cut.size == 3) {
-        add(q[0], q[1], q[2]);
-      } else if (dist2(q[0], q[2]) <= dist2(q[1], q[3])) {
-        add(q[0], q[1], q[2]);
-        add(q[0], q[2], q[3]);
-      } else {
-        add(q[1], q[2], q[3]);
-        add(q[1], q[3], q[0]);
+      for (int i = 0; i < cut.size; ++i) {
+        if (cut.corners[i].at >= 0) at_t.push_back(cut.corners[i].AtVertex());
       }
     }
   }
-  return out;
+  tbb::parallel_sort(at_t.begin(), at_t.end());
+  at_t.erase(std::unique(at_t.begin(), at_t.end()), at_t.end());
+  std::vector<char> collapsed(at_t.size(), 1);
+  for (;;) {
+    if (IsCancelled(monitor)) return absl::CancelledError("slicing cancelled");
+    std::vector<uint64_t> keys;
+    Mesh<3> out = Weld(mesh, side, cuts, at_t, collapsed, keys);
+    if (at_t.empty()) return out;
+    const std::vector<uint32_t> broken = BrokenCollapses(out, keys);
+    if (broken.empty()) return out;
+    for (uint32_t v : broken) {
+      collapsed[static_cast<size_t>(std::lower_bound(at_t.begin(), at_t.end(), v) - at_t.begin())] = 0;
+    }
+  }
 }
 
 }  // namespace ariso

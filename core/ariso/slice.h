@@ -12,10 +12,15 @@
 //
 // Sides: a vertex is below when w < t, above otherwise (at the first frame,
 // t = w of grid vertex 0, the rule is w <= t, so that the slice there is not
-// empty). A cut point on an edge whose end lies exactly at w = t is that end:
-// such points are welded by vertex and the triangles that collapse are
-// dropped. So slicing exactly at a frame gives the triangles of the 4D
-// surface that lie in that frame, not slivers.
+// empty). That is the slice at t - epsilon, always a manifold; but where a
+// vertex lies exactly at w = t (every vertex of a frame, when slicing at a
+// frame), its cut points coincide with it. Those points are collapsed into
+// the vertex and the triangles that collapse are dropped, so slicing at a
+// frame gives the triangles of the 4D surface lying in that frame, not
+// slivers. Where collapsing a vertex would break the manifold (an edge in
+// three or more triangles, a crack, a repeated triangle: this happens where
+// samples equal the isovalue, common in integer data), that vertex keeps its
+// coincident points, and the check runs again until nothing breaks.
 //
 // Times are world units of the 4th axis (origin[3] + spacing[3] * w) and must
 // lie in the grid's time range (when mesh.grid_dims[3] >= 1). The slice keeps
@@ -25,7 +30,8 @@
 // whose w range meets the unit interval of t. The SliceIndex costs 4 bytes
 // per tetrahedron per unit interval of w it spans (adaptive tetrahedra span up
 // to max_box intervals) plus 8 bytes per interval; build it once to slice
-// many times. Work memory: 32 bytes per cut tetrahedron plus 8 per cut point.
+// many times. Work memory: 40 bytes per cut tetrahedron, 8 per cut point and
+// 36 per slice triangle (the manifold check).
 //
 //   SliceIndex index = IndexForSlicing(tets);
 //   for (double t : times) { ARISO_ASSIGN_OR_RETURN(Mesh<3> s, SliceAtTime(tets, t, &index)); }

@@ -14,6 +14,7 @@ Command AddInfo(CLI::App& app);
 Command AddSynth(CLI::App& app);
 Command AddConvert(CLI::App& app);
 Command AddExtract(CLI::App& app);
+Command AddInterval(CLI::App& app);
 Command AddCompare(CLI::App& app);
 
 }  // namespace ariso::cli

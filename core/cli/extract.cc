@@ -1,4 +1,6 @@
-// ariso extract FILE --iso V: an isosurface, its stats, a mesh file.
+// ariso extract FILE --iso V: an isosurface, its stats, a mesh file; for 4D
+// volumes also time slices. ariso interval FILE --isovalues S1,S2,...: the
+// interval volume of a 3D volume through the 4D isosurface of its lift.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -8,6 +10,7 @@
 #include "ariso/status_macros.h"
 #include "ariso/draco_codec.h"
 #include "ariso/extract_stats.h"
+#include "ariso/interval_volume.h"
 #include "ariso/isosurface.h"
 #include "ariso/mesh_check.h"
 #include "ariso/mesh_io.h"
@@ -38,6 +41,9 @@ struct ExtractArgs {
   int draco_speed = 5;
   std::optional<double> time;
   std::string times;
+  // ariso interval
+  std::vector<double> isovalues;  // empty for ariso extract
+  std::string boundary;
 };
 
 double Seconds(std::chrono::steady_clock::time_point since) {
@@ -157,6 +163,10 @@ int Run(const Grid<D>& grid, const ExtractArgs& args, double isovalue, double lo
     if (!roi.ok()) return Fail(roi.status());
     request.roi_lo = roi->first;
     request.roi_hi = roi->second;
+    if (!args.isovalues.empty() && request.roi_lo.size() == 3 && request.roi_hi.size() == 3) {
+      request.roi_lo.push_back(0);  // every layer
+      request.roi_hi.push_back(grid.dims[D - 1] - 1);
+    }
   }
   auto iso = ExtractIsosurface(grid, request, &progress);
   if (!iso.ok()) return Fail(iso.status());
@@ -169,7 +179,25 @@ int Run(const Grid<D>& grid, const ExtractArgs& args, double isovalue, double lo
     extract_seconds += stage.second;
   }
   const bool slicing = args.time || !args.times.empty();
+  const bool interval = !args.isovalues.empty();
   if constexpr (D == 4) {
+    if (interval) {
+      stats.dimension = 3;
+      stats.grid.resize(3);
+      stats.isovalues = args.isovalues;
+      stats.interval_volume = TetrahedraVolume(iso->mesh);
+      if (!args.boundary.empty() || !args.stats.empty()) {
+        const auto t = std::chrono::steady_clock::now();
+        const Mesh<3> boundary = BoundarySurface(iso->mesh);
+        stats.triangles = static_cast<int64_t>(boundary.simplices.size());
+        if (!args.boundary.empty()) {
+          if (auto status = Write(boundary, args.boundary, args); !status.ok()) return Fail(status);
+        }
+        if (!args.stats.empty()) stats.topology = AnalyzeMesh(boundary);
+        stats.topology_dimension = 3;
+        stats.seconds.emplace_back("boundary", Seconds(t));
+      }
+    }
     if (slicing) {
       if (int code = RunSlices(iso->mesh, args, stats, progress); code != 0) return code;
     }
@@ -198,7 +226,7 @@ int Run(const Grid<D>& grid, const ExtractArgs& args, double isovalue, double lo
       return Fail(std::string("--error measures 3D surfaces only"));
     }
   }
-  if (!args.stats.empty() && !args.time) {
+  if (!args.stats.empty() && !args.time && !interval) {
     const auto t = std::chrono::steady_clock::now();
     progress.Progress("analyze", 0.0);
     stats.topology = AnalyzeMesh(iso->mesh);
@@ -208,11 +236,18 @@ int Run(const Grid<D>& grid, const ExtractArgs& args, double isovalue, double lo
   if (!args.stats.empty()) {
     if (auto status = WriteText(args.stats, ExtractStatsJson(stats)); !status.ok()) return Fail(status);
   }
-  if (args.stats != "-") {
+  if (args.stats != "-" && interval) {
+    std::fprintf(stderr, "ariso: interval volume of %zu isovalues: %lld tetrahedra, volume %g in %.3f s%s%s\n",
+                 args.isovalues.size(), static_cast<long long>(iso->mesh.simplices.size()),
+                 stats.interval_volume.value_or(0), extract_seconds, args.out.empty() || slicing ? "" : " -> ",
+                 slicing ? "" : args.out.c_str());
+  } else if (args.stats != "-") {
     std::fprintf(stderr, "ariso: %s isosurface at %g: %lld vertices, %lld %s in %.3f s%s%s\n",
                  D == 3 ? "3D" : "4D", isovalue, static_cast<long long>(iso->mesh.positions.size()),
                  static_cast<long long>(iso->mesh.simplices.size()), D == 3 ? "triangles" : "tetrahedra",
                  extract_seconds, args.out.empty() || slicing ? "" : " -> ", slicing ? "" : args.out.c_str());
+  }
+  if (args.stats != "-") {
     if (args.time) {
       std::fprintf(stderr, "ariso: slice at time %g: %lld vertices, %lld triangles%s%s\n", *args.time,
                    static_cast<long long>(stats.vertices), static_cast<long long>(stats.triangles),
@@ -226,28 +261,11 @@ int Run(const Grid<D>& grid, const ExtractArgs& args, double isovalue, double lo
   return 0;
 }
 
-}  // namespace
-
-Command AddExtract(CLI::App& app) {
-  auto args = std::make_shared<ExtractArgs>();
-  CLI::App* sub = app.add_subcommand(
-      "extract",
-      "Extract an isosurface: triangles from a 3D volume, tetrahedra in R^4 from a 4D (time-varying) one.\n"
-      "Example: ariso extract synth:torus --full --out torus.ply --stats -");
-  sub->add_option("input", args->input, "Volume file (NRRD, OpenEXR, raw) or synth:NAME[:DIMS[:NOISE[:SEED]]]")
-      ->required();
-  sub->add_option("--iso", args->iso,
-                  "Isovalue: vertices with larger values are inside (+). Required for files; synthetic volumes "
-                  "default to their own isovalue");
+// The options `extract` and `interval` share.
+void AddPipelineOptions(CLI::App* sub, ExtractArgs* args) {
   sub->add_flag("--full", args->full,
                 "Full resolution: one patch per grid cube. Default: adaptive resolution (DESIGN.md §2): merged "
                 "monotonic boxes, crack-free, and without --band/--min-component the same topology");
-  sub->add_flag("--error", args->error,
-                "Also extract at full resolution and put the distances between the two surfaces (mean, 99th "
-                "percentile, max, in voxels) in the stats as \"error\"");
-  sub->add_option("--band", args->band,
-                  "Monotonicity band LO:HI around the isovalue (which must lie inside): coarser, may simplify "
-                  "topology; one partition serves every isovalue in the band");
   sub->add_option("--max-box", args->max_box, "Largest box side in voxels, a power of two up to 32")
       ->capture_default_str();
   sub->add_option("--ratio", args->ratio, "Largest ratio between the sides of a box")
@@ -257,10 +275,42 @@ Command AddExtract(CLI::App& app) {
                   "Cleanup: connected + and - regions with fewer vertices change sign (0: none)")
       ->capture_default_str()
       ->check(CLI::Range(int64_t{0}, int64_t{1} << 40));
+  sub->add_flag("--normals", args->normals, "Add vertex normals from the field's gradient");
+  sub->add_option("--stats", args->stats, "Write the stats JSON (counts, topology checks, timings) to FILE, or - for stdout");
+  sub->add_option("--threads", args->threads, "Worker threads (default: all cores)")->check(CLI::Range(1, 1024));
+  sub->add_option("--draco-bits", args->draco_bits, "Draco position quantization bits (.drc)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 30));
+  sub->add_option("--draco-speed", args->draco_speed, "Draco speed 0 (smallest) .. 10 (fastest) (.drc)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 10));
+  AddRawOptions(sub, &args->raw);
+}
+
+}  // namespace
+
+Command AddExtract(CLI::App& app) {
+  auto args = std::make_shared<ExtractArgs>();
+  CLI::App* sub = app.add_subcommand(
+      "extract",
+      "Extract an isosurface: triangles from a 3D volume, tetrahedra in R^4 from a 4D (time-varying) one, or "
+      "a 4D one's slices at given times.\n"
+      "Example: ariso extract synth:torus --full --out torus.ply --stats -\n"
+      "         ariso extract synth:moving-spheres --times 0:23:0.5 --out frame.drc");
+  sub->add_option("input", args->input, "Volume file (NRRD, OpenEXR, raw) or synth:NAME[:DIMS[:NOISE[:SEED]]]")
+      ->required();
+  sub->add_option("--iso", args->iso,
+                  "Isovalue: vertices with larger values are inside (+). Required for files; synthetic volumes "
+                  "default to their own isovalue");
+  sub->add_flag("--error", args->error,
+                "Also extract at full resolution and put the distances between the two surfaces (mean, 99th "
+                "percentile, max, in voxels) in the stats as \"error\"");
+  sub->add_option("--band", args->band,
+                  "Monotonicity band LO:HI around the isovalue (which must lie inside): coarser, may simplify "
+                  "topology; one partition serves every isovalue in the band");
   sub->add_option("--roi", args->roi,
                   "Region of interest X0,Y0,Z0[,T0]:X1,Y1,Z1[,T1] in grid vertex coordinates, kept at full "
                   "resolution");
-  sub->add_flag("--normals", args->normals, "Add vertex normals from the field's gradient");
   sub->add_option("--out", args->out,
                   "Mesh file: .ply .obj .drc .vtk for 3D and 4D slices; for the 4D tetrahedra .vtk (4th coordinate "
                   "as point scalar w) or .tet (compact, docs/tet-format.md)");
@@ -271,15 +321,7 @@ Command AddExtract(CLI::App& app) {
                   "4D only: slices at T0, T0+STEP, ... up to T1 (T0:T1:STEP), from one 4D extraction, written "
                   "to --out with a number: out.drc -> out_0000.drc, out_0001.drc, ...")
       ->excludes(time);
-  sub->add_option("--stats", args->stats, "Write the stats JSON (counts, topology checks, timings) to FILE, or - for stdout");
-  sub->add_option("--threads", args->threads, "Worker threads (default: all cores)")->check(CLI::Range(1, 1024));
-  sub->add_option("--draco-bits", args->draco_bits, "Draco position quantization bits (.drc)")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 30));
-  sub->add_option("--draco-speed", args->draco_speed, "Draco speed 0 (smallest) .. 10 (fastest) (.drc)")
-      ->capture_default_str()
-      ->check(CLI::Range(0, 10));
-  AddRawOptions(sub, &args->raw);
+  AddPipelineOptions(sub, args.get());
   return [args] {
     const auto start = std::chrono::steady_clock::now();
     ThreadLimit threads(args->threads);
@@ -296,6 +338,57 @@ Command AddExtract(CLI::App& app) {
     if (!volume.ok()) return Fail(volume.status());
     const double load_seconds = Seconds(start);
     return std::visit([&](const auto& g) { return Run(g, *args, isovalue, load_seconds, start, progress); }, *volume);
+  };
+}
+
+Command AddInterval(CLI::App& app) {
+  auto args = std::make_shared<ExtractArgs>();
+  auto isovalues = std::make_shared<std::string>();
+  CLI::App* sub = app.add_subcommand(
+      "interval",
+      "Interval volume {S1 <= f <= Sk} of a 3D volume: lifts the field to one layer per isovalue "
+      "(h(x, j) = f(x) - Sj), extracts the 4D isosurface h = 0 (full or adaptive, the options of extract) and "
+      "outputs its tetrahedra projected to 3D (the point scalar w is the layer coordinate), the boundary "
+      "surface, or with --time the surface that morphs between consecutive isovalues.\n"
+      "Example: ariso interval synth:sphere --isovalues 0,0.25 --out shell.vtk --boundary shell.ply --stats -");
+  sub->add_option("input", args->input, "3D volume file (NRRD, OpenEXR, raw) or synth:NAME[:DIMS[:NOISE[:SEED]]]")
+      ->required();
+  sub->add_option("--isovalues", *isovalues, "Two or more increasing isovalues S1,S2[,S3...]")->required();
+  sub->add_option("--band", args->band,
+                  "Monotonicity band LO:HI in units of h = f - Sj, the same around every isovalue (must contain "
+                  "0): coarser, may simplify topology");
+  sub->add_option("--roi", args->roi,
+                  "Region of interest X0,Y0,Z0:X1,Y1,Z1 in grid vertex coordinates (every layer), kept at full "
+                  "resolution");
+  sub->add_option("--out", args->out,
+                  "Tetrahedra: .vtk (ParaView; point scalar w = layer coordinate) or .tet (docs/tet-format.md); "
+                  "with --time the morphing surface: .ply .obj .drc .vtk");
+  auto* time = sub->add_option("--time", args->time,
+                  "Output the surface at layer coordinate T in [0, k-1] instead of the tetrahedra: the isosurface "
+                  "f = S(j+1) at T = j, morphing linearly in between");
+  sub->add_option("--times", args->times,
+                  "Morphing surfaces at T0, T0+STEP, ... up to T1 (T0:T1:STEP), written to --out with a number")
+      ->excludes(time);
+  sub->add_option("--boundary", args->boundary,
+                  "Also write the boundary surface of the interval volume (.ply .obj .drc .vtk), closed by caps "
+                  "where it meets the grid border, normals pointing out");
+  AddPipelineOptions(sub, args.get());
+  return [args, isovalues] {
+    const auto start = std::chrono::steady_clock::now();
+    ThreadLimit threads(args->threads);
+    TerminalProgress progress;
+    if (!ParseList(*isovalues, ',', &args->isovalues)) {
+      return Fail(absl::StrCat("--isovalues wants numbers S1,S2[,...], got '", *isovalues, "'"));
+    }
+    auto volume = LoadVolume(args->input, args->raw, &progress);
+    if (!volume.ok()) return Fail(volume.status());
+    const Grid<3>* grid = std::get_if<Grid<3>>(&*volume);
+    if (grid == nullptr) return Fail(std::string("interval volumes are made from 3D volumes; this one is 4D"));
+    auto lift = LiftToLayers(*grid, args->isovalues);
+    if (!lift.ok()) return Fail(lift.status());
+    volume = Volume();  // the lift replaces the volume
+    const double load_seconds = Seconds(start);
+    return Run(*lift, *args, 0.0, load_seconds, start, progress);
   };
 }
 

@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   add(ariso::cli::AddSynth);
   add(ariso::cli::AddConvert);
   add(ariso::cli::AddExtract);
+  add(ariso::cli::AddInterval);
   add(ariso::cli::AddCompare);
   const bool known = argc >= 2 && std::any_of(commands.begin(), commands.end(), [&](const auto& c) {
     return c.first->get_name() == argv[1];

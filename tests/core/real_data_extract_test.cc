@@ -13,6 +13,7 @@
 #include "adaptive_test_util.h"
 #include "ariso/isosurface.h"
 #include "ariso/mesh_check.h"
+#include "ariso/slice.h"
 #include "ariso/volume_io.h"
 #include "test_util.h"
 
@@ -104,6 +105,38 @@ INSTANTIATE_TEST_SUITE_P(
     SharedData, RealDataAdaptive,
     ::testing::ValuesIn(kVolumes),
     CaseName);
+
+// The 4D volumes: crack-free tetrahedral meshes (full, adaptive, adaptive
+// with a band) whose slices at frames and between frames are crack-free,
+// manifold and oriented. (Named to be left out of the sanitizer run.)
+TEST(RealDataAdaptive4D, TetrahedraAndSlicesAreCrackFree) {
+  for (const Case& c : {kVolumes[9], kVolumes[10]}) {
+    auto volume = ReadVolume(testing::SharedData(c.file));
+    ASSERT_TRUE(volume.ok()) << volume.status();
+    const Grid<4>& g = std::get<Grid<4>>(*volume);
+    const double iso = c.isovalues[0];
+    const double width = 0.01 * (g.range.max - g.range.min);
+    for (const auto& [name, request] : {std::pair{"full", IsosurfaceRequest{.isovalue = iso, .full = true}},
+                                        std::pair{"adaptive", IsosurfaceRequest{.isovalue = iso}},
+                                        std::pair{"band", IsosurfaceRequest{.isovalue = iso, .band = Band{iso - width, iso + width}}}}) {
+      SCOPED_TRACE(::testing::Message() << c.file << " " << name);
+      auto tets = ExtractIsosurface(g, request);
+      ASSERT_TRUE(tets.ok()) << tets.status();
+      testing::ExpectCrackFree(AnalyzeMesh(tets->mesh));
+      const SliceIndex index = IndexForSlicing(tets->mesh);
+      const double last = static_cast<double>(g.dims[3] - 1);
+      for (int i = 0; i <= 16; ++i) {
+        const double t = last * i / 16.0;  // frames and times between them
+        SCOPED_TRACE(::testing::Message() << "time " << t);
+        auto slice = SliceAtTime(tets->mesh, t, &index);
+        ASSERT_TRUE(slice.ok()) << slice.status();
+        const MeshTopology topo = AnalyzeMesh(*slice);
+        EXPECT_GT(topo.simplices, 100);
+        testing::ExpectCrackFree(topo);
+      }
+    }
+  }
+}
 
 }  // namespace
 }  // namespace ariso

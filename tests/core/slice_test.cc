@@ -165,24 +165,35 @@ TEST(Slice, MovingSpheresMergeAndSplit) {
   }
 }
 
-TEST(Slice, AdaptiveSlicesAreCrackFree) {
+TEST(Slice, RandomSlicesAreCrackFree) {
   ForEachSeed(7100000, Trials(1000), [](uint64_t seed) {
     std::mt19937_64 rng(seed);
-    const Grid<4> g = RandomField<4>(rng, 4, 9, std::uniform_real_distribution<double>(0, 0.3)(rng));
-    const double iso = std::uniform_real_distribution<double>(-0.3, 0.3)(rng);
-    const bool band = seed % 3 == 0;
-    IsosurfaceRequest request{.isovalue = iso};
-    if (band) request.band = Band{iso - 0.1, iso + 0.1};
+    Grid<4> g = RandomField<4>(rng, 4, 9, std::uniform_real_distribution<double>(0, 0.3)(rng));
+    double iso = std::uniform_real_distribution<double>(-0.3, 0.3)(rng);
+    // Every other trial rounds the samples and the isovalue to multiples of
+    // 0.05, as integer data are: samples equal to the isovalue put 4D
+    // vertices exactly on the frames.
+    const bool rounded = seed % 2 == 1;
+    if (rounded) {
+      auto& v = std::get<std::vector<float>>(g.samples);
+      for (float& x : v) x = static_cast<float>(std::round(x / 0.05) * 0.05);
+      iso = std::round(iso / 0.05) * 0.05;
+      g = *MakeGrid<4>(g.dims, std::move(v));
+    }
+    const int kind = static_cast<int>(seed % 3);  // full, adaptive, adaptive with a band
+    IsosurfaceRequest request{.isovalue = iso, .full = kind == 0};
+    if (kind == 2) request.band = Band{iso - 0.1, iso + 0.1};
     const double last = static_cast<double>(g.dims[3] - 1);
-    // Every fourth trial slices exactly at a frame.
+    // Half of the trials slice exactly at a frame.
     double t = std::uniform_real_distribution<double>(0, last)(rng);
-    if (seed % 4 == 1) t = std::floor(t);
+    if (seed % 4 < 2) t = std::round(t);
     SCOPED_TRACE(::testing::Message() << "replay with ARISO_ADAPTIVE_SEED=" << seed << " (t " << t << ", iso " << iso
-                                      << (band ? ", band +-0.1" : "") << ")");
+                                      << (rounded ? ", rounded" : "") << ", "
+                                      << (kind == 0 ? "full" : kind == 1 ? "adaptive" : "band +-0.1") << ")");
     const Mesh<4> tets = Extract4(g, request);
     auto slice = SliceAtTime(tets, t);
     ASSERT_TRUE(slice.ok()) << slice.status();
-    ExpectCrackFree(AnalyzeMesh((*slice)));
+    ExpectCrackFree(AnalyzeMesh(*slice));
   });
 }
 
