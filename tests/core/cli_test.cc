@@ -1,6 +1,11 @@
 // The `ariso` command line, run as a real process.
+#include <cmath>
+
 #include <gtest/gtest.h>
 
+#include "ariso/draco_codec.h"
+#include "ariso/mesh_io.h"
+#include "ariso/tet_codec.h"
 #include "test_util.h"
 
 namespace ariso {
@@ -139,8 +144,105 @@ TEST(Cli, BadArgumentsAndFilesFailWithOneLine) {
   ExpectOneLineError(Ariso("extract " + dir + "/bad.nrrd"), "--iso");
 }
 
+TEST(Cli, TimeSlicesA4DVolume) {
+  const std::string dir = testing::TempDir();
+  const auto r = Ariso("extract synth:moving-spheres:24,24,24,12 --iso 0.5 --time 5.5 --out " + dir + "/s.ply --stats " +
+                       dir + "/s.json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string s = dir + "/s.json";
+  EXPECT_EQ(JsonQuery(s, "d['dimension'], d['time'], d['tetrahedra'] > 1000, d['triangles'] > 100"), "4 5.5 True True");
+  EXPECT_EQ(JsonQuery(s, "[d['topology'][k] for k in ('boundary_edges', 'border_boundary_edges', 'nonmanifold_edges', "
+                         "'orientation_consistent', 'degenerate_simplices')], 'boundary_faces' in d['topology']"),
+            "[0, 0, 0, True, 0] False");
+  auto ply = ReadPly(dir + "/s.ply");
+  ASSERT_TRUE(ply.ok()) << ply.status();
+  EXPECT_EQ(std::to_string(ply->simplices.size()), JsonQuery(s, "d['triangles']"));
+  EXPECT_EQ(std::to_string(ply->positions.size()), JsonQuery(s, "d['vertices']"));
+}
+
+TEST(Cli, TimeSequencesReuseOneExtraction) {
+  const std::string dir = testing::TempDir();
+  const auto r = Ariso("extract synth:moving-spheres:24,24,24,12 --iso 0.5 --times 0:11:2.5 --out " + dir +
+                       "/f.drc --stats " + dir + "/s.json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string s = dir + "/s.json";
+  EXPECT_EQ(JsonQuery(s, "[x['time'] for x in d['slices']]"), "[0, 2.5, 5, 7.5, 10]");
+  EXPECT_EQ(JsonQuery(s, "all(x['topology']['boundary_edges'] == 0 and x['topology']['nonmanifold_edges'] == 0 "
+                         "for x in d['slices']), d['seconds']['partition'] >= 0, d['tetrahedra'] > 1000"),
+            "True True True");
+  for (int i = 0; i < 5; ++i) {
+    const std::string file = dir + "/f_000" + std::to_string(i) + ".drc";
+    EXPECT_EQ(JsonQuery(s, "d['slices'][" + std::to_string(i) + "]['file']"), file);
+    auto mesh = DecodeDraco(testing::ReadFile(file));
+    ASSERT_TRUE(mesh.ok()) << file << ": " << mesh.status();
+    EXPECT_EQ(std::to_string(mesh->simplices.size()), JsonQuery(s, "d['slices'][" + std::to_string(i) + "]['triangles']"));
+  }
+  EXPECT_NE(r.err.find("5 slices"), std::string::npos) << r.err;
+}
+
+TEST(Cli, TetrahedraInTheCompactEncoding) {
+  const std::string dir = testing::TempDir();
+  const auto r = Ariso("extract synth:moving-spheres:16,16,16,6 --iso 0.5 --full --out " + dir + "/m.tet --stats " +
+                       dir + "/s.json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto mesh = DecodeTet(testing::ReadFile(dir + "/m.tet"));
+  ASSERT_TRUE(mesh.ok()) << mesh.status();
+  EXPECT_EQ(std::to_string(mesh->simplices.size()), JsonQuery(dir + "/s.json", "d['tetrahedra']"));
+  EXPECT_EQ(mesh->grid_dims, (std::array<int64_t, 4>{16, 16, 16, 6}));
+}
+
+TEST(Cli, IntervalVolumeOfASphereShell) {
+  // synth:sphere:32 is 0.75 - r on [-1, 1]^3, 15.5 voxels per unit: values
+  // 0 .. 0.25 are the shell between radii 7.75 and 11.625 voxels.
+  const std::string dir = testing::TempDir();
+  const auto r = Ariso("interval synth:sphere:32 --isovalues 0,0.25 --out " + dir + "/iv.vtk --boundary " + dir +
+                       "/b.ply --stats " + dir + "/s.json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string s = dir + "/s.json";
+  const double exact = 4.0 / 3.0 * 3.14159265358979 * (std::pow(11.625, 3) - std::pow(7.75, 3));
+  EXPECT_EQ(JsonQuery(s, "d['dimension'], d['isovalues'], d['grid'], d['mode'], d['tetrahedra'] > 100"),
+            "3 [0, 0.25] [32, 32, 32] adaptive True");
+  // Coarse boxes on a small grid cut the spheres' curvature: within 3 % here
+  // (2 % on a finer shell in interval_volume_test).
+  EXPECT_NEAR(std::stod(JsonQuery(s, "d['interval_volume']")), exact, 0.03 * exact);
+  EXPECT_EQ(JsonQuery(s, "[d['topology'][k] for k in ('components', 'euler_per_component', 'boundary_edges', "
+                         "'border_boundary_edges', 'nonmanifold_edges', 'orientation_consistent')]"),
+            "[2, [2, 2], 0, 0, 0, True]");
+  auto skin = ReadPly(dir + "/b.ply");
+  ASSERT_TRUE(skin.ok()) << skin.status();
+  EXPECT_EQ(std::to_string(skin->simplices.size()), JsonQuery(s, "d['triangles']"));
+  EXPECT_EQ(testing::ReadFile(dir + "/iv.vtk").rfind("# vtk DataFile Version", 0), 0u);
+
+  // --time: the surface between the two isovalues, a sphere.
+  const auto m = Ariso("interval synth:sphere:32 --isovalues 0,0.25 --full --time 0.5 --out " + dir + "/m.obj --stats " +
+                       dir + "/m.json");
+  ASSERT_EQ(m.exit_code, 0) << m.err;
+  EXPECT_EQ(JsonQuery(dir + "/m.json", "d['time'], d['topology']['components'], d['topology']['euler'], "
+                                         "d['topology']['boundary_edges']"),
+            "0.5 1 2 0");
+  EXPECT_TRUE(ReadObj(dir + "/m.obj").ok());
+}
+
+TEST(Cli, BadTimesAndIsovaluesFailWithOneLine) {
+  const std::string dir = testing::TempDir();
+  const std::string spheres = "extract synth:moving-spheres:12,12,12,5 --iso 0.5 ";
+  ExpectOneLineError(Ariso("extract synth:sphere:10 --time 1"), "4D");
+  ExpectOneLineError(Ariso(spheres + "--time 4.5"), "time range");
+  ExpectOneLineError(Ariso(spheres + "--times 0:4:1"), "--out");
+  ExpectOneLineError(Ariso(spheres + "--times 0:4 --out " + dir + "/x.ply"), "T0:T1:STEP");
+  ExpectOneLineError(Ariso(spheres + "--times 0:4:0 --out " + dir + "/x.ply"), "STEP");
+  ExpectOneLineError(Ariso(spheres + "--times 0:4:1 --time 1 --out " + dir + "/x.ply"), "time");
+  ExpectOneLineError(Ariso(spheres + "--time 1 --out " + dir + "/x.tet"), "x.tet");
+  ExpectOneLineError(Ariso("interval synth:moving-spheres:8 --isovalues 0,1"), "3D");
+  ExpectOneLineError(Ariso("interval synth:sphere:10 --isovalues 0.2,0.1"), "increase");
+  ExpectOneLineError(Ariso("interval synth:sphere:10 --isovalues 0.2"), "2 to 1024");
+  ExpectOneLineError(Ariso("interval synth:sphere:10 --isovalues a,b"), "--isovalues");
+  ExpectOneLineError(Ariso("interval synth:sphere:10"), "isovalues");
+  ExpectOneLineError(Ariso("interval synth:sphere:10 --isovalues 0,0.2 --time 1.5"), "time range");
+}
+
 TEST(Cli, HelpExplainsEachCommand) {
-  for (const char* cmd : {"", " info", " synth", " convert", " extract", " compare"}) {
+  for (const char* cmd : {"", " info", " synth", " convert", " extract", " interval", " compare"}) {
     const auto r = Ariso(std::string(cmd) + " --help");
     EXPECT_EQ(r.exit_code, 0) << cmd;
     EXPECT_NE(r.out.find("Usage:"), std::string::npos) << cmd;
