@@ -39,3 +39,8 @@ if(VTK_FOUND AND ARISO_OPENVDB_LIBRARY AND ARISO_OPENVDB_INCLUDE)
 else()
   message(STATUS "VTK or OpenVDB not found: bench/ariso_adaptive_comparison is not built")
 endif()
+
+# ariso_4d_benchmark: 4D tetrahedra full vs adaptive, slices from a cached 4D
+# isosurface vs 3D extraction of the frame, interval volumes.
+add_executable(ariso_4d_benchmark four_d_benchmark.cc)
+target_link_libraries(ariso_4d_benchmark PRIVATE ariso_core ariso_warnings)

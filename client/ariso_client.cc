@@ -22,6 +22,7 @@
 #include "ariso/extract_stats.h"
 #include "ariso/json.h"
 #include "ariso/mesh_io.h"
+#include "ariso/tet_codec.h"
 #include "cli_common.h"
 #include "connection.h"
 
@@ -84,7 +85,12 @@ ExtractStats StatsOf(const v1::ExtractHeader& h, double total_seconds) {
   s.vertices = h.vertices();
   s.triangles = h.triangles();
   s.tetrahedra = h.tetrahedra();
-  s.topology_dimension = static_cast<int>(h.dimension());
+  // The topology describes the tetrahedra when they are what was sent, else
+  // the triangles (a 3D surface or a slice).
+  s.topology_dimension = h.encoding() == v1::MESH_ENCODING_ARISO_TET ? 4 : 3;
+  if (h.has_time()) s.time = h.time();
+  s.isovalues.assign(h.interval_isovalues().begin(), h.interval_isovalues().end());
+  if (h.has_interval_volume()) s.interval_volume = h.interval_volume();
   if (h.has_adaptive()) {
     const v1::AdaptiveCounts& a = h.adaptive();
     AdaptiveCounts& c = s.adaptive.emplace();
@@ -116,31 +122,10 @@ ExtractStats StatsOf(const v1::ExtractHeader& h, double total_seconds) {
   s.seconds.emplace_back("total", total_seconds);
   s.cache = {{"flags", std::string(CacheText(h.cache().flags()))},
              {"partition", std::string(CacheText(h.cache().partition()))},
-             {"mesh", std::string(CacheText(h.cache().mesh()))}};
+             {"mesh", std::string(CacheText(h.cache().mesh()))},
+             {"tetrahedra", std::string(CacheText(h.cache().tetrahedra()))}};
   s.bytes = static_cast<int64_t>(h.bytes());
   return s;
-}
-
-// MESH_ENCODING_TETRA_RAW back to a mesh (world positions, unit spacing).
-absl::StatusOr<Mesh<4>> DecodeTetraRaw(const std::string& bytes) {
-  uint32_t v = 0, t = 0;
-  if (bytes.size() < 8) return absl::DataLossError("tetrahedral mesh shorter than its counts");
-  std::memcpy(&v, bytes.data(), 4);
-  std::memcpy(&t, bytes.data() + 4, 4);
-  if (bytes.size() != 8 + 16 * size_t{v} + 16 * size_t{t}) {
-    return absl::DataLossError("tetrahedral mesh size does not match its counts");
-  }
-  Mesh<4> mesh;
-  mesh.positions.resize(v);
-  mesh.simplices.resize(t);
-  std::memcpy(mesh.positions.data(), bytes.data() + 8, 16 * size_t{v});
-  std::memcpy(mesh.simplices.data(), bytes.data() + 8 + 16 * size_t{v}, 16 * size_t{t});
-  for (const auto& s : mesh.simplices) {
-    for (uint32_t i : s) {
-      if (i >= v) return absl::DataLossError("tetrahedral mesh index out of range");
-    }
-  }
-  return mesh;
 }
 
 // --band and --roi into a request's band and ROI (either may be empty).
@@ -169,6 +154,7 @@ struct ExtractArgs {
   uint32_t max_box = 0, ratio = 0;
   uint64_t min_component = 0;
   std::optional<double> time;
+  std::string isovalues;
   uint32_t draco_bits = 14, draco_speed = 5;
 };
 
@@ -180,7 +166,7 @@ absl::Status WriteOutput(const v1::ExtractHeader& h, const std::string& bytes, c
     if (!mesh.ok()) return mesh.status();
     return WriteMesh(*mesh, path, MeshWriteOptions{.world = true, .normals = !mesh->normals.empty()});
   }
-  auto mesh = DecodeTetraRaw(bytes);
+  auto mesh = DecodeTet(bytes);
   if (!mesh.ok()) return mesh.status();
   return WriteMesh(*mesh, path, MeshWriteOptions{.world = true});
 }
@@ -206,6 +192,11 @@ int RunExtract(const Client& client, const ExtractArgs& a) {
   r.set_ratio(a.ratio);
   r.set_min_component(a.min_component);
   if (a.time) r.set_time(*a.time);
+  if (!a.isovalues.empty()) {
+    std::vector<double> values;
+    if (!cli::ParseList(a.isovalues, ',', &values)) return Usage("--isovalues wants numbers S1,S2[,...]");
+    for (double v : values) r.add_interval_isovalues(v);
+  }
   r.set_draco_position_bits(a.draco_bits);
   r.set_draco_speed(a.draco_speed);
   r.set_analyze(!a.stats.empty());
@@ -266,7 +257,12 @@ int Main(int argc, char** argv) {
   extract->add_option("--max-box", ea.max_box, "Largest box side, a power of two up to 32 (default 8)");
   extract->add_option("--ratio", ea.ratio, "Largest side ratio of a box (default 4)");
   extract->add_option("--min-component", ea.min_component, "Cleanup: components with fewer vertices change sign");
-  extract->add_option("--time", ea.time, "4D: slice time (not served yet)");
+  extract->add_option("--time", ea.time,
+                      "4D: the slice at this time (world units of the 4th axis) instead of the tetrahedra; interval "
+                      "volumes: the morphing surface at this layer coordinate");
+  extract->add_option("--isovalues", ea.isovalues,
+                      "3D: the interval volume of these increasing isovalues S1,S2[,...] (its tetrahedra, w = layer "
+                      "coordinate; with --time the morphing surface)");
   extract->add_flag("--normals", ea.normals, "Vertex normals in the mesh");
   extract->add_option("--draco-bits", ea.draco_bits, "Draco position quantization bits")
       ->capture_default_str()
@@ -275,7 +271,8 @@ int Main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::Range(0, 10));
   extract->add_option("--out", ea.out,
-                      "Mesh file: .drc (the bytes as received), .ply, .obj, .vtk; 4D: .vtk or .tet (raw bytes)");
+                      "Mesh file: .drc (the bytes as received), .ply, .obj, .vtk; tetrahedra: .tet (the bytes as "
+                      "received) or .vtk");
   extract->add_option("--stats", ea.stats,
                       "Write the response header as JSON (the keys of `ariso extract --stats`, plus cache and "
                       "bytes) to FILE, or - for stdout");

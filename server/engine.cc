@@ -4,9 +4,12 @@
 #include <cstring>
 
 #include "absl/strings/str_cat.h"
+#include "ariso/interval_volume.h"
 #include "ariso/mesh_check.h"
 #include "ariso/mesh_io.h"
+#include "ariso/slice.h"
 #include "ariso/status_macros.h"
+#include "ariso/tet_codec.h"
 
 namespace ariso::server {
 
@@ -17,24 +20,6 @@ std::string_view CacheUseName(CacheUse use) {
     case CacheUse::kMiss: return "miss";
   }
   return "?";
-}
-
-std::string EncodeTetraRaw(const Mesh<4>& mesh) {
-  static_assert(std::endian::native == std::endian::little, "the tetra encoding is little endian");
-  const auto v = static_cast<uint32_t>(mesh.positions.size());
-  const auto t = static_cast<uint32_t>(mesh.simplices.size());
-  std::string out(8 + 16 * size_t{v} + 16 * size_t{t}, '\0');
-  char* p = out.data();
-  std::memcpy(p, &v, 4);
-  std::memcpy(p + 4, &t, 4);
-  p += 8;
-  for (const Point<4>& q : mesh.positions) {
-    const Point<4> w = ToWorld(mesh, q);
-    std::memcpy(p, w.data(), 16);
-    p += 16;
-  }
-  std::memcpy(p, mesh.simplices.data(), 16 * size_t{t});
-  return out;
 }
 
 namespace {
@@ -88,18 +73,24 @@ absl::Status CheckQuery(const Grid<D>& grid, const ExtractQuery& q) {
   if (r.full && (r.band || !r.roi_lo.empty() || !r.roi_hi.empty() || r.min_component != 0)) {
     return absl::InvalidArgumentError("band, roi and min_component apply to adaptive extraction only, not to full");
   }
-  if (q.time && D == 3) return absl::InvalidArgumentError("a slice time applies to 4D volumes only");
   if (!q.interval_isovalues.empty() && D == 4) {
     return absl::InvalidArgumentError("interval volumes are made from 3D volumes only");
   }
-  if (q.time) {
-    if (!std::isfinite(*q.time) || *q.time < 0 || *q.time > static_cast<double>(grid.dims[D - 1] - 1)) {
-      return absl::InvalidArgumentError(
-          absl::StrCat("the slice time must lie in [0, ", grid.dims[D - 1] - 1, "], the volume's time steps"));
-    }
-    return absl::UnimplementedError("4D time slices are not served yet (issue 4); ask for the tetrahedral mesh");
+  if (q.time && D == 3 && q.interval_isovalues.empty()) {
+    return absl::InvalidArgumentError("a slice time applies to 4D volumes and interval volumes only");
   }
-  if (!q.interval_isovalues.empty()) return absl::UnimplementedError("interval volumes are not served yet (issue 4)");
+  if (q.time) {
+    // The time range: the 4th axis in world units, or the layers.
+    double first = 0, last = static_cast<double>(q.interval_isovalues.size()) - 1;
+    if constexpr (D == 4) {
+      first = grid.origin[3];
+      last = grid.origin[3] + grid.spacing[3] * static_cast<double>(grid.dims[3] - 1);
+    }
+    if (!std::isfinite(*q.time) || *q.time < first || *q.time > last) {
+      return absl::InvalidArgumentError(absl::StrCat("the slice time must lie in [", first, ", ", last, "], the ",
+                                                     D == 4 ? "volume's time range" : "interval volume's layers"));
+    }
+  }
   return ValidateDracoOptions(q.draco);
 }
 
@@ -111,52 +102,150 @@ void Bounds(const Mesh<D>& mesh, EncodedMesh* out) {
   out->bounds_max.assign(hi.begin(), hi.end());
 }
 
+// The mesh of a request, from the cached flags and partition when adaptive.
+template <int D>
+absl::StatusOr<Mesh<D>> ComputeMesh(StageCache& cache, const std::string& volume_id, const Grid<D>& grid,
+                                    const IsosurfaceRequest& r, const PartitionOptions<D>& options,
+                                    const Monitor* monitor, ExtractAnswer& answer,
+                                    std::optional<AdaptiveCounts>& counts) {
+  if (r.full) {
+    ARISO_ASSIGN_OR_RETURN(Isosurface<D> iso, ExtractIsosurface(grid, r, monitor));
+    answer.seconds = std::move(iso.seconds);
+    return std::move(iso.mesh);
+  }
+  ARISO_ASSIGN_OR_RETURN(const Stages<D> stages,
+                         FindStages(cache, volume_id, grid, r, options, monitor, &answer.cache, &answer.seconds));
+  ARISO_ASSIGN_OR_RETURN(Mesh<D> mesh, ExtractAdaptive(grid, *stages.flags, *stages.partition, r.isovalue,
+                                                       {.normals = r.normals}, &answer.seconds, monitor));
+  counts = CountsOf(r, *stages.flags, *stages.partition);
+  return mesh;
+}
+
+// The interval volume's 4D isosurface: lifts the volume (transiently; the
+// lift's flags and partition are not cached) and extracts the lift.
+absl::StatusOr<TetSurface> ComputeInterval(const Grid<3>& grid, const ExtractQuery& q, size_t budget,
+                                           const Monitor* monitor, ExtractAnswer& answer) {
+  const double lift_bytes = static_cast<double>(grid.num_vertices()) * static_cast<double>(q.interval_isovalues.size()) *
+                            (grid.type() == ScalarType::kFloat64 ? 8 : 4);
+  if (lift_bytes > static_cast<double>(budget)) {
+    return absl::ResourceExhaustedError(absl::StrCat("the interval volume's lift takes ", lift_bytes / (1 << 20),
+                                                     " MiB, more than the whole cache budget (",
+                                                     static_cast<double>(budget) / (1 << 20), " MiB, --cache-mb)"));
+  }
+  Stopwatch watch;
+  ARISO_ASSIGN_OR_RETURN(const Grid<4> lift, LiftToLayers(grid, q.interval_isovalues));
+  answer.seconds.emplace_back("lift", watch.Lap());
+  IsosurfaceRequest r = q.request;
+  r.isovalue = 0;
+  if (r.roi_lo.size() == 3 && r.roi_hi.size() == 3) {
+    r.roi_lo.push_back(0);  // every layer
+    r.roi_hi.push_back(lift.dims[3] - 1);
+  }
+  ARISO_ASSIGN_OR_RETURN(Isosurface<4> iso, ExtractIsosurface(lift, r, monitor));
+  for (auto& stage : iso.seconds) answer.seconds.push_back(std::move(stage));
+  TetSurface out{std::move(iso.mesh), {}, iso.adaptive};
+  out.index = IndexForSlicing(out.mesh);
+  return out;
+}
+
 template <int D>
 absl::StatusOr<ExtractAnswer> ExtractFrom(StageCache& cache, const std::string& volume_id, const Grid<D>& grid,
                                           const ExtractQuery& query, const Monitor* monitor) {
   const IsosurfaceRequest& r = query.request;
   ARISO_RETURN_IF_ERROR(CheckQuery(grid, query));
-  ARISO_ASSIGN_OR_RETURN(const PartitionOptions<D> options, ValidateRequest(grid, r));
+  const bool interval = !query.interval_isovalues.empty();
+  PartitionOptions<D> options;
+  if (!interval) {
+    ARISO_ASSIGN_OR_RETURN(options, ValidateRequest(grid, r));
+  }
   ExtractAnswer answer;
-  // The partition's key (or the volume's at full resolution) and what the
-  // mesh adds; Draco settings only where they apply (3D).
-  std::string mesh_key = r.full ? absl::StrCat(volume_id, "|full") : PartitionKey(FlagsKey(volume_id, r), options);
-  absl::StrAppend(&mesh_key, "|iso ", Bits(r.isovalue), "|normals ", r.normals, "|analyze ", query.analyze);
-  if (D == 3) absl::StrAppend(&mesh_key, "|draco ", query.draco.position_bits, " ", query.draco.speed);
+  // What the mesh is made from: the partition's key (the volume's at full
+  // resolution), or the interval's isovalues and options; then the isovalue.
+  std::string key;
+  if (interval) {
+    key = absl::StrCat(volume_id, "|interval");
+    for (double s : query.interval_isovalues) absl::StrAppend(&key, " ", Bits(s));
+    absl::StrAppend(&key, "|full ", r.full, "|band ", r.band ? Bits(r.band->lo) + " " + Bits(r.band->hi) : "-",
+                    "|cleanup ", r.min_component, "|box ", r.max_box, "|ratio ", r.ratio, "|roi");
+    for (int64_t v : r.roi_lo) absl::StrAppend(&key, " ", v);
+    for (int64_t v : r.roi_hi) absl::StrAppend(&key, " ", v);
+  } else {
+    key = r.full ? absl::StrCat(volume_id, "|full") : PartitionKey(FlagsKey(volume_id, r), options);
+    absl::StrAppend(&key, "|iso ", Bits(r.isovalue));
+  }
+  absl::StrAppend(&key, "|normals ", r.normals);
+  const bool tetrahedra = D == 4 || interval;  // made from a cached 4D isosurface
+  std::string mesh_key = absl::StrCat(key, "|analyze ", query.analyze);
+  if (!tetrahedra || query.time) absl::StrAppend(&mesh_key, "|draco ", query.draco.position_bits, " ", query.draco.speed);
+  if (query.time) absl::StrAppend(&mesh_key, "|time ", Bits(*query.time));
+
   ARISO_ASSIGN_OR_RETURN(auto found, cache.GetOrCompute<EncodedMesh>(CacheKind::kMesh, mesh_key, monitor, [&]()
                                                                          -> absl::StatusOr<EncodedMesh> {
     EncodedMesh out;
-    Mesh<D> mesh;
-    std::optional<AdaptiveCounts> counts;
-    if (r.full) {
-      ARISO_ASSIGN_OR_RETURN(Isosurface<D> iso, ExtractIsosurface(grid, r, monitor));
-      mesh = std::move(iso.mesh);
-      answer.seconds = std::move(iso.seconds);
+    Mesh<3> triangles;
+    std::shared_ptr<const TetSurface> tets;
+    if (tetrahedra) {
+      ARISO_ASSIGN_OR_RETURN(auto surface, cache.GetOrCompute<TetSurface>(CacheKind::kTets, key, monitor, [&]()
+                                                                               -> absl::StatusOr<TetSurface> {
+        if constexpr (D == 3) {
+          return ComputeInterval(grid, query, cache.budget_bytes(), monitor, answer);
+        } else {
+          TetSurface t;
+          ARISO_ASSIGN_OR_RETURN(t.mesh, ComputeMesh(cache, volume_id, grid, r, options, monitor, answer, t.counts));
+          t.index = IndexForSlicing(t.mesh);
+          return t;
+        }
+      }));
+      answer.cache.tets = surface.hit ? CacheUse::kHit : CacheUse::kMiss;
+      tets = surface.value;
+      out.stats = MakeExtractStats(tets->mesh, r.isovalue, r.full ? "full" : "adaptive");
+      out.stats.adaptive = tets->counts;
+      if (interval) {
+        out.stats.dimension = 3;
+        out.stats.grid.resize(3);
+        out.stats.isovalue = 0;
+        out.stats.isovalues = query.interval_isovalues;
+        out.stats.interval_volume = TetrahedraVolume(tets->mesh);
+      }
+      if (query.time) {
+        Stopwatch watch;
+        ARISO_ASSIGN_OR_RETURN(triangles, SliceAtTime(tets->mesh, *query.time, &tets->index, monitor));
+        answer.seconds.emplace_back("slice", watch.Lap());
+        out.stats.time = *query.time;
+        out.stats.vertices = static_cast<int64_t>(triangles.positions.size());
+        out.stats.triangles = static_cast<int64_t>(triangles.simplices.size());
+      }
     } else {
-      ARISO_ASSIGN_OR_RETURN(const Stages<D> stages,
-                             FindStages(cache, volume_id, grid, r, options, monitor, &answer.cache, &answer.seconds));
-      ARISO_ASSIGN_OR_RETURN(mesh, ExtractAdaptive(grid, *stages.flags, *stages.partition, r.isovalue,
-                                                   {.normals = r.normals}, &answer.seconds, monitor));
-      counts = CountsOf(r, *stages.flags, *stages.partition);
+      std::optional<AdaptiveCounts> counts;
+      if constexpr (D == 3) {
+        ARISO_ASSIGN_OR_RETURN(triangles, ComputeMesh(cache, volume_id, grid, r, options, monitor, answer, counts));
+      }
+      out.stats = MakeExtractStats(triangles, r.isovalue, r.full ? "full" : "adaptive");
+      out.stats.adaptive = counts;
     }
     // Encoding does not poll: do not start it for a call that is gone.
     if (IsCancelled(monitor)) return absl::CancelledError("extraction cancelled");
     Stopwatch watch;
-    out.stats = MakeExtractStats(mesh, r.isovalue, r.full ? "full" : "adaptive");
-    out.stats.adaptive = counts;
-    Bounds(mesh, &out);
-    if constexpr (D == 3) {
+    if (tetrahedra && !query.time) {
+      Bounds(tets->mesh, &out);
+      ARISO_ASSIGN_OR_RETURN(out.bytes, EncodeTet(tets->mesh));
+      out.encoding = MeshEncoding::kArisoTet;
+    } else {
+      Bounds(triangles, &out);
       DracoOptions draco = query.draco;
       draco.normals = r.normals;
-      ARISO_ASSIGN_OR_RETURN(out.bytes, EncodeDraco(mesh, draco, /*world=*/true));
+      ARISO_ASSIGN_OR_RETURN(out.bytes, EncodeDraco(triangles, draco, /*world=*/true));
       out.encoding = MeshEncoding::kDraco;
-    } else {
-      out.bytes = EncodeTetraRaw(mesh);
-      out.encoding = MeshEncoding::kTetraRaw;
     }
     answer.seconds.emplace_back("encode", watch.Lap());
     if (query.analyze) {
-      out.stats.topology = AnalyzeMesh(mesh);
+      if (tetrahedra && !query.time) {
+        out.stats.topology = AnalyzeMesh(tets->mesh);
+        out.stats.topology_dimension = 4;
+      } else {
+        out.stats.topology = AnalyzeMesh(triangles);
+        out.stats.topology_dimension = 3;
+      }
       answer.seconds.emplace_back("analyze", watch.Lap());
     }
     return out;

@@ -3,11 +3,18 @@
 //
 //   Volume ─ BandFlags  key (volume, lo, hi, cleanup)
 //              └─ Partition  key (+ roi, max_box, ratio)
-//                   └─ Mesh  key (+ isovalue, normals, Draco options, analyze)
+//                   ├─ Mesh  key (+ isovalue, normals, Draco options, analyze)      3D
+//                   └─ Tetrahedra key (+ isovalue, normals)                        4D
+//                        └─ Mesh  key (+ time and Draco options, or .tet; analyze)
+//   Interval: Tetrahedra key (volume, isovalues, options) └─ Mesh (as for 4D)
 //
 // A request first looks for its encoded mesh; on a miss it finds or computes
 // the band's flags, then the partition, and extracts only the last stage. A
-// full-resolution request uses the mesh cache alone.
+// full-resolution request uses the mesh cache alone (4D: and the tetrahedra).
+// A 4D isosurface is kept as tetrahedra with their slice index, so every
+// time slice of one extraction only slices (and encodes). An interval
+// volume lifts the volume for the computation only (k samples per voxel,
+// refused beyond the cache budget) and keeps its tetrahedra.
 //
 //   Engine engine(volumes, 512 << 20);
 //   ExtractQuery q{.volume_id = "head"};  q.request.isovalue = 1150;
@@ -24,6 +31,7 @@
 #include "ariso/draco_codec.h"
 #include "ariso/extract_stats.h"
 #include "ariso/isosurface.h"
+#include "ariso/slice.h"
 #include "catalog.h"
 #include "stage_cache.h"
 
@@ -34,8 +42,8 @@ struct ExtractQuery {
   IsosurfaceRequest request;
   DracoOptions draco;
   bool analyze = false;                     // topology in the stats
-  std::optional<double> time;               // 4D slice: not served yet
-  std::vector<double> interval_isovalues;   // 3D interval volume: not served yet
+  std::optional<double> time;               // 4D or interval slice (world time, or layer coordinate)
+  std::vector<double> interval_isovalues;   // 3D interval volume
 };
 
 enum class CacheUse { kNotUsed, kHit, kMiss };
@@ -43,10 +51,23 @@ struct CacheReport {
   CacheUse flags = CacheUse::kNotUsed;
   CacheUse partition = CacheUse::kNotUsed;
   CacheUse mesh = CacheUse::kNotUsed;
+  CacheUse tets = CacheUse::kNotUsed;
 };
 std::string_view CacheUseName(CacheUse use);  // "unused", "hit", "miss"
 
-enum class MeshEncoding { kDraco, kTetraRaw };
+enum class MeshEncoding { kDraco, kArisoTet };
+
+// The tetrahedra cache's entry: a 4D isosurface and its slice index. Cost:
+// the Mesh<4> (16 bytes per tetrahedron and per vertex) plus the index (4
+// bytes per tetrahedron per unit of w it spans).
+struct TetSurface {
+  Mesh<4> mesh;
+  SliceIndex index;
+  std::optional<AdaptiveCounts> counts;
+  size_t memory_bytes() const {
+    return sizeof(*this) + mesh.memory_bytes() + 4 * index.tets.size() + 8 * index.offsets.size();
+  }
+};
 
 // The mesh cache's entry: what a response sends.
 struct EncodedMesh {
@@ -74,11 +95,6 @@ struct PrepareAnswer {
   StageSeconds seconds;
 };
 
-// The tetrahedral encoding of ariso.v1 (MESH_ENCODING_TETRA_RAW): uint32 V,
-// uint32 T, V x 4 float32 world positions, T x 4 uint32 indices, little
-// endian.
-std::string EncodeTetraRaw(const Mesh<4>& mesh);
-
 class Engine {
  public:
   Engine(std::vector<std::shared_ptr<const LoadedVolume>> volumes, size_t cache_budget_bytes);
@@ -91,9 +107,9 @@ class Engine {
 
   // Errors: NotFound (volume), InvalidArgument (ExtractIsosurface's, plus
   // options that do not apply: band / ROI / cleanup with full resolution,
-  // a time for a 3D volume, interval isovalues for a 4D one, bad Draco
-  // options), Unimplemented (4D slices, interval volumes), ResourceExhausted
-  // (a stage larger than the cache budget), Cancelled.
+  // a time for a 3D volume or outside the time range, interval isovalues for
+  // a 4D one or not increasing, bad Draco options), ResourceExhausted (a
+  // stage or an interval's lift larger than the cache budget), Cancelled.
   absl::StatusOr<ExtractAnswer> Extract(const ExtractQuery& query, const Monitor* monitor) const;
   // The flags and partition of an adaptive request (its isovalue only
   // chooses the band when none is given).

@@ -113,6 +113,7 @@ void ToProto(const CacheReport& r, v1::CacheUse* out) {
   out->set_flags(ToProto(r.flags));
   out->set_partition(ToProto(r.partition));
   out->set_mesh(ToProto(r.mesh));
+  out->set_tetrahedra(ToProto(r.tets));
 }
 
 void ToProto(const AdaptiveCounts& a, v1::AdaptiveCounts* out) {
@@ -234,8 +235,11 @@ void FillHeader(const ExtractAnswer& a, v1::ExtractHeader* h) {
   for (double v : a.mesh->bounds_max) h->add_bounds_max(v);
   ToProto(a.seconds, h->mutable_seconds());
   ToProto(a.cache, h->mutable_cache());
-  h->set_encoding(a.mesh->encoding == MeshEncoding::kDraco ? v1::MESH_ENCODING_DRACO : v1::MESH_ENCODING_TETRA_RAW);
+  h->set_encoding(a.mesh->encoding == MeshEncoding::kDraco ? v1::MESH_ENCODING_DRACO : v1::MESH_ENCODING_ARISO_TET);
   h->set_bytes(a.mesh->bytes.size());
+  if (s.time) h->set_time(*s.time);
+  for (double v : s.isovalues) h->add_interval_isovalues(v);
+  if (s.interval_volume) h->set_interval_volume(*s.interval_volume);
 }
 
 // Resident set size of this process, from /proc/self/statm (0 if unknown).

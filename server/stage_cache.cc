@@ -11,6 +11,7 @@ std::string_view CacheName(CacheKind kind) {
     case CacheKind::kFlags: return "flags";
     case CacheKind::kPartition: return "partition";
     case CacheKind::kMesh: return "mesh";
+    case CacheKind::kTets: return "tetrahedra";
   }
   return "?";
 }

@@ -1,8 +1,8 @@
 // The server's caches (DESIGN.md §3): band flags, partitions and encoded
-// meshes under one memory budget.
+// meshes, plus 4D isosurfaces (tetrahedra) to slice, under one memory budget.
 //
 // Each entry is an immutable value held by shared_ptr, under a string key
-// and one of three kinds. Entries are evicted least recently used first,
+// and one of four kinds. Entries are evicted least recently used first,
 // across kinds, until the bytes of all entries fit the budget; a request
 // still using an evicted value keeps it alive until it is done (so memory can
 // briefly exceed the budget by what requests in flight hold).
@@ -44,9 +44,9 @@
 
 namespace ariso::server {
 
-enum class CacheKind { kFlags = 0, kPartition = 1, kMesh = 2 };
-inline constexpr int kCacheKinds = 3;
-std::string_view CacheName(CacheKind kind);  // "flags", "partition", "mesh"
+enum class CacheKind { kFlags = 0, kPartition = 1, kMesh = 2, kTets = 3 };
+inline constexpr int kCacheKinds = 4;
+std::string_view CacheName(CacheKind kind);  // "flags", "partition", "mesh", "tetrahedra"
 
 struct CacheCounters {
   uint64_t hits = 0;

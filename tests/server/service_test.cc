@@ -11,6 +11,8 @@
 
 #include "absl/strings/str_cat.h"
 #include "ariso/draco_codec.h"
+#include "ariso/tet_codec.h"
+#include "ariso/mesh_io.h"
 #include "server_process.h"
 #include "test_util.h"
 
@@ -152,6 +154,61 @@ TEST_F(Service, FourDVolumesGiveClosedTetrahedralMeshes) {
   EXPECT_EQ(testing::ReadFile(dir + "/m.vtk").rfind("# vtk DataFile Version", 0), 0u);
 }
 
+TEST_F(Service, SlicesAndIntervalVolumesComeFromCachedTetrahedra) {
+  const std::string dir = testing::TempDir();
+  const std::string fmri = testing::SharedData("fmri4d_nibabel_example4d.nrrd");
+  const std::string head = testing::SharedData("ct_head_headsq.nrrd");
+  // A slice (isovalue 260: no other test asks for it) equals the local one.
+  const auto first = Client(*server_, absl::StrCat("extract fmri --iso 260 --time 0.5 --out ", dir, "/s.ply --stats ", dir,
+                                                   "/r1.json"));
+  ASSERT_EQ(first.exit_code, 0) << first.err;
+  const auto local = testing::Run(absl::StrCat(ARISO_CLI, " extract ", fmri, " --iso 260 --time 0.5 --stats ", dir, "/l1.json"));
+  ASSERT_EQ(local.exit_code, 0) << local.err;
+  const std::string counts = "d['time'], d['vertices'], d['triangles'], d['tetrahedra'], "
+                             "d['topology']['euler_per_component'], d['topology']['nonmanifold_edges']";
+  EXPECT_EQ(JsonQuery(dir + "/r1.json", counts), JsonQuery(dir + "/l1.json", counts));
+  EXPECT_EQ(JsonQuery(dir + "/r1.json", "d['cache']['tetrahedra'], d['cache']['partition'], d['topology']['boundary_edges']"),
+            "miss miss 0");
+  auto ply = ReadPly(dir + "/s.ply");
+  ASSERT_OK(ply);
+  EXPECT_EQ(JsonQuery(dir + "/r1.json", "d['triangles']"), std::to_string(ply->simplices.size()));
+  // Another time only slices the cached tetrahedra; so does the
+  // tetrahedral mesh itself, sent in the .tet encoding.
+  const auto second = Client(*server_, absl::StrCat("extract fmri --iso 260 --time 0.75 --stats ", dir, "/r2.json"));
+  ASSERT_EQ(second.exit_code, 0) << second.err;
+  EXPECT_EQ(JsonQuery(dir + "/r2.json", "d['cache']['tetrahedra'], d['cache']['mesh'], d['cache']['partition'], "
+                                         "'conform' in d['seconds'], d['seconds']['slice'] >= 0"),
+            "hit miss unused False True");
+  const auto tets = Client(*server_, absl::StrCat("extract fmri --iso 260 --out ", dir, "/m.tet --stats ", dir, "/r3.json"));
+  ASSERT_EQ(tets.exit_code, 0) << tets.err;
+  EXPECT_EQ(JsonQuery(dir + "/r3.json", "d['cache']['tetrahedra'], d['tetrahedra'] == " + JsonQuery(dir + "/l1.json", "d['tetrahedra']")),
+            "hit True");
+  auto decoded = DecodeTet(testing::ReadFile(dir + "/m.tet"));
+  ASSERT_OK(decoded);
+  EXPECT_EQ(JsonQuery(dir + "/r3.json", "d['tetrahedra'], d['bytes']"),
+            absl::StrCat(decoded->simplices.size(), " ", testing::ReadFile(dir + "/m.tet").size()));
+
+  // An interval volume of a 3D volume equals the local one, and so does its
+  // morphing surface.
+  const auto iv = Client(*server_, absl::StrCat("extract head --isovalues 500,1150 --out ", dir, "/iv.vtk --stats ", dir,
+                                                "/i.json"));
+  ASSERT_EQ(iv.exit_code, 0) << iv.err;
+  const auto iv_local = testing::Run(absl::StrCat(ARISO_CLI, " interval ", head, " --isovalues 500,1150 --stats ", dir, "/li.json"));
+  ASSERT_EQ(iv_local.exit_code, 0) << iv_local.err;
+  const std::string volume = "d['dimension'], d['isovalues'], d['tetrahedra'], round(d['interval_volume'], 3)";
+  EXPECT_EQ(JsonQuery(dir + "/i.json", volume), JsonQuery(dir + "/li.json", volume));
+  EXPECT_EQ(JsonQuery(dir + "/i.json", "d['cache']['tetrahedra'], d['topology']['boundary_faces']"), "miss 0");
+  EXPECT_EQ(testing::ReadFile(dir + "/iv.vtk").rfind("# vtk DataFile Version", 0), 0u);
+  const auto morph = Client(*server_, absl::StrCat("extract head --isovalues 500,1150 --time 0.5 --stats ", dir, "/mo.json"));
+  ASSERT_EQ(morph.exit_code, 0) << morph.err;
+  const auto morph_local = testing::Run(absl::StrCat(ARISO_CLI, " interval ", head, " --isovalues 500,1150 --time 0.5 --stats ",
+                                                     dir, "/lmo.json"));
+  ASSERT_EQ(morph_local.exit_code, 0) << morph_local.err;
+  EXPECT_EQ(JsonQuery(dir + "/mo.json", "d['triangles'], d['topology']['euler_per_component']"),
+            JsonQuery(dir + "/lmo.json", "d['triangles'], d['topology']['euler_per_component']"));
+  EXPECT_EQ(JsonQuery(dir + "/mo.json", "d['cache']['tetrahedra']"), "hit");
+}
+
 TEST_F(Service, ProgressComesBeforeTheHeaderWhenAsked) {
   auto connection = client::Client::Connect([&] {
     client::Connection c;
@@ -241,8 +298,13 @@ TEST_F(Service, BadRequestsGetTheirStatusAndTheServerKeepsServing) {
       {"time on 3D", with(head, [](auto& r) { r.set_time(0.5); }), grpc::StatusCode::INVALID_ARGUMENT},
       {"time outside the steps", with(Request("fmri", 250), [](auto& r) { r.set_time(1.5); }),
        grpc::StatusCode::INVALID_ARGUMENT},
-      {"slice (not served yet)", with(Request("fmri", 250), [](auto& r) { r.set_time(0.5); }),
-       grpc::StatusCode::UNIMPLEMENTED},
+      {"interval isovalues decreasing", with(head, [](auto& r) { r.add_interval_isovalues(2); r.add_interval_isovalues(1); }),
+       grpc::StatusCode::INVALID_ARGUMENT},
+      {"interval of one isovalue", with(head, [](auto& r) { r.add_interval_isovalues(2); }),
+       grpc::StatusCode::INVALID_ARGUMENT},
+      {"interval time beyond the layers", with(head, [](auto& r) {
+         r.add_interval_isovalues(500); r.add_interval_isovalues(1150); r.set_time(1.5); }),
+       grpc::StatusCode::INVALID_ARGUMENT},
       {"interval on 4D", with(Request("fmri", 250), [](auto& r) { r.add_interval_isovalues(1); r.add_interval_isovalues(2); }),
        grpc::StatusCode::INVALID_ARGUMENT},
   };
@@ -392,6 +454,11 @@ TEST(ServiceLimits, AResultLargerThanTheBudgetIsRefused) {
   const auto big = server.Extract(Request("embryo", 60));
   EXPECT_EQ(big.status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << big.status.error_message();
   EXPECT_NE(big.status.error_message().find("--cache-mb"), std::string::npos);
+  v1::ExtractRequest lift = Request("head", 0);
+  for (int i = 0; i < 16; ++i) lift.add_interval_isovalues(500 + 10 * i);  // 24 MiB of lift
+  const auto lifted = server.Extract(lift);
+  EXPECT_EQ(lifted.status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << lifted.status.error_message();
+  EXPECT_NE(lifted.status.error_message().find("lift"), std::string::npos) << lifted.status.error_message();
   v1::ExtractRequest small = Request("head", 1150);
   small.set_full(true);
   const auto ok = server.Extract(small);
@@ -434,7 +501,7 @@ TEST(ServiceStart, TheExampleCatalogServes) {
   const std::string stats = testing::TempDir() + "/s.json";
   testing::WriteFile(stats, r.out);
   EXPECT_EQ(JsonQuery(stats, "d['topology']['euler_per_component'], d['cache']"),
-            "[0] {'flags': 'miss', 'partition': 'miss', 'mesh': 'miss'}");
+            "[0] {'flags': 'miss', 'partition': 'miss', 'mesh': 'miss', 'tetrahedra': 'unused'}");
 }
 
 // grpc.health.v1.Health/Check for the whole server, by hand: an empty
