@@ -6,6 +6,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_sort.h>
 
+#include "absl/container/flat_hash_map.h"
 #include "absl/strings/str_cat.h"
 
 namespace ariso {
@@ -20,6 +21,7 @@ uint64_t PointKey(uint32_t u, uint32_t v) {
 struct Corner {
   uint32_t below, above;
   int8_t at = -1;
+  uint32_t at_index = 0;  // the number of AtVertex() among the vertices at w = t
   uint32_t AtVertex() const { return at == 0 ? below : above; }
 };
 
@@ -49,7 +51,7 @@ struct Side {
 Cut CutOf(const Simplex<4>& tet, unsigned below, const std::array<bool, 4>& at_t) {
   // The cut point on the edge from below vertex b to above vertex a.
   auto point = [&](int b, int a) {
-    return Corner{tet[b], tet[a], static_cast<int8_t>(at_t[a] ? 1 : at_t[b] ? 0 : -1)};
+    return Corner{tet[b], tet[a], static_cast<int8_t>(at_t[a] ? 1 : at_t[b] ? 0 : -1), 0};
   };
   Cut cut{};
   const int count = std::popcount(below);
@@ -90,13 +92,8 @@ constexpr bool kReverse = true;
 
 // The key of a cut point: the edge it lies on, or (v, v) when it is
 // collapsed into the vertex v at w = t.
-uint64_t KeyOf(const Corner& c, const std::vector<uint32_t>& at_t, const std::vector<char>& collapsed) {
-  if (c.at >= 0) {
-    const uint32_t v = c.AtVertex();
-    if (collapsed[static_cast<size_t>(std::lower_bound(at_t.begin(), at_t.end(), v) - at_t.begin())]) {
-      return PointKey(v, v);
-    }
-  }
+uint64_t KeyOf(const Corner& c, const std::vector<char>& collapsed) {
+  if (c.at >= 0 && collapsed[c.at_index]) return PointKey(c.AtVertex(), c.AtVertex());
   return PointKey(c.below, c.above);
 }
 
@@ -104,15 +101,24 @@ uint64_t KeyOf(const Corner& c, const std::vector<uint32_t>& at_t, const std::ve
 // gets them), quads split along the shorter diagonal, collapsed triangles
 // dropped.
 Mesh<3> Weld(const Mesh<4>& mesh, const Side& side, const std::vector<std::vector<Cut>>& cuts,
-             const std::vector<uint32_t>& at_t, const std::vector<char>& collapsed, std::vector<uint64_t>& keys) {
+             const std::vector<char>& collapsed, std::vector<uint64_t>& keys) {
+  // Vertices numbered in the order the corners first meet them.
+  size_t corners = 0;
+  for (const auto& block : cuts) corners += block.size() * 4;
+  absl::flat_hash_map<uint64_t, uint32_t> number;
+  number.reserve(corners / 3);
+  std::vector<uint32_t> ids;
+  ids.reserve(corners);
   keys.clear();
   for (const auto& block : cuts) {
     for (const Cut& cut : block) {
-      for (int i = 0; i < cut.size; ++i) keys.push_back(KeyOf(cut.corners[i], at_t, collapsed));
+      for (int i = 0; i < cut.size; ++i) {
+        const auto [it, added] = number.try_emplace(KeyOf(cut.corners[i], collapsed), static_cast<uint32_t>(keys.size()));
+        if (added) keys.push_back(it->first);
+        ids.push_back(it->second);
+      }
     }
   }
-  tbb::parallel_sort(keys.begin(), keys.end());
-  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
 
   Mesh<3> out;
   for (int a = 0; a < 3; ++a) {
@@ -146,9 +152,6 @@ Mesh<3> Weld(const Mesh<4>& mesh, const Side& side, const std::vector<std::vecto
     }
   });
 
-  auto id = [&](const Corner& c) {
-    return static_cast<uint32_t>(std::lower_bound(keys.begin(), keys.end(), KeyOf(c, at_t, collapsed)) - keys.begin());
-  };
   auto dist2 = [&](uint32_t i, uint32_t j) {
     double d = 0;
     for (int a = 0; a < 3; ++a) {
@@ -161,10 +164,11 @@ Mesh<3> Weld(const Mesh<4>& mesh, const Side& side, const std::vector<std::vecto
     if (a == b || b == c || a == c) return;
     out.simplices.push_back(kReverse ? Simplex<3>{a, c, b} : Simplex<3>{a, b, c});
   };
+  size_t corner = 0;
   for (const auto& block : cuts) {
     for (const Cut& cut : block) {
       uint32_t q[4];
-      for (int i = 0; i < cut.size; ++i) q[i] = id(cut.corners[i]);
+      for (int i = 0; i < cut.size; ++i) q[i] = ids[corner++];
       if (cut.size == 3) {
         add(q[0], q[1], q[2]);
       } else if (dist2(q[0], q[2]) <= dist2(q[1], q[3])) {
@@ -183,14 +187,16 @@ Mesh<3> Weld(const Mesh<4>& mesh, const Side& side, const std::vector<std::vecto
 // an edge in one triangle off the grid border, or on a triangle that another
 // one repeats: the collapses that broke the manifold.
 std::vector<uint32_t> BrokenCollapses(const Mesh<3>& slice, const std::vector<uint64_t>& keys) {
+  const auto collapsed = [&](uint32_t vertex) { return (keys[vertex] >> 32) == (keys[vertex] & 0xFFFFFFFFu); };
+  // Only triangles at a collapsed vertex can break anything: every other
+  // edge and triangle is as in the slice at t - epsilon.
   std::vector<uint64_t> edges;
-  edges.reserve(slice.simplices.size() * 3);
-  std::vector<std::array<uint32_t, 3>> sorted(slice.simplices.size());
-  for (size_t i = 0; i < slice.simplices.size(); ++i) {
-    const Simplex<3>& t = slice.simplices[i];
+  std::vector<std::array<uint32_t, 3>> sorted;
+  for (const Simplex<3>& t : slice.simplices) {
+    if (!collapsed(t[0]) && !collapsed(t[1]) && !collapsed(t[2])) continue;
     for (int c = 0; c < 3; ++c) edges.push_back(PointKey(t[c], t[(c + 1) % 3]));
-    sorted[i] = t;
-    std::sort(sorted[i].begin(), sorted[i].end());
+    sorted.push_back(t);
+    std::sort(sorted.back().begin(), sorted.back().end());
   }
   tbb::parallel_sort(edges.begin(), edges.end());
   tbb::parallel_sort(sorted.begin(), sorted.end());
@@ -205,8 +211,7 @@ std::vector<uint32_t> BrokenCollapses(const Mesh<3>& slice, const std::vector<ui
   };
   std::vector<uint32_t> broken;
   auto blame = [&](uint32_t vertex) {
-    const uint64_t key = keys[vertex];
-    if ((key >> 32) == (key & 0xFFFFFFFFu)) broken.push_back(static_cast<uint32_t>(key));
+    if (collapsed(vertex)) broken.push_back(static_cast<uint32_t>(keys[vertex]));
   };
   for (size_t i = 0; i < edges.size();) {
     size_t j = i + 1;
@@ -316,27 +321,24 @@ absl::StatusOr<Mesh<3>> SliceAtTime(const Mesh<4>& mesh, double time, const Slic
   // 2. Weld, collapsing the cut points at vertices exactly at w = t into
   // those vertices; 3. undo the collapses that broke the manifold, until
   // none does (at worst none is left: the slice at t - epsilon).
-  std::vector<uint32_t> at_t;  // vertices at w = t, sorted
-  for (const auto& block : cuts) {
-    for (const Cut& cut : block) {
+  absl::flat_hash_map<uint32_t, uint32_t> at_t;  // vertices at w = t -> their number
+  for (auto& block : cuts) {
+    for (Cut& cut : block) {
       for (int i = 0; i < cut.size; ++i) {
-        if (cut.corners[i].at >= 0) at_t.push_back(cut.corners[i].AtVertex());
+        Corner& c = cut.corners[i];
+        if (c.at >= 0) c.at_index = at_t.try_emplace(c.AtVertex(), static_cast<uint32_t>(at_t.size())).first->second;
       }
     }
   }
-  tbb::parallel_sort(at_t.begin(), at_t.end());
-  at_t.erase(std::unique(at_t.begin(), at_t.end()), at_t.end());
   std::vector<char> collapsed(at_t.size(), 1);
   for (;;) {
     if (IsCancelled(monitor)) return absl::CancelledError("slicing cancelled");
     std::vector<uint64_t> keys;
-    Mesh<3> out = Weld(mesh, side, cuts, at_t, collapsed, keys);
+    Mesh<3> out = Weld(mesh, side, cuts, collapsed, keys);
     if (at_t.empty()) return out;
     const std::vector<uint32_t> broken = BrokenCollapses(out, keys);
     if (broken.empty()) return out;
-    for (uint32_t v : broken) {
-      collapsed[static_cast<size_t>(std::lower_bound(at_t.begin(), at_t.end(), v) - at_t.begin())] = 0;
-    }
+    for (uint32_t v : broken) collapsed[at_t.at(v)] = 0;
   }
 }
 
