@@ -37,26 +37,17 @@
 #include "ariso/mesh_distance.h"
 #include "ariso/synthetic.h"
 #include "ariso/volume_io.h"
+#include "bench_util.h"
 #include "openvdb_mesher.h"
 #include "vtk_flying_edges.h"
 #include "vtk_scalar.h"
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-double Since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
-
-[[noreturn]] void Fail(const std::string& what, const absl::Status& status) {
-  std::fprintf(stderr, "%s: %s\n", what.c_str(), std::string(status.message()).c_str());
-  std::exit(1);
-}
-
-template <class T>
-T Ok(absl::StatusOr<T> r, const std::string& what) {
-  if (!r.ok()) Fail(what, r.status());
-  return *std::move(r);
-}
+using bench::Clock;
+using bench::Fail;
+using bench::Ok;
+using bench::Since;
 
 ariso::Mesh<3> ToMesh(const bench::ReferenceMesh& r, const std::array<int64_t, 3>& dims) {
   ariso::Mesh<3> m;

@@ -32,23 +32,14 @@
 #include "ariso/slice.h"
 #include "ariso/synthetic.h"
 #include "ariso/volume_io.h"
+#include "bench_util.h"
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-double Since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
-
-[[noreturn]] void Fail(const std::string& what, const absl::Status& status) {
-  std::fprintf(stderr, "%s: %s\n", what.c_str(), std::string(status.message()).c_str());
-  std::exit(1);
-}
-
-template <class T>
-T Ok(absl::StatusOr<T> r, const std::string& what) {
-  if (!r.ok()) Fail(what, r.status());
-  return *std::move(r);
-}
+using bench::Clock;
+using bench::Fail;
+using bench::Ok;
+using bench::Since;
 
 ariso::Volume Load(const std::string& spec) {
   return Ok(ariso::IsSyntheticSpec(spec) ? ariso::ParseSyntheticSpec(spec) : ariso::ReadVolume(spec), spec);

@@ -217,14 +217,27 @@ int RunExtract(const Client& client, const ExtractArgs& a) {
     if (absl::Status s = cli::WriteText(a.stats, ExtractStatsJson(StatsOf(*header, total))); !s.ok()) return Fail(s);
   }
   if (a.stats != "-") {
-    std::fprintf(stderr, "ariso-client: %s at %g: %lld %s, %zu bytes, cache %s/%s/%s, %.3f s%s%s\n", a.id.c_str(),
-                 header->isovalue(),
-                 static_cast<long long>(header->dimension() == 3 ? header->triangles() : header->tetrahedra()),
-                 header->dimension() == 3 ? "triangles" : "tetrahedra", bytes.size(),
-                 std::string(CacheText(header->cache().flags())).c_str(),
-                 std::string(CacheText(header->cache().partition())).c_str(),
-                 std::string(CacheText(header->cache().mesh())).c_str(), total, a.out.empty() ? "" : " -> ",
-                 a.out.c_str());
+    // What came: a slice, tetrahedra or a surface.
+    std::string what;
+    if (header->has_time()) {
+      what = absl::StrCat("slice at ", header->time(), ": ", header->triangles(), " triangles (of ", header->tetrahedra(),
+                          " tetrahedra)");
+    } else if (header->encoding() == v1::MESH_ENCODING_ARISO_TET) {
+      what = absl::StrCat(header->tetrahedra(), " tetrahedra");
+    } else {
+      what = absl::StrCat(header->triangles(), " triangles");
+    }
+    const v1::CacheUse& c = header->cache();
+    std::string cache = absl::StrCat(std::string(CacheText(c.flags())), "/", std::string(CacheText(c.partition())), "/",
+                                     std::string(CacheText(c.mesh())));
+    if (c.tetrahedra() != v1::CACHE_RESULT_NOT_USED && c.tetrahedra() != v1::CACHE_RESULT_UNSPECIFIED) {
+      absl::StrAppend(&cache, ", tetrahedra ", std::string(CacheText(c.tetrahedra())));
+    }
+    const std::string at = header->interval_isovalues_size() > 0
+                               ? absl::StrCat("interval of ", header->interval_isovalues_size(), " isovalues")
+                               : absl::StrCat("at ", header->isovalue());
+    std::fprintf(stderr, "ariso-client: %s %s: %s, %zu bytes, cache %s, %.3f s%s%s\n", a.id.c_str(), at.c_str(),
+                 what.c_str(), bytes.size(), cache.c_str(), total, a.out.empty() ? "" : " -> ", a.out.c_str());
   }
   return 0;
 }

@@ -143,5 +143,55 @@ TEST(TetCodec, WrittenFilesSliceLikeTheOriginal) {
   EXPECT_EQ(WriteMesh(m, testing::TempDir() + "/spheres.xyz").code(), absl::StatusCode::kInvalidArgument);
 }
 
+// docs/tet-format.md is enough to read a file: a reader written from it in
+// Python (struct, zlib) gets the same counts, indices and positions.
+TEST(TetCodec, TheDocumentedLayoutReadsInPython) {
+  const Mesh<4> m = SpheresTets(false);
+  const std::string dir = testing::TempDir();
+  ASSERT_OK(WriteMesh(m, dir + "/m.tet", {}, {.position_bits = 12}));
+  testing::WriteFile(dir + "/read.py", R"(import struct, sys, zlib
+buf = open(sys.argv[1], 'rb').read()
+h = struct.unpack_from('<8sIIQQ4q4d4d4d4iQQ', buf)
+magic, version, bits, V, T = h[0:5]
+lo, e, raw, deflated = h[17:21], h[21:25], h[25], h[26]
+assert magic == b'ARISOTET' and version == 1 and len(buf) == 192 + deflated
+data = zlib.decompress(buf[192:])
+assert len(data) == raw
+pos = 0
+def varint():
+    global pos
+    v = shift = 0
+    while True:
+        b = data[pos]; pos += 1
+        v |= (b & 0x7F) << shift; shift += 7
+        if b < 0x80: return v
+def signed():
+    v = varint()
+    return (v >> 1) ^ -(v & 1)
+q = [0, 0, 0, 0]; points = []
+for _ in range(V):
+    for a in range(4): q[a] += signed()
+    points.append([lo[a] + q[a] * 2.0 ** e[a] for a in range(4)])
+first = 0; index_sum = 0
+for _ in range(T):
+    first += signed(); t = [first] + [first + signed() for _ in range(3)]
+    index_sum += sum(t)
+assert pos == len(data)
+print(V, T, index_sum, '%.3f' % sum(p[0] + p[1] + p[2] + p[3] for p in points))
+)");
+  const testing::CommandResult r = testing::Run("python3 " + dir + "/read.py " + dir + "/m.tet");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto back = DecodeTet(testing::ReadFile(dir + "/m.tet"));
+  ASSERT_TRUE(back.ok());
+  uint64_t index_sum = 0;
+  for (const auto& t : m.simplices) index_sum += uint64_t{t[0]} + t[1] + t[2] + t[3];
+  double coordinate_sum = 0;
+  for (const auto& p : back->positions) coordinate_sum += static_cast<double>(p[0]) + p[1] + p[2] + p[3];
+  char expected[128];
+  std::snprintf(expected, sizeof expected, "%zu %zu %llu %.3f\n", m.positions.size(), m.simplices.size(),
+                static_cast<unsigned long long>(index_sum), coordinate_sum);
+  EXPECT_EQ(r.out, expected);
+}
+
 }  // namespace
 }  // namespace ariso
