@@ -15,8 +15,8 @@
 //   build/release/bench/ariso_4d_benchmark [--threads N] [--tets VOLUME ISO]... [--interval VOLUME LO HI K]...
 //
 // Without arguments: mri4d_asl_mpld at 615, synth:moving-spheres at
-// 128x128x128x33 (the paper's Vortex size), and the interval volume of
-// ct_head_headsq with 17 isovalues from 400 to 1200.
+// 128x128x128x33 (the paper's Vortex size), and the interval volumes with 17
+// isovalues of ct_head_headsq (400 .. 1200) and of a 48^3 tangle (-0.8 .. 0.8).
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -250,7 +250,7 @@ int main(int argc, char** argv) {
     const char* shared = std::getenv("ARISO_SHARED_DIR");
     const std::string data = std::string(shared ? shared : "../shared") + "/data/";
     tets = {{data + "mri4d_asl_mpld.nrrd", 615}, {"synth:moving-spheres:128,128,128,33", 0.5}};
-    intervals = {{data + "ct_head_headsq.nrrd", 400, 1200, 17}};
+    intervals = {{data + "ct_head_headsq.nrrd", 400, 1200, 17}, {"synth:tangle:48", -0.8, 0.8, 17}};
   }
   for (const IntervalCase& c : intervals) {
     if (c.k < 2 || !(c.hi > c.lo)) {

@@ -14,13 +14,14 @@
 // larger w, and with that orientation the tetrahedra's (x, y, z) projections
 // are positively oriented, VTK's convention (the right-hand normal of (v0,
 // v1, v2) points towards v3), so the same mesh serves as the volume and for
-// slicing. The table patches (iso_table.h) are not exactly graphs: on noisy
-// fields a few tetrahedra (under 0.2 % in the tests, at full resolution as
-// well) fold back and project negatively, over places that two positive ones
-// cover. The projection still has degree 1 inside the interval volume and 0
-// outside (tested), so TetrahedraVolume, a signed sum, measures it exactly;
-// on smooth fields (the tests' distance field) nothing folds and the
-// tetrahedra do not overlap.
+// slicing. The table patches (iso_table.h) and the adaptive contraction do
+// not keep an exact graph: a few tetrahedra (under 0.2 % in the tests; at
+// full resolution on noisy fields, and adaptive on smooth ones too, e.g. 1
+// of 2,091 on a 24^3 distance shell) fold back and project negatively, over
+// places that two positive ones cover. The projection still has degree 1
+// inside the interval volume and 0 outside (tested), so TetrahedraVolume, a
+// signed sum, measures the interval volume exactly. On the tests' 40^3
+// distance shell nothing folds and the tetrahedra do not overlap.
 //
 // The 4D isosurface is extracted by the ordinary pipeline (isosurface.h, full
 // or adaptive with any band, ROI, cleanup), on the lifted grid with isovalue

@@ -1,6 +1,8 @@
 #include "ariso/slice.h"
 
 #include <algorithm>
+#include <array>
+#include <bit>
 #include <cmath>
 
 #include <tbb/parallel_for.h>
@@ -97,9 +99,9 @@ uint64_t KeyOf(const Corner& c, const std::vector<char>& collapsed) {
   return PointKey(c.below, c.above);
 }
 
-// The slice of `cuts`: one vertex per distinct key, in key order (`keys`
-// gets them), quads split along the shorter diagonal, collapsed triangles
-// dropped.
+// The slice of `cuts`: one vertex per distinct key, numbered in the order
+// the corners first meet them (`keys` gets the keys in that order), quads
+// split along the shorter diagonal, collapsed triangles dropped.
 Mesh<3> Weld(const Mesh<4>& mesh, const Side& side, const std::vector<std::vector<Cut>>& cuts,
              const std::vector<char>& collapsed, std::vector<uint64_t>& keys) {
   // Vertices numbered in the order the corners first meet them.
@@ -183,7 +185,7 @@ Mesh<3> Weld(const Mesh<4>& mesh, const Side& side, const std::vector<std::vecto
   return out;
 }
 
-// The collapsed vertices (4D ids) on an edge in three or more triangles, on
+// The collapsed vertices (as Mesh<4> vertex ids) on an edge in three or more triangles, on
 // an edge in one triangle off the grid border, or on a triangle that another
 // one repeats: the collapses that broke the manifold.
 std::vector<uint32_t> BrokenCollapses(const Mesh<3>& slice, const std::vector<uint64_t>& keys) {

@@ -30,8 +30,9 @@
 // whose w range meets the unit interval of t. The SliceIndex costs 4 bytes
 // per tetrahedron per unit interval of w it spans (adaptive tetrahedra span up
 // to max_box intervals) plus 8 bytes per interval; build it once to slice
-// many times. Work memory: 40 bytes per cut tetrahedron, 8 per cut point and
-// 36 per slice triangle (the manifold check).
+// many times. Work memory: about 85 bytes per cut tetrahedron and 30 per
+// slice vertex, plus 36 per slice triangle at a collapsed vertex (the
+// manifold check).
 //
 //   SliceIndex index = IndexForSlicing(tets);
 //   for (double t : times) { ARISO_ASSIGN_OR_RETURN(Mesh<3> s, SliceAtTime(tets, t, &index)); }

@@ -166,7 +166,7 @@ TEST(Slice, MovingSpheresMergeAndSplit) {
 }
 
 TEST(Slice, RandomSlicesAreCrackFree) {
-  ForEachSeed(7100000, Trials(1000), [](uint64_t seed) {
+  ForEachSeed(7100000, Trials(1500), [](uint64_t seed) {
     std::mt19937_64 rng(seed);
     Grid<4> g = RandomField<4>(rng, 4, 9, std::uniform_real_distribution<double>(0, 0.3)(rng));
     double iso = std::uniform_real_distribution<double>(-0.3, 0.3)(rng);
@@ -180,6 +180,8 @@ TEST(Slice, RandomSlicesAreCrackFree) {
       iso = std::round(iso / 0.05) * 0.05;
       g = *MakeGrid<4>(g.dims, std::move(v));
     }
+    // A third full resolution, two thirds adaptive (1,000 of the 1,500), half
+    // of those with a band.
     const int kind = static_cast<int>(seed % 3);  // full, adaptive, adaptive with a band
     IsosurfaceRequest request{.isovalue = iso, .full = kind == 0};
     if (kind == 2) request.band = Band{iso - 0.1, iso + 0.1};
