@@ -12,7 +12,6 @@
 
 #include <chrono>
 #include <cstdio>
-#include <cstring>
 
 #include <CLI/CLI.hpp>
 #include <grpcpp/grpcpp.h>

@@ -1,7 +1,7 @@
 #include "engine.h"
 
 #include <bit>
-#include <cstring>
+#include <cmath>
 
 #include "absl/strings/str_cat.h"
 #include "ariso/interval_volume.h"
