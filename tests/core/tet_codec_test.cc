@@ -88,31 +88,33 @@ TEST(TetCodec, RefusesBadOptionsAndMeshes) {
   EXPECT_EQ(EncodeTet(bad).status().code(), absl::StatusCode::kInvalidArgument);
 }
 
-TEST(TetCodec, EveryTruncatedPrefixIsRefused) {
+// The .tet bytes of a small full-resolution moving-spheres isosurface.
+std::string SmallFile() {
   auto volume = MakeSynthetic("moving-spheres", {10, 10, 10, 4});
-  ASSERT_TRUE(volume.ok());
+  if (!volume.ok()) return "";
   auto iso = ExtractIsosurface(std::get<Grid<4>>(*volume), {.isovalue = 0.5, .full = true});
-  ASSERT_TRUE(iso.ok());
+  if (!iso.ok()) return "";
   auto bytes = EncodeTet(iso->mesh);
-  ASSERT_TRUE(bytes.ok());
-  for (size_t n = 0; n < bytes->size(); ++n) {
-    auto back = DecodeTet(std::string_view(*bytes).substr(0, n));
+  return bytes.ok() ? *bytes : "";
+}
+
+TEST(TetCodec, EveryTruncatedPrefixIsRefused) {
+  const std::string bytes = SmallFile();
+  ASSERT_FALSE(bytes.empty());
+  for (size_t n = 0; n < bytes.size(); ++n) {
+    auto back = DecodeTet(std::string_view(bytes).substr(0, n));
     ASSERT_FALSE(back.ok()) << n;
     ASSERT_EQ(back.status().code(), absl::StatusCode::kDataLoss) << n;
   }
 }
 
 TEST(TetCodec, DamagedBytesNeverCrash) {
-  auto volume = MakeSynthetic("moving-spheres", {10, 10, 10, 4});
-  ASSERT_TRUE(volume.ok());
-  auto iso = ExtractIsosurface(std::get<Grid<4>>(*volume), {.isovalue = 0.5, .full = true});
-  ASSERT_TRUE(iso.ok());
-  auto bytes = EncodeTet(iso->mesh);
-  ASSERT_TRUE(bytes.ok());
+  const std::string bytes = SmallFile();
+  ASSERT_FALSE(bytes.empty());
   std::mt19937_64 rng(5);
   int refused = 0;
   for (int trial = 0; trial < 3000; ++trial) {
-    std::string damaged = *bytes;
+    std::string damaged = bytes;
     const int flips = 1 + static_cast<int>(rng() % 4);
     for (int f = 0; f < flips; ++f) damaged[rng() % damaged.size()] ^= static_cast<char>(1 + rng() % 255);
     auto back = DecodeTet(damaged);
