@@ -74,7 +74,7 @@ void SetAlignedQuantization(const Mesh<3>& mesh, bool world, int bits, draco::En
   double extent = 0;
   for (int a = 0; a < 3; ++a) extent = std::max(extent, hi[a] - lo[a]);
   if (!(extent > 0) || !std::isfinite(extent)) return fallback();
-  const double step = std::exp2(std::ceil(std::log2(extent / (steps - 2))));
+  const double step = std::ldexp(1.0, PowerOfTwoExponentAtLeast(extent / (steps - 2)));
   const auto range = static_cast<float>(step * steps);
   if (!std::isnormal(range) || !std::isfinite(range)) return fallback();
   std::array<float, 3> origin{};

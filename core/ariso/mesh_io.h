@@ -104,6 +104,15 @@ PositionBox<D> PositionBounds(const Mesh<D>& mesh, bool world = true) {
   return box;
 }
 
+// The exponent e of the smallest power of two 2^e >= x (x > 0 and finite):
+// the grid-aligned quantization step of the .drc and .tet encoders.
+inline int PowerOfTwoExponentAtLeast(double x) {
+  int e = static_cast<int>(std::floor(std::log2(x)));
+  while (std::ldexp(1.0, e) < x) ++e;        // log2 may round either way
+  while (std::ldexp(1.0, e - 1) >= x) --e;
+  return e;
+}
+
 // A unit normal in index space mapped to world space (divide by spacing,
 // renormalize). A zero normal stays zero.
 inline Point<3> NormalToWorld(const Mesh<3>& mesh, const Point<3>& n) {

@@ -90,14 +90,7 @@ absl::StatusOr<std::string> EncodeTet(const Mesh<4>& mesh, const TetOptions& opt
     h.spacing[a] = mesh.spacing[a];
     h.origin[a] = mesh.origin[a];
     const double extent = mesh.positions.empty() ? 0.0 : box.hi[a] - box.lo[a];
-    // The smallest power of two >= extent / (2^bits - 1).
-    if (extent > 0) {
-      const double wanted = extent / (std::ldexp(1.0, options.position_bits) - 1);
-      int e = static_cast<int>(std::floor(std::log2(wanted)));
-      while (std::ldexp(1.0, e) < wanted) ++e;
-      while (std::ldexp(1.0, e - 1) >= wanted) --e;
-      h.step_log2[a] = e;
-    }
+    if (extent > 0) h.step_log2[a] = PowerOfTwoExponentAtLeast(extent / (std::ldexp(1.0, options.position_bits) - 1));
     const double step = std::ldexp(1.0, h.step_log2[a]);
     h.lo[a] = mesh.positions.empty() ? 0.0 : std::floor(box.lo[a] / step) * step;
   }
