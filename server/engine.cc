@@ -125,8 +125,7 @@ absl::StatusOr<Mesh<D>> ComputeMesh(StageCache& cache, const std::string& volume
 // lift's flags and partition are not cached) and extracts the lift.
 absl::StatusOr<TetSurface> ComputeInterval(const Grid<3>& grid, const ExtractQuery& q, size_t budget,
                                            const Monitor* monitor, ExtractAnswer& answer) {
-  const double lift_bytes = static_cast<double>(grid.num_vertices()) * static_cast<double>(q.interval_isovalues.size()) *
-                            (grid.type() == ScalarType::kFloat64 ? 8 : 4);
+  const double lift_bytes = LiftBytes(grid, q.interval_isovalues.size());
   if (lift_bytes > static_cast<double>(budget)) {
     return absl::ResourceExhaustedError(absl::StrCat("the interval volume's lift takes ", lift_bytes / (1 << 20),
                                                      " MiB, more than the whole cache budget (",
@@ -135,13 +134,7 @@ absl::StatusOr<TetSurface> ComputeInterval(const Grid<3>& grid, const ExtractQue
   Stopwatch watch;
   ARISO_ASSIGN_OR_RETURN(const Grid<4> lift, LiftToLayers(grid, q.interval_isovalues));
   answer.seconds.emplace_back("lift", watch.Lap());
-  IsosurfaceRequest r = q.request;
-  r.isovalue = 0;
-  if (r.roi_lo.size() == 3 && r.roi_hi.size() == 3) {
-    r.roi_lo.push_back(0);  // every layer
-    r.roi_hi.push_back(lift.dims[3] - 1);
-  }
-  ARISO_ASSIGN_OR_RETURN(Isosurface<4> iso, ExtractIsosurface(lift, r, monitor));
+  ARISO_ASSIGN_OR_RETURN(Isosurface<4> iso, ExtractIsosurface(lift, LiftedRequest(q.request, lift.dims[3]), monitor));
   for (auto& stage : iso.seconds) answer.seconds.push_back(std::move(stage));
   TetSurface out{std::move(iso.mesh), {}, iso.adaptive};
   out.index = IndexForSlicing(out.mesh);
@@ -200,13 +193,7 @@ absl::StatusOr<ExtractAnswer> ExtractFrom(StageCache& cache, const std::string& 
       tets = surface.value;
       out.stats = MakeExtractStats(tets->mesh, r.isovalue, r.full ? "full" : "adaptive");
       out.stats.adaptive = tets->counts;
-      if (interval) {
-        out.stats.dimension = 3;
-        out.stats.grid.resize(3);
-        out.stats.isovalue = 0;
-        out.stats.isovalues = query.interval_isovalues;
-        out.stats.interval_volume = TetrahedraVolume(tets->mesh);
-      }
+      if (interval) SetIntervalStats(out.stats, query.interval_isovalues, TetrahedraVolume(tets->mesh));
       if (query.time) {
         Stopwatch watch;
         ARISO_ASSIGN_OR_RETURN(triangles, SliceAtTime(tets->mesh, *query.time, &tets->index, monitor));

@@ -90,6 +90,16 @@ ExtractStats MakeExtractStats(const Mesh<D>& mesh, double isovalue, std::string 
   return s;
 }
 
+// Turns the stats of a lift's tetrahedra (MakeExtractStats) into those of
+// the interval volume of `isovalues` of a 3D volume, `volume` world units.
+inline void SetIntervalStats(ExtractStats& s, const std::vector<double>& isovalues, double volume) {
+  s.dimension = 3;
+  s.grid.resize(3);
+  s.isovalue = 0;
+  s.isovalues = isovalues;
+  s.interval_volume = volume;
+}
+
 std::string ExtractStatsJson(const ExtractStats& stats);
 
 // "reference_to_mesh": {"mean", "p99", "max", "samples"}, "mesh_to_reference": {...}

@@ -24,7 +24,23 @@ double Det3(const Mesh<4>& m, const Simplex<4>& t) {
   return Det3(m.positions[t[0]], m.positions[t[1]], m.positions[t[2]], m.positions[t[3]]);
 }
 
+// The lift keeps float64 samples as they are and makes float32 of the rest.
+bool LiftIsDouble(const Grid<3>& grid) { return grid.type() == ScalarType::kFloat64; }
+
 }  // namespace
+
+double LiftBytes(const Grid<3>& grid, size_t layers) {
+  return static_cast<double>(grid.num_vertices()) * static_cast<double>(layers) * (LiftIsDouble(grid) ? 8 : 4);
+}
+
+IsosurfaceRequest LiftedRequest(IsosurfaceRequest request, int64_t layers) {
+  request.isovalue = 0;
+  if (request.roi_lo.size() == 3 && request.roi_hi.size() == 3) {
+    request.roi_lo.push_back(0);
+    request.roi_hi.push_back(layers - 1);
+  }
+  return request;
+}
 
 absl::StatusOr<Grid<4>> LiftToLayers(const Grid<3>& grid, const std::vector<double>& isovalues) {
   if (isovalues.size() < 2 || isovalues.size() > 1024) {
@@ -56,7 +72,7 @@ absl::StatusOr<Grid<4>> LiftToLayers(const Grid<3>& grid, const std::vector<doub
     });
     return out;
   };
-  Samples samples = grid.type() == ScalarType::kFloat64 ? lift(0.0) : lift(0.0f);
+  Samples samples = LiftIsDouble(grid) ? lift(0.0) : lift(0.0f);
   return MakeGrid<4>({grid.dims[0], grid.dims[1], grid.dims[2], layers}, std::move(samples),
                      {grid.spacing[0], grid.spacing[1], grid.spacing[2], 1.0},
                      {grid.origin[0], grid.origin[1], grid.origin[2], 0.0});

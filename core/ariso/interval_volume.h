@@ -32,7 +32,7 @@
 // volumes), on top of the volume.
 //
 //   ARISO_ASSIGN_OR_RETURN(Grid<4> lift, LiftToLayers(ct, {500, 1150}));
-//   ARISO_ASSIGN_OR_RETURN(Isosurface<4> iso, ExtractIsosurface(lift, {.isovalue = 0}));
+//   ARISO_ASSIGN_OR_RETURN(Isosurface<4> iso, ExtractIsosurface(lift, LiftedRequest(request, 2)));
 //   double v = TetrahedraVolume(iso.mesh);   // world units
 //   Mesh<3> skin = BoundarySurface(iso.mesh);
 #pragma once
@@ -41,6 +41,7 @@
 
 #include "absl/status/statusor.h"
 #include "ariso/grid.h"
+#include "ariso/isosurface.h"
 #include "ariso/mesh.h"
 
 namespace ariso {
@@ -48,6 +49,13 @@ namespace ariso {
 // InvalidArgument unless there are 2 .. 1024 finite, strictly increasing
 // isovalues; ResourceExhausted when the lift would exceed 2^40 samples.
 absl::StatusOr<Grid<4>> LiftToLayers(const Grid<3>& grid, const std::vector<double>& isovalues);
+
+// The bytes of the samples LiftToLayers makes for `layers` isovalues.
+double LiftBytes(const Grid<3>& grid, size_t layers);
+
+// The request for the lift's isosurface, from one for the interval volume:
+// isovalue 0, and a ROI given with 3 values per corner spans every layer.
+IsosurfaceRequest LiftedRequest(IsosurfaceRequest request, int64_t layers);
 
 // Sum of the signed volumes of the tetrahedra's (x, y, z) projections, in
 // world units (spacing applied).

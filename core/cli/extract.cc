@@ -163,11 +163,8 @@ int Run(const Grid<D>& grid, const ExtractArgs& args, double isovalue, double lo
     if (!roi.ok()) return Fail(roi.status());
     request.roi_lo = roi->first;
     request.roi_hi = roi->second;
-    if (!args.isovalues.empty() && request.roi_lo.size() == 3 && request.roi_hi.size() == 3) {
-      request.roi_lo.push_back(0);  // every layer
-      request.roi_hi.push_back(grid.dims[D - 1] - 1);
-    }
   }
+  if (!args.isovalues.empty()) request = LiftedRequest(request, grid.dims[D - 1]);
   auto iso = ExtractIsosurface(grid, request, &progress);
   if (!iso.ok()) return Fail(iso.status());
   ExtractStats stats = MakeExtractStats(iso->mesh, isovalue, args.full ? "full" : "adaptive");
@@ -182,10 +179,7 @@ int Run(const Grid<D>& grid, const ExtractArgs& args, double isovalue, double lo
   const bool interval = !args.isovalues.empty();
   if constexpr (D == 4) {
     if (interval) {
-      stats.dimension = 3;
-      stats.grid.resize(3);
-      stats.isovalues = args.isovalues;
-      stats.interval_volume = TetrahedraVolume(iso->mesh);
+      SetIntervalStats(stats, args.isovalues, TetrahedraVolume(iso->mesh));
       if (!args.boundary.empty() || !args.stats.empty()) {
         const auto t = std::chrono::steady_clock::now();
         const Mesh<3> boundary = BoundarySurface(iso->mesh);
