@@ -85,14 +85,13 @@ absl::StatusOr<ConformedMesh<D>> Conform(const Partition<D>& partition, const Ba
   while (true) {
     ++out.rounds;
     // The steps stop early when cancelled; then their results are not used.
-    const auto cancelled = [&] { return IsCancelled(monitor); };
-    if (cancelled()) return absl::CancelledError("conforming cancelled");
+    if (IsCancelled(monitor)) return absl::CancelledError("conforming cancelled");
     const std::vector<int32_t> ids = full ? set.AliveIds() : Surroundings(set, changed, ring, monitor);
-    if (cancelled()) return absl::CancelledError("conforming cancelled");
+    if (IsCancelled(monitor)) return absl::CancelledError("conforming cancelled");
     const SplitPartition<D> split = PreprocessSplit(set.boxes, set.index, ids, monitor);
-    if (cancelled()) return absl::CancelledError("conforming cancelled");
+    if (IsCancelled(monitor)) return absl::CancelledError("conforming cancelled");
     contraction = ContractHangingVertices(split.pieces, &scratch, &split.created, monitor);
-    if (cancelled()) return absl::CancelledError("conforming cancelled");
+    if (IsCancelled(monitor)) return absl::CancelledError("conforming cancelled");
     // Boxes to halve, with the axes to halve them along.
     std::map<int32_t, unsigned> halve;
     for (const Move<D>& m : contraction.moves) {
