@@ -24,6 +24,7 @@
 #include "ariso/tet_codec.h"
 #include "cli_common.h"
 #include "connection.h"
+#include "extract_text.h"
 
 namespace ariso {
 namespace {
@@ -64,14 +65,6 @@ std::string VolumeJson(const v1::VolumeInfo& v) {
   j.Member("description", v.description());
   j.EndObject();
   return j.str();
-}
-
-std::string_view CacheText(v1::CacheResult r) {
-  switch (r) {
-    case v1::CACHE_RESULT_HIT: return "hit";
-    case v1::CACHE_RESULT_MISS: return "miss";
-    default: return "unused";
-  }
 }
 
 // The header as `ariso extract --stats` writes it, plus cache and bytes.
@@ -119,10 +112,10 @@ ExtractStats StatsOf(const v1::ExtractHeader& h, double total_seconds) {
   }
   for (const v1::StageTime& t : h.seconds()) s.seconds.emplace_back(t.stage(), t.seconds());
   s.seconds.emplace_back("total", total_seconds);
-  s.cache = {{"flags", std::string(CacheText(h.cache().flags()))},
-             {"partition", std::string(CacheText(h.cache().partition()))},
-             {"mesh", std::string(CacheText(h.cache().mesh()))},
-             {"tetrahedra", std::string(CacheText(h.cache().tetrahedra()))}};
+  s.cache = {{"flags", std::string(CacheResultName(h.cache().flags()))},
+             {"partition", std::string(CacheResultName(h.cache().partition()))},
+             {"mesh", std::string(CacheResultName(h.cache().mesh()))},
+             {"tetrahedra", std::string(CacheResultName(h.cache().tetrahedra()))}};
   s.bytes = static_cast<int64_t>(h.bytes());
   return s;
 }
@@ -216,27 +209,12 @@ int RunExtract(const Client& client, const ExtractArgs& a) {
     if (absl::Status s = cli::WriteText(a.stats, ExtractStatsJson(StatsOf(*header, total))); !s.ok()) return Fail(s);
   }
   if (a.stats != "-") {
-    // What came: a slice, tetrahedra or a surface.
-    std::string what;
-    if (header->has_time()) {
-      what = absl::StrCat("slice at ", header->time(), ": ", header->triangles(), " triangles (of ", header->tetrahedra(),
-                          " tetrahedra)");
-    } else if (header->encoding() == v1::MESH_ENCODING_ARISO_TET) {
-      what = absl::StrCat(header->tetrahedra(), " tetrahedra");
-    } else {
-      what = absl::StrCat(header->triangles(), " triangles");
-    }
-    const v1::CacheUse& c = header->cache();
-    std::string cache = absl::StrCat(std::string(CacheText(c.flags())), "/", std::string(CacheText(c.partition())), "/",
-                                     std::string(CacheText(c.mesh())));
-    if (c.tetrahedra() != v1::CACHE_RESULT_NOT_USED && c.tetrahedra() != v1::CACHE_RESULT_UNSPECIFIED) {
-      absl::StrAppend(&cache, ", tetrahedra ", std::string(CacheText(c.tetrahedra())));
-    }
     const std::string at = header->interval_isovalues_size() > 0
                                ? absl::StrCat("interval of ", header->interval_isovalues_size(), " isovalues")
                                : absl::StrCat("at ", header->isovalue());
     std::fprintf(stderr, "ariso-client: %s %s: %s, %zu bytes, cache %s, %.3f s%s%s\n", a.id.c_str(), at.c_str(),
-                 what.c_str(), bytes.size(), cache.c_str(), total, a.out.empty() ? "" : " -> ", a.out.c_str());
+                 MeshSummary(*header).c_str(), bytes.size(), CacheSummary(header->cache()).c_str(), total,
+                 a.out.empty() ? "" : " -> ", a.out.c_str());
   }
   return 0;
 }
@@ -347,8 +325,8 @@ int Main(int argc, char** argv) {
     j.BeginObject();
     j.Key("cache");
     j.BeginObject();
-    j.Member("flags", CacheText(response.cache().flags()));
-    j.Member("partition", CacheText(response.cache().partition()));
+    j.Member("flags", CacheResultName(response.cache().flags()));
+    j.Member("partition", CacheResultName(response.cache().partition()));
     j.EndObject();
     j.Member("boxes", response.adaptive().boxes());
     j.Member("elements", response.adaptive().elements());

@@ -12,16 +12,6 @@
 #include "ariso/tet_codec.h"
 
 namespace ariso::server {
-
-std::string_view CacheUseName(CacheUse use) {
-  switch (use) {
-    case CacheUse::kNotUsed: return "unused";
-    case CacheUse::kHit: return "hit";
-    case CacheUse::kMiss: return "miss";
-  }
-  return "?";
-}
-
 namespace {
 
 // Doubles in keys by their bits: equal keys mean equal requests.

@@ -53,7 +53,6 @@ struct CacheReport {
   CacheUse mesh = CacheUse::kNotUsed;
   CacheUse tets = CacheUse::kNotUsed;
 };
-std::string_view CacheUseName(CacheUse use);  // "unused", "hit", "miss"
 
 enum class MeshEncoding { kDraco, kArisoTet };
 

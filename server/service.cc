@@ -12,6 +12,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "ariso/scalar_type.h"
+#include "extract_text.h"
 
 namespace ariso::server {
 namespace {
@@ -331,23 +332,18 @@ grpc::Status IsosurfaceServiceImpl::Extract(grpc::ServerContext* context, const 
   // Progress messages end before the header: the pipeline has returned.
   const CallMonitor monitor(context, request->progress() ? writer : nullptr);
   absl::StatusOr<ExtractAnswer> answer = engine_.Extract(*query, &monitor);
+  v1::ExtractResponse header;
+  if (answer.ok()) FillHeader(*answer, header.mutable_header());
   if (options_.log) {
-    std::string what;
-    if (answer.ok()) {
-      what = absl::StrCat(answer->mesh->stats.triangles + answer->mesh->stats.tetrahedra, " simplices, ", answer->mesh->bytes.size(), " bytes, cache ",
-                          std::string(CacheUseName(answer->cache.flags)), "/",
-                          std::string(CacheUseName(answer->cache.partition)), "/",
-                          std::string(CacheUseName(answer->cache.mesh)));
-    } else {
-      what = answer.status().ToString();
-    }
+    const v1::ExtractHeader& h = header.header();
+    const std::string what = answer.ok() ? absl::StrCat(MeshSummary(h), ", ", h.bytes(), " bytes, cache ",
+                                                        CacheSummary(h.cache()))
+                                         : answer.status().ToString();
     std::fprintf(stderr, "ariso-server: extract %s iso %g %s: %s, %.1f ms\n", LoggedId(request->volume_id()).c_str(),
                  request->isovalue(), request->full() ? "full" : "adaptive", what.c_str(), 1e3 * SecondsSince(start));
   }
   if (answer.ok() ? answer->cache.mesh == CacheUse::kMiss : WorkWasDone(answer.status())) release.Arm();
   if (!answer.ok()) return monitor.Stopped(answer.status());
-  v1::ExtractResponse header;
-  FillHeader(*answer, header.mutable_header());
   if (!writer->Write(header)) return grpc::Status(grpc::StatusCode::CANCELLED, "the client went away");
   const std::string& bytes = answer->mesh->bytes;
   for (size_t at = 0; at < bytes.size(); at += kChunkBytes) {
@@ -377,17 +373,17 @@ grpc::Status IsosurfaceServiceImpl::Prepare(grpc::ServerContext* context, const 
   }
   const CallMonitor monitor(context);
   absl::StatusOr<PrepareAnswer> answer = engine_.Prepare(request->volume_id(), r, &monitor);
+  if (answer.ok()) ToProto(answer->cache, response->mutable_cache());
   if (options_.log) {
+    const v1::CacheUse& c = response->cache();
+    const std::string what = answer.ok() ? absl::StrCat("flags ", std::string(CacheResultName(c.flags())), ", partition ",
+                                                        std::string(CacheResultName(c.partition())))
+                                         : answer.status().ToString();
     std::fprintf(stderr, "ariso-server: prepare %s band [%g, %g]: %s\n", LoggedId(request->volume_id()).c_str(),
-                 r.band ? r.band->lo : r.isovalue, r.band ? r.band->hi : r.isovalue,
-                 answer.ok() ? absl::StrCat("flags ", std::string(CacheUseName(answer->cache.flags)), ", partition ",
-                                            std::string(CacheUseName(answer->cache.partition)))
-                                   .c_str()
-                             : answer.status().ToString().c_str());
+                 r.band ? r.band->lo : r.isovalue, r.band ? r.band->hi : r.isovalue, what.c_str());
   }
   if (answer.ok() ? answer->cache.partition == CacheUse::kMiss : WorkWasDone(answer.status())) release.Arm();
   if (!answer.ok()) return monitor.Stopped(answer.status());
-  ToProto(answer->cache, response->mutable_cache());
   ToProto(answer->counts, response->mutable_adaptive());
   response->set_flags_bytes(answer->flags_bytes);
   response->set_partition_bytes(answer->partition_bytes);
