@@ -179,7 +179,7 @@ void Tets(const std::string& spec, double iso) {
     }
     char note[128];
     std::snprintf(note, sizeof note, "halfway %.4f s; index %.3f s once, %.0f MiB", Median(between), index_seconds,
-                  static_cast<double>(index.tets.size() * 4 + index.offsets.size() * 8) / (1 << 20));
+                  static_cast<double>(index.memory_bytes()) / (1 << 20));
     std::printf("| %-26s | %10.4f | %10.0f | %8.2fx | %s\n", name, Median(at), tris / frames, Median(at) / base, note);
   }
   std::fflush(stdout);

@@ -64,7 +64,7 @@ struct TetSurface {
   SliceIndex index;
   std::optional<AdaptiveCounts> counts;
   size_t memory_bytes() const {
-    return sizeof(*this) + mesh.memory_bytes() + 4 * index.tets.size() + 8 * index.offsets.size();
+    return sizeof(*this) + mesh.memory_bytes() + index.memory_bytes();
   }
 };
 

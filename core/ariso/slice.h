@@ -54,6 +54,7 @@ struct SliceIndex {
   int64_t first = 0;
   std::vector<uint64_t> offsets;  // intervals + 1
   std::vector<uint32_t> tets;
+  size_t memory_bytes() const { return sizeof(uint32_t) * tets.size() + sizeof(uint64_t) * offsets.size(); }
 };
 
 SliceIndex IndexForSlicing(const Mesh<4>& mesh);
