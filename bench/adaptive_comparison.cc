@@ -159,7 +159,7 @@ int main(int argc, char** argv) {
     start = Clock::now();
     const ariso::BandFlags<3> flags = Ok(ariso::PrepareBand(grid, *band_request.band, 0, &seconds), "band");
     const ariso::AdaptiveMesh<3> elements =
-        Ok(ariso::PreparePartition(flags, Ok(ariso::PartitionOptionsOf<3>(band_request), "options"), &seconds),
+        Ok(ariso::PreparePartition(grid, flags, Ok(ariso::PartitionOptionsOf<3>(band_request), "options"), &seconds),
            "partition");
     const ariso::Mesh<3> band = Ok(ariso::ExtractAdaptive(grid, flags, elements, c.iso, {}, &seconds), "band");
     const double band_s = Since(start);

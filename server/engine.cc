@@ -26,7 +26,8 @@ std::string FlagsKey(const std::string& volume_id, const IsosurfaceRequest& r) {
 
 template <int D>
 std::string PartitionKey(const std::string& flags_key, const PartitionOptions<D>& o) {
-  std::string key = absl::StrCat(flags_key, "|box ", o.max_box, "|ratio ", o.ratio);
+  std::string key = absl::StrCat(flags_key, "|box ", o.max_box, "|ratio ", o.ratio, "|moves ",
+                                 static_cast<int>(o.move_rule));
   if (o.roi) {
     absl::StrAppend(&key, "|roi");
     for (int a = 0; a < D; ++a) absl::StrAppend(&key, " ", o.roi->lo[a], ",", o.roi->hi[a]);
@@ -52,7 +53,7 @@ absl::StatusOr<Stages<D>> FindStages(StageCache& cache, const std::string& volum
   report->flags = flags.hit ? CacheUse::kHit : CacheUse::kMiss;
   ARISO_ASSIGN_OR_RETURN(auto partition, cache.GetOrCompute<AdaptiveMesh<D>>(
                                              CacheKind::kPartition, PartitionKey(flags_key, options), monitor,
-                                             [&] { return PreparePartition(*flags.value, options, seconds, monitor); }));
+                                             [&] { return PreparePartition(grid, *flags.value, options, seconds, monitor); }));
   report->partition = partition.hit ? CacheUse::kHit : CacheUse::kMiss;
   return Stages<D>{flags.value, partition.value};
 }

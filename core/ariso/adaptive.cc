@@ -19,7 +19,8 @@ absl::StatusOr<BandFlags<D>> PrepareBand(const Grid<D>& grid, const Band& band, 
 }
 
 template <int D>
-absl::StatusOr<AdaptiveMesh<D>> PreparePartition(const BandFlags<D>& flags, const PartitionOptions<D>& options,
+absl::StatusOr<AdaptiveMesh<D>> PreparePartition(const Grid<D>& grid, const BandFlags<D>& flags,
+                                                 const PartitionOptions<D>& options,
                                                  StageSeconds* seconds, const Monitor* monitor) {
   Stopwatch watch;
   AdaptiveMesh<D> out;
@@ -27,7 +28,7 @@ absl::StatusOr<AdaptiveMesh<D>> PreparePartition(const BandFlags<D>& flags, cons
   ARISO_ASSIGN_OR_RETURN(const Partition<D> partition, ComputePartition(flags, options, monitor));
   out.boxes = static_cast<int64_t>(partition.boxes.size());
   seconds->emplace_back("partition", watch.Lap());
-  ARISO_ASSIGN_OR_RETURN(out.mesh, Conform(partition, flags, monitor));
+  ARISO_ASSIGN_OR_RETURN(out.mesh, Conform(grid, partition, flags, options.move_rule, monitor));
   seconds->emplace_back("conform", watch.Lap());
   return out;
 }
@@ -48,7 +49,7 @@ absl::StatusOr<Mesh<D>> ExtractAdaptive(const Grid<D>& grid, const BandFlags<D>&
 #define ARISO_INSTANTIATE(D)                                                                                   \
   template absl::StatusOr<BandFlags<D>> PrepareBand<D>(const Grid<D>&, const Band&, int64_t, StageSeconds*,    \
                                                        const Monitor*);                                        \
-  template absl::StatusOr<AdaptiveMesh<D>> PreparePartition<D>(const BandFlags<D>&, const PartitionOptions<D>&, \
+  template absl::StatusOr<AdaptiveMesh<D>> PreparePartition<D>(const Grid<D>&, const BandFlags<D>&, const PartitionOptions<D>&, \
                                                                StageSeconds*, const Monitor*);                 \
   template absl::StatusOr<Mesh<D>> ExtractAdaptive<D>(const Grid<D>&, const BandFlags<D>&,                    \
                                                       const AdaptiveMesh<D>&, double,                          \

@@ -11,7 +11,7 @@
 //
 //   StageSeconds s;
 //   ARISO_ASSIGN_OR_RETURN(BandFlags<3> flags, PrepareBand(grid, {1000, 1200}, 100, &s));
-//   ARISO_ASSIGN_OR_RETURN(AdaptiveMesh<3> elements, PreparePartition(flags, {.max_box = 8}, &s));
+//   ARISO_ASSIGN_OR_RETURN(AdaptiveMesh<3> elements, PreparePartition(grid, flags, {.max_box = 8}, &s));
 //   ARISO_ASSIGN_OR_RETURN(Mesh<3> mesh, ExtractAdaptive(grid, flags, elements, 1100, {}, &s));
 #pragma once
 
@@ -65,7 +65,8 @@ absl::StatusOr<BandFlags<D>> PrepareBand(const Grid<D>& grid, const Band& band, 
 // hanging-vertex contraction. Errors: InvalidArgument for bad options;
 // Cancelled.
 template <int D>
-absl::StatusOr<AdaptiveMesh<D>> PreparePartition(const BandFlags<D>& flags, const PartitionOptions<D>& options,
+absl::StatusOr<AdaptiveMesh<D>> PreparePartition(const Grid<D>& grid, const BandFlags<D>& flags,
+                                                 const PartitionOptions<D>& options,
                                                  StageSeconds* seconds, const Monitor* monitor = nullptr);
 
 // Step 6: the isosurface at `isovalue`, which must lie inside the band.

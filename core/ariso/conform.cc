@@ -4,6 +4,7 @@
 
 #include "ariso/balance.h"
 #include "ariso/contract.h"
+#include "ariso/move_check.h"
 #include "ariso/preprocess_split.h"
 #include "ariso/status_macros.h"
 
@@ -65,8 +66,8 @@ bool OnResplitBox(const BoxSet<D>& set, const std::vector<int>& ring, const std:
 }  // namespace
 
 template <int D>
-absl::StatusOr<ConformedMesh<D>> Conform(const Partition<D>& partition, const BandFlags<D>& flags,
-                                         const Monitor* monitor) {
+absl::StatusOr<ConformedMesh<D>> Conform(const Grid<D>& grid, const Partition<D>& partition,
+                                         const BandFlags<D>& flags, MoveRule rule, const Monitor* monitor) {
   ConformedMesh<D> out;
   if (monitor != nullptr) monitor->Progress("conform", 0.0);  // rounds: no known total
   const SignLabels<D>& lo = flags.lo;
@@ -94,13 +95,51 @@ absl::StatusOr<ConformedMesh<D>> Conform(const Partition<D>& partition, const Ba
     if (IsCancelled(monitor)) return absl::CancelledError("conforming cancelled");
     // Boxes to halve, with the axes to halve them along.
     std::map<int32_t, unsigned> halve;
+    const auto refine = [&](const Move<D>& m) {
+      const int32_t host = split.parent[static_cast<size_t>(m.host)];
+      halve[host] |= set.boxes[static_cast<size_t>(host)].InteriorAxes(m.from);
+    };
+    std::vector<const Move<D>*> unsafe;
     for (const Move<D>& m : contraction.moves) {
       // Safe: both ends on the same side of every threshold in the band.
       const bool below = !Label(lo, m.from) && !Label(lo, m.to), above = Label(hi, m.from) && Label(hi, m.to);
-      if (below || above) continue;
-      const int32_t host = split.parent[static_cast<size_t>(m.host)];
+      if (below || above || rule == MoveRule::kPaper) continue;
       if (!full && !OnResplitBox(set, ring, m.from)) continue;
-      halve[host] |= set.boxes[static_cast<size_t>(host)].InteriorAxes(m.from);
+      if (rule == MoveRule::kStrict || flags.band.single()) {
+        refine(m);
+      } else {
+        unsafe.push_back(&m);
+      }
+    }
+    if (!unsafe.empty()) {
+      // Elements with a corner moved by a sign-changing move, and the moves
+      // of the ones that fail.
+      std::vector<uint64_t> moved(static_cast<size_t>(grid.num_vertices() / 64 + 1), 0);
+      for (const Move<D>* m : unsafe) {
+        const int64_t v = VertexId<D>(partition.dims, m->from);
+        moved[static_cast<size_t>(v >> 6)] |= uint64_t{1} << (v & 63);
+      }
+      const auto is_moved = [&](int64_t v) { return (moved[static_cast<size_t>(v >> 6)] >> (v & 63) & 1) != 0; };
+      std::vector<int32_t> suspects;
+      for (size_t k = 0; k < split.pieces.boxes.size(); ++k) {
+        for (int c = 0; c < (1 << D); ++c) {
+          if (is_moved(VertexId<D>(partition.dims, split.pieces.boxes[k].corner(c)))) {
+            suspects.push_back(static_cast<int32_t>(k));
+            break;
+          }
+        }
+      }
+      for (int32_t k : FailingElements(grid, flags.overlay, flags.band, contraction.elements, suspects, monitor)) {
+        for (int c = 0; c < (1 << D); ++c) {
+          const Coord<D> v = split.pieces.boxes[static_cast<size_t>(k)].corner(c);
+          if (!is_moved(VertexId<D>(partition.dims, v))) continue;
+          const auto it = std::lower_bound(unsafe.begin(), unsafe.end(), v, [&](const Move<D>* m, const Coord<D>& x) {
+            return VertexId<D>(partition.dims, m->from) < VertexId<D>(partition.dims, x);
+          });
+          refine(**it);
+        }
+      }
+      if (IsCancelled(monitor)) return absl::CancelledError("conforming cancelled");
     }
     if (halve.empty()) {
       if (full) {
@@ -130,7 +169,7 @@ absl::StatusOr<ConformedMesh<D>> Conform(const Partition<D>& partition, const Ba
   return out;
 }
 
-template absl::StatusOr<ConformedMesh<3>> Conform<3>(const Partition<3>&, const BandFlags<3>&, const Monitor*);
-template absl::StatusOr<ConformedMesh<4>> Conform<4>(const Partition<4>&, const BandFlags<4>&, const Monitor*);
+template absl::StatusOr<ConformedMesh<3>> Conform<3>(const Grid<3>&, const Partition<3>&, const BandFlags<3>&, MoveRule, const Monitor*);
+template absl::StatusOr<ConformedMesh<4>> Conform<4>(const Grid<4>&, const Partition<4>&, const BandFlags<4>&, MoveRule, const Monitor*);
 
 }  // namespace ariso

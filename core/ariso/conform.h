@@ -37,7 +37,9 @@
 #include "ariso/band_flags.h"
 #include "ariso/box.h"
 #include "ariso/elements.h"
+#include "ariso/grid.h"
 #include "ariso/monitor.h"
+#include "ariso/move_rule.h"
 
 namespace ariso {
 
@@ -54,7 +56,8 @@ struct ConformedMesh {
 
 // Errors: Cancelled.
 template <int D>
-absl::StatusOr<ConformedMesh<D>> Conform(const Partition<D>& partition, const BandFlags<D>& flags,
+absl::StatusOr<ConformedMesh<D>> Conform(const Grid<D>& grid, const Partition<D>& partition,
+                                         const BandFlags<D>& flags, MoveRule rule = MoveRule::kChecked,
                                          const Monitor* monitor = nullptr);
 
 }  // namespace ariso

@@ -11,7 +11,7 @@ namespace ariso {
 
 template <int D>
 absl::StatusOr<PartitionOptions<D>> PartitionOptionsOf(const IsosurfaceRequest& request) {
-  PartitionOptions<D> options{.max_box = request.max_box, .ratio = request.ratio};
+  PartitionOptions<D> options{.max_box = request.max_box, .ratio = request.ratio, .move_rule = request.move_rule};
   if (!request.roi_lo.empty() || !request.roi_hi.empty()) {
     if (request.roi_lo.size() != D || request.roi_hi.size() != D) {
       return absl::InvalidArgumentError(
@@ -77,7 +77,7 @@ absl::StatusOr<Isosurface<D>> ExtractIsosurface(const Grid<D>& grid, const Isosu
   const Band band = request.band.value_or(Band::Of(request.isovalue));
   ARISO_ASSIGN_OR_RETURN(const BandFlags<D> flags,
                          PrepareBand(grid, band, request.min_component, &result.seconds, monitor));
-  ARISO_ASSIGN_OR_RETURN(const AdaptiveMesh<D> elements, PreparePartition(flags, options, &result.seconds, monitor));
+  ARISO_ASSIGN_OR_RETURN(const AdaptiveMesh<D> elements, PreparePartition(grid, flags, options, &result.seconds, monitor));
   ARISO_ASSIGN_OR_RETURN(result.mesh, ExtractAdaptive(grid, flags, elements, request.isovalue,
                                                       {.normals = request.normals}, &result.seconds, monitor));
   result.adaptive = CountsOf(request, flags, elements);

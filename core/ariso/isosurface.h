@@ -42,6 +42,7 @@ struct IsosurfaceRequest {
   int64_t min_component = 0;  // cleanup: components smaller than this change sign
   int max_box = 8;
   int ratio = 4;
+  MoveRule move_rule = MoveRule::kChecked;  // kStrict and kPaper are for comparison (move_rule.h)
   // Region of interest, grid vertex coordinates (D values each), or empty.
   std::vector<int64_t> roi_lo = {}, roi_hi = {};
 };

@@ -25,6 +25,7 @@
 #include "ariso/band_flags.h"
 #include "ariso/box.h"
 #include "ariso/monitor.h"
+#include "ariso/move_rule.h"
 
 namespace ariso {
 
@@ -35,6 +36,7 @@ struct PartitionOptions {
   // Region of interest in grid vertex coordinates: cubes inside stay unit
   // cubes. For D = 4 the last axis is time.
   std::optional<Box<D>> roi = std::nullopt;
+  MoveRule move_rule = MoveRule::kChecked;
 };
 
 // Errors: InvalidArgument for a bad max_box, ratio or ROI (empty, or outside

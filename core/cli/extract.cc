@@ -34,6 +34,7 @@ struct ExtractArgs {
   int64_t min_component = 0;
   int max_box = 8;
   int ratio = 4;
+  MoveRule move_rule = MoveRule::kChecked;
   std::string out;
   std::string stats;
   int threads = 0;
@@ -153,6 +154,7 @@ int Run(const Grid<D>& grid, const ExtractArgs& args, double isovalue, double lo
   request.min_component = args.min_component;
   request.max_box = args.max_box;
   request.ratio = args.ratio;
+  request.move_rule = args.move_rule;
   if (!args.band.empty()) {
     auto band = ParseBand(args.band);
     if (!band.ok()) return Fail(band.status());
@@ -269,6 +271,15 @@ void AddPipelineOptions(CLI::App* sub, ExtractArgs* args) {
                   "Cleanup: connected + and - regions with fewer vertices change sign (0: none)")
       ->capture_default_str()
       ->check(CLI::Range(int64_t{0}, int64_t{1} << 40));
+  sub->add_option("--move-rule", args->move_rule,
+                  "Which sign-changing hanging-vertex moves a band allows: checked (those that keep the surface "
+                  "manifold for every isovalue of the band), strict (none: both ends at or below LO or both above "
+                  "HI) or paper (all; can give non-manifold edges). strict and paper are there for comparison")
+      ->transform(CLI::CheckedTransformer(
+          std::map<std::string, MoveRule>{
+              {"checked", MoveRule::kChecked}, {"strict", MoveRule::kStrict}, {"paper", MoveRule::kPaper}},
+          CLI::ignore_case))
+      ->default_str("checked");
   sub->add_flag("--normals", args->normals, "Add vertex normals from the field's gradient");
   sub->add_option("--stats", args->stats, "Write the stats JSON (counts, topology checks, timings) to FILE, or - for stdout");
   sub->add_option("--threads", args->threads, "Worker threads (default: all cores)")->check(CLI::Range(1, 1024));

@@ -391,7 +391,7 @@ TEST(Regression, TopologyCase1KeepsFullResolutionTopology) {
                Box<3>{{12, 6, 8}, {14, 8, 10}}, Box<3>{{12, 6, 10}, {14, 8, 12}}});
   ASSERT_TRUE(Covers(p));
   const BandFlags<3> flags = ComputeBandFlags(g, Band::Of(iso), 0, {});
-  auto conformed = Conform(p, flags);
+  auto conformed = Conform(g, p, flags);
   ASSERT_OK(conformed);
   EXPECT_GT(conformed->refinements, 0);  // the fix had to act
   auto mesh = ExtractElements(g, {}, conformed->elements, iso);
@@ -414,7 +414,7 @@ TEST(AdaptiveStages, CachedPartitionServesEveryIsovalueInTheBand) {
   StageSeconds seconds;
   auto flags = PrepareBand(g, band, 0, &seconds);
   ASSERT_OK(flags);
-  auto elements = PreparePartition(*flags, {}, &seconds);
+  auto elements = PreparePartition(g, *flags, {}, &seconds);
   ASSERT_OK(elements);
   EXPECT_GT(elements->memory_bytes(), 0u);
   EXPECT_GT(flags->memory_bytes(), 0u);

@@ -1,0 +1,235 @@
+#include "ariso/move_check.h"
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
+
+#include "ariso/cube.h"
+#include "ariso/iso_table.h"
+
+namespace ariso {
+namespace {
+
+// An edge key (extract_elements.cc): the grid vertices u < w of an element edge.
+struct Key {
+  int64_t u, w;
+  auto operator<=>(const Key&) const = default;
+};
+Key MakeKey(int64_t a, int64_t b) { return {std::min(a, b), std::max(a, b)}; }
+
+// Sorts `k` (n entries) and returns the parity of the permutation.
+template <size_t N>
+bool SortParity(std::array<Key, N>& k, int n) {
+  bool odd = false;
+  for (int a = 1; a < n; ++a) {
+    for (int b = a; b > 0 && k[b] < k[b - 1]; --b) {
+      std::swap(k[b - 1], k[b]);
+      odd = !odd;
+    }
+  }
+  return odd;
+}
+
+template <int D>
+class ElementChecker {
+ public:
+  ElementChecker(const Grid<D>& grid, const ValueOverlay& overlay, const Band& band, const Elements<D>& elements,
+                 const std::vector<std::pair<int64_t, int32_t>>& incidences)
+      : grid_(grid), overlay_(overlay), band_(band), elements_(elements), incidences_(incidences) {}
+
+  bool Passes(int32_t id) {
+    const ElementCorners<D>& e = elements_.corners[static_cast<size_t>(id)];
+    corners_.assign(e.begin(), e.end());
+    std::sort(corners_.begin(), corners_.end());
+    corners_.erase(std::unique(corners_.begin(), corners_.end()), corners_.end());
+    if (corners_.size() < static_cast<size_t>(D)) return true;  // spans no face
+    // The elements sharing at least D corners with E (E among them).
+    around_.clear();
+    for (int64_t v : corners_) {
+      auto it = std::lower_bound(incidences_.begin(), incidences_.end(), std::make_pair(v, int32_t{-1}));
+      for (; it != incidences_.end() && it->first == v; ++it) around_.push_back(it->second);
+    }
+    std::sort(around_.begin(), around_.end());
+    size_t kept = 0;
+    for (size_t i = 0; i < around_.size();) {
+      size_t j = i;
+      while (j < around_.size() && around_[j] == around_[i]) ++j;
+      if (j - i >= static_cast<size_t>(D)) around_[kept++] = around_[i];
+      i = j;
+    }
+    around_.resize(kept);
+    // The isovalues where a label around E changes.
+    thresholds_.assign(1, band_.lo);
+    for (int32_t x : around_) {
+      for (int64_t v : elements_.corners[static_cast<size_t>(x)]) {
+        const double value = Value(v);
+        if (value > band_.lo && value <= band_.hi) thresholds_.push_back(value);
+      }
+    }
+    std::sort(thresholds_.begin(), thresholds_.end());
+    thresholds_.erase(std::unique(thresholds_.begin(), thresholds_.end()), thresholds_.end());
+    for (double t : thresholds_) {
+      if (!PassesAt(t)) return false;
+    }
+    return true;
+  }
+
+ private:
+  struct Simplex {
+    std::array<Key, D> sorted;
+    bool odd;  // orientation relative to `sorted`
+  };
+  struct Face {
+    std::array<Key, D - 1> sorted;
+    int sign;
+    bool operator<(const Face& o) const { return sorted < o.sorted; }
+  };
+
+  double Value(int64_t v) const { return overlay_.Value(grid_, v); }
+  bool InCorners(int64_t v) const { return std::binary_search(corners_.begin(), corners_.end(), v); }
+  bool OnBorder(const std::array<Key, D - 1>& face) const {
+    for (int a = 0; a < D; ++a) {
+      for (const int64_t end : {int64_t{0}, grid_.dims[a] - 1}) {
+        bool all = true;
+        for (const Key& k : face) {
+          all &= IndexCoords<D>(grid_.dims, k.u)[a] == end && IndexCoords<D>(grid_.dims, k.w)[a] == end;
+        }
+        if (all) return true;
+      }
+    }
+    return false;
+  }
+
+  bool PassesAt(double t) {
+    simplices_.clear();
+    for (int32_t x : around_) {
+      const ElementCorners<D>& e = elements_.corners[static_cast<size_t>(x)];
+      uint32_t labels = 0;
+      for (int c = 0; c < (1 << D); ++c) labels |= static_cast<uint32_t>(Value(e[static_cast<size_t>(c)]) > t) << c;
+      const IsoPatch<D> patch = LookupPatch<D>(labels);
+      for (uint32_t s = 0; s < patch.size; ++s) {
+        Simplex simplex;
+        for (int j = 0; j < D; ++j) {
+          const CubeEdge& edge = CubeEdges<D>()[patch.simplex(s)[j]];
+          simplex.sorted[static_cast<size_t>(j)] = MakeKey(e[edge.lo], e[edge.hi]);
+        }
+        simplex.odd = SortParity(simplex.sorted, D);
+        bool degenerate = false;
+        for (int j = 1; j < D; ++j) degenerate |= simplex.sorted[j] == simplex.sorted[j - 1];
+        if (!degenerate) simplices_.push_back(simplex);
+      }
+    }
+    // Folds cancel in pairs (extract_elements.cc).
+    std::sort(simplices_.begin(), simplices_.end(),
+              [](const Simplex& a, const Simplex& b) { return a.sorted < b.sorted; });
+    faces_.clear();
+    for (size_t i = 0; i < simplices_.size();) {
+      size_t j = i;
+      int even = 0, odd = 0;
+      for (; j < simplices_.size() && simplices_[j].sorted == simplices_[i].sorted; ++j) (simplices_[j].odd ? odd : even)++;
+      const int net = even - odd;  // what is left after cancelling: |net| copies of one orientation
+      for (int copy = 0; copy < std::abs(net); ++copy) AddFaces(simplices_[i].sorted, net < 0);
+      i = j;
+    }
+    std::sort(faces_.begin(), faces_.end());
+    for (size_t i = 0; i < faces_.size();) {
+      size_t j = i;
+      int sum = 0;
+      for (; j < faces_.size() && faces_[j].sorted == faces_[i].sorted; ++j) sum += faces_[j].sign;
+      const size_t count = j - i;
+      if (!(count == 2 && sum == 0) && !(count == 1 && OnBorder(faces_[i].sorted))) return false;
+      i = j;
+    }
+    return true;
+  }
+
+  // The faces of a simplex (keys sorted, orientation `odd` relative to that
+  // order) whose grid vertices are all corners of E, with induced signs.
+  void AddFaces(const std::array<Key, D>& sorted, bool odd) {
+    for (int i = 0; i < D; ++i) {
+      Face f;
+      bool inside = true;
+      for (int j = 0, k = 0; j < D; ++j) {
+        if (j == i) continue;
+        f.sorted[static_cast<size_t>(k++)] = sorted[static_cast<size_t>(j)];
+        inside &= InCorners(sorted[static_cast<size_t>(j)].u) && InCorners(sorted[static_cast<size_t>(j)].w);
+      }
+      if (!inside) continue;
+      // The face opposite vertex i has orientation (-1)^i; its keys stay sorted.
+      f.sign = ((i & 1) != 0) != odd ? -1 : 1;
+      faces_.push_back(f);
+    }
+  }
+
+  const Grid<D>& grid_;
+  const ValueOverlay& overlay_;
+  const Band& band_;
+  const Elements<D>& elements_;
+  const std::vector<std::pair<int64_t, int32_t>>& incidences_;
+  std::vector<int64_t> corners_;
+  std::vector<int32_t> around_;
+  std::vector<double> thresholds_;
+  std::vector<Simplex> simplices_;
+  std::vector<Face> faces_;
+};
+
+}  // namespace
+
+template <int D>
+std::vector<int32_t> FailingElements(const Grid<D>& grid, const ValueOverlay& overlay, const Band& band,
+                                     const Elements<D>& elements, const std::vector<int32_t>& check,
+                                     const Monitor* monitor) {
+  if (check.empty()) return {};
+  // The corners of the checked elements, and every (corner, element) pair
+  // among them, sorted.
+  std::vector<uint64_t> marked(static_cast<size_t>(grid.num_vertices() / 64 + 1), 0);
+  for (int32_t id : check) {
+    for (int64_t v : elements.corners[static_cast<size_t>(id)]) marked[static_cast<size_t>(v >> 6)] |= uint64_t{1} << (v & 63);
+  }
+  const auto is_marked = [&](int64_t v) { return (marked[static_cast<size_t>(v >> 6)] >> (v & 63) & 1) != 0; };
+  const size_t n = elements.corners.size();
+  constexpr size_t kChunk = 1 << 14;
+  std::vector<std::vector<std::pair<int64_t, int32_t>>> parts((n + kChunk - 1) / kChunk);
+  tbb::parallel_for(size_t{0}, parts.size(), [&](size_t p) {
+    for (size_t k = p * kChunk; k < std::min(n, (p + 1) * kChunk); ++k) {
+      ElementCorners<D> c = elements.corners[k];
+      std::sort(c.begin(), c.end());
+      for (size_t i = 0; i < c.size(); ++i) {
+        if ((i == 0 || c[i] != c[i - 1]) && is_marked(c[i])) parts[p].emplace_back(c[i], static_cast<int32_t>(k));
+      }
+    }
+  });
+  std::vector<std::pair<int64_t, int32_t>> incidences;
+  for (auto& p : parts) incidences.insert(incidences.end(), p.begin(), p.end());
+  tbb::parallel_sort(incidences.begin(), incidences.end());
+
+  std::vector<uint8_t> failed(check.size(), 0);
+  std::atomic<bool> stop = false;
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, check.size(), 256), [&](const tbb::blocked_range<size_t>& r) {
+    if (stop.load(std::memory_order_relaxed)) return;
+    if (IsCancelled(monitor)) {
+      stop = true;
+      return;
+    }
+    ElementChecker<D> checker(grid, overlay, band, elements, incidences);
+    for (size_t k = r.begin(); k < r.end(); ++k) failed[k] = !checker.Passes(check[k]);
+  });
+  std::vector<int32_t> out;
+  for (size_t k = 0; k < check.size(); ++k) {
+    if (failed[k]) out.push_back(check[k]);
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+template std::vector<int32_t> FailingElements<3>(const Grid<3>&, const ValueOverlay&, const Band&, const Elements<3>&,
+                                                 const std::vector<int32_t>&, const Monitor*);
+template std::vector<int32_t> FailingElements<4>(const Grid<4>&, const ValueOverlay&, const Band&, const Elements<4>&,
+                                                 const std::vector<int32_t>&, const Monitor*);
+
+}  // namespace ariso
