@@ -10,7 +10,7 @@
 // check looks both ways, queueing a neighbour that must split because of
 // the box. Only halving happens, so boxes stay dyadic and the loop ends.
 //
-// Serial. Memory: a BoxIndex (4 bytes per cube) and 2*D*4 + 1 bytes per box
+// Serial. Memory: a BoxIndex (4 bytes per cube) and 2*D*4 + 5 bytes per box
 // ever made. Conform (conform.h) keeps a BoxSet across its rounds and
 // rebalances it in place after each refinement; the others call Balance.
 //
@@ -36,13 +36,14 @@ struct BoxSet {
   explicit BoxSet(const Partition<D>& partition, const Monitor* monitor = nullptr) : index(partition.dims, monitor) {
     for (size_t i = 0; i < partition.boxes.size(); ++i) {
       if ((i & 4095) == 0 && IsCancelled(monitor)) break;
-      Add(partition.boxes[i]);
+      Add(partition.boxes[i], static_cast<int32_t>(i));
     }
   }
-  int32_t Add(const Box<D>& box) {
+  int32_t Add(const Box<D>& box, int32_t root_id) {
     const auto id = static_cast<int32_t>(boxes.size());
     boxes.push_back(box);
     alive.push_back(1);
+    root.push_back(root_id);
     index.Assign(box, id);
     return id;
   }
@@ -51,7 +52,7 @@ struct BoxSet {
     alive[static_cast<size_t>(id)] = 0;
     std::vector<Box<D>> halves;
     AppendPieces(boxes[static_cast<size_t>(id)], axes, halves);
-    for (const Box<D>& half : halves) pieces.push_back(Add(half));
+    for (const Box<D>& half : halves) pieces.push_back(Add(half, root[static_cast<size_t>(id)]));
   }
   std::vector<int32_t> AliveIds() const {
     std::vector<int32_t> ids;
@@ -63,6 +64,7 @@ struct BoxSet {
 
   std::vector<Box<D>> boxes;
   std::vector<uint8_t> alive;
+  std::vector<int32_t> root;  // the box of the partition each one was cut from
   BoxIndex<D> index;
 };
 

@@ -4,8 +4,10 @@
 
 #include "ariso/balance.h"
 #include "ariso/contract.h"
+#include "ariso/monotonicity.h"
 #include "ariso/move_check.h"
 #include "ariso/preprocess_split.h"
+#include "ariso/simple_vertex.h"
 #include "ariso/status_macros.h"
 
 namespace ariso {
@@ -63,6 +65,55 @@ bool OnResplitBox(const BoxSet<D>& set, const std::vector<int>& ring, const std:
   return false;
 }
 
+// A set of grid vertices: a bit per vertex.
+class VertexSet {
+ public:
+  explicit VertexSet(int64_t vertices) : bits_(static_cast<size_t>(vertices / 64 + 1), 0) {}
+  void Insert(int64_t v) { bits_[static_cast<size_t>(v >> 6)] |= uint64_t{1} << (v & 63); }
+  void Erase(int64_t v) { bits_[static_cast<size_t>(v >> 6)] &= ~(uint64_t{1} << (v & 63)); }
+  bool Contains(int64_t v) const { return (bits_[static_cast<size_t>(v >> 6)] >> (v & 63) & 1) != 0; }
+
+ private:
+  std::vector<uint64_t> bits_;
+};
+
+// Without a band a sign-changing move must keep the topology. The
+// contraction gives the moved vertex its target's sign (the vertex is gone
+// from the mesh), so: that flip, after the ones accepted before it, must be
+// a simple vertex (simple_vertex.h), and every box of the partition around
+// it must keep the monotonicity property with the flip, so that the
+// partition is as good for the flipped labels as for the real ones. The
+// moves that pass are returned (and their vertices put in `flipped`); the
+// others go to `refine`.
+template <int D, class Refine>
+std::vector<const Move<D>*> KeepTopology(const BoxSet<D>& set, const Partition<D>& partition,
+                                         const SignLabels<D>& labels, const std::vector<const Move<D>*>& moves,
+                                         VertexSet& flipped, Refine&& refine) {
+  const auto plus = [&](int64_t i) { return Label(labels, i) != flipped.Contains(i); };
+  const auto plus_at = [&](const Coord<D>& p) { return plus(VertexId<D>(partition.dims, p)); };
+  std::vector<const Move<D>*> kept;
+  for (const Move<D>* m : moves) {
+    const int64_t v = VertexId<D>(partition.dims, m->from);
+    bool ok = IsSimpleVertex<D>(partition.dims, v, plus);
+    if (ok) {
+      flipped.Insert(v);
+      std::array<int32_t, (1 << D)> around{};
+      const int n = set.index.BoxesAt(m->from, around);
+      for (int k = 0; k < n && ok; ++k) {
+        const Box<D>& root = partition.boxes[static_cast<size_t>(set.root[static_cast<size_t>(around[k])])];
+        ok = HasMPWith<D>(root.lo, root.hi, plus_at);
+      }
+      if (!ok) flipped.Erase(v);
+    }
+    if (ok) {
+      kept.push_back(m);
+    } else {
+      refine(*m);
+    }
+  }
+  return kept;
+}
+
 }  // namespace
 
 template <int D>
@@ -105,41 +156,53 @@ absl::StatusOr<ConformedMesh<D>> Conform(const Grid<D>& grid, const Partition<D>
       const bool below = !Label(lo, m.from) && !Label(lo, m.to), above = Label(hi, m.from) && Label(hi, m.to);
       if (below || above || rule == MoveRule::kPaper) continue;
       if (!full && !OnResplitBox(set, ring, m.from)) continue;
-      if (rule == MoveRule::kStrict || flags.band.single()) {
+      if (rule == MoveRule::kStrict) {
         refine(m);
       } else {
         unsafe.push_back(&m);
       }
     }
-    if (!unsafe.empty()) {
-      // Elements with a corner moved by a sign-changing move, and the moves
-      // of the ones that fail.
-      std::vector<uint64_t> moved(static_cast<size_t>(grid.num_vertices() / 64 + 1), 0);
-      for (const Move<D>* m : unsafe) {
-        const int64_t v = VertexId<D>(partition.dims, m->from);
-        moved[static_cast<size_t>(v >> 6)] |= uint64_t{1} << (v & 63);
+    if (rule == MoveRule::kChecked) {
+      VertexSet flipped(grid.num_vertices());
+      if (flags.band.single()) {
+        unsafe = KeepTopology(set, partition, lo, unsafe, flipped, refine);
+      } else {
+        for (const Move<D>* m : unsafe) flipped.Insert(VertexId<D>(partition.dims, m->from));
       }
-      const auto is_moved = [&](int64_t v) { return (moved[static_cast<size_t>(v >> 6)] >> (v & 63) & 1) != 0; };
-      std::vector<int32_t> suspects;
-      for (size_t k = 0; k < split.pieces.boxes.size(); ++k) {
-        for (int c = 0; c < (1 << D); ++c) {
-          if (is_moved(VertexId<D>(partition.dims, split.pieces.boxes[k].corner(c)))) {
-            suspects.push_back(static_cast<int32_t>(k));
-            break;
+      // Only a full round contracts every element right (a local round
+      // misses moves onto boxes outside its rings), so only a full round
+      // checks: every element with a moved corner.
+      if (full) {
+        VertexSet moved(grid.num_vertices());
+        for (const Move<D>& m : contraction.moves) moved.Insert(VertexId<D>(partition.dims, m.from));
+        std::vector<int32_t> degenerate;
+        for (size_t k = 0; k < split.pieces.boxes.size(); ++k) {
+          for (int c = 0; c < (1 << D); ++c) {
+            if (moved.Contains(VertexId<D>(partition.dims, split.pieces.boxes[k].corner(c)))) {
+              degenerate.push_back(static_cast<int32_t>(k));
+              break;
+            }
+          }
+        }
+        const std::vector<int32_t> failing =
+            FailingElements(grid, flags.overlay, flags.band, contraction.elements, degenerate, monitor);
+        if (IsCancelled(monitor)) return absl::CancelledError("conforming cancelled");
+        // Refine where the element's corners moved across a threshold, or
+        // if none did, where any of them moved.
+        for (int32_t k : failing) {
+          const Box<D>& piece = split.pieces.boxes[static_cast<size_t>(k)];
+          std::vector<int64_t> corners, crossing;
+          for (int c = 0; c < (1 << D); ++c) {
+            const int64_t v = VertexId<D>(partition.dims, piece.corner(c));
+            if (moved.Contains(v)) corners.push_back(v);
+            if (flipped.Contains(v)) crossing.push_back(v);
+          }
+          for (int64_t v : crossing.empty() ? corners : crossing) {
+            refine(*std::lower_bound(contraction.moves.begin(), contraction.moves.end(), v,
+                                     [&](const Move<D>& m, int64_t x) { return VertexId<D>(partition.dims, m.from) < x; }));
           }
         }
       }
-      for (int32_t k : FailingElements(grid, flags.overlay, flags.band, contraction.elements, suspects, monitor)) {
-        for (int c = 0; c < (1 << D); ++c) {
-          const Coord<D> v = split.pieces.boxes[static_cast<size_t>(k)].corner(c);
-          if (!is_moved(VertexId<D>(partition.dims, v))) continue;
-          const auto it = std::lower_bound(unsafe.begin(), unsafe.end(), v, [&](const Move<D>* m, const Coord<D>& x) {
-            return VertexId<D>(partition.dims, m->from) < VertexId<D>(partition.dims, x);
-          });
-          refine(**it);
-        }
-      }
-      if (IsCancelled(monitor)) return absl::CancelledError("conforming cancelled");
     }
     if (halve.empty()) {
       if (full) {

@@ -271,11 +271,49 @@ bool ReferenceHasMP(const BandFlags<D>& flags, const Coord<D>& lo, const Coord<D
   return !any_free;
 }
 
+template <int D>
+bool HasMPWith(const Coord<D>& lo, const Coord<D>& hi, absl::FunctionRef<bool(const Coord<D>&)> plus) {
+  // Up and down edges per axis.
+  std::array<bool, D> up{}, down{};
+  Coord<D> p = lo;
+  while (true) {
+    const bool s0 = plus(p);
+    for (int a = 0; a < D; ++a) {
+      if (p[a] >= hi[a]) continue;
+      Coord<D> p1 = p;
+      ++p1[a];
+      const bool s1 = plus(p1);
+      up[a] |= !s0 && s1;
+      down[a] |= s0 && !s1;
+    }
+    int a = 0;
+    while (a < D && p[a] == hi[a]) {
+      p[a] = lo[a];
+      ++a;
+    }
+    if (a == D) break;
+    ++p[a];
+  }
+  bool any_free = false;
+  for (int a = 0; a < D; ++a) {
+    if (hi[a] == lo[a]) continue;
+    any_free = true;
+    if (up[a] && down[a]) continue;
+    Coord<D> low_hi = hi, high_lo = lo;
+    low_hi[a] = lo[a];
+    high_lo[a] = hi[a];
+    if (HasMPWith<D>(lo, low_hi, plus) && HasMPWith<D>(high_lo, hi, plus)) return true;
+  }
+  return !any_free;
+}
+
 template class BlockMonotonicity<3>;
 template class BlockMonotonicity<4>;
 template FaceFlags ReferenceFaceFlags<3>(const BandFlags<3>&, const Coord<3>&, const Coord<3>&);
 template FaceFlags ReferenceFaceFlags<4>(const BandFlags<4>&, const Coord<4>&, const Coord<4>&);
 template bool ReferenceHasMP<3>(const BandFlags<3>&, const Coord<3>&, const Coord<3>&);
 template bool ReferenceHasMP<4>(const BandFlags<4>&, const Coord<4>&, const Coord<4>&);
+template bool HasMPWith<3>(const Coord<3>&, const Coord<3>&, absl::FunctionRef<bool(const Coord<3>&)>);
+template bool HasMPWith<4>(const Coord<4>&, const Coord<4>&, absl::FunctionRef<bool(const Coord<4>&)>);
 
 }  // namespace ariso

@@ -31,6 +31,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "absl/functional/function_ref.h"
 #include "ariso/band_flags.h"
 #include "ariso/box.h"
 
@@ -77,5 +78,11 @@ template <int D>
 FaceFlags ReferenceFaceFlags(const BandFlags<D>& flags, const Coord<D>& lo, const Coord<D>& hi);
 template <int D>
 bool ReferenceHasMP(const BandFlags<D>& flags, const Coord<D>& lo, const Coord<D>& hi);
+
+// MP of the face from `lo` to `hi` for one threshold, with the labels that
+// `plus` gives (for labellings other than a band's; edge by edge, for boxes
+// of a few cubes).
+template <int D>
+bool HasMPWith(const Coord<D>& lo, const Coord<D>& hi, absl::FunctionRef<bool(const Coord<D>&)> plus);
 
 }  // namespace ariso

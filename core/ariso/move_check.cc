@@ -34,6 +34,20 @@ bool SortParity(std::array<Key, N>& k, int n) {
   return odd;
 }
 
+// Whether every grid vertex of a face lies on one border hyperplane of the
+// grid (then the face may be in one simplex only).
+template <int D>
+bool OnGridBorder(const std::array<int64_t, D>& dims, const std::array<Key, D - 1>& face) {
+  for (int a = 0; a < D; ++a) {
+    for (const int64_t end : {int64_t{0}, dims[a] - 1}) {
+      bool all = true;
+      for (const Key& k : face) all &= IndexCoords<D>(dims, k.u)[a] == end && IndexCoords<D>(dims, k.w)[a] == end;
+      if (all) return true;
+    }
+  }
+  return false;
+}
+
 template <int D>
 class ElementChecker {
  public:
@@ -91,18 +105,6 @@ class ElementChecker {
 
   double Value(int64_t v) const { return overlay_.Value(grid_, v); }
   bool InCorners(int64_t v) const { return std::binary_search(corners_.begin(), corners_.end(), v); }
-  bool OnBorder(const std::array<Key, D - 1>& face) const {
-    for (int a = 0; a < D; ++a) {
-      for (const int64_t end : {int64_t{0}, grid_.dims[a] - 1}) {
-        bool all = true;
-        for (const Key& k : face) {
-          all &= IndexCoords<D>(grid_.dims, k.u)[a] == end && IndexCoords<D>(grid_.dims, k.w)[a] == end;
-        }
-        if (all) return true;
-      }
-    }
-    return false;
-  }
 
   bool PassesAt(double t) {
     simplices_.clear();
@@ -141,7 +143,7 @@ class ElementChecker {
       int sum = 0;
       for (; j < faces_.size() && faces_[j].sorted == faces_[i].sorted; ++j) sum += faces_[j].sign;
       const size_t count = j - i;
-      if (!(count == 2 && sum == 0) && !(count == 1 && OnBorder(faces_[i].sorted))) return false;
+      if (!(count == 2 && sum == 0) && !(count == 1 && OnGridBorder<D>(grid_.dims, faces_[i].sorted))) return false;
       i = j;
     }
     return true;
@@ -177,6 +179,102 @@ class ElementChecker {
   std::vector<Face> faces_;
 };
 
+// One threshold: every element's simplices once, faces counted over all of
+// them (as the mesh check does), and the checked elements on a bad face.
+template <int D>
+std::vector<int32_t> FailingElementsAt(const Grid<D>& grid, const ValueOverlay& overlay, double threshold,
+                                       const Elements<D>& elements, const std::vector<int32_t>& check,
+                                       const Monitor* monitor) {
+  struct Simplex {
+    std::array<Key, D> sorted;
+    int32_t element;
+    bool odd;
+  };
+  const size_t n = elements.corners.size();
+  constexpr size_t kChunk = 1 << 14;
+  std::vector<std::vector<Simplex>> parts((n + kChunk - 1) / kChunk);
+  grid.Visit([&](const auto& samples) {
+    tbb::parallel_for(size_t{0}, parts.size(), [&](size_t p) {
+      if (IsCancelled(monitor)) return;
+      for (size_t k = p * kChunk; k < std::min(n, (p + 1) * kChunk); ++k) {
+        const ElementCorners<D>& e = elements.corners[k];
+        uint32_t labels = 0;
+        for (int c = 0; c < (1 << D); ++c) {
+          labels |= static_cast<uint32_t>(overlay.Value(samples, e[static_cast<size_t>(c)]) > threshold) << c;
+        }
+        const IsoPatch<D> patch = LookupPatch<D>(labels);
+        for (uint32_t s = 0; s < patch.size; ++s) {
+          Simplex simplex;
+          for (int j = 0; j < D; ++j) {
+            const CubeEdge& edge = CubeEdges<D>()[patch.simplex(s)[j]];
+            simplex.sorted[static_cast<size_t>(j)] = MakeKey(e[edge.lo], e[edge.hi]);
+          }
+          simplex.odd = SortParity(simplex.sorted, D);
+          simplex.element = static_cast<int32_t>(k);
+          bool degenerate = false;
+          for (int j = 1; j < D; ++j) degenerate |= simplex.sorted[j] == simplex.sorted[j - 1];
+          if (!degenerate) parts[p].push_back(simplex);
+        }
+      }
+    });
+  });
+  if (IsCancelled(monitor)) return {};
+  std::vector<Simplex> simplices;
+  for (auto& p : parts) {
+    simplices.insert(simplices.end(), p.begin(), p.end());
+    std::vector<Simplex>().swap(p);
+  }
+  tbb::parallel_sort(simplices.begin(), simplices.end(), [](const Simplex& a, const Simplex& b) {
+    return a.sorted != b.sorted ? a.sorted < b.sorted : a.element < b.element;
+  });
+  struct Face {
+    std::array<Key, D - 1> sorted;
+    int32_t element;
+    int8_t sign;
+  };
+  std::vector<Face> faces;
+  for (size_t i = 0; i < simplices.size();) {
+    size_t j = i;
+    int net = 0;
+    for (; j < simplices.size() && simplices[j].sorted == simplices[i].sorted; ++j) net += simplices[j].odd ? -1 : 1;
+    // Folds cancel in pairs (extract_elements.cc); what is left is |net|
+    // copies of one orientation, from the elements that made them.
+    for (size_t k = i; k < j; ++k) {
+      const bool keep = (net > 0 && !simplices[k].odd) || (net < 0 && simplices[k].odd);
+      if (!keep) continue;
+      if (net > 0) --net; else ++net;
+      for (int f = 0; f < D; ++f) {
+        Face face;
+        for (int a = 0, b = 0; a < D; ++a) {
+          if (a != f) face.sorted[static_cast<size_t>(b++)] = simplices[k].sorted[static_cast<size_t>(a)];
+        }
+        face.element = simplices[k].element;
+        face.sign = static_cast<int8_t>(((f & 1) != 0) != simplices[k].odd ? -1 : 1);
+        faces.push_back(face);
+      }
+    }
+    i = j;
+  }
+  std::vector<Simplex>().swap(simplices);
+  tbb::parallel_sort(faces.begin(), faces.end(), [](const Face& a, const Face& b) { return a.sorted < b.sorted; });
+  std::vector<int32_t> bad;
+  for (size_t i = 0; i < faces.size();) {
+    size_t j = i;
+    int sum = 0;
+    for (; j < faces.size() && faces[j].sorted == faces[i].sorted; ++j) sum += faces[j].sign;
+    const size_t count = j - i;
+    if (!(count == 2 && sum == 0) && !(count == 1 && OnGridBorder<D>(grid.dims, faces[i].sorted))) {
+      for (size_t k = i; k < j; ++k) bad.push_back(faces[k].element);
+    }
+    i = j;
+  }
+  std::sort(bad.begin(), bad.end());
+  std::vector<int32_t> out;
+  std::set_intersection(bad.begin(), bad.end(), check.begin(), check.end(), std::back_inserter(out));
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
 }  // namespace
 
 template <int D>
@@ -184,6 +282,11 @@ std::vector<int32_t> FailingElements(const Grid<D>& grid, const ValueOverlay& ov
                                      const Elements<D>& elements, const std::vector<int32_t>& check,
                                      const Monitor* monitor) {
   if (check.empty()) return {};
+  if (band.single()) {
+    std::vector<int32_t> sorted = check;
+    std::sort(sorted.begin(), sorted.end());
+    return FailingElementsAt(grid, overlay, band.lo, elements, sorted, monitor);
+  }
   // The corners of the checked elements, and every (corner, element) pair
   // among them, sorted.
   std::vector<uint64_t> marked(static_cast<size_t>(grid.num_vertices() / 64 + 1), 0);

@@ -1,0 +1,121 @@
+#include "ariso/simple_vertex.h"
+
+#include <algorithm>
+#include <numeric>
+#include <utility>
+#include <vector>
+
+#include "ariso/cube.h"
+#include "ariso/iso_table.h"
+
+namespace ariso {
+namespace {
+
+using Key = std::pair<int64_t, int64_t>;  // a grid edge u < w: a patch vertex
+
+struct Component {
+  std::vector<Key> boundary;  // its vertices not on an edge at v, sorted
+  int64_t euler = 0;
+  auto operator<=>(const Component&) const = default;
+};
+
+// The components of the patches of the cubes around v, with v's sign `v_plus`.
+template <int D>
+std::vector<Component> StarComponents(const std::array<int64_t, D>& dims, int64_t v,
+                                      absl::FunctionRef<bool(int64_t)> plus, bool v_plus) {
+  std::array<int64_t, D> at{}, stride{};
+  int64_t rest = v, s = 1;
+  for (int a = 0; a < D; ++a) {
+    at[a] = rest % dims[a];
+    rest /= dims[a];
+    stride[a] = s;
+    s *= dims[a];
+  }
+  std::vector<std::array<Key, D>> simplices;
+  for (int d = 0; d < (1 << D); ++d) {
+    int64_t base = v;
+    bool inside = true;
+    for (int a = 0; a < D; ++a) {
+      const int64_t lo = at[a] - (d >> a & 1);
+      inside &= lo >= 0 && lo + 1 < dims[a];
+      base -= (d >> a & 1) * stride[a];
+    }
+    if (!inside) continue;
+    std::array<int64_t, (1 << D)> corner{};
+    uint32_t labels = 0;
+    for (int c = 0; c < (1 << D); ++c) {
+      int64_t id = base;
+      for (int a = 0; a < D; ++a) id += (c >> a & 1) * stride[a];
+      corner[static_cast<size_t>(c)] = id;
+      labels |= static_cast<uint32_t>(id == v ? v_plus : plus(id)) << c;
+    }
+    const IsoPatch<D> patch = LookupPatch<D>(labels);
+    for (uint32_t k = 0; k < patch.size; ++k) {
+      std::array<Key, D> simplex;
+      for (int j = 0; j < D; ++j) {
+        const CubeEdge& e = CubeEdges<D>()[patch.simplex(k)[j]];
+        const int64_t p = corner[e.lo], q = corner[e.hi];
+        simplex[static_cast<size_t>(j)] = {std::min(p, q), std::max(p, q)};
+      }
+      std::sort(simplex.begin(), simplex.end());
+      simplices.push_back(simplex);
+    }
+  }
+  // Vertices, joined into components by the simplices.
+  std::vector<Key> keys;
+  for (const auto& simplex : simplices) keys.insert(keys.end(), simplex.begin(), simplex.end());
+  std::sort(keys.begin(), keys.end());
+  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+  const auto index = [&](const Key& k) {
+    return static_cast<size_t>(std::lower_bound(keys.begin(), keys.end(), k) - keys.begin());
+  };
+  std::vector<size_t> parent(keys.size());
+  std::iota(parent.begin(), parent.end(), size_t{0});
+  const auto find = [&](size_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  for (const auto& simplex : simplices) {
+    for (int j = 1; j < D; ++j) parent[find(index(simplex[static_cast<size_t>(j)]))] = find(index(simplex[0]));
+  }
+  // Euler characteristic per component: distinct faces of every size.
+  std::vector<std::pair<size_t, std::vector<Key>>> faces;  // (component, sorted vertex set)
+  for (const auto& simplex : simplices) {
+    const size_t root = find(index(simplex[0]));
+    for (unsigned subset = 1; subset < (1u << D); ++subset) {
+      std::vector<Key> face;
+      for (int j = 0; j < D; ++j) {
+        if (subset >> j & 1) face.push_back(simplex[static_cast<size_t>(j)]);
+      }
+      faces.emplace_back(root, std::move(face));
+    }
+  }
+  std::sort(faces.begin(), faces.end());
+  faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
+  std::vector<size_t> roots;
+  for (size_t i = 0; i < keys.size(); ++i) roots.push_back(find(i));
+  std::sort(roots.begin(), roots.end());
+  roots.erase(std::unique(roots.begin(), roots.end()), roots.end());
+  std::vector<Component> out(roots.size());
+  const auto slot = [&](size_t root) {
+    return static_cast<size_t>(std::lower_bound(roots.begin(), roots.end(), root) - roots.begin());
+  };
+  for (const auto& [root, face] : faces) out[slot(root)].euler += (face.size() % 2 == 1) ? 1 : -1;
+  for (size_t i = 0; i < keys.size(); ++i) {
+    if (keys[i].first != v && keys[i].second != v) out[slot(find(i))].boundary.push_back(keys[i]);
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+}  // namespace
+
+template <int D>
+bool IsSimpleVertex(const std::array<int64_t, D>& dims, int64_t v, absl::FunctionRef<bool(int64_t)> plus) {
+  return StarComponents<D>(dims, v, plus, true) == StarComponents<D>(dims, v, plus, false);
+}
+
+template bool IsSimpleVertex<3>(const std::array<int64_t, 3>&, int64_t, absl::FunctionRef<bool(int64_t)>);
+template bool IsSimpleVertex<4>(const std::array<int64_t, 4>&, int64_t, absl::FunctionRef<bool(int64_t)>);
+
+}  // namespace ariso
