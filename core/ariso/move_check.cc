@@ -48,12 +48,12 @@ bool OnGridBorder(const std::array<int64_t, D>& dims, const std::array<Key, D - 
   return false;
 }
 
-template <int D>
+template <int D, class Samples>
 class ElementChecker {
  public:
-  ElementChecker(const Grid<D>& grid, const ValueOverlay& overlay, const Band& band, const Elements<D>& elements,
-                 const std::vector<std::pair<int64_t, int32_t>>& incidences)
-      : grid_(grid), overlay_(overlay), band_(band), elements_(elements), incidences_(incidences) {}
+  ElementChecker(const Grid<D>& grid, const Samples& samples, const ValueOverlay& overlay, const Band& band,
+                 const Elements<D>& elements, const std::vector<std::pair<int64_t, int32_t>>& incidences)
+      : grid_(grid), samples_(samples), overlay_(overlay), band_(band), elements_(elements), incidences_(incidences) {}
 
   bool Passes(int32_t id) {
     const ElementCorners<D>& e = elements_.corners[static_cast<size_t>(id)];
@@ -76,16 +76,25 @@ class ElementChecker {
       i = j;
     }
     around_.resize(kept);
-    // The isovalues where a label around E changes.
+    // Their corners' values and which corners are E's, then the isovalues
+    // where a label around E changes.
+    near_.resize(around_.size());
     thresholds_.assign(1, band_.lo);
-    for (int32_t x : around_) {
-      for (int64_t v : elements_.corners[static_cast<size_t>(x)]) {
-        const double value = Value(v);
+    for (size_t i = 0; i < around_.size(); ++i) {
+      Near& x = near_[i];
+      x.corners = &elements_.corners[static_cast<size_t>(around_[i])];
+      x.inside = 0;
+      for (int c = 0; c < (1 << D); ++c) {
+        const int64_t v = (*x.corners)[static_cast<size_t>(c)];
+        x.value[static_cast<size_t>(c)] = overlay_.Value(samples_, v);
+        if (InCorners(v)) x.inside |= 1u << c;
+        const double value = x.value[static_cast<size_t>(c)];
         if (value > band_.lo && value <= band_.hi) thresholds_.push_back(value);
       }
     }
     std::sort(thresholds_.begin(), thresholds_.end());
     thresholds_.erase(std::unique(thresholds_.begin(), thresholds_.end()), thresholds_.end());
+    for (Near& x : near_) x.labels = ~0u;  // none yet
     for (double t : thresholds_) {
       if (!PassesAt(t)) return false;
     }
@@ -102,29 +111,56 @@ class ElementChecker {
     int sign;
     bool operator<(const Face& o) const { return sorted < o.sorted; }
   };
+  struct Near {
+    const ElementCorners<D>* corners;
+    std::array<double, (1 << D)> value;
+    uint32_t inside;  // bit c: corner c is one of E's
+    uint32_t labels;  // at the last threshold
+    std::vector<Simplex> simplices;  // then: those with a face on E's corners
+  };
 
-  double Value(int64_t v) const { return overlay_.Value(grid_, v); }
   bool InCorners(int64_t v) const { return std::binary_search(corners_.begin(), corners_.end(), v); }
 
-  bool PassesAt(double t) {
-    simplices_.clear();
-    for (int32_t x : around_) {
-      const ElementCorners<D>& e = elements_.corners[static_cast<size_t>(x)];
-      uint32_t labels = 0;
-      for (int c = 0; c < (1 << D); ++c) labels |= static_cast<uint32_t>(Value(e[static_cast<size_t>(c)]) > t) << c;
-      const IsoPatch<D> patch = LookupPatch<D>(labels);
-      for (uint32_t s = 0; s < patch.size; ++s) {
-        Simplex simplex;
-        for (int j = 0; j < D; ++j) {
-          const CubeEdge& edge = CubeEdges<D>()[patch.simplex(s)[j]];
-          simplex.sorted[static_cast<size_t>(j)] = MakeKey(e[edge.lo], e[edge.hi]);
-        }
-        simplex.odd = SortParity(simplex.sorted, D);
-        bool degenerate = false;
-        for (int j = 1; j < D; ++j) degenerate |= simplex.sorted[j] == simplex.sorted[j - 1];
-        if (!degenerate) simplices_.push_back(simplex);
+  // The simplices of x's patch at `labels` with a face on E's corners: D - 1
+  // of their vertices on edges between E's corners.
+  static void NearSimplices(Near& x, uint32_t labels) {
+    x.labels = labels;
+    x.simplices.clear();
+    const IsoPatch<D> patch = LookupPatch<D>(labels);
+    for (uint32_t s = 0; s < patch.size; ++s) {
+      int inside = 0;
+      for (int j = 0; j < D; ++j) {
+        const CubeEdge& edge = CubeEdges<D>()[patch.simplex(s)[j]];
+        inside += (x.inside >> edge.lo & x.inside >> edge.hi & 1) != 0;
       }
+      if (inside < D - 1) continue;
+      Simplex simplex;
+      for (int j = 0; j < D; ++j) {
+        const CubeEdge& edge = CubeEdges<D>()[patch.simplex(s)[j]];
+        simplex.sorted[static_cast<size_t>(j)] = MakeKey((*x.corners)[edge.lo], (*x.corners)[edge.hi]);
+      }
+      simplex.odd = SortParity(simplex.sorted, D);
+      bool degenerate = false;
+      for (int j = 1; j < D; ++j) degenerate |= simplex.sorted[j] == simplex.sorted[j - 1];
+      if (!degenerate) x.simplices.push_back(simplex);
     }
+  }
+
+  bool PassesAt(double t) {
+    // Between thresholds only some elements change; the faces are counted
+    // again only when one of them had or has a simplex on E's corners.
+    bool changed = false;
+    for (Near& x : near_) {
+      uint32_t labels = 0;
+      for (int c = 0; c < (1 << D); ++c) labels |= static_cast<uint32_t>(x.value[static_cast<size_t>(c)] > t) << c;
+      if (labels == x.labels) continue;
+      const bool had = !x.simplices.empty() || x.labels == ~0u;
+      NearSimplices(x, labels);
+      changed |= had || !x.simplices.empty();
+    }
+    if (!changed) return true;
+    simplices_.clear();
+    for (const Near& x : near_) simplices_.insert(simplices_.end(), x.simplices.begin(), x.simplices.end());
     // Folds cancel in pairs (extract_elements.cc).
     std::sort(simplices_.begin(), simplices_.end(),
               [](const Simplex& a, const Simplex& b) { return a.sorted < b.sorted; });
@@ -168,12 +204,14 @@ class ElementChecker {
   }
 
   const Grid<D>& grid_;
+  const Samples& samples_;
   const ValueOverlay& overlay_;
   const Band& band_;
   const Elements<D>& elements_;
   const std::vector<std::pair<int64_t, int32_t>>& incidences_;
   std::vector<int64_t> corners_;
   std::vector<int32_t> around_;
+  std::vector<Near> near_;
   std::vector<double> thresholds_;
   std::vector<Simplex> simplices_;
   std::vector<Face> faces_;
@@ -312,14 +350,16 @@ std::vector<int32_t> FailingElements(const Grid<D>& grid, const ValueOverlay& ov
 
   std::vector<uint8_t> failed(check.size(), 0);
   std::atomic<bool> stop = false;
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, check.size(), 256), [&](const tbb::blocked_range<size_t>& r) {
-    if (stop.load(std::memory_order_relaxed)) return;
-    if (IsCancelled(monitor)) {
-      stop = true;
-      return;
-    }
-    ElementChecker<D> checker(grid, overlay, band, elements, incidences);
-    for (size_t k = r.begin(); k < r.end(); ++k) failed[k] = !checker.Passes(check[k]);
+  grid.Visit([&](const auto& samples) {
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, check.size(), 256), [&](const tbb::blocked_range<size_t>& r) {
+      if (stop.load(std::memory_order_relaxed)) return;
+      if (IsCancelled(monitor)) {
+        stop = true;
+        return;
+      }
+      ElementChecker<D, std::decay_t<decltype(samples)>> checker(grid, samples, overlay, band, elements, incidences);
+      for (size_t k = r.begin(); k < r.end(); ++k) failed[k] = !checker.Passes(check[k]);
+    });
   });
   std::vector<int32_t> out;
   for (size_t k = 0; k < check.size(); ++k) {

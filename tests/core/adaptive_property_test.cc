@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "adaptive_test_util.h"
+#include "ariso/adaptive.h"
 #include "ariso/isosurface.h"
 #include "ariso/mesh_check.h"
 
@@ -57,27 +58,108 @@ std::pair<int64_t, int64_t> CheckSameTopology(uint64_t seed, int64_t max_size) {
   return {adaptive, full};
 }
 
+// The isovalues a band's partition is checked at: its ends, the request's,
+// a few sample values inside (where a label changes) and points between two.
 template <int D>
-void CheckBandCrackFree(uint64_t seed, int64_t max_size) {
+std::vector<double> IsovaluesOfBand(const BandFlags<D>& flags, const Grid<D>& g, double iso, std::mt19937_64& rng,
+                                    int samples) {
+  const Band& band = flags.band;
+  std::vector<double> inside;
+  for (int64_t i = 0; i < g.num_vertices(); ++i) {
+    const double v = flags.overlay.Value(g, i);
+    if (v > band.lo && v <= band.hi) inside.push_back(v);
+  }
+  std::vector<double> out = {iso, band.lo, band.hi};
+  for (int k = 0; k < samples && !inside.empty(); ++k) {
+    const double a = inside[rng() % inside.size()], b = inside[rng() % inside.size()];
+    out.push_back(a);
+    out.push_back((a + b) / 2);
+  }
+  return out;
+}
+
+// The partition of `request` (with its band), extracted at the isovalues of
+// IsovaluesOfBand: the first that gives a crack, a non-manifold or
+// inconsistently oriented face, or a degenerate simplex, described; empty
+// when every one is crack-free.
+template <int D>
+std::string FirstBrokenIsovalue(const Grid<D>& g, const IsosurfaceRequest& request, std::mt19937_64& rng,
+                                int samples = 3) {
+  StageSeconds seconds;
+  auto flags = PrepareBand(g, *request.band, request.min_component, &seconds);
+  if (!flags.ok()) return flags.status().ToString();
+  auto options = PartitionOptionsOf<D>(request);
+  if (!options.ok()) return options.status().ToString();
+  auto elements = PreparePartition(g, *flags, *options, &seconds);
+  if (!elements.ok()) return elements.status().ToString();
+  for (double t : IsovaluesOfBand(*flags, g, request.isovalue, rng, samples)) {
+    auto mesh = ExtractAdaptive(g, *flags, *elements, t, {}, &seconds);
+    if (!mesh.ok()) return mesh.status().ToString();
+    const MeshTopology topo = AnalyzeMesh(*mesh);
+    if (topo.boundary_faces != 0 || topo.nonmanifold_faces != 0 || !topo.orientation_consistent ||
+        topo.degenerate_simplices != 0 || topo.invalid_simplices != 0) {
+      return ::testing::PrintToString(t) + ": " + ToString(topo);
+    }
+  }
+  return "";
+}
+
+// A blob field with a random band around a random isovalue and a cleanup.
+template <int D>
+IsosurfaceRequest BandTrial(Trial<D>& t) {
+  const double below = std::uniform_real_distribution<double>(0, 0.3)(t.rng);
+  const double above = std::uniform_real_distribution<double>(0, 0.3)(t.rng);
+  const int64_t cleanup = std::uniform_int_distribution<int64_t>(0, 40)(t.rng);
+  return {.isovalue = t.iso,
+          .band = Band{t.iso - below, t.iso + above},
+          .min_component = cleanup,
+          .max_box = t.s.max_box,
+          .ratio = t.s.ratio};
+}
+
+template <int D>
+void CheckBandCrackFree(uint64_t seed, int64_t max_size, MoveRule rule = MoveRule::kChecked) {
   Trial<D> t(seed, max_size);
-  const Grid<D>& g = t.g;
-  const Setting& s = t.s;
-  const double iso = t.iso;
-  std::mt19937_64& rng = t.rng;
-  const double below = std::uniform_real_distribution<double>(0, 0.3)(rng);
-  const double above = std::uniform_real_distribution<double>(0, 0.3)(rng);
-  const int64_t cleanup = std::uniform_int_distribution<int64_t>(0, 40)(rng);
-  SCOPED_TRACE(::testing::Message() << "replay with ARISO_ADAPTIVE_SEED=" << seed << " (" << D << "D, iso " << iso
-                                    << ", band " << iso - below << ":" << iso + above << ", cleanup " << cleanup
-                                    << ", max box " << s.max_box << ", ratio " << s.ratio << ")");
-  IsosurfaceRequest request{.isovalue = iso,
-                            .band = Band{iso - below, iso + above},
-                            .min_component = cleanup,
-                            .max_box = s.max_box,
-                            .ratio = s.ratio};
-  auto adaptive = ExtractIsosurface(g, request);
-  ASSERT_TRUE(adaptive.ok()) << adaptive.status();
-  ExpectCrackFree(AnalyzeMesh(adaptive->mesh));
+  IsosurfaceRequest request = BandTrial<D>(t);
+  request.move_rule = rule;
+  SCOPED_TRACE(::testing::Message() << "replay with ARISO_ADAPTIVE_SEED=" << seed << " (" << D << "D, iso " << t.iso
+                                    << ", band " << request.band->lo << ":" << request.band->hi << ", cleanup "
+                                    << request.min_component << ", max box " << t.s.max_box << ", ratio " << t.s.ratio
+                                    << ")");
+  EXPECT_EQ(FirstBrokenIsovalue(t.g, request, t.rng), "");
+}
+
+// A field of the noisy-sphere kind (../shared/cases/noisy-sphere-96.nrrd):
+// R - r + U(-a, a), r the distance to a random centre, on which bands merge
+// the noise specks; a band of up to 4a around an isovalue near R - 2, with
+// a cleanup on odd seeds.
+template <int D>
+void CheckNoisySphereBand(uint64_t seed, int64_t max_size) {
+  std::mt19937_64 rng(seed);
+  std::array<int64_t, D> dims{};
+  for (auto& d : dims) d = std::uniform_int_distribution<int64_t>(6, max_size)(rng);
+  std::array<double, D> centre{};
+  double smallest = 1e9;
+  for (int a = 0; a < D; ++a) {
+    centre[a] = std::uniform_real_distribution<double>(0.3, 0.7)(rng) * static_cast<double>(dims[a] - 1);
+    smallest = std::min(smallest, static_cast<double>(dims[a] - 1));
+  }
+  const double radius = std::uniform_real_distribution<double>(0.2, 0.45)(rng) * smallest;
+  const double noise = std::uniform_real_distribution<double>(0.1, 1.0)(rng);
+  const Grid<D> g = testing::NoisyDistanceField<D>(rng, dims, centre, radius, noise);
+  const double iso = std::uniform_real_distribution<double>(-0.5, 0.5)(rng);
+  const double width = std::uniform_real_distribution<double>(0, 4 * noise)(rng);
+  const Setting s = kSettings[seed % std::size(kSettings)];
+  const IsosurfaceRequest request{.isovalue = iso,
+                                  .band = Band{iso - width, iso + width},
+                                  .min_component = seed % 2 == 1 ? 20 : 0,
+                                  .max_box = s.max_box,
+                                  .ratio = s.ratio};
+  SCOPED_TRACE(::testing::Message() << "replay with ARISO_ADAPTIVE_SEED=" << seed << " (" << D
+                                    << "D noisy sphere, noise " << noise << ", iso " << iso << ", band +-" << width
+                                    << ", cleanup " << request.min_component << ", max box " << s.max_box
+                                    << ", ratio " << s.ratio << ")");
+  EXPECT_EQ(FirstBrokenIsovalue(g, request, rng), "");
 }
 
 template <int D>
@@ -88,7 +170,7 @@ void CheckSameTopologyOnMany(uint64_t base, int trials, int64_t max_size) {
     adaptive += a;
     full += f;
   });
-  EXPECT_LT(adaptive, full);
+  if (std::getenv("ARISO_ADAPTIVE_SEED") == nullptr) EXPECT_LT(adaptive, full);
 }
 TEST(AdaptiveProperty, SameTopologyAsFullResolution3D) { CheckSameTopologyOnMany<3>(1000000, Trials(10000), 33); }
 TEST(AdaptiveProperty, SameTopologyAsFullResolution4D) { CheckSameTopologyOnMany<4>(2000000, Trials(1000), 9); }
@@ -119,11 +201,47 @@ void CheckThinGrids(uint64_t base, int trials, int64_t max_size) {
 TEST(AdaptiveProperty, ThinGridsMergeAndKeepTopology3D) { CheckThinGrids<3>(5000000, Trials(300), 40); }
 TEST(AdaptiveProperty, ThinGridsMergeAndKeepTopology4D) { CheckThinGrids<4>(6000000, Trials(300), 14); }
 
+// With a band the partition serves every isovalue in it: each is checked
+// at the band's ends, sample values and between them (IsovaluesOfBand).
 TEST(AdaptiveProperty, BandAndCleanupStayCrackFree3D) {
-  ForEachSeed(3000000, Trials(2000), [](uint64_t seed) { CheckBandCrackFree<3>(seed, 33); });
+  ForEachSeed(3000000, Trials(8000), [](uint64_t seed) { CheckBandCrackFree<3>(seed, 33); });
 }
 TEST(AdaptiveProperty, BandAndCleanupStayCrackFree4D) {
-  ForEachSeed(4000000, Trials(300), [](uint64_t seed) { CheckBandCrackFree<4>(seed, 9); });
+  ForEachSeed(4000000, Trials(800), [](uint64_t seed) { CheckBandCrackFree<4>(seed, 9); });
+}
+TEST(AdaptiveProperty, NoisySphereBandsStayCrackFree3D) {
+  ForEachSeed(7000000, Trials(2000), [](uint64_t seed) { CheckNoisySphereBand<3>(seed, 24); });
+}
+TEST(AdaptiveProperty, NoisySphereBandsStayCrackFree4D) {
+  ForEachSeed(8000000, Trials(200), [](uint64_t seed) { CheckNoisySphereBand<4>(seed, 9); });
+}
+
+// The paper's rule (every move allowed) broke these band fields, found by
+// the tests above (docs/adaptive.md); the checked rule mends them.
+TEST(AdaptiveProperty, RegressionPaperRuleNonManifoldWithBand) {
+  for (uint64_t seed : {3000142, 3000185, 3000698}) {
+    Trial<3> t(seed, 33);
+    IsosurfaceRequest request = BandTrial<3>(t);
+    request.move_rule = MoveRule::kPaper;
+    std::mt19937_64 rng = t.rng;
+    EXPECT_NE(FirstBrokenIsovalue(t.g, request, rng, 100), "") << "seed " << seed << " no longer breaks the paper's rule";
+    CheckBandCrackFree<3>(seed, 33);
+  }
+}
+
+// The paper's rule changed the topology of these fields without a band;
+// the checked rule keeps it.
+TEST(AdaptiveProperty, RegressionPaperRuleChangesTopology) {
+  for (uint64_t seed : {1000023, 1000066, 1000619, 1000643, 1000844, 1000845}) {
+    Trial<3> t(seed, 33);
+    const IsosurfaceRequest paper{.isovalue = t.iso, .max_box = t.s.max_box, .ratio = t.s.ratio,
+                                  .move_rule = MoveRule::kPaper};
+    auto adaptive = ExtractIsosurface(t.g, paper);
+    ASSERT_TRUE(adaptive.ok()) << adaptive.status();
+    const MeshTopology a = AnalyzeMesh(adaptive->mesh), f = testing::FullTopology(t.g, t.iso);
+    EXPECT_TRUE(a.components != f.components || SortedEuler(a) != SortedEuler(f)) << "seed " << seed;
+    CheckSameTopology<3>(seed, 33);
+  }
 }
 
 }  // namespace

@@ -73,6 +73,27 @@ Grid<D> RandomField(std::mt19937_64& rng, int64_t min_size, int64_t max_size, do
   return *MakeGrid<D>(dims, std::move(v));
 }
 
+// R - |x - centre| + U(-noise, noise) on a grid of `dims` vertices.
+template <int D>
+Grid<D> NoisyDistanceField(std::mt19937_64& rng, const std::array<int64_t, D>& dims, const std::array<double, D>& centre,
+                           double radius, double noise) {
+  int64_t n = 1;
+  for (auto d : dims) n *= d;
+  std::uniform_real_distribution<double> u(-noise, noise);
+  std::vector<float> v(static_cast<size_t>(n));
+  for (int64_t i = 0; i < n; ++i) {
+    int64_t rest = i;
+    double r2 = 0;
+    for (int a = 0; a < D; ++a) {
+      const double p = static_cast<double>(rest % dims[a]) - centre[a];
+      rest /= dims[a];
+      r2 += p * p;
+    }
+    v[static_cast<size_t>(i)] = static_cast<float>(radius - std::sqrt(r2) + u(rng));
+  }
+  return *MakeGrid<D>(dims, std::move(v));
+}
+
 // Crack-free, manifold, oriented, no degenerate or invalid simplex.
 inline void ExpectCrackFree(const MeshTopology& t) {
   EXPECT_EQ(t.boundary_faces, 0);
