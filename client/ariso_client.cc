@@ -83,6 +83,10 @@ ExtractStats StatsOf(const v1::ExtractHeader& h, double total_seconds) {
   if (h.has_time()) s.time = h.time();
   s.isovalues.assign(h.interval_isovalues().begin(), h.interval_isovalues().end());
   if (h.has_interval_volume()) s.interval_volume = h.interval_volume();
+  if (h.encoding() == v1::MESH_ENCODING_DRACO) {
+    s.draco = DracoReport{.separated = static_cast<int64_t>(h.draco_separated_points()),
+                          .shared = static_cast<int64_t>(h.draco_shared_points())};
+  }
   if (h.has_adaptive()) {
     const v1::AdaptiveCounts& a = h.adaptive();
     AdaptiveCounts& c = s.adaptive.emplace();
@@ -145,10 +149,21 @@ struct ExtractArgs {
   bool full = false, normals = false;
   uint32_t max_box = 0, ratio = 0;
   uint64_t min_component = 0;
+  MoveRule move_rule = MoveRule::kChecked;
+  double max_error = 0;
   std::optional<double> time;
   std::string isovalues;
   uint32_t draco_bits = 14, draco_speed = 5;
 };
+
+v1::MoveRule ToProto(MoveRule rule) {
+  switch (rule) {
+    case MoveRule::kStrict: return v1::MOVE_RULE_STRICT;
+    case MoveRule::kPaper: return v1::MOVE_RULE_PAPER;
+    case MoveRule::kChecked: break;
+  }
+  return v1::MOVE_RULE_CHECKED;
+}
 
 absl::Status WriteOutput(const v1::ExtractHeader& h, const std::string& bytes, const std::string& path) {
   const bool raw = path.ends_with(h.encoding() == v1::MESH_ENCODING_DRACO ? ".drc" : ".tet");
@@ -183,6 +198,8 @@ int RunExtract(const Client& client, const ExtractArgs& a) {
   r.set_max_box(a.max_box);
   r.set_ratio(a.ratio);
   r.set_min_component(a.min_component);
+  r.set_move_rule(ToProto(a.move_rule));
+  r.set_max_error(a.max_error);
   if (a.time) r.set_time(*a.time);
   if (!a.isovalues.empty()) {
     std::vector<double> values;
@@ -247,6 +264,8 @@ int Main(int argc, char** argv) {
   extract->add_option("--max-box", ea.max_box, "Largest box side, a power of two up to 32 (default 8)");
   extract->add_option("--ratio", ea.ratio, "Largest side ratio of a box (default 4)");
   extract->add_option("--min-component", ea.min_component, "Cleanup: components with fewer vertices change sign");
+  cli::AddMoveRuleOption(extract, &ea.move_rule);
+  extract->add_option("--max-error", ea.max_error, "Error bound in voxels for the adaptive surface (0: none)");
   extract->add_option("--time", ea.time,
                       "4D: the slice at this time (world units of the 4th axis) instead of the tetrahedra; interval "
                       "volumes: the morphing surface at this layer coordinate");
@@ -271,6 +290,8 @@ int Main(int argc, char** argv) {
   std::optional<double> prepare_iso;
   uint32_t prepare_max_box = 0, prepare_ratio = 0;
   uint64_t prepare_min_component = 0;
+  MoveRule prepare_move_rule = MoveRule::kChecked;
+  double prepare_max_error = 0;
   CLI::App* prepare = app.add_subcommand("prepare", "Warm the flags and partition caches for a band");
   prepare->add_option("id", prepare_id, "Volume id")->required();
   prepare->add_option("--band", prepare_band, "Band LO:HI");
@@ -279,6 +300,8 @@ int Main(int argc, char** argv) {
   prepare->add_option("--max-box", prepare_max_box, "As for extract");
   prepare->add_option("--ratio", prepare_ratio, "As for extract");
   prepare->add_option("--min-component", prepare_min_component, "As for extract");
+  cli::AddMoveRuleOption(prepare, &prepare_move_rule);
+  prepare->add_option("--max-error", prepare_max_error, "As for extract");
 
   CLI::App* stats = app.add_subcommand("stats", "The server's cache and request counters as JSON");
   if (const std::optional<int> code = cli::ParseArguments(app, argc, argv, "ariso-client")) return *code;
@@ -317,6 +340,8 @@ int Main(int argc, char** argv) {
     q.set_max_box(prepare_max_box);
     q.set_ratio(prepare_ratio);
     q.set_min_component(prepare_min_component);
+    q.set_move_rule(ToProto(prepare_move_rule));
+    q.set_max_error(prepare_max_error);
     v1::PrepareResponse response;
     if (grpc::Status s = client->stub().Prepare(client->Context(prepare_id).get(), q, &response); !s.ok()) {
       return Fail(s);

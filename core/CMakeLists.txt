@@ -17,7 +17,7 @@ add_library(ariso_core STATIC ${ARISO_CORE_SOURCES} ${ARISO_TABLE_SOURCE})
 target_include_directories(ariso_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(ariso_core
   PUBLIC absl::status absl::statusor absl::strings TBB::tbb ariso_sanitize
-  PRIVATE absl::flat_hash_map draco::draco OpenEXR::OpenEXR Imath::Imath ZLIB::ZLIB ariso_warnings)
+  PRIVATE absl::flat_hash_map absl::flat_hash_set draco::draco OpenEXR::OpenEXR Imath::Imath ZLIB::ZLIB ariso_warnings)
 
 # Command-line pieces shared by `ariso` and `ariso-client`.
 add_library(ariso_cli_common STATIC cli/cli_common.cc)

@@ -27,7 +27,7 @@ std::string FlagsKey(const std::string& volume_id, const IsosurfaceRequest& r) {
 template <int D>
 std::string PartitionKey(const std::string& flags_key, const PartitionOptions<D>& o) {
   std::string key = absl::StrCat(flags_key, "|box ", o.max_box, "|ratio ", o.ratio, "|moves ",
-                                 static_cast<int>(o.move_rule));
+                                 static_cast<int>(o.move_rule), "|error ", Bits(o.max_error));
   if (o.roi) {
     absl::StrAppend(&key, "|roi");
     for (int a = 0; a < D; ++a) absl::StrAppend(&key, " ", o.roi->lo[a], ",", o.roi->hi[a]);
@@ -150,7 +150,8 @@ absl::StatusOr<ExtractAnswer> ExtractFrom(StageCache& cache, const std::string& 
     key = absl::StrCat(volume_id, "|interval");
     for (double s : query.interval_isovalues) absl::StrAppend(&key, " ", Bits(s));
     absl::StrAppend(&key, "|full ", r.full, "|band ", r.band ? Bits(r.band->lo) + " " + Bits(r.band->hi) : "-",
-                    "|cleanup ", r.min_component, "|box ", r.max_box, "|ratio ", r.ratio, "|roi");
+                    "|cleanup ", r.min_component, "|box ", r.max_box, "|ratio ", r.ratio, "|moves ",
+                    static_cast<int>(r.move_rule), "|error ", Bits(r.max_error), "|roi");
     for (int64_t v : r.roi_lo) absl::StrAppend(&key, " ", v);
     for (int64_t v : r.roi_hi) absl::StrAppend(&key, " ", v);
   } else {
@@ -212,7 +213,9 @@ absl::StatusOr<ExtractAnswer> ExtractFrom(StageCache& cache, const std::string& 
       Bounds(triangles, &out);
       DracoOptions draco = query.draco;
       draco.normals = r.normals;
-      ARISO_ASSIGN_OR_RETURN(out.bytes, EncodeDraco(triangles, draco, /*world=*/true));
+      DracoReport report;
+      ARISO_ASSIGN_OR_RETURN(out.bytes, EncodeDraco(triangles, draco, /*world=*/true, &report));
+      out.stats.draco = report;
       out.encoding = MeshEncoding::kDraco;
     }
     answer.seconds.emplace_back("encode", watch.Lap());

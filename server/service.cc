@@ -164,7 +164,7 @@ void FillVolumeInfo(const LoadedVolume& v, v1::VolumeInfo* out) {
 // The partition fields shared by Extract and Prepare.
 absl::Status FillPartitionRequest(bool has_band, const v1::Band& band, bool has_roi, const v1::Roi& roi,
                                   uint32_t max_box, uint32_t ratio, uint64_t min_component,
-                                  IsosurfaceRequest* r) {
+                                  v1::MoveRule move_rule, double max_error, IsosurfaceRequest* r) {
   if (has_band) r->band = Band{band.lo(), band.hi()};
   if (has_roi) {
     if (roi.lo_size() == 0 || roi.lo_size() != roi.hi_size()) {
@@ -182,6 +182,13 @@ absl::Status FillPartitionRequest(bool has_band, const v1::Band& band, bool has_
   r->max_box = max_box == 0 ? 8 : static_cast<int>(max_box);
   r->ratio = ratio == 0 ? 4 : static_cast<int>(ratio);
   r->min_component = static_cast<int64_t>(min_component);
+  r->max_error = max_error;  // checked with the partition options
+  switch (move_rule) {
+    case v1::MOVE_RULE_CHECKED: r->move_rule = MoveRule::kChecked; break;
+    case v1::MOVE_RULE_STRICT: r->move_rule = MoveRule::kStrict; break;
+    case v1::MOVE_RULE_PAPER: r->move_rule = MoveRule::kPaper; break;
+    default: return absl::InvalidArgumentError(absl::StrCat("move_rule ", static_cast<int>(move_rule), " is unknown"));
+  }
   return absl::OkStatus();
 }
 
@@ -192,7 +199,7 @@ absl::StatusOr<ExtractQuery> QueryOf(const v1::ExtractRequest& p) {
   q.request.full = p.full();
   q.request.normals = p.normals();
   if (absl::Status s = FillPartitionRequest(p.has_band(), p.band(), p.has_roi(), p.roi(), p.max_box(), p.ratio(),
-                                            p.min_component(), &q.request);
+                                            p.min_component(), p.move_rule(), p.max_error(), &q.request);
       !s.ok()) {
     return s;
   }
@@ -241,6 +248,10 @@ void FillHeader(const ExtractAnswer& a, v1::ExtractHeader* h) {
   if (s.time) h->set_time(*s.time);
   for (double v : s.isovalues) h->add_interval_isovalues(v);
   if (s.interval_volume) h->set_interval_volume(*s.interval_volume);
+  if (s.draco) {
+    h->set_draco_separated_points(static_cast<uint64_t>(s.draco->separated));
+    h->set_draco_shared_points(static_cast<uint64_t>(s.draco->shared));
+  }
 }
 
 // Resident set size of this process, from /proc/self/statm (0 if unknown).
@@ -367,7 +378,8 @@ grpc::Status IsosurfaceServiceImpl::Prepare(grpc::ServerContext* context, const 
   IsosurfaceRequest r;
   r.isovalue = request->has_band() ? request->band().lo() : request->isovalue();
   if (absl::Status s = FillPartitionRequest(request->has_band(), request->band(), request->has_roi(), request->roi(),
-                                            request->max_box(), request->ratio(), request->min_component(), &r);
+                                            request->max_box(), request->ratio(), request->min_component(),
+                                            request->move_rule(), request->max_error(), &r);
       !s.ok()) {
     return ToGrpc(s);
   }

@@ -25,10 +25,10 @@ absl::StatusOr<AdaptiveMesh<D>> PreparePartition(const Grid<D>& grid, const Band
   Stopwatch watch;
   AdaptiveMesh<D> out;
   out.options = options;
-  ARISO_ASSIGN_OR_RETURN(const Partition<D> partition, ComputePartition(flags, options, monitor));
+  ARISO_ASSIGN_OR_RETURN(const Partition<D> partition, ComputePartition(grid, flags, options, monitor));
   out.boxes = static_cast<int64_t>(partition.boxes.size());
   seconds->emplace_back("partition", watch.Lap());
-  ARISO_ASSIGN_OR_RETURN(out.mesh, Conform(grid, partition, flags, options.move_rule, monitor));
+  ARISO_ASSIGN_OR_RETURN(out.mesh, Conform(grid, partition, flags, options.move_rule, options.max_error, monitor));
   seconds->emplace_back("conform", watch.Lap());
   return out;
 }

@@ -3,6 +3,7 @@
 #include <map>
 
 #include "ariso/balance.h"
+#include "ariso/box_error.h"
 #include "ariso/contract.h"
 #include "ariso/monotonicity.h"
 #include "ariso/move_check.h"
@@ -118,7 +119,8 @@ std::vector<const Move<D>*> KeepTopology(const BoxSet<D>& set, const Partition<D
 
 template <int D>
 absl::StatusOr<ConformedMesh<D>> Conform(const Grid<D>& grid, const Partition<D>& partition,
-                                         const BandFlags<D>& flags, MoveRule rule, const Monitor* monitor) {
+                                         const BandFlags<D>& flags, MoveRule rule, double max_error,
+                                         const Monitor* monitor) {
   ConformedMesh<D> out;
   if (monitor != nullptr) monitor->Progress("conform", 0.0);  // rounds: no known total
   const SignLabels<D>& lo = flags.lo;
@@ -127,6 +129,7 @@ absl::StatusOr<ConformedMesh<D>> Conform(const Grid<D>& grid, const Partition<D>
   if (IsCancelled(monitor)) return absl::CancelledError("conforming cancelled");
   ARISO_RETURN_IF_ERROR(Rebalance(set, monitor));
   BoxIndex<D> scratch(partition.dims, monitor);
+  const BoxError<D> error(grid, flags.overlay, flags.band);
   Contraction<D> contraction;
   // A full round splits and contracts the whole partition. After a
   // refinement, rounds look only around the boxes that changed, until one
@@ -156,7 +159,7 @@ absl::StatusOr<ConformedMesh<D>> Conform(const Grid<D>& grid, const Partition<D>
       const bool below = !Label(lo, m.from) && !Label(lo, m.to), above = Label(hi, m.from) && Label(hi, m.to);
       if (below || above || rule == MoveRule::kPaper) continue;
       if (!full && !OnResplitBox(set, ring, m.from)) continue;
-      if (rule == MoveRule::kStrict) {
+      if (rule == MoveRule::kStrict || (max_error > 0 && error.MoveError(m.from, m.to) > max_error)) {
         refine(m);
       } else {
         unsafe.push_back(&m);
@@ -232,7 +235,9 @@ absl::StatusOr<ConformedMesh<D>> Conform(const Grid<D>& grid, const Partition<D>
   return out;
 }
 
-template absl::StatusOr<ConformedMesh<3>> Conform<3>(const Grid<3>&, const Partition<3>&, const BandFlags<3>&, MoveRule, const Monitor*);
-template absl::StatusOr<ConformedMesh<4>> Conform<4>(const Grid<4>&, const Partition<4>&, const BandFlags<4>&, MoveRule, const Monitor*);
+template absl::StatusOr<ConformedMesh<3>> Conform<3>(const Grid<3>&, const Partition<3>&, const BandFlags<3>&, MoveRule, double,
+                                                    const Monitor*);
+template absl::StatusOr<ConformedMesh<4>> Conform<4>(const Grid<4>&, const Partition<4>&, const BandFlags<4>&, MoveRule, double,
+                                                    const Monitor*);
 
 }  // namespace ariso

@@ -55,9 +55,11 @@ struct ConformedMesh {
 };
 
 // Errors: Cancelled.
+// `max_error` (voxels, 0: none) refuses sign-changing moves that could
+// shift the surface farther (BoxError::MoveError).
 template <int D>
 absl::StatusOr<ConformedMesh<D>> Conform(const Grid<D>& grid, const Partition<D>& partition,
                                          const BandFlags<D>& flags, MoveRule rule = MoveRule::kChecked,
-                                         const Monitor* monitor = nullptr);
+                                         double max_error = 0, const Monitor* monitor = nullptr);
 
 }  // namespace ariso

@@ -4,7 +4,11 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <vector>
+
+#include "absl/container/flat_hash_map.h"
+#include "absl/container/flat_hash_set.h"
 
 #include "absl/strings/str_cat.h"
 #include "ariso/mesh_io.h"
@@ -64,26 +68,124 @@ absl::Status ReadFloat3(const draco::PointCloud& pc, const draco::PointAttribute
 // extent / (2^bits - 1) / 2) is used instead below 4 bits, above 23 bits
 // (where Draco's float arithmetic no longer resolves single steps), for a
 // mesh of one point, and where float rounding would break the bound.
-void SetAlignedQuantization(const Mesh<3>& mesh, bool world, int bits, draco::Encoder* encoder) {
-  const auto fallback = [&] { encoder->SetAttributeQuantization(draco::GeometryAttribute::POSITION, bits); };
-  if (bits < 4 || bits > 23) return fallback();
+struct Lattice {
+  std::array<float, 3> origin{};
+  double step = 0;
+  int bits = 0;
+  float range() const { return static_cast<float>(step * (std::ldexp(1.0, bits) - 1)); }
+};
+std::optional<Lattice> AlignedLattice(const Mesh<3>& mesh, bool world, int bits) {
+  if (bits < 4 || bits > 23) return std::nullopt;
   const auto [lo, hi] = PositionBounds(mesh, world);
   std::array<double, 3> base{};
   if (world) base = mesh.origin;
   const double steps = std::ldexp(1.0, bits) - 1;
   double extent = 0;
   for (int a = 0; a < 3; ++a) extent = std::max(extent, hi[a] - lo[a]);
-  if (!(extent > 0) || !std::isfinite(extent)) return fallback();
-  const double step = std::ldexp(1.0, PowerOfTwoExponentAtLeast(extent / (steps - 2)));
-  const auto range = static_cast<float>(step * steps);
-  if (!std::isnormal(range) || !std::isfinite(range)) return fallback();
-  std::array<float, 3> origin{};
+  if (!(extent > 0) || !std::isfinite(extent)) return std::nullopt;
+  Lattice lattice;
+  lattice.bits = bits;
+  lattice.step = std::ldexp(1.0, PowerOfTwoExponentAtLeast(extent / (steps - 2)));
+  const float range = lattice.range();
+  if (!std::isnormal(range) || !std::isfinite(range)) return std::nullopt;
   for (int a = 0; a < 3; ++a) {
     // The lattice point at or below the minimum; one step of slack above.
-    origin[a] = static_cast<float>(base[a] + std::floor((lo[a] - base[a]) / step) * step);
-    if (!(origin[a] <= lo[a]) || !(origin[a] + step * (steps - 1) >= hi[a])) return fallback();
+    lattice.origin[a] = static_cast<float>(base[a] + std::floor((lo[a] - base[a]) / lattice.step) * lattice.step);
+    if (!(lattice.origin[a] <= lo[a]) || !(lattice.origin[a] + lattice.step * (steps - 1) >= hi[a])) {
+      return std::nullopt;
+    }
   }
-  encoder->SetAttributeExplicitQuantization(draco::GeometryAttribute::POSITION, bits, 3, origin.data(), range);
+  return lattice;
+}
+
+// Quantization can put two points on one lattice point: marching-cubes
+// vertices near a sample (edge parameter near 0 or 1) lie closer than a step
+// to each other, and a client that welds by position (three.js
+// mergeVertices, vtkCleanPolyData) would then join them and pinch the
+// surface. So points are snapped to the lattice here, in index order; one
+// that finds its lattice point taken moves to the nearest free one within
+// two steps per axis (nearest to its exact position), which keeps every
+// point distinct and the error per axis below 2.5 steps. Returns the
+// snapped points.
+std::vector<Point<3>> SnapApart(const std::vector<Point<3>>& points, const Lattice& lattice, DracoReport& report) {
+  using Cell = std::array<int32_t, 3>;
+  const int32_t top = (int32_t{1} << lattice.bits) - 1;
+  // Offsets within two steps, nearest first (ties in a fixed order).
+  std::vector<Cell> offsets;
+  for (int32_t z = -2; z <= 2; ++z) {
+    for (int32_t y = -2; y <= 2; ++y) {
+      for (int32_t x = -2; x <= 2; ++x) {
+        if (x != 0 || y != 0 || z != 0) offsets.push_back({x, y, z});
+      }
+    }
+  }
+  absl::flat_hash_map<Cell, uint32_t> taken;
+  taken.reserve(points.size());
+  std::vector<Point<3>> out(points.size());
+  std::vector<std::pair<double, Cell>> candidates;
+  for (size_t i = 0; i < points.size(); ++i) {
+    std::array<double, 3> exact{};
+    Cell cell{};
+    for (int a = 0; a < 3; ++a) {
+      exact[a] = (static_cast<double>(points[i][a]) - lattice.origin[a]) / lattice.step;
+      cell[a] = std::clamp(static_cast<int32_t>(std::lround(exact[a])), 0, top);
+    }
+    if (!taken.emplace(cell, static_cast<uint32_t>(i)).second) {
+      candidates.clear();
+      for (const Cell& o : offsets) {
+        Cell c{};
+        double d2 = 0;
+        bool inside = true;
+        for (int a = 0; a < 3; ++a) {
+          c[a] = cell[a] + o[a];
+          inside &= c[a] >= 0 && c[a] <= top;
+          d2 += (c[a] - exact[a]) * (c[a] - exact[a]);
+        }
+        if (inside) candidates.emplace_back(d2, c);
+      }
+      std::stable_sort(candidates.begin(), candidates.end(),
+                       [](const auto& x, const auto& y) { return x.first < y.first; });
+      bool moved = false;
+      for (const auto& [d2, c] : candidates) {
+        if (taken.emplace(c, static_cast<uint32_t>(i)).second) {
+          cell = c;
+          moved = true;
+          break;
+        }
+      }
+      ++(moved ? report.separated : report.shared);
+    }
+    for (int a = 0; a < 3; ++a) {
+      out[i][a] = static_cast<float>(lattice.origin[a] + static_cast<double>(cell[a]) * lattice.step);
+    }
+  }
+  return out;
+}
+
+// Points that share a position under Draco's own quantization (the range of
+// the largest side in 2^bits - 1 steps from the bounding box's corner).
+int64_t SharedUnderDracoQuantization(const std::vector<Point<3>>& points, int bits) {
+  std::array<double, 3> lo{}, hi{};
+  lo.fill(std::numeric_limits<double>::infinity());
+  hi.fill(-std::numeric_limits<double>::infinity());
+  for (const Point<3>& p : points) {
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::min<double>(lo[a], p[a]);
+      hi[a] = std::max<double>(hi[a], p[a]);
+    }
+  }
+  double range = 0;
+  for (int a = 0; a < 3; ++a) range = std::max(range, hi[a] - lo[a]);
+  if (!(range > 0)) return points.empty() ? 0 : static_cast<int64_t>(points.size()) - 1;
+  const double scale = (std::ldexp(1.0, bits) - 1) / range;
+  absl::flat_hash_set<std::array<int64_t, 3>> seen;
+  int64_t shared = 0;
+  for (const Point<3>& p : points) {
+    std::array<int64_t, 3> q{};
+    for (int a = 0; a < 3; ++a) q[a] = static_cast<int64_t>(std::floor((p[a] - lo[a]) * scale + 0.5));
+    shared += !seen.insert(q).second;
+  }
+  return shared;
 }
 
 }  // namespace
@@ -94,7 +196,11 @@ absl::Status ValidateDracoOptions(const DracoOptions& options) {
   return CheckRange("speed", options.speed, 0, 10);
 }
 
-absl::StatusOr<std::string> EncodeDraco(const Mesh<3>& mesh, const DracoOptions& options, bool world) {
+absl::StatusOr<std::string> EncodeDraco(const Mesh<3>& mesh, const DracoOptions& options, bool world,
+                                        DracoReport* report) {
+  DracoReport unused;
+  DracoReport& r = report != nullptr ? *report : unused;
+  r = {};
   ARISO_RETURN_IF_ERROR(ValidateDracoOptions(options));
   ARISO_RETURN_IF_ERROR(ValidateMesh(mesh));
   if (mesh.simplices.empty()) return std::string();
@@ -104,13 +210,21 @@ absl::StatusOr<std::string> EncodeDraco(const Mesh<3>& mesh, const DracoOptions&
   }
 
   const size_t n = mesh.positions.size();
+  std::vector<Point<3>> points(n);
+  for (size_t i = 0; i < n; ++i) points[i] = world ? ToWorld(mesh, mesh.positions[i]) : mesh.positions[i];
+  draco::Encoder encoder;
+  if (const std::optional<Lattice> lattice = AlignedLattice(mesh, world, options.position_bits)) {
+    points = SnapApart(points, *lattice, r);
+    encoder.SetAttributeExplicitQuantization(draco::GeometryAttribute::POSITION, lattice->bits, 3,
+                                             lattice->origin.data(), lattice->range());
+  } else {
+    r.shared = SharedUnderDracoQuantization(points, options.position_bits);
+    encoder.SetAttributeQuantization(draco::GeometryAttribute::POSITION, options.position_bits);
+  }
   draco::Mesh dm;
   dm.set_num_points(static_cast<uint32_t>(n));
   draco::PointAttribute* pos = dm.attribute(AddFloat3Attribute(dm, draco::GeometryAttribute::POSITION, n));
-  for (size_t i = 0; i < n; ++i) {
-    const Point<3> p = world ? ToWorld(mesh, mesh.positions[i]) : mesh.positions[i];
-    pos->SetAttributeValue(draco::AttributeValueIndex(static_cast<uint32_t>(i)), p.data());
-  }
+  for (size_t i = 0; i < n; ++i) pos->SetAttributeValue(draco::AttributeValueIndex(static_cast<uint32_t>(i)), points[i].data());
   const bool normals = options.normals && !mesh.normals.empty();
   if (normals) {
     draco::PointAttribute* nrm = dm.attribute(AddFloat3Attribute(dm, draco::GeometryAttribute::NORMAL, n));
@@ -126,8 +240,6 @@ absl::StatusOr<std::string> EncodeDraco(const Mesh<3>& mesh, const DracoOptions&
                {draco::PointIndex(t[0]), draco::PointIndex(t[1]), draco::PointIndex(t[2])});
   }
 
-  draco::Encoder encoder;
-  SetAlignedQuantization(mesh, world, options.position_bits, &encoder);
   if (normals) encoder.SetAttributeQuantization(draco::GeometryAttribute::NORMAL, options.normal_bits);
   encoder.SetSpeedOptions(options.speed, options.speed);
   draco::EncoderBuffer buffer;
@@ -179,8 +291,8 @@ absl::StatusOr<Mesh<3>> DecodeDraco(std::string_view bytes) {
 }
 
 absl::Status WriteDraco(const Mesh<3>& mesh, const std::string& path, const DracoOptions& options,
-                        bool world) {
-  ARISO_ASSIGN_OR_RETURN(const std::string bytes, EncodeDraco(mesh, options, world));
+                        bool world, DracoReport* report) {
+  ARISO_ASSIGN_OR_RETURN(const std::string bytes, EncodeDraco(mesh, options, world, report));
   return WriteFileBytes(path, bytes);
 }
 

@@ -7,7 +7,13 @@
 // smaller than Draco's default), so the error per axis is below
 // extent / (2^bits - 3) for 4 to 23 bits, extent being the largest side of
 // the mesh's bounding box (Draco's default quantization, error
-// extent / (2^bits - 1) / 2, outside that range); normals use Draco's octahedral quantization
+// extent / (2^bits - 1) / 2, outside that range). On that lattice no two
+// points share a quantized position: a point whose lattice point is taken
+// moves to the nearest free one within two steps (DracoReport::separated;
+// error per axis then below 2.5 steps), so that a client welding by
+// position (three.js mergeVertices, vtkCleanPolyData) gets the encoded
+// topology; only when none is free do points share one
+// (DracoReport::shared, also counted under Draco's own quantization); normals use Draco's octahedral quantization
 // with `normal_bits`. With world = true positions are world coordinates
 // (origin + spacing * position) and normals are transformed to world
 // (componentwise / spacing, renormalized); otherwise grid index units.
@@ -40,6 +46,7 @@
 //   ARISO_ASSIGN_OR_RETURN(Mesh<3> back, DecodeDraco(bytes));
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <string_view>
 
@@ -56,18 +63,24 @@ struct DracoOptions {
   bool normals = false;    // encode normals when the mesh has them
 };
 
+// What quantization did to the points of an encoded mesh.
+struct DracoReport {
+  int64_t separated = 0;  // moved to a free lattice point next to theirs
+  int64_t shared = 0;     // sharing a quantized position with an earlier point
+};
+
 // InvalidArgument when a field is out of range.
 absl::Status ValidateDracoOptions(const DracoOptions& options);
 
 // InvalidArgument for bad options, out-of-range indices, normals whose count
 // differs from the positions', or non-finite coordinates.
 absl::StatusOr<std::string> EncodeDraco(const Mesh<3>& mesh, const DracoOptions& options,
-                                        bool world = true);
+                                        bool world = true, DracoReport* report = nullptr);
 
 absl::StatusOr<Mesh<3>> DecodeDraco(std::string_view bytes);
 
 // EncodeDraco, then writes the bytes to `path` (errors name the path).
 absl::Status WriteDraco(const Mesh<3>& mesh, const std::string& path, const DracoOptions& options,
-                        bool world = true);
+                        bool world = true, DracoReport* report = nullptr);
 
 }  // namespace ariso

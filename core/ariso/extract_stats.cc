@@ -96,6 +96,22 @@ std::string ExtractStatsJson(const ExtractStats& s) {
     WriteDistanceMembers(j, *s.error);
     j.EndObject();
   }
+  if (s.draco) {
+    j.Key("draco");
+    j.BeginObject();
+    j.Member("separated", s.draco->separated);
+    j.Member("shared", s.draco->shared);
+    j.EndObject();
+  }
+  if (s.band_sides) {
+    j.Key("band_sides");
+    j.BeginObject();
+    j.Member("vertices", s.band_sides->vertices);
+    j.Member("wrong", s.band_sides->wrong);
+    j.Member("wrong_far", s.band_sides->wrong_far);
+    j.Member("max_wrong_distance", s.band_sides->max_wrong_distance);
+    j.EndObject();
+  }
   j.Key("seconds");
   j.BeginObject();
   for (const auto& [stage, seconds] : s.seconds) j.Member(stage, seconds);

@@ -18,7 +18,12 @@
 //                 "orientation_consistent",
 //                 4D only: "boundary_faces", "border_boundary_faces", "nonmanifold_faces"},
 //    with --error: "error": {"reference_to_mesh": {"mean", "p99", "max", "samples"},
-//                            "mesh_to_reference": {...}}   (voxel units)
+//                            "mesh_to_reference": {...}}   (voxel units),
+//                  and with a band "band_sides": {"vertices", "wrong", "wrong_far",
+//                                                "max_wrong_distance"} (band_sides.h)
+//    writing or sending Draco: "draco": {"separated", "shared"} (points quantization
+//                                        moved apart, points still sharing a position;
+//                                        draco_codec.h)
 //    "seconds": {"load", <pipeline stages>, "total", ...},
 //    from the service (ariso-client): "cache": {"flags", "partition", "mesh": "hit" | "miss" | "unused"},
 //                                     "bytes": encoded mesh bytes}
@@ -41,6 +46,8 @@
 #include <string>
 #include <vector>
 
+#include "ariso/band_sides.h"
+#include "ariso/draco_codec.h"
 #include "ariso/isosurface.h"
 #include "ariso/json.h"
 #include "ariso/mesh_check.h"
@@ -71,6 +78,8 @@ struct ExtractStats {
   };
   std::vector<Slice> slices;  // a slice sequence
   std::optional<MeshDistance> error;  // against full resolution (extract --error)
+  std::optional<BandSides> band_sides;  // with --error and a band
+  std::optional<DracoReport> draco;     // a Draco mesh was written or sent
   StageSeconds seconds;  // written in order
   // The service's response header only.
   std::vector<std::pair<std::string, std::string>> cache;  // cache name, "hit" | "miss" | "unused"

@@ -11,7 +11,10 @@ namespace ariso {
 
 template <int D>
 absl::StatusOr<PartitionOptions<D>> PartitionOptionsOf(const IsosurfaceRequest& request) {
-  PartitionOptions<D> options{.max_box = request.max_box, .ratio = request.ratio, .move_rule = request.move_rule};
+  PartitionOptions<D> options{.max_box = request.max_box,
+                              .ratio = request.ratio,
+                              .move_rule = request.move_rule,
+                              .max_error = request.max_error};
   if (!request.roi_lo.empty() || !request.roi_hi.empty()) {
     if (request.roi_lo.size() != D || request.roi_hi.size() != D) {
       return absl::InvalidArgumentError(

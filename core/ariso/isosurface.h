@@ -43,6 +43,7 @@ struct IsosurfaceRequest {
   int max_box = 8;
   int ratio = 4;
   MoveRule move_rule = MoveRule::kChecked;  // kStrict and kPaper are for comparison (move_rule.h)
+  double max_error = 0;  // voxels: the partition's error bound (partition.h); 0: none
   // Region of interest, grid vertex coordinates (D values each), or empty.
   std::vector<int64_t> roi_lo = {}, roi_hi = {};
 };

@@ -162,23 +162,38 @@ DistanceSummary OneWay(const Mesh<3>& from, const TriangleGrid& to) {
   return Summarize(std::move(d));
 }
 
-}  // namespace
-
-absl::StatusOr<MeshDistance> CompareMeshes(const Mesh<3>& reference, const Mesh<3>& mesh) {
-  if (reference.simplices.empty() || mesh.simplices.empty()) {
-    return absl::InvalidArgumentError("both meshes need triangles to be compared");
-  }
+// The bounding box of point sets.
+std::pair<Vec, Vec> Bounds(std::initializer_list<const std::vector<Point<3>>*> sets) {
   Vec lo{}, hi{};
   lo.fill(std::numeric_limits<double>::infinity());
   hi.fill(-std::numeric_limits<double>::infinity());
-  for (const Mesh<3>* m : {&reference, &mesh}) {
-    for (const auto& p : m->positions) {
+  for (const auto* set : sets) {
+    for (const auto& p : *set) {
       for (int k = 0; k < 3; ++k) {
         lo[k] = std::min(lo[k], static_cast<double>(p[k]));
         hi[k] = std::max(hi[k], static_cast<double>(p[k]));
       }
     }
   }
+  return {lo, hi};
+}
+
+}  // namespace
+
+absl::StatusOr<std::vector<double>> DistancesToSurface(const Mesh<3>& mesh, const std::vector<Point<3>>& points) {
+  if (mesh.simplices.empty()) return absl::InvalidArgumentError("the mesh has no triangles to measure distances to");
+  auto [lo, hi] = Bounds({&mesh.positions, &points});
+  const TriangleGrid to(mesh, lo, hi);
+  std::vector<double> d(points.size());
+  tbb::parallel_for(size_t{0}, points.size(), [&](size_t i) { d[i] = to.Distance(ToVec(points[i])); });
+  return d;
+}
+
+absl::StatusOr<MeshDistance> CompareMeshes(const Mesh<3>& reference, const Mesh<3>& mesh) {
+  if (reference.simplices.empty() || mesh.simplices.empty()) {
+    return absl::InvalidArgumentError("both meshes need triangles to be compared");
+  }
+  auto [lo, hi] = Bounds({&reference.positions, &mesh.positions});
   MeshDistance out;
   out.to_mesh = OneWay(reference, TriangleGrid(mesh, lo, hi));
   out.to_reference = OneWay(mesh, TriangleGrid(reference, lo, hi));

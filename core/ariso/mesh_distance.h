@@ -13,6 +13,8 @@
 //   // d.to_mesh.mean: from full-resolution vertices to the adaptive surface
 #pragma once
 
+#include <vector>
+
 #include "absl/status/statusor.h"
 #include "ariso/mesh.h"
 
@@ -32,5 +34,9 @@ struct MeshDistance {
 
 // Errors: InvalidArgument when a mesh has no triangles.
 absl::StatusOr<MeshDistance> CompareMeshes(const Mesh<3>& reference, const Mesh<3>& mesh);
+
+// The distance from each point to the surface of `mesh`. Errors:
+// InvalidArgument when the mesh has no triangles.
+absl::StatusOr<std::vector<double>> DistancesToSurface(const Mesh<3>& mesh, const std::vector<Point<3>>& points);
 
 }  // namespace ariso

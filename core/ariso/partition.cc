@@ -2,12 +2,14 @@
 
 #include <algorithm>
 #include <bit>
+#include <cmath>
 
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "ariso/box_error.h"
 #include "ariso/monotonicity.h"
 #include "ariso/status_macros.h"
 
@@ -41,8 +43,11 @@ std::vector<std::array<int, D>> Candidates(int i, int ratio) {
 template <int D>
 class BlockPartitioner {
  public:
-  BlockPartitioner(const BandFlags<D>& flags, const PartitionOptions<D>& options)
-      : flags_(flags), options_(options), levels_(std::countr_zero(static_cast<unsigned>(options.max_box))) {
+  BlockPartitioner(const Grid<D>& grid, const BandFlags<D>& flags, const PartitionOptions<D>& options)
+      : flags_(flags),
+        options_(options),
+        levels_(std::countr_zero(static_cast<unsigned>(options.max_box))),
+        error_(grid, flags.overlay, flags.band) {
     for (int i = 0; i <= levels_; ++i) candidates_.push_back(Candidates<D>(i, options.ratio));
   }
 
@@ -74,7 +79,8 @@ class BlockPartitioner {
   bool Accepts(const Box<D>& part) {
     if (part.is_unit()) return true;
     if (options_.roi && part.Overlaps(*options_.roi)) return false;
-    return mono_.HasMP(part);
+    if (!mono_.HasMP(part)) return false;
+    return options_.max_error <= 0 || error_.Estimate(part) <= options_.max_error;
   }
 
   void Solve(int i, const Coord<D>& lo, std::vector<Box<D>>& out) {
@@ -132,6 +138,7 @@ class BlockPartitioner {
   int levels_;
   std::vector<std::vector<std::array<int, D>>> candidates_;
   BlockMonotonicity<D> mono_;
+  BoxError<D> error_;
   Coord<D> origin_{};
   std::vector<Box<D>> parts_;
 };
@@ -145,6 +152,10 @@ absl::Status CheckPartitionOptions(const std::array<int64_t, D>& dims, const Par
         absl::StrCat("max box ", options.max_box, " must be a power of two from 1 to ", kMaxBlock));
   }
   if (options.ratio < 1) return absl::InvalidArgumentError(absl::StrCat("ratio ", options.ratio, " must be >= 1"));
+  if (!std::isfinite(options.max_error) || options.max_error < 0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("max error ", options.max_error, " must be a finite number of voxels >= 0 (0: no bound)"));
+  }
   if (options.roi) {
     const Box<D>& r = *options.roi;
     for (int a = 0; a < D; ++a) {
@@ -160,8 +171,8 @@ absl::Status CheckPartitionOptions(const std::array<int64_t, D>& dims, const Par
 }
 
 template <int D>
-absl::StatusOr<Partition<D>> ComputePartition(const BandFlags<D>& flags, const PartitionOptions<D>& options,
-                                              const Monitor* monitor) {
+absl::StatusOr<Partition<D>> ComputePartition(const Grid<D>& grid, const BandFlags<D>& flags,
+                                              const PartitionOptions<D>& options, const Monitor* monitor) {
   const auto& dims = flags.lo.dims;
   ARISO_RETURN_IF_ERROR(CheckPartitionOptions<D>(dims, options));
   Partition<D> partition;
@@ -177,7 +188,7 @@ absl::StatusOr<Partition<D>> ComputePartition(const BandFlags<D>& flags, const P
   constexpr int64_t kChunk = 64;
   const int64_t chunks = (num_blocks + kChunk - 1) / kChunk;
   std::vector<std::vector<Box<D>>> results(static_cast<size_t>(chunks));
-  tbb::enumerable_thread_specific<BlockPartitioner<D>> partitioners(flags, options);
+  tbb::enumerable_thread_specific<BlockPartitioner<D>> partitioners(grid, flags, options);
   StageProgress progress(monitor, "partition", chunks);
   tbb::parallel_for(int64_t{0}, chunks, [&](int64_t chunk) {
     if (progress.Cancelled()) return;
@@ -204,9 +215,9 @@ absl::StatusOr<Partition<D>> ComputePartition(const BandFlags<D>& flags, const P
 
 template absl::Status CheckPartitionOptions<3>(const std::array<int64_t, 3>&, const PartitionOptions<3>&);
 template absl::Status CheckPartitionOptions<4>(const std::array<int64_t, 4>&, const PartitionOptions<4>&);
-template absl::StatusOr<Partition<3>> ComputePartition<3>(const BandFlags<3>&, const PartitionOptions<3>&,
-                                                          const Monitor*);
-template absl::StatusOr<Partition<4>> ComputePartition<4>(const BandFlags<4>&, const PartitionOptions<4>&,
-                                                          const Monitor*);
+template absl::StatusOr<Partition<3>> ComputePartition<3>(const Grid<3>&, const BandFlags<3>&,
+                                                          const PartitionOptions<3>&, const Monitor*);
+template absl::StatusOr<Partition<4>> ComputePartition<4>(const Grid<4>&, const BandFlags<4>&,
+                                                          const PartitionOptions<4>&, const Monitor*);
 
 }  // namespace ariso

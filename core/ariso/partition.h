@@ -8,7 +8,8 @@
 // its 2^D children already reached; a candidate succeeds when every part has
 // the monotonicity property (monotonicity.h), no part's sides differ by more
 // than `ratio`, and no part of more than one cube meets the region of
-// interest. Otherwise the block keeps its children's result. Blocks cut by
+// interest, and with a max_error no part's estimated error (box_error.h)
+// exceeds it. Otherwise the block keeps its children's result. Blocks cut by
 // the grid's end keep their children's result (grids need not be powers of
 // two). Every box is dyadic and inside the grid.
 //
@@ -16,7 +17,7 @@
 // are the same for any thread count. Scratch per thread: see
 // monotonicity.h. Output: 8*D bytes per box (box.h).
 //
-//   ARISO_ASSIGN_OR_RETURN(Partition<3> p, ComputePartition(flags, {.max_box = 8, .ratio = 4}));
+//   ARISO_ASSIGN_OR_RETURN(Partition<3> p, ComputePartition(grid, flags, {.max_box = 8, .ratio = 4}));
 #pragma once
 
 #include <optional>
@@ -37,13 +38,18 @@ struct PartitionOptions {
   // cubes. For D = 4 the last axis is time.
   std::optional<Box<D>> roi = std::nullopt;
   MoveRule move_rule = MoveRule::kChecked;
+  // Voxels: a box is merged only where its surface lies within this of the
+  // full-resolution one by the estimate of box_error.h, for every isovalue
+  // of the band. 0: no bound.
+  double max_error = 0;
 };
 
-// Errors: InvalidArgument for a bad max_box, ratio or ROI (empty, or outside
-// the grid); Cancelled.
+// `grid` is the one `flags` was made from (its values serve the error
+// bound). Errors: InvalidArgument for a bad max_box, ratio, max_error or
+// ROI (empty, or outside the grid); Cancelled.
 template <int D>
-absl::StatusOr<Partition<D>> ComputePartition(const BandFlags<D>& flags, const PartitionOptions<D>& options,
-                                              const Monitor* monitor = nullptr);
+absl::StatusOr<Partition<D>> ComputePartition(const Grid<D>& grid, const BandFlags<D>& flags,
+                                              const PartitionOptions<D>& options, const Monitor* monitor = nullptr);
 
 template <int D>
 absl::Status CheckPartitionOptions(const std::array<int64_t, D>& dims, const PartitionOptions<D>& options);

@@ -29,6 +29,20 @@ std::optional<int> ParseArguments(CLI::App& app, int argc, char** argv, const ch
   return std::nullopt;
 }
 
+CLI::Option* AddMoveRuleOption(CLI::App* app, MoveRule* rule) {
+  return app
+      ->add_option("--move-rule", *rule,
+                   "Which hanging-vertex moves that change a vertex's sign (for some isovalue of the band) adaptive "
+                   "extraction accepts: checked (those after which the surface stays manifold for every isovalue of "
+                   "the band and, without a band, keeps the full-resolution topology), strict (none: refine instead) "
+                   "or paper (all; can give non-manifold edges). strict and paper are there for comparison")
+      ->transform(CLI::CheckedTransformer(std::map<std::string, MoveRule>{{"checked", MoveRule::kChecked},
+                                                                          {"strict", MoveRule::kStrict},
+                                                                          {"paper", MoveRule::kPaper}},
+                                          CLI::ignore_case))
+      ->default_str("checked");
+}
+
 void AddRawOptions(CLI::App* app, RawArgs* raw) {
   app->add_option("--raw-dims", raw->dims, "Headerless raw input: vertex counts, e.g. 64,64,93 (x fastest; 4 values for 4D)")
       ->delimiter(',')

@@ -21,6 +21,7 @@
 #include "ariso/band.h"
 #include "ariso/grid.h"
 #include "ariso/monitor.h"
+#include "ariso/move_rule.h"
 
 namespace ariso::cli {
 
@@ -57,6 +58,9 @@ struct RawArgs {
   std::vector<double> spacing;
 };
 void AddRawOptions(CLI::App* app, RawArgs* raw);
+
+// --move-rule checked|strict|paper (move_rule.h), for `ariso` and `ariso-client`.
+CLI::Option* AddMoveRuleOption(CLI::App* app, MoveRule* rule);
 
 // A volume argument: a file (NRRD, OpenEXR, or raw with --raw-dims/--raw-type)
 // or a built-in synthetic volume "synth:NAME[:DIMS[:NOISE[:SEED]]]".

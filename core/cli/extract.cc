@@ -5,9 +5,11 @@
 #include <cmath>
 #include <cstdio>
 
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
 #include "ariso/status_macros.h"
+#include "ariso/cleanup.h"
 #include "ariso/draco_codec.h"
 #include "ariso/extract_stats.h"
 #include "ariso/interval_volume.h"
@@ -35,6 +37,7 @@ struct ExtractArgs {
   int max_box = 8;
   int ratio = 4;
   MoveRule move_rule = MoveRule::kChecked;
+  double max_error = 0;
   std::string out;
   std::string stats;
   int threads = 0;
@@ -51,16 +54,23 @@ double Seconds(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
 }
 
-// Writes a mesh to `path` by its extension with the options of the command.
+// Writes a mesh to `path` by its extension with the options of the command;
+// for Draco, adds what quantization did to `stats`.
 template <int D>
-absl::Status Write(const Mesh<D>& mesh, const std::string& path, const ExtractArgs& args) {
+absl::Status Write(const Mesh<D>& mesh, const std::string& path, const ExtractArgs& args, ExtractStats& stats) {
   const MeshWriteOptions options{.world = true, .normals = args.normals};
   if constexpr (D == 3) {
     DracoOptions draco;
     draco.position_bits = args.draco_bits;
     draco.speed = args.draco_speed;
     draco.normals = args.normals;
-    return WriteMesh(mesh, path, options, draco);
+    if (!path.ends_with(".drc")) return WriteMesh(mesh, path, options, draco);
+    DracoReport report;
+    ARISO_RETURN_IF_ERROR(WriteDraco(mesh, path, draco, options.world, &report));
+    DracoReport& sum = stats.draco ? *stats.draco : stats.draco.emplace();
+    sum.separated += report.separated;
+    sum.shared += report.shared;
+    return absl::OkStatus();
   } else {
     return WriteMesh(mesh, path, options);
   }
@@ -120,7 +130,7 @@ int RunSlices(const Mesh<4>& tets, const ExtractArgs& args, ExtractStats& stats,
     if (!args.out.empty()) {
       const auto w = std::chrono::steady_clock::now();
       s.file = args.time ? args.out : NumberedPath(args.out, i);
-      if (auto status = Write(*slice, s.file, args); !status.ok()) return Fail(status);
+      if (auto status = Write(*slice, s.file, args, stats); !status.ok()) return Fail(status);
       writing += Seconds(w);
     }
     if (!args.stats.empty()) {
@@ -155,6 +165,7 @@ int Run(const Grid<D>& grid, const ExtractArgs& args, double isovalue, double lo
   request.max_box = args.max_box;
   request.ratio = args.ratio;
   request.move_rule = args.move_rule;
+  request.max_error = args.max_error;
   if (!args.band.empty()) {
     auto band = ParseBand(args.band);
     if (!band.ok()) return Fail(band.status());
@@ -187,7 +198,7 @@ int Run(const Grid<D>& grid, const ExtractArgs& args, double isovalue, double lo
         const Mesh<3> boundary = BoundarySurface(iso->mesh);
         stats.triangles = static_cast<int64_t>(boundary.simplices.size());
         if (!args.boundary.empty()) {
-          if (auto status = Write(boundary, args.boundary, args); !status.ok()) return Fail(status);
+          if (auto status = Write(boundary, args.boundary, args, stats); !status.ok()) return Fail(status);
         }
         if (!args.stats.empty()) stats.topology = AnalyzeMesh(boundary);
         stats.topology_dimension = 3;
@@ -203,7 +214,7 @@ int Run(const Grid<D>& grid, const ExtractArgs& args, double isovalue, double lo
   if (!args.out.empty() && !slicing) {
     const auto t = std::chrono::steady_clock::now();
     progress.Progress("write", 0.0);  // no finer progress inside the writers
-    if (auto status = Write(iso->mesh, args.out, args); !status.ok()) return Fail(status);
+    if (auto status = Write(iso->mesh, args.out, args, stats); !status.ok()) return Fail(status);
     stats.seconds.emplace_back("write", Seconds(t));
   }
   if (args.error) {
@@ -217,6 +228,13 @@ int Run(const Grid<D>& grid, const ExtractArgs& args, double isovalue, double lo
       auto error = CompareMeshes(reference->mesh, iso->mesh);
       if (!error.ok()) return Fail(error.status());
       stats.error = *error;
+      if (request.band && !args.full) {
+        auto overlay = RemoveSmallComponents(grid, *request.band, request.min_component, &progress);
+        if (!overlay.ok()) return Fail(overlay.status());
+        auto sides = CheckBandSides(grid, *overlay, *request.band, isovalue, iso->mesh, reference->mesh);
+        if (!sides.ok()) return Fail(sides.status());
+        stats.band_sides = *sides;
+      }
       stats.seconds.emplace_back("error", Seconds(t));
     } else {
       return Fail(std::string("--error measures 3D surfaces only"));
@@ -271,15 +289,19 @@ void AddPipelineOptions(CLI::App* sub, ExtractArgs* args) {
                   "Cleanup: connected + and - regions with fewer vertices change sign (0: none)")
       ->capture_default_str()
       ->check(CLI::Range(int64_t{0}, int64_t{1} << 40));
-  sub->add_option("--move-rule", args->move_rule,
-                  "Which sign-changing hanging-vertex moves a band allows: checked (those that keep the surface "
-                  "manifold for every isovalue of the band), strict (none: both ends at or below LO or both above "
-                  "HI) or paper (all; can give non-manifold edges). strict and paper are there for comparison")
-      ->transform(CLI::CheckedTransformer(
-          std::map<std::string, MoveRule>{
-              {"checked", MoveRule::kChecked}, {"strict", MoveRule::kStrict}, {"paper", MoveRule::kPaper}},
-          CLI::ignore_case))
-      ->default_str("checked");
+  AddMoveRuleOption(sub, &args->move_rule);
+  sub->add_option("--max-error", args->max_error,
+                  "Error bound in voxels: merge a box only where its surface stays within this of the "
+                  "full-resolution one, by a first-order estimate from the samples (docs/adaptive.md); 0: none")
+      ->capture_default_str()
+      ->check(CLI::Validator(
+          [](const std::string& text) {
+            double v = 0;
+            return absl::SimpleAtod(text, &v) && std::isfinite(v) && v >= 0
+                       ? std::string()
+                       : std::string("--max-error wants a finite number of voxels >= 0, got '") + text + "'";
+          },
+          "VOXELS"));
   sub->add_flag("--normals", args->normals, "Add vertex normals from the field's gradient");
   sub->add_option("--stats", args->stats, "Write the stats JSON (counts, topology checks, timings) to FILE, or - for stdout");
   sub->add_option("--threads", args->threads, "Worker threads (default: all cores)")->check(CLI::Range(1, 1024));
@@ -309,7 +331,8 @@ Command AddExtract(CLI::App& app) {
                   "default to their own isovalue");
   sub->add_flag("--error", args->error,
                 "Also extract at full resolution and put the distances between the two surfaces (mean, 99th "
-                "percentile, max, in voxels) in the stats as \"error\"");
+                "percentile, max, in voxels) in the stats as \"error\"; with --band also the grid vertices the "
+                "band put on the wrong side of the surface, as \"band_sides\"");
   sub->add_option("--band", args->band,
                   "Monotonicity band LO:HI around the isovalue (which must lie inside): coarser, may simplify "
                   "topology; one partition serves every isovalue in the band");

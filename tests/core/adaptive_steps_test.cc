@@ -149,7 +149,7 @@ TEST(Balance, RandomPartitionsEndBalanced) {
   for (int trial = 0; trial < 60; ++trial) {
     const Grid<3> g = RandomField<3>(rng, 5, 20, 0.2);
     const BandFlags<3> flags = ComputeBandFlags(g, Band::Of(0.0), 0, {});
-    auto p = ComputePartition(flags, {.max_box = trial % 2 ? 8 : 4, .ratio = trial % 3 ? 4 : 2});
+    auto p = ComputePartition(g, flags, {.max_box = trial % 2 ? 8 : 4, .ratio = trial % 3 ? 4 : 2});
     ASSERT_OK(p);
     ASSERT_TRUE(Covers(*p));
     auto balanced = Balance(*p);
@@ -168,7 +168,7 @@ TEST(Balance, RebalancingInPlaceAfterHalvingsEndsBalanced) {
   for (int trial = 0; trial < 40; ++trial) {
     const Grid<3> g = RandomField<3>(rng, 9, 24, 0.1);
     const BandFlags<3> flags = ComputeBandFlags(g, Band::Of(0.0), 0, {});
-    auto p = ComputePartition(flags, {.max_box = 8, .ratio = 4});
+    auto p = ComputePartition(g, flags, {.max_box = 8, .ratio = 4});
     ASSERT_OK(p);
     BoxSet<3> set(*p);
     ASSERT_TRUE(Rebalance(set).ok());
@@ -329,7 +329,7 @@ TEST(Monotonicity, MPBoxWithUniformCornersIsUniformInside) {
   for (int trial = 0; trial < 60; ++trial) {
     const Grid<3> g = RandomField<3>(rng, 9, 17, 0.2);
     const BandFlags<3> flags = ComputeBandFlags(g, Band::Of(0.0), 0, {});
-    auto p = ComputePartition(flags, {});
+    auto p = ComputePartition(g, flags, {});
     ASSERT_OK(p);
     for (const auto& b : p->boxes) {
       if (b.is_unit()) continue;

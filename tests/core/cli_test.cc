@@ -1,5 +1,6 @@
 // The `ariso` command line, run as a real process.
 #include <cmath>
+#include <map>
 
 #include <gtest/gtest.h>
 
@@ -92,6 +93,54 @@ TEST(Cli, AdaptiveOptionsFailClearly) {
   ExpectOneLineError(Ariso("extract synth:sphere:10 --roi 0,0:5,5"), "3 coordinates");
   ExpectOneLineError(Ariso("extract synth:sphere:10 --roi abc"), "--roi");
   ExpectOneLineError(Ariso("compare nosuch.ply other.ply"), "nosuch.ply");
+}
+
+// The move rules on ../shared/cases/noisy-sphere-96.nrrd at 30 with band
+// 20:40 (its README): the paper's and the checked rule merge the noise into
+// one sphere, the strict one keeps every full-resolution triangle; no
+// vertex outside the band ends on the wrong side.
+TEST(Cli, MoveRulesOnTheNoisySphere) {
+  const std::string dir = testing::TempDir();
+  const std::string sphere = testing::SharedDir() + "/cases/noisy-sphere-96.nrrd";
+  std::map<std::string, std::string> triangles;
+  for (const std::string rule : {"checked", "strict", "paper"}) {
+    const auto r = Ariso("extract " + sphere + " --iso 30 --band 20:40 --move-rule " + rule + " --error --stats -");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    testing::WriteFile(dir + "/s.json", r.out);
+    triangles[rule] = JsonQuery(dir + "/s.json", "d['triangles']");
+    EXPECT_EQ(JsonQuery(dir + "/s.json", "[d['topology'][k] for k in ('boundary_edges', 'nonmanifold_edges')]"),
+              "[0, 0]");
+    EXPECT_EQ(JsonQuery(dir + "/s.json", "d['band_sides']['vertices'] > 600000, d['band_sides']['wrong']"), "True 0");
+    EXPECT_EQ(JsonQuery(dir + "/s.json", "d['topology']['components']"), rule == "strict" ? "15" : "1") << rule;
+  }
+  EXPECT_EQ(triangles["strict"], "42168");  // full resolution (the case's README)
+  EXPECT_EQ(triangles["checked"], triangles["paper"]);
+  EXPECT_LT(std::stoi(triangles["checked"]), 42168 / 9);
+  ExpectOneLineError(Ariso("extract synth:sphere:10 --move-rule loose"), "--move-rule");
+}
+
+// --max-error bounds the distance to the full-resolution surface (by an
+// estimate: measured within a tenth of a voxel of the bound on these smooth
+// fields, docs/adaptive.md) at the cost of triangles.
+TEST(Cli, MaxErrorBoundsTheDistanceToFullResolution) {
+  const std::string dir = testing::TempDir();
+  for (const std::string field : {"synth:marschner-lobb:64", "synth:genus2:48"}) {
+    int64_t previous = 0;
+    for (const std::string bound : {"2", "1", "0.5"}) {
+      const auto r = Ariso("extract " + field + " --max-error " + bound + " --error --stats -");
+      ASSERT_EQ(r.exit_code, 0) << r.err;
+      testing::WriteFile(dir + "/e.json", r.out);
+      EXPECT_EQ(JsonQuery(dir + "/e.json", "max(d['error'][k]['max'] for k in ('reference_to_mesh', "
+                                           "'mesh_to_reference')) <= " + bound + " + 0.1"),
+                "True")
+          << field << " --max-error " << bound << ": " << JsonQuery(dir + "/e.json", "d['error']");
+      const int64_t triangles = std::stoll(JsonQuery(dir + "/e.json", "d['triangles']"));
+      EXPECT_GE(triangles, previous) << field << " --max-error " << bound;
+      previous = triangles;
+    }
+  }
+  ExpectOneLineError(Ariso("extract synth:sphere:10 --max-error -1"), "--max-error");
+  ExpectOneLineError(Ariso("extract synth:sphere:10 --max-error nan"), "--max-error");
 }
 
 TEST(Cli, StatsToStdoutIsOneJsonObject) {

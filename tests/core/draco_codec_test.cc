@@ -262,6 +262,40 @@ TEST(Draco, DebianDracoEncoderReadsOurPlyAndObj) {
   }
 }
 
+// Two points closer than a quantization step (as marching-cubes vertices
+// near a sample are) get two lattice points, and the mesh that comes back
+// has as many distinct positions as it had points.
+TEST(Draco, QuantizationKeepsPointsApart) {
+  Mesh<3> m;
+  m.positions = {{0, 0, 0}, {0.001f, 0, 0}, {0, 0.001f, 0}, {64, 0, 0}, {0, 64, 0}, {0, 0, 64}};
+  m.simplices = {{0, 3, 4}, {1, 4, 5}, {2, 5, 3}, {0, 1, 2}};
+  DracoReport report;
+  auto bytes = EncodeDraco(m, {.position_bits = 10, .speed = 10}, true, &report);
+  ASSERT_OK(bytes);
+  EXPECT_EQ(report.separated, 2);
+  EXPECT_EQ(report.shared, 0);
+  auto back = DecodeDraco(*bytes);
+  ASSERT_OK(back);
+  std::set<Point<3>> distinct(back->positions.begin(), back->positions.end());
+  EXPECT_EQ(distinct.size(), m.positions.size());
+  // A step is 1/8 here (64 in 2^10 - 3 steps, rounded up to a power of two):
+  // the moved points stay within 2.5 steps.
+  for (const Point<3>& p : back->positions) {
+    float nearest = 1e9f;
+    for (const Point<3>& q : m.positions) nearest = std::min(nearest, Distance(p, q));
+    EXPECT_LE(nearest, 2.5f * 0.125f * std::sqrt(3.0f));
+  }
+  // More points in one place than there are lattice points near it: the
+  // rest share and are counted.
+  Mesh<3> crowd;
+  for (int i = 0; i < 200; ++i) crowd.positions.push_back({0.001f * static_cast<float>(i), 0, 0});
+  crowd.positions.push_back({64, 64, 64});
+  for (uint32_t i = 0; i + 1 < 200; ++i) crowd.simplices.push_back({i, i + 1, 200});
+  ASSERT_OK(EncodeDraco(crowd, {.position_bits = 10, .speed = 10}, true, &report));
+  EXPECT_EQ(report.separated + report.shared, 199);
+  EXPECT_GT(report.shared, 0);
+}
+
 TEST(Draco, WriteErrorsNameThePath) {
   const std::string path = TempDir() + "/missing/dir/x.drc";
   const absl::Status s = WriteDraco(testing::TetrahedronSurface(), path, {});

@@ -217,7 +217,10 @@ TEST(IntervalVolume, SlicesMorphBetweenTheIsosurfaces) {
       EXPECT_EQ(SortedEuler(t), SortedEuler(AnalyzeMesh(surface->mesh)));
       auto d = CompareMeshes(surface->mesh, *at);
       ASSERT_TRUE(d.ok());
-      EXPECT_LE(d->to_reference.max, full ? 1e-5 : 1.0);
+      // Adaptive: a move may give a hanging vertex its target's sign where
+      // that keeps the topology (conform.h), which shifts the surface by up
+      // to a voxel and a half here.
+      EXPECT_LE(d->to_reference.max, full ? 1e-5 : 1.5);
     }
     // Between layers: a sphere of a radius in between.
     auto mid = SliceAtTime(iv, 0.5);

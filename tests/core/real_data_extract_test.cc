@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include "adaptive_test_util.h"
+#include "ariso/draco_codec.h"
 #include "ariso/isosurface.h"
 #include "ariso/mesh_check.h"
 #include "ariso/slice.h"
@@ -27,7 +28,8 @@ struct Case {
 
 // Every volume of ../shared/data at its suggested isovalues.
 const Case kVolumes[] = {
-    {"ct_head_headsq.nrrd", {1150, 500}}, {"walnut_ct.nrrd", {4000, 8000}},      {"neghip.nrrd", {64, 128}},
+    {"ct_head_headsq.nrrd", {1150, 500}}, {"ct_head_cranium0051.nrrd", {300.5, -400.5}},
+    {"walnut_ct.nrrd", {4000, 8000}},      {"neghip.nrrd", {64, 128}},
     {"nucleon.nrrd", {128, 180}},         {"hydrogen.nrrd", {0.05, 0.1}},         {"ironprot.nrrd", {64, 128}},
     {"carotid.nrrd", {200, 100}},         {"embryo.nrrd", {34, 60}},              {"mri_t1_chris.nrrd", {55, 115}},
     {"mri4d_asl_mpld.nrrd", {615}},       {"fmri4d_nibabel_example4d.nrrd", {250}},
@@ -101,6 +103,59 @@ TEST_P(RealDataAdaptive, TopologyOfFullResolutionAndCrackFreeWithBand) {
   }
 }
 
+// What a client decodes is what was computed, also for one that welds by
+// position: each 3D volume's surface at its first isovalue, full and
+// adaptive, written as Draco at 14 and 11 bits, decoded by Debian's
+// draco_decoder, welded by VTK's vtkCleanPolyData (exact positions; edges
+// counted with numpy, VTK 9.1's vtkFeatureEdges fails on 3 M triangles), has
+// the computed triangles, components and Euler characteristic, no
+// non-manifold edge, and boundary edges only on the grid border.
+TEST_P(RealDataAdaptive, DracoWeldedByPositionKeepsTheTopology) {
+  const Case& c = GetParam();
+  auto volume = ReadVolume(testing::SharedData(c.file));
+  ASSERT_TRUE(volume.ok()) << volume.status();
+  const Grid<3>* g = std::get_if<Grid<3>>(&*volume);
+  if (g == nullptr) return;  // 4D: tetrahedra go as .tet, slices are checked with the 3D surfaces
+  const std::string dir = testing::TempDir();
+  testing::WriteFile(dir + "/weld.py", R"(
+import sys, numpy
+from vtkmodules.vtkIOPLY import vtkPLYReader
+from vtkmodules.vtkFiltersCore import vtkCleanPolyData, vtkPolyDataConnectivityFilter
+from vtkmodules.util.numpy_support import vtk_to_numpy
+r = vtkPLYReader(); r.SetFileName(sys.argv[1]); r.Update()
+c = vtkCleanPolyData(); c.SetInputData(r.GetOutput()); c.SetTolerance(0.0); c.Update()
+m = c.GetOutput()  # welded; triangles that lost a vertex became lines
+tris = vtk_to_numpy(m.GetPolys().GetConnectivityArray()).reshape(-1, 3)
+edges = numpy.sort(numpy.concatenate([tris[:, [0, 1]], tris[:, [1, 2]], tris[:, [2, 0]]]), axis=1)
+_, count = numpy.unique(edges, axis=0, return_counts=True)
+k = vtkPolyDataConnectivityFilter(); k.SetInputData(m); k.SetExtractionModeToAllRegions(); k.Update()
+print(len(tris), k.GetNumberOfExtractedRegions(), m.GetNumberOfPoints() - len(count) + len(tris),
+      int((count == 1).sum()), int((count > 2).sum()))
+)");
+
+  const double iso = c.isovalues[0];
+  for (const bool full : {true, false}) {
+    auto result = ExtractIsosurface(*g, {.isovalue = iso, .full = full});
+    ASSERT_TRUE(result.ok()) << result.status();
+    const MeshTopology t = AnalyzeMesh(result->mesh);
+    for (const int bits : {14, 11}) {
+      SCOPED_TRACE(::testing::Message() << c.file << " at " << iso << (full ? " full" : " adaptive") << ", " << bits
+                                        << " bits");
+      DracoReport report;
+      ASSERT_TRUE(WriteDraco(result->mesh, dir + "/m.drc", {.position_bits = bits}, true, &report).ok());
+      EXPECT_EQ(report.shared, 0);
+      const auto decoded = testing::Run("draco_decoder -i " + dir + "/m.drc -o " + dir + "/m.ply");
+      ASSERT_EQ(decoded.exit_code, 0) << decoded.err;
+      const auto welded = testing::Run("/usr/bin/python3 " + dir + "/weld.py " + dir + "/m.ply");
+      ASSERT_EQ(welded.exit_code, 0) << welded.err;
+      EXPECT_EQ(welded.out, ::testing::PrintToString(t.simplices) + " " + ::testing::PrintToString(t.components) +
+                                " " + ::testing::PrintToString(t.euler) + " " +
+                                ::testing::PrintToString(t.border_boundary_faces) + " 0\n")
+          << "triangles, components, Euler characteristic, boundary and non-manifold edges after welding";
+    }
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(
     SharedData, RealDataAdaptive,
     ::testing::ValuesIn(kVolumes),
@@ -110,7 +165,7 @@ INSTANTIATE_TEST_SUITE_P(
 // with a band) whose slices at frames and between frames are crack-free,
 // manifold and oriented. (Named to be left out of the sanitizer run.)
 TEST(RealDataAdaptive4D, TetrahedraAndSlicesAreCrackFree) {
-  for (const Case& c : {kVolumes[9], kVolumes[10]}) {
+  for (const Case& c : {kVolumes[10], kVolumes[11]}) {
     auto volume = ReadVolume(testing::SharedData(c.file));
     ASSERT_TRUE(volume.ok()) << volume.status();
     const Grid<4>& g = std::get<Grid<4>>(*volume);

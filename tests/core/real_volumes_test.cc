@@ -26,6 +26,7 @@ struct Documented {
 const std::vector<Documented>& Table() {
   static const std::vector<Documented> table = {
       {"ct_head_headsq.nrrd", {64, 64, 93}, ScalarType::kInt16, {3.2, 3.2, 1.5}, 0, 3926},
+      {"ct_head_cranium0051.nrrd", {256, 256, 108}, ScalarType::kInt16, {0.957031, 0.957031, 1.5}, -1024, 2986},
       {"walnut_ct.nrrd", {128, 96, 114}, ScalarType::kUint16, {1, 1, 1}, 0, 22526},
       {"neghip.nrrd", {66, 66, 66}, ScalarType::kUint8, {1, 1, 1}, 0, 255},
       {"nucleon.nrrd", {41, 41, 41}, ScalarType::kUint8, {1, 1, 1}, 0, 249},

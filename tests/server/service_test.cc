@@ -138,6 +138,11 @@ TEST_F(Service, MeshesMatchTheHeaderTheDecoderAndALocalExtraction) {
     ASSERT_EQ(d.exit_code, 0) << d.err;
     const std::string ply = testing::ReadFile(dir + "/m.ply");
     EXPECT_NE(ply.find(absl::StrCat("element face ", decoded->simplices.size(), "\n")), std::string::npos);
+    // No two points share a position (draco_codec.h): welding by position
+    // keeps every one.
+    EXPECT_EQ(JsonQuery(dir + "/remote.json", "d['draco']['shared']"), "0");
+    std::set<Point<3>> distinct(decoded->positions.begin(), decoded->positions.end());
+    EXPECT_EQ(distinct.size(), decoded->positions.size());
   }
 }
 
@@ -382,6 +387,22 @@ TEST_F(Service, ANewIsovalueInACachedBandSkipsFlagsAndPartition) {
   ASSERT_TRUE(stub->Prepare(&context, prepare, &prepared).ok());
   EXPECT_EQ(prepared.cache().partition(), v1::CACHE_RESULT_HIT);
   EXPECT_GT(prepared.partition_bytes(), 0u);
+}
+
+TEST_F(Service, TheMoveRuleIsPartOfThePartitionKey) {
+  v1::ExtractRequest r = Request("neghip", 64.5);
+  r.mutable_band()->set_lo(54);
+  r.mutable_band()->set_hi(74);
+  const auto checked = server_->Extract(r);
+  ASSERT_TRUE(checked.status.ok()) << checked.status.error_message();
+  r.set_move_rule(v1::MOVE_RULE_STRICT);
+  const auto strict = server_->Extract(r);
+  ASSERT_TRUE(strict.status.ok()) << strict.status.error_message();
+  EXPECT_EQ(strict.header.cache().flags(), v1::CACHE_RESULT_HIT);
+  EXPECT_EQ(strict.header.cache().partition(), v1::CACHE_RESULT_MISS);
+  EXPECT_GT(strict.header.triangles(), checked.header.triangles());
+  r.set_move_rule(static_cast<v1::MoveRule>(7));
+  EXPECT_EQ(server_->Extract(r).status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
 }
 
 TEST_F(Service, ConcurrentIdenticalColdRequestsComputeOnce) {
