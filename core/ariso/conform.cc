@@ -93,9 +93,10 @@ std::vector<const Move<D>*> KeepTopology(const BoxSet<D>& set, const Partition<D
   const auto plus = [&](int64_t i) { return Label(labels, i) != flipped.Contains(i); };
   const auto plus_at = [&](const Coord<D>& p) { return plus(VertexId<D>(partition.dims, p)); };
   std::vector<const Move<D>*> kept;
+  SimpleVertexTest<D> simple;
   for (const Move<D>* m : moves) {
     const int64_t v = VertexId<D>(partition.dims, m->from);
-    bool ok = IsSimpleVertex<D>(partition.dims, v, plus);
+    bool ok = simple(partition.dims, v, plus);
     if (ok) {
       flipped.Insert(v);
       std::array<int32_t, (1 << D)> around{};

@@ -78,16 +78,26 @@ std::vector<Component> StarComponents(const std::array<int64_t, D>& dims, int64_
   for (const auto& simplex : simplices) {
     for (int j = 1; j < D; ++j) parent[find(index(simplex[static_cast<size_t>(j)]))] = find(index(simplex[0]));
   }
-  // Euler characteristic per component: distinct faces of every size.
-  std::vector<std::pair<size_t, std::vector<Key>>> faces;  // (component, sorted vertex set)
+  // Euler characteristic per component: distinct faces of every size, as
+  // sorted vertex indices (a face of k vertices counts (-1)^(k+1)).
+  struct Face {
+    uint32_t root;
+    uint8_t size;
+    std::array<uint32_t, D> v;
+    auto operator<=>(const Face&) const = default;
+  };
+  std::vector<Face> faces;
+  faces.reserve(simplices.size() * ((1u << D) - 1));
   for (const auto& simplex : simplices) {
-    const size_t root = find(index(simplex[0]));
+    std::array<uint32_t, D> ids{};
+    for (int j = 0; j < D; ++j) ids[static_cast<size_t>(j)] = static_cast<uint32_t>(index(simplex[static_cast<size_t>(j)]));
+    const auto root = static_cast<uint32_t>(find(ids[0]));
     for (unsigned subset = 1; subset < (1u << D); ++subset) {
-      std::vector<Key> face;
+      Face f{root, 0, {}};
       for (int j = 0; j < D; ++j) {
-        if (subset >> j & 1) face.push_back(simplex[static_cast<size_t>(j)]);
+        if (subset >> j & 1) f.v[f.size++] = ids[static_cast<size_t>(j)];  // ids are sorted: keys were
       }
-      faces.emplace_back(root, std::move(face));
+      faces.push_back(f);
     }
   }
   std::sort(faces.begin(), faces.end());
@@ -100,7 +110,7 @@ std::vector<Component> StarComponents(const std::array<int64_t, D>& dims, int64_
   const auto slot = [&](size_t root) {
     return static_cast<size_t>(std::lower_bound(roots.begin(), roots.end(), root) - roots.begin());
   };
-  for (const auto& [root, face] : faces) out[slot(root)].euler += (face.size() % 2 == 1) ? 1 : -1;
+  for (const Face& f : faces) out[slot(f.root)].euler += f.size % 2 == 1 ? 1 : -1;
   for (size_t i = 0; i < keys.size(); ++i) {
     if (keys[i].first != v && keys[i].second != v) out[slot(find(i))].boundary.push_back(keys[i]);
   }
@@ -115,6 +125,41 @@ bool IsSimpleVertex(const std::array<int64_t, D>& dims, int64_t v, absl::Functio
   return StarComponents<D>(dims, v, plus, true) == StarComponents<D>(dims, v, plus, false);
 }
 
+template <int D>
+bool SimpleVertexTest<D>::operator()(const std::array<int64_t, D>& dims, int64_t v,
+                                     absl::FunctionRef<bool(int64_t)> plus) {
+  Pattern pattern{};
+  std::array<int64_t, D> at{}, stride{};
+  int64_t rest = v, s = 1;
+  for (int a = 0; a < D; ++a) {
+    at[a] = rest % dims[a];
+    rest /= dims[a];
+    stride[a] = s;
+    s *= dims[a];
+  }
+  int total = 1;
+  for (int a = 0; a < D; ++a) total *= 3;
+  for (int code = 0, bit = 0; code < total; ++code) {
+    int64_t id = v;
+    bool inside = true, centre = true;
+    for (int a = 0, c = code; a < D; ++a, c /= 3) {
+      const int d = c % 3 - 1;
+      centre &= d == 0;
+      inside &= at[a] + d >= 0 && at[a] + d < dims[a];
+      id += d * stride[a];
+    }
+    if (centre) continue;
+    const uint64_t two = inside ? (plus(id) ? 1u : 0u) : 2u;
+    pattern[static_cast<size_t>(bit / 64)] |= two << (bit % 64);
+    bit += 2;
+  }
+  const auto [it, fresh] = known_.try_emplace(pattern, false);
+  if (fresh) it->second = IsSimpleVertex<D>(dims, v, plus);
+  return it->second;
+}
+
+template class SimpleVertexTest<3>;
+template class SimpleVertexTest<4>;
 template bool IsSimpleVertex<3>(const std::array<int64_t, 3>&, int64_t, absl::FunctionRef<bool(int64_t)>);
 template bool IsSimpleVertex<4>(const std::array<int64_t, 4>&, int64_t, absl::FunctionRef<bool(int64_t)>);
 

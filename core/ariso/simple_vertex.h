@@ -19,6 +19,7 @@
 #include <array>
 #include <cstdint>
 
+#include "absl/container/flat_hash_map.h"
 #include "absl/functional/function_ref.h"
 
 namespace ariso {
@@ -27,5 +28,19 @@ namespace ariso {
 // given for v itself is ignored.
 template <int D>
 bool IsSimpleVertex(const std::array<int64_t, D>& dims, int64_t v, absl::FunctionRef<bool(int64_t)> plus);
+
+// The same, remembering the answer per pattern of the 3^D - 1 neighbours'
+// signs (and which lie outside the grid), on which it depends alone: the
+// patterns of a surface repeat, so most calls are a lookup. Not
+// thread-safe. Memory: about 40 bytes per pattern seen.
+template <int D>
+class SimpleVertexTest {
+ public:
+  bool operator()(const std::array<int64_t, D>& dims, int64_t v, absl::FunctionRef<bool(int64_t)> plus);
+
+ private:
+  using Pattern = std::array<uint64_t, D == 3 ? 1 : 3>;  // 2 bits per neighbour: + and outside
+  absl::flat_hash_map<Pattern, bool> known_;
+};
 
 }  // namespace ariso
