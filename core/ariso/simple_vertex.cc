@@ -19,18 +19,26 @@ struct Component {
   auto operator<=>(const Component&) const = default;
 };
 
+// The coordinates of grid vertex v and the grid's strides.
+template <int D>
+std::pair<std::array<int64_t, D>, std::array<int64_t, D>> CoordsAndStrides(const std::array<int64_t, D>& dims,
+                                                                          int64_t v) {
+  std::array<int64_t, D> at{}, stride{};
+  int64_t s = 1;
+  for (int a = 0; a < D; ++a) {
+    at[a] = v % dims[a];
+    v /= dims[a];
+    stride[a] = s;
+    s *= dims[a];
+  }
+  return {at, stride};
+}
+
 // The components of the patches of the cubes around v, with v's sign `v_plus`.
 template <int D>
 std::vector<Component> StarComponents(const std::array<int64_t, D>& dims, int64_t v,
                                       absl::FunctionRef<bool(int64_t)> plus, bool v_plus) {
-  std::array<int64_t, D> at{}, stride{};
-  int64_t rest = v, s = 1;
-  for (int a = 0; a < D; ++a) {
-    at[a] = rest % dims[a];
-    rest /= dims[a];
-    stride[a] = s;
-    s *= dims[a];
-  }
+  const auto [at, stride] = CoordsAndStrides<D>(dims, v);
   std::vector<std::array<Key, D>> simplices;
   for (int d = 0; d < (1 << D); ++d) {
     int64_t base = v;
@@ -129,14 +137,7 @@ template <int D>
 bool SimpleVertexTest<D>::operator()(const std::array<int64_t, D>& dims, int64_t v,
                                      absl::FunctionRef<bool(int64_t)> plus) {
   Pattern pattern{};
-  std::array<int64_t, D> at{}, stride{};
-  int64_t rest = v, s = 1;
-  for (int a = 0; a < D; ++a) {
-    at[a] = rest % dims[a];
-    rest /= dims[a];
-    stride[a] = s;
-    s *= dims[a];
-  }
+  const auto [at, stride] = CoordsAndStrides<D>(dims, v);
   int total = 1;
   for (int a = 0; a < D; ++a) total *= 3;
   for (int code = 0, bit = 0; code < total; ++code) {
