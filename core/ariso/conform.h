@@ -2,33 +2,40 @@
 // §2.3.1): balance (balance.h), preprocessing split (preprocess_split.h),
 // hanging-vertex contraction (contract.h), with the fix of DESIGN.md §2.3.1:
 //
-//   A move that gives a vertex's slot the sign of a vertex of the other sign
-//   can change a box's patch from a disk into something else. A move is
-//   safe when both its ends are at or below the band's lo threshold, or both
-//   above its hi threshold: then no isovalue in the band sees a sign change.
-//   (Only lo and hi would not do: a move between an in-band vertex and
-//   another can change the sign at an isovalue between them, and random
-//   fields showed non-manifold edges from that.) When any move is unsafe,
-//   each box of the balanced partition that hosted such a move is halved
-//   along the axes where the moved vertex is inside it; then balance, split
-//   and contract again, until no move is unsafe. Only halving happens, so
-//   this ends (at worst at unit cubes, where nothing hangs).
+//   A move is sign-changing when its two ends have different signs for
+//   some isovalue of the band; it gives the elements around it a labelling
+//   their box never had. Which such moves stand is the MoveRule
+//   (move_rule.h, docs/adaptive.md):
+//   - kChecked: without a band the moved vertex must be simple for the
+//     flip the move makes (simple_vertex.h) and the partition's boxes
+//     around it must keep MP with it (topology); with or without one,
+//     every element with a moved corner must pass the exact local check of
+//     move_check.h (the surface manifold for every isovalue of the band);
+//   - kStrict: none; kPaper: all (for comparison).
+//   With `max_error`, a sign-changing move must also stay within it
+//   (box_error.h). Where a move may not stand, each box of the balanced
+//   partition that hosted it is halved along the axes where the moved
+//   vertex is inside it; then balance, split and contract again, until
+//   nothing is refused. Only halving happens, so this ends (at worst at
+//   unit cubes, where nothing hangs).
 //
 // The rounds after a refinement are local: they rebalance the kept box set
 // in place and split and contract only the boxes within two rings of the
 // boxes that changed (a box's split depends on the boxes touching it, a
 // move on the pieces around its vertex). When a local round finds nothing,
-// a full round over every box confirms it, or goes on refining.
+// a full round over every box confirms it, or goes on refining. The move
+// check runs in full rounds only (a local round's edge lacks neighbours).
 //
 // Then the elements whose corners are all above the band's hi threshold or
 // all at or below its lo threshold are dropped: they carry no surface for
 // any isovalue in the band (the patch depends only on the corner signs).
 //
 // Memory: the kept elements (elements.h); while it runs, two BoxIndexes
-// (8 bytes per cube: the balanced boxes, and the pieces being contracted)
-// and the box lists.
+// (8 bytes per cube: the balanced boxes, and the pieces being contracted),
+// the box lists, two bits per grid vertex (moved, flipped) and the check's
+// (move_check.h).
 //
-//   ARISO_ASSIGN_OR_RETURN(ConformedMesh<3> mesh, Conform(partition, flags));
+//   ARISO_ASSIGN_OR_RETURN(ConformedMesh<3> mesh, Conform(grid, partition, flags));
 #pragma once
 
 #include <cstdint>
