@@ -2,7 +2,7 @@
 // run through the caches of DESIGN.md §3.
 //
 //   Volume ─ BandFlags  key (volume, lo, hi, cleanup)
-//              └─ Partition  key (+ roi, max_box, ratio)
+//              └─ Partition  key (+ roi, max_box, ratio, move rule, max error)
 //                   ├─ Mesh  key (+ isovalue, normals, Draco options, analyze)      3D
 //                   └─ Tetrahedra key (+ isovalue, normals)                        4D
 //                        └─ Mesh  key (+ time and Draco options, or .tet; analyze)

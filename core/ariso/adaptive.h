@@ -4,7 +4,8 @@
 // cached band costs only the last stage:
 //
 //   BandFlags      (volume, band, cleanup)       cleanup + labels      (band_flags.h)
-//   AdaptiveMesh   (+ max_box, ratio, ROI)       partition + conform   (conform.h)
+//   AdaptiveMesh   (+ max_box, ratio, ROI,       partition + conform   (conform.h)
+//                   move rule, max error)
 //   Mesh           (+ isovalue, normals)         extraction            (extract_elements.h)
 //
 // Every stage appends its wall-clock seconds per step to `seconds`.
