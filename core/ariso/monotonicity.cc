@@ -224,14 +224,13 @@ bool BlockMonotonicity<D>::FaceMP(int code) {
   return mp;
 }
 
-template <int D>
-FaceFlags ReferenceFaceFlags(const BandFlags<D>& flags, const Coord<D>& lo, const Coord<D>& hi) {
-  const SignLabels<D>* labels[2] = {&flags.lo, &flags.labels_hi()};
-  auto label = [&](int t, Coord<D> p) {
-    std::array<int64_t, D - 1> q{};
-    for (int a = 1; a < D; ++a) q[a - 1] = p[a];
-    return labels[t]->Get(labels[t]->RowIndex(q), p[0]);
-  };
+namespace {
+
+// The flags of the face from `lo` to `hi`, edge by edge; label(t, p) is the
+// sign of vertex p for threshold t < `thresholds` (0: lo, 1: hi; with one,
+// the hi bits stay 0, which Monotonic reads alike).
+template <int D, class Label>
+FaceFlags FaceFlagsOf(const Coord<D>& lo, const Coord<D>& hi, int thresholds, const Label& label) {
   FaceFlags f = 0;
   Coord<D> p = lo;
   while (true) {
@@ -239,7 +238,7 @@ FaceFlags ReferenceFaceFlags(const BandFlags<D>& flags, const Coord<D>& lo, cons
       if (p[a] >= hi[a]) continue;
       Coord<D> p1 = p;
       ++p1[a];
-      for (int t = 0; t < 2; ++t) {
+      for (int t = 0; t < thresholds; ++t) {
         const bool s0 = label(t, p), s1 = label(t, p1);
         f |= EdgeBits(!s0 && s1, s0 && !s1, a, t);
       }
@@ -255,9 +254,10 @@ FaceFlags ReferenceFaceFlags(const BandFlags<D>& flags, const Coord<D>& lo, cons
   return f;
 }
 
-template <int D>
-bool ReferenceHasMP(const BandFlags<D>& flags, const Coord<D>& lo, const Coord<D>& hi) {
-  const FaceFlags f = ReferenceFaceFlags<D>(flags, lo, hi);
+// MP by the definition, from the flags that flags_of(lo, hi) gives a face.
+template <int D, class Flags>
+bool HasMPOf(const Coord<D>& lo, const Coord<D>& hi, const Flags& flags_of) {
+  const FaceFlags f = flags_of(lo, hi);
   bool any_free = false;
   for (int a = 0; a < D; ++a) {
     if (hi[a] == lo[a]) continue;
@@ -266,45 +266,33 @@ bool ReferenceHasMP(const BandFlags<D>& flags, const Coord<D>& lo, const Coord<D
     Coord<D> low_hi = hi, high_lo = lo;
     low_hi[a] = lo[a];
     high_lo[a] = hi[a];
-    if (ReferenceHasMP<D>(flags, lo, low_hi) && ReferenceHasMP<D>(flags, high_lo, hi)) return true;
+    if (HasMPOf<D>(lo, low_hi, flags_of) && HasMPOf<D>(high_lo, hi, flags_of)) return true;
   }
   return !any_free;
 }
 
+}  // namespace
+
+template <int D>
+FaceFlags ReferenceFaceFlags(const BandFlags<D>& flags, const Coord<D>& lo, const Coord<D>& hi) {
+  const SignLabels<D>* labels[2] = {&flags.lo, &flags.labels_hi()};
+  return FaceFlagsOf<D>(lo, hi, 2, [&](int t, const Coord<D>& p) {
+    std::array<int64_t, D - 1> q{};
+    for (int a = 1; a < D; ++a) q[a - 1] = p[a];
+    return labels[t]->Get(labels[t]->RowIndex(q), p[0]);
+  });
+}
+
+template <int D>
+bool ReferenceHasMP(const BandFlags<D>& flags, const Coord<D>& lo, const Coord<D>& hi) {
+  return HasMPOf<D>(lo, hi, [&](const Coord<D>& l, const Coord<D>& h) { return ReferenceFaceFlags<D>(flags, l, h); });
+}
+
 template <int D>
 bool HasMPWith(const Coord<D>& lo, const Coord<D>& hi, absl::FunctionRef<bool(const Coord<D>&)> plus) {
-  // Up and down edges per axis.
-  std::array<bool, D> up{}, down{};
-  Coord<D> p = lo;
-  while (true) {
-    const bool s0 = plus(p);
-    for (int a = 0; a < D; ++a) {
-      if (p[a] >= hi[a]) continue;
-      Coord<D> p1 = p;
-      ++p1[a];
-      const bool s1 = plus(p1);
-      up[a] |= !s0 && s1;
-      down[a] |= s0 && !s1;
-    }
-    int a = 0;
-    while (a < D && p[a] == hi[a]) {
-      p[a] = lo[a];
-      ++a;
-    }
-    if (a == D) break;
-    ++p[a];
-  }
-  bool any_free = false;
-  for (int a = 0; a < D; ++a) {
-    if (hi[a] == lo[a]) continue;
-    any_free = true;
-    if (up[a] && down[a]) continue;
-    Coord<D> low_hi = hi, high_lo = lo;
-    low_hi[a] = lo[a];
-    high_lo[a] = hi[a];
-    if (HasMPWith<D>(lo, low_hi, plus) && HasMPWith<D>(high_lo, hi, plus)) return true;
-  }
-  return !any_free;
+  return HasMPOf<D>(lo, hi, [&](const Coord<D>& l, const Coord<D>& h) {
+    return FaceFlagsOf<D>(l, h, 1, [&](int, const Coord<D>& p) { return plus(p); });
+  });
 }
 
 template class BlockMonotonicity<3>;
