@@ -10,6 +10,7 @@
 #include "ariso/preprocess_split.h"
 #include "ariso/simple_vertex.h"
 #include "ariso/status_macros.h"
+#include "ariso/vertex_set.h"
 
 namespace ariso {
 namespace {
@@ -65,18 +66,6 @@ bool OnResplitBox(const BoxSet<D>& set, const std::vector<int>& ring, const std:
   }
   return false;
 }
-
-// A set of grid vertices: a bit per vertex.
-class VertexSet {
- public:
-  explicit VertexSet(int64_t vertices) : bits_(static_cast<size_t>(vertices / 64 + 1), 0) {}
-  void Insert(int64_t v) { bits_[static_cast<size_t>(v >> 6)] |= uint64_t{1} << (v & 63); }
-  void Erase(int64_t v) { bits_[static_cast<size_t>(v >> 6)] &= ~(uint64_t{1} << (v & 63)); }
-  bool Contains(int64_t v) const { return (bits_[static_cast<size_t>(v >> 6)] >> (v & 63) & 1) != 0; }
-
- private:
-  std::vector<uint64_t> bits_;
-};
 
 // Without a band a sign-changing move must keep the topology. The
 // contraction gives the moved vertex its target's sign (the vertex is gone

@@ -10,6 +10,7 @@
 #include <tbb/parallel_sort.h>
 
 #include "ariso/box_index.h"
+#include "ariso/vertex_set.h"
 
 namespace ariso {
 namespace {
@@ -111,20 +112,20 @@ class Contractor {
     std::vector<int64_t> from, to;
     int64_t n = 1;
     for (int a = 0; a < D; ++a) n *= pieces_.dims[a];
-    std::vector<uint64_t> moved(static_cast<size_t>(n / 64 + 1), 0);
+    VertexSet moved(n);
     for (size_t k = 0; k < vertices.size(); ++k) {
       if (host[k] < 0) continue;
       out.moves.push_back({VertexCoord<D>(pieces_.dims, vertices[k]), VertexCoord<D>(pieces_.dims, target[k]), host[k]});
       from.push_back(vertices[k]);
       to.push_back(target[k]);
-      moved[static_cast<size_t>(vertices[k] >> 6)] |= uint64_t{1} << (vertices[k] & 63);
+      moved.Insert(vertices[k]);
     }
     out.elements.dims = pieces_.dims;
     out.elements.corners.resize(boxes.size());
     tbb::parallel_for(size_t{0}, boxes.size(), [&](size_t i) {
       for (int c = 0; c < kCorners; ++c) {
         int64_t v = VertexId<D>(pieces_.dims, boxes[i].corner(c));
-        if (moved[static_cast<size_t>(v >> 6)] >> (v & 63) & 1) {
+        if (moved.Contains(v)) {
           v = to[static_cast<size_t>(std::lower_bound(from.begin(), from.end(), v) - from.begin())];
         }
         out.elements.corners[i][static_cast<size_t>(c)] = v;

@@ -10,6 +10,7 @@
 
 #include "ariso/cube.h"
 #include "ariso/iso_table.h"
+#include "ariso/vertex_set.h"
 
 namespace ariso {
 namespace {
@@ -46,6 +47,89 @@ bool OnGridBorder(const std::array<int64_t, D>& dims, const std::array<Key, D - 
     }
   }
   return false;
+}
+
+// A patch simplex as the edge keys of its vertices, sorted, with its
+// orientation relative to that order, and the element that made it.
+template <int D>
+struct KeyedSimplex {
+  std::array<Key, D> sorted;
+  int32_t element;
+  bool odd;
+};
+// A face of one, with the orientation it induces.
+template <int D>
+struct KeyedFace {
+  std::array<Key, D - 1> sorted;
+  int32_t element;
+  int8_t sign;
+};
+
+// Simplex s of `patch` in the element with corners `e`, as extraction welds
+// it; false when two of its vertices weld into one (extraction drops it).
+template <int D>
+bool PatchSimplex(const ElementCorners<D>& e, const IsoPatch<D>& patch, uint32_t s, int32_t element,
+                  KeyedSimplex<D>& out) {
+  for (int j = 0; j < D; ++j) {
+    const CubeEdge& edge = CubeEdges<D>()[patch.simplex(s)[j]];
+    out.sorted[static_cast<size_t>(j)] = MakeKey(e[edge.lo], e[edge.hi]);
+  }
+  out.odd = SortParity(out.sorted, D);
+  out.element = element;
+  for (int j = 1; j < D; ++j) {
+    if (out.sorted[static_cast<size_t>(j)] == out.sorted[static_cast<size_t>(j - 1)]) return false;
+  }
+  return true;
+}
+
+// The faces that `keep` accepts of the simplices left after folds cancel in
+// pairs, as extraction cancels them (extract_elements.cc): of each set of
+// equal simplices (`simplices` sorted by keys) |even - odd| of the majority
+// orientation stay.
+template <int D, class Keep>
+void FacesAfterFolds(const std::vector<KeyedSimplex<D>>& simplices, const Keep& keep,
+                     std::vector<KeyedFace<D>>& faces) {
+  for (size_t i = 0; i < simplices.size();) {
+    size_t j = i;
+    int net = 0;
+    for (; j < simplices.size() && simplices[j].sorted == simplices[i].sorted; ++j) net += simplices[j].odd ? -1 : 1;
+    for (size_t k = i; k < j && net != 0; ++k) {
+      if (simplices[k].odd != (net < 0)) continue;
+      net += simplices[k].odd ? 1 : -1;
+      for (int f = 0; f < D; ++f) {
+        KeyedFace<D> face;
+        for (int a = 0, b = 0; a < D; ++a) {
+          if (a != f) face.sorted[static_cast<size_t>(b++)] = simplices[k].sorted[static_cast<size_t>(a)];
+        }
+        if (!keep(face.sorted)) continue;
+        face.element = simplices[k].element;
+        // The face opposite vertex f has orientation (-1)^f; its keys stay sorted.
+        face.sign = static_cast<int8_t>(((f & 1) != 0) != simplices[k].odd ? -1 : 1);
+        faces.push_back(face);
+      }
+    }
+    i = j;
+  }
+}
+
+// Over `faces` sorted by keys, calls bad(first, last) for each run of equal
+// faces that is neither in two simplices of opposite orientations nor in one
+// on the grid border, until bad returns false; true when there was none.
+template <int D, class Bad>
+bool AllFacesManifold(const std::array<int64_t, D>& dims, const std::vector<KeyedFace<D>>& faces, const Bad& bad) {
+  bool all = true;
+  for (size_t i = 0; i < faces.size();) {
+    size_t j = i;
+    int sum = 0;
+    for (; j < faces.size() && faces[j].sorted == faces[i].sorted; ++j) sum += faces[j].sign;
+    const size_t count = j - i;
+    if (!(count == 2 && sum == 0) && !(count == 1 && OnGridBorder<D>(dims, faces[i].sorted))) {
+      all = false;
+      if (!bad(i, j)) return false;
+    }
+    i = j;
+  }
+  return all;
 }
 
 template <int D, class Samples>
@@ -102,15 +186,8 @@ class ElementChecker {
   }
 
  private:
-  struct Simplex {
-    std::array<Key, D> sorted;
-    bool odd;  // orientation relative to `sorted`
-  };
-  struct Face {
-    std::array<Key, D - 1> sorted;
-    int sign;
-    bool operator<(const Face& o) const { return sorted < o.sorted; }
-  };
+  using Simplex = KeyedSimplex<D>;
+  using Face = KeyedFace<D>;
   struct Near {
     const ElementCorners<D>* corners;
     std::array<double, (1 << D)> value;
@@ -135,14 +212,7 @@ class ElementChecker {
       }
       if (inside < D - 1) continue;
       Simplex simplex;
-      for (int j = 0; j < D; ++j) {
-        const CubeEdge& edge = CubeEdges<D>()[patch.simplex(s)[j]];
-        simplex.sorted[static_cast<size_t>(j)] = MakeKey((*x.corners)[edge.lo], (*x.corners)[edge.hi]);
-      }
-      simplex.odd = SortParity(simplex.sorted, D);
-      bool degenerate = false;
-      for (int j = 1; j < D; ++j) degenerate |= simplex.sorted[j] == simplex.sorted[j - 1];
-      if (!degenerate) x.simplices.push_back(simplex);
+      if (PatchSimplex<D>(*x.corners, patch, s, -1, simplex)) x.simplices.push_back(simplex);
     }
   }
 
@@ -161,46 +231,18 @@ class ElementChecker {
     if (!changed) return true;
     simplices_.clear();
     for (const Near& x : near_) simplices_.insert(simplices_.end(), x.simplices.begin(), x.simplices.end());
-    // Folds cancel in pairs (extract_elements.cc).
     std::sort(simplices_.begin(), simplices_.end(),
               [](const Simplex& a, const Simplex& b) { return a.sorted < b.sorted; });
     faces_.clear();
-    for (size_t i = 0; i < simplices_.size();) {
-      size_t j = i;
-      int even = 0, odd = 0;
-      for (; j < simplices_.size() && simplices_[j].sorted == simplices_[i].sorted; ++j) (simplices_[j].odd ? odd : even)++;
-      const int net = even - odd;  // what is left after cancelling: |net| copies of one orientation
-      for (int copy = 0; copy < std::abs(net); ++copy) AddFaces(simplices_[i].sorted, net < 0);
-      i = j;
-    }
-    std::sort(faces_.begin(), faces_.end());
-    for (size_t i = 0; i < faces_.size();) {
-      size_t j = i;
-      int sum = 0;
-      for (; j < faces_.size() && faces_[j].sorted == faces_[i].sorted; ++j) sum += faces_[j].sign;
-      const size_t count = j - i;
-      if (!(count == 2 && sum == 0) && !(count == 1 && OnGridBorder<D>(grid_.dims, faces_[i].sorted))) return false;
-      i = j;
-    }
-    return true;
-  }
-
-  // The faces of a simplex (keys sorted, orientation `odd` relative to that
-  // order) whose grid vertices are all corners of E, with induced signs.
-  void AddFaces(const std::array<Key, D>& sorted, bool odd) {
-    for (int i = 0; i < D; ++i) {
-      Face f;
-      bool inside = true;
-      for (int j = 0, k = 0; j < D; ++j) {
-        if (j == i) continue;
-        f.sorted[static_cast<size_t>(k++)] = sorted[static_cast<size_t>(j)];
-        inside &= InCorners(sorted[static_cast<size_t>(j)].u) && InCorners(sorted[static_cast<size_t>(j)].w);
+    // The faces whose grid vertices are all corners of E.
+    FacesAfterFolds<D>(simplices_, [&](const std::array<Key, D - 1>& face) {
+      for (const Key& k : face) {
+        if (!InCorners(k.u) || !InCorners(k.w)) return false;
       }
-      if (!inside) continue;
-      // The face opposite vertex i has orientation (-1)^i; its keys stay sorted.
-      f.sign = ((i & 1) != 0) != odd ? -1 : 1;
-      faces_.push_back(f);
-    }
+      return true;
+    }, faces_);
+    std::sort(faces_.begin(), faces_.end(), [](const Face& a, const Face& b) { return a.sorted < b.sorted; });
+    return AllFacesManifold<D>(grid_.dims, faces_, [](size_t, size_t) { return false; });
   }
 
   const Grid<D>& grid_;
@@ -223,11 +265,8 @@ template <int D>
 std::vector<int32_t> FailingElementsAt(const Grid<D>& grid, const ValueOverlay& overlay, double threshold,
                                        const Elements<D>& elements, const std::vector<int32_t>& check,
                                        const Monitor* monitor) {
-  struct Simplex {
-    std::array<Key, D> sorted;
-    int32_t element;
-    bool odd;
-  };
+  using Simplex = KeyedSimplex<D>;
+  using Face = KeyedFace<D>;
   const size_t n = elements.corners.size();
   constexpr size_t kChunk = 1 << 14;
   std::vector<std::vector<Simplex>> parts((n + kChunk - 1) / kChunk);
@@ -243,15 +282,7 @@ std::vector<int32_t> FailingElementsAt(const Grid<D>& grid, const ValueOverlay& 
         const IsoPatch<D> patch = LookupPatch<D>(labels);
         for (uint32_t s = 0; s < patch.size; ++s) {
           Simplex simplex;
-          for (int j = 0; j < D; ++j) {
-            const CubeEdge& edge = CubeEdges<D>()[patch.simplex(s)[j]];
-            simplex.sorted[static_cast<size_t>(j)] = MakeKey(e[edge.lo], e[edge.hi]);
-          }
-          simplex.odd = SortParity(simplex.sorted, D);
-          simplex.element = static_cast<int32_t>(k);
-          bool degenerate = false;
-          for (int j = 1; j < D; ++j) degenerate |= simplex.sorted[j] == simplex.sorted[j - 1];
-          if (!degenerate) parts[p].push_back(simplex);
+          if (PatchSimplex<D>(e, patch, s, static_cast<int32_t>(k), simplex)) parts[p].push_back(simplex);
         }
       }
     });
@@ -265,47 +296,15 @@ std::vector<int32_t> FailingElementsAt(const Grid<D>& grid, const ValueOverlay& 
   tbb::parallel_sort(simplices.begin(), simplices.end(), [](const Simplex& a, const Simplex& b) {
     return a.sorted != b.sorted ? a.sorted < b.sorted : a.element < b.element;
   });
-  struct Face {
-    std::array<Key, D - 1> sorted;
-    int32_t element;
-    int8_t sign;
-  };
   std::vector<Face> faces;
-  for (size_t i = 0; i < simplices.size();) {
-    size_t j = i;
-    int net = 0;
-    for (; j < simplices.size() && simplices[j].sorted == simplices[i].sorted; ++j) net += simplices[j].odd ? -1 : 1;
-    // Folds cancel in pairs (extract_elements.cc); what is left is |net|
-    // copies of one orientation, from the elements that made them.
-    for (size_t k = i; k < j; ++k) {
-      const bool keep = (net > 0 && !simplices[k].odd) || (net < 0 && simplices[k].odd);
-      if (!keep) continue;
-      if (net > 0) --net; else ++net;
-      for (int f = 0; f < D; ++f) {
-        Face face;
-        for (int a = 0, b = 0; a < D; ++a) {
-          if (a != f) face.sorted[static_cast<size_t>(b++)] = simplices[k].sorted[static_cast<size_t>(a)];
-        }
-        face.element = simplices[k].element;
-        face.sign = static_cast<int8_t>(((f & 1) != 0) != simplices[k].odd ? -1 : 1);
-        faces.push_back(face);
-      }
-    }
-    i = j;
-  }
+  FacesAfterFolds<D>(simplices, [](const std::array<Key, D - 1>&) { return true; }, faces);
   std::vector<Simplex>().swap(simplices);
   tbb::parallel_sort(faces.begin(), faces.end(), [](const Face& a, const Face& b) { return a.sorted < b.sorted; });
   std::vector<int32_t> bad;
-  for (size_t i = 0; i < faces.size();) {
-    size_t j = i;
-    int sum = 0;
-    for (; j < faces.size() && faces[j].sorted == faces[i].sorted; ++j) sum += faces[j].sign;
-    const size_t count = j - i;
-    if (!(count == 2 && sum == 0) && !(count == 1 && OnGridBorder<D>(grid.dims, faces[i].sorted))) {
-      for (size_t k = i; k < j; ++k) bad.push_back(faces[k].element);
-    }
-    i = j;
-  }
+  AllFacesManifold<D>(grid.dims, faces, [&](size_t first, size_t last) {
+    for (size_t k = first; k < last; ++k) bad.push_back(faces[k].element);
+    return true;
+  });
   std::sort(bad.begin(), bad.end());
   std::vector<int32_t> out;
   std::set_intersection(bad.begin(), bad.end(), check.begin(), check.end(), std::back_inserter(out));
@@ -327,11 +326,10 @@ std::vector<int32_t> FailingElements(const Grid<D>& grid, const ValueOverlay& ov
   }
   // The corners of the checked elements, and every (corner, element) pair
   // among them, sorted.
-  std::vector<uint64_t> marked(static_cast<size_t>(grid.num_vertices() / 64 + 1), 0);
+  VertexSet marked(grid.num_vertices());
   for (int32_t id : check) {
-    for (int64_t v : elements.corners[static_cast<size_t>(id)]) marked[static_cast<size_t>(v >> 6)] |= uint64_t{1} << (v & 63);
+    for (int64_t v : elements.corners[static_cast<size_t>(id)]) marked.Insert(v);
   }
-  const auto is_marked = [&](int64_t v) { return (marked[static_cast<size_t>(v >> 6)] >> (v & 63) & 1) != 0; };
   const size_t n = elements.corners.size();
   constexpr size_t kChunk = 1 << 14;
   std::vector<std::vector<std::pair<int64_t, int32_t>>> parts((n + kChunk - 1) / kChunk);
@@ -340,7 +338,7 @@ std::vector<int32_t> FailingElements(const Grid<D>& grid, const ValueOverlay& ov
       ElementCorners<D> c = elements.corners[k];
       std::sort(c.begin(), c.end());
       for (size_t i = 0; i < c.size(); ++i) {
-        if ((i == 0 || c[i] != c[i - 1]) && is_marked(c[i])) parts[p].emplace_back(c[i], static_cast<int32_t>(k));
+        if ((i == 0 || c[i] != c[i - 1]) && marked.Contains(c[i])) parts[p].emplace_back(c[i], static_cast<int32_t>(k));
       }
     }
   });
