@@ -14,6 +14,26 @@
 namespace ariso {
 namespace {
 
+// Neighbour offsets: all 3^D - 1 (`full`) or the 2D axis neighbours.
+template <int D>
+std::vector<std::array<int, D>> NeighbourOffsets(bool full) {
+  std::vector<std::array<int, D>> out;
+  int total = 1;
+  for (int a = 0; a < D; ++a) total *= 3;
+  for (int code = 0; code < total; ++code) {
+    std::array<int, D> d{};
+    int c = code, nonzero = 0;
+    for (int a = 0; a < D; ++a) {
+      d[a] = c % 3 - 1;
+      c /= 3;
+      nonzero += d[a] != 0;
+    }
+    if (nonzero == 0 || (!full && nonzero != 1)) continue;
+    out.push_back(d);
+  }
+  return out;
+}
+
 // Grid rows (all vertices with the same coordinates on axes 1..D-1, as in
 // sign_labels.h) as runs of consecutive set bits, joined into components by
 // union-find over the runs: a linear pass over the rows, each merged with
@@ -68,21 +88,13 @@ class RunComponents {
     });
     parent_.resize(runs_.size());
     std::iota(parent_.begin(), parent_.end(), 0);
-    // The neighbouring rows that come before a row.
+    // The neighbouring rows that come before a row: offsets (in y, z, ...)
+    // whose last nonzero coordinate is -1.
     std::vector<std::array<int, D - 1>> earlier;
-    int total = 1;
-    for (int a = 1; a < D; ++a) total *= 3;
-    for (int code = 0; code < total; ++code) {
-      std::array<int, D - 1> o{};
-      int c = code, nonzero = 0, last = 0;
-      for (int a = 0; a < D - 1; ++a) {
-        o[a] = c % 3 - 1;
-        c /= 3;
-        nonzero += o[a] != 0;
-        if (o[a] != 0) last = o[a];
-      }
-      if (nonzero == 0 || (!full && nonzero != 1) || last > 0) continue;  // earlier: the last nonzero is -1
-      earlier.push_back(o);
+    for (const auto& o : NeighbourOffsets<D - 1>(full)) {
+      int last = 0;
+      for (int a = 0; a < D - 1; ++a) last = o[a] != 0 ? o[a] : last;
+      if (last < 0) earlier.push_back(o);
     }
     const int32_t slack = full ? 1 : 0;
     std::array<int64_t, D - 1> p{};
@@ -145,26 +157,6 @@ class RunComponents {
   std::vector<Run> runs_;
   std::vector<int64_t> parent_;
 };
-
-// Neighbour offsets: all 3^D - 1 (`full`) or the 2D axis neighbours.
-template <int D>
-std::vector<std::array<int, D>> NeighbourOffsets(bool full) {
-  std::vector<std::array<int, D>> out;
-  int total = 1;
-  for (int a = 0; a < D; ++a) total *= 3;
-  for (int code = 0; code < total; ++code) {
-    std::array<int, D> d{};
-    int c = code, nonzero = 0;
-    for (int a = 0; a < D; ++a) {
-      d[a] = c % 3 - 1;
-      c /= 3;
-      nonzero += d[a] != 0;
-    }
-    if (nonzero == 0 || (!full && nonzero != 1)) continue;
-    out.push_back(d);
-  }
-  return out;
-}
 
 template <int D>
 class ComponentRemover {
@@ -273,12 +265,13 @@ absl::StatusOr<ValueOverlay> RemoveSmallComponents(const Grid<D>& grid, const Ba
   SignLabels<D> at_most_hi = ComputeSignLabels(grid, band.hi, monitor);
   if (IsCancelled(monitor)) return absl::CancelledError("cleanup cancelled");
   const int64_t nx = grid.dims[0];
+  const int64_t words = at_most_hi.words_per_row;
   for (int64_t r = 0; r < at_most_hi.num_rows(); ++r) {
-    uint64_t* row = at_most_hi.bits.data() + r * at_most_hi.words_per_row;
-    for (int64_t w = 0; w < at_most_hi.words_per_row; ++w) row[w] = ~row[w] & LowBits(static_cast<int>(std::min<int64_t>(64, nx - w * 64)));
+    uint64_t* row = at_most_hi.bits.data() + r * words;
+    for (int64_t w = 0; w < words; ++w) row[w] = ~row[w] & LowBits(static_cast<int>(std::min<int64_t>(64, nx - w * 64)));
   }
   for (const auto& [id, value] : remover.replaced()) {
-    at_most_hi.bits[static_cast<size_t>(id / nx * at_most_hi.words_per_row + id % nx / 64)] |= uint64_t{1} << (id % nx % 64);
+    at_most_hi.bits[static_cast<size_t>(id / nx * words + id % nx / 64)] |= uint64_t{1} << (id % nx % 64);
   }
   remover.Run(at_most_hi, /*full=*/false, /*take_max=*/false, std::nextafter(band.hi, INFINITY));
   if (IsCancelled(monitor)) return absl::CancelledError("cleanup cancelled");

@@ -16,8 +16,10 @@
 // overlay (value_overlay.h). A component without outside neighbours (the
 // whole grid) is kept.
 //
-// Cost: one bit per vertex while it runs, plus the queue of one component;
-// time linear in the vertices times the neighbour count.
+// Components are runs of labels per grid row joined by union-find with the
+// rows before (one linear pass); only the small ones are visited vertex by
+// vertex. Cost while it runs: two label bits per vertex, 16 bytes per run
+// of consecutive inside vertices, 8 per row.
 //
 //   ARISO_ASSIGN_OR_RETURN(ValueOverlay overlay, RemoveSmallComponents(grid, {1000, 1200}, 100));
 #pragma once
