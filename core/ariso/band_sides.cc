@@ -4,8 +4,6 @@
 #include <cmath>
 #include <vector>
 
-#include <tbb/parallel_for.h>
-
 #include "ariso/mesh_distance.h"
 
 namespace ariso {
@@ -62,15 +60,16 @@ absl::StatusOr<BandSides> CheckBandSides(const Grid<3>& grid, const ValueOverlay
       const Point<3>& c = mesh.positions[tri[2]];
       const auto lo = [&](int k) { return std::min({a[k], b[k], c[k]}); };
       const auto hi = [&](int k) { return std::max({a[k], b[k], c[k]}); };
-      for (int64_t k = std::max<int64_t>(0, static_cast<int64_t>(std::floor(lo(2))) - 1);
-           k <= std::min<int64_t>(nz - 1, static_cast<int64_t>(std::ceil(hi(2))) + 1); ++k) {
+      // The lines' barycentric coordinates in the triangle's (y, z) shadow
+      // divide by d; a triangle whose shadow is a segment (d = 0) crosses none.
+      const double d = (b[1] - a[1]) * (c[2] - a[2]) - (c[1] - a[1]) * (b[2] - a[2]);
+      const int64_t k0 = std::max<int64_t>(0, static_cast<int64_t>(std::floor(lo(2))) - 1);
+      const int64_t k1 = d == 0 ? -1 : std::min<int64_t>(nz - 1, static_cast<int64_t>(std::ceil(hi(2))) + 1);
+      for (int64_t k = k0; k <= k1; ++k) {
         const double pz = Off(k, nz, kDz);
         for (int64_t j = std::max<int64_t>(0, static_cast<int64_t>(std::floor(lo(1))) - 1);
              j <= std::min<int64_t>(ny - 1, static_cast<int64_t>(std::ceil(hi(1))) + 1); ++j) {
           const double py = Off(j, ny, kDy);
-          // Barycentric coordinates of (py, pz) in the triangle's (y, z) shadow.
-          const double d = (b[1] - a[1]) * (c[2] - a[2]) - (c[1] - a[1]) * (b[2] - a[2]);
-          if (d == 0) continue;
           const double u = ((py - a[1]) * (c[2] - a[2]) - (c[1] - a[1]) * (pz - a[2])) / d;
           const double v = ((b[1] - a[1]) * (pz - a[2]) - (py - a[1]) * (b[2] - a[2])) / d;
           if (u < 0 || v < 0 || u + v > 1) continue;
@@ -103,7 +102,7 @@ absl::StatusOr<BandSides> CheckBandSides(const Grid<3>& grid, const ValueOverlay
     }
   }
   BandSides out;
-  std::vector<int64_t> wrong_ids;
+  std::vector<Point<3>> wrong;
   for (int64_t k = 0; k < nz; ++k) {
     auto [bb, be] = border.Line(static_cast<size_t>(k));
     bool plane_inside = value(0, 0, k) > isovalue;  // at (0, 0 + kDy, k + kDz)
@@ -118,19 +117,16 @@ absl::StatusOr<BandSides> CheckBandSides(const Grid<3>& grid, const ValueOverlay
         const double v = value(x, j, k);
         if (v > band.hi || v <= band.lo) {
           ++out.vertices;
-          if ((v > band.hi) != inside) wrong_ids.push_back(grid.Index({x, j, k}));
+          if ((v > band.hi) != inside) {
+            wrong.push_back({static_cast<float>(x), static_cast<float>(j), static_cast<float>(k)});
+          }
         }
       }
     }
   }
-  out.wrong = static_cast<int64_t>(wrong_ids.size());
-  if (wrong_ids.empty()) return out;
-  std::vector<Point<3>> points;
-  for (int64_t id : wrong_ids) {
-    const auto c = IndexCoords<3>(grid.dims, id);
-    points.push_back({static_cast<float>(c[0]), static_cast<float>(c[1]), static_cast<float>(c[2])});
-  }
-  auto distances = DistancesToSurface(full, points);
+  out.wrong = static_cast<int64_t>(wrong.size());
+  if (wrong.empty()) return out;
+  auto distances = DistancesToSurface(full, wrong);
   if (!distances.ok()) return distances.status();
   for (double d : *distances) {
     out.max_wrong_distance = std::max(out.max_wrong_distance, d);

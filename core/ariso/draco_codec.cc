@@ -163,17 +163,10 @@ std::vector<Point<3>> SnapApart(const std::vector<Point<3>>& points, const Latti
 }
 
 // Points that share a position under Draco's own quantization (the range of
-// the largest side in 2^bits - 1 steps from the bounding box's corner).
-int64_t SharedUnderDracoQuantization(const std::vector<Point<3>>& points, int bits) {
-  std::array<double, 3> lo{}, hi{};
-  lo.fill(std::numeric_limits<double>::infinity());
-  hi.fill(-std::numeric_limits<double>::infinity());
-  for (const Point<3>& p : points) {
-    for (int a = 0; a < 3; ++a) {
-      lo[a] = std::min<double>(lo[a], p[a]);
-      hi[a] = std::max<double>(hi[a], p[a]);
-    }
-  }
+// the largest side in 2^bits - 1 steps from the bounding box's corner);
+// `points` are the mesh's positions, world ones when `world`.
+int64_t SharedUnderDracoQuantization(const Mesh<3>& mesh, bool world, const std::vector<Point<3>>& points, int bits) {
+  const auto [lo, hi] = PositionBounds(mesh, world);
   double range = 0;
   for (int a = 0; a < 3; ++a) range = std::max(range, hi[a] - lo[a]);
   if (!(range > 0)) return points.empty() ? 0 : static_cast<int64_t>(points.size()) - 1;
@@ -218,7 +211,7 @@ absl::StatusOr<std::string> EncodeDraco(const Mesh<3>& mesh, const DracoOptions&
     encoder.SetAttributeExplicitQuantization(draco::GeometryAttribute::POSITION, lattice->bits, 3,
                                              lattice->origin.data(), lattice->range());
   } else {
-    r.shared = SharedUnderDracoQuantization(points, options.position_bits);
+    r.shared = SharedUnderDracoQuantization(mesh, world, points, options.position_bits);
     encoder.SetAttributeQuantization(draco::GeometryAttribute::POSITION, options.position_bits);
   }
   draco::Mesh dm;
