@@ -25,6 +25,7 @@
 #include "cli_common.h"
 #include "connection.h"
 #include "extract_text.h"
+#include "move_rule_proto.h"
 
 namespace ariso {
 namespace {
@@ -156,15 +157,6 @@ struct ExtractArgs {
   uint32_t draco_bits = 14, draco_speed = 5;
 };
 
-v1::MoveRule ToProto(MoveRule rule) {
-  switch (rule) {
-    case MoveRule::kStrict: return v1::MOVE_RULE_STRICT;
-    case MoveRule::kPaper: return v1::MOVE_RULE_PAPER;
-    case MoveRule::kChecked: break;
-  }
-  return v1::MOVE_RULE_CHECKED;
-}
-
 absl::Status WriteOutput(const v1::ExtractHeader& h, const std::string& bytes, const std::string& path) {
   const bool raw = path.ends_with(h.encoding() == v1::MESH_ENCODING_DRACO ? ".drc" : ".tet");
   if (raw) return WriteFileBytes(path, bytes);
@@ -198,7 +190,7 @@ int RunExtract(const Client& client, const ExtractArgs& a) {
   r.set_max_box(a.max_box);
   r.set_ratio(a.ratio);
   r.set_min_component(a.min_component);
-  r.set_move_rule(ToProto(a.move_rule));
+  r.set_move_rule(MoveRuleToProto(a.move_rule));
   r.set_max_error(a.max_error);
   if (a.time) r.set_time(*a.time);
   if (!a.isovalues.empty()) {
@@ -340,7 +332,7 @@ int Main(int argc, char** argv) {
     q.set_max_box(prepare_max_box);
     q.set_ratio(prepare_ratio);
     q.set_min_component(prepare_min_component);
-    q.set_move_rule(ToProto(prepare_move_rule));
+    q.set_move_rule(MoveRuleToProto(prepare_move_rule));
     q.set_max_error(prepare_max_error);
     v1::PrepareResponse response;
     if (grpc::Status s = client->stub().Prepare(client->Context(prepare_id).get(), q, &response); !s.ok()) {

@@ -13,6 +13,7 @@
 #include "absl/strings/str_cat.h"
 #include "ariso/scalar_type.h"
 #include "extract_text.h"
+#include "move_rule_proto.h"
 
 namespace ariso::server {
 namespace {
@@ -183,12 +184,9 @@ absl::Status FillPartitionRequest(bool has_band, const v1::Band& band, bool has_
   r->ratio = ratio == 0 ? 4 : static_cast<int>(ratio);
   r->min_component = static_cast<int64_t>(min_component);
   r->max_error = max_error;  // checked with the partition options
-  switch (move_rule) {
-    case v1::MOVE_RULE_CHECKED: r->move_rule = MoveRule::kChecked; break;
-    case v1::MOVE_RULE_STRICT: r->move_rule = MoveRule::kStrict; break;
-    case v1::MOVE_RULE_PAPER: r->move_rule = MoveRule::kPaper; break;
-    default: return absl::InvalidArgumentError(absl::StrCat("move_rule ", static_cast<int>(move_rule), " is unknown"));
-  }
+  const std::optional<MoveRule> rule = MoveRuleFromProto(move_rule);
+  if (!rule) return absl::InvalidArgumentError(absl::StrCat("move_rule ", static_cast<int>(move_rule), " is unknown"));
+  r->move_rule = *rule;
   return absl::OkStatus();
 }
 
