@@ -161,11 +161,14 @@ void CheckNoisySphereBand(uint64_t seed, int64_t max_size) {
   EXPECT_EQ(FirstBrokenIsovalue(g, request, rng), "");
 }
 
-template <int D>
-void CheckSameTopologyOnMany(uint64_t base, int trials, int64_t max_size) {
+// Runs check(seed) over the seeds (ForEachSeed) and expects the adaptive
+// simplices it returns, summed, below the full-resolution ones (not
+// checked when replaying one seed).
+template <class Check>
+void ExpectFewerSimplicesInAll(uint64_t base, int trials, Check check) {
   int64_t adaptive = 0, full = 0;
   ForEachSeed(base, trials, [&](uint64_t seed) {
-    const auto [a, f] = CheckSameTopology<D>(seed, max_size);
+    const auto [a, f] = check(seed);
     adaptive += a;
     full += f;
   });
@@ -173,8 +176,12 @@ void CheckSameTopologyOnMany(uint64_t base, int trials, int64_t max_size) {
     EXPECT_LT(adaptive, full);
   }
 }
-TEST(AdaptiveProperty, SameTopologyAsFullResolution3D) { CheckSameTopologyOnMany<3>(1000000, Trials(10000), 33); }
-TEST(AdaptiveProperty, SameTopologyAsFullResolution4D) { CheckSameTopologyOnMany<4>(2000000, Trials(1000), 9); }
+TEST(AdaptiveProperty, SameTopologyAsFullResolution3D) {
+  ExpectFewerSimplicesInAll(1000000, Trials(10000), [](uint64_t seed) { return CheckSameTopology<3>(seed, 33); });
+}
+TEST(AdaptiveProperty, SameTopologyAsFullResolution4D) {
+  ExpectFewerSimplicesInAll(2000000, Trials(1000), [](uint64_t seed) { return CheckSameTopology<4>(seed, 9); });
+}
 // docs/adaptive.md: two degenerate elements produced the same tetrahedron
 // with opposite orientations (4 non-manifold faces) before folds cancelled.
 TEST(AdaptiveProperty, RegressionFoldedTetrahedra4D) { CheckSameTopology<4>(2002669, 9); }
@@ -184,20 +191,14 @@ TEST(AdaptiveProperty, RegressionFoldedTetrahedra4D) { CheckSameTopology<4>(2002
 // boxes must still merge, with the full-resolution topology.
 template <int D>
 void CheckThinGrids(uint64_t base, int trials, int64_t max_size) {
-  int64_t adaptive_simplices = 0, full_simplices = 0;
-  ForEachSeed(base, trials, [&](uint64_t seed) {
+  ExpectFewerSimplicesInAll(base, trials, [&](uint64_t seed) {
     std::mt19937_64 rng(seed);
     const Grid<D> g = RandomField<D>(rng, 5, max_size, 0.05, static_cast<int>(seed % D));
     const double iso = std::uniform_real_distribution<double>(-0.2, 0.2)(rng);
     SCOPED_TRACE(::testing::Message() << "replay with ARISO_ADAPTIVE_SEED=" << seed << " (" << D << "D, iso " << iso
                                       << ", thin axis " << seed % D << ")");
-    const auto [adaptive, full] = ExpectFullResolutionTopology(g, {.isovalue = iso});
-    adaptive_simplices += adaptive;
-    full_simplices += full;
+    return ExpectFullResolutionTopology(g, {.isovalue = iso});
   });
-  if (std::getenv("ARISO_ADAPTIVE_SEED") == nullptr) {
-    EXPECT_LT(adaptive_simplices, full_simplices);
-  }
 }
 TEST(AdaptiveProperty, ThinGridsMergeAndKeepTopology3D) { CheckThinGrids<3>(5000000, Trials(300), 40); }
 TEST(AdaptiveProperty, ThinGridsMergeAndKeepTopology4D) { CheckThinGrids<4>(6000000, Trials(300), 14); }
