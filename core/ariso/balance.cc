@@ -72,7 +72,7 @@ absl::Status Rebalance(BoxSet<D>& set, const Monitor* monitor, const std::vector
     for (int32_t n : neighbours) {
       const Box<D>& q = boxes[static_cast<size_t>(n)];
       if (axis < 0) axis = AxisToSplit(box, q);
-      if (AxisToSplit(q, box) >= 0) push(n);
+      if (!queued[static_cast<size_t>(n)] && AxisToSplit(q, box) >= 0) push(n);
     }
     if (axis < 0) continue;
     halves.clear();

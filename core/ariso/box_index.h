@@ -98,8 +98,7 @@ class BoxIndex {
   void Neighbours(const Box<D>& box, int32_t self, std::vector<int32_t>& out) const {
     out.clear();
     auto add = [&](int32_t id) {
-      if (id < 0 || id == self || (!out.empty() && out.back() == id)) return;
-      if (std::find(out.begin(), out.end(), id) == out.end()) out.push_back(id);
+      if (id >= 0 && id != self && (out.empty() || out.back() != id)) out.push_back(id);
     };
     const int64_t x0 = std::max<int64_t>(box.lo[0] - 1, 0), x1 = std::min<int64_t>(box.hi[0], cubes_[0] - 1);
     // Rows along x of the shell one cube thick around the box.
@@ -128,6 +127,7 @@ class BoxIndex {
       ++c[a];
     }
     std::sort(out.begin(), out.end());
+    out.erase(std::unique(out.begin(), out.end()), out.end());
   }
 
  private:

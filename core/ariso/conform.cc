@@ -1,5 +1,6 @@
 #include "ariso/conform.h"
 
+#include <limits>
 #include <map>
 
 #include "ariso/balance.h"
@@ -78,11 +79,10 @@ bool OnResplitBox(const BoxSet<D>& set, const std::vector<int>& ring, const std:
 template <int D, class Refine>
 std::vector<const Move<D>*> KeepTopology(const BoxSet<D>& set, const Partition<D>& partition,
                                          const SignLabels<D>& labels, const std::vector<const Move<D>*>& moves,
-                                         VertexSet& flipped, Refine&& refine) {
+                                         VertexSet& flipped, SimpleVertexTest<D>& simple, Refine&& refine) {
   const auto plus = [&](int64_t i) { return Label(labels, i) != flipped.Contains(i); };
-  const auto plus_at = [&](const Coord<D>& p) { return plus(VertexId<D>(partition.dims, p)); };
   std::vector<const Move<D>*> kept;
-  SimpleVertexTest<D> simple;
+  BlockMonotonicity<D> mono;
   for (const Move<D>* m : moves) {
     const int64_t v = VertexId<D>(partition.dims, m->from);
     bool ok = simple(partition.dims, v, plus);
@@ -90,9 +90,14 @@ std::vector<const Move<D>*> KeepTopology(const BoxSet<D>& set, const Partition<D
       flipped.Insert(v);
       std::array<int32_t, (1 << D)> around{};
       const int n = set.index.BoxesAt(m->from, around);
+      // Their roots, each once.
+      std::array<int32_t, (1 << D)> roots;
+      roots.fill(std::numeric_limits<int32_t>::max());
+      for (int k = 0; k < n; ++k) roots[k] = set.root[static_cast<size_t>(around[k])];
+      std::sort(roots.begin(), roots.end());
       for (int k = 0; k < n && ok; ++k) {
-        const Box<D>& root = partition.boxes[static_cast<size_t>(set.root[static_cast<size_t>(around[k])])];
-        ok = HasMPWith<D>(root.lo, root.hi, plus_at);
+        if (k > 0 && roots[k] == roots[k - 1]) continue;
+        ok = mono.HasMPFlipped(labels, flipped, partition.boxes[static_cast<size_t>(roots[k])]);
       }
       if (!ok) flipped.Erase(v);
     }
@@ -118,7 +123,6 @@ absl::StatusOr<ConformedMesh<D>> Conform(const Grid<D>& grid, const Partition<D>
   BoxSet<D> set(partition, monitor);
   if (IsCancelled(monitor)) return absl::CancelledError("conforming cancelled");
   ARISO_RETURN_IF_ERROR(Rebalance(set, monitor));
-  BoxIndex<D> scratch(partition.dims, monitor);
   const BoxError<D> error(grid, flags.overlay, flags.band);
   Contraction<D> contraction;
   // A full round splits and contracts the whole partition. After a
@@ -127,6 +131,10 @@ absl::StatusOr<ConformedMesh<D>> Conform(const Grid<D>& grid, const Partition<D>
   bool full = true;
   std::vector<int32_t> changed;
   std::vector<int> ring;
+  // The vertices whose moves change their sign and stand, as a set and a list.
+  VertexSet flipped(grid.num_vertices());
+  std::vector<int64_t> flips;
+  SimpleVertexTest<D> simple;  // its memo serves every round
   while (true) {
     ++out.rounds;
     // The steps stop early when cancelled; then their results are not used.
@@ -135,7 +143,7 @@ absl::StatusOr<ConformedMesh<D>> Conform(const Grid<D>& grid, const Partition<D>
     if (IsCancelled(monitor)) return absl::CancelledError("conforming cancelled");
     const SplitPartition<D> split = PreprocessSplit(set.boxes, set.index, ids, monitor);
     if (IsCancelled(monitor)) return absl::CancelledError("conforming cancelled");
-    contraction = ContractHangingVertices(split.pieces, &scratch, &split.created, monitor);
+    contraction = ContractHangingVertices(split, set.index, monitor);
     if (IsCancelled(monitor)) return absl::CancelledError("conforming cancelled");
     // Boxes to halve, with the axes to halve them along.
     std::map<int32_t, unsigned> halve;
@@ -156,11 +164,21 @@ absl::StatusOr<ConformedMesh<D>> Conform(const Grid<D>& grid, const Partition<D>
       }
     }
     if (rule == MoveRule::kChecked) {
-      VertexSet flipped(grid.num_vertices());
-      if (flags.band.single()) {
-        unsafe = KeepTopology(set, partition, lo, unsafe, flipped, refine);
-      } else {
-        for (const Move<D>* m : unsafe) flipped.Insert(VertexId<D>(partition.dims, m->from));
+      // The moves this round considers make their flips again; in a local
+      // round the others' flips stand as earlier rounds left them, so that
+      // KeepTopology sees the labels the next full round will see.
+      std::erase_if(flips, [&](int64_t v) {
+        Coord<D> c{};
+        for (int a = 0; const int64_t x : IndexCoords<D>(partition.dims, v)) c[a++] = static_cast<int32_t>(x);
+        const bool again = full || OnResplitBox(set, ring, c);
+        if (again) flipped.Erase(v);
+        return again;
+      });
+      if (flags.band.single()) unsafe = KeepTopology(set, partition, lo, unsafe, flipped, simple, refine);
+      for (const Move<D>* m : unsafe) {
+        const int64_t v = VertexId<D>(partition.dims, m->from);
+        flipped.Insert(v);
+        flips.push_back(v);
       }
       // Only a full round contracts every element right (a local round
       // misses moves onto boxes outside its rings), so only a full round

@@ -22,7 +22,9 @@
 // The rounds after a refinement are local: they rebalance the kept box set
 // in place and split and contract only the boxes within two rings of the
 // boxes that changed (a box's split depends on the boxes touching it, a
-// move on the pieces around its vertex). When a local round finds nothing,
+// move on the pieces around its vertex), and keep the flips of the moves
+// they do not look at, so that the topology test sees the labels a full
+// round would. When a local round finds nothing,
 // a full round over every box confirms it, or goes on refining. The move
 // check runs in full rounds only (a local round's edge lacks neighbours).
 //
@@ -30,10 +32,10 @@
 // all at or below its lo threshold are dropped: they carry no surface for
 // any isovalue in the band (the patch depends only on the corner signs).
 //
-// Memory: the kept elements (elements.h); while it runs, two BoxIndexes
-// (8 bytes per cube: the balanced boxes, and the pieces being contracted),
-// the box lists, two bits per grid vertex (moved, flipped) and the check's
-// (move_check.h).
+// Memory: the kept elements (elements.h); while it runs, a BoxIndex of the
+// balanced boxes (4 bytes per cube; the contraction finds pieces through
+// it), the box lists, two bits per grid vertex (moved, flipped) and the
+// check's (move_check.h).
 //
 //   ARISO_ASSIGN_OR_RETURN(ConformedMesh<3> mesh, Conform(grid, partition, flags));
 #pragma once

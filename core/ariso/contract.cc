@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <atomic>
 #include <bit>
-#include <memory>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -15,24 +14,45 @@
 namespace ariso {
 namespace {
 
+// Which piece owns each cube, from the index of the boxes the pieces were
+// cut from (a split's pieces of one box are consecutive).
 template <int D>
-class Contractor {
+class PieceIndex {
  public:
-  Contractor(const Partition<D>& pieces, BoxIndex<D>* scratch, const Monitor* monitor)
-      : pieces_(pieces),
-        own_(scratch != nullptr ? nullptr : std::make_unique<BoxIndex<D>>(pieces.dims)),
-        index_(scratch != nullptr ? *scratch : *own_),
-        scratch_(scratch),
-        monitor_(monitor) {
-    for (size_t i = 0; i < pieces.boxes.size(); ++i) {
-      if ((i & 4095) == 0 && IsCancelled(monitor_)) break;
-      index_.Assign(pieces.boxes[i], static_cast<int32_t>(i));
+  PieceIndex(const SplitPartition<D>& split, const BoxIndex<D>& boxes) : split_(split), boxes_(boxes) {
+    const auto& parent = split.parent;
+    for (size_t k = parent.size(); k-- > 0;) {
+      const auto b = static_cast<size_t>(parent[k]);
+      if (b >= first_.size()) first_.resize(b + 1, -1);
+      first_[b] = static_cast<int32_t>(k);
     }
   }
-  ~Contractor() {
-    if (scratch_ == nullptr) return;
-    for (const Box<D>& box : pieces_.boxes) index_.Assign(box, -1);
+  int32_t OwnerAround(const Coord<D>& v, int d) const {
+    Coord<D> c = v;
+    for (int a = 0; a < D; ++a) c[a] -= d >> a & 1;
+    const int32_t b = boxes_.Owner(c);
+    if (b < 0 || static_cast<size_t>(b) >= first_.size() || first_[static_cast<size_t>(b)] < 0) return -1;
+    const auto& pieces = split_.pieces.boxes;
+    for (auto k = static_cast<size_t>(first_[static_cast<size_t>(b)]); k < pieces.size() && split_.parent[k] == b; ++k) {
+      bool inside = true;
+      for (int a = 0; a < D && inside; ++a) inside = pieces[k].lo[a] <= c[a] && c[a] < pieces[k].hi[a];
+      if (inside) return static_cast<int32_t>(k);
+    }
+    return -1;
   }
+
+ private:
+  const SplitPartition<D>& split_;
+  const BoxIndex<D>& boxes_;
+  std::vector<int32_t> first_;  // per box: its first piece, -1 if not split here
+};
+
+// `index` names the piece owning each cube (OwnerAround, as BoxIndex).
+template <int D, class Index>
+class Contractor {
+ public:
+  Contractor(const Partition<D>& pieces, const Index& index, const Monitor* monitor)
+      : pieces_(pieces), index_(index), monitor_(monitor) {}
 
   // One move of v: the lowest corner of the largest face holding v in its
   // interior, and that face's box; host -1 when v does not hang. Ties go to
@@ -136,23 +156,29 @@ class Contractor {
 
  private:
   const Partition<D>& pieces_;
-  std::unique_ptr<BoxIndex<D>> own_;
-  BoxIndex<D>& index_;
-  BoxIndex<D>* scratch_;
+  const Index& index_;
   const Monitor* monitor_;
 };
 
 }  // namespace
 
 template <int D>
-Contraction<D> ContractHangingVertices(const Partition<D>& pieces, BoxIndex<D>* scratch,
-                                       const std::vector<int64_t>* candidates, const Monitor* monitor) {
-  return Contractor<D>(pieces, scratch, monitor).Run(candidates);
+Contraction<D> ContractHangingVertices(const Partition<D>& pieces, const Monitor* monitor) {
+  BoxIndex<D> index(pieces.dims);
+  for (size_t i = 0; i < pieces.boxes.size(); ++i) index.Assign(pieces.boxes[i], static_cast<int32_t>(i));
+  return Contractor<D, BoxIndex<D>>(pieces, index, monitor).Run(nullptr);
 }
 
-template Contraction<3> ContractHangingVertices<3>(const Partition<3>&, BoxIndex<3>*, const std::vector<int64_t>*,
-                                                   const Monitor*);
-template Contraction<4> ContractHangingVertices<4>(const Partition<4>&, BoxIndex<4>*, const std::vector<int64_t>*,
-                                                   const Monitor*);
+template <int D>
+Contraction<D> ContractHangingVertices(const SplitPartition<D>& split, const BoxIndex<D>& boxes,
+                                       const Monitor* monitor) {
+  const PieceIndex<D> index(split, boxes);
+  return Contractor<D, PieceIndex<D>>(split.pieces, index, monitor).Run(&split.created);
+}
+
+template Contraction<3> ContractHangingVertices<3>(const Partition<3>&, const Monitor*);
+template Contraction<4> ContractHangingVertices<4>(const Partition<4>&, const Monitor*);
+template Contraction<3> ContractHangingVertices<3>(const SplitPartition<3>&, const BoxIndex<3>&, const Monitor*);
+template Contraction<4> ContractHangingVertices<4>(const SplitPartition<4>&, const BoxIndex<4>&, const Monitor*);
 
 }  // namespace ariso

@@ -11,8 +11,8 @@
 // name the final targets.
 //
 // Parallel over distinct vertices (TBB), same result for any thread count.
-// Extra memory: a BoxIndex (4 bytes per cube), a bit per grid vertex, and
-// 12 bytes per candidate vertex.
+// Extra memory: a bit per grid vertex and 12 bytes per candidate vertex
+// (and what each entry point below says).
 //
 //   const Contraction<3> c = ContractHangingVertices(split.pieces);
 //   // c.elements.corners[k] belongs to split.pieces.boxes[k]
@@ -25,6 +25,7 @@
 #include "ariso/box_index.h"
 #include "ariso/elements.h"
 #include "ariso/monitor.h"
+#include "ariso/preprocess_split.h"
 
 namespace ariso {
 
@@ -41,16 +42,19 @@ struct Contraction {
   std::vector<Move<D>> moves;   // one per moved vertex, sorted by `from` (x fastest)
 };
 
-// `scratch`, when given, is an index of the grid with no owners: it is used
-// instead of a new one (so a caller contracting many small partitions pays
-// per box, not per grid cube) and left with no owners again. `candidates`,
-// when given, lists (sorted linear vertex ids, x fastest) the only vertices
-// that may hang, e.g. SplitPartition::created; by default every box corner
-// is checked. When `monitor` cancels, the result is incomplete (the caller
+// Every box corner may hang; the index of `pieces` it builds costs 4 bytes
+// per cube. When `monitor` cancels, the result is incomplete (the caller
 // checks the monitor).
 template <int D>
-Contraction<D> ContractHangingVertices(const Partition<D>& pieces, BoxIndex<D>* scratch = nullptr,
-                                       const std::vector<int64_t>* candidates = nullptr,
+Contraction<D> ContractHangingVertices(const Partition<D>& pieces, const Monitor* monitor = nullptr);
+
+// The pieces of `split`, where only `split.created` may hang; `boxes` names
+// for each cube the box of the partition `split` was cut from (its ids are
+// `split.parent`'s) that owns it, so no index of the pieces is built: a
+// cube's piece is found among its box's at most 2^D (cubes of boxes `split`
+// did not cover have none). Extra memory: 4 bytes per box of that partition.
+template <int D>
+Contraction<D> ContractHangingVertices(const SplitPartition<D>& split, const BoxIndex<D>& boxes,
                                        const Monitor* monitor = nullptr);
 
 }  // namespace ariso

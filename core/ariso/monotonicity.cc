@@ -50,6 +50,18 @@ void BlockMonotonicity<D>::Load(const BandFlags<D>& flags, const Coord<D>& origi
     }
   }
 
+  // No edge of the block changes sign for either threshold: every box in it
+  // has flags 0, and no table is needed.
+  const uint64_t row_mask = LowBits(extent_[0] + 1);
+  uniform_ = true;
+  for (int t = 0; t < 2 && uniform_; ++t) {
+    const uint64_t first = words_[t][0] & row_mask;
+    uniform_ = first == 0 || first == row_mask;
+    for (int r = 1; r < rows && uniform_; ++r) uniform_ = (words_[t][static_cast<size_t>(r)] & row_mask) == first;
+  }
+  has_table_ = !uniform_;
+  if (uniform_) return;
+
   per_axis_ = 2 * block - 1;
   level_offset_[0] = 0;
   for (int l = 1; l <= levels_; ++l) level_offset_[l] = level_offset_[l - 1] + (block >> (l - 1));
@@ -196,6 +208,41 @@ bool BlockMonotonicity<D>::HasMP(const Box<D>& box) {
 }
 
 template <int D>
+bool BlockMonotonicity<D>::HasMPFlipped(const SignLabels<D>& labels, const VertexSet& flips, const Box<D>& box) {
+  origin_ = box.lo;
+  uniform_ = has_table_ = false;
+  int rows = 1;
+  for (int a = 0; a < D; ++a) {
+    extent_[a] = box.size(a);
+    if (a > 0) {
+      row_stride_[a] = rows;
+      rows *= extent_[a] + 1;
+    }
+  }
+  words_[0].resize(static_cast<size_t>(rows));
+  for (int r = 0; r < rows; ++r) {
+    std::array<int64_t, D - 1> q{};
+    int rest = r;
+    for (int a = 1; a < D; ++a) {
+      q[a - 1] = origin_[a] + rest % (extent_[a] + 1);
+      rest /= extent_[a] + 1;
+    }
+    const int64_t row = labels.RowIndex(q);
+    words_[0][static_cast<size_t>(r)] =
+        Window(labels, row, origin_[0]) ^ flips.Bits64(row * labels.dims[0] + origin_[0]);
+  }
+  words_[1] = words_[0];
+  for (int a = 0; a < D; ++a) {
+    box_lo_[a] = 0;
+    box_hi_[a] = extent_[a];
+  }
+  memo_.fill(-1);
+  int full = 0;
+  for (int a = D - 1; a >= 0; --a) full = full * 3 + 2;
+  return FaceMP(full);
+}
+
+template <int D>
 bool BlockMonotonicity<D>::FaceMP(int code) {
   if (memo_[static_cast<size_t>(code)] >= 0) return memo_[static_cast<size_t>(code)];
   std::array<int, D> lo{}, hi{}, digit{};
@@ -214,7 +261,7 @@ bool BlockMonotonicity<D>::FaceMP(int code) {
       box.lo[a] = lo[a] + origin_[a];
       box.hi[a] = hi[a] + origin_[a];
     }
-    const FaceFlags flags = all_free ? BoxFlags(box) : ScanFlags(lo, hi);
+    const FaceFlags flags = all_free && has_table_ ? BoxFlags(box) : ScanFlags(lo, hi);
     for (int a = 0, p = 1; a < D && !mp; ++a, p *= 3) {
       if (digit[a] != 2 || !Monotonic(flags, a)) continue;
       mp = flags == 0 || (FaceMP(code - 2 * p) && FaceMP(code - p));

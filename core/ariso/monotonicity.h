@@ -16,6 +16,9 @@
 // once) from the original grid edges, as the paper does, with word
 // operations over the face's rows.
 //
+// A block without any sign change (most of a volume, away from the surface)
+// costs only the reading of its rows.
+//
 // Cost per block, reused by the caller for every block: (2*block - 1)^D
 // entries of 4 bytes (56 KB in 4D at block 8, 3.6 MB at block 16) plus
 // 16 bytes per x-row of the block. Time: O(1) word operations per cube for
@@ -34,6 +37,7 @@
 #include "absl/functional/function_ref.h"
 #include "ariso/band_flags.h"
 #include "ariso/box.h"
+#include "ariso/vertex_set.h"
 
 namespace ariso {
 
@@ -48,10 +52,20 @@ class BlockMonotonicity {
 
   // Cubes of the block inside the grid, per axis.
   const std::array<int, D>& extent() const { return extent_; }
+  // No grid edge of the block changes sign for either threshold (then every
+  // box in it has MP).
+  bool uniform() const { return uniform_; }
   // Flags of a dyadic box inside the loaded block (global coordinates).
-  FaceFlags BoxFlags(const Box<D>& box) const { return table_[TableIndex(box)]; }
+  FaceFlags BoxFlags(const Box<D>& box) const { return uniform_ ? 0 : table_[TableIndex(box)]; }
   // MP of a dyadic box inside the loaded block.
   bool HasMP(const Box<D>& box);
+
+  // MP of any box inside the grid (sides up to 63 cubes) for one
+  // threshold's `labels` with the vertices of `flips` flipped, from the
+  // box's own rows (no block is loaded; the next HasMP needs a Load). For
+  // the moves conform.h lets change a sign. O(rows of its faces) word
+  // operations.
+  bool HasMPFlipped(const SignLabels<D>& labels, const VertexSet& flips, const Box<D>& box);
 
  private:
   size_t TableIndex(const Box<D>& box) const;
@@ -62,6 +76,8 @@ class BlockMonotonicity {
   int block_ = 1;
   int levels_ = 0;  // log2(block)
   std::array<int, D> extent_{};
+  bool uniform_ = false;
+  bool has_table_ = false;  // false after HasMPFlipped: faces come from ScanFlags
   std::array<int, D> row_stride_{};  // local row index step per axis (axis 0 unused)
   int per_axis_ = 1;                 // table entries per axis: 2 * block - 1
   std::array<int, 8> level_offset_{};

@@ -132,6 +132,19 @@ bool AllFacesManifold(const std::array<int64_t, D>& dims, const std::vector<Keye
   return all;
 }
 
+// How many distinct corners of `e` are in `set`.
+template <int D>
+int DistinctIn(const ElementCorners<D>& e, const VertexSet& set) {
+  int n = 0;
+  for (size_t i = 0; i < e.size(); ++i) {
+    if (!set.Contains(e[i])) continue;
+    bool repeat = false;
+    for (size_t j = 0; j < i && !repeat; ++j) repeat = e[j] == e[i];
+    n += !repeat;
+  }
+  return n;
+}
+
 template <int D, class Samples>
 class ElementChecker {
  public:
@@ -267,6 +280,12 @@ std::vector<int32_t> FailingElementsAt(const Grid<D>& grid, const ValueOverlay& 
                                        const Monitor* monitor) {
   using Simplex = KeyedSimplex<D>;
   using Face = KeyedFace<D>;
+  // A face of a checked element spans at least D of its corners, so only
+  // elements with D corners among the checked ones' can share it.
+  VertexSet marked(grid.num_vertices());
+  for (int32_t id : check) {
+    for (int64_t v : elements.corners[static_cast<size_t>(id)]) marked.Insert(v);
+  }
   const size_t n = elements.corners.size();
   constexpr size_t kChunk = 1 << 14;
   std::vector<std::vector<Simplex>> parts((n + kChunk - 1) / kChunk);
@@ -275,6 +294,7 @@ std::vector<int32_t> FailingElementsAt(const Grid<D>& grid, const ValueOverlay& 
       if (IsCancelled(monitor)) return;
       for (size_t k = p * kChunk; k < std::min(n, (p + 1) * kChunk); ++k) {
         const ElementCorners<D>& e = elements.corners[k];
+        if (DistinctIn<D>(e, marked) < D) continue;
         uint32_t labels = 0;
         for (int c = 0; c < (1 << D); ++c) {
           labels |= static_cast<uint32_t>(overlay.Value(samples, e[static_cast<size_t>(c)]) > threshold) << c;

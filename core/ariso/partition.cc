@@ -54,6 +54,16 @@ class BlockPartitioner {
   void Run(const Coord<D>& origin, std::vector<Box<D>>& out) {
     mono_.Load(flags_, origin, options_.max_box);
     origin_ = origin;
+    // What Solve would find for a block without sign changes, at once.
+    const int side = options_.max_box;
+    if (mono_.uniform() && Inside(origin, side)) {
+      Box<D> block{origin, origin};
+      for (int a = 0; a < D; ++a) block.hi[a] += side;
+      if (Accepts(block)) {
+        out.push_back(block);
+        return;
+      }
+    }
     Solve(levels_, origin, out);
   }
 

@@ -15,6 +15,7 @@
 #include "ariso/monotonicity.h"
 #include "ariso/preprocess_split.h"
 #include "ariso/synthetic.h"
+#include "ariso/vertex_set.h"
 #include "ariso/volume_io.h"
 #include "test_util.h"
 
@@ -320,6 +321,46 @@ TEST(Monotonicity, AgreesWithTheDefinitionIn4D) {
       }
     }
   }
+}
+
+// HasMPFlipped (word operations over the box's rows) against HasMPWith (the
+// definition, edge by edge) on random boxes with random flips.
+template <int D>
+void ExpectFlippedMPAgreesWithTheDefinition(uint64_t seed, int trials, int64_t max_size) {
+  std::mt19937_64 rng(seed);
+  int with = 0, without = 0;
+  for (int trial = 0; trial < trials; ++trial) {
+    const Grid<D> g = RandomField<D>(rng, 3, max_size, 0.1);
+    const BandFlags<D> flags = ComputeBandFlags(g, Band::Of(0.0), 0, {});
+    VertexSet flips(g.num_vertices());
+    const double share = std::uniform_real_distribution<double>(0, 0.1)(rng);
+    for (int64_t v = 0; v < g.num_vertices(); ++v) {
+      if (std::bernoulli_distribution(share)(rng)) flips.Insert(v);
+    }
+    const auto plus = [&](const Coord<D>& p) {
+      std::array<int64_t, D - 1> q{};
+      for (int a = 1; a < D; ++a) q[a - 1] = p[a];
+      return flags.lo.Get(flags.lo.RowIndex(q), p[0]) != flips.Contains(VertexId<D>(g.dims, p));
+    };
+    BlockMonotonicity<D> mono;
+    for (int k = 0; k < 20; ++k) {
+      Box<D> b;
+      for (int a = 0; a < D; ++a) {
+        b.lo[a] = std::uniform_int_distribution<int32_t>(0, static_cast<int32_t>(g.dims[a] - 2))(rng);
+        b.hi[a] = std::uniform_int_distribution<int32_t>(b.lo[a] + 1, static_cast<int32_t>(g.dims[a] - 1))(rng);
+      }
+      const bool mp = HasMPWith<D>(b.lo, b.hi, plus);
+      ASSERT_EQ(mono.HasMPFlipped(flags.lo, flips, b), mp) << "trial " << trial << " box " << k;
+      (mp ? with : without) += 1;
+    }
+  }
+  EXPECT_GT(with, trials);  // both answers occur often
+  EXPECT_GT(without, trials);
+}
+
+TEST(Monotonicity, FlippedLabelsAgreeWithTheDefinition) {
+  ExpectFlippedMPAgreesWithTheDefinition<3>(14, 100, 20);
+  ExpectFlippedMPAgreesWithTheDefinition<4>(15, 40, 8);
 }
 
 TEST(Monotonicity, MPBoxWithUniformCornersIsUniformInside) {
