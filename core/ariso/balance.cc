@@ -1,6 +1,11 @@
 #include "ariso/balance.h"
 
-#include <deque>
+#include <algorithm>
+#include <numeric>
+
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
 
 
 namespace ariso {
@@ -41,44 +46,75 @@ absl::Status Rebalance(BoxSet<D>& set, const Monitor* monitor, const std::vector
   auto& boxes = set.boxes;
   auto& alive = set.alive;
   const size_t first_new = boxes.size();
-  std::vector<uint8_t> queued(boxes.size(), 0);
-  std::deque<int32_t> queue;
-  std::vector<int32_t> neighbours, halves;
-  auto push = [&](int32_t id) {
-    if (alive[static_cast<size_t>(id)] && !queued[static_cast<size_t>(id)]) {
-      queued[static_cast<size_t>(id)] = 1;
-      queue.push_back(id);
-    }
-  };
+  std::vector<int32_t> wave;
   if (seeds == nullptr) {
-    for (size_t i = 0; i < boxes.size(); ++i) push(static_cast<int32_t>(i));
+    wave.resize(boxes.size());
+    std::iota(wave.begin(), wave.end(), 0);
   } else {
-    for (int32_t id : *seeds) push(id);
+    wave = *seeds;
+    std::sort(wave.begin(), wave.end());
+    wave.erase(std::unique(wave.begin(), wave.end()), wave.end());
   }
-  int64_t steps = 0;
-  while (!queue.empty()) {
-    if ((++steps & 0xFFF) == 0 && IsCancelled(monitor)) {
-      return absl::CancelledError("balancing cancelled");
+  std::vector<uint8_t> in_wave(boxes.size(), 0);
+  std::vector<int8_t> axis;
+  std::vector<int32_t> halves;
+  tbb::enumerable_thread_specific<std::vector<int32_t>> pushed, around;
+  while (!wave.empty()) {
+    if (IsCancelled(monitor)) return absl::CancelledError("balancing cancelled");
+    std::erase_if(wave, [&](int32_t id) { return !alive[static_cast<size_t>(id)]; });
+    const bool everyone = wave.size() == boxes.size();
+    for (int32_t id : wave) in_wave[static_cast<size_t>(id)] = 1;
+    // Read only, in parallel: the axis each box of the wave must be halved
+    // along, and (for one that stays) the neighbours outside the wave that
+    // must split because of it (those inside see it themselves).
+    axis.assign(wave.size(), -1);
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, wave.size(), 256), [&](const tbb::blocked_range<size_t>& r) {
+      std::vector<int32_t>& neighbours = around.local();
+      std::vector<int32_t>& out = pushed.local();
+      for (size_t k = r.begin(); k < r.end(); ++k) {
+        const int32_t id = wave[k];
+        const Box<D>& box = boxes[static_cast<size_t>(id)];
+        // A unit cube never splits; when every box is in the wave, it has
+        // nothing to push either.
+        if (everyone && box.is_unit()) continue;
+        set.index.Neighbours(box, id, neighbours);
+        for (int32_t n : neighbours) {
+          if ((axis[k] = static_cast<int8_t>(AxisToSplit(box, boxes[static_cast<size_t>(n)]))) >= 0) break;
+        }
+        if (axis[k] >= 0 || everyone) continue;  // its halves check both ways in the next wave
+        for (int32_t n : neighbours) {
+          if (!in_wave[static_cast<size_t>(n)] && AxisToSplit(boxes[static_cast<size_t>(n)], box) >= 0) out.push_back(n);
+        }
+      }
+    });
+    // Then the halvings, in wave order, each checked again against the
+    // neighbours as the halvings before it left them (a neighbour's halving
+    // can lift the reason); the next wave is their halves and the
+    // neighbours pushed.
+    std::vector<int32_t> next;
+    std::vector<int32_t>& neighbours = around.local();
+    for (size_t k = 0; k < wave.size(); ++k) {
+      in_wave[static_cast<size_t>(wave[k])] = 0;
+      if (axis[k] < 0) continue;
+      const Box<D> box = boxes[static_cast<size_t>(wave[k])];
+      set.index.Neighbours(box, wave[k], neighbours);
+      int a = -1;
+      for (int32_t n : neighbours) {
+        if ((a = AxisToSplit(box, boxes[static_cast<size_t>(n)])) >= 0) break;
+      }
+      if (a < 0) continue;
+      halves.clear();
+      set.Halve(wave[k], 1u << a, halves);
+      next.insert(next.end(), halves.begin(), halves.end());
     }
-    const int32_t id = queue.front();
-    queue.pop_front();
-    queued[static_cast<size_t>(id)] = 0;
-    if (!alive[static_cast<size_t>(id)]) continue;
-    const Box<D> box = boxes[static_cast<size_t>(id)];
-    set.index.Neighbours(box, id, neighbours);
-    // Both ways: a neighbour that must split because of this box is queued
-    // (so only changed boxes need queueing, not their neighbours).
-    int axis = -1;
-    for (int32_t n : neighbours) {
-      const Box<D>& q = boxes[static_cast<size_t>(n)];
-      if (axis < 0) axis = AxisToSplit(box, q);
-      if (!queued[static_cast<size_t>(n)] && AxisToSplit(q, box) >= 0) push(n);
+    for (std::vector<int32_t>& out : pushed) {
+      next.insert(next.end(), out.begin(), out.end());
+      out.clear();
     }
-    if (axis < 0) continue;
-    halves.clear();
-    set.Halve(id, 1u << axis, halves);
-    queued.resize(boxes.size(), 0);
-    for (int32_t h : halves) push(h);
+    std::sort(next.begin(), next.end());
+    next.erase(std::unique(next.begin(), next.end()), next.end());
+    in_wave.resize(boxes.size(), 0);
+    wave = std::move(next);
   }
   if (changed != nullptr) {
     changed->clear();

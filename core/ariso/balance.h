@@ -6,19 +6,26 @@
 //   2. 2:1 balance: where an edge of one box properly contains an edge of
 //      another, it is exactly twice as long.
 // A box that breaks a condition against a neighbour is halved along the
-// axis where it is the larger one, and its halves are checked again; each
-// check looks both ways, queueing a neighbour that must split because of
-// the box. Only halving happens, so boxes stay dyadic and the loop ends.
+// axis where it is the larger one, and its halves are checked again; a box
+// that stays looks both ways, queueing a neighbour that must split because
+// of it. Only halving happens, so boxes stay dyadic and the loop ends.
 //
-// Serial. Memory: a BoxIndex (4 bytes per cube) and 2*D*4 + 5 bytes per box
-// ever made. Conform (conform.h) keeps a BoxSet across its rounds and
+// In waves: the boxes of a wave are checked in parallel against the
+// partition as the wave found it (TBB), then halved in id order, each
+// checked once more against the halvings before it; the halves and the
+// queued neighbours are the next wave. The result is the same for any
+// thread count. Memory: a BoxIndex (4 bytes per cube) and 2*D*4 + 6 bytes
+// per box ever made. Conform (conform.h) keeps a BoxSet across its rounds and
 // rebalances it in place after each refinement; the others call Balance.
 //
 //   ARISO_ASSIGN_OR_RETURN(Partition<3> balanced, Balance(partition));
 #pragma once
 
 #include <cstdint>
+#include <numeric>
 #include <vector>
+
+#include <tbb/parallel_for.h>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
@@ -33,11 +40,10 @@ namespace ariso {
 template <int D>
 struct BoxSet {
   // Stops early (an incomplete set) when `monitor` cancels.
-  explicit BoxSet(const Partition<D>& partition, const Monitor* monitor = nullptr) : index(partition.dims, monitor) {
-    for (size_t i = 0; i < partition.boxes.size(); ++i) {
-      if ((i & 4095) == 0 && IsCancelled(monitor)) break;
-      Add(partition.boxes[i], static_cast<int32_t>(i));
-    }
+  explicit BoxSet(const Partition<D>& partition, const Monitor* monitor = nullptr)
+      : boxes(partition.boxes), alive(boxes.size(), 1), root(boxes.size()), index(partition.dims, monitor) {
+    std::iota(root.begin(), root.end(), 0);
+    tbb::parallel_for(size_t{0}, boxes.size(), [&](size_t i) { index.Assign(boxes[i], static_cast<int32_t>(i)); });
   }
   int32_t Add(const Box<D>& box, int32_t root_id) {
     const auto id = static_cast<int32_t>(boxes.size());
@@ -70,7 +76,7 @@ struct BoxSet {
 
 // Halves alive boxes of `set` until both conditions hold. `seeds`, when
 // given, lists the only boxes that may break a condition (the others are
-// balanced among themselves); only they are queued at first.
+// balanced among themselves); only they form the first wave.
 // `changed`, when given, receives the seeds still alive and every box made,
 // alive. Errors: Cancelled.
 template <int D>

@@ -12,7 +12,10 @@
 #include <algorithm>
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <vector>
+
+#include <tbb/parallel_for.h>
 
 #include "ariso/box.h"
 #include "ariso/monitor.h"
@@ -22,9 +25,9 @@ namespace ariso {
 template <int D>
 class BoxIndex {
  public:
-  // Filling the index takes long on large grids (0.3 s for 67 M cubes): with
-  // a monitor it is filled in slices and stops early, incomplete, when the
-  // monitor cancels (the caller checks the monitor).
+  // Filling the index takes long on large grids (67 M cubes): it is filled
+  // in parallel slices and, with a monitor, stops early, incomplete, when
+  // the monitor cancels (the caller checks the monitor).
   explicit BoxIndex(const std::array<int64_t, D>& dims, const Monitor* monitor = nullptr) : dims_(dims) {
     int64_t n = 1;
     for (int a = 0; a < D; ++a) {
@@ -32,15 +35,12 @@ class BoxIndex {
       stride_[a] = n;
       n *= cubes_[a];
     }
-    if (monitor == nullptr) {
-      owner_.assign(static_cast<size_t>(n), -1);
-      return;
-    }
-    owner_.reserve(static_cast<size_t>(n));
-    constexpr size_t kSlice = size_t{1} << 22;
-    while (owner_.size() < static_cast<size_t>(n) && !monitor->Cancelled()) {
-      owner_.resize(std::min(static_cast<size_t>(n), owner_.size() + kSlice), -1);
-    }
+    owner_.reset(new int32_t[static_cast<size_t>(n)]);  // filled below
+    constexpr int64_t kSlice = int64_t{1} << 20;
+    tbb::parallel_for(int64_t{0}, (n + kSlice - 1) / kSlice, [&](int64_t k) {
+      if (IsCancelled(monitor)) return;
+      std::fill(&owner_[k * kSlice], &owner_[std::min(n, (k + 1) * kSlice)], -1);
+    });
   }
 
   const std::array<int64_t, D>& dims() const { return dims_; }
@@ -51,7 +51,7 @@ class BoxIndex {
     const auto run = static_cast<size_t>(box.size(0));
     Coord<D> c = box.lo;
     while (true) {
-      std::fill_n(owner_.begin() + Linear(c), run, id);
+      std::fill_n(&owner_[Linear(c)], run, id);
       int a = 1;
       while (a < D && c[a] + 1 == box.hi[a]) {
         c[a] = box.lo[a];
@@ -98,7 +98,13 @@ class BoxIndex {
   void Neighbours(const Box<D>& box, int32_t self, std::vector<int32_t>& out) const {
     out.clear();
     auto add = [&](int32_t id) {
-      if (id >= 0 && id != self && (out.empty() || out.back() != id)) out.push_back(id);
+      // Runs along x, and the two x-ends of a row, repeat ids: the last
+      // few are skipped at once, the rest by the sort below.
+      if (id < 0 || id == self) return;
+      for (size_t k = out.size(), seen = 0; k > 0 && seen < 4; --k, ++seen) {
+        if (out[k - 1] == id) return;
+      }
+      out.push_back(id);
     };
     const int64_t x0 = std::max<int64_t>(box.lo[0] - 1, 0), x1 = std::min<int64_t>(box.hi[0], cubes_[0] - 1);
     // Rows along x of the shell one cube thick around the box.
@@ -140,7 +146,7 @@ class BoxIndex {
   std::array<int64_t, D> dims_{};
   std::array<int64_t, D> cubes_{};
   std::array<int64_t, D> stride_{};
-  std::vector<int32_t> owner_;
+  std::unique_ptr<int32_t[]> owner_;
 };
 
 }  // namespace ariso

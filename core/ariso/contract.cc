@@ -33,7 +33,9 @@ class PieceIndex {
     const int32_t b = boxes_.Owner(c);
     if (b < 0 || static_cast<size_t>(b) >= first_.size() || first_[static_cast<size_t>(b)] < 0) return -1;
     const auto& pieces = split_.pieces.boxes;
-    for (auto k = static_cast<size_t>(first_[static_cast<size_t>(b)]); k < pieces.size() && split_.parent[k] == b; ++k) {
+    const auto first = static_cast<size_t>(first_[static_cast<size_t>(b)]);
+    if (first + 1 == pieces.size() || split_.parent[first + 1] != b) return static_cast<int32_t>(first);  // not split
+    for (size_t k = first; k < pieces.size() && split_.parent[k] == b; ++k) {
       bool inside = true;
       for (int a = 0; a < D && inside; ++a) inside = pieces[k].lo[a] <= c[a] && c[a] < pieces[k].hi[a];
       if (inside) return static_cast<int32_t>(k);

@@ -59,15 +59,35 @@ void BlockMonotonicity<D>::Load(const BandFlags<D>& flags, const Coord<D>& origi
     uniform_ = first == 0 || first == row_mask;
     for (int r = 1; r < rows && uniform_; ++r) uniform_ = (words_[t][static_cast<size_t>(r)] & row_mask) == first;
   }
-  has_table_ = !uniform_;
-  if (uniform_) return;
+  table_ = uniform_ ? Table::kNone : Table::kLater;
+}
 
+template <int D>
+FaceFlags BlockMonotonicity<D>::BoxFlags(const Box<D>& box) {
+  if (uniform_) return 0;
+  std::array<int, D> lo{}, hi{};
+  bool whole = true;
+  for (int a = 0; a < D; ++a) {
+    lo[a] = box.lo[a] - origin_[a];
+    hi[a] = box.hi[a] - origin_[a];
+    whole &= lo[a] == 0 && hi[a] == extent_[a];
+  }
+  // The block itself, or any box after HasMPFlipped: from the rows.
+  if (table_ == Table::kNone || (table_ == Table::kLater && whole)) return ScanFlags(lo, hi);
+  if (table_ == Table::kLater) BuildTable();
+  return flags_[TableIndex(box)];
+}
+
+template <int D>
+void BlockMonotonicity<D>::BuildTable() {
+  table_ = Table::kBuilt;
+  const int block = block_;
   per_axis_ = 2 * block - 1;
   level_offset_[0] = 0;
   for (int l = 1; l <= levels_; ++l) level_offset_[l] = level_offset_[l - 1] + (block >> (l - 1));
   size_t entries = 1;
   for (int a = 0; a < D; ++a) entries *= static_cast<size_t>(per_axis_);
-  table_.resize(entries);  // every entry inside the grid is written below
+  flags_.resize(entries);  // every entry inside the grid is written below
 
   // Unit cubes: the OR over their edges, a cube row at a time.
   const uint64_t cube_mask = LowBits(extent_[0]);
@@ -107,37 +127,49 @@ void BlockMonotonicity<D>::Load(const BandFlags<D>& flags, const Coord<D>& origi
     for (int x = 0; x < extent_[0]; ++x) {
       FaceFlags f = 0;
       for (int k = 0; k < 4 * D; ++k) f |= static_cast<FaceFlags>(bits[k] >> x & 1) << k;
-      table_[base + static_cast<size_t>(x)] = f;
+      flags_[base + static_cast<size_t>(x)] = f;
     }
   }
 
-  // Every larger dyadic box: the OR of its halves along its first axis of size > 1.
+  // Every larger dyadic box: the OR of its halves along its first axis of
+  // size > 1. Per combination of levels, the boxes in x-fastest order; an
+  // entry's index and its first half's advance by fixed steps.
+  std::array<size_t, D> step{};
+  for (int a = 0; a < D; ++a) step[a] = a == 0 ? 1 : step[a - 1] * static_cast<size_t>(per_axis_);
   std::array<int, D> level{};
   while (true) {
     int a0 = 0;
     while (a0 < D && level[a0] == 0) ++a0;
-    if (a0 < D) {
-      std::array<int, D> count{}, p{};
-      int total = 1;
-      for (int a = 0; a < D; ++a) {
-        count[a] = extent_[a] >> level[a];
-        total *= count[a];
-      }
-      for (int k = 0; k < total; ++k) {
-        int rest = k;
-        size_t index = 0, half = 0, step = 1;
-        for (int a = 0; a < D; ++a) {
-          p[a] = rest % count[a];
-          rest /= count[a];
-          index += static_cast<size_t>(level_offset_[level[a]] + p[a]) * step;
-          const int l = a == a0 ? level[a] - 1 : level[a];
-          const int q = a == a0 ? 2 * p[a] : p[a];
-          half += static_cast<size_t>(level_offset_[l] + q) * step;
-          step *= static_cast<size_t>(per_axis_);
+    std::array<int, D> count{};
+    bool any = a0 < D;
+    size_t index = 0, half = 0;
+    for (int a = 0; a < D; ++a) {
+      count[a] = extent_[a] >> level[a];
+      any &= count[a] > 0;
+      index += static_cast<size_t>(level_offset_[level[a]]) * step[a];
+      half += static_cast<size_t>(level_offset_[a == a0 ? level[a] - 1 : level[a]]) * step[a];
+    }
+    if (any) {
+      const size_t other = step[a0];  // the second half, next to the first along a0
+      std::array<int, D> p{};
+      while (true) {
+        // One row along x.
+        const size_t half_x = a0 == 0 ? 2 : 1;
+        for (int x = 0; x < count[0]; ++x) {
+          flags_[index + static_cast<size_t>(x)] =
+              flags_[half + half_x * static_cast<size_t>(x)] | flags_[half + half_x * static_cast<size_t>(x) + other];
         }
-        size_t step_a0 = 1;
-        for (int a = 0; a < a0; ++a) step_a0 *= static_cast<size_t>(per_axis_);
-        table_[index] = table_[half] | table_[half + step_a0];
+        int a = 1;
+        while (a < D && p[a] + 1 == count[a]) {
+          index -= static_cast<size_t>(p[a]) * step[a];
+          half -= static_cast<size_t>(p[a]) * (a == a0 ? 2 : 1) * step[a];
+          p[a] = 0;
+          ++a;
+        }
+        if (a == D) break;
+        ++p[a];
+        index += step[a];
+        half += (a == a0 ? 2 : 1) * step[a];
       }
     }
     int a = 0;
@@ -210,7 +242,8 @@ bool BlockMonotonicity<D>::HasMP(const Box<D>& box) {
 template <int D>
 bool BlockMonotonicity<D>::HasMPFlipped(const SignLabels<D>& labels, const VertexSet& flips, const Box<D>& box) {
   origin_ = box.lo;
-  uniform_ = has_table_ = false;
+  uniform_ = false;
+  table_ = Table::kNone;
   int rows = 1;
   for (int a = 0; a < D; ++a) {
     extent_[a] = box.size(a);
@@ -261,7 +294,7 @@ bool BlockMonotonicity<D>::FaceMP(int code) {
       box.lo[a] = lo[a] + origin_[a];
       box.hi[a] = hi[a] + origin_[a];
     }
-    const FaceFlags flags = all_free && has_table_ ? BoxFlags(box) : ScanFlags(lo, hi);
+    const FaceFlags flags = all_free ? BoxFlags(box) : ScanFlags(lo, hi);
     for (int a = 0, p = 1; a < D && !mp; ++a, p *= 3) {
       if (digit[a] != 2 || !Monotonic(flags, a)) continue;
       mp = flags == 0 || (FaceMP(code - 2 * p) && FaceMP(code - p));

@@ -56,7 +56,7 @@ class BlockMonotonicity {
   // box in it has MP).
   bool uniform() const { return uniform_; }
   // Flags of a dyadic box inside the loaded block (global coordinates).
-  FaceFlags BoxFlags(const Box<D>& box) const { return uniform_ ? 0 : table_[TableIndex(box)]; }
+  FaceFlags BoxFlags(const Box<D>& box);
   // MP of a dyadic box inside the loaded block.
   bool HasMP(const Box<D>& box);
 
@@ -69,6 +69,7 @@ class BlockMonotonicity {
 
  private:
   size_t TableIndex(const Box<D>& box) const;
+  void BuildTable();
   FaceFlags ScanFlags(const std::array<int, D>& lo, const std::array<int, D>& hi) const;
   bool FaceMP(int code);
 
@@ -77,12 +78,14 @@ class BlockMonotonicity {
   int levels_ = 0;  // log2(block)
   std::array<int, D> extent_{};
   bool uniform_ = false;
-  bool has_table_ = false;  // false after HasMPFlipped: faces come from ScanFlags
+  // The flags of the block's dyadic boxes: built when a box other than the
+  // block needs them; none after HasMPFlipped (faces come from the rows).
+  enum class Table { kNone, kLater, kBuilt } table_ = Table::kNone;
   std::array<int, D> row_stride_{};  // local row index step per axis (axis 0 unused)
   int per_axis_ = 1;                 // table entries per axis: 2 * block - 1
   std::array<int, 8> level_offset_{};
   std::vector<uint64_t> words_[2];  // labels of the block's x-rows, lo and hi, bit x = origin x + x
-  std::vector<FaceFlags> table_;
+  std::vector<FaceFlags> flags_;
   // Face memo of the box under test: per axis 0 = low facet, 1 = high facet, 2 = full.
   std::array<int, D> box_lo_{}, box_hi_{};
   std::array<int8_t, 81> memo_{};

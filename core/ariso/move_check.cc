@@ -281,15 +281,20 @@ std::vector<int32_t> FailingElementsAt(const Grid<D>& grid, const ValueOverlay& 
   using Simplex = KeyedSimplex<D>;
   using Face = KeyedFace<D>;
   // A face of a checked element spans at least D of its corners, so only
-  // elements with D corners among the checked ones' can share it.
+  // elements with D corners among the checked ones' can share it; checked
+  // elements with all corners on one side have no face.
   VertexSet marked(grid.num_vertices());
-  for (int32_t id : check) {
-    for (int64_t v : elements.corners[static_cast<size_t>(id)]) marked.Insert(v);
-  }
   const size_t n = elements.corners.size();
   constexpr size_t kChunk = 1 << 14;
   std::vector<std::vector<Simplex>> parts((n + kChunk - 1) / kChunk);
   grid.Visit([&](const auto& samples) {
+    for (int32_t id : check) {
+      const ElementCorners<D>& e = elements.corners[static_cast<size_t>(id)];
+      int above = 0;
+      for (int64_t v : e) above += overlay.Value(samples, v) > threshold;
+      if (above == 0 || above == (1 << D)) continue;
+      for (int64_t v : e) marked.Insert(v);
+    }
     tbb::parallel_for(size_t{0}, parts.size(), [&](size_t p) {
       if (IsCancelled(monitor)) return;
       for (size_t k = p * kChunk; k < std::min(n, (p + 1) * kChunk); ++k) {

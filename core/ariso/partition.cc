@@ -54,16 +54,6 @@ class BlockPartitioner {
   void Run(const Coord<D>& origin, std::vector<Box<D>>& out) {
     mono_.Load(flags_, origin, options_.max_box);
     origin_ = origin;
-    // What Solve would find for a block without sign changes, at once.
-    const int side = options_.max_box;
-    if (mono_.uniform() && Inside(origin, side)) {
-      Box<D> block{origin, origin};
-      for (int a = 0; a < D; ++a) block.hi[a] += side;
-      if (Accepts(block)) {
-        out.push_back(block);
-        return;
-      }
-    }
     Solve(levels_, origin, out);
   }
 
@@ -101,6 +91,18 @@ class BlockPartitioner {
       out.push_back(cube);
       return;
     }
+    // A whole block tries itself first among its candidates, whatever its
+    // children reach (they are at least 2^D boxes): when it succeeds, they
+    // need not be solved.
+    const bool whole = Inside(lo, side);
+    if (whole) {
+      Box<D> block{lo, lo};
+      for (int a = 0; a < D; ++a) block.hi[a] += side;
+      if (Accepts(block)) {
+        out.push_back(block);
+        return;
+      }
+    }
     const size_t start = out.size();
     const int half = side / 2;
     for (int c = 0; c < (1 << D); ++c) {
@@ -111,11 +113,11 @@ class BlockPartitioner {
     // A block cut by the grid's end takes a candidate only if each of its
     // parts lies wholly inside the grid or wholly beyond it (the latter are
     // left out): a grid one cube thick along an axis still merges.
-    const bool whole = Inside(lo, side);
     const size_t children = out.size() - start;
     for (const auto& j : candidates_[static_cast<size_t>(i)]) {
       int k = 0;
       for (int x : j) k += x;
+      if (whole && k == 0) continue;  // tried above
       if (whole && (size_t{1} << k) >= children) break;
       // Parts of sides side >> j[a], in x-fastest order.
       parts_.clear();
