@@ -281,20 +281,15 @@ std::vector<int32_t> FailingElementsAt(const Grid<D>& grid, const ValueOverlay& 
   using Simplex = KeyedSimplex<D>;
   using Face = KeyedFace<D>;
   // A face of a checked element spans at least D of its corners, so only
-  // elements with D corners among the checked ones' can share it; checked
-  // elements with all corners on one side have no face.
+  // elements with D corners among the checked ones' can share it.
   VertexSet marked(grid.num_vertices());
+  for (int32_t id : check) {
+    for (int64_t v : elements.corners[static_cast<size_t>(id)]) marked.Insert(v);
+  }
   const size_t n = elements.corners.size();
   constexpr size_t kChunk = 1 << 14;
   std::vector<std::vector<Simplex>> parts((n + kChunk - 1) / kChunk);
   grid.Visit([&](const auto& samples) {
-    for (int32_t id : check) {
-      const ElementCorners<D>& e = elements.corners[static_cast<size_t>(id)];
-      int above = 0;
-      for (int64_t v : e) above += overlay.Value(samples, v) > threshold;
-      if (above == 0 || above == (1 << D)) continue;
-      for (int64_t v : e) marked.Insert(v);
-    }
     tbb::parallel_for(size_t{0}, parts.size(), [&](size_t p) {
       if (IsCancelled(monitor)) return;
       for (size_t k = p * kChunk; k < std::min(n, (p + 1) * kChunk); ++k) {
@@ -341,13 +336,27 @@ std::vector<int32_t> FailingElementsAt(const Grid<D>& grid, const ValueOverlay& 
 
 template <int D>
 std::vector<int32_t> FailingElements(const Grid<D>& grid, const ValueOverlay& overlay, const Band& band,
-                                     const Elements<D>& elements, const std::vector<int32_t>& check,
+                                     const Elements<D>& elements, const std::vector<int32_t>& all_checks,
                                      const Monitor* monitor) {
+  // An element with every corner above hi, or every one at or below lo,
+  // spans no face at any isovalue (a face's vertices pair a + corner with
+  // a - one): it passes.
+  std::vector<int32_t> check;
+  grid.Visit([&](const auto& samples) {
+    for (int32_t id : all_checks) {
+      int above_lo = 0, above_hi = 0;
+      for (int64_t v : elements.corners[static_cast<size_t>(id)]) {
+        const double value = overlay.Value(samples, v);
+        above_lo += value > band.lo;
+        above_hi += value > band.hi;
+      }
+      if (above_lo != 0 && above_hi != (1 << D)) check.push_back(id);
+    }
+  });
   if (check.empty()) return {};
   if (band.single()) {
-    std::vector<int32_t> sorted = check;
-    std::sort(sorted.begin(), sorted.end());
-    return FailingElementsAt(grid, overlay, band.lo, elements, sorted, monitor);
+    std::sort(check.begin(), check.end());
+    return FailingElementsAt(grid, overlay, band.lo, elements, check, monitor);
   }
   // The corners of the checked elements, and every (corner, element) pair
   // among them, sorted.

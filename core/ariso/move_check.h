@@ -21,6 +21,9 @@
 // on it has all of them as corners, so the elements sharing D corners with
 // E decide it.
 //
+// Elements with every corner above the band's hi, or every one at or
+// below its lo, pass at once: no face is spanned by their corners.
+//
 // Parallel over the elements to check (TBB), same result for any thread
 // count. Extra memory: a bit per grid vertex, and 16 bytes per corner of an
 // element touching a checked element.
