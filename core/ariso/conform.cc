@@ -131,9 +131,6 @@ absl::StatusOr<ConformedMesh<D>> Conform(const Grid<D>& grid, const Partition<D>
   bool full = true;
   std::vector<int32_t> changed;
   std::vector<int> ring;
-  // The vertices whose moves change their sign and stand, as a set and a list.
-  VertexSet flipped(grid.num_vertices());
-  std::vector<int64_t> flips;
   SimpleVertexTest<D> simple;  // its memo serves every round
   while (true) {
     ++out.rounds;
@@ -164,21 +161,11 @@ absl::StatusOr<ConformedMesh<D>> Conform(const Grid<D>& grid, const Partition<D>
       }
     }
     if (rule == MoveRule::kChecked) {
-      // The moves this round considers make their flips again; in a local
-      // round the others' flips stand as earlier rounds left them, so that
-      // KeepTopology sees the labels the next full round will see.
-      std::erase_if(flips, [&](int64_t v) {
-        Coord<D> c{};
-        for (int a = 0; const int64_t x : IndexCoords<D>(partition.dims, v)) c[a++] = static_cast<int32_t>(x);
-        const bool again = full || OnResplitBox(set, ring, c);
-        if (again) flipped.Erase(v);
-        return again;
-      });
-      if (flags.band.single()) unsafe = KeepTopology(set, partition, lo, unsafe, flipped, simple, refine);
-      for (const Move<D>* m : unsafe) {
-        const int64_t v = VertexId<D>(partition.dims, m->from);
-        flipped.Insert(v);
-        flips.push_back(v);
+      VertexSet flipped(grid.num_vertices());
+      if (flags.band.single()) {
+        unsafe = KeepTopology(set, partition, lo, unsafe, flipped, simple, refine);
+      } else {
+        for (const Move<D>* m : unsafe) flipped.Insert(VertexId<D>(partition.dims, m->from));
       }
       // Only a full round contracts every element right (a local round
       // misses moves onto boxes outside its rings), so only a full round

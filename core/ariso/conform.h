@@ -22,9 +22,7 @@
 // The rounds after a refinement are local: they rebalance the kept box set
 // in place and split and contract only the boxes within two rings of the
 // boxes that changed (a box's split depends on the boxes touching it, a
-// move on the pieces around its vertex), and keep the flips of the moves
-// they do not look at, so that the topology test sees the labels a full
-// round would. When a local round finds nothing,
+// move on the pieces around its vertex). When a local round finds nothing,
 // a full round over every box confirms it, or goes on refining. The move
 // check runs in full rounds only (a local round's edge lacks neighbours).
 //
