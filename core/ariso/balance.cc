@@ -69,6 +69,7 @@ absl::Status Rebalance(BoxSet<D>& set, const Monitor* monitor, const std::vector
     // must split because of it (those inside see it themselves).
     axis.assign(wave.size(), -1);
     tbb::parallel_for(tbb::blocked_range<size_t>(0, wave.size(), 256), [&](const tbb::blocked_range<size_t>& r) {
+      if (IsCancelled(monitor)) return;
       std::vector<int32_t>& neighbours = around.local();
       std::vector<int32_t>& out = pushed.local();
       for (size_t k = r.begin(); k < r.end(); ++k) {
@@ -91,9 +92,11 @@ absl::Status Rebalance(BoxSet<D>& set, const Monitor* monitor, const std::vector
     // neighbours as the halvings before it left them (a neighbour's halving
     // can lift the reason); the next wave is their halves and the
     // neighbours pushed.
+    if (IsCancelled(monitor)) return absl::CancelledError("balancing cancelled");
     std::vector<int32_t> next;
     std::vector<int32_t>& neighbours = around.local();
     for (size_t k = 0; k < wave.size(); ++k) {
+      if ((k & 0xFFF) == 0 && IsCancelled(monitor)) return absl::CancelledError("balancing cancelled");
       in_wave[static_cast<size_t>(wave[k])] = 0;
       if (axis[k] < 0) continue;
       const Box<D> box = boxes[static_cast<size_t>(wave[k])];

@@ -25,6 +25,7 @@
 #include <numeric>
 #include <vector>
 
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
 #include "absl/status/status.h"
@@ -39,11 +40,15 @@ namespace ariso {
 // and the index names an alive box for each cube.
 template <int D>
 struct BoxSet {
-  // Stops early (an incomplete set) when `monitor` cancels.
+  // Stops early (an incomplete set) when `monitor` cancels. Filled in
+  // parallel (boxes are disjoint).
   explicit BoxSet(const Partition<D>& partition, const Monitor* monitor = nullptr)
       : boxes(partition.boxes), alive(boxes.size(), 1), root(boxes.size()), index(partition.dims, monitor) {
     std::iota(root.begin(), root.end(), 0);
-    tbb::parallel_for(size_t{0}, boxes.size(), [&](size_t i) { index.Assign(boxes[i], static_cast<int32_t>(i)); });
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, boxes.size(), 4096), [&](const tbb::blocked_range<size_t>& r) {
+      if (IsCancelled(monitor)) return;
+      for (size_t i = r.begin(); i < r.end(); ++i) index.Assign(boxes[i], static_cast<int32_t>(i));
+    });
   }
   int32_t Add(const Box<D>& box, int32_t root_id) {
     const auto id = static_cast<int32_t>(boxes.size());
