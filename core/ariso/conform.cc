@@ -140,6 +140,7 @@ absl::StatusOr<ConformedMesh<D>> Conform(const Grid<D>& grid, const Partition<D>
     if (IsCancelled(monitor)) return absl::CancelledError("conforming cancelled");
     const SplitPartition<D> split = PreprocessSplit(set.boxes, set.index, ids, monitor);
     if (IsCancelled(monitor)) return absl::CancelledError("conforming cancelled");
+    contraction = {};  // the last round's, freed before the new one is made
     contraction = ContractHangingVertices(split, set.index, monitor);
     if (IsCancelled(monitor)) return absl::CancelledError("conforming cancelled");
     // Boxes to halve, with the axes to halve them along.
@@ -169,8 +170,9 @@ absl::StatusOr<ConformedMesh<D>> Conform(const Grid<D>& grid, const Partition<D>
       }
       // Only a full round contracts every element right (a local round
       // misses moves onto boxes outside its rings), so only a full round
-      // checks: every element with a moved corner.
-      if (full) {
+      // checks: every element with a moved corner. A full round that
+      // refines already is not the last one; the check waits for it.
+      if (full && halve.empty()) {
         VertexSet moved(grid.num_vertices());
         for (const Move<D>& m : contraction.moves) moved.Insert(VertexId<D>(partition.dims, m.from));
         std::vector<int32_t> degenerate;

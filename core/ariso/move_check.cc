@@ -302,7 +302,11 @@ std::vector<int32_t> FailingElementsAt(const Grid<D>& grid, const ValueOverlay& 
         const IsoPatch<D> patch = LookupPatch<D>(labels);
         for (uint32_t s = 0; s < patch.size; ++s) {
           Simplex simplex;
-          if (PatchSimplex<D>(e, patch, s, static_cast<int32_t>(k), simplex)) parts[p].push_back(simplex);
+          if (!PatchSimplex<D>(e, patch, s, static_cast<int32_t>(k), simplex)) continue;
+          // A face kept below needs D - 1 vertices on checked corners.
+          int on_marked = 0;
+          for (const Key& key : simplex.sorted) on_marked += marked.Contains(key.u) && marked.Contains(key.w);
+          if (on_marked >= D - 1) parts[p].push_back(simplex);
         }
       }
     });
@@ -317,7 +321,13 @@ std::vector<int32_t> FailingElementsAt(const Grid<D>& grid, const ValueOverlay& 
     return a.sorted != b.sorted ? a.sorted < b.sorted : a.element < b.element;
   });
   std::vector<Face> faces;
-  FacesAfterFolds<D>(simplices, [](const std::array<Key, D - 1>&) { return true; }, faces);
+  // Only faces on checked corners can hold a checked element's face.
+  FacesAfterFolds<D>(simplices, [&](const std::array<Key, D - 1>& face) {
+    for (const Key& k : face) {
+      if (!marked.Contains(k.u) || !marked.Contains(k.w)) return false;
+    }
+    return true;
+  }, faces);
   std::vector<Simplex>().swap(simplices);
   tbb::parallel_sort(faces.begin(), faces.end(), [](const Face& a, const Face& b) { return a.sorted < b.sorted; });
   std::vector<int32_t> bad;
