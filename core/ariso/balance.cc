@@ -90,8 +90,9 @@ absl::Status Rebalance(BoxSet<D>& set, const Monitor* monitor, const std::vector
     });
     // Then the halvings, in wave order, each checked again against the
     // neighbours as the halvings before it left them (a neighbour's halving
-    // can lift the reason); the next wave is their halves and the
-    // neighbours pushed.
+    // can lift the reason); the next wave is their halves, the neighbours
+    // pushed and the boxes whose reason was lifted (they look both ways
+    // then).
     if (IsCancelled(monitor)) return absl::CancelledError("balancing cancelled");
     std::vector<int32_t> next;
     std::vector<int32_t>& neighbours = around.local();
@@ -105,7 +106,10 @@ absl::Status Rebalance(BoxSet<D>& set, const Monitor* monitor, const std::vector
       for (int32_t n : neighbours) {
         if ((a = AxisToSplit(box, boxes[static_cast<size_t>(n)])) >= 0) break;
       }
-      if (a < 0) continue;
+      if (a < 0) {  // it stays, but did not queue the neighbours it may split: next wave
+        next.push_back(wave[k]);
+        continue;
+      }
       halves.clear();
       set.Halve(wave[k], 1u << a, halves);
       next.insert(next.end(), halves.begin(), halves.end());

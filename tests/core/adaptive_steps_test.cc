@@ -161,6 +161,23 @@ TEST(Balance, RandomPartitionsEndBalanced) {
   }
 }
 
+// Noisy fields and larger boxes give long cascades of halvings, over many
+// waves (balance.h).
+TEST(Balance, NoisyPartitionsEndBalanced) {
+  std::mt19937_64 rng(8);
+  for (int trial = 0; trial < 60; ++trial) {
+    const Grid<3> g = RandomField<3>(rng, 8, 22, 0.6);
+    const BandFlags<3> flags = ComputeBandFlags(g, Band::Of(0.0), 0, {});
+    auto p = ComputePartition(g, flags, {.max_box = 4 << (trial % 3), .ratio = trial % 2 ? 4 : 8});
+    ASSERT_OK(p);
+    auto balanced = Balance(*p);
+    ASSERT_OK(balanced);
+    ASSERT_TRUE(Covers(*balanced)) << "trial " << trial;
+    ASSERT_EQ(PartialOverlaps(*balanced), 0) << "trial " << trial;
+    ASSERT_EQ(UnbalancedEdges(*balanced), 0) << "trial " << trial;
+  }
+}
+
 // Conform's rounds: halve a few boxes of a balanced set, rebalance in place
 // from them; the set stays a balanced cover, and `changed` lists exactly the
 // alive boxes that were not in it before.
