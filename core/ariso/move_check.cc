@@ -231,15 +231,18 @@ class ElementChecker {
 
   bool PassesAt(double t) {
     // Between thresholds only some elements change; the faces are counted
-    // again only when one of them had or has a simplex on E's corners.
+    // again only when the simplices on E's corners of one of them changed.
     bool changed = false;
     for (Near& x : near_) {
       uint32_t labels = 0;
       for (int c = 0; c < (1 << D); ++c) labels |= static_cast<uint32_t>(x.value[static_cast<size_t>(c)] > t) << c;
       if (labels == x.labels) continue;
-      const bool had = !x.simplices.empty() || x.labels == ~0u;
+      const bool first = x.labels == ~0u;
+      previous_.swap(x.simplices);
       NearSimplices(x, labels);
-      changed |= had || !x.simplices.empty();
+      changed |= first || previous_.size() != x.simplices.size() ||
+                 !std::equal(previous_.begin(), previous_.end(), x.simplices.begin(),
+                             [](const Simplex& a, const Simplex& b) { return a.sorted == b.sorted && a.odd == b.odd; });
     }
     if (!changed) return true;
     simplices_.clear();
@@ -268,7 +271,7 @@ class ElementChecker {
   std::vector<int32_t> around_;
   std::vector<Near> near_;
   std::vector<double> thresholds_;
-  std::vector<Simplex> simplices_;
+  std::vector<Simplex> simplices_, previous_;
   std::vector<Face> faces_;
 };
 
