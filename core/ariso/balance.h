@@ -25,9 +25,6 @@
 #include <numeric>
 #include <vector>
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "ariso/box.h"
@@ -40,15 +37,14 @@ namespace ariso {
 // and the index names an alive box for each cube.
 template <int D>
 struct BoxSet {
-  // Stops early (an incomplete set) when `monitor` cancels. Filled in
-  // parallel (boxes are disjoint).
+  // Stops early (an incomplete set) when `monitor` cancels.
   explicit BoxSet(const Partition<D>& partition, const Monitor* monitor = nullptr)
       : boxes(partition.boxes), alive(boxes.size(), 1), root(boxes.size()), index(partition.dims, monitor) {
     std::iota(root.begin(), root.end(), 0);
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, boxes.size(), 4096), [&](const tbb::blocked_range<size_t>& r) {
-      if (IsCancelled(monitor)) return;
-      for (size_t i = r.begin(); i < r.end(); ++i) index.Assign(boxes[i], static_cast<int32_t>(i));
-    });
+    for (size_t i = 0; i < boxes.size(); ++i) {
+      if ((i & 4095) == 0 && IsCancelled(monitor)) break;
+      index.Assign(boxes[i], static_cast<int32_t>(i));
+    }
   }
   int32_t Add(const Box<D>& box, int32_t root_id) {
     const auto id = static_cast<int32_t>(boxes.size());

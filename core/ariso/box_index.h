@@ -2,7 +2,9 @@
 // the conforming steps (balance, preprocess split, contraction) to find a
 // box's neighbours and the boxes around a vertex.
 //
-// Cost: 4 bytes per grid cube while a conforming step runs (never cached).
+// Cost, while a conforming step runs (never cached): 8 bytes per aligned
+// block of 8^D cubes, plus 4 bytes per cube of the blocks that more than one
+// box shares (on a smooth field most blocks have one box).
 //
 //   BoxIndex<3> index(partition.dims);
 //   for (int32_t id = 0; id < n; ++id) index.Assign(boxes[id], id);
@@ -12,10 +14,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdint>
-#include <memory>
 #include <vector>
-
-#include <tbb/parallel_for.h>
 
 #include "ariso/box.h"
 #include "ariso/monitor.h"
@@ -25,48 +24,58 @@ namespace ariso {
 template <int D>
 class BoxIndex {
  public:
-  // Filling the index takes long on large grids (67 M cubes): it is filled
-  // in parallel slices and, with a monitor, stops early, incomplete, when
-  // the monitor cancels (the caller checks the monitor).
-  explicit BoxIndex(const std::array<int64_t, D>& dims, const Monitor* monitor = nullptr) : dims_(dims) {
+  // Aligned blocks of kSide^D cubes: a block owned by one box costs 8 bytes,
+  // others 4 bytes per cube.
+  static constexpr int kShift = 3;
+  static constexpr int kSide = 1 << kShift;
+  static constexpr int64_t kBlockCubes = int64_t{1} << (kShift * D);
+
+  // `monitor` is unused (filling takes no time: every block starts owned by
+  // none); kept for the callers that pass it.
+  explicit BoxIndex(const std::array<int64_t, D>& dims, const Monitor* = nullptr) : dims_(dims) {
     int64_t n = 1;
     for (int a = 0; a < D; ++a) {
       cubes_[a] = std::max<int64_t>(dims[a] - 1, 0);
-      stride_[a] = n;
-      n *= cubes_[a];
+      blocks_[a] = (cubes_[a] + kSide - 1) / kSide;
+      block_stride_[a] = n;
+      n *= blocks_[a];
     }
-    owner_.reset(new int32_t[static_cast<size_t>(n)]);  // filled below
-    constexpr int64_t kSlice = int64_t{1} << 20;
-    tbb::parallel_for(int64_t{0}, (n + kSlice - 1) / kSlice, [&](int64_t k) {
-      if (IsCancelled(monitor)) return;
-      std::fill(&owner_[k * kSlice], &owner_[std::min(n, (k + 1) * kSlice)], -1);
-    });
+    uniform_.assign(static_cast<size_t>(n), -1);
+    dense_.assign(static_cast<size_t>(n), -1);
   }
 
   const std::array<int64_t, D>& dims() const { return dims_; }
 
-  // Names `id` (-1: none) as the owner of every cube of `box`.
+  // Names `id` (-1: none) as the owner of every cube of `box`. Not
+  // thread-safe.
   void Assign(const Box<D>& box, int32_t id) {
-    // One x-run of cubes per row of the box.
-    const auto run = static_cast<size_t>(box.size(0));
-    Coord<D> c = box.lo;
+    std::array<int64_t, D> b{}, b_lo{}, b_hi{};
+    for (int a = 0; a < D; ++a) {
+      b_lo[a] = box.lo[a] >> kShift;
+      b_hi[a] = (box.hi[a] - 1) >> kShift;
+      b[a] = b_lo[a];
+    }
     while (true) {
-      std::fill_n(&owner_[Linear(c)], run, id);
-      int a = 1;
-      while (a < D && c[a] + 1 == box.hi[a]) {
-        c[a] = box.lo[a];
+      AssignInBlock(b, box, id);
+      int a = 0;
+      while (a < D && b[a] == b_hi[a]) {
+        b[a] = b_lo[a];
         ++a;
       }
       if (a == D) return;
-      ++c[a];
+      ++b[a];
     }
   }
   // Owner of the cube whose lowest vertex is `c`, or -1 outside the grid.
   int32_t Owner(const Coord<D>& c) const {
+    int64_t block = 0, local = 0;
     for (int a = 0; a < D; ++a) {
       if (c[a] < 0 || c[a] >= cubes_[a]) return -1;
+      block += (c[a] >> kShift) * block_stride_[a];
+      local |= static_cast<int64_t>(c[a] & (kSide - 1)) << (kShift * a);
     }
-    return owner_[static_cast<size_t>(Linear(c))];
+    const int32_t slot = dense_[static_cast<size_t>(block)];
+    return slot < 0 ? uniform_[static_cast<size_t>(block)] : pool_[static_cast<size_t>(slot * kBlockCubes + local)];
   }
   // Owner of cube d of the 2^D cubes around vertex v (bit a of d: the cube
   // below v along axis a), or -1 outside the grid.
@@ -106,23 +115,29 @@ class BoxIndex {
       }
       out.push_back(id);
     };
-    const int64_t x0 = std::max<int64_t>(box.lo[0] - 1, 0), x1 = std::min<int64_t>(box.hi[0], cubes_[0] - 1);
+    const int32_t x0 = std::max<int32_t>(box.lo[0] - 1, 0);
+    const auto x1 = static_cast<int32_t>(std::min<int64_t>(box.hi[0], cubes_[0] - 1));
     // Rows along x of the shell one cube thick around the box.
-    std::array<int64_t, D> c{};
+    Coord<D> c{};
     for (int a = 1; a < D; ++a) c[a] = box.lo[a] - 1;
     while (true) {
       bool valid = true, interior = true;
-      int64_t row = 0;
       for (int a = 1; a < D; ++a) {
         valid &= c[a] >= 0 && c[a] < cubes_[a];
         interior &= c[a] >= box.lo[a] && c[a] < box.hi[a];
-        row += c[a] * stride_[a];
       }
       if (valid && interior) {  // only the two cubes beyond the box's x ends
-        if (box.lo[0] >= 1) add(owner_[static_cast<size_t>(row + box.lo[0] - 1)]);
-        if (box.hi[0] < cubes_[0]) add(owner_[static_cast<size_t>(row + box.hi[0])]);
+        c[0] = box.lo[0] - 1;
+        add(Owner(c));
+        c[0] = box.hi[0];
+        add(Owner(c));
       } else if (valid) {
-        for (int64_t x = x0; x <= x1; ++x) add(owner_[static_cast<size_t>(row + x)]);
+        // A block owned by one box is read once.
+        for (int32_t x = x0; x <= x1;) {
+          c[0] = x;
+          add(Owner(c));
+          x = OwnedWhole(c) ? ((x >> kShift) + 1) << kShift : x + 1;
+        }
       }
       int a = 1;
       while (a < D && c[a] == box.hi[a]) {
@@ -137,16 +152,66 @@ class BoxIndex {
   }
 
  private:
-  int64_t Linear(const Coord<D>& c) const {
-    int64_t i = 0;
-    for (int a = 0; a < D; ++a) i += c[a] * stride_[a];
-    return i;
+  // Whether the block of cube c (inside the grid) has one owner.
+  bool OwnedWhole(const Coord<D>& c) const {
+    int64_t block = 0;
+    for (int a = 0; a < D; ++a) block += (c[a] >> kShift) * block_stride_[a];
+    return dense_[static_cast<size_t>(block)] < 0;
+  }
+
+  void AssignInBlock(const std::array<int64_t, D>& b, const Box<D>& box, int32_t id) {
+    int64_t block = 0;
+    bool whole = true;
+    std::array<int32_t, D> lo{}, hi{};  // the box's part of the block, local coordinates
+    for (int a = 0; a < D; ++a) {
+      block += b[a] * block_stride_[a];
+      const auto start = static_cast<int32_t>(b[a] << kShift);
+      const auto end = static_cast<int32_t>(std::min<int64_t>(start + kSide, cubes_[a]));
+      lo[a] = std::max(box.lo[a], start) - start;
+      hi[a] = std::min(box.hi[a], end) - start;
+      whole &= lo[a] == 0 && hi[a] == end - start;
+    }
+    int32_t& slot = dense_[static_cast<size_t>(block)];
+    if (whole) {
+      uniform_[static_cast<size_t>(block)] = id;
+      if (slot >= 0) free_.push_back(slot);
+      slot = -1;
+      return;
+    }
+    if (slot < 0) {
+      if (free_.empty()) {
+        slot = static_cast<int32_t>(pool_.size() / static_cast<size_t>(kBlockCubes));
+        pool_.resize(pool_.size() + static_cast<size_t>(kBlockCubes));
+      } else {
+        slot = free_.back();
+        free_.pop_back();
+      }
+      std::fill_n(pool_.begin() + slot * kBlockCubes, kBlockCubes, uniform_[static_cast<size_t>(block)]);
+    }
+    int32_t* cells = pool_.data() + slot * kBlockCubes;
+    std::array<int32_t, D> q = lo;
+    while (true) {
+      int64_t local = 0;
+      for (int a = 0; a < D; ++a) local |= static_cast<int64_t>(q[a]) << (kShift * a);
+      std::fill_n(cells + local, hi[0] - lo[0], id);
+      int a = 1;
+      while (a < D && q[a] + 1 == hi[a]) {
+        q[a] = lo[a];
+        ++a;
+      }
+      if (a == D) return;
+      ++q[a];
+    }
   }
 
   std::array<int64_t, D> dims_{};
   std::array<int64_t, D> cubes_{};
-  std::array<int64_t, D> stride_{};
-  std::unique_ptr<int32_t[]> owner_;
+  std::array<int64_t, D> blocks_{};
+  std::array<int64_t, D> block_stride_{};
+  std::vector<int32_t> uniform_;  // per block: the owner of its cubes when it has no slot
+  std::vector<int32_t> dense_;    // per block: its slot of kBlockCubes owners in pool_, or -1
+  std::vector<int32_t> pool_;
+  std::vector<int32_t> free_;     // slots no block uses
 };
 
 }  // namespace ariso

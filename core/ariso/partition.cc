@@ -200,7 +200,10 @@ absl::StatusOr<Partition<D>> ComputePartition(const Grid<D>& grid, const BandFla
   constexpr int64_t kChunk = 64;
   const int64_t chunks = (num_blocks + kChunk - 1) / kChunk;
   std::vector<std::vector<Box<D>>> results(static_cast<size_t>(chunks));
-  tbb::enumerable_thread_specific<BlockPartitioner<D>> partitioners(grid, flags, options);
+  // Made by a function: given the arguments, the container would keep its
+  // own copies of them, the volume's samples and the flags among them.
+  tbb::enumerable_thread_specific<BlockPartitioner<D>> partitioners(
+      [&] { return BlockPartitioner<D>(grid, flags, options); });
   StageProgress progress(monitor, "partition", chunks);
   tbb::parallel_for(int64_t{0}, chunks, [&](int64_t chunk) {
     if (progress.Cancelled()) return;

@@ -10,6 +10,7 @@
 #include "adaptive_test_util.h"
 #include "ariso/adaptive.h"
 #include "ariso/balance.h"
+#include "ariso/box_index.h"
 #include "ariso/cleanup.h"
 #include "ariso/contract.h"
 #include "ariso/monotonicity.h"
@@ -159,6 +160,95 @@ TEST(Balance, RandomPartitionsEndBalanced) {
     EXPECT_EQ(PartialOverlaps(*balanced), 0) << "trial " << trial;
     EXPECT_EQ(UnbalancedEdges(*balanced), 0) << "trial " << trial;
   }
+}
+
+// The sparse index (one owner per 8^D block where one box owns it) against
+// a plain array of owners, through random boxes assigned over each other
+// (blocks go dense and back to one owner), with Neighbours against a scan.
+template <int D>
+void ExpectIndexAgreesWithAnArray(uint64_t seed, int trials, int64_t max_size) {
+  std::mt19937_64 rng(seed);
+  for (int trial = 0; trial < trials; ++trial) {
+    std::array<int64_t, D> dims{};
+    for (auto& d : dims) d = std::uniform_int_distribution<int64_t>(2, max_size)(rng);
+    BoxIndex<D> index(dims);
+    std::map<Coord<D>, int32_t> owner;  // unset: -1
+    std::vector<Box<D>> boxes;
+    for (int k = 0; k < 30; ++k) {
+      Box<D> b;
+      for (int a = 0; a < D; ++a) {
+        const auto cubes = static_cast<int32_t>(dims[a] - 1);
+        b.lo[a] = std::uniform_int_distribution<int32_t>(0, cubes - 1)(rng);
+        // Small boxes, and now and then one covering whole blocks.
+        const int32_t side = k % 5 == 0 ? 16 : std::uniform_int_distribution<int32_t>(1, 5)(rng);
+        b.hi[a] = std::min(cubes, b.lo[a] + side);
+      }
+      const auto id = static_cast<int32_t>(boxes.size());
+      boxes.push_back(b);
+      index.Assign(b, id);
+      Coord<D> c = b.lo;
+      while (true) {
+        owner[c] = id;
+        int a = 0;
+        while (a < D && c[a] + 1 == b.hi[a]) {
+          c[a] = b.lo[a];
+          ++a;
+        }
+        if (a == D) break;
+        ++c[a];
+      }
+    }
+    const auto expected = [&](const Coord<D>& c) {
+      const auto it = owner.find(c);
+      return it == owner.end() ? -1 : it->second;
+    };
+    // Every cube, and one step outside the grid.
+    Coord<D> c{};
+    for (int a = 0; a < D; ++a) c[a] = -1;
+    while (true) {
+      bool inside = true;
+      for (int a = 0; a < D; ++a) inside &= c[a] >= 0 && c[a] < dims[a] - 1;
+      ASSERT_EQ(index.Owner(c), inside ? expected(c) : -1) << "trial " << trial;
+      int a = 0;
+      while (a < D && c[a] == dims[a] - 1) {
+        c[a] = -1;
+        ++a;
+      }
+      if (a == D) break;
+      ++c[a];
+    }
+    // Neighbours of each box that still owns a cube, against the cubes
+    // around it.
+    std::vector<int32_t> got;
+    for (size_t id = 0; id < boxes.size(); ++id) {
+      const Box<D>& b = boxes[id];
+      std::vector<int32_t> want;
+      Coord<D> q{};
+      for (int a = 0; a < D; ++a) q[a] = b.lo[a] - 1;
+      while (true) {
+        bool shell = false;
+        for (int a = 0; a < D; ++a) shell |= q[a] < b.lo[a] || q[a] >= b.hi[a];
+        const int32_t o = index.Owner(q);
+        if (shell && o >= 0 && o != static_cast<int32_t>(id)) want.push_back(o);
+        int a = 0;
+        while (a < D && q[a] == b.hi[a]) {
+          q[a] = b.lo[a] - 1;
+          ++a;
+        }
+        if (a == D) break;
+        ++q[a];
+      }
+      std::sort(want.begin(), want.end());
+      want.erase(std::unique(want.begin(), want.end()), want.end());
+      index.Neighbours(b, static_cast<int32_t>(id), got);
+      ASSERT_EQ(got, want) << "trial " << trial << " box " << id;
+    }
+  }
+}
+
+TEST(BoxIndex, AgreesWithAnArrayOfOwners) {
+  ExpectIndexAgreesWithAnArray<3>(21, 60, 40);
+  ExpectIndexAgreesWithAnArray<4>(22, 20, 14);
 }
 
 // Noisy fields and larger boxes give long cascades of halvings, over many
