@@ -14,8 +14,8 @@
 // partition as the wave found it (TBB), then halved in id order, each
 // checked once more against the halvings before it; the halves and the
 // queued neighbours are the next wave. The result is the same for any
-// thread count. Memory: a BoxIndex (4 bytes per cube) and 2*D*4 + 6 bytes
-// per box ever made. Conform (conform.h) keeps a BoxSet across its rounds and
+// thread count. Memory: a BoxIndex (box_index.h) and 2*D*4 + 6 bytes per
+// box ever made. Conform (conform.h) keeps a BoxSet across its rounds and
 // rebalances it in place after each refinement; the others call Balance.
 //
 //   ARISO_ASSIGN_OR_RETURN(Partition<3> balanced, Balance(partition));

@@ -31,7 +31,7 @@
 // any isovalue in the band (the patch depends only on the corner signs).
 //
 // Memory: the kept elements (elements.h); while it runs, a BoxIndex of the
-// balanced boxes (4 bytes per cube; the contraction finds pieces through
+// balanced boxes (box_index.h; the contraction finds pieces through
 // it), the box lists, two bits per grid vertex (moved, flipped) and the
 // check's (move_check.h).
 //

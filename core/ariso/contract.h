@@ -42,8 +42,8 @@ struct Contraction {
   std::vector<Move<D>> moves;   // one per moved vertex, sorted by `from` (x fastest)
 };
 
-// Every box corner may hang; the index of `pieces` it builds costs 4 bytes
-// per cube. When `monitor` cancels, the result is incomplete (the caller
+// Every box corner may hang; it builds an index of `pieces` (box_index.h).
+// When `monitor` cancels, the result is incomplete (the caller
 // checks the monitor).
 template <int D>
 Contraction<D> ContractHangingVertices(const Partition<D>& pieces, const Monitor* monitor = nullptr);

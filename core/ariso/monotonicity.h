@@ -9,15 +9,14 @@
 // BlockMonotonicity answers MP for the dyadic boxes inside one aligned block
 // of side `block` (a power of two, at most kMaxBlock) and is what the
 // partition uses. Load() reads the block's labels once as one 64-bit word
-// per x-row and threshold, computes the flags of every unit cube from them
-// with word operations, then the flags of every dyadic box in the block
-// bottom-up, each the OR of its two halves. HasMP() takes the box's own flags
-// from that table and checks its faces (of every dimension, each at most
+// per x-row and threshold. The first box other than the whole block that
+// needs its flags builds the table: the flags of every unit cube from the
+// words, then of every dyadic box in the block bottom-up, each the OR of its
+// two halves (the whole block's come from its rows). HasMP() takes the
+// box's own flags and checks its faces (of every dimension, each at most
 // once) from the original grid edges, as the paper does, with word
-// operations over the face's rows.
-//
-// A block without any sign change (most of a volume, away from the surface)
-// costs only the reading of its rows.
+// operations over the face's rows. A block without any sign change (most of
+// a volume, away from the surface) costs only the reading of its rows.
 //
 // Cost per block, reused by the caller for every block: (2*block - 1)^D
 // entries of 4 bytes (56 KB in 4D at block 8, 3.6 MB at block 16) plus
@@ -52,9 +51,6 @@ class BlockMonotonicity {
 
   // Cubes of the block inside the grid, per axis.
   const std::array<int, D>& extent() const { return extent_; }
-  // No grid edge of the block changes sign for either threshold (then every
-  // box in it has MP).
-  bool uniform() const { return uniform_; }
   // Flags of a dyadic box inside the loaded block (global coordinates).
   FaceFlags BoxFlags(const Box<D>& box);
   // MP of a dyadic box inside the loaded block.
@@ -77,7 +73,7 @@ class BlockMonotonicity {
   int block_ = 1;
   int levels_ = 0;  // log2(block)
   std::array<int, D> extent_{};
-  bool uniform_ = false;
+  bool uniform_ = false;  // no grid edge of the block changes sign for either threshold
   // The flags of the block's dyadic boxes: built when a box other than the
   // block needs them; none after HasMPFlipped (faces come from the rows).
   enum class Table { kNone, kLater, kBuilt } table_ = Table::kNone;
