@@ -23,6 +23,16 @@ uint64_t Window(const SignLabels<D>& labels, int64_t row, int64_t x) {
 }  // namespace
 
 template <int D>
+std::array<int64_t, D - 1> BlockMonotonicity<D>::RowCoords(int r) const {
+  std::array<int64_t, D - 1> q{};
+  for (int a = 1; a < D; ++a) {
+    q[a - 1] = origin_[a] + r % (extent_[a] + 1);
+    r /= extent_[a] + 1;
+  }
+  return q;
+}
+
+template <int D>
 void BlockMonotonicity<D>::Load(const BandFlags<D>& flags, const Coord<D>& origin, int block) {
   origin_ = origin;
   block_ = block;
@@ -40,13 +50,7 @@ void BlockMonotonicity<D>::Load(const BandFlags<D>& flags, const Coord<D>& origi
   for (int t = 0; t < 2; ++t) {
     words_[t].resize(static_cast<size_t>(rows));
     for (int r = 0; r < rows; ++r) {
-      std::array<int64_t, D - 1> q{};
-      int rest = r;
-      for (int a = 1; a < D; ++a) {
-        q[a - 1] = origin[a] + rest % (extent_[a] + 1);
-        rest /= extent_[a] + 1;
-      }
-      words_[t][static_cast<size_t>(r)] = Window(*labels[t], labels[t]->RowIndex(q), origin[0]);
+      words_[t][static_cast<size_t>(r)] = Window(*labels[t], labels[t]->RowIndex(RowCoords(r)), origin[0]);
     }
   }
 
@@ -254,13 +258,7 @@ bool BlockMonotonicity<D>::HasMPFlipped(const SignLabels<D>& labels, const Verte
   }
   words_[0].resize(static_cast<size_t>(rows));
   for (int r = 0; r < rows; ++r) {
-    std::array<int64_t, D - 1> q{};
-    int rest = r;
-    for (int a = 1; a < D; ++a) {
-      q[a - 1] = origin_[a] + rest % (extent_[a] + 1);
-      rest /= extent_[a] + 1;
-    }
-    const int64_t row = labels.RowIndex(q);
+    const int64_t row = labels.RowIndex(RowCoords(r));
     words_[0][static_cast<size_t>(r)] =
         Window(labels, row, origin_[0]) ^ flips.Bits64(row * labels.dims[0] + origin_[0]);
   }

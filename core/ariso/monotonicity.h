@@ -64,6 +64,8 @@ class BlockMonotonicity {
   bool HasMPFlipped(const SignLabels<D>& labels, const VertexSet& flips, const Box<D>& box);
 
  private:
+  // The grid coordinates (axes 1..D-1) of local row r of the loaded rows.
+  std::array<int64_t, D - 1> RowCoords(int r) const;
   size_t TableIndex(const Box<D>& box) const;
   void BuildTable();
   FaceFlags ScanFlags(const std::array<int, D>& lo, const std::array<int, D>& hi) const;
