@@ -59,6 +59,15 @@ absl::Status Rebalance(BoxSet<D>& set, const Monitor* monitor, const std::vector
   std::vector<int8_t> axis;
   std::vector<int32_t> halves;
   tbb::enumerable_thread_specific<std::vector<int32_t>> pushed, around;
+  // The axis `box` (id) must be halved along because of some neighbour, or
+  // -1; `neighbours` receives them.
+  const auto first_axis = [&](const Box<D>& box, int32_t id, std::vector<int32_t>& neighbours) {
+    set.index.Neighbours(box, id, neighbours);
+    for (int32_t n : neighbours) {
+      if (const int a = AxisToSplit(box, boxes[static_cast<size_t>(n)]); a >= 0) return a;
+    }
+    return -1;
+  };
   while (!wave.empty()) {
     if (IsCancelled(monitor)) return absl::CancelledError("balancing cancelled");
     std::erase_if(wave, [&](int32_t id) { return !alive[static_cast<size_t>(id)]; });
@@ -78,10 +87,7 @@ absl::Status Rebalance(BoxSet<D>& set, const Monitor* monitor, const std::vector
         // A unit cube never splits; when every box is in the wave, it has
         // nothing to push either.
         if (everyone && box.is_unit()) continue;
-        set.index.Neighbours(box, id, neighbours);
-        for (int32_t n : neighbours) {
-          if ((axis[k] = static_cast<int8_t>(AxisToSplit(box, boxes[static_cast<size_t>(n)]))) >= 0) break;
-        }
+        axis[k] = static_cast<int8_t>(first_axis(box, id, neighbours));
         if (axis[k] >= 0 || everyone) continue;  // its halves check both ways in the next wave
         for (int32_t n : neighbours) {
           if (!in_wave[static_cast<size_t>(n)] && AxisToSplit(boxes[static_cast<size_t>(n)], box) >= 0) out.push_back(n);
@@ -100,12 +106,7 @@ absl::Status Rebalance(BoxSet<D>& set, const Monitor* monitor, const std::vector
       if ((k & 0xFFF) == 0 && IsCancelled(monitor)) return absl::CancelledError("balancing cancelled");
       in_wave[static_cast<size_t>(wave[k])] = 0;
       if (axis[k] < 0) continue;
-      const Box<D> box = boxes[static_cast<size_t>(wave[k])];
-      set.index.Neighbours(box, wave[k], neighbours);
-      int a = -1;
-      for (int32_t n : neighbours) {
-        if ((a = AxisToSplit(box, boxes[static_cast<size_t>(n)])) >= 0) break;
-      }
+      const int a = first_axis(boxes[static_cast<size_t>(wave[k])], wave[k], neighbours);
       if (a < 0) {  // it stays, but did not queue the neighbours it may split: next wave
         next.push_back(wave[k]);
         continue;

@@ -39,7 +39,7 @@ template <int D>
 struct BoxSet {
   // Stops early (an incomplete set) when `monitor` cancels.
   explicit BoxSet(const Partition<D>& partition, const Monitor* monitor = nullptr)
-      : boxes(partition.boxes), alive(boxes.size(), 1), root(boxes.size()), index(partition.dims, monitor) {
+      : boxes(partition.boxes), alive(boxes.size(), 1), root(boxes.size()), index(partition.dims) {
     std::iota(root.begin(), root.end(), 0);
     for (size_t i = 0; i < boxes.size(); ++i) {
       if ((i & 4095) == 0 && IsCancelled(monitor)) break;

@@ -6,8 +6,7 @@
 // block of 8^D cubes, plus 4 bytes per cube of the blocks that more than one
 // box shares (on a smooth field most blocks have one box).
 //
-//   BoxIndex<3> index(partition.dims);
-//   for (int32_t id = 0; id < n; ++id) index.Assign(boxes[id], id);
+//   BoxIndex<3> index(partition);         // or: index(dims), then Assign(box, id)
 //   int32_t owner = index.Owner({3, 4, 5});   // -1 outside the grid
 #pragma once
 
@@ -17,7 +16,6 @@
 #include <vector>
 
 #include "ariso/box.h"
-#include "ariso/monitor.h"
 
 namespace ariso {
 
@@ -30,9 +28,8 @@ class BoxIndex {
   static constexpr int kSide = 1 << kShift;
   static constexpr int64_t kBlockCubes = int64_t{1} << (kShift * D);
 
-  // `monitor` is unused (filling takes no time: every block starts owned by
-  // none); kept for the callers that pass it.
-  explicit BoxIndex(const std::array<int64_t, D>& dims, const Monitor* = nullptr) : dims_(dims) {
+  // Every cube owned by none (-1).
+  explicit BoxIndex(const std::array<int64_t, D>& dims) : dims_(dims) {
     int64_t n = 1;
     for (int a = 0; a < D; ++a) {
       cubes_[a] = std::max<int64_t>(dims[a] - 1, 0);
@@ -42,6 +39,11 @@ class BoxIndex {
     }
     uniform_.assign(static_cast<size_t>(n), -1);
     dense_.assign(static_cast<size_t>(n), -1);
+  }
+
+  // Box i of `partition` owning its cubes.
+  explicit BoxIndex(const Partition<D>& partition) : BoxIndex(partition.dims) {
+    for (size_t i = 0; i < partition.boxes.size(); ++i) Assign(partition.boxes[i], static_cast<int32_t>(i));
   }
 
   const std::array<int64_t, D>& dims() const { return dims_; }

@@ -166,8 +166,7 @@ class Contractor {
 
 template <int D>
 Contraction<D> ContractHangingVertices(const Partition<D>& pieces, const Monitor* monitor) {
-  BoxIndex<D> index(pieces.dims);
-  for (size_t i = 0; i < pieces.boxes.size(); ++i) index.Assign(pieces.boxes[i], static_cast<int32_t>(i));
+  const BoxIndex<D> index(pieces);
   return Contractor<D, BoxIndex<D>>(pieces, index, monitor).Run(nullptr);
 }
 

@@ -57,18 +57,18 @@ void BlockMonotonicity<D>::Load(const BandFlags<D>& flags, const Coord<D>& origi
   // No edge of the block changes sign for either threshold: every box in it
   // has flags 0, and no table is needed.
   const uint64_t row_mask = LowBits(extent_[0] + 1);
-  uniform_ = true;
-  for (int t = 0; t < 2 && uniform_; ++t) {
+  bool uniform = true;
+  for (int t = 0; t < 2 && uniform; ++t) {
     const uint64_t first = words_[t][0] & row_mask;
-    uniform_ = first == 0 || first == row_mask;
-    for (int r = 1; r < rows && uniform_; ++r) uniform_ = (words_[t][static_cast<size_t>(r)] & row_mask) == first;
+    uniform = first == 0 || first == row_mask;
+    for (int r = 1; r < rows && uniform; ++r) uniform = (words_[t][static_cast<size_t>(r)] & row_mask) == first;
   }
-  table_ = uniform_ ? Table::kNone : Table::kLater;
+  table_ = uniform ? Table::kZero : Table::kLater;
 }
 
 template <int D>
 FaceFlags BlockMonotonicity<D>::BoxFlags(const Box<D>& box) {
-  if (uniform_) return 0;
+  if (table_ == Table::kZero) return 0;
   std::array<int, D> lo{}, hi{};
   bool whole = true;
   for (int a = 0; a < D; ++a) {
@@ -77,7 +77,7 @@ FaceFlags BlockMonotonicity<D>::BoxFlags(const Box<D>& box) {
     whole &= lo[a] == 0 && hi[a] == extent_[a];
   }
   // The block itself, or any box after HasMPFlipped: from the rows.
-  if (table_ == Table::kNone || (table_ == Table::kLater && whole)) return ScanFlags(lo, hi);
+  if (table_ == Table::kRows || (table_ == Table::kLater && whole)) return ScanFlags(lo, hi);
   if (table_ == Table::kLater) BuildTable();
   return flags_[TableIndex(box)];
 }
@@ -246,8 +246,7 @@ bool BlockMonotonicity<D>::HasMP(const Box<D>& box) {
 template <int D>
 bool BlockMonotonicity<D>::HasMPFlipped(const SignLabels<D>& labels, const VertexSet& flips, const Box<D>& box) {
   origin_ = box.lo;
-  uniform_ = false;
-  table_ = Table::kNone;
+  table_ = Table::kRows;
   int rows = 1;
   for (int a = 0; a < D; ++a) {
     extent_[a] = box.size(a);
@@ -263,14 +262,7 @@ bool BlockMonotonicity<D>::HasMPFlipped(const SignLabels<D>& labels, const Verte
         Window(labels, row, origin_[0]) ^ flips.Bits64(row * labels.dims[0] + origin_[0]);
   }
   words_[1] = words_[0];
-  for (int a = 0; a < D; ++a) {
-    box_lo_[a] = 0;
-    box_hi_[a] = extent_[a];
-  }
-  memo_.fill(-1);
-  int full = 0;
-  for (int a = D - 1; a >= 0; --a) full = full * 3 + 2;
-  return FaceMP(full);
+  return HasMP(box);
 }
 
 template <int D>

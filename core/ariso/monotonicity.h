@@ -75,10 +75,11 @@ class BlockMonotonicity {
   int block_ = 1;
   int levels_ = 0;  // log2(block)
   std::array<int, D> extent_{};
-  bool uniform_ = false;  // no grid edge of the block changes sign for either threshold
-  // The flags of the block's dyadic boxes: built when a box other than the
-  // block needs them; none after HasMPFlipped (faces come from the rows).
-  enum class Table { kNone, kLater, kBuilt } table_ = Table::kNone;
+  // Where box flags come from. kZero: no grid edge of the block changes
+  // sign for either threshold; kRows: the rows (after HasMPFlipped); kLater:
+  // the rows for the whole block, the table (built then) for the others;
+  // kBuilt: the table of the block's dyadic boxes.
+  enum class Table { kZero, kRows, kLater, kBuilt } table_ = Table::kRows;
   std::array<int, D> row_stride_{};  // local row index step per axis (axis 0 unused)
   int per_axis_ = 1;                 // table entries per axis: 2 * block - 1
   std::array<int, 8> level_offset_{};

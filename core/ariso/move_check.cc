@@ -132,6 +132,16 @@ bool AllFacesManifold(const std::array<int64_t, D>& dims, const std::vector<Keye
   return all;
 }
 
+// The corners of the elements `ids`.
+template <int D>
+VertexSet CornersOf(int64_t vertices, const Elements<D>& elements, const std::vector<int32_t>& ids) {
+  VertexSet corners(vertices);
+  for (int32_t id : ids) {
+    for (int64_t v : elements.corners[static_cast<size_t>(id)]) corners.Insert(v);
+  }
+  return corners;
+}
+
 // How many distinct corners of `e` are in `set`.
 template <int D>
 int DistinctIn(const ElementCorners<D>& e, const VertexSet& set) {
@@ -285,10 +295,7 @@ std::vector<int32_t> FailingElementsAt(const Grid<D>& grid, const ValueOverlay& 
   using Face = KeyedFace<D>;
   // A face of a checked element spans at least D of its corners, so only
   // elements with D corners among the checked ones' can share it.
-  VertexSet marked(grid.num_vertices());
-  for (int32_t id : check) {
-    for (int64_t v : elements.corners[static_cast<size_t>(id)]) marked.Insert(v);
-  }
+  const VertexSet marked = CornersOf(grid.num_vertices(), elements, check);
   const size_t n = elements.corners.size();
   constexpr size_t kChunk = 1 << 14;
   std::vector<std::vector<Simplex>> parts((n + kChunk - 1) / kChunk);
@@ -373,10 +380,7 @@ std::vector<int32_t> FailingElements(const Grid<D>& grid, const ValueOverlay& ov
   }
   // The corners of the checked elements, and every (corner, element) pair
   // among them, sorted.
-  VertexSet marked(grid.num_vertices());
-  for (int32_t id : check) {
-    for (int64_t v : elements.corners[static_cast<size_t>(id)]) marked.Insert(v);
-  }
+  const VertexSet marked = CornersOf(grid.num_vertices(), elements, check);
   const size_t n = elements.corners.size();
   constexpr size_t kChunk = 1 << 14;
   std::vector<std::vector<std::pair<int64_t, int32_t>>> parts((n + kChunk - 1) / kChunk);

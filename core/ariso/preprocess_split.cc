@@ -1,6 +1,7 @@
 #include "ariso/preprocess_split.h"
 
 #include <algorithm>
+#include <numeric>
 #include <type_traits>
 
 #include <tbb/blocked_range.h>
@@ -82,12 +83,9 @@ SplitPartition<D> PreprocessSplit(const std::vector<Box<D>>& boxes, const BoxInd
 
 template <int D>
 SplitPartition<D> PreprocessSplit(const Partition<D>& balanced) {
-  BoxIndex<D> index(balanced.dims);
+  const BoxIndex<D> index(balanced);
   std::vector<int32_t> all(balanced.boxes.size());
-  for (size_t i = 0; i < all.size(); ++i) {
-    all[i] = static_cast<int32_t>(i);
-    index.Assign(balanced.boxes[i], all[i]);
-  }
+  std::iota(all.begin(), all.end(), 0);
   return PreprocessSplit(balanced.boxes, index, all);
 }
 
