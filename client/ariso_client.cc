@@ -257,7 +257,8 @@ int Main(int argc, char** argv) {
   extract->add_option("--ratio", ea.ratio, "Largest side ratio of a box (default 4)");
   extract->add_option("--min-component", ea.min_component, "Cleanup: components with fewer vertices change sign");
   cli::AddMoveRuleOption(extract, &ea.move_rule);
-  extract->add_option("--max-error", ea.max_error, "Error bound in voxels for the adaptive surface (0: none)");
+  extract->add_option("--max-error", ea.max_error, "Error bound in voxels for the adaptive surface: without band and cleanup (3D) checked against the "
+                      "full-resolution surface, otherwise estimated (docs/adaptive.md); 0: none");
   extract->add_option("--time", ea.time,
                       "4D: the slice at this time (world units of the 4th axis) instead of the tetrahedra; interval "
                       "volumes: the morphing surface at this layer coordinate");

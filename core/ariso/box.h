@@ -74,6 +74,21 @@ void AppendPieces(const Box<D>& box, unsigned axes, std::vector<Box<D>>& out) {
   }
 }
 
+// Calls f(c) for the lowest vertex c of every cube of `box`, x fastest.
+template <int D, class F>
+void ForEachCube(const Box<D>& box, F&& f) {
+  Coord<D> c = box.lo;
+  while (true) {
+    f(static_cast<const Coord<D>&>(c));
+    int a = 0;
+    while (a < D && ++c[a] == box.hi[a]) {
+      c[a] = box.lo[a];
+      ++a;
+    }
+    if (a == D) return;
+  }
+}
+
 // Linear id of grid vertex v (x fastest, as Grid::Index) in a grid with
 // `dims` vertices, and back.
 template <int D>

@@ -1,7 +1,8 @@
 // An estimate of how far a box's isosurface lies from the full-resolution
 // one, for the error bound of the partition (PartitionOptions::max_error,
-// `--max-error`): a box is merged only where the estimate stays within the
-// bound for every isovalue of the band.
+// `--max-error`) where it is not checked exactly (with a band or a
+// cleanup, or in 4D: far_points.h): a box is merged only where the
+// estimate stays within the bound for every isovalue of the band.
 //
 // Inside a box the adaptive surface follows the multilinear interpolant f~
 // of the box's corner values (its vertices on the box's edges sit where the

@@ -1,11 +1,15 @@
 #include "ariso/conform.h"
 
+#include <algorithm>
+#include <cmath>
 #include <limits>
 #include <map>
 
 #include "ariso/balance.h"
 #include "ariso/box_error.h"
 #include "ariso/contract.h"
+#include "ariso/extract_elements.h"
+#include "ariso/far_points.h"
 #include "ariso/monotonicity.h"
 #include "ariso/move_check.h"
 #include "ariso/preprocess_split.h"
@@ -110,6 +114,47 @@ std::vector<const Move<D>*> KeepTopology(const BoxSet<D>& set, const Partition<D
   return kept;
 }
 
+// Where the surface lies farther than the error bound from the
+// full-resolution one (far_points.h), the elements near there are too
+// coarse: around each far point, every box of the nearest ring of cubes
+// that holds any box larger than a cube is halved along its long axes. (At
+// unit cubes nothing hangs or moves, and the two surfaces agree.)
+// The grid cube holding point p (clamped into the grid).
+template <int D>
+Coord<D> CubeAt(const std::array<int64_t, D>& dims, const std::type_identity_t<Point<D>>& p) {
+  Coord<D> c{};
+  for (int a = 0; a < D; ++a) {
+    c[a] = static_cast<int32_t>(std::clamp<int64_t>(static_cast<int64_t>(std::floor(p[a])), 0, dims[a] - 2));
+  }
+  return c;
+}
+
+template <int D, class Halve>
+void RefineAround(const BoxSet<D>& set, const std::vector<std::type_identity_t<Point<D>>>& points, Halve&& halve) {
+  const std::array<int64_t, D>& dims = set.index.dims();
+  for (const auto& p : points) {
+    const Coord<D> c = CubeAt<D>(dims, p);
+    const int64_t widest = *std::max_element(dims.begin(), dims.end());
+    bool found = false;
+    for (int32_t r = 1; !found && r <= widest; ++r) {
+      Box<D> ring;
+      for (int a = 0; a < D; ++a) {
+        ring.lo[a] = std::max(c[a] - r, 0);
+        ring.hi[a] = static_cast<int32_t>(std::min<int64_t>(c[a] + r + 1, dims[a] - 1));
+      }
+      ForEachCube(ring, [&](const Coord<D>& cube) {
+        const int32_t id = set.index.Owner(cube);
+        const Box<D>& box = set.boxes[static_cast<size_t>(id)];
+        unsigned axes = 0;
+        for (int a = 0; a < D; ++a) axes |= box.size(a) > 1 ? 1u << a : 0u;
+        if (axes == 0) return;
+        halve(id, axes);
+        found = true;
+      });
+    }
+  }
+}
+
 }  // namespace
 
 template <int D>
@@ -124,16 +169,30 @@ absl::StatusOr<ConformedMesh<D>> Conform(const Grid<D>& grid, const Partition<D>
   if (IsCancelled(monitor)) return absl::CancelledError("conforming cancelled");
   ARISO_RETURN_IF_ERROR(Rebalance(set, monitor));
   const BoxError<D> error(grid, flags.overlay, flags.band);
+  // The exact error check (far_points.h), or the estimate of BoxError.
+  const bool exact = ChecksExactly(flags, max_error);
+  std::unique_ptr<FullResolutionSurface> reference;
+  if constexpr (D == 3) {
+    if (exact) {
+      ARISO_ASSIGN_OR_RETURN(reference, FullResolutionSurface::Make(grid, lo, flags.band.lo, monitor));
+    }
+  }
   Contraction<D> contraction;
   // A full round splits and contracts the whole partition. After a
   // refinement, rounds look only around the boxes that changed, until one
-  // finds nothing to refine; then a full round confirms it (or goes on).
+  // finds nothing to refine (and, with the exact error check, a round around
+  // every box changed since the last check finds nothing); then a full round
+  // confirms it (or goes on).
   bool full = true;
   std::vector<int32_t> changed;
+  std::vector<int32_t> unchecked;  // boxes changed since the last error check
+  bool next_covers = false;        // the next round surrounds them all
   std::vector<int> ring;
   SimpleVertexTest<D> simple;  // its memo serves every round
   while (true) {
     ++out.rounds;
+    const bool covers = next_covers;
+    next_covers = false;
     // The steps stop early when cancelled; then their results are not used.
     if (IsCancelled(monitor)) return absl::CancelledError("conforming cancelled");
     const std::vector<int32_t> ids = full ? set.AliveIds() : Surroundings(set, changed, ring, monitor);
@@ -155,7 +214,7 @@ absl::StatusOr<ConformedMesh<D>> Conform(const Grid<D>& grid, const Partition<D>
       const bool below = !Label(lo, m.from) && !Label(lo, m.to), above = Label(hi, m.from) && Label(hi, m.to);
       if (below || above || rule == MoveRule::kPaper) continue;
       if (!full && !OnResplitBox(set, ring, m.from)) continue;
-      if (rule == MoveRule::kStrict || (max_error > 0 && error.MoveError(m.from, m.to) > max_error)) {
+      if (rule == MoveRule::kStrict || (max_error > 0 && !exact && error.MoveError(m.from, m.to) > max_error)) {
         refine(m);
       } else {
         unsafe.push_back(&m);
@@ -204,6 +263,34 @@ absl::StatusOr<ConformedMesh<D>> Conform(const Grid<D>& grid, const Partition<D>
         }
       }
     }
+    // With the bound checked exactly, the surface of every box changed since
+    // the last check (every box in a full round) must stay within it. A local
+    // round surrounds only the boxes of the last refinement, so once those
+    // rounds end the check takes a round around all of them.
+    if constexpr (D == 3) {
+      if (exact && (full || covers)) {
+        ARISO_ASSIGN_OR_RETURN(const Mesh<3> mesh,
+                               ExtractElements(grid, flags.overlay, contraction.elements, flags.band.lo, {}, monitor));
+        const auto resplit = [&](const Point<3>& p) {
+          if (full) return true;
+          const int r = ring[static_cast<size_t>(set.index.Owner(CubeAt<3>(set.index.dims(), p)))];
+          return r >= 0 && r <= kResplit;
+        };
+        RefineAround(set, reference->FarPoints(mesh, max_error, resplit),
+                     [&](int32_t id, unsigned axes) { halve[id] |= axes; });
+        unchecked.clear();
+      }
+    }
+    if (halve.empty() && !full && !unchecked.empty()) {
+      changed.clear();
+      for (int32_t id : unchecked) {
+        if (set.alive[static_cast<size_t>(id)]) changed.push_back(id);
+      }
+      std::sort(changed.begin(), changed.end());
+      changed.erase(std::unique(changed.begin(), changed.end()), changed.end());
+      next_covers = true;
+      continue;
+    }
     if (halve.empty()) {
       if (full) {
         out.balanced_boxes = static_cast<int64_t>(ids.size());
@@ -218,6 +305,7 @@ absl::StatusOr<ConformedMesh<D>> Conform(const Grid<D>& grid, const Partition<D>
     std::vector<int32_t> seeds;
     for (const auto& [id, axes] : halve) set.Halve(id, axes, seeds);
     ARISO_RETURN_IF_ERROR(Rebalance(set, monitor, &seeds, &changed));
+    if (exact) unchecked.insert(unchecked.end(), changed.begin(), changed.end());
   }
   out.hanging_moved = static_cast<int64_t>(contraction.moves.size());
   out.elements.dims = contraction.elements.dims;

@@ -12,12 +12,19 @@
 //     every element with a moved corner must pass the exact local check of
 //     move_check.h (the surface manifold for every isovalue of the band);
 //   - kStrict: none; kPaper: all (for comparison).
-//   With `max_error`, a sign-changing move must also stay within it
-//   (box_error.h). Where a move may not stand, each box of the balanced
+//   With an estimated `max_error` (a band or a cleanup, or 4D), a
+//   sign-changing move must also stay within it (box_error.h). Where a move
+//   may not stand, each box of the balanced
 //   partition that hosted it is halved along the axes where the moved
 //   vertex is inside it; then balance, split and contract again, until
 //   nothing is refused. Only halving happens, so this ends (at worst at
 //   unit cubes, where nothing hangs).
+//
+// With `max_error` checked exactly (3D, no band, no cleanup: far_points.h),
+// the surface of the elements is compared with the full-resolution one, and
+// around every vertex of either farther than the bound from the other, the
+// boxes of the nearest ring of cubes that holds boxes larger than a cube are
+// halved, until no vertex is farther.
 //
 // The rounds after a refinement are local: they rebalance the kept box set
 // in place and split and contract only the boxes within two rings of the
@@ -25,6 +32,9 @@
 // move on the pieces around its vertex). When a local round finds nothing,
 // a full round over every box confirms it, or goes on refining. The move
 // check runs in full rounds only (a local round's edge lacks neighbours).
+// The error check runs in full rounds and, once local rounds find nothing,
+// in a round around every box changed since the last check (of which it
+// checks the vertices on boxes of rings 0 to 1).
 //
 // Then the elements whose corners are all above the band's hi threshold or
 // all at or below its lo threshold are dropped: they carry no surface for
@@ -33,7 +43,8 @@
 // Memory: the kept elements (elements.h); while it runs, a BoxIndex of the
 // balanced boxes (box_index.h; the contraction finds pieces through
 // it), the box lists, two bits per grid vertex (moved, flipped) and the
-// check's (move_check.h).
+// check's (move_check.h); with the exact error check, the full-resolution
+// surface and its index (far_points.h).
 //
 //   ARISO_ASSIGN_OR_RETURN(ConformedMesh<3> mesh, Conform(grid, partition, flags));
 #pragma once
@@ -62,8 +73,8 @@ struct ConformedMesh {
 };
 
 // Errors: Cancelled.
-// `max_error` (voxels, 0: none) refuses sign-changing moves that could
-// shift the surface farther (BoxError::MoveError).
+// `max_error` (voxels, 0: none): the error bound, checked exactly or
+// estimated as above.
 template <int D>
 absl::StatusOr<ConformedMesh<D>> Conform(const Grid<D>& grid, const Partition<D>& partition,
                                          const BandFlags<D>& flags, MoveRule rule = MoveRule::kChecked,

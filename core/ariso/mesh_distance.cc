@@ -48,89 +48,6 @@ double PointTriangleDistance2(const Vec& p, const Vec& a, const Vec& b, const Ve
   return at(vb / denom, vc / denom);
 }
 
-class TriangleGrid {
- public:
-  TriangleGrid(const Mesh<3>& mesh, Vec lo, Vec hi) : mesh_(mesh), lo_(lo) {
-    double volume = 1;
-    for (int k = 0; k < 3; ++k) volume *= std::max(hi[k] - lo[k], 1e-3);
-    cell_ = std::max(std::cbrt(volume / (0.5 * static_cast<double>(mesh.simplices.size()))), 1e-3);
-    for (int k = 0; k < 3; ++k) n_[k] = std::max<int64_t>(1, static_cast<int64_t>((hi[k] - lo[k]) / cell_) + 1);
-    start_.assign(static_cast<size_t>(n_[0] * n_[1] * n_[2] + 1), 0);
-    // Two passes: count, then fill (CSR).
-    for (int pass = 0; pass < 2; ++pass) {
-      std::vector<uint32_t> fill;
-      if (pass == 1) {
-        for (size_t i = 1; i < start_.size(); ++i) start_[i] += start_[i - 1];
-        items_.resize(start_.back());
-        fill.assign(start_.begin(), start_.end() - 1);
-      }
-      for (size_t t = 0; t < mesh.simplices.size(); ++t) {
-        std::array<int64_t, 3> c0{}, c1{};
-        for (int k = 0; k < 3; ++k) {
-          float mn = std::numeric_limits<float>::max(), mx = -mn;
-          for (uint32_t v : mesh.simplices[t]) {
-            mn = std::min(mn, mesh.positions[v][k]);
-            mx = std::max(mx, mesh.positions[v][k]);
-          }
-          c0[k] = Cell(mn, k);
-          c1[k] = Cell(mx, k);
-        }
-        for (int64_t z = c0[2]; z <= c1[2]; ++z) {
-          for (int64_t y = c0[1]; y <= c1[1]; ++y) {
-            for (int64_t x = c0[0]; x <= c1[0]; ++x) {
-              const size_t cell = static_cast<size_t>(x + n_[0] * (y + n_[1] * z));
-              if (pass == 0) {
-                ++start_[cell + 1];
-              } else {
-                items_[fill[cell]++] = static_cast<uint32_t>(t);
-              }
-            }
-          }
-        }
-      }
-    }
-  }
-
-  double Distance(const Vec& p) const {
-    std::array<int64_t, 3> c{};
-    for (int k = 0; k < 3; ++k) c[k] = Cell(p[k], k);
-    double best = std::numeric_limits<double>::infinity();
-    const int64_t max_ring = std::max({n_[0], n_[1], n_[2]});
-    for (int64_t r = 0; r <= max_ring; ++r) {
-      for (int64_t z = c[2] - r; z <= c[2] + r; ++z) {
-        for (int64_t y = c[1] - r; y <= c[1] + r; ++y) {
-          for (int64_t x = c[0] - r; x <= c[0] + r; ++x) {
-            if (std::max({std::abs(x - c[0]), std::abs(y - c[1]), std::abs(z - c[2])}) != r) continue;
-            if (x < 0 || y < 0 || z < 0 || x >= n_[0] || y >= n_[1] || z >= n_[2]) continue;
-            const size_t cell = static_cast<size_t>(x + n_[0] * (y + n_[1] * z));
-            for (uint32_t i = start_[cell]; i < start_[cell + 1]; ++i) {
-              const auto& t = mesh_.simplices[items_[i]];
-              best = std::min(best, PointTriangleDistance2(p, ToVec(mesh_.positions[t[0]]),
-                                                           ToVec(mesh_.positions[t[1]]), ToVec(mesh_.positions[t[2]])));
-            }
-          }
-        }
-      }
-      // Every unsearched triangle lies at least r cells away.
-      const double bound = static_cast<double>(r) * cell_;
-      if (best <= bound * bound) break;
-    }
-    return std::sqrt(best);
-  }
-
- private:
-  int64_t Cell(double v, int k) const {
-    return std::clamp<int64_t>(static_cast<int64_t>(std::floor((v - lo_[k]) / cell_)), 0, n_[k] - 1);
-  }
-
-  const Mesh<3>& mesh_;
-  Vec lo_;
-  double cell_ = 1;
-  std::array<int64_t, 3> n_{};
-  std::vector<uint32_t> start_;
-  std::vector<uint32_t> items_;
-};
-
 DistanceSummary Summarize(std::vector<double> d) {
   DistanceSummary s;
   s.samples = static_cast<int64_t>(d.size());
@@ -148,7 +65,7 @@ DistanceSummary Summarize(std::vector<double> d) {
 }
 
 // Distances from the vertices of `from` (those used by a triangle) to `to`.
-DistanceSummary OneWay(const Mesh<3>& from, const TriangleGrid& to) {
+DistanceSummary OneWay(const Mesh<3>& from, const SurfaceDistance& to) {
   std::vector<uint8_t> used(from.positions.size(), 0);
   for (const auto& t : from.simplices) {
     for (uint32_t v : t) used[v] = 1;
@@ -158,7 +75,7 @@ DistanceSummary OneWay(const Mesh<3>& from, const TriangleGrid& to) {
     if (used[v]) points.push_back(static_cast<uint32_t>(v));
   }
   std::vector<double> d(points.size());
-  tbb::parallel_for(size_t{0}, points.size(), [&](size_t i) { d[i] = to.Distance(ToVec(from.positions[points[i]])); });
+  tbb::parallel_for(size_t{0}, points.size(), [&](size_t i) { d[i] = to(ToVec(from.positions[points[i]])); });
   return Summarize(std::move(d));
 }
 
@@ -180,12 +97,85 @@ std::pair<Vec, Vec> Bounds(std::initializer_list<const std::vector<Point<3>>*> s
 
 }  // namespace
 
+SurfaceDistance::SurfaceDistance(const Mesh<3>& mesh, const Vec& lo, const Vec& hi) : mesh_(mesh), lo_(lo) {
+  double volume = 1;
+  for (int k = 0; k < 3; ++k) volume *= std::max(hi[k] - lo[k], 1e-3);
+  cell_ = std::max(std::cbrt(volume / (0.5 * static_cast<double>(mesh.simplices.size()))), 1e-3);
+  for (int k = 0; k < 3; ++k) n_[k] = std::max<int64_t>(1, static_cast<int64_t>((hi[k] - lo[k]) / cell_) + 1);
+  start_.assign(static_cast<size_t>(n_[0] * n_[1] * n_[2] + 1), 0);
+  // Two passes: count, then fill (CSR).
+  for (int pass = 0; pass < 2; ++pass) {
+    std::vector<uint32_t> fill;
+    if (pass == 1) {
+      for (size_t i = 1; i < start_.size(); ++i) start_[i] += start_[i - 1];
+      items_.resize(start_.back());
+      fill.assign(start_.begin(), start_.end() - 1);
+    }
+    for (size_t t = 0; t < mesh.simplices.size(); ++t) {
+      std::array<int64_t, 3> c0{}, c1{};
+      for (int k = 0; k < 3; ++k) {
+        float mn = std::numeric_limits<float>::max(), mx = -mn;
+        for (uint32_t v : mesh.simplices[t]) {
+          mn = std::min(mn, mesh.positions[v][k]);
+          mx = std::max(mx, mesh.positions[v][k]);
+        }
+        c0[k] = Cell(mn, k);
+        c1[k] = Cell(mx, k);
+      }
+      for (int64_t z = c0[2]; z <= c1[2]; ++z) {
+        for (int64_t y = c0[1]; y <= c1[1]; ++y) {
+          for (int64_t x = c0[0]; x <= c1[0]; ++x) {
+            const size_t cell = static_cast<size_t>(x + n_[0] * (y + n_[1] * z));
+            if (pass == 0) {
+              ++start_[cell + 1];
+            } else {
+              items_[fill[cell]++] = static_cast<uint32_t>(t);
+            }
+          }
+        }
+      }
+    }
+  }
+}
+
+double SurfaceDistance::operator()(const Vec& p, double enough) const {
+  std::array<int64_t, 3> c{};
+  for (int k = 0; k < 3; ++k) c[k] = Cell(p[k], k);
+  double best = std::numeric_limits<double>::infinity();
+  const int64_t max_ring = std::max({n_[0], n_[1], n_[2]});
+  for (int64_t r = 0; r <= max_ring; ++r) {
+    for (int64_t z = c[2] - r; z <= c[2] + r; ++z) {
+      for (int64_t y = c[1] - r; y <= c[1] + r; ++y) {
+        for (int64_t x = c[0] - r; x <= c[0] + r; ++x) {
+          if (std::max({std::abs(x - c[0]), std::abs(y - c[1]), std::abs(z - c[2])}) != r) continue;
+          if (x < 0 || y < 0 || z < 0 || x >= n_[0] || y >= n_[1] || z >= n_[2]) continue;
+          const size_t cell = static_cast<size_t>(x + n_[0] * (y + n_[1] * z));
+          for (uint32_t i = start_[cell]; i < start_[cell + 1]; ++i) {
+            const auto& t = mesh_.simplices[items_[i]];
+            best = std::min(best, PointTriangleDistance2(p, ToVec(mesh_.positions[t[0]]),
+                                                         ToVec(mesh_.positions[t[1]]), ToVec(mesh_.positions[t[2]])));
+            if (best <= enough * enough) return std::sqrt(best);
+          }
+        }
+      }
+    }
+    // Every unsearched triangle lies at least r cells away.
+    const double bound = static_cast<double>(r) * cell_;
+    if (best <= bound * bound) break;
+  }
+  return std::sqrt(best);
+}
+
+int64_t SurfaceDistance::Cell(double v, int k) const {
+  return std::clamp<int64_t>(static_cast<int64_t>(std::floor((v - lo_[k]) / cell_)), 0, n_[k] - 1);
+}
+
 absl::StatusOr<std::vector<double>> DistancesToSurface(const Mesh<3>& mesh, const std::vector<Point<3>>& points) {
   if (mesh.simplices.empty()) return absl::InvalidArgumentError("the mesh has no triangles to measure distances to");
   auto [lo, hi] = Bounds({&mesh.positions, &points});
-  const TriangleGrid to(mesh, lo, hi);
+  const SurfaceDistance to(mesh, lo, hi);
   std::vector<double> d(points.size());
-  tbb::parallel_for(size_t{0}, points.size(), [&](size_t i) { d[i] = to.Distance(ToVec(points[i])); });
+  tbb::parallel_for(size_t{0}, points.size(), [&](size_t i) { d[i] = to(ToVec(points[i])); });
   return d;
 }
 
@@ -195,8 +185,8 @@ absl::StatusOr<MeshDistance> CompareMeshes(const Mesh<3>& reference, const Mesh<
   }
   auto [lo, hi] = Bounds({&reference.positions, &mesh.positions});
   MeshDistance out;
-  out.to_mesh = OneWay(reference, TriangleGrid(mesh, lo, hi));
-  out.to_reference = OneWay(mesh, TriangleGrid(reference, lo, hi));
+  out.to_mesh = OneWay(reference, SurfaceDistance(mesh, lo, hi));
+  out.to_reference = OneWay(mesh, SurfaceDistance(reference, lo, hi));
   return out;
 }
 

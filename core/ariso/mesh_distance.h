@@ -13,6 +13,8 @@
 //   // d.to_mesh.mean: from full-resolution vertices to the adaptive surface
 #pragma once
 
+#include <array>
+#include <cstdint>
 #include <vector>
 
 #include "absl/status/statusor.h"
@@ -30,6 +32,32 @@ struct DistanceSummary {
 struct MeshDistance {
   DistanceSummary to_mesh;       // reference vertices -> mesh surface
   DistanceSummary to_reference;  // mesh vertices -> reference surface
+};
+
+// The distance from any point to the surface of one mesh, by the method
+// above; many queries, from any number of threads. It keeps a reference to
+// `mesh`, which must outlive it and have triangles. The cells cover [lo, hi]
+// (points outside are answered too).
+class SurfaceDistance {
+ public:
+  using Vec = std::array<double, 3>;
+
+  SurfaceDistance(const Mesh<3>& mesh, const Vec& lo, const Vec& hi);
+
+  // The distance; or, once a triangle within `enough` is found, that
+  // triangle's distance (for "is p within e?" asks).
+  double operator()(const Vec& p, double enough = 0) const;
+  double operator()(const Point<3>& p, double enough = 0) const { return (*this)(Vec{p[0], p[1], p[2]}, enough); }
+
+ private:
+  int64_t Cell(double v, int k) const;
+
+  const Mesh<3>& mesh_;
+  Vec lo_;
+  double cell_ = 1;
+  std::array<int64_t, 3> n_{};
+  std::vector<uint32_t> start_;
+  std::vector<uint32_t> items_;
 };
 
 // Errors: InvalidArgument when a mesh has no triangles.

@@ -291,8 +291,10 @@ void AddPipelineOptions(CLI::App* sub, ExtractArgs* args) {
       ->check(CLI::Range(int64_t{0}, int64_t{1} << 40));
   AddMoveRuleOption(sub, &args->move_rule);
   sub->add_option("--max-error", args->max_error,
-                  "Error bound in voxels: merge a box only where its surface stays within this of the "
-                  "full-resolution one, by a first-order estimate from the samples (docs/adaptive.md); 0: none")
+                  "Error bound in voxels: without --band and --min-component (3D), refine until every vertex of "
+                  "the surface lies within this of the full-resolution surface and every vertex of that one "
+                  "within this of the surface, as --error measures; otherwise merge a box only where a "
+                  "first-order estimate from the samples stays within it (docs/adaptive.md); 0: none")
       ->capture_default_str()
       ->check(CLI::Validator(
           [](const std::string& text) {

@@ -13,6 +13,7 @@
 #include "ariso/adaptive.h"
 #include "ariso/isosurface.h"
 #include "ariso/mesh_check.h"
+#include "ariso/mesh_distance.h"
 
 namespace ariso {
 namespace {
@@ -185,6 +186,38 @@ TEST(AdaptiveProperty, SameTopologyAsFullResolution4D) {
 // docs/adaptive.md: two degenerate elements produced the same tetrahedron
 // with opposite orientations (4 non-manifold faces) before folds cancelled.
 TEST(AdaptiveProperty, RegressionFoldedTetrahedra4D) { CheckSameTopology<4>(2002669, 9); }
+
+// --max-error E without band or cleanup is checked exactly (far_points.h):
+// every vertex of either surface lies within E of the other, as `--error`
+// measures it, and the topology stays the full-resolution one. E runs from
+// a quarter voxel to two, over the move rules that keep the topology.
+std::pair<int64_t, int64_t> CheckMaxError(uint64_t seed) {
+  Trial<3> t(seed, 33);
+  const double e = std::array{0.25, 0.5, 1.0, 2.0}[seed / 7 % 4];
+  const MoveRule rule = seed % 3 == 0 ? MoveRule::kStrict : MoveRule::kChecked;
+  SCOPED_TRACE(::testing::Message() << "replay with ARISO_ADAPTIVE_SEED=" << seed << " (iso " << t.iso << ", max box "
+                                    << t.s.max_box << ", ratio " << t.s.ratio << ", max error " << e << ", rule "
+                                    << static_cast<int>(rule) << ")");
+  const IsosurfaceRequest request{
+      .isovalue = t.iso, .max_box = t.s.max_box, .ratio = t.s.ratio, .move_rule = rule, .max_error = e};
+  const auto counts = ExpectFullResolutionTopology(t.g, request);
+  IsosurfaceRequest full = request;
+  full.full = true;
+  auto a = ExtractIsosurface(t.g, request), f = ExtractIsosurface(t.g, full);
+  EXPECT_TRUE(a.ok() && f.ok());
+  if (!a.ok() || !f.ok()) return counts;
+  EXPECT_EQ(a->mesh.simplices.empty(), f->mesh.simplices.empty());
+  if (a->mesh.simplices.empty() || f->mesh.simplices.empty()) return counts;
+  auto d = CompareMeshes(f->mesh, a->mesh);
+  EXPECT_TRUE(d.ok()) << d.status();
+  if (!d.ok()) return counts;
+  EXPECT_LE(d->to_mesh.max, e);
+  EXPECT_LE(d->to_reference.max, e);
+  return counts;
+}
+TEST(AdaptiveProperty, MaxErrorHoldsExactly3D) {
+  ExpectFewerSimplicesInAll(9000000, Trials(1000), CheckMaxError);
+}
 
 // Grids one cube thick along an axis (a 4D volume of two time steps, a 3D
 // volume of two slices): every block is cut by the grid's end there, and

@@ -119,9 +119,9 @@ TEST(Cli, MoveRulesOnTheNoisySphere) {
   ExpectOneLineError(Ariso("extract synth:sphere:10 --move-rule loose"), "--move-rule");
 }
 
-// --max-error bounds the distance to the full-resolution surface (by an
-// estimate: measured within a tenth of a voxel of the bound on these smooth
-// fields, docs/adaptive.md) at the cost of triangles.
+// --max-error bounds the distance to the full-resolution surface, as --error
+// measures it (checked exactly without band or cleanup, far_points.h), at
+// the cost of triangles.
 TEST(Cli, MaxErrorBoundsTheDistanceToFullResolution) {
   const std::string dir = testing::TempDir();
   for (const std::string field : {"synth:marschner-lobb:64", "synth:genus2:48"}) {
@@ -131,7 +131,7 @@ TEST(Cli, MaxErrorBoundsTheDistanceToFullResolution) {
       ASSERT_EQ(r.exit_code, 0) << r.err;
       testing::WriteFile(dir + "/e.json", r.out);
       EXPECT_EQ(JsonQuery(dir + "/e.json", "max(d['error'][k]['max'] for k in ('reference_to_mesh', "
-                                           "'mesh_to_reference')) <= " + bound + " + 0.1"),
+                                           "'mesh_to_reference')) <= " + bound),
                 "True")
           << field << " --max-error " << bound << ": " << JsonQuery(dir + "/e.json", "d['error']");
       const int64_t triangles = std::stoll(JsonQuery(dir + "/e.json", "d['triangles']"));
