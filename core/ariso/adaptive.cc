@@ -1,6 +1,10 @@
 #include "ariso/adaptive.h"
 
+#include <memory>
+
+#include "ariso/box_error.h"
 #include "ariso/cleanup.h"
+#include "ariso/far_points.h"
 #include "ariso/status_macros.h"
 
 namespace ariso {
@@ -28,7 +32,23 @@ absl::StatusOr<AdaptiveMesh<D>> PreparePartition(const Grid<D>& grid, const Band
   ARISO_ASSIGN_OR_RETURN(const Partition<D> partition, ComputePartition(grid, flags, options, monitor));
   out.boxes = static_cast<int64_t>(partition.boxes.size());
   seconds->emplace_back("partition", watch.Lap());
-  ARISO_ASSIGN_OR_RETURN(out.mesh, Conform(grid, partition, flags, options.move_rule, options.max_error, monitor));
+  // The error bound: checked against the full-resolution surface where it
+  // can be (far_points.h), estimated otherwise (box_error.h).
+  std::unique_ptr<FullResolutionSurface> full;
+  FarPointsCheck<D> far;
+  if constexpr (D == 3) {
+    if (ChecksErrorExactly(flags, options.max_error)) {
+      ARISO_ASSIGN_OR_RETURN(full, FullResolutionSurface::Make(grid, flags.lo, flags.band.lo, monitor));
+      far = [&](const Elements<3>& elements, absl::FunctionRef<bool(const Point<3>&)> where)
+          -> absl::StatusOr<std::vector<Point<3>>> {
+        ARISO_ASSIGN_OR_RETURN(const Mesh<3> mesh,
+                               ExtractElements(grid, flags.overlay, elements, flags.band.lo, {}, monitor));
+        return full->FarPoints(mesh, options.max_error, where);
+      };
+    }
+  }
+  ARISO_ASSIGN_OR_RETURN(out.mesh, Conform(grid, partition, flags, options.move_rule, far ? 0 : options.max_error,
+                                           monitor, far));
   seconds->emplace_back("conform", watch.Lap());
   return out;
 }

@@ -29,11 +29,19 @@
 #pragma once
 
 #include "ariso/band.h"
+#include "ariso/band_flags.h"
 #include "ariso/box.h"
 #include "ariso/grid.h"
 #include "ariso/value_overlay.h"
 
 namespace ariso {
+
+// Whether the pipeline checks the error bound `max_error` exactly
+// (far_points.h: 3D, no band, no cleanup) instead of estimating it here.
+template <int D>
+bool ChecksErrorExactly(const BandFlags<D>& flags, double max_error) {
+  return D == 3 && max_error > 0 && flags.band.single() && flags.overlay.empty();
+}
 
 template <int D>
 class BoxError {

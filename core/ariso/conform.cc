@@ -8,8 +8,6 @@
 #include "ariso/balance.h"
 #include "ariso/box_error.h"
 #include "ariso/contract.h"
-#include "ariso/extract_elements.h"
-#include "ariso/far_points.h"
 #include "ariso/monotonicity.h"
 #include "ariso/move_check.h"
 #include "ariso/preprocess_split.h"
@@ -160,7 +158,7 @@ void RefineAround(const BoxSet<D>& set, const std::vector<std::type_identity_t<P
 template <int D>
 absl::StatusOr<ConformedMesh<D>> Conform(const Grid<D>& grid, const Partition<D>& partition,
                                          const BandFlags<D>& flags, MoveRule rule, double max_error,
-                                         const Monitor* monitor) {
+                                         const Monitor* monitor, const std::type_identity_t<FarPointsCheck<D>>& far) {
   ConformedMesh<D> out;
   if (monitor != nullptr) monitor->Progress("conform", 0.0);  // rounds: no known total
   const SignLabels<D>& lo = flags.lo;
@@ -169,14 +167,7 @@ absl::StatusOr<ConformedMesh<D>> Conform(const Grid<D>& grid, const Partition<D>
   if (IsCancelled(monitor)) return absl::CancelledError("conforming cancelled");
   ARISO_RETURN_IF_ERROR(Rebalance(set, monitor));
   const BoxError<D> error(grid, flags.overlay, flags.band);
-  // The exact error check (far_points.h), or the estimate of BoxError.
-  const bool exact = ChecksExactly(flags, max_error);
-  std::unique_ptr<FullResolutionSurface> reference;
-  if constexpr (D == 3) {
-    if (exact) {
-      ARISO_ASSIGN_OR_RETURN(reference, FullResolutionSurface::Make(grid, lo, flags.band.lo, monitor));
-    }
-  }
+  const bool exact = static_cast<bool>(far);
   Contraction<D> contraction;
   // A full round splits and contracts the whole partition. After a
   // refinement, rounds look only around the boxes that changed, until one
@@ -214,7 +205,7 @@ absl::StatusOr<ConformedMesh<D>> Conform(const Grid<D>& grid, const Partition<D>
       const bool below = !Label(lo, m.from) && !Label(lo, m.to), above = Label(hi, m.from) && Label(hi, m.to);
       if (below || above || rule == MoveRule::kPaper) continue;
       if (!full && !OnResplitBox(set, ring, m.from)) continue;
-      if (rule == MoveRule::kStrict || (max_error > 0 && !exact && error.MoveError(m.from, m.to) > max_error)) {
+      if (rule == MoveRule::kStrict || (max_error > 0 && error.MoveError(m.from, m.to) > max_error)) {
         refine(m);
       } else {
         unsafe.push_back(&m);
@@ -267,19 +258,15 @@ absl::StatusOr<ConformedMesh<D>> Conform(const Grid<D>& grid, const Partition<D>
     // the last check (every box in a full round) must stay within it. A local
     // round surrounds only the boxes of the last refinement, so once those
     // rounds end the check takes a round around all of them.
-    if constexpr (D == 3) {
-      if (exact && (full || covers)) {
-        ARISO_ASSIGN_OR_RETURN(const Mesh<3> mesh,
-                               ExtractElements(grid, flags.overlay, contraction.elements, flags.band.lo, {}, monitor));
-        const auto resplit = [&](const Point<3>& p) {
-          if (full) return true;
-          const int r = ring[static_cast<size_t>(set.index.Owner(CubeAt<3>(set.index.dims(), p)))];
-          return r >= 0 && r <= kResplit;
-        };
-        RefineAround(set, reference->FarPoints(mesh, max_error, resplit),
-                     [&](int32_t id, unsigned axes) { halve[id] |= axes; });
-        unchecked.clear();
-      }
+    if (exact && (full || covers)) {
+      const auto resplit = [&](const Point<D>& p) {
+        if (full) return true;
+        const int r = ring[static_cast<size_t>(set.index.Owner(CubeAt<D>(set.index.dims(), p)))];
+        return r >= 0 && r <= kResplit;
+      };
+      ARISO_ASSIGN_OR_RETURN(const std::vector<Point<D>> points, far(contraction.elements, resplit));
+      RefineAround(set, points, [&](int32_t id, unsigned axes) { halve[id] |= axes; });
+      unchecked.clear();
     }
     if (halve.empty() && !full && !unchecked.empty()) {
       changed.clear();
@@ -321,8 +308,8 @@ absl::StatusOr<ConformedMesh<D>> Conform(const Grid<D>& grid, const Partition<D>
 }
 
 template absl::StatusOr<ConformedMesh<3>> Conform<3>(const Grid<3>&, const Partition<3>&, const BandFlags<3>&, MoveRule, double,
-                                                    const Monitor*);
+                                                    const Monitor*, const FarPointsCheck<3>&);
 template absl::StatusOr<ConformedMesh<4>> Conform<4>(const Grid<4>&, const Partition<4>&, const BandFlags<4>&, MoveRule, double,
-                                                    const Monitor*);
+                                                    const Monitor*, const FarPointsCheck<4>&);
 
 }  // namespace ariso

@@ -20,10 +20,10 @@
 //   nothing is refused. Only halving happens, so this ends (at worst at
 //   unit cubes, where nothing hangs).
 //
-// With `max_error` checked exactly (3D, no band, no cleanup: far_points.h),
-// the surface of the elements is compared with the full-resolution one, and
-// around every vertex of either farther than the bound from the other, the
-// boxes of the nearest ring of cubes that holds boxes larger than a cube are
+// With the error bound checked (`far`: 3D, no band, no cleanup,
+// far_points.h), the surface of the elements is compared with the
+// full-resolution one, and around every vertex of either farther than the
+// bound from the other, the boxes of the nearest ring of cubes that holds boxes larger than a cube are
 // halved, until no vertex is farther.
 //
 // The rounds after a refinement are local: they rebalance the kept box set
@@ -43,19 +43,23 @@
 // Memory: the kept elements (elements.h); while it runs, a BoxIndex of the
 // balanced boxes (box_index.h; the contraction finds pieces through
 // it), the box lists, two bits per grid vertex (moved, flipped) and the
-// check's (move_check.h); with the exact error check, the full-resolution
-// surface and its index (far_points.h).
+// check's (move_check.h), and what `far` keeps.
 //
 //   ARISO_ASSIGN_OR_RETURN(ConformedMesh<3> mesh, Conform(grid, partition, flags));
 #pragma once
 
 #include <cstdint>
+#include <functional>
+#include <type_traits>
+#include <vector>
 
+#include "absl/functional/function_ref.h"
 #include "absl/status/statusor.h"
 #include "ariso/band_flags.h"
 #include "ariso/box.h"
 #include "ariso/elements.h"
 #include "ariso/grid.h"
+#include "ariso/mesh.h"
 #include "ariso/monitor.h"
 #include "ariso/move_rule.h"
 
@@ -72,12 +76,20 @@ struct ConformedMesh {
   size_t memory_bytes() const { return elements.memory_bytes(); }
 };
 
-// Errors: Cancelled.
-// `max_error` (voxels, 0: none): the error bound, checked exactly or
-// estimated as above.
+// The exact error check as Conform sees it (far_points.h builds one): the
+// points where the surface of `elements` lies farther than the bound from
+// the full-resolution one, among those `where` accepts.
+template <int D>
+using FarPointsCheck = std::function<absl::StatusOr<std::vector<Point<D>>>(
+    const Elements<D>& elements, absl::FunctionRef<bool(const Point<D>&)> where)>;
+
+// The error bound is either estimated, `max_error` (voxels, 0: none), or
+// checked, `far` (empty: none); the pipeline (adaptive.h) gives one or the
+// other. Errors: those of `far`; Cancelled.
 template <int D>
 absl::StatusOr<ConformedMesh<D>> Conform(const Grid<D>& grid, const Partition<D>& partition,
                                          const BandFlags<D>& flags, MoveRule rule = MoveRule::kChecked,
-                                         double max_error = 0, const Monitor* monitor = nullptr);
+                                         double max_error = 0, const Monitor* monitor = nullptr,
+                                         const std::type_identity_t<FarPointsCheck<D>>& far = {});
 
 }  // namespace ariso

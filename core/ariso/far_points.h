@@ -7,8 +7,8 @@
 //
 // With a band or a cleanup the adaptive surface may leave the
 // full-resolution one by design (topology simplifies there), so only the
-// first-order estimate of box_error.h applies (ChecksExactly). In 4D there
-// is no distance between tetrahedral meshes to check.
+// first-order estimate of box_error.h applies (ChecksErrorExactly). In 4D
+// there is no distance between tetrahedral meshes to check.
 //
 // Cost: the full-resolution surface (12 bytes per vertex and per triangle)
 // and its SurfaceDistance cells (4 bytes per triangle and cell it overlaps,
@@ -25,7 +25,6 @@
 
 #include "absl/functional/function_ref.h"
 #include "absl/status/statusor.h"
-#include "ariso/band_flags.h"
 #include "ariso/grid.h"
 #include "ariso/mesh.h"
 #include "ariso/mesh_distance.h"
@@ -33,12 +32,6 @@
 #include "ariso/sign_labels.h"
 
 namespace ariso {
-
-// Whether `max_error` is checked exactly (above) rather than estimated.
-template <int D>
-bool ChecksExactly(const BandFlags<D>& flags, double max_error) {
-  return D == 3 && max_error > 0 && flags.band.single() && flags.overlay.empty();
-}
 
 class FullResolutionSurface {
  public:

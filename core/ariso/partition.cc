@@ -10,7 +10,6 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "ariso/box_error.h"
-#include "ariso/far_points.h"
 #include "ariso/monotonicity.h"
 #include "ariso/status_macros.h"
 
@@ -49,7 +48,7 @@ class BlockPartitioner {
         options_(options),
         levels_(std::countr_zero(static_cast<unsigned>(options.max_box))),
         error_(grid, flags.overlay, flags.band),
-        estimate_(options.max_error > 0 && (!ChecksExactly(flags, options.max_error))) {
+        estimate_(options.max_error > 0 && (!ChecksErrorExactly(flags, options.max_error))) {
     for (int i = 0; i <= levels_; ++i) candidates_.push_back(Candidates<D>(i, options.ratio));
   }
 
