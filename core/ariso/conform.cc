@@ -112,11 +112,6 @@ std::vector<const Move<D>*> KeepTopology(const BoxSet<D>& set, const Partition<D
   return kept;
 }
 
-// Where the surface lies farther than the error bound from the
-// full-resolution one (far_points.h), the elements near there are too
-// coarse: around each far point, every box of the nearest ring of cubes
-// that holds any box larger than a cube is halved along its long axes. (At
-// unit cubes nothing hangs or moves, and the two surfaces agree.)
 // The grid cube holding point p (clamped into the grid).
 template <int D>
 Coord<D> CubeAt(const std::array<int64_t, D>& dims, const std::type_identity_t<Point<D>>& p) {
@@ -127,12 +122,18 @@ Coord<D> CubeAt(const std::array<int64_t, D>& dims, const std::type_identity_t<P
   return c;
 }
 
+// Where the surface lies farther than the error bound from the
+// full-resolution one (far_points.h), the elements near there are too
+// coarse: around each far point, every box of the nearest ring of cubes
+// that holds any box larger than a cube goes to `halve` with its axes
+// longer than a cube. (At unit cubes nothing hangs or moves, and the two
+// surfaces agree.)
 template <int D, class Halve>
 void RefineAround(const BoxSet<D>& set, const std::vector<std::type_identity_t<Point<D>>>& points, Halve&& halve) {
   const std::array<int64_t, D>& dims = set.index.dims();
+  const int64_t widest = *std::max_element(dims.begin(), dims.end());
   for (const auto& p : points) {
     const Coord<D> c = CubeAt<D>(dims, p);
-    const int64_t widest = *std::max_element(dims.begin(), dims.end());
     bool found = false;
     for (int32_t r = 1; !found && r <= widest; ++r) {
       Box<D> ring;

@@ -44,12 +44,10 @@ class FullResolutionSurface {
   // The vertices of `mesh` farther than `e` from the full-resolution
   // surface, then those of the full-resolution surface farther than `e`
   // from `mesh`'s (all of them when one surface is empty and the other is
-  // not), among the vertices for which `where` holds. Parallel (TBB); the
-  // order does not depend on the thread count.
+  // not), among the vertices for which `where` holds (called from several
+  // threads). Parallel (TBB); the order does not depend on the thread count.
   std::vector<Point<3>> FarPoints(const Mesh<3>& mesh, double e,
                                   absl::FunctionRef<bool(const Point<3>&)> where) const;
-
-  const Mesh<3>& mesh() const { return mesh_; }
 
  private:
   FullResolutionSurface() = default;
