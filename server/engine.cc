@@ -1,6 +1,7 @@
 #include "engine.h"
 
-#include <bit>
+#include "cache_keys.h"
+
 #include <cmath>
 
 #include "absl/strings/str_cat.h"
@@ -14,27 +15,6 @@
 namespace ariso::server {
 namespace {
 
-// Doubles in keys by their bits: equal keys mean equal requests.
-std::string Bits(double v) { return absl::StrCat(absl::Hex(std::bit_cast<uint64_t>(v))); }
-
-// The flags' key. Cleanup below 2 vertices changes nothing: keyed as 0.
-std::string FlagsKey(const std::string& volume_id, const IsosurfaceRequest& r) {
-  const Band band = r.band.value_or(Band::Of(r.isovalue));
-  return absl::StrCat(volume_id, "|band ", Bits(band.lo), " ", Bits(band.hi), "|cleanup ",
-                      r.min_component < 2 ? 0 : r.min_component);
-}
-
-template <int D>
-std::string PartitionKey(const std::string& flags_key, const PartitionOptions<D>& o) {
-  std::string key = absl::StrCat(flags_key, "|box ", o.max_box, "|ratio ", o.ratio, "|moves ",
-                                 static_cast<int>(o.move_rule), "|error ", Bits(o.max_error));
-  if (o.roi) {
-    absl::StrAppend(&key, "|roi");
-    for (int a = 0; a < D; ++a) absl::StrAppend(&key, " ", o.roi->lo[a], ",", o.roi->hi[a]);
-  }
-  return key;
-}
-
 template <int D>
 struct Stages {
   std::shared_ptr<const BandFlags<D>> flags;
@@ -46,13 +26,13 @@ absl::StatusOr<Stages<D>> FindStages(StageCache& cache, const std::string& volum
                                      const IsosurfaceRequest& request, const PartitionOptions<D>& options,
                                      const Monitor* monitor, CacheReport* report, StageSeconds* seconds) {
   const Band band = request.band.value_or(Band::Of(request.isovalue));
-  const std::string flags_key = FlagsKey(volume_id, request);
-  ARISO_ASSIGN_OR_RETURN(auto flags, cache.GetOrCompute<BandFlags<D>>(CacheKind::kFlags, flags_key, monitor, [&] {
+  const PartitionKey<D> key = PartitionKeyOf(volume_id, request, options);
+  ARISO_ASSIGN_OR_RETURN(auto flags, cache.GetOrCompute<BandFlags<D>>(CacheKind::kFlags, key.flags.Encode(), monitor, [&] {
     return PrepareBand(grid, band, request.min_component, seconds, monitor);
   }));
   report->flags = flags.hit ? CacheUse::kHit : CacheUse::kMiss;
   ARISO_ASSIGN_OR_RETURN(auto partition, cache.GetOrCompute<AdaptiveMesh<D>>(
-                                             CacheKind::kPartition, PartitionKey(flags_key, options), monitor,
+                                             CacheKind::kPartition, key.Encode(), monitor,
                                              [&] { return PreparePartition(grid, *flags.value, options, seconds, monitor); }));
   report->partition = partition.hit ? CacheUse::kHit : CacheUse::kMiss;
   return Stages<D>{flags.value, partition.value};
@@ -143,34 +123,15 @@ absl::StatusOr<ExtractAnswer> ExtractFrom(StageCache& cache, const std::string& 
     ARISO_ASSIGN_OR_RETURN(options, ValidateRequest(grid, r));
   }
   ExtractAnswer answer;
-  // What the mesh is made from: the partition's key (the volume's at full
-  // resolution), or the interval's isovalues and options; then the isovalue.
-  std::string key;
-  if (interval) {
-    key = absl::StrCat(volume_id, "|interval");
-    for (double s : query.interval_isovalues) absl::StrAppend(&key, " ", Bits(s));
-    absl::StrAppend(&key, "|full ", r.full, "|band ", r.band ? Bits(r.band->lo) + " " + Bits(r.band->hi) : "-",
-                    "|cleanup ", r.min_component, "|box ", r.max_box, "|ratio ", r.ratio, "|moves ",
-                    static_cast<int>(r.move_rule), "|error ", Bits(r.max_error), "|roi");
-    for (int64_t v : r.roi_lo) absl::StrAppend(&key, " ", v);
-    for (int64_t v : r.roi_hi) absl::StrAppend(&key, " ", v);
-  } else {
-    key = r.full ? absl::StrCat(volume_id, "|full") : PartitionKey(FlagsKey(volume_id, r), options);
-    absl::StrAppend(&key, "|iso ", Bits(r.isovalue));
-  }
-  absl::StrAppend(&key, "|normals ", r.normals);
+  const MeshKey<D> key = MeshKeyOf(query, options);
   const bool tetrahedra = D == 4 || interval;  // made from a cached 4D isosurface
-  std::string mesh_key = absl::StrCat(key, "|analyze ", query.analyze);
-  if (!tetrahedra || query.time) absl::StrAppend(&mesh_key, "|draco ", query.draco.position_bits, " ", query.draco.speed);
-  if (query.time) absl::StrAppend(&mesh_key, "|time ", Bits(*query.time));
-
-  ARISO_ASSIGN_OR_RETURN(auto found, cache.GetOrCompute<EncodedMesh>(CacheKind::kMesh, mesh_key, monitor, [&]()
+  ARISO_ASSIGN_OR_RETURN(auto found, cache.GetOrCompute<EncodedMesh>(CacheKind::kMesh, key.Encode(), monitor, [&]()
                                                                          -> absl::StatusOr<EncodedMesh> {
     EncodedMesh out;
     Mesh<3> triangles;
     std::shared_ptr<const TetSurface> tets;
     if (tetrahedra) {
-      ARISO_ASSIGN_OR_RETURN(auto surface, cache.GetOrCompute<TetSurface>(CacheKind::kTets, key, monitor, [&]()
+      ARISO_ASSIGN_OR_RETURN(auto surface, cache.GetOrCompute<TetSurface>(CacheKind::kTets, key.surface.Encode(), monitor, [&]()
                                                                                -> absl::StatusOr<TetSurface> {
         if constexpr (D == 3) {
           return ComputeInterval(grid, query, cache.budget_bytes(), monitor, answer);

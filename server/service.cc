@@ -14,6 +14,7 @@
 #include "ariso/scalar_type.h"
 #include "extract_text.h"
 #include "move_rule_proto.h"
+#include "request_proto.h"
 
 namespace ariso::server {
 namespace {
@@ -162,59 +163,6 @@ void FillVolumeInfo(const LoadedVolume& v, v1::VolumeInfo* out) {
       v.volume);
 }
 
-// The partition fields shared by Extract and Prepare.
-absl::Status FillPartitionRequest(bool has_band, const v1::Band& band, bool has_roi, const v1::Roi& roi,
-                                  uint32_t max_box, uint32_t ratio, uint64_t min_component,
-                                  v1::MoveRule move_rule, double max_error, IsosurfaceRequest* r) {
-  if (has_band) r->band = Band{band.lo(), band.hi()};
-  if (has_roi) {
-    if (roi.lo_size() == 0 || roi.lo_size() != roi.hi_size()) {
-      return absl::InvalidArgumentError("the ROI needs lo and hi with one coordinate per axis each");
-    }
-    r->roi_lo.assign(roi.lo().begin(), roi.lo().end());
-    r->roi_hi.assign(roi.hi().begin(), roi.hi().end());
-  }
-  // Bounded before the conversions to int (CheckPartitionOptions checks the rest).
-  if (max_box > 1024) return absl::InvalidArgumentError(absl::StrCat("max_box ", max_box, " is too large"));
-  if (ratio > (1u << 20)) return absl::InvalidArgumentError(absl::StrCat("ratio ", ratio, " is above 2^20"));
-  if (min_component > (uint64_t{1} << 40)) {
-    return absl::InvalidArgumentError(absl::StrCat("min_component ", min_component, " is above 2^40"));
-  }
-  r->max_box = max_box == 0 ? 8 : static_cast<int>(max_box);
-  r->ratio = ratio == 0 ? 4 : static_cast<int>(ratio);
-  r->min_component = static_cast<int64_t>(min_component);
-  r->max_error = max_error;  // checked with the partition options
-  const std::optional<MoveRule> rule = MoveRuleFromProto(move_rule);
-  if (!rule) return absl::InvalidArgumentError(absl::StrCat("move_rule ", static_cast<int>(move_rule), " is unknown"));
-  r->move_rule = *rule;
-  return absl::OkStatus();
-}
-
-absl::StatusOr<ExtractQuery> QueryOf(const v1::ExtractRequest& p) {
-  ExtractQuery q;
-  q.volume_id = p.volume_id();
-  q.request.isovalue = p.isovalue();
-  q.request.full = p.full();
-  q.request.normals = p.normals();
-  if (absl::Status s = FillPartitionRequest(p.has_band(), p.band(), p.has_roi(), p.roi(), p.max_box(), p.ratio(),
-                                            p.min_component(), p.move_rule(), p.max_error(), &q.request);
-      !s.ok()) {
-    return s;
-  }
-  if (p.draco_position_bits() > 30) {
-    return absl::InvalidArgumentError(absl::StrCat("draco_position_bits ", p.draco_position_bits(), " must be 1..30"));
-  }
-  if (p.draco_position_bits() != 0) q.draco.position_bits = static_cast<int>(p.draco_position_bits());
-  if (p.has_draco_speed()) {
-    if (p.draco_speed() > 10) return absl::InvalidArgumentError("draco_speed must be 0..10");
-    q.draco.speed = static_cast<int>(p.draco_speed());
-  }
-  q.analyze = p.analyze();
-  if (p.has_time()) q.time = p.time();
-  q.interval_isovalues.assign(p.interval_isovalues().begin(), p.interval_isovalues().end());
-  return q;
-}
-
 void FillHeader(const ExtractAnswer& a, v1::ExtractHeader* h) {
   const ExtractStats& s = a.mesh->stats;
   h->set_dimension(static_cast<uint32_t>(s.dimension));
@@ -336,7 +284,7 @@ grpc::Status IsosurfaceServiceImpl::Extract(grpc::ServerContext* context, const 
     ++rejected_busy_;
     return Busy(options_.max_inflight);
   }
-  absl::StatusOr<ExtractQuery> query = QueryOf(*request);
+  absl::StatusOr<ExtractQuery> query = FromProto(*request);
   if (!query.ok()) return ToGrpc(query.status());
   // Progress messages end before the header: the pipeline has returned.
   const CallMonitor monitor(context, request->progress() ? writer : nullptr);
@@ -373,14 +321,9 @@ grpc::Status IsosurfaceServiceImpl::Prepare(grpc::ServerContext* context, const 
     ++rejected_busy_;
     return Busy(options_.max_inflight);
   }
-  IsosurfaceRequest r;
-  r.isovalue = request->has_band() ? request->band().lo() : request->isovalue();
-  if (absl::Status s = FillPartitionRequest(request->has_band(), request->band(), request->has_roi(), request->roi(),
-                                            request->max_box(), request->ratio(), request->min_component(),
-                                            request->move_rule(), request->max_error(), &r);
-      !s.ok()) {
-    return ToGrpc(s);
-  }
+  const absl::StatusOr<IsosurfaceRequest> converted = FromProto(*request);
+  if (!converted.ok()) return ToGrpc(converted.status());
+  const IsosurfaceRequest& r = *converted;
   const CallMonitor monitor(context);
   absl::StatusOr<PrepareAnswer> answer = engine_.Prepare(request->volume_id(), r, &monitor);
   if (answer.ok()) ToProto(answer->cache, response->mutable_cache());
