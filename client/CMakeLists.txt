@@ -5,7 +5,7 @@ target_include_directories(ariso_client_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(ariso_client_lib PUBLIC ariso_proto ariso_core gRPC::grpc++ PRIVATE ariso_warnings)
 
 add_executable(ariso-client ariso_client.cc)
-target_link_libraries(ariso-client PRIVATE ariso_client_lib ariso_cli_common ariso_warnings)
+target_link_libraries(ariso-client PRIVATE ariso_client_lib ariso_proto_convert ariso_cli_common ariso_warnings)
 
 add_executable(ariso-bench ariso_bench.cc)
 target_link_libraries(ariso-bench PRIVATE ariso_client_lib ariso_cli_common ariso_warnings)

@@ -25,6 +25,7 @@
 #include "cli_common.h"
 #include "connection.h"
 #include "extract_text.h"
+#include "header_proto.h"
 #include "move_rule_proto.h"
 
 namespace ariso {
@@ -70,58 +71,8 @@ std::string VolumeJson(const v1::VolumeInfo& v) {
 
 // The header as `ariso extract --stats` writes it, plus cache and bytes.
 ExtractStats StatsOf(const v1::ExtractHeader& h, double total_seconds) {
-  ExtractStats s;
-  s.dimension = static_cast<int>(h.dimension());
-  s.mode = h.mode();
-  s.isovalue = h.isovalue();
-  s.grid.assign(h.grid().begin(), h.grid().end());
-  s.vertices = h.vertices();
-  s.triangles = h.triangles();
-  s.tetrahedra = h.tetrahedra();
-  // The topology describes the tetrahedra when they are what was sent, else
-  // the triangles (a 3D surface or a slice).
-  s.topology_dimension = h.encoding() == v1::MESH_ENCODING_ARISO_TET ? 4 : 3;
-  if (h.has_time()) s.time = h.time();
-  s.isovalues.assign(h.interval_isovalues().begin(), h.interval_isovalues().end());
-  if (h.has_interval_volume()) s.interval_volume = h.interval_volume();
-  if (h.encoding() == v1::MESH_ENCODING_DRACO) {
-    s.draco = DracoReport{.separated = static_cast<int64_t>(h.draco_separated_points()),
-                          .shared = static_cast<int64_t>(h.draco_shared_points())};
-  }
-  if (h.has_adaptive()) {
-    const v1::AdaptiveCounts& a = h.adaptive();
-    AdaptiveCounts& c = s.adaptive.emplace();
-    c.band = {a.band().lo(), a.band().hi()};
-    c.min_component = static_cast<int64_t>(a.min_component());
-    c.max_box = static_cast<int>(a.max_box());
-    c.ratio = static_cast<int>(a.ratio());
-    c.overlay_vertices = a.cleanup_vertices();
-    c.boxes = a.boxes();
-    c.balanced_boxes = a.balanced_boxes();
-    c.elements = a.elements();
-    c.all_elements = a.all_elements();
-    c.hanging_moved = a.hanging_moved();
-    c.refinements = a.refinements();
-  }
-  if (h.has_topology()) {
-    const v1::Topology& t = h.topology();
-    MeshTopology& m = s.topology.emplace();
-    m.components = t.components();
-    m.euler = t.euler();
-    m.euler_per_component.assign(t.euler_per_component().begin(), t.euler_per_component().end());
-    m.boundary_faces = t.boundary_edges();
-    m.border_boundary_faces = t.border_boundary_edges();
-    m.nonmanifold_faces = t.nonmanifold_edges();
-    m.orientation_consistent = t.orientation_consistent();
-    m.degenerate_simplices = t.degenerate_simplices();
-  }
-  for (const v1::StageTime& t : h.seconds()) s.seconds.emplace_back(t.stage(), t.seconds());
+  ExtractStats s = FromProto(h);
   s.seconds.emplace_back("total", total_seconds);
-  s.cache = {{"flags", std::string(CacheResultName(h.cache().flags()))},
-             {"partition", std::string(CacheResultName(h.cache().partition()))},
-             {"mesh", std::string(CacheResultName(h.cache().mesh()))},
-             {"tetrahedra", std::string(CacheResultName(h.cache().tetrahedra()))}};
-  s.bytes = static_cast<int64_t>(h.bytes());
   return s;
 }
 

@@ -9,3 +9,8 @@ protobuf_generate(TARGET ariso_proto LANGUAGE grpc
                   GENERATE_EXTENSIONS .grpc.pb.h .grpc.pb.cc
                   PLUGIN "protoc-gen-grpc=$<TARGET_FILE:gRPC::grpc_cpp_plugin>"
                   APPEND_PATH PROTOC_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR})
+
+# The conversions between the contract's messages and core's types, shared
+# by the server and the clients.
+add_library(ariso_proto_convert STATIC header_proto.cc)
+target_link_libraries(ariso_proto_convert PUBLIC ariso_proto ariso_core PRIVATE ariso_warnings)

@@ -3,7 +3,7 @@
 add_library(ariso_service STATIC catalog.cc stage_cache.cc cache_keys.cc engine.cc request_proto.cc service.cc)
 target_include_directories(ariso_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(ariso_service
-  PUBLIC ariso_core ariso_proto gRPC::grpc++
+  PUBLIC ariso_core ariso_proto ariso_proto_convert gRPC::grpc++
   PRIVATE tomlplusplus::tomlplusplus ariso_warnings)
 
 add_executable(ariso-server main.cc)

@@ -8,7 +8,8 @@
 //                        └─ Mesh  key (+ time and Draco options, or .tet; analyze)
 //   Interval: Tetrahedra key (volume, isovalues, options) └─ Mesh (as for 4D)
 //
-// A request first looks for its encoded mesh; on a miss it finds or computes
+// The keys are typed, one struct per stage (cache_keys.h). A request first
+// looks for its encoded mesh; on a miss it finds or computes
 // the band's flags, then the partition, and extracts only the last stage. A
 // full-resolution request uses the mesh cache alone (4D: and the tetrahedra).
 // A 4D isosurface is kept as tetrahedra with their slice index, so every

@@ -13,6 +13,7 @@
 #include "absl/strings/str_cat.h"
 #include "ariso/scalar_type.h"
 #include "extract_text.h"
+#include "header_proto.h"
 #include "move_rule_proto.h"
 #include "request_proto.h"
 
@@ -119,21 +120,6 @@ void ToProto(const CacheReport& r, v1::CacheUse* out) {
   out->set_tetrahedra(ToProto(r.tets));
 }
 
-void ToProto(const AdaptiveCounts& a, v1::AdaptiveCounts* out) {
-  out->mutable_band()->set_lo(a.band.lo);
-  out->mutable_band()->set_hi(a.band.hi);
-  out->set_min_component(static_cast<uint64_t>(a.min_component));
-  out->set_max_box(static_cast<uint32_t>(a.max_box));
-  out->set_ratio(static_cast<uint32_t>(a.ratio));
-  out->set_cleanup_vertices(a.overlay_vertices);
-  out->set_boxes(a.boxes);
-  out->set_balanced_boxes(a.balanced_boxes);
-  out->set_elements(a.elements);
-  out->set_all_elements(a.all_elements);
-  out->set_hanging_moved(a.hanging_moved);
-  out->set_refinements(a.refinements);
-}
-
 void ToProto(const StageSeconds& seconds, google::protobuf::RepeatedPtrField<v1::StageTime>* out) {
   for (const auto& [stage, s] : seconds) {
     v1::StageTime* t = out->Add();
@@ -164,40 +150,14 @@ void FillVolumeInfo(const LoadedVolume& v, v1::VolumeInfo* out) {
 }
 
 void FillHeader(const ExtractAnswer& a, v1::ExtractHeader* h) {
-  const ExtractStats& s = a.mesh->stats;
-  h->set_dimension(static_cast<uint32_t>(s.dimension));
-  h->set_mode(s.mode);
-  h->set_isovalue(s.isovalue);
-  for (int64_t d : s.grid) h->add_grid(d);
-  h->set_vertices(s.vertices);
-  h->set_triangles(s.triangles);
-  h->set_tetrahedra(s.tetrahedra);
-  if (s.adaptive) ToProto(*s.adaptive, h->mutable_adaptive());
-  if (s.topology) {
-    const MeshTopology& t = *s.topology;
-    v1::Topology* out = h->mutable_topology();
-    out->set_components(t.components);
-    out->set_euler(t.euler);
-    for (int64_t e : t.euler_per_component) out->add_euler_per_component(e);
-    out->set_boundary_edges(t.boundary_faces);
-    out->set_border_boundary_edges(t.border_boundary_faces);
-    out->set_nonmanifold_edges(t.nonmanifold_faces);
-    out->set_orientation_consistent(t.orientation_consistent);
-    out->set_degenerate_simplices(t.degenerate_simplices);
-  }
+  ExtractStats s = a.mesh->stats;
+  s.seconds = a.seconds;
+  s.bytes = static_cast<int64_t>(a.mesh->bytes.size());
+  ToProto(s, h);
+  ToProto(a.cache, h->mutable_cache());
   for (double v : a.mesh->bounds_min) h->add_bounds_min(v);
   for (double v : a.mesh->bounds_max) h->add_bounds_max(v);
-  ToProto(a.seconds, h->mutable_seconds());
-  ToProto(a.cache, h->mutable_cache());
   h->set_encoding(a.mesh->encoding == MeshEncoding::kDraco ? v1::MESH_ENCODING_DRACO : v1::MESH_ENCODING_ARISO_TET);
-  h->set_bytes(a.mesh->bytes.size());
-  if (s.time) h->set_time(*s.time);
-  for (double v : s.isovalues) h->add_interval_isovalues(v);
-  if (s.interval_volume) h->set_interval_volume(*s.interval_volume);
-  if (s.draco) {
-    h->set_draco_separated_points(static_cast<uint64_t>(s.draco->separated));
-    h->set_draco_shared_points(static_cast<uint64_t>(s.draco->shared));
-  }
 }
 
 // Resident set size of this process, from /proc/self/statm (0 if unknown).

@@ -1,0 +1,130 @@
+#include "header_proto.h"
+
+#include "extract_text.h"
+
+namespace ariso {
+namespace {
+
+v1::CacheResult CacheResultOf(const std::string& name) {
+  if (name == "hit") return v1::CACHE_RESULT_HIT;
+  if (name == "miss") return v1::CACHE_RESULT_MISS;
+  return v1::CACHE_RESULT_NOT_USED;
+}
+
+}  // namespace
+
+void ToProto(const AdaptiveCounts& a, v1::AdaptiveCounts* out) {
+  out->mutable_band()->set_lo(a.band.lo);
+  out->mutable_band()->set_hi(a.band.hi);
+  out->set_min_component(static_cast<uint64_t>(a.min_component));
+  out->set_max_box(static_cast<uint32_t>(a.max_box));
+  out->set_ratio(static_cast<uint32_t>(a.ratio));
+  out->set_cleanup_vertices(a.overlay_vertices);
+  out->set_boxes(a.boxes);
+  out->set_balanced_boxes(a.balanced_boxes);
+  out->set_elements(a.elements);
+  out->set_all_elements(a.all_elements);
+  out->set_hanging_moved(a.hanging_moved);
+  out->set_refinements(a.refinements);
+}
+
+void ToProto(const ExtractStats& s, v1::ExtractHeader* h) {
+  h->set_dimension(static_cast<uint32_t>(s.dimension));
+  h->set_mode(s.mode);
+  h->set_isovalue(s.isovalue);
+  for (int64_t d : s.grid) h->add_grid(d);
+  h->set_vertices(s.vertices);
+  h->set_triangles(s.triangles);
+  h->set_tetrahedra(s.tetrahedra);
+  if (s.adaptive) ToProto(*s.adaptive, h->mutable_adaptive());
+  if (s.topology) {
+    const MeshTopology& t = *s.topology;
+    v1::Topology* out = h->mutable_topology();
+    out->set_components(t.components);
+    out->set_euler(t.euler);
+    for (int64_t e : t.euler_per_component) out->add_euler_per_component(e);
+    out->set_boundary_edges(t.boundary_faces);
+    out->set_border_boundary_edges(t.border_boundary_faces);
+    out->set_nonmanifold_edges(t.nonmanifold_faces);
+    out->set_orientation_consistent(t.orientation_consistent);
+    out->set_degenerate_simplices(t.degenerate_simplices);
+  }
+  for (const auto& [stage, seconds] : s.seconds) {
+    v1::StageTime* t = h->add_seconds();
+    t->set_stage(stage);
+    t->set_seconds(seconds);
+  }
+  for (const auto& [cache, use] : s.cache) {
+    v1::CacheUse* c = h->mutable_cache();
+    const v1::CacheResult r = CacheResultOf(use);
+    if (cache == "flags") c->set_flags(r);
+    if (cache == "partition") c->set_partition(r);
+    if (cache == "mesh") c->set_mesh(r);
+    if (cache == "tetrahedra") c->set_tetrahedra(r);
+  }
+  if (s.bytes) h->set_bytes(static_cast<uint64_t>(*s.bytes));
+  if (s.time) h->set_time(*s.time);
+  for (double v : s.isovalues) h->add_interval_isovalues(v);
+  if (s.interval_volume) h->set_interval_volume(*s.interval_volume);
+  if (s.draco) {
+    h->set_draco_separated_points(static_cast<uint64_t>(s.draco->separated));
+    h->set_draco_shared_points(static_cast<uint64_t>(s.draco->shared));
+  }
+}
+
+ExtractStats FromProto(const v1::ExtractHeader& h) {
+  ExtractStats s;
+  s.dimension = static_cast<int>(h.dimension());
+  s.mode = h.mode();
+  s.isovalue = h.isovalue();
+  s.grid.assign(h.grid().begin(), h.grid().end());
+  s.vertices = h.vertices();
+  s.triangles = h.triangles();
+  s.tetrahedra = h.tetrahedra();
+  // The topology describes the tetrahedra when they are what was sent, else
+  // the triangles (a 3D surface or a slice).
+  s.topology_dimension = h.encoding() == v1::MESH_ENCODING_ARISO_TET ? 4 : 3;
+  if (h.has_time()) s.time = h.time();
+  s.isovalues.assign(h.interval_isovalues().begin(), h.interval_isovalues().end());
+  if (h.has_interval_volume()) s.interval_volume = h.interval_volume();
+  if (h.encoding() == v1::MESH_ENCODING_DRACO) {
+    s.draco = DracoReport{.separated = static_cast<int64_t>(h.draco_separated_points()),
+                          .shared = static_cast<int64_t>(h.draco_shared_points())};
+  }
+  if (h.has_adaptive()) {
+    const v1::AdaptiveCounts& a = h.adaptive();
+    AdaptiveCounts& c = s.adaptive.emplace();
+    c.band = {a.band().lo(), a.band().hi()};
+    c.min_component = static_cast<int64_t>(a.min_component());
+    c.max_box = static_cast<int>(a.max_box());
+    c.ratio = static_cast<int>(a.ratio());
+    c.overlay_vertices = a.cleanup_vertices();
+    c.boxes = a.boxes();
+    c.balanced_boxes = a.balanced_boxes();
+    c.elements = a.elements();
+    c.all_elements = a.all_elements();
+    c.hanging_moved = a.hanging_moved();
+    c.refinements = a.refinements();
+  }
+  if (h.has_topology()) {
+    const v1::Topology& t = h.topology();
+    MeshTopology& m = s.topology.emplace();
+    m.components = t.components();
+    m.euler = t.euler();
+    m.euler_per_component.assign(t.euler_per_component().begin(), t.euler_per_component().end());
+    m.boundary_faces = t.boundary_edges();
+    m.border_boundary_faces = t.border_boundary_edges();
+    m.nonmanifold_faces = t.nonmanifold_edges();
+    m.orientation_consistent = t.orientation_consistent();
+    m.degenerate_simplices = t.degenerate_simplices();
+  }
+  for (const v1::StageTime& t : h.seconds()) s.seconds.emplace_back(t.stage(), t.seconds());
+  s.cache = {{"flags", std::string(CacheResultName(h.cache().flags()))},
+             {"partition", std::string(CacheResultName(h.cache().partition()))},
+             {"mesh", std::string(CacheResultName(h.cache().mesh()))},
+             {"tetrahedra", std::string(CacheResultName(h.cache().tetrahedra()))}};
+  s.bytes = static_cast<int64_t>(h.bytes());
+  return s;
+}
+
+}  // namespace ariso
