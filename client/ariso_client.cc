@@ -26,6 +26,7 @@
 #include "connection.h"
 #include "extract_text.h"
 #include "header_proto.h"
+#include "request_proto.h"
 #include "move_rule_proto.h"
 
 namespace ariso {
@@ -77,19 +78,17 @@ ExtractStats StatsOf(const v1::ExtractHeader& h, double total_seconds) {
 }
 
 // --band and --roi into a request's band and ROI (either may be empty).
-template <class Request>
-absl::Status SetBandAndRoi(const std::string& band_text, const std::string& roi_text, Request* r) {
+absl::Status SetBandAndRoi(const std::string& band_text, const std::string& roi_text, IsosurfaceRequest* r) {
   if (!band_text.empty()) {
     auto band = cli::ParseBand(band_text);
     if (!band.ok()) return band.status();
-    r->mutable_band()->set_lo(band->lo);
-    r->mutable_band()->set_hi(band->hi);
+    r->band = *band;
   }
   if (!roi_text.empty()) {
     auto roi = cli::ParseRoi(roi_text);
     if (!roi.ok()) return roi.status();
-    for (int64_t v : roi->first) r->mutable_roi()->add_lo(v);
-    for (int64_t v : roi->second) r->mutable_roi()->add_hi(v);
+    r->roi_lo = roi->first;
+    r->roi_hi = roi->second;
   }
   return absl::OkStatus();
 }
@@ -123,41 +122,41 @@ absl::Status WriteOutput(const v1::ExtractHeader& h, const std::string& bytes, c
 
 int RunExtract(const Client& client, const ExtractArgs& a) {
   const auto start = std::chrono::steady_clock::now();
-  v1::ExtractRequest r;
-  r.set_volume_id(a.id);
+  ExtractQuery query;
+  query.volume_id = a.id;
+  IsosurfaceRequest& r = query.request;
   if (!a.iso) {
     v1::GetVolumeRequest q;
     q.set_volume_id(a.id);
     v1::VolumeInfo info;
     if (grpc::Status s = client.stub().GetVolume(client.Context(a.id).get(), q, &info); !s.ok()) return Fail(s);
     if (!info.has_default_isovalue()) return Usage("volume '" + a.id + "' has no default isovalue: give --iso");
-    r.set_isovalue(info.default_isovalue());
+    r.isovalue = info.default_isovalue();
   } else {
-    r.set_isovalue(*a.iso);
+    r.isovalue = *a.iso;
   }
-  r.set_full(a.full);
-  r.set_normals(a.normals);
+  r.full = a.full;
+  r.normals = a.normals;
   if (absl::Status s = SetBandAndRoi(a.band, a.roi, &r); !s.ok()) return Usage(std::string(s.message()));
-  r.set_max_box(a.max_box);
-  r.set_ratio(a.ratio);
-  r.set_min_component(a.min_component);
-  r.set_move_rule(MoveRuleToProto(a.move_rule));
-  r.set_max_error(a.max_error);
-  if (a.time) r.set_time(*a.time);
-  if (!a.isovalues.empty()) {
-    std::vector<double> values;
-    if (!cli::ParseList(a.isovalues, ',', &values)) return Usage("--isovalues wants numbers S1,S2[,...]");
-    for (double v : values) r.add_interval_isovalues(v);
+  r.max_box = a.max_box;
+  r.ratio = a.ratio;
+  r.min_component = a.min_component;
+  r.move_rule = a.move_rule;
+  r.max_error = a.max_error;
+  query.time = a.time;
+  if (!a.isovalues.empty() && !cli::ParseList(a.isovalues, ',', &query.interval_isovalues)) {
+    return Usage("--isovalues wants numbers S1,S2[,...]");
   }
-  r.set_draco_position_bits(a.draco_bits);
-  r.set_draco_speed(a.draco_speed);
-  r.set_analyze(!a.stats.empty());
+  query.draco.position_bits = a.draco_bits;
+  query.draco.speed = a.draco_speed;
+  query.analyze = !a.stats.empty();
+  v1::ExtractRequest request = ToProto(query);
 
   // Progress of long computations on stderr, when it is a terminal.
   const cli::TerminalProgress progress;
-  r.set_progress(isatty(STDERR_FILENO) == 1);
+  request.set_progress(isatty(STDERR_FILENO) == 1);
   const client::Received received =
-      client.Extract(r, [&](const v1::Progress& p) { progress.Progress(p.stage(), p.fraction()); });
+      client.Extract(request, [&](const v1::Progress& p) { progress.Progress(p.stage(), p.fraction()); });
   if (!received.status.ok()) return Fail(received.status);
   const v1::ExtractHeader* header = &received.header;
   const std::string& bytes = received.bytes;
@@ -276,16 +275,16 @@ int Main(int argc, char** argv) {
   }
   if (extract->parsed()) return RunExtract(*client, ea);
   if (prepare->parsed()) {
-    v1::PrepareRequest q;
-    q.set_volume_id(prepare_id);
     if (prepare_band.empty() && !prepare_iso) return Usage("prepare needs --band LO:HI or --iso V");
-    if (prepare_iso) q.set_isovalue(*prepare_iso);
-    if (absl::Status s = SetBandAndRoi(prepare_band, prepare_roi, &q); !s.ok()) return Usage(std::string(s.message()));
-    q.set_max_box(prepare_max_box);
-    q.set_ratio(prepare_ratio);
-    q.set_min_component(prepare_min_component);
-    q.set_move_rule(MoveRuleToProto(prepare_move_rule));
-    q.set_max_error(prepare_max_error);
+    IsosurfaceRequest r;
+    if (prepare_iso) r.isovalue = *prepare_iso;
+    if (absl::Status s = SetBandAndRoi(prepare_band, prepare_roi, &r); !s.ok()) return Usage(std::string(s.message()));
+    r.max_box = prepare_max_box;
+    r.ratio = prepare_ratio;
+    r.min_component = prepare_min_component;
+    r.move_rule = prepare_move_rule;
+    r.max_error = prepare_max_error;
+    const v1::PrepareRequest q = PrepareRequestOf(prepare_id, r);
     v1::PrepareResponse response;
     if (grpc::Status s = client->stub().Prepare(client->Context(prepare_id).get(), q, &response); !s.ok()) {
       return Fail(s);

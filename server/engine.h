@@ -18,7 +18,7 @@
 // refused beyond the cache budget) and keeps its tetrahedra.
 //
 //   Engine engine(volumes, 512 << 20);
-//   ExtractQuery q{.volume_id = "head"};  q.request.isovalue = 1150;
+//   ExtractQuery q;  q.volume_id = "head";  q.request.isovalue = 1150;
 //   ARISO_ASSIGN_OR_RETURN(ExtractAnswer a, engine.Extract(q, &monitor));
 //   // a.mesh->bytes (Draco), a.mesh->stats, a.cache.partition == CacheUse::kHit, a.seconds
 #pragma once
@@ -30,6 +30,7 @@
 
 #include "absl/status/statusor.h"
 #include "ariso/draco_codec.h"
+#include "ariso/extract_query.h"
 #include "ariso/extract_stats.h"
 #include "ariso/isosurface.h"
 #include "ariso/slice.h"
@@ -37,15 +38,6 @@
 #include "stage_cache.h"
 
 namespace ariso::server {
-
-struct ExtractQuery {
-  std::string volume_id;
-  IsosurfaceRequest request;
-  DracoOptions draco;
-  bool analyze = false;                     // topology in the stats
-  std::optional<double> time;               // 4D or interval slice (world time, or layer coordinate)
-  std::vector<double> interval_isovalues;   // 3D interval volume
-};
 
 enum class CacheUse { kNotUsed, kHit, kMiss };
 struct CacheReport {

@@ -4,7 +4,7 @@
 #include "ariso/status_macros.h"
 #include "move_rule_proto.h"
 
-namespace ariso::server {
+namespace ariso {
 namespace {
 
 // The partition fields shared by Extract and Prepare.
@@ -35,6 +35,26 @@ absl::Status FillPartitionRequest(bool has_band, const v1::Band& band, bool has_
   return absl::OkStatus();
 }
 
+// The isovalue and the partition fields, which ExtractRequest and
+// PrepareRequest share (FillPartitionRequest's inverse).
+template <class Proto>
+void FillPartitionProto(const IsosurfaceRequest& r, Proto* p) {
+  p->set_isovalue(r.isovalue);
+  if (r.band) {
+    p->mutable_band()->set_lo(r.band->lo);
+    p->mutable_band()->set_hi(r.band->hi);
+  }
+  if (!r.roi_lo.empty() || !r.roi_hi.empty()) {
+    for (int64_t v : r.roi_lo) p->mutable_roi()->add_lo(v);
+    for (int64_t v : r.roi_hi) p->mutable_roi()->add_hi(v);
+  }
+  p->set_max_box(static_cast<uint32_t>(r.max_box));
+  p->set_ratio(static_cast<uint32_t>(r.ratio));
+  p->set_min_component(static_cast<uint64_t>(r.min_component));
+  p->set_move_rule(MoveRuleToProto(r.move_rule));
+  p->set_max_error(r.max_error);
+}
+
 }  // namespace
 
 absl::StatusOr<ExtractQuery> FromProto(const v1::ExtractRequest& p) {
@@ -62,6 +82,28 @@ absl::StatusOr<ExtractQuery> FromProto(const v1::ExtractRequest& p) {
   return q;
 }
 
+v1::ExtractRequest ToProto(const ExtractQuery& q) {
+  v1::ExtractRequest p;
+  const IsosurfaceRequest& r = q.request;
+  p.set_volume_id(q.volume_id);
+  p.set_full(r.full);
+  FillPartitionProto(r, &p);
+  p.set_normals(r.normals);
+  p.set_draco_position_bits(static_cast<uint32_t>(q.draco.position_bits));
+  p.set_draco_speed(static_cast<uint32_t>(q.draco.speed));
+  p.set_analyze(q.analyze);
+  if (q.time) p.set_time(*q.time);
+  for (double v : q.interval_isovalues) p.add_interval_isovalues(v);
+  return p;
+}
+
+v1::PrepareRequest PrepareRequestOf(const std::string& volume_id, const IsosurfaceRequest& request) {
+  v1::PrepareRequest p;
+  p.set_volume_id(volume_id);
+  FillPartitionProto(request, &p);
+  return p;
+}
+
 absl::StatusOr<IsosurfaceRequest> FromProto(const v1::PrepareRequest& p) {
   IsosurfaceRequest r;
   r.isovalue = p.has_band() ? p.band().lo() : p.isovalue();
@@ -70,4 +112,4 @@ absl::StatusOr<IsosurfaceRequest> FromProto(const v1::PrepareRequest& p) {
   return r;
 }
 
-}  // namespace ariso::server
+}  // namespace ariso
