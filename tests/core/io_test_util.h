@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <limits>
 #include <mutex>
+#include <ostream>
 #include <string>
 #include <string_view>
 #include <type_traits>
@@ -25,7 +26,13 @@
 
 #include "ariso/grid.h"
 #include "ariso/monitor.h"
+#include "ariso/scalar_type.h"
 #include "test_util.h"
+
+namespace ariso {
+// How test listings print a sample type (its name, not its byte).
+inline void PrintTo(ScalarType type, std::ostream* out) { *out << ScalarName(type); }
+}  // namespace ariso
 
 namespace ariso::testing {
 

@@ -8,6 +8,9 @@
 // a closed tetrahedral mesh. The large volumes (embryo, walnut_ct,
 // mri_t1_chris, mri4d_asl_mpld) take 5-40 s each there (docs/adaptive.md);
 // the sanitizer run leaves this suite out.
+#include <ostream>
+#include <vector>
+
 #include <gtest/gtest.h>
 
 #include "adaptive_test_util.h"
@@ -25,6 +28,11 @@ struct Case {
   const char* file;
   std::vector<double> isovalues;
 };
+// How test listings print a case (instead of its bytes).
+void PrintTo(const Case& c, std::ostream* out) {
+  *out << c.file << " at";
+  for (double v : c.isovalues) *out << " " << v;
+}
 
 // Every volume of ../shared/data at its suggested isovalues.
 const Case kVolumes[] = {
