@@ -13,18 +13,18 @@
 //     move_check.h (the surface manifold for every isovalue of the band);
 //   - kStrict: none; kPaper: all (for comparison).
 //   With an estimated `max_error` (a band or a cleanup, or 4D), a
-//   sign-changing move must also stay within it (box_error.h). Where a move
-//   may not stand, each box of the balanced
-//   partition that hosted it is halved along the axes where the moved
-//   vertex is inside it; then balance, split and contract again, until
-//   nothing is refused. Only halving happens, so this ends (at worst at
-//   unit cubes, where nothing hangs).
+//   sign-changing move must also stay within it (box_error.h). Where a
+//   move may not stand, each box of the balanced partition that hosted it
+//   is halved along the axes where the moved vertex is inside it; then
+//   balance, split and contract again, until nothing is refused. Only
+//   halving happens, so this ends (at worst at unit cubes, where nothing
+//   hangs).
 //
 // With the error bound checked (`far`: 3D, no band, no cleanup,
 // far_points.h), the surface of the elements is compared with the
-// full-resolution one, and around every vertex of either farther than the
-// bound from the other, the boxes of the nearest ring of cubes that holds boxes larger than a cube are
-// halved, until no vertex is farther.
+// full-resolution one; around every vertex of either farther than the
+// bound from the other, the boxes of the nearest ring of cubes that holds
+// boxes larger than a cube are halved, until no vertex is farther.
 //
 // The rounds after a refinement are local: they rebalance the kept box set
 // in place and split and contract only the boxes within two rings of the
