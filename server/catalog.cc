@@ -9,7 +9,7 @@
 #include <toml++/toml.h>
 
 #include "absl/strings/str_cat.h"
-#include "ariso/mesh_io.h"
+#include "ariso/file_bytes.h"
 #include "ariso/synthetic.h"
 #include "ariso/volume_io.h"
 

@@ -300,51 +300,6 @@ absl::Status ParsePlyHeader(std::string_view bytes, const std::string& name,
 
 }  // namespace
 
-template <int D>
-absl::Status ValidateMesh(const Mesh<D>& mesh) {
-  const uint64_t n = mesh.positions.size();
-  if (!mesh.normals.empty() && mesh.normals.size() != n) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("mesh has ", mesh.normals.size(), " normals for ", n, " positions"));
-  }
-  for (size_t s = 0; s < mesh.simplices.size(); ++s) {
-    for (uint32_t v : mesh.simplices[s]) {
-      if (v >= n) {
-        return absl::InvalidArgumentError(
-            absl::StrCat("simplex ", s, " refers to vertex ", v, " but the mesh has ", n, " positions"));
-      }
-    }
-  }
-  for (const auto* points : {&mesh.positions, &mesh.normals}) {
-    for (size_t i = 0; i < points->size(); ++i) {
-      for (float x : (*points)[i]) {
-        if (!std::isfinite(x)) {
-          return absl::InvalidArgumentError(absl::StrCat(points == &mesh.positions ? "position " : "normal ", i,
-                                                         " has a non-finite coordinate"));
-        }
-      }
-    }
-  }
-  return absl::OkStatus();
-}
-
-template absl::Status ValidateMesh<3>(const Mesh<3>&);
-template absl::Status ValidateMesh<4>(const Mesh<4>&);
-
-absl::StatusOr<std::string> ReadFileBytes(const std::string& path) {
-  ARISO_ASSIGN_OR_RETURN(io_internal::InputFile file, io_internal::InputFile::Open(path));
-  std::string bytes(static_cast<size_t>(file.size()), '\0');
-  ARISO_ASSIGN_OR_RETURN(const int64_t got, file.Read(bytes.data(), file.size()));
-  bytes.resize(static_cast<size_t>(got));
-  return bytes;
-}
-
-absl::Status WriteFileBytes(const std::string& path, std::string_view bytes) {
-  BufferedWriter out(path);
-  ARISO_RETURN_IF_ERROR(out.status());
-  out.Write(bytes);
-  return out.Close();
-}
 
 absl::Status WritePly(const Mesh<3>& mesh, const std::string& path, const MeshWriteOptions& options) {
   ARISO_RETURN_IF_ERROR(ValidateMesh(mesh));

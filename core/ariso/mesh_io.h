@@ -58,8 +58,10 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "ariso/draco_codec.h"
+#include "ariso/file_bytes.h"
 #include "ariso/mesh.h"
 #include "ariso/tet_codec.h"
+#include "ariso/validate_mesh.h"
 
 namespace ariso {
 
@@ -67,11 +69,6 @@ struct MeshWriteOptions {
   bool world = true;    // origin + spacing * position; else grid index units
   bool normals = true;  // write normals when the mesh has them (PLY, OBJ, VTK)
 };
-
-// InvalidArgument when a simplex index is >= positions.size(), normals are
-// neither empty nor one per position, or a coordinate is not finite.
-template <int D>
-absl::Status ValidateMesh(const Mesh<D>& mesh);
 
 // World coordinates of a position of `mesh`.
 template <int D>
@@ -142,12 +139,6 @@ absl::Status WriteMesh(const Mesh<3>& mesh, const std::string& path,
                        const MeshWriteOptions& options = {}, const DracoOptions& draco = {});
 absl::Status WriteMesh(const Mesh<4>& mesh, const std::string& path,
                        const MeshWriteOptions& options = {}, const TetOptions& tet = {});
-
-// Writes `bytes` to `path`, replacing it; errors name the path and the OS
-// error.
-absl::Status WriteFileBytes(const std::string& path, std::string_view bytes);
-// The whole file; errors name the path and the OS error.
-absl::StatusOr<std::string> ReadFileBytes(const std::string& path);
 
 absl::StatusOr<Mesh<3>> ReadPly(const std::string& path);
 absl::StatusOr<Mesh<3>> ReadObj(const std::string& path);
