@@ -28,6 +28,14 @@ void ToProto(const AdaptiveCounts& a, v1::AdaptiveCounts* out) {
   out->set_refinements(a.refinements);
 }
 
+void ToProto(const StageSeconds& seconds, google::protobuf::RepeatedPtrField<v1::StageTime>* out) {
+  for (const auto& [stage, s] : seconds) {
+    v1::StageTime* t = out->Add();
+    t->set_stage(stage);
+    t->set_seconds(s);
+  }
+}
+
 void ToProto(const ExtractStats& s, v1::ExtractHeader* h) {
   h->set_dimension(static_cast<uint32_t>(s.dimension));
   h->set_mode(s.mode);
@@ -49,11 +57,7 @@ void ToProto(const ExtractStats& s, v1::ExtractHeader* h) {
     out->set_orientation_consistent(t.orientation_consistent);
     out->set_degenerate_simplices(t.degenerate_simplices);
   }
-  for (const auto& [stage, seconds] : s.seconds) {
-    v1::StageTime* t = h->add_seconds();
-    t->set_stage(stage);
-    t->set_seconds(seconds);
-  }
+  ToProto(s.seconds, h->mutable_seconds());
   for (const auto& [cache, use] : s.cache) {
     v1::CacheUse* c = h->mutable_cache();
     const v1::CacheResult r = CacheResultOf(use);

@@ -22,6 +22,8 @@ namespace ariso {
 void ToProto(const ExtractStats& stats, v1::ExtractHeader* header);
 ExtractStats FromProto(const v1::ExtractHeader& header);
 
+// The parts the Prepare response shares with the header.
 void ToProto(const AdaptiveCounts& counts, v1::AdaptiveCounts* out);
+void ToProto(const StageSeconds& seconds, google::protobuf::RepeatedPtrField<v1::StageTime>* out);
 
 }  // namespace ariso

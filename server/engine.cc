@@ -1,7 +1,5 @@
 #include "engine.h"
 
-#include "cache_keys.h"
-
 #include <cmath>
 
 #include "absl/strings/str_cat.h"
@@ -11,6 +9,7 @@
 #include "ariso/slice.h"
 #include "ariso/status_macros.h"
 #include "ariso/tet_codec.h"
+#include "cache_keys.h"
 
 namespace ariso::server {
 namespace {

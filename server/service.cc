@@ -120,14 +120,6 @@ void ToProto(const CacheReport& r, v1::CacheUse* out) {
   out->set_tetrahedra(ToProto(r.tets));
 }
 
-void ToProto(const StageSeconds& seconds, google::protobuf::RepeatedPtrField<v1::StageTime>* out) {
-  for (const auto& [stage, s] : seconds) {
-    v1::StageTime* t = out->Add();
-    t->set_stage(stage);
-    t->set_seconds(s);
-  }
-}
-
 void FillVolumeInfo(const LoadedVolume& v, v1::VolumeInfo* out) {
   out->set_id(v.entry.id);
   out->set_description(v.entry.description);
@@ -300,7 +292,7 @@ grpc::Status IsosurfaceServiceImpl::Prepare(grpc::ServerContext* context, const 
   ToProto(answer->counts, response->mutable_adaptive());
   response->set_flags_bytes(answer->flags_bytes);
   response->set_partition_bytes(answer->partition_bytes);
-  ToProto(answer->seconds, response->mutable_seconds());
+  ariso::ToProto(answer->seconds, response->mutable_seconds());
   return grpc::Status::OK;
 }
 

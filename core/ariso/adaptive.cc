@@ -29,15 +29,19 @@ absl::StatusOr<AdaptiveMesh<D>> PreparePartition(const Grid<D>& grid, const Band
   Stopwatch watch;
   AdaptiveMesh<D> out;
   out.options = options;
-  ARISO_ASSIGN_OR_RETURN(const Partition<D> partition, ComputePartition(grid, flags, options, monitor));
+  // The error bound: checked against the full-resolution surface where it
+  // can be (far_points.h, by Conform), estimated otherwise (box_error.h, by
+  // the partition and Conform).
+  const bool checked = ChecksErrorExactly(flags, options.max_error);
+  PartitionOptions<D> estimated = options;
+  if (checked) estimated.max_error = 0;
+  ARISO_ASSIGN_OR_RETURN(const Partition<D> partition, ComputePartition(grid, flags, estimated, monitor));
   out.boxes = static_cast<int64_t>(partition.boxes.size());
   seconds->emplace_back("partition", watch.Lap());
-  // The error bound: checked against the full-resolution surface where it
-  // can be (far_points.h), estimated otherwise (box_error.h).
   std::unique_ptr<FullResolutionSurface> full;
   FarPointsCheck<D> far;
   if constexpr (D == 3) {
-    if (ChecksErrorExactly(flags, options.max_error)) {
+    if (checked) {
       ARISO_ASSIGN_OR_RETURN(full, FullResolutionSurface::Make(grid, flags.lo, flags.band.lo, monitor));
       far = [&](const Elements<3>& elements, absl::FunctionRef<bool(const Point<3>&)> where)
           -> absl::StatusOr<std::vector<Point<3>>> {
@@ -47,7 +51,7 @@ absl::StatusOr<AdaptiveMesh<D>> PreparePartition(const Grid<D>& grid, const Band
       };
     }
   }
-  ARISO_ASSIGN_OR_RETURN(out.mesh, Conform(grid, partition, flags, options.move_rule, far ? 0 : options.max_error,
+  ARISO_ASSIGN_OR_RETURN(out.mesh, Conform(grid, partition, flags, options.move_rule, estimated.max_error,
                                            monitor, far));
   seconds->emplace_back("conform", watch.Lap());
   return out;

@@ -47,8 +47,7 @@ class BlockPartitioner {
       : flags_(flags),
         options_(options),
         levels_(std::countr_zero(static_cast<unsigned>(options.max_box))),
-        error_(grid, flags.overlay, flags.band),
-        estimate_(options.max_error > 0 && (!ChecksErrorExactly(flags, options.max_error))) {
+        error_(grid, flags.overlay, flags.band) {
     for (int i = 0; i <= levels_; ++i) candidates_.push_back(Candidates<D>(i, options.ratio));
   }
 
@@ -81,7 +80,7 @@ class BlockPartitioner {
     if (part.is_unit()) return true;
     if (options_.roi && part.Overlaps(*options_.roi)) return false;
     if (!mono_.HasMP(part)) return false;
-    return !estimate_ || error_.Estimate(part) <= options_.max_error;
+    return options_.max_error <= 0 || error_.Estimate(part) <= options_.max_error;
   }
 
   void Solve(int i, const Coord<D>& lo, std::vector<Box<D>>& out) {
@@ -152,7 +151,6 @@ class BlockPartitioner {
   std::vector<std::vector<std::array<int, D>>> candidates_;
   BlockMonotonicity<D> mono_;
   BoxError<D> error_;
-  bool estimate_;  // with max_error, unless Conform checks it exactly (far_points.h)
   Coord<D> origin_{};
   std::vector<Box<D>> parts_;
 };

@@ -8,9 +8,8 @@
 // its 2^D children already reached; a candidate succeeds when every part has
 // the monotonicity property (monotonicity.h), no part's sides differ by more
 // than `ratio`, and no part of more than one cube meets the region of
-// interest, and with a max_error that is estimated (not checked exactly by
-// Conform, far_points.h) no part's estimated error (box_error.h) exceeds
-// it. Otherwise the block keeps its children's result. Blocks cut by
+// interest, and with a max_error no part's estimated error (box_error.h)
+// exceeds it. Otherwise the block keeps its children's result. Blocks cut by
 // the grid's end keep their children's result (grids need not be powers of
 // two). Every box is dyadic and inside the grid.
 //
@@ -39,11 +38,10 @@ struct PartitionOptions {
   // cubes. For D = 4 the last axis is time.
   std::optional<Box<D>> roi = std::nullopt;
   MoveRule move_rule = MoveRule::kChecked;
-  // Voxels, 0: no bound. Without band or cleanup in 3D, Conform refines
-  // until the surface lies within this of the full-resolution one, checked
-  // exactly (far_points.h). Otherwise a box is merged only where its surface
-  // lies within it by the estimate of box_error.h, for every isovalue of the
-  // band.
+  // Voxels, 0: no bound. A box is merged only where its surface lies
+  // within this of the full-resolution one by the estimate of box_error.h,
+  // for every isovalue of the band. (Where the bound is checked exactly,
+  // far_points.h, the pipeline gives the partition 0 and Conform the check.)
   double max_error = 0;
 };
 
