@@ -31,12 +31,12 @@
 
 #include <tbb/global_control.h>
 
-#include "ariso/adaptive.h"
-#include "ariso/isosurface.h"
-#include "ariso/mesh_check.h"
-#include "ariso/mesh_distance.h"
-#include "ariso/synthetic.h"
-#include "ariso/volume_io.h"
+#include "ariso/extract/adaptive.h"
+#include "ariso/extract/isosurface.h"
+#include "ariso/analysis/mesh_check.h"
+#include "ariso/analysis/mesh_distance.h"
+#include "ariso/base/synthetic.h"
+#include "ariso/io/volume_io.h"
 #include "bench_util.h"
 #include "openvdb_mesher.h"
 #include "vtk_flying_edges.h"

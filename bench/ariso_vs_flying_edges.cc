@@ -16,9 +16,9 @@
 
 #include <tbb/global_control.h>
 
-#include "ariso/isosurface.h"
-#include "ariso/synthetic.h"
-#include "ariso/volume_io.h"
+#include "ariso/extract/isosurface.h"
+#include "ariso/base/synthetic.h"
+#include "ariso/io/volume_io.h"
 #include "vtk_flying_edges.h"
 #include "vtk_scalar.h"
 

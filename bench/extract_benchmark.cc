@@ -5,10 +5,10 @@
 //   build/release/bench/ariso_extract_benchmark [--benchmark_filter=...]
 #include <benchmark/benchmark.h>
 
-#include "ariso/extract_full.h"
-#include "ariso/mesh_check.h"
-#include "ariso/sign_labels.h"
-#include "ariso/synthetic.h"
+#include "ariso/extract/extract_full.h"
+#include "ariso/analysis/mesh_check.h"
+#include "ariso/base/sign_labels.h"
+#include "ariso/base/synthetic.h"
 
 namespace {
 

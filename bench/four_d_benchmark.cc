@@ -27,11 +27,11 @@
 
 #include <tbb/global_control.h>
 
-#include "ariso/interval_volume.h"
-#include "ariso/isosurface.h"
-#include "ariso/slice.h"
-#include "ariso/synthetic.h"
-#include "ariso/volume_io.h"
+#include "ariso/fourd/interval_volume.h"
+#include "ariso/extract/isosurface.h"
+#include "ariso/fourd/slice.h"
+#include "ariso/base/synthetic.h"
+#include "ariso/io/volume_io.h"
 #include "bench_util.h"
 
 namespace {

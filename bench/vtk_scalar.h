@@ -1,7 +1,7 @@
 // ariso's sample type as the VTK wrapper's, for the C++20 benchmarks.
 #pragma once
 
-#include "ariso/grid.h"
+#include "ariso/base/grid.h"
 #include "vtk_flying_edges.h"
 
 namespace bench {

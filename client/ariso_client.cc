@@ -17,12 +17,13 @@
 #include <grpcpp/grpcpp.h>
 
 #include "absl/strings/str_cat.h"
-#include "ariso/draco_codec.h"
-#include "ariso/extract_stats.h"
-#include "ariso/json.h"
-#include "ariso/mesh_io.h"
-#include "ariso/tet_codec.h"
+#include "ariso/io/draco_codec.h"
+#include "ariso/product/extract_stats.h"
+#include "ariso/io/json.h"
+#include "ariso/io/mesh_io.h"
+#include "ariso/io/tet_codec.h"
 #include "cli_common.h"
+#include "stats_json.h"
 #include "connection.h"
 #include "extract_text.h"
 #include "header_proto.h"

@@ -4,7 +4,7 @@
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
-#include "ariso/file_bytes.h"
+#include "ariso/io/file_bytes.h"
 #include "volume_id.h"
 
 namespace ariso::client {

@@ -1,5 +1,5 @@
 # The table generator runs at build time; it is never sanitized (it is not
-# shipped) and its output is a plain C++ source compiled into ariso_core.
+# shipped) and its output is a plain C++ source compiled into ariso_base.
 add_executable(ariso_tablegen tablegen/tablegen_main.cc tablegen/convex_hull_table.cc)
 target_include_directories(ariso_tablegen PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(ariso_tablegen PRIVATE Qhull::qhull_r TBB::tbb ariso_warnings)
@@ -12,19 +12,49 @@ add_custom_command(
   COMMENT "Generating the 3D and 4D convex-hull isosurface tables")
 set_source_files_properties(${ARISO_TABLE_SOURCE} PROPERTIES COMPILE_OPTIONS "-w")
 
-file(GLOB ARISO_CORE_SOURCES CONFIGURE_DEPENDS ariso/*.cc)
-add_library(ariso_core STATIC ${ARISO_CORE_SOURCES} ${ARISO_TABLE_SOURCE})
-target_include_directories(ariso_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(ariso_core
-  PUBLIC absl::status absl::statusor absl::strings TBB::tbb ariso_sanitize
-  PRIVATE absl::flat_hash_map absl::flat_hash_set draco::draco OpenEXR::OpenEXR Imath::Imath ZLIB::ZLIB ariso_warnings)
+# The library in layers, one folder and one target each; dependencies point
+# one way only (docs/architecture.md; tools/check_layers.py fails the tests on
+# an include that points the wrong way):
+#
+#   base ─┬─ io                      volumes, meshes, codecs, JSON
+#         ├─ analysis                checks and distances of meshes
+#         └─ adaptive                the paper's steps 1-5
+#              └─ extract (+ analysis)   extraction, the pipeline
+#                   └─ fourd             slices, interval volumes
+#                        └─ product (+ io)   (volume, query) -> product + stats
+function(ariso_layer name)
+  cmake_parse_arguments(L "" "" "DEPS;PRIVATE_DEPS;EXTRA_SOURCES" ${ARGN})
+  file(GLOB sources CONFIGURE_DEPENDS ariso/${name}/*.cc)
+  if(sources OR L_EXTRA_SOURCES)
+    add_library(ariso_${name} STATIC ${sources} ${L_EXTRA_SOURCES})
+    target_link_libraries(ariso_${name} PUBLIC ${L_DEPS} PRIVATE ${L_PRIVATE_DEPS} ariso_warnings)
+  else()
+    add_library(ariso_${name} INTERFACE)
+    target_link_libraries(ariso_${name} INTERFACE ${L_DEPS})
+  endif()
+endfunction()
+
+ariso_layer(base EXTRA_SOURCES ${ARISO_TABLE_SOURCE}
+  DEPS absl::status absl::statusor absl::strings TBB::tbb ariso_sanitize)
+target_include_directories(ariso_base PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+ariso_layer(io DEPS ariso_base
+  PRIVATE_DEPS absl::flat_hash_map absl::flat_hash_set draco::draco OpenEXR::OpenEXR Imath::Imath ZLIB::ZLIB)
+ariso_layer(analysis DEPS ariso_base PRIVATE_DEPS absl::flat_hash_map absl::flat_hash_set)
+ariso_layer(adaptive DEPS ariso_base PRIVATE_DEPS absl::flat_hash_map absl::flat_hash_set)
+ariso_layer(extract DEPS ariso_adaptive ariso_analysis PRIVATE_DEPS absl::flat_hash_map absl::flat_hash_set)
+ariso_layer(fourd DEPS ariso_extract PRIVATE_DEPS absl::flat_hash_map absl::flat_hash_set)
+ariso_layer(product DEPS ariso_fourd ariso_io)
+
+# Everything, for the programs.
+add_library(ariso_core INTERFACE)
+target_link_libraries(ariso_core INTERFACE ariso_product)
 
 # Command-line pieces shared by `ariso` and `ariso-client`.
-add_library(ariso_cli_common STATIC cli/cli_common.cc)
+add_library(ariso_cli_common STATIC cli/cli_common.cc cli/stats_json.cc)
 target_include_directories(ariso_cli_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 target_link_libraries(ariso_cli_common PUBLIC ariso_core CLI11::CLI11 PRIVATE ariso_warnings)
 
 file(GLOB ARISO_CLI_SOURCES CONFIGURE_DEPENDS cli/*.cc)
-list(REMOVE_ITEM ARISO_CLI_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_common.cc)
+list(REMOVE_ITEM ARISO_CLI_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_common.cc ${CMAKE_CURRENT_SOURCE_DIR}/cli/stats_json.cc)
 add_executable(ariso ${ARISO_CLI_SOURCES})
 target_link_libraries(ariso PRIVATE ariso_cli_common ariso_warnings)

@@ -14,7 +14,7 @@
 //   ExtractStats back = FromProto(h);
 #pragma once
 
-#include "ariso/extract_stats.h"
+#include "ariso/product/extract_stats.h"
 #include "isosurface.pb.h"
 
 namespace ariso {

@@ -1,4 +1,4 @@
-// MoveRule (core/ariso/move_rule.h) to and from ariso.v1, for the server
+// MoveRule (core/ariso/base/move_rule.h) to and from ariso.v1, for the server
 // and ariso-client alike.
 //
 //   r.set_move_rule(MoveRuleToProto(MoveRule::kStrict));
@@ -7,7 +7,7 @@
 
 #include <optional>
 
-#include "ariso/move_rule.h"
+#include "ariso/base/move_rule.h"
 #include "isosurface.pb.h"
 
 namespace ariso {

@@ -1,7 +1,7 @@
 #include "request_proto.h"
 
 #include "absl/strings/str_cat.h"
-#include "ariso/status_macros.h"
+#include "ariso/base/status_macros.h"
 #include "move_rule_proto.h"
 
 namespace ariso {

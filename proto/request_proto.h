@@ -14,7 +14,7 @@
 
 #include "absl/status/statusor.h"
 #include "isosurface.pb.h"
-#include "ariso/extract_query.h"
+#include "ariso/product/extract_query.h"
 
 namespace ariso {
 

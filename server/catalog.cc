@@ -9,9 +9,9 @@
 #include <toml++/toml.h>
 
 #include "absl/strings/str_cat.h"
-#include "ariso/file_bytes.h"
-#include "ariso/synthetic.h"
-#include "ariso/volume_io.h"
+#include "ariso/io/file_bytes.h"
+#include "ariso/base/synthetic.h"
+#include "ariso/io/volume_io.h"
 
 namespace ariso::server {
 namespace {

@@ -32,8 +32,8 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
-#include "ariso/grid.h"
-#include "ariso/raw.h"
+#include "ariso/base/grid.h"
+#include "ariso/io/raw.h"
 #include "volume_id.h"  // IsValidVolumeId: the ids a catalog may give
 
 namespace ariso::server {

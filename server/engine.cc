@@ -3,12 +3,12 @@
 #include <cmath>
 
 #include "absl/strings/str_cat.h"
-#include "ariso/interval_volume.h"
-#include "ariso/mesh_check.h"
-#include "ariso/mesh_io.h"
-#include "ariso/slice.h"
-#include "ariso/status_macros.h"
-#include "ariso/tet_codec.h"
+#include "ariso/fourd/interval_volume.h"
+#include "ariso/analysis/mesh_check.h"
+#include "ariso/io/mesh_io.h"
+#include "ariso/fourd/slice.h"
+#include "ariso/base/status_macros.h"
+#include "ariso/io/tet_codec.h"
 #include "cache_keys.h"
 
 namespace ariso::server {

@@ -29,11 +29,11 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
-#include "ariso/draco_codec.h"
-#include "ariso/extract_query.h"
-#include "ariso/extract_stats.h"
-#include "ariso/isosurface.h"
-#include "ariso/slice.h"
+#include "ariso/io/draco_codec.h"
+#include "ariso/product/extract_query.h"
+#include "ariso/product/extract_stats.h"
+#include "ariso/extract/isosurface.h"
+#include "ariso/fourd/slice.h"
 #include "catalog.h"
 #include "stage_cache.h"
 

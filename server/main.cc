@@ -13,7 +13,7 @@
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
-#include "ariso/file_bytes.h"
+#include "ariso/io/file_bytes.h"
 #include "cli_common.h"
 #include "catalog.h"
 #include "engine.h"

@@ -11,7 +11,7 @@
 #include <unistd.h>
 
 #include "absl/strings/str_cat.h"
-#include "ariso/scalar_type.h"
+#include "ariso/base/scalar_type.h"
 #include "extract_text.h"
 #include "header_proto.h"
 #include "move_rule_proto.h"

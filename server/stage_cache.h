@@ -40,7 +40,7 @@
 
 #include "absl/functional/function_ref.h"
 #include "absl/status/statusor.h"
-#include "ariso/monitor.h"
+#include "ariso/base/monitor.h"
 
 namespace ariso::server {
 

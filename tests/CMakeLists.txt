@@ -5,17 +5,37 @@ include(GoogleTest)
 # never copied): ../shared beside the checkout unless told otherwise.
 set(ARISO_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "Folder holding data/ and cases/")
 
-# Core tests: the library alone; these also run in the sanitizer build.
-file(GLOB ARISO_CORE_TESTS CONFIGURE_DEPENDS core/*_test.cc)
-add_executable(ariso_core_tests ${ARISO_CORE_TESTS} test_util.cc)
-target_include_directories(ariso_core_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(ariso_core_tests PRIVATE ariso_core GTest::gtest_main GTest::gmock ZLIB::ZLIB ariso_warnings)
-target_compile_definitions(ariso_core_tests PRIVATE ARISO_SHARED_DIR="${ARISO_SHARED_DIR}")
+# One test target per layer of core/ (docs/architecture.md), named after it.
+# The algorithm layers' tests link no I/O (no Draco, OpenEXR or zlib); they
+# may use the layers above theirs to make inputs and check outputs. All of
+# these also run in the sanitizer build.
+function(ariso_test_target layer)
+  cmake_parse_arguments(T "" "" "LIBS" ${ARGN})
+  file(GLOB sources CONFIGURE_DEPENDS ${layer}/*_test.cc)
+  add_executable(ariso_${layer}_tests ${sources} test_util.cc)
+  target_include_directories(ariso_${layer}_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(ariso_${layer}_tests PRIVATE ${T_LIBS} GTest::gtest_main GTest::gmock ariso_warnings)
+  target_compile_definitions(ariso_${layer}_tests PRIVATE ARISO_SHARED_DIR="${ARISO_SHARED_DIR}")
+  gtest_discover_tests(ariso_${layer}_tests PROPERTIES LABELS "core;${layer}" DISCOVERY_TIMEOUT 60)
+endfunction()
+ariso_test_target(base LIBS ariso_base)
+ariso_test_target(analysis LIBS ariso_extract)
+ariso_test_target(adaptive LIBS ariso_extract)
+ariso_test_target(extract LIBS ariso_extract)
+ariso_test_target(fourd LIBS ariso_fourd)
+ariso_test_target(io LIBS ariso_core ZLIB::ZLIB)
+ariso_test_target(data LIBS ariso_core)
+ariso_test_target(cli LIBS ariso_core)
 if(TARGET ariso)
-  target_compile_definitions(ariso_core_tests PRIVATE ARISO_CLI="$<TARGET_FILE:ariso>")
-  add_dependencies(ariso_core_tests ariso)
+  target_compile_definitions(ariso_cli_tests PRIVATE ARISO_CLI="$<TARGET_FILE:ariso>")
+  add_dependencies(ariso_cli_tests ariso)
 endif()
-gtest_discover_tests(ariso_core_tests PROPERTIES LABELS core DISCOVERY_TIMEOUT 60)
+
+# Includes point one way only (core/CMakeLists.txt, docs/architecture.md).
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+add_test(NAME Layers.IncludesPointOneWay
+         COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/check_layers.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(Layers.IncludesPointOneWay PROPERTIES LABELS core)
 
 # Service tests: ariso-server and ariso-client as real processes on loopback.
 if(TARGET ariso-server)

@@ -8,10 +8,10 @@
 #include <mutex>
 
 #include "absl/strings/str_cat.h"
-#include "ariso/raw.h"
-#include "ariso/status_macros.h"
-#include "ariso/synthetic.h"
-#include "ariso/volume_io.h"
+#include "ariso/io/raw.h"
+#include "ariso/base/status_macros.h"
+#include "ariso/base/synthetic.h"
+#include "ariso/io/volume_io.h"
 
 namespace ariso::cli {
 

@@ -18,10 +18,10 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_split.h"
 #include "absl/strings/string_view.h"
-#include "ariso/band.h"
-#include "ariso/grid.h"
-#include "ariso/monitor.h"
-#include "ariso/move_rule.h"
+#include "ariso/base/band.h"
+#include "ariso/base/grid.h"
+#include "ariso/base/monitor.h"
+#include "ariso/base/move_rule.h"
 
 namespace ariso::cli {
 

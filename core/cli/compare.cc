@@ -3,11 +3,12 @@
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
-#include "ariso/extract_stats.h"
-#include "ariso/json.h"
-#include "ariso/mesh_distance.h"
-#include "ariso/mesh_io.h"
+#include "ariso/product/extract_stats.h"
+#include "ariso/io/json.h"
+#include "ariso/analysis/mesh_distance.h"
+#include "ariso/io/mesh_io.h"
 #include "cli_common.h"
+#include "stats_json.h"
 #include "commands.h"
 
 namespace ariso::cli {

@@ -3,8 +3,8 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
-#include "ariso/synthetic.h"
-#include "ariso/volume_io.h"
+#include "ariso/base/synthetic.h"
+#include "ariso/io/volume_io.h"
 #include "cli_common.h"
 #include "commands.h"
 

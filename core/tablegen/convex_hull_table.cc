@@ -8,7 +8,7 @@
 #include <numeric>
 #include <set>
 
-#include "ariso/cube.h"
+#include "ariso/base/cube.h"
 #include "tablegen/exact_geometry.h"
 
 extern "C" {

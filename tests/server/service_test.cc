@@ -10,9 +10,9 @@
 #include <grpcpp/generic/generic_stub.h>
 
 #include "absl/strings/str_cat.h"
-#include "ariso/draco_codec.h"
-#include "ariso/tet_codec.h"
-#include "ariso/mesh_io.h"
+#include "ariso/io/draco_codec.h"
+#include "ariso/io/tet_codec.h"
+#include "ariso/io/mesh_io.h"
 #include "server_process.h"
 #include "test_util.h"
 

@@ -1,0 +1,95 @@
+// From a box partition to a crack-free mesh of elements (DESIGN.md §2.3 and
+// §2.3.1): balance (balance.h), preprocessing split (preprocess_split.h),
+// hanging-vertex contraction (contract.h), with the fix of DESIGN.md §2.3.1:
+//
+//   A move is sign-changing when its two ends have different signs for
+//   some isovalue of the band; it gives the elements around it a labelling
+//   their box never had. Which such moves stand is the MoveRule
+//   (move_rule.h, docs/adaptive.md):
+//   - kChecked: without a band the moved vertex must be simple for the
+//     flip the move makes (simple_vertex.h) and the partition's boxes
+//     around it must keep MP with it (topology); with or without one,
+//     every element with a moved corner must pass the exact local check of
+//     move_check.h (the surface manifold for every isovalue of the band);
+//   - kStrict: none; kPaper: all (for comparison).
+//   With an estimated `max_error` (a band or a cleanup, or 4D), a
+//   sign-changing move must also stay within it (box_error.h). Where a
+//   move may not stand, each box of the balanced partition that hosted it
+//   is halved along the axes where the moved vertex is inside it; then
+//   balance, split and contract again, until nothing is refused. Only
+//   halving happens, so this ends (at worst at unit cubes, where nothing
+//   hangs).
+//
+// With the error bound checked (`far`: 3D, no band, no cleanup,
+// far_points.h), the surface of the elements is compared with the
+// full-resolution one; around every vertex of either farther than the
+// bound from the other, the boxes of the nearest ring of cubes that holds
+// boxes larger than a cube are halved, until no vertex is farther.
+//
+// The rounds after a refinement are local: they rebalance the kept box set
+// in place and split and contract only the boxes within two rings of the
+// boxes that changed (a box's split depends on the boxes touching it, a
+// move on the pieces around its vertex). When a local round finds nothing,
+// a full round over every box confirms it, or goes on refining. The move
+// check runs in full rounds only (a local round's edge lacks neighbours).
+// The error check runs in full rounds and, once local rounds find nothing,
+// in a round around every box changed since the last check (of which it
+// checks the vertices on boxes of rings 0 to 1).
+//
+// Then the elements whose corners are all above the band's hi threshold or
+// all at or below its lo threshold are dropped: they carry no surface for
+// any isovalue in the band (the patch depends only on the corner signs).
+//
+// Memory: the kept elements (elements.h); while it runs, a BoxIndex of the
+// balanced boxes (box_index.h; the contraction finds pieces through
+// it), the box lists, two bits per grid vertex (moved, flipped) and the
+// check's (move_check.h), and what `far` keeps.
+//
+//   ARISO_ASSIGN_OR_RETURN(ConformedMesh<3> mesh, Conform(grid, partition, flags));
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <type_traits>
+#include <vector>
+
+#include "absl/functional/function_ref.h"
+#include "absl/status/statusor.h"
+#include "ariso/adaptive/band_flags.h"
+#include "ariso/base/box.h"
+#include "ariso/base/elements.h"
+#include "ariso/base/grid.h"
+#include "ariso/base/mesh.h"
+#include "ariso/base/monitor.h"
+#include "ariso/base/move_rule.h"
+
+namespace ariso {
+
+template <int D>
+struct ConformedMesh {
+  Elements<D> elements;       // the elements that can carry surface
+  int64_t balanced_boxes = 0;  // boxes after the last balance
+  int64_t pieces = 0;          // boxes after the preprocessing split (all elements)
+  int64_t hanging_moved = 0;   // distinct vertices moved by the contraction
+  int64_t refinements = 0;     // boxes halved because a move changed a sign
+  int rounds = 0;              // balance-split-contract rounds
+  size_t memory_bytes() const { return elements.memory_bytes(); }
+};
+
+// The exact error check as Conform sees it (far_points.h builds one): the
+// points where the surface of `elements` lies farther than the bound from
+// the full-resolution one, among those `where` accepts.
+template <int D>
+using FarPointsCheck = std::function<absl::StatusOr<std::vector<Point<D>>>(
+    const Elements<D>& elements, absl::FunctionRef<bool(const Point<D>&)> where)>;
+
+// The error bound is either estimated, `max_error` (voxels, 0: none), or
+// checked, `far` (empty: none); the pipeline (adaptive.h) gives one or the
+// other. Errors: those of `far`; Cancelled.
+template <int D>
+absl::StatusOr<ConformedMesh<D>> Conform(const Grid<D>& grid, const Partition<D>& partition,
+                                         const BandFlags<D>& flags, MoveRule rule = MoveRule::kChecked,
+                                         double max_error = 0, const Monitor* monitor = nullptr,
+                                         const std::type_identity_t<FarPointsCheck<D>>& far = {});
+
+}  // namespace ariso

@@ -1,0 +1,53 @@
+// Checking contracted elements for every isovalue of a band (conform.h,
+// MoveRule::kChecked).
+//
+// A contraction move whose two ends have different signs for some isovalue
+// of the band changes the labelling of the elements that had the moved
+// vertex as a corner. The paper allows every such move; rarely (one random
+// band field in about a hundred, docs/adaptive.md) the surface then gets a
+// non-manifold face. This step finds the elements where that happens.
+//
+// For an element E it rebuilds, at every isovalue where a label of the
+// elements around E changes (the band's lo, and each distinct vertex value
+// in (lo, hi]: between two such values nothing changes), the patches of
+// every element that shares at least D corners with E, exactly as
+// extract_elements.h does (welded by edge key, degenerate simplices
+// dropped, folds cancelled). Then it asks of every face whose grid vertices
+// are all corners of E: in exactly two simplices with opposite orientations,
+// or in one lying on the grid border. E fails when some isovalue breaks it.
+//
+// Exact for those faces: a face spans at least D grid vertices (its edge
+// keys pair `+` with `-` vertices), and every element that makes a simplex
+// on it has all of them as corners, so the elements sharing D corners with
+// E decide it.
+//
+// Elements with every corner above the band's hi, or every one at or
+// below its lo, pass at once: no face is spanned by their corners.
+//
+// Parallel over the elements to check (TBB), same result for any thread
+// count. Extra memory: a bit per grid vertex, and 16 bytes per corner of an
+// element touching a checked element.
+//
+//   std::vector<int32_t> bad = FailingElements(grid, flags.overlay, flags.band, elements, suspects);
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "ariso/base/band.h"
+#include "ariso/base/elements.h"
+#include "ariso/base/grid.h"
+#include "ariso/base/monitor.h"
+#include "ariso/base/value_overlay.h"
+
+namespace ariso {
+
+// The elements of `check` (indices into `elements.corners`, any order) that
+// fail, sorted. When `monitor` cancels, the result is incomplete (the caller
+// checks the monitor).
+template <int D>
+std::vector<int32_t> FailingElements(const Grid<D>& grid, const ValueOverlay& overlay, const Band& band,
+                                     const Elements<D>& elements, const std::vector<int32_t>& check,
+                                     const Monitor* monitor = nullptr);
+
+}  // namespace ariso

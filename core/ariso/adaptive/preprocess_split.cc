@@ -1,0 +1,99 @@
+#include "ariso/adaptive/preprocess_split.h"
+
+#include <algorithm>
+#include <numeric>
+#include <type_traits>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
+
+namespace ariso {
+namespace {
+
+// Axes along which some edge of `box` has a neighbour's vertex at its midpoint.
+template <int D>
+unsigned AxesToSplit(const BoxIndex<D>& index, const std::vector<Box<D>>& boxes, const Box<D>& box) {
+  unsigned axes = 0;
+  std::array<int32_t, (1 << D)> around{};
+  for (int a = 0; a < D; ++a) {
+    if (box.size(a) < 2) continue;
+    for (int c = 0; c < (1 << D) && !(axes >> a & 1); ++c) {
+      if (c >> a & 1) continue;  // one corner per edge along a: its low end
+      Coord<D> mid = box.corner(c);
+      mid[a] += box.size(a) / 2;
+      const int n = index.BoxesAt(mid, around);
+      for (int k = 0; k < n; ++k) {
+        if (boxes[static_cast<size_t>(around[k])].InteriorAxes(mid) == 0) {  // mid is one of its corners
+          axes |= 1u << a;
+          break;
+        }
+      }
+    }
+  }
+  return axes;
+}
+
+// Appends the vertices that halving `box` along `axes` makes on its
+// boundary: a lattice point with a midpoint coordinate on some split axis
+// and an end coordinate on some axis.
+template <int D>
+void AppendCreated(const Box<D>& box, unsigned axes, const std::type_identity_t<std::array<int64_t, D>>& dims,
+                   std::vector<int64_t>& out) {
+  if (axes == 0) return;
+  int count = 1;
+  for (int a = 0; a < D; ++a) count *= 3;
+  for (int code = 0; code < count; ++code) {
+    Coord<D> v{};
+    bool mid = false, end = false, valid = true;
+    for (int a = 0, rest = code; a < D; ++a, rest /= 3) {
+      const int pick = rest % 3;  // 0: lo, 1: mid, 2: hi
+      if (pick == 1 && !(axes >> a & 1)) valid = false;
+      mid |= pick == 1;
+      end |= pick != 1;
+      v[a] = pick == 0 ? box.lo[a] : pick == 2 ? box.hi[a] : box.lo[a] + box.size(a) / 2;
+    }
+    if (valid && mid && end) out.push_back(VertexId<D>(dims, v));
+  }
+}
+
+}  // namespace
+
+template <int D>
+SplitPartition<D> PreprocessSplit(const std::vector<Box<D>>& boxes, const BoxIndex<D>& index,
+                                  const std::vector<int32_t>& which, const Monitor* monitor) {
+  SplitPartition<D> out;
+  out.pieces.dims = index.dims();
+  std::vector<unsigned> axes(which.size());
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, which.size(), 4096), [&](const tbb::blocked_range<size_t>& r) {
+    if (IsCancelled(monitor)) return;
+    for (size_t k = r.begin(); k < r.end(); ++k) axes[k] = AxesToSplit(index, boxes, boxes[static_cast<size_t>(which[k])]);
+  });
+  if (IsCancelled(monitor)) return out;
+  for (size_t k = 0; k < which.size(); ++k) {
+    const Box<D>& box = boxes[static_cast<size_t>(which[k])];
+    AppendPieces(box, axes[k], out.pieces.boxes);
+    out.parent.resize(out.pieces.boxes.size(), which[k]);
+    AppendCreated(box, axes[k], out.pieces.dims, out.created);
+  }
+  tbb::parallel_sort(out.created.begin(), out.created.end());
+  out.created.erase(std::unique(out.created.begin(), out.created.end()), out.created.end());
+  return out;
+}
+
+template <int D>
+SplitPartition<D> PreprocessSplit(const Partition<D>& balanced) {
+  const BoxIndex<D> index(balanced);
+  std::vector<int32_t> all(balanced.boxes.size());
+  std::iota(all.begin(), all.end(), 0);
+  return PreprocessSplit(balanced.boxes, index, all);
+}
+
+template SplitPartition<3> PreprocessSplit<3>(const Partition<3>&);
+template SplitPartition<4> PreprocessSplit<4>(const Partition<4>&);
+template SplitPartition<3> PreprocessSplit<3>(const std::vector<Box<3>>&, const BoxIndex<3>&, const std::vector<int32_t>&,
+                                              const Monitor*);
+template SplitPartition<4> PreprocessSplit<4>(const std::vector<Box<4>>&, const BoxIndex<4>&, const std::vector<int32_t>&,
+                                              const Monitor*);
+
+}  // namespace ariso

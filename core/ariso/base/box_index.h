@@ -1,0 +1,219 @@
+// Point location in a box partition: which box owns each grid cube. Used by
+// the conforming steps (balance, preprocess split, contraction) to find a
+// box's neighbours and the boxes around a vertex.
+//
+// Cost, while a conforming step runs (never cached): 8 bytes per aligned
+// block of 8^D cubes, plus 4 bytes per cube of the blocks that more than one
+// box shares (on a smooth field most blocks have one box).
+//
+//   BoxIndex<3> index(partition);         // or: index(dims), then Assign(box, id)
+//   int32_t owner = index.Owner({3, 4, 5});   // -1 outside the grid
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "ariso/base/box.h"
+
+namespace ariso {
+
+template <int D>
+class BoxIndex {
+ public:
+  // Aligned blocks of kSide^D cubes: a block owned by one box costs 8 bytes,
+  // others 4 bytes per cube.
+  static constexpr int kShift = 3;
+  static constexpr int kSide = 1 << kShift;
+  static constexpr int64_t kBlockCubes = int64_t{1} << (kShift * D);
+
+  // Every cube owned by none (-1).
+  explicit BoxIndex(const std::array<int64_t, D>& dims) : dims_(dims) {
+    int64_t n = 1;
+    for (int a = 0; a < D; ++a) {
+      cubes_[a] = std::max<int64_t>(dims[a] - 1, 0);
+      blocks_[a] = (cubes_[a] + kSide - 1) / kSide;
+      block_stride_[a] = n;
+      n *= blocks_[a];
+    }
+    uniform_.assign(static_cast<size_t>(n), -1);
+    dense_.assign(static_cast<size_t>(n), -1);
+  }
+
+  // Box i of `partition` owning its cubes.
+  explicit BoxIndex(const Partition<D>& partition) : BoxIndex(partition.dims) {
+    for (size_t i = 0; i < partition.boxes.size(); ++i) Assign(partition.boxes[i], static_cast<int32_t>(i));
+  }
+
+  const std::array<int64_t, D>& dims() const { return dims_; }
+
+  // Names `id` (-1: none) as the owner of every cube of `box`. Not
+  // thread-safe.
+  void Assign(const Box<D>& box, int32_t id) {
+    std::array<int64_t, D> b{}, b_lo{}, b_hi{};
+    for (int a = 0; a < D; ++a) {
+      b_lo[a] = box.lo[a] >> kShift;
+      b_hi[a] = (box.hi[a] - 1) >> kShift;
+      b[a] = b_lo[a];
+    }
+    while (true) {
+      AssignInBlock(b, box, id);
+      int a = 0;
+      while (a < D && b[a] == b_hi[a]) {
+        b[a] = b_lo[a];
+        ++a;
+      }
+      if (a == D) return;
+      ++b[a];
+    }
+  }
+  // Owner of the cube whose lowest vertex is `c`, or -1 outside the grid.
+  int32_t Owner(const Coord<D>& c) const {
+    int64_t block = 0, local = 0;
+    for (int a = 0; a < D; ++a) {
+      if (c[a] < 0 || c[a] >= cubes_[a]) return -1;
+      block += (c[a] >> kShift) * block_stride_[a];
+      local |= static_cast<int64_t>(c[a] & (kSide - 1)) << (kShift * a);
+    }
+    const int32_t slot = dense_[static_cast<size_t>(block)];
+    return slot < 0 ? uniform_[static_cast<size_t>(block)] : pool_[static_cast<size_t>(slot * kBlockCubes + local)];
+  }
+  // Owner of cube d of the 2^D cubes around vertex v (bit a of d: the cube
+  // below v along axis a), or -1 outside the grid.
+  int32_t OwnerAround(const Coord<D>& v, int d) const {
+    Coord<D> c = v;
+    for (int a = 0; a < D; ++a) c[a] -= d >> a & 1;
+    return Owner(c);
+  }
+  // The distinct boxes having vertex v in their closure (up to 2^D), in
+  // increasing id order; returns their count.
+  int BoxesAt(const Coord<D>& v, std::array<int32_t, (1 << D)>& out) const {
+    int n = 0;
+    for (int d = 0; d < (1 << D); ++d) {
+      const int32_t id = OwnerAround(v, d);
+      if (id < 0) continue;
+      // Insert in order, skipping duplicates (n <= 2^D: a linear scan is best).
+      int k = 0;
+      while (k < n && out[k] < id) ++k;
+      if (k < n && out[k] == id) continue;
+      for (int m = n; m > k; --m) out[m] = out[m - 1];
+      out[k] = id;
+      ++n;
+    }
+    return n;
+  }
+
+  // The distinct boxes other than `self` owning a cube next to `box` (sharing
+  // at least a vertex with it), in increasing id order.
+  void Neighbours(const Box<D>& box, int32_t self, std::vector<int32_t>& out) const {
+    out.clear();
+    auto add = [&](int32_t id) {
+      // Runs along x, and the two x-ends of a row, repeat ids: the last
+      // few are skipped at once, the rest by the sort below.
+      if (id < 0 || id == self) return;
+      for (size_t k = out.size(), seen = 0; k > 0 && seen < 4; --k, ++seen) {
+        if (out[k - 1] == id) return;
+      }
+      out.push_back(id);
+    };
+    const int32_t x0 = std::max<int32_t>(box.lo[0] - 1, 0);
+    const auto x1 = static_cast<int32_t>(std::min<int64_t>(box.hi[0], cubes_[0] - 1));
+    // Rows along x of the shell one cube thick around the box.
+    Coord<D> c{};
+    for (int a = 1; a < D; ++a) c[a] = box.lo[a] - 1;
+    while (true) {
+      bool valid = true, interior = true;
+      for (int a = 1; a < D; ++a) {
+        valid &= c[a] >= 0 && c[a] < cubes_[a];
+        interior &= c[a] >= box.lo[a] && c[a] < box.hi[a];
+      }
+      if (valid && interior) {  // only the two cubes beyond the box's x ends
+        c[0] = box.lo[0] - 1;
+        add(Owner(c));
+        c[0] = box.hi[0];
+        add(Owner(c));
+      } else if (valid) {
+        // A block owned by one box is read once.
+        for (int32_t x = x0; x <= x1;) {
+          c[0] = x;
+          add(Owner(c));
+          x = OwnedWhole(c) ? ((x >> kShift) + 1) << kShift : x + 1;
+        }
+      }
+      int a = 1;
+      while (a < D && c[a] == box.hi[a]) {
+        c[a] = box.lo[a] - 1;
+        ++a;
+      }
+      if (a == D) break;
+      ++c[a];
+    }
+    std::sort(out.begin(), out.end());
+    out.erase(std::unique(out.begin(), out.end()), out.end());
+  }
+
+ private:
+  // Whether the block of cube c (inside the grid) has one owner.
+  bool OwnedWhole(const Coord<D>& c) const {
+    int64_t block = 0;
+    for (int a = 0; a < D; ++a) block += (c[a] >> kShift) * block_stride_[a];
+    return dense_[static_cast<size_t>(block)] < 0;
+  }
+
+  void AssignInBlock(const std::array<int64_t, D>& b, const Box<D>& box, int32_t id) {
+    int64_t block = 0;
+    bool whole = true;
+    std::array<int32_t, D> lo{}, hi{};  // the box's part of the block, local coordinates
+    for (int a = 0; a < D; ++a) {
+      block += b[a] * block_stride_[a];
+      const auto start = static_cast<int32_t>(b[a] << kShift);
+      const auto end = static_cast<int32_t>(std::min<int64_t>(start + kSide, cubes_[a]));
+      lo[a] = std::max(box.lo[a], start) - start;
+      hi[a] = std::min(box.hi[a], end) - start;
+      whole &= lo[a] == 0 && hi[a] == end - start;
+    }
+    int32_t& slot = dense_[static_cast<size_t>(block)];
+    if (whole) {
+      uniform_[static_cast<size_t>(block)] = id;
+      if (slot >= 0) free_.push_back(slot);
+      slot = -1;
+      return;
+    }
+    if (slot < 0) {
+      if (free_.empty()) {
+        slot = static_cast<int32_t>(pool_.size() / static_cast<size_t>(kBlockCubes));
+        pool_.resize(pool_.size() + static_cast<size_t>(kBlockCubes));
+      } else {
+        slot = free_.back();
+        free_.pop_back();
+      }
+      std::fill_n(pool_.begin() + slot * kBlockCubes, kBlockCubes, uniform_[static_cast<size_t>(block)]);
+    }
+    int32_t* cells = pool_.data() + slot * kBlockCubes;
+    std::array<int32_t, D> q = lo;
+    while (true) {
+      int64_t local = 0;
+      for (int a = 0; a < D; ++a) local |= static_cast<int64_t>(q[a]) << (kShift * a);
+      std::fill_n(cells + local, hi[0] - lo[0], id);
+      int a = 1;
+      while (a < D && q[a] + 1 == hi[a]) {
+        q[a] = lo[a];
+        ++a;
+      }
+      if (a == D) return;
+      ++q[a];
+    }
+  }
+
+  std::array<int64_t, D> dims_{};
+  std::array<int64_t, D> cubes_{};
+  std::array<int64_t, D> blocks_{};
+  std::array<int64_t, D> block_stride_{};
+  std::vector<int32_t> uniform_;  // per block: the owner of its cubes when it has no slot
+  std::vector<int32_t> dense_;    // per block: its slot of kBlockCubes owners in pool_, or -1
+  std::vector<int32_t> pool_;
+  std::vector<int32_t> free_;     // slots no block uses
+};
+
+}  // namespace ariso

@@ -1,0 +1,101 @@
+#include "ariso/extract/isosurface.h"
+
+#include <cmath>
+
+#include "absl/strings/str_cat.h"
+#include "ariso/extract/extract_full.h"
+#include "ariso/base/sign_labels.h"
+#include "ariso/base/status_macros.h"
+
+namespace ariso {
+
+template <int D>
+absl::StatusOr<PartitionOptions<D>> PartitionOptionsOf(const IsosurfaceRequest& request) {
+  PartitionOptions<D> options{.max_box = request.max_box,
+                              .ratio = request.ratio,
+                              .move_rule = request.move_rule,
+                              .max_error = request.max_error};
+  if (!request.roi_lo.empty() || !request.roi_hi.empty()) {
+    if (request.roi_lo.size() != D || request.roi_hi.size() != D) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("the region of interest of a ", D, "D volume needs ", D, " coordinates per corner"));
+    }
+    Box<D> roi;
+    for (int a = 0; a < D; ++a) {
+      const auto clamp = [](int64_t v) {
+        return static_cast<int32_t>(std::clamp<int64_t>(v, -1, std::numeric_limits<int32_t>::max()));
+      };
+      roi.lo[a] = clamp(request.roi_lo[static_cast<size_t>(a)]);
+      roi.hi[a] = clamp(request.roi_hi[static_cast<size_t>(a)]);
+    }
+    options.roi = roi;
+  }
+  return options;
+}
+
+template <int D>
+absl::StatusOr<PartitionOptions<D>> ValidateRequest(const Grid<D>& grid, const IsosurfaceRequest& request) {
+  if (!std::isfinite(request.isovalue)) return absl::InvalidArgumentError("the isovalue must be a finite number");
+  if (request.full) return PartitionOptions<D>{};
+  const Band band = request.band.value_or(Band::Of(request.isovalue));
+  ARISO_RETURN_IF_ERROR(CheckBand(band));
+  ARISO_RETURN_IF_ERROR(CheckIsovalueInBand(band, request.isovalue));
+  if (request.min_component < 0) return absl::InvalidArgumentError("min_component must be >= 0");
+  ARISO_ASSIGN_OR_RETURN(const PartitionOptions<D> options, PartitionOptionsOf<D>(request));
+  ARISO_RETURN_IF_ERROR(CheckPartitionOptions<D>(grid.dims, options));
+  return options;
+}
+
+template <int D>
+AdaptiveCounts CountsOf(const IsosurfaceRequest& request, const BandFlags<D>& flags, const AdaptiveMesh<D>& elements) {
+  AdaptiveCounts counts;
+  counts.band = flags.band;
+  counts.min_component = request.min_component;
+  counts.max_box = request.max_box;
+  counts.ratio = request.ratio;
+  counts.overlay_vertices = static_cast<int64_t>(flags.overlay.size());
+  counts.boxes = elements.boxes;
+  counts.balanced_boxes = elements.mesh.balanced_boxes;
+  counts.elements = static_cast<int64_t>(elements.mesh.elements.corners.size());
+  counts.all_elements = elements.mesh.pieces;
+  counts.hanging_moved = elements.mesh.hanging_moved;
+  counts.refinements = elements.mesh.refinements;
+  return counts;
+}
+
+template <int D>
+absl::StatusOr<Isosurface<D>> ExtractIsosurface(const Grid<D>& grid, const IsosurfaceRequest& request,
+                                                const Monitor* monitor) {
+  ARISO_ASSIGN_OR_RETURN(const PartitionOptions<D> options, ValidateRequest(grid, request));  // before any work
+  Isosurface<D> result;
+  if (request.full) {
+    Stopwatch watch;
+    const SignLabels<D> labels = ComputeSignLabels(grid, request.isovalue, monitor);
+    if (monitor != nullptr && monitor->Cancelled()) return absl::CancelledError("extraction cancelled");
+    ARISO_ASSIGN_OR_RETURN(result.mesh,
+                           ExtractFull(grid, labels, request.isovalue, {.normals = request.normals}, monitor));
+    result.seconds.emplace_back("extract", watch.Lap());
+    return result;
+  }
+  const Band band = request.band.value_or(Band::Of(request.isovalue));
+  ARISO_ASSIGN_OR_RETURN(const BandFlags<D> flags,
+                         PrepareBand(grid, band, request.min_component, &result.seconds, monitor));
+  ARISO_ASSIGN_OR_RETURN(const AdaptiveMesh<D> elements, PreparePartition(grid, flags, options, &result.seconds, monitor));
+  ARISO_ASSIGN_OR_RETURN(result.mesh, ExtractAdaptive(grid, flags, elements, request.isovalue,
+                                                      {.normals = request.normals}, &result.seconds, monitor));
+  result.adaptive = CountsOf(request, flags, elements);
+  return result;
+}
+
+template absl::StatusOr<Isosurface<3>> ExtractIsosurface<3>(const Grid<3>&, const IsosurfaceRequest&,
+                                                            const Monitor*);
+template absl::StatusOr<Isosurface<4>> ExtractIsosurface<4>(const Grid<4>&, const IsosurfaceRequest&,
+                                                            const Monitor*);
+template absl::StatusOr<PartitionOptions<3>> PartitionOptionsOf<3>(const IsosurfaceRequest&);
+template absl::StatusOr<PartitionOptions<4>> PartitionOptionsOf<4>(const IsosurfaceRequest&);
+template absl::StatusOr<PartitionOptions<3>> ValidateRequest<3>(const Grid<3>&, const IsosurfaceRequest&);
+template absl::StatusOr<PartitionOptions<4>> ValidateRequest<4>(const Grid<4>&, const IsosurfaceRequest&);
+template AdaptiveCounts CountsOf<3>(const IsosurfaceRequest&, const BandFlags<3>&, const AdaptiveMesh<3>&);
+template AdaptiveCounts CountsOf<4>(const IsosurfaceRequest&, const BandFlags<4>&, const AdaptiveMesh<4>&);
+
+}  // namespace ariso

@@ -1,0 +1,93 @@
+// The pipeline entry point: an isosurface of a grid, with per-stage timings
+// and counts. It reads like the paper's six steps (its §6):
+//
+//   adaptive (the default)
+//     1. topological cleanup        RemoveSmallComponents  (cleanup.h)
+//        + band labels              ComputeBandFlags       (band_flags.h)
+//     2. partition into MP boxes    ComputePartition       (partition.h)
+//     3. balance                    Balance                (balance.h)
+//     4. preprocessing split        PreprocessSplit        (preprocess_split.h)
+//     5. hanging-vertex contraction ContractHangingVertices (contract.h)
+//        (3-5 with the topology fix of DESIGN.md §2.3.1: Conform, conform.h)
+//     6. extraction                 ExtractElements        (extract_elements.h)
+//   full resolution (`full = true`)
+//        sign labels + ExtractFull (extract_full.h), one stage "extract".
+//
+// The stages are cacheable on their own (adaptive.h); this function runs
+// them all, cold.
+//
+//   IsosurfaceRequest request{.isovalue = 1150, .band = Band{1100, 1200}};
+//   ARISO_ASSIGN_OR_RETURN(Isosurface<3> iso, ExtractIsosurface(grid, request, &progress));
+//   // iso.mesh; iso.seconds = {{"cleanup", ..}, {"flags", ..}, {"partition", ..}, {"conform", ..}, {"extract", ..}}
+#pragma once
+
+#include <optional>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "ariso/extract/adaptive.h"
+#include "ariso/base/band.h"
+#include "ariso/base/grid.h"
+#include "ariso/base/mesh.h"
+#include "ariso/base/monitor.h"
+
+namespace ariso {
+
+struct IsosurfaceRequest {
+  double isovalue = 0;
+  bool normals = false;  // vertex normals from the field's gradient
+  bool full = false;     // full resolution instead of adaptive
+  // Adaptive only.
+  std::optional<Band> band = std::nullopt;  // none: lo = hi = isovalue (topology is kept)
+  int64_t min_component = 0;  // cleanup: components smaller than this change sign
+  int max_box = 8;
+  int ratio = 4;
+  MoveRule move_rule = MoveRule::kChecked;  // kStrict and kPaper are for comparison (move_rule.h)
+  double max_error = 0;  // voxels: the partition's error bound (partition.h); 0: none
+  // Region of interest, grid vertex coordinates (D values each), or empty.
+  std::vector<int64_t> roi_lo = {}, roi_hi = {};
+};
+
+// What the adaptive stages did.
+struct AdaptiveCounts {
+  Band band;
+  int64_t min_component = 0;
+  int max_box = 0;
+  int ratio = 0;
+  int64_t overlay_vertices = 0;  // vertices whose sign the cleanup changed
+  int64_t boxes = 0;             // initial partition
+  int64_t balanced_boxes = 0;
+  int64_t elements = 0;          // kept (not uniform over the band)
+  int64_t all_elements = 0;      // after the preprocessing split
+  int64_t hanging_moved = 0;
+  int64_t refinements = 0;
+};
+
+template <int D>
+struct Isosurface {
+  Mesh<D> mesh;
+  StageSeconds seconds;
+  std::optional<AdaptiveCounts> adaptive;
+};
+
+// Errors: InvalidArgument for a non-finite isovalue, an isovalue outside the
+// band, bad partition options or ROI; ResourceExhausted for meshes beyond
+// 2^32 - 1 vertices; Cancelled when the monitor asks.
+template <int D>
+absl::StatusOr<Isosurface<D>> ExtractIsosurface(const Grid<D>& grid, const IsosurfaceRequest& request,
+                                                const Monitor* monitor = nullptr);
+
+// The partition options of a request (validates the ROI's length).
+template <int D>
+absl::StatusOr<PartitionOptions<D>> PartitionOptionsOf(const IsosurfaceRequest& request);
+
+// Checks a request against a grid before any work, with the errors of
+// ExtractIsosurface, and gives its partition options (defaults when full).
+template <int D>
+absl::StatusOr<PartitionOptions<D>> ValidateRequest(const Grid<D>& grid, const IsosurfaceRequest& request);
+
+// The counts of an adaptive extraction from its stages.
+template <int D>
+AdaptiveCounts CountsOf(const IsosurfaceRequest& request, const BandFlags<D>& flags, const AdaptiveMesh<D>& elements);
+
+}  // namespace ariso

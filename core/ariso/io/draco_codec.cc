@@ -1,0 +1,294 @@
+#include "ariso/io/draco_codec.h"
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <optional>
+#include <vector>
+
+#include "absl/container/flat_hash_map.h"
+#include "absl/container/flat_hash_set.h"
+
+#include "absl/strings/str_cat.h"
+#include "ariso/base/mesh_world.h"
+#include "ariso/io/file_bytes.h"
+#include "ariso/io/validate_mesh.h"
+#include "ariso/base/status_macros.h"
+
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wconversion"
+#pragma GCC diagnostic ignored "-Wshadow"
+#pragma GCC diagnostic ignored "-Wpedantic"
+#pragma GCC diagnostic ignored "-Wunused-parameter"
+#include "draco/compression/decode.h"
+#include "draco/compression/encode.h"
+#include "draco/mesh/mesh.h"
+#pragma GCC diagnostic pop
+
+namespace ariso {
+namespace {
+
+absl::Status CheckRange(const char* name, int value, int lo, int hi) {
+  if (value >= lo && value <= hi) return absl::OkStatus();
+  return absl::InvalidArgumentError(
+      absl::StrCat("Draco option ", name, " is ", value, "; it must be in ", lo, "..", hi));
+}
+
+int AddFloat3Attribute(draco::Mesh& dm, draco::GeometryAttribute::Type type, size_t n) {
+  draco::GeometryAttribute ga;
+  ga.Init(type, nullptr, 3, draco::DT_FLOAT32, false, sizeof(float) * 3, 0);
+  return dm.AddAttribute(ga, true, static_cast<uint32_t>(n));
+}
+
+// Reads a 3-component attribute of every point, or fails on inconsistent data.
+absl::Status ReadFloat3(const draco::PointCloud& pc, const draco::PointAttribute& attr,
+                        const char* what, std::vector<Point<3>>& out) {
+  if (attr.num_components() != 3) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("Draco ", what, " attribute has ", attr.num_components(), " components, expected 3"));
+  }
+  out.resize(pc.num_points());
+  for (uint32_t i = 0; i < pc.num_points(); ++i) {
+    const draco::AttributeValueIndex vi = attr.mapped_index(draco::PointIndex(i));
+    if (vi.value() >= attr.size() || !attr.ConvertValue<float>(vi, 3, out[i].data())) {
+      return absl::InvalidArgumentError(absl::StrCat("Draco ", what, " of point ", i, " is unreadable"));
+    }
+  }
+  return absl::OkStatus();
+}
+
+// Position quantization on a power-of-two step whose lattice contains the
+// grid's vertices when the spacing is a multiple of the step (spacing 1, 0.5,
+// 1.5, ...). Isosurface vertices lie on grid edges, so two of their three
+// coordinates are grid coordinates: on such a lattice they quantize exactly,
+// and Draco's parallelogram prediction hits them (about 5 % fewer bytes on
+// embryo). The step is the smallest power of two that covers the mesh's
+// extent in 2^bits - 3 steps (room for the rounded-down origin and one step
+// of float slack), so the error per axis, half a step, is below
+// extent / (2^bits - 3). Draco's own bounding-box quantization (error
+// extent / (2^bits - 1) / 2) is used instead below 4 bits, above 23 bits
+// (where Draco's float arithmetic no longer resolves single steps), for a
+// mesh of one point, and where float rounding would break the bound.
+struct Lattice {
+  std::array<float, 3> origin{};
+  double step = 0;
+  int bits = 0;
+  float range() const { return static_cast<float>(step * (std::ldexp(1.0, bits) - 1)); }
+};
+std::optional<Lattice> AlignedLattice(const Mesh<3>& mesh, bool world, int bits) {
+  if (bits < 4 || bits > 23) return std::nullopt;
+  const auto [lo, hi] = PositionBounds(mesh, world);
+  std::array<double, 3> base{};
+  if (world) base = mesh.origin;
+  const double steps = std::ldexp(1.0, bits) - 1;
+  double extent = 0;
+  for (int a = 0; a < 3; ++a) extent = std::max(extent, hi[a] - lo[a]);
+  if (!(extent > 0) || !std::isfinite(extent)) return std::nullopt;
+  Lattice lattice;
+  lattice.bits = bits;
+  lattice.step = std::ldexp(1.0, PowerOfTwoExponentAtLeast(extent / (steps - 2)));
+  const float range = lattice.range();
+  if (!std::isnormal(range) || !std::isfinite(range)) return std::nullopt;
+  for (int a = 0; a < 3; ++a) {
+    // The lattice point at or below the minimum; one step of slack above.
+    lattice.origin[a] = static_cast<float>(base[a] + std::floor((lo[a] - base[a]) / lattice.step) * lattice.step);
+    if (!(lattice.origin[a] <= lo[a]) || !(lattice.origin[a] + lattice.step * (steps - 1) >= hi[a])) {
+      return std::nullopt;
+    }
+  }
+  return lattice;
+}
+
+// Quantization can put two points on one lattice point: marching-cubes
+// vertices near a sample (edge parameter near 0 or 1) lie closer than a step
+// to each other, and a client that welds by position (three.js
+// mergeVertices, vtkCleanPolyData) would then join them and pinch the
+// surface. So points are snapped to the lattice here, in index order; one
+// that finds its lattice point taken moves to the nearest free one within
+// two steps per axis (nearest to its exact position), which keeps every
+// point distinct and the error per axis below 2.5 steps. Returns the
+// snapped points.
+std::vector<Point<3>> SnapApart(const std::vector<Point<3>>& points, const Lattice& lattice, DracoReport& report) {
+  using Cell = std::array<int32_t, 3>;
+  const int32_t top = (int32_t{1} << lattice.bits) - 1;
+  // Offsets within two steps, nearest first (ties in a fixed order).
+  std::vector<Cell> offsets;
+  for (int32_t z = -2; z <= 2; ++z) {
+    for (int32_t y = -2; y <= 2; ++y) {
+      for (int32_t x = -2; x <= 2; ++x) {
+        if (x != 0 || y != 0 || z != 0) offsets.push_back({x, y, z});
+      }
+    }
+  }
+  absl::flat_hash_map<Cell, uint32_t> taken;
+  taken.reserve(points.size());
+  std::vector<Point<3>> out(points.size());
+  std::vector<std::pair<double, Cell>> candidates;
+  for (size_t i = 0; i < points.size(); ++i) {
+    std::array<double, 3> exact{};
+    Cell cell{};
+    for (int a = 0; a < 3; ++a) {
+      exact[a] = (static_cast<double>(points[i][a]) - lattice.origin[a]) / lattice.step;
+      cell[a] = std::clamp(static_cast<int32_t>(std::lround(exact[a])), 0, top);
+    }
+    if (!taken.emplace(cell, static_cast<uint32_t>(i)).second) {
+      candidates.clear();
+      for (const Cell& o : offsets) {
+        Cell c{};
+        double d2 = 0;
+        bool inside = true;
+        for (int a = 0; a < 3; ++a) {
+          c[a] = cell[a] + o[a];
+          inside &= c[a] >= 0 && c[a] <= top;
+          d2 += (c[a] - exact[a]) * (c[a] - exact[a]);
+        }
+        if (inside) candidates.emplace_back(d2, c);
+      }
+      std::stable_sort(candidates.begin(), candidates.end(),
+                       [](const auto& x, const auto& y) { return x.first < y.first; });
+      bool moved = false;
+      for (const auto& [d2, c] : candidates) {
+        if (taken.emplace(c, static_cast<uint32_t>(i)).second) {
+          cell = c;
+          moved = true;
+          break;
+        }
+      }
+      ++(moved ? report.separated : report.shared);
+    }
+    for (int a = 0; a < 3; ++a) {
+      out[i][a] = static_cast<float>(lattice.origin[a] + static_cast<double>(cell[a]) * lattice.step);
+    }
+  }
+  return out;
+}
+
+// Points that share a position under Draco's own quantization (the range of
+// the largest side in 2^bits - 1 steps from the bounding box's corner);
+// `points` are the mesh's positions, world ones when `world`.
+int64_t SharedUnderDracoQuantization(const Mesh<3>& mesh, bool world, const std::vector<Point<3>>& points, int bits) {
+  const auto [lo, hi] = PositionBounds(mesh, world);
+  double range = 0;
+  for (int a = 0; a < 3; ++a) range = std::max(range, hi[a] - lo[a]);
+  if (!(range > 0)) return points.empty() ? 0 : static_cast<int64_t>(points.size()) - 1;
+  const double scale = (std::ldexp(1.0, bits) - 1) / range;
+  absl::flat_hash_set<std::array<int64_t, 3>> seen;
+  int64_t shared = 0;
+  for (const Point<3>& p : points) {
+    std::array<int64_t, 3> q{};
+    for (int a = 0; a < 3; ++a) q[a] = static_cast<int64_t>(std::floor((p[a] - lo[a]) * scale + 0.5));
+    shared += !seen.insert(q).second;
+  }
+  return shared;
+}
+
+}  // namespace
+
+absl::Status ValidateDracoOptions(const DracoOptions& options) {
+  ARISO_RETURN_IF_ERROR(CheckRange("position_bits", options.position_bits, 1, 30));
+  ARISO_RETURN_IF_ERROR(CheckRange("normal_bits", options.normal_bits, 1, 30));
+  return CheckRange("speed", options.speed, 0, 10);
+}
+
+absl::StatusOr<std::string> EncodeDraco(const Mesh<3>& mesh, const DracoOptions& options, bool world,
+                                        DracoReport* report) {
+  DracoReport unused;
+  DracoReport& r = report != nullptr ? *report : unused;
+  r = {};
+  ARISO_RETURN_IF_ERROR(ValidateDracoOptions(options));
+  ARISO_RETURN_IF_ERROR(ValidateMesh(mesh));
+  if (mesh.simplices.empty()) return std::string();
+  if (mesh.positions.size() > UINT32_MAX) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("Draco cannot hold ", mesh.positions.size(), " points (at most 2^32 - 1)"));
+  }
+
+  const size_t n = mesh.positions.size();
+  std::vector<Point<3>> points(n);
+  for (size_t i = 0; i < n; ++i) points[i] = world ? ToWorld(mesh, mesh.positions[i]) : mesh.positions[i];
+  draco::Encoder encoder;
+  if (const std::optional<Lattice> lattice = AlignedLattice(mesh, world, options.position_bits)) {
+    points = SnapApart(points, *lattice, r);
+    encoder.SetAttributeExplicitQuantization(draco::GeometryAttribute::POSITION, lattice->bits, 3,
+                                             lattice->origin.data(), lattice->range());
+  } else {
+    r.shared = SharedUnderDracoQuantization(mesh, world, points, options.position_bits);
+    encoder.SetAttributeQuantization(draco::GeometryAttribute::POSITION, options.position_bits);
+  }
+  draco::Mesh dm;
+  dm.set_num_points(static_cast<uint32_t>(n));
+  draco::PointAttribute* pos = dm.attribute(AddFloat3Attribute(dm, draco::GeometryAttribute::POSITION, n));
+  for (size_t i = 0; i < n; ++i) pos->SetAttributeValue(draco::AttributeValueIndex(static_cast<uint32_t>(i)), points[i].data());
+  const bool normals = options.normals && !mesh.normals.empty();
+  if (normals) {
+    draco::PointAttribute* nrm = dm.attribute(AddFloat3Attribute(dm, draco::GeometryAttribute::NORMAL, n));
+    for (size_t i = 0; i < n; ++i) {
+      const Point<3> v = world ? NormalToWorld(mesh, mesh.normals[i]) : mesh.normals[i];
+      nrm->SetAttributeValue(draco::AttributeValueIndex(static_cast<uint32_t>(i)), v.data());
+    }
+  }
+  dm.SetNumFaces(mesh.simplices.size());
+  for (size_t f = 0; f < mesh.simplices.size(); ++f) {
+    const Simplex<3>& t = mesh.simplices[f];
+    dm.SetFace(draco::FaceIndex(static_cast<uint32_t>(f)),
+               {draco::PointIndex(t[0]), draco::PointIndex(t[1]), draco::PointIndex(t[2])});
+  }
+
+  if (normals) encoder.SetAttributeQuantization(draco::GeometryAttribute::NORMAL, options.normal_bits);
+  encoder.SetSpeedOptions(options.speed, options.speed);
+  draco::EncoderBuffer buffer;
+  const draco::Status st = encoder.EncodeMeshToBuffer(dm, &buffer);
+  if (!st.ok()) {
+    return absl::InvalidArgumentError(absl::StrCat("Draco cannot encode this mesh (", n, " points, ",
+                                                   mesh.simplices.size(), " triangles): ", st.error_msg_string()));
+  }
+  return std::string(buffer.data(), buffer.size());
+}
+
+absl::StatusOr<Mesh<3>> DecodeDraco(std::string_view bytes) {
+  Mesh<3> mesh;
+  if (bytes.empty()) return mesh;
+  draco::DecoderBuffer buffer;
+  buffer.Init(bytes.data(), bytes.size());
+  const auto type = draco::Decoder::GetEncodedGeometryType(&buffer);
+  if (!type.ok()) {
+    return absl::InvalidArgumentError(absl::StrCat("not a Draco stream: ", type.status().error_msg_string()));
+  }
+  if (type.value() != draco::TRIANGULAR_MESH) {
+    return absl::InvalidArgumentError("the Draco stream holds a point cloud, not a triangle mesh");
+  }
+  draco::Decoder decoder;
+  auto decoded = decoder.DecodeMeshFromBuffer(&buffer);
+  if (!decoded.ok()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("cannot decode the Draco mesh: ", decoded.status().error_msg_string()));
+  }
+  const draco::Mesh& dm = *decoded.value();
+  const draco::PointAttribute* pos = dm.GetNamedAttribute(draco::GeometryAttribute::POSITION);
+  if (pos == nullptr) return absl::InvalidArgumentError("the Draco mesh has no POSITION attribute");
+  ARISO_RETURN_IF_ERROR(ReadFloat3(dm, *pos, "POSITION", mesh.positions));
+  if (const draco::PointAttribute* nrm = dm.GetNamedAttribute(draco::GeometryAttribute::NORMAL)) {
+    ARISO_RETURN_IF_ERROR(ReadFloat3(dm, *nrm, "NORMAL", mesh.normals));
+  }
+  mesh.simplices.resize(dm.num_faces());
+  for (uint32_t f = 0; f < dm.num_faces(); ++f) {
+    const draco::Mesh::Face& face = dm.face(draco::FaceIndex(f));
+    for (int k = 0; k < 3; ++k) {
+      if (face[k].value() >= dm.num_points()) {
+        return absl::InvalidArgumentError(
+            absl::StrCat("Draco face ", f, " refers to point ", face[k].value(), " of ", dm.num_points()));
+      }
+      mesh.simplices[f][k] = face[k].value();
+    }
+  }
+  return mesh;
+}
+
+absl::Status WriteDraco(const Mesh<3>& mesh, const std::string& path, const DracoOptions& options,
+                        bool world, DracoReport* report) {
+  ARISO_ASSIGN_OR_RETURN(const std::string bytes, EncodeDraco(mesh, options, world, report));
+  return WriteFileBytes(path, bytes);
+}
+
+}  // namespace ariso

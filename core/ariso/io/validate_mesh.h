@@ -1,0 +1,16 @@
+// The check every mesh writer and encoder makes before it writes.
+//
+//   ARISO_RETURN_IF_ERROR(ValidateMesh(mesh));
+#pragma once
+
+#include "absl/status/status.h"
+#include "ariso/base/mesh.h"
+
+namespace ariso {
+
+// InvalidArgument when a simplex index is >= positions.size(), normals are
+// neither empty nor one per position, or a coordinate is not finite.
+template <int D>
+absl::Status ValidateMesh(const Mesh<D>& mesh);
+
+}  // namespace ariso

@@ -1,0 +1,48 @@
+#include "ariso/io/volume_io.h"
+
+#include <array>
+
+#include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/string_view.h"
+#include "ariso/io/exr_volume.h"
+#include "ariso/io/nrrd.h"
+#include "ariso/base/status_macros.h"
+
+namespace ariso {
+
+absl::StatusOr<Volume> ReadVolume(const std::string& path, const ReadOptions& options) {
+  std::array<char, 8> magic{};
+  int64_t got = 0;
+  {
+    ARISO_ASSIGN_OR_RETURN(io_internal::InputFile file, io_internal::InputFile::Open(path));
+    ARISO_ASSIGN_OR_RETURN(got, file.Read(magic.data(), static_cast<int64_t>(magic.size())));
+  }
+  const absl::string_view start(magic.data(), static_cast<size_t>(got));
+  if (absl::StartsWith(start, "NRRD000")) return ReadNrrd(path, options);
+  if (absl::StartsWith(start, absl::string_view("\x76\x2f\x31\x01", 4))) return ReadExrVolume(path, options);
+  if (got == 0) return absl::InvalidArgumentError(absl::StrCat(path, ": file is empty, not a volume"));
+  return absl::InvalidArgumentError(absl::StrCat(
+      path, ": unknown volume format (the file starts with ", io_internal::Quote(start),
+      "); supported: NRRD (.nrrd, .nhdr) and OpenEXR volumes (.exr); headerless raw samples need their dims and type "
+      "(ReadRaw; with the ariso command, --raw-dims and --raw-type)"));
+}
+
+template <int D>
+absl::Status WriteVolume(const Grid<D>& grid, const std::string& path) {
+  if (absl::EndsWithIgnoreCase(path, ".nrrd") || absl::EndsWithIgnoreCase(path, ".nhdr")) {
+    return WriteNrrd(grid, path, /*gzip=*/true);
+  }
+  if (absl::EndsWithIgnoreCase(path, ".exr")) return WriteExrVolume(grid, path);
+  return absl::InvalidArgumentError(
+      absl::StrCat(path, ": unknown volume extension; use .nrrd, .nhdr (with a .raw.gz data file) or .exr"));
+}
+
+template absl::Status WriteVolume<3>(const Grid<3>&, const std::string&);
+template absl::Status WriteVolume<4>(const Grid<4>&, const std::string&);
+
+absl::Status WriteVolume(const Volume& volume, const std::string& path) {
+  return std::visit([&](const auto& grid) { return WriteVolume(grid, path); }, volume);
+}
+
+}  // namespace ariso

@@ -1,0 +1,111 @@
+// The stats of one extraction: what `ariso extract --stats` writes as JSON
+// (core/cli/stats_json.h) and the service's response header carries. As JSON:
+//
+//   {"dimension": 3, "mode": "full" | "adaptive", "isovalue": 0.5, "grid": [64, 64, 64],
+//    "vertices": V, "triangles": T, "tetrahedra": 0,
+//    a 4D slice (--time): "time": t; vertices and triangles are the slice's,
+//                         tetrahedra the 4D isosurface's, topology the slice's,
+//    a slice sequence (--times): "slices": [{"time", "file", "vertices", "triangles",
+//                                            "topology", "seconds"}, ...],
+//    an interval volume: "isovalues": [s1, ...], "interval_volume": world volume of the
+//                        tetrahedra; triangles and topology are the boundary surface's
+//                        (or the slice's, with --time),
+//    adaptive only: "band": [lo, hi], "min_component", "max_box", "ratio",
+//                   "cleanup_vertices", "boxes", "balanced_boxes", "elements",
+//                   "all_elements", "hanging_moved", "refinements",
+//    "topology": {"components", "euler", "euler_per_component": [...],
+//                 "boundary_edges", "border_boundary_edges", "nonmanifold_edges",
+//                 "orientation_consistent",
+//                 4D only: "boundary_faces", "border_boundary_faces", "nonmanifold_faces"},
+//    with --error: "error": {"reference_to_mesh": {"mean", "p99", "max", "samples"},
+//                            "mesh_to_reference": {...}}   (voxel units),
+//                  and with a band "band_sides": {"vertices", "wrong", "wrong_far",
+//                                                "max_wrong_distance"} (band_sides.h)
+//    writing or sending Draco: "draco": {"separated", "shared"} (points quantization
+//                                        moved apart, points still sharing a position;
+//                                        draco_codec.h)
+//    "seconds": {"load", <pipeline stages>, "total", ...},
+//    from the service (ariso-client): "cache": {"flags", "partition", "mesh": "hit" | "miss" | "unused"},
+//                                     "bytes": encoded mesh bytes}
+//
+// The adaptive stages are "cleanup", "flags", "partition", "conform" and
+// "extract"; full resolution has one, "extract". `boxes` counts the initial
+// partition, `elements` the contracted elements that can carry surface,
+// `hanging_moved` the distinct vertices moved, `refinements` the boxes
+// halved by the topology fix (conform.h).
+//
+// `boundary_edges` counts boundary faces that are not on the grid border
+// (cracks). In 4D the codimension-1 faces of the tetrahedra are triangles:
+// they are reported as `boundary_faces`, `border_boundary_faces` and
+// `nonmanifold_faces`, and under the 3D names as well, so one check reads
+// the same keys in both dimensions.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "ariso/analysis/band_sides.h"
+#include "ariso/io/draco_codec.h"
+#include "ariso/extract/isosurface.h"
+#include "ariso/analysis/mesh_check.h"
+#include "ariso/analysis/mesh_distance.h"
+
+namespace ariso {
+
+struct ExtractStats {
+  int dimension = 3;
+  std::string mode = "full";
+  double isovalue = 0;
+  std::vector<int64_t> grid;
+  int64_t vertices = 0;
+  int64_t triangles = 0;
+  int64_t tetrahedra = 0;
+  std::optional<double> time;             // a slice of the 4D isosurface
+  std::vector<double> isovalues;          // an interval volume's (then `isovalue` is unused)
+  std::optional<double> interval_volume;  // world units
+  std::optional<AdaptiveCounts> adaptive;  // mode "adaptive" only
+  std::optional<MeshTopology> topology;
+  int topology_dimension = 3;  // of the mesh `topology` describes: triangles 3, tetrahedra 4
+  struct Slice {
+    double time = 0;
+    std::string file;
+    int64_t vertices = 0, triangles = 0;
+    std::optional<MeshTopology> topology;
+    double seconds = 0;
+  };
+  std::vector<Slice> slices;  // a slice sequence
+  std::optional<MeshDistance> error;  // against full resolution (extract --error)
+  std::optional<BandSides> band_sides;  // with --error and a band
+  std::optional<DracoReport> draco;     // a Draco mesh was written or sent
+  StageSeconds seconds;  // written in order
+  // The service's response header only.
+  std::vector<std::pair<std::string, std::string>> cache;  // cache name, "hit" | "miss" | "unused"
+  std::optional<int64_t> bytes;
+};
+
+template <int D>
+ExtractStats MakeExtractStats(const Mesh<D>& mesh, double isovalue, std::string mode) {
+  ExtractStats s;
+  s.dimension = D;
+  s.mode = std::move(mode);
+  s.isovalue = isovalue;
+  s.grid.assign(mesh.grid_dims.begin(), mesh.grid_dims.end());
+  s.vertices = static_cast<int64_t>(mesh.positions.size());
+  (D == 3 ? s.triangles : s.tetrahedra) = static_cast<int64_t>(mesh.simplices.size());
+  s.topology_dimension = D;
+  return s;
+}
+
+// Turns the stats of a lift's tetrahedra (MakeExtractStats) into those of
+// the interval volume of `isovalues` of a 3D volume, `volume` world units.
+inline void SetIntervalStats(ExtractStats& s, const std::vector<double>& isovalues, double volume) {
+  s.dimension = 3;
+  s.grid.resize(3);
+  s.isovalue = 0;
+  s.isovalues = isovalues;
+  s.interval_volume = volume;
+}
+
+}  // namespace ariso

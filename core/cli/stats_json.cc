@@ -1,0 +1,128 @@
+#include "stats_json.h"
+
+namespace ariso {
+
+void WriteDistanceMembers(JsonWriter& j, const MeshDistance& d) {
+  for (const auto& [name, s] : {std::pair{"reference_to_mesh", d.to_mesh}, std::pair{"mesh_to_reference", d.to_reference}}) {
+    j.Key(name);
+    j.BeginObject();
+    j.Member("mean", s.mean);
+    j.Member("p99", s.p99);
+    j.Member("max", s.max);
+    j.Member("samples", s.samples);
+    j.EndObject();
+  }
+}
+
+namespace {
+
+void WriteTopology(JsonWriter& j, const MeshTopology& t, int dimension) {
+  j.BeginObject();
+  j.Member("components", t.components);
+  j.Member("euler", t.euler);
+  j.ArrayMember("euler_per_component", t.euler_per_component);
+  j.Member("boundary_edges", t.boundary_faces);
+  j.Member("border_boundary_edges", t.border_boundary_faces);
+  j.Member("nonmanifold_edges", t.nonmanifold_faces);
+  j.Member("orientation_consistent", t.orientation_consistent);
+  if (dimension == 4) {
+    j.Member("boundary_faces", t.boundary_faces);
+    j.Member("border_boundary_faces", t.border_boundary_faces);
+    j.Member("nonmanifold_faces", t.nonmanifold_faces);
+  }
+  j.Member("degenerate_simplices", t.degenerate_simplices);
+  j.EndObject();
+}
+
+}  // namespace
+
+std::string ExtractStatsJson(const ExtractStats& s) {
+  JsonWriter j;
+  j.BeginObject();
+  j.Member("dimension", s.dimension);
+  j.Member("mode", s.mode);
+  if (s.isovalues.empty()) {
+    j.Member("isovalue", s.isovalue);
+  } else {
+    j.ArrayMember("isovalues", s.isovalues);
+  }
+  j.ArrayMember("grid", s.grid);
+  if (s.time) j.Member("time", *s.time);
+  j.Member("vertices", s.vertices);
+  j.Member("triangles", s.triangles);
+  j.Member("tetrahedra", s.tetrahedra);
+  if (s.interval_volume) j.Member("interval_volume", *s.interval_volume);
+  if (s.adaptive) {
+    const AdaptiveCounts& a = *s.adaptive;
+    j.ArrayMember("band", std::vector<double>{a.band.lo, a.band.hi});
+    j.Member("min_component", a.min_component);
+    j.Member("max_box", a.max_box);
+    j.Member("ratio", a.ratio);
+    j.Member("cleanup_vertices", a.overlay_vertices);
+    j.Member("boxes", a.boxes);
+    j.Member("balanced_boxes", a.balanced_boxes);
+    j.Member("elements", a.elements);
+    j.Member("all_elements", a.all_elements);
+    j.Member("hanging_moved", a.hanging_moved);
+    j.Member("refinements", a.refinements);
+  }
+  if (s.topology) {
+    j.Key("topology");
+    WriteTopology(j, *s.topology, s.topology_dimension);
+  }
+  if (!s.slices.empty()) {
+    j.Key("slices");
+    j.BeginArray();
+    for (const ExtractStats::Slice& slice : s.slices) {
+      j.BeginObject();
+      j.Member("time", slice.time);
+      if (!slice.file.empty()) j.Member("file", slice.file);
+      j.Member("vertices", slice.vertices);
+      j.Member("triangles", slice.triangles);
+      if (slice.topology) {
+        j.Key("topology");
+        WriteTopology(j, *slice.topology, 3);
+      }
+      j.Member("seconds", slice.seconds);
+      j.EndObject();
+    }
+    j.EndArray();
+  }
+  if (s.error) {
+    j.Key("error");
+    j.BeginObject();
+    WriteDistanceMembers(j, *s.error);
+    j.EndObject();
+  }
+  if (s.draco) {
+    j.Key("draco");
+    j.BeginObject();
+    j.Member("separated", s.draco->separated);
+    j.Member("shared", s.draco->shared);
+    j.EndObject();
+  }
+  if (s.band_sides) {
+    j.Key("band_sides");
+    j.BeginObject();
+    j.Member("vertices", s.band_sides->vertices);
+    j.Member("wrong", s.band_sides->wrong);
+    j.Member("wrong_far", s.band_sides->wrong_far);
+    j.Member("max_wrong_distance", s.band_sides->max_wrong_distance);
+    j.EndObject();
+  }
+  j.Key("seconds");
+  j.BeginObject();
+  for (const auto& [stage, seconds] : s.seconds) j.Member(stage, seconds);
+  j.EndObject();
+  if (!s.cache.empty()) {
+    j.Key("cache");
+    j.BeginObject();
+    for (const auto& [name, use] : s.cache) j.Member(name, use);
+    j.EndObject();
+  }
+  if (s.bytes) j.Member("bytes", *s.bytes);
+  j.EndObject();
+  return j.str() + "\n";
+}
+
+}  // namespace ariso

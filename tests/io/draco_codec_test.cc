@@ -1,0 +1,307 @@
+#include "ariso/io/draco_codec.h"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <set>
+
+#include <gtest/gtest.h>
+
+#include "ariso/analysis/mesh_check.h"
+#include "ariso/io/mesh_io.h"
+#include "mesh_fixtures.h"
+#include "test_util.h"
+
+namespace ariso {
+namespace {
+
+using testing::TempDir;
+
+Mesh<3> ScaledTorus(int n) {
+  Mesh<3> m = testing::TorusMesh(n);
+  m.spacing = {0.5, 2.0, 1.0};
+  m.origin = {10.0, -1.0, 3.0};
+  return m;
+}
+
+float Distance(const Point<3>& a, const Point<3>& b) {
+  return std::hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
+}
+
+// Largest quantization error of `bits` over the bounding box of `points`:
+// a power-of-two step below 2 extent / (2^bits - 3), aligned with the grid;
+// half a step per axis, with a little slack.
+float QuantizationError(const std::vector<Point<3>>& points, int bits) {
+  float extent = 0;
+  for (int a = 0; a < 3; ++a) {
+    const auto [lo, hi] = std::minmax_element(points.begin(), points.end(),
+                                              [a](const Point<3>& p, const Point<3>& q) { return p[a] < q[a]; });
+    extent = std::max(extent, (*hi)[a] - (*lo)[a]);
+  }
+  return 1.01f * std::sqrt(3.0f) * extent / static_cast<float>((1 << bits) - 3) + 1e-6f;
+}
+
+// For each decoded point, the index of the nearest expected point.
+std::vector<uint32_t> MatchPoints(const std::vector<Point<3>>& decoded, const std::vector<Point<3>>& expected) {
+  std::vector<uint32_t> match;
+  for (const auto& p : decoded) {
+    uint32_t best = 0;
+    for (uint32_t i = 1; i < expected.size(); ++i) {
+      if (Distance(p, expected[i]) < Distance(p, expected[best])) best = i;
+    }
+    match.push_back(best);
+  }
+  return match;
+}
+
+// Triangles as a set, each rotated to start at its smallest index (keeps
+// orientation).
+std::multiset<Simplex<3>> Canonical(const std::vector<Simplex<3>>& tris) {
+  std::multiset<Simplex<3>> out;
+  for (Simplex<3> t : tris) {
+    std::rotate(t.begin(), std::min_element(t.begin(), t.end()), t.end());
+    out.insert(t);
+  }
+  return out;
+}
+
+// Checks that `decoded` is `want` up to point order and quantization: same
+// counts, every point within `tolerance` of its match, the matching is a
+// bijection, and the triangles (with orientation) map onto the original ones.
+void ExpectSameMesh(const Mesh<3>& decoded, const std::vector<Point<3>>& want_positions,
+                    const std::vector<Simplex<3>>& want_tris, float tolerance) {
+  ASSERT_EQ(decoded.positions.size(), want_positions.size());
+  ASSERT_EQ(decoded.simplices.size(), want_tris.size());
+  const std::vector<uint32_t> match = MatchPoints(decoded.positions, want_positions);
+  float worst = 0;
+  for (size_t i = 0; i < match.size(); ++i) worst = std::max(worst, Distance(decoded.positions[i], want_positions[match[i]]));
+  EXPECT_LE(worst, tolerance);
+  EXPECT_EQ(std::set<uint32_t>(match.begin(), match.end()).size(), match.size()) << "two points matched one";
+  std::vector<Simplex<3>> mapped = decoded.simplices;
+  for (auto& t : mapped) {
+    for (uint32_t& v : t) v = match[v];
+  }
+  EXPECT_EQ(Canonical(mapped), Canonical(want_tris));
+}
+
+std::vector<Point<3>> WorldPositions(const Mesh<3>& m) {
+  std::vector<Point<3>> w;
+  for (const auto& p : m.positions) w.push_back(ToWorld(m, p));
+  return w;
+}
+
+TEST(Draco, ValidatesOptions) {
+  const Mesh<3> m = testing::TetrahedronSurface();
+  for (DracoOptions bad : {DracoOptions{.position_bits = 0}, DracoOptions{.position_bits = 31},
+                           DracoOptions{.normal_bits = 0}, DracoOptions{.normal_bits = 31}, DracoOptions{.speed = -1},
+                           DracoOptions{.speed = 11}}) {
+    const auto r = EncodeDraco(m, bad);
+    EXPECT_EQ(r.status().code(), absl::StatusCode::kInvalidArgument);
+    EXPECT_NE(r.status().message().find("Draco option"), absl::string_view::npos) << r.status();
+  }
+  for (DracoOptions ok : {DracoOptions{.position_bits = 1, .speed = 0}, DracoOptions{.position_bits = 30, .speed = 10},
+                          DracoOptions{.normal_bits = 30, .normals = true}}) {
+    EXPECT_OK(EncodeDraco(m, ok));
+  }
+}
+
+TEST(Draco, RoundTripKeepsCountsGeometryAndOrientation) {
+  const Mesh<3> m = ScaledTorus(12);
+  const std::vector<Point<3>> world = WorldPositions(m);
+  for (int speed : {0, 5, 10}) {
+    for (int bits : {11, 14, 20, 26}) {
+      SCOPED_TRACE(::testing::Message() << "speed " << speed << " bits " << bits);
+      auto bytes = EncodeDraco(m, {.position_bits = bits, .speed = speed});
+      ASSERT_OK(bytes);
+      EXPECT_EQ(bytes->rfind("DRACO", 0), 0u);
+      auto back = DecodeDraco(*bytes);
+      ASSERT_OK(back);
+      EXPECT_TRUE(back->normals.empty());
+      ExpectSameMesh(*back, world, m.simplices, QuantizationError(world, bits));
+      const MeshTopology t = AnalyzeMesh(*back);
+      EXPECT_EQ(t.euler, 0);
+      EXPECT_TRUE(t.IsClosedManifold()) << ToString(t);
+    }
+  }
+}
+
+TEST(Draco, IndexUnitsAndNormals) {
+  const Mesh<3> m = ScaledTorus(10);
+  auto bytes = EncodeDraco(m, {.normal_bits = 12, .normals = true}, /*world=*/false);
+  ASSERT_OK(bytes);
+  auto back = DecodeDraco(*bytes);
+  ASSERT_OK(back);
+  ExpectSameMesh(*back, m.positions, m.simplices, QuantizationError(m.positions, 14));
+  ASSERT_EQ(back->normals.size(), m.positions.size());
+  const std::vector<uint32_t> match = MatchPoints(back->positions, m.positions);
+  float worst = 0;
+  for (size_t i = 0; i < match.size(); ++i) worst = std::max(worst, Distance(back->normals[i], m.normals[match[i]]));
+  EXPECT_LT(worst, 2e-3f);  // 12-bit octahedral: ~1e-3 rad
+  // World normals follow the spacing.
+  bytes = EncodeDraco(m, {.normals = true});
+  ASSERT_OK(bytes);
+  back = DecodeDraco(*bytes);
+  ASSERT_OK(back);
+  const std::vector<uint32_t> wmatch = MatchPoints(back->positions, WorldPositions(m));
+  for (size_t i = 0; i < wmatch.size(); ++i) {
+    EXPECT_LT(Distance(back->normals[i], NormalToWorld(m, m.normals[wmatch[i]])), 1e-2f);
+  }
+  // Normals are left out unless asked for.
+  bytes = EncodeDraco(m, {});
+  ASSERT_OK(bytes);
+  EXPECT_TRUE(DecodeDraco(*bytes)->normals.empty());
+}
+
+TEST(Draco, EmptyMeshIsTheEmptyString) {
+  auto bytes = EncodeDraco(Mesh<3>{}, {});
+  ASSERT_OK(bytes);
+  EXPECT_TRUE(bytes->empty());
+  auto back = DecodeDraco("");
+  ASSERT_OK(back);
+  EXPECT_TRUE(back->positions.empty() && back->simplices.empty());
+  const std::string path = TempDir() + "/empty.drc";
+  ASSERT_OK(WriteDraco(Mesh<3>{}, path, {}));
+  EXPECT_TRUE(testing::ReadFile(path).empty());
+}
+
+TEST(Draco, DegenerateTriangles) {
+  Mesh<3> m = testing::TetrahedronSurface();
+  m.simplices.push_back({1, 1, 2});
+  // Edgebreaker (speed < 10) drops the degenerate triangle; the sequential
+  // coder (speed 10) keeps it.
+  for (int speed : {5, 10}) {
+    auto bytes = EncodeDraco(m, {.speed = speed});
+    ASSERT_OK(bytes);
+    auto back = DecodeDraco(*bytes);
+    ASSERT_OK(back);
+    EXPECT_EQ(back->simplices.size(), speed == 10 ? 5u : 4u) << "speed " << speed;
+  }
+  Mesh<3> all_degenerate = m;
+  all_degenerate.simplices = {{0, 0, 1}};
+  EXPECT_EQ(EncodeDraco(all_degenerate, {}).status().code(), absl::StatusCode::kInvalidArgument);
+}
+
+TEST(Draco, RejectsInconsistentMeshes) {
+  Mesh<3> m = testing::TetrahedronSurface();
+  m.simplices[0][0] = 4;
+  EXPECT_EQ(EncodeDraco(m, {}).status().code(), absl::StatusCode::kInvalidArgument);
+  m = testing::TetrahedronSurface();
+  m.positions[0][0] = std::nanf("");
+  EXPECT_EQ(EncodeDraco(m, {}).status().code(), absl::StatusCode::kInvalidArgument);
+}
+
+TEST(Draco, BadBytesGiveErrors) {
+  for (const std::string& bad : {std::string("x"), std::string("hello world, not draco"), std::string("DRACO"),
+                                std::string("DRACO\x02\x02\x01\x01\x00\x00", 11), std::string(1000, '\0')}) {
+    const auto r = DecodeDraco(bad);
+    EXPECT_EQ(r.status().code(), absl::StatusCode::kInvalidArgument) << r.status();
+  }
+}
+
+TEST(Draco, TruncatedStreamsNeverCrash) {
+  for (int speed : {0, 10}) {
+    auto bytes = EncodeDraco(ScaledTorus(8), {.speed = speed, .normals = true});
+    ASSERT_OK(bytes);
+    int decoded = 0;
+    for (size_t n = 0; n < bytes->size(); ++n) {
+      const auto r = DecodeDraco(std::string_view(*bytes).substr(0, n));
+      if (!r.ok()) continue;
+      ++decoded;
+      for (const Simplex<3>& t : r->simplices) {
+        for (uint32_t v : t) ASSERT_LT(v, r->positions.size());
+      }
+    }
+    EXPECT_LE(decoded, 1) << "only the empty prefix should decode";  // n = 0: the empty mesh
+  }
+}
+
+TEST(Draco, CorruptedStreamsNeverCrash) {
+  auto bytes = EncodeDraco(ScaledTorus(8), {.normals = true});
+  ASSERT_OK(bytes);
+  std::mt19937 rng(11);
+  for (int trial = 0; trial < 300; ++trial) {
+    std::string corrupt = *bytes;
+    std::uniform_int_distribution<size_t> at(0, corrupt.size() - 1);
+    for (int k = 0; k < 1 + trial % 3; ++k) corrupt[at(rng)] = static_cast<char>(rng());
+    const auto r = DecodeDraco(corrupt);
+    if (!r.ok()) continue;
+    for (const Simplex<3>& t : r->simplices) {
+      for (uint32_t v : t) ASSERT_LT(v, r->positions.size());
+    }
+  }
+}
+
+TEST(Draco, DebianDracoDecoderReadsOurFiles) {
+  ASSERT_EQ(testing::Run("command -v draco_decoder").exit_code, 0)
+      << "draco_decoder missing: deploy/install-deps.sh installs Debian's draco package";
+  const Mesh<3> m = ScaledTorus(12);
+  const std::string dir = TempDir();
+  ASSERT_OK(WriteDraco(m, dir + "/t.drc", {.position_bits = 16, .speed = 7}));
+  const auto r = testing::Run("draco_decoder -i " + dir + "/t.drc -o " + dir + "/t.ply");
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  auto ply = ReadPly(dir + "/t.ply");
+  ASSERT_OK(ply);
+  const std::vector<Point<3>> world = WorldPositions(m);
+  ExpectSameMesh(*ply, world, m.simplices, QuantizationError(world, 16));
+}
+
+TEST(Draco, DebianDracoEncoderReadsOurPlyAndObj) {
+  ASSERT_EQ(testing::Run("command -v draco_encoder").exit_code, 0)
+      << "draco_encoder missing: deploy/install-deps.sh installs Debian's draco package";
+  const Mesh<3> m = ScaledTorus(12);
+  const std::vector<Point<3>> world = WorldPositions(m);
+  const std::string dir = TempDir();
+  for (const std::string ext : {".ply", ".obj"}) {
+    ASSERT_OK(WriteMesh(m, dir + "/t" + ext));
+    const auto r = testing::Run("draco_encoder -qp 16 -i " + dir + "/t" + ext + " -o " + dir + "/t.drc");
+    ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+    auto back = DecodeDraco(testing::ReadFile(dir + "/t.drc"));
+    ASSERT_OK(back);
+    ExpectSameMesh(*back, world, m.simplices, QuantizationError(world, 16));
+    EXPECT_EQ(back->normals.size(), m.positions.size()) << ext;
+  }
+}
+
+// Two points closer than a quantization step (as marching-cubes vertices
+// near a sample are) get two lattice points, and the mesh that comes back
+// has as many distinct positions as it had points.
+TEST(Draco, QuantizationKeepsPointsApart) {
+  Mesh<3> m;
+  m.positions = {{0, 0, 0}, {0.001f, 0, 0}, {0, 0.001f, 0}, {64, 0, 0}, {0, 64, 0}, {0, 0, 64}};
+  m.simplices = {{0, 3, 4}, {1, 4, 5}, {2, 5, 3}, {0, 1, 2}};
+  DracoReport report;
+  auto bytes = EncodeDraco(m, {.position_bits = 10, .speed = 10}, true, &report);
+  ASSERT_OK(bytes);
+  EXPECT_EQ(report.separated, 2);
+  EXPECT_EQ(report.shared, 0);
+  auto back = DecodeDraco(*bytes);
+  ASSERT_OK(back);
+  std::set<Point<3>> distinct(back->positions.begin(), back->positions.end());
+  EXPECT_EQ(distinct.size(), m.positions.size());
+  // A step is 1/8 here (64 in 2^10 - 3 steps, rounded up to a power of two):
+  // the moved points stay within 2.5 steps.
+  for (const Point<3>& p : back->positions) {
+    float nearest = 1e9f;
+    for (const Point<3>& q : m.positions) nearest = std::min(nearest, Distance(p, q));
+    EXPECT_LE(nearest, 2.5f * 0.125f * std::sqrt(3.0f));
+  }
+  // More points in one place than there are lattice points near it: the
+  // rest share and are counted.
+  Mesh<3> crowd;
+  for (int i = 0; i < 200; ++i) crowd.positions.push_back({0.001f * static_cast<float>(i), 0, 0});
+  crowd.positions.push_back({64, 64, 64});
+  for (uint32_t i = 0; i + 1 < 200; ++i) crowd.simplices.push_back({i, i + 1, 200});
+  ASSERT_OK(EncodeDraco(crowd, {.position_bits = 10, .speed = 10}, true, &report));
+  EXPECT_EQ(report.separated + report.shared, 199);
+  EXPECT_GT(report.shared, 0);
+}
+
+TEST(Draco, WriteErrorsNameThePath) {
+  const std::string path = TempDir() + "/missing/dir/x.drc";
+  const absl::Status s = WriteDraco(testing::TetrahedronSurface(), path, {});
+  EXPECT_FALSE(s.ok());
+  EXPECT_NE(s.message().find(path), absl::string_view::npos) << s;
+}
+
+}  // namespace
+}  // namespace ariso
