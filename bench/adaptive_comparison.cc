@@ -31,11 +31,11 @@
 
 #include <tbb/global_control.h>
 
-#include "ariso/extract/adaptive.h"
-#include "ariso/extract/isosurface.h"
 #include "ariso/analysis/mesh_check.h"
 #include "ariso/analysis/mesh_distance.h"
 #include "ariso/base/synthetic.h"
+#include "ariso/extract/adaptive.h"
+#include "ariso/extract/isosurface.h"
 #include "ariso/io/volume_io.h"
 #include "bench_util.h"
 #include "openvdb_mesher.h"
@@ -52,7 +52,8 @@ using bench::Since;
 ariso::Mesh<3> ToMesh(const bench::ReferenceMesh& r, const std::array<int64_t, 3>& dims) {
   ariso::Mesh<3> m;
   m.grid_dims = dims;
-  for (size_t i = 0; i + 2 < r.points.size(); i += 3) m.positions.push_back({r.points[i], r.points[i + 1], r.points[i + 2]});
+  for (size_t i = 0; i + 2 < r.points.size(); i += 3)
+    m.positions.push_back({r.points[i], r.points[i + 1], r.points[i + 2]});
   for (size_t i = 0; i + 2 < r.triangles.size(); i += 3) {
     m.simplices.push_back({r.triangles[i], r.triangles[i + 1], r.triangles[i + 2]});
   }
@@ -76,12 +77,13 @@ void Row(const char* name, const ariso::Mesh<3>& mesh, double seconds, const Ref
                   std::max(d.to_mesh.max, d.to_reference.max));
     error = buf;
     const ariso::MeshTopology t = ariso::AnalyzeMesh(mesh);
-    const bool same = t.components == ref.topology.components && ariso::SortedEuler(t) == ariso::SortedEuler(ref.topology);
+    const bool same =
+        t.components == ref.topology.components && ariso::SortedEuler(t) == ariso::SortedEuler(ref.topology);
     const bool closed = t.boundary_faces == 0 && t.nonmanifold_faces == 0;
     topology = std::string(same ? "same" : "differs") + (closed ? ", closed" : ", open/non-manifold");
   }
-  std::printf("| %-8s | %10.0f | %6.1f | %9.3f | %7.2fx | %7.2fx | %-22s | %-27s | %s\n", name, n, 100 * n / full, seconds,
-              seconds / ref.seconds, seconds / ref.fe_seconds, error.c_str(), topology.c_str(), note.c_str());
+  std::printf("| %-8s | %10.0f | %6.1f | %9.3f | %7.2fx | %7.2fx | %-22s | %-27s | %s\n", name, n, 100 * n / full,
+              seconds, seconds / ref.seconds, seconds / ref.fe_seconds, error.c_str(), topology.c_str(), note.c_str());
   std::fflush(stdout);
 }
 
@@ -116,11 +118,13 @@ int main(int argc, char** argv) {
              {"synth:marschner-lobb:512,512,257", 0.5, 0.05}};
   }
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(threads));
-  std::printf("%d threads, max box %d, one cold run per row; error: full-resolution surface to the mesh, "
-              "mean / p99 / max (both ways), voxels\n", threads, max_box);
+  std::printf(
+      "%d threads, max box %d, one cold run per row; error: full-resolution surface to the mesh, "
+      "mean / p99 / max (both ways), voxels\n",
+      threads, max_box);
   for (const Case& c : cases) {
-    auto volume = Ok(ariso::IsSyntheticSpec(c.volume) ? ariso::ParseSyntheticSpec(c.volume) : ariso::ReadVolume(c.volume),
-                     c.volume);
+    auto volume = Ok(
+        ariso::IsSyntheticSpec(c.volume) ? ariso::ParseSyntheticSpec(c.volume) : ariso::ReadVolume(c.volume), c.volume);
     if (volume.index() != 0) Fail(c.volume, absl::InvalidArgumentError("not a 3D volume"));
     const ariso::Grid<3>& grid = std::get<ariso::Grid<3>>(volume);
     std::printf("\n%s (%lldx%lldx%lld) at %g, band ±%g\n\n", c.volume.c_str(), static_cast<long long>(grid.dims[0]),

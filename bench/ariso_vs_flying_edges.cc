@@ -16,8 +16,8 @@
 
 #include <tbb/global_control.h>
 
-#include "ariso/extract/isosurface.h"
 #include "ariso/base/synthetic.h"
+#include "ariso/extract/isosurface.h"
 #include "ariso/io/volume_io.h"
 #include "vtk_flying_edges.h"
 #include "vtk_scalar.h"
@@ -62,8 +62,8 @@ int main(int argc, char** argv) {
     cases = {{data, 34}, {data, 60}, {"synth:marschner-lobb:512,512,257", 0.5}};
   }
   std::printf("VTK SMP backend: %s; %d repeats, median wall time\n\n", bench::FlyingEdges::Backend(), repeat);
-  std::printf("%-44s %8s %3s %12s %12s %10s %10s %8s\n", "volume", "iso", "thr", "ariso tris", "vtk tris",
-              "ariso s", "vtk s", "ratio");
+  std::printf("%-44s %8s %3s %12s %12s %10s %10s %8s\n", "volume", "iso", "thr", "ariso tris", "vtk tris", "ariso s",
+              "vtk s", "ratio");
   for (const auto& [spec, iso] : cases) {
     auto volume = ariso::IsSyntheticSpec(spec) ? ariso::ParseSyntheticSpec(spec) : ariso::ReadVolume(spec);
     if (!volume.ok() || volume->index() != 0) {
@@ -82,9 +82,7 @@ int main(int argc, char** argv) {
         if (!r.ok()) std::abort();
         ariso_tris = static_cast<int64_t>(r->mesh.simplices.size());
       });
-      const double vtk_s = Time(repeat, [&] {
-        vtk_tris = fe.Run(iso, threads);
-      });
+      const double vtk_s = Time(repeat, [&] { vtk_tris = fe.Run(iso, threads); });
       std::printf("%-44s %8g %3d %12lld %12lld %10.4f %10.4f %8.3f\n", spec.c_str(), iso, threads,
                   static_cast<long long>(ariso_tris), static_cast<long long>(vtk_tris), ariso_s, vtk_s,
                   ariso_s / vtk_s);

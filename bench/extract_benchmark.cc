@@ -5,10 +5,10 @@
 //   build/release/bench/ariso_extract_benchmark [--benchmark_filter=...]
 #include <benchmark/benchmark.h>
 
-#include "ariso/extract/extract_full.h"
 #include "ariso/analysis/mesh_check.h"
 #include "ariso/base/sign_labels.h"
 #include "ariso/base/synthetic.h"
+#include "ariso/extract/extract_full.h"
 
 namespace {
 
@@ -24,14 +24,14 @@ const ariso::Grid<4>& Field4() { return Field<4>("synth:moving-spheres:64,64,64,
 template <int D>
 void BM_SignLabels(benchmark::State& state, const ariso::Grid<D>& (*field)(), double iso) {
   const auto& g = field();
-  for (auto _ : state) benchmark::DoNotOptimize(ariso::ComputeSignLabels(g, iso));
+  for (auto _ : state) benchmark::DoNotOptimize(*ariso::ComputeSignLabels(g, iso));
   state.SetItemsProcessed(state.iterations() * g.num_vertices());
 }
 
 template <int D>
 void BM_ExtractFull(benchmark::State& state, const ariso::Grid<D>& (*field)(), double iso) {
   const auto& g = field();
-  const auto labels = ariso::ComputeSignLabels(g, iso);
+  const auto labels = *ariso::ComputeSignLabels(g, iso);
   size_t simplices = 0;
   for (auto _ : state) {
     auto mesh = ariso::ExtractFull(g, labels, iso, {.normals = state.range(0) != 0});
@@ -45,7 +45,7 @@ void BM_ExtractFull(benchmark::State& state, const ariso::Grid<D>& (*field)(), d
 template <int D>
 void BM_AnalyzeMesh(benchmark::State& state, const ariso::Grid<D>& (*field)(), double iso) {
   const auto& g = field();
-  const auto mesh = *ariso::ExtractFull(g, ariso::ComputeSignLabels(g, iso), iso);
+  const auto mesh = *ariso::ExtractFull(g, *ariso::ComputeSignLabels(g, iso), iso);
   for (auto _ : state) benchmark::DoNotOptimize(ariso::AnalyzeMesh(mesh));
   state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(mesh.simplices.size()));
 }

@@ -27,10 +27,10 @@
 
 #include <tbb/global_control.h>
 
-#include "ariso/fourd/interval_volume.h"
-#include "ariso/extract/isosurface.h"
-#include "ariso/fourd/slice.h"
 #include "ariso/base/synthetic.h"
+#include "ariso/extract/isosurface.h"
+#include "ariso/fourd/interval_volume.h"
+#include "ariso/fourd/slice.h"
 #include "ariso/io/volume_io.h"
 #include "bench_util.h"
 
@@ -157,8 +157,9 @@ void Tets(const std::string& spec, double iso) {
               "frame copied out first (not timed)");
   std::printf("| %-26s | %10.4f | %10.0f | %8.2fx | %s\n", "3D adaptive of the frame", Median(adaptive3),
               tris_adaptive3 / frames, Median(adaptive3) / base, "cold");
-  for (const auto& [name, e] : {std::pair{"slice of cached 4D full", &full}, std::pair{"slice of cached 4D adaptive", &adaptive},
-                                std::pair{"slice of cached 4D band", &band}}) {
+  for (const auto& [name, e] :
+       {std::pair{"slice of cached 4D full", &full}, std::pair{"slice of cached 4D adaptive", &adaptive},
+        std::pair{"slice of cached 4D band", &band}}) {
     const ariso::Mesh<4>& tets = e->iso.mesh;
     auto t = Clock::now();
     const ariso::SliceIndex index = ariso::IndexForSlicing(tets);

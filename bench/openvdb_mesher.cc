@@ -12,9 +12,9 @@ struct VdbMesher::Impl {
 
 VdbMesher::VdbMesher(const float* samples, const int64_t dims[3]) : impl_(new Impl) {
   openvdb::initialize();
-  const openvdb::CoordBBox box(openvdb::Coord(0, 0, 0), openvdb::Coord(static_cast<int>(dims[0] - 1),
-                                                                       static_cast<int>(dims[1] - 1),
-                                                                       static_cast<int>(dims[2] - 1)));
+  const openvdb::CoordBBox box(
+      openvdb::Coord(0, 0, 0),
+      openvdb::Coord(static_cast<int>(dims[0] - 1), static_cast<int>(dims[1] - 1), static_cast<int>(dims[2] - 1)));
   // LayoutXYZ: x varies fastest, as in ariso's grids.
   openvdb::tools::Dense<const float, openvdb::tools::LayoutXYZ> dense(box, samples);
   impl_->grid = openvdb::FloatGrid::create(0.0f);

@@ -5,12 +5,12 @@
 #include <vtkCellArray.h>
 #include <vtkFlyingEdges3D.h>
 #include <vtkIdList.h>
-#include <vtkPoints.h>
-#include <vtkQuadricDecimation.h>
 #include <vtkImageData.h>
 #include <vtkNew.h>
 #include <vtkPointData.h>
+#include <vtkPoints.h>
 #include <vtkPolyData.h>
+#include <vtkQuadricDecimation.h>
 #include <vtkSMPTools.h>
 #include <vtkSmartPointer.h>
 #include <vtkTypeFloat32Array.h>

@@ -8,4 +8,4 @@ add_executable(ariso-client ariso_client.cc)
 target_link_libraries(ariso-client PRIVATE ariso_client_lib ariso_proto_convert ariso_cli_common ariso_warnings)
 
 add_executable(ariso-bench ariso_bench.cc)
-target_link_libraries(ariso-bench PRIVATE ariso_client_lib ariso_cli_common ariso_warnings)
+target_link_libraries(ariso-bench PRIVATE ariso_client_lib ariso_proto_convert ariso_cli_common ariso_warnings)

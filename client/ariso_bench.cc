@@ -20,9 +20,9 @@
 // received), medians over the repetitions.
 #include <algorithm>
 #include <atomic>
-#include <map>
 #include <chrono>
 #include <cstdio>
+#include <map>
 #include <mutex>
 #include <random>
 #include <thread>
@@ -32,6 +32,7 @@
 #include "absl/strings/str_cat.h"
 #include "cli_common.h"
 #include "connection.h"
+#include "request_proto.h"
 
 namespace ariso {
 namespace {
@@ -57,6 +58,15 @@ struct Timed {
   double ms = 0;
 };
 
+// An adaptive query of `id` at `iso` in `band`.
+v1::ExtractRequest BandQuery(const std::string& id, const Band& band, double iso) {
+  ExtractQuery q;
+  q.volume_id = id;
+  q.request.isovalue = iso;
+  q.request.band = band;
+  return ToProto(q);
+}
+
 Timed TimedExtract(const Client& client, const v1::ExtractRequest& r) {
   const auto start = std::chrono::steady_clock::now();
   Timed t{client.Extract(r), 0};
@@ -69,7 +79,9 @@ Timed TimedExtract(const Client& client, const v1::ExtractRequest& r) {
 }
 
 std::string Cache(const v1::ExtractHeader& h) {
-  auto one = [](v1::CacheResult c) { return c == v1::CACHE_RESULT_HIT ? "hit" : c == v1::CACHE_RESULT_MISS ? "miss" : "-"; };
+  auto one = [](v1::CacheResult c) {
+    return c == v1::CACHE_RESULT_HIT ? "hit" : c == v1::CACHE_RESULT_MISS ? "miss" : "-";
+  };
   return absl::StrCat(one(h.cache().flags()), "/", one(h.cache().partition()), "/", one(h.cache().mesh()));
 }
 
@@ -89,15 +101,13 @@ int Caches(const Client& client, const std::string& id, double iso, double iso2,
   std::vector<double> cold, warm, same;
   int64_t tri_cold = 0, tri_warm = 0;
   std::printf("## %s: cold vs new isovalue in a cached band vs identical query\n\n", id.c_str());
-  std::printf("| rep | band | cold ms | caches | new iso ms | caches | identical ms | caches |\n|---|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "| rep | band | cold ms | caches | new iso ms | caches | identical ms | caches "
+      "|\n|---|---|---|---|---|---|---|---|\n");
   for (int rep = 0; rep < reps; ++rep) {
     // A band the server has not seen: shifted by a hair per repetition.
     const double lo = band.lo - (band.hi - band.lo) * 1e-6 * (rep + 1);
-    v1::ExtractRequest r;
-    r.set_volume_id(id);
-    r.mutable_band()->set_lo(lo);
-    r.mutable_band()->set_hi(band.hi);
-    r.set_isovalue(iso);
+    v1::ExtractRequest r = BandQuery(id, {lo, band.hi}, iso);
     const Timed c = TimedExtract(client, r);
     r.set_isovalue(iso2);
     const Timed w = TimedExtract(client, r);
@@ -117,26 +127,26 @@ int Caches(const Client& client, const std::string& id, double iso, double iso2,
   std::printf("cold / new isovalue in the cached band: %.1fx (target >= 5x)\n\n", Median(cold) / Median(warm));
 
   // The full-resolution mesh from the mesh cache, and Draco sizes.
-  std::printf("| mesh | bits | Draco speed | triangles | bytes | bytes/triangle | first ms | identical ms (median of 10) |\n|---|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "| mesh | bits | Draco speed | triangles | bytes | bytes/triangle | first ms | identical ms (median of 10) "
+      "|\n|---|---|---|---|---|---|---|---|\n");
   for (const bool full : {true, false}) {
     for (const auto& [bits, speed] : {std::pair{11u, 5u}, std::pair{14u, 5u}, std::pair{11u, 0u}, std::pair{14u, 0u}}) {
-      v1::ExtractRequest r;
-      r.set_volume_id(id);
-      r.set_isovalue(iso);
-      r.set_full(full);
-      if (!full) {
-        r.mutable_band()->set_lo(band.lo - (band.hi - band.lo) * 1e-6);
-        r.mutable_band()->set_hi(band.hi);
-      }
-      r.set_draco_position_bits(bits);
-      r.set_draco_speed(speed);
+      ExtractQuery q;
+      q.volume_id = id;
+      q.request.isovalue = iso;
+      q.request.full = full;
+      if (!full) q.request.band = Band{band.lo - (band.hi - band.lo) * 1e-6, band.hi};
+      q.draco.position_bits = static_cast<int>(bits);
+      q.draco.speed = static_cast<int>(speed);
+      const v1::ExtractRequest r = ToProto(q);
       const Timed first = TimedExtract(client, r);
       std::vector<double> again;
       for (int i = 0; i < 10; ++i) again.push_back(TimedExtract(client, r).ms);
       const v1::ExtractHeader& h = first.received.header;
       const int64_t n = h.triangles() + h.tetrahedra();
-      std::printf("| %s | %u | %u | %lld | %llu | %.3f | %.1f | %.2f |\n", full ? "full" : "adaptive, band", bits, speed,
-                  static_cast<long long>(n), static_cast<unsigned long long>(h.bytes()),
+      std::printf("| %s | %u | %u | %lld | %llu | %.3f | %.1f | %.2f |\n", full ? "full" : "adaptive, band", bits,
+                  speed, static_cast<long long>(n), static_cast<unsigned long long>(h.bytes()),
                   n > 0 ? static_cast<double>(h.bytes()) / static_cast<double>(n) : 0.0, first.ms, Median(again));
     }
   }
@@ -148,10 +158,9 @@ int Caches(const Client& client, const std::string& id, double iso, double iso2,
 }
 
 int Load(const Client& client, const std::string& id, const Band& band, int concurrency, int requests) {
-  v1::PrepareRequest p;
-  p.set_volume_id(id);
-  p.mutable_band()->set_lo(band.lo);
-  p.mutable_band()->set_hi(band.hi);
+  IsosurfaceRequest prepare;
+  prepare.band = band;
+  const v1::PrepareRequest p = PrepareRequestOf(id, prepare);
   v1::PrepareResponse prepared;
   const auto t0 = std::chrono::steady_clock::now();
   if (grpc::Status s = client.stub().Prepare(client.Context(id).get(), p, &prepared); !s.ok()) {
@@ -172,10 +181,7 @@ int Load(const Client& client, const std::string& id, const Band& band, int conc
       std::mt19937_64 rng(static_cast<uint64_t>(c) + 1);
       std::uniform_real_distribution<double> pick(band.lo, band.hi);
       while (next.fetch_add(1) < requests) {
-        v1::ExtractRequest r;
-        r.set_volume_id(id);
-        *r.mutable_band() = p.band();
-        r.set_isovalue(pick(rng));
+        const v1::ExtractRequest r = BandQuery(id, band, pick(rng));
         const auto t = std::chrono::steady_clock::now();
         const Received got = client.Extract(r);
         const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
@@ -204,11 +210,8 @@ int Cancel(const Client& client, const std::string& id, double iso, const Band& 
   std::printf("| deadline s | answer | freed ms after it |\n|---|---|---|\n");
   std::vector<double> freed;
   for (const double deadline : {0.3, 0.8, 1.5, 2.5, 4.0, 6.0, 9.0}) {
-    v1::ExtractRequest r;
-    r.set_volume_id(id);
-    r.set_isovalue(iso);
-    r.mutable_band()->set_lo(band.lo - (band.hi - band.lo) * 1e-6 * deadline);  // new to the server
-    r.mutable_band()->set_hi(band.hi);
+    const v1::ExtractRequest r =
+        BandQuery(id, {band.lo - (band.hi - band.lo) * 1e-6 * deadline, band.hi}, iso);  // new to the server
     auto context = client.Context(id);
     context->set_deadline(std::chrono::system_clock::now() +
                           std::chrono::microseconds(static_cast<int64_t>(deadline * 1e6)));
@@ -223,9 +226,10 @@ int Cancel(const Client& client, const std::string& id, double iso, const Band& 
       std::this_thread::sleep_for(std::chrono::milliseconds(1));
       ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - at).count();
     }
-    std::printf("| %.1f | %s | %.0f |\n", deadline,
-                status.ok() ? "done" : absl::StatusCodeToString(static_cast<absl::StatusCode>(status.error_code())).c_str(),
-                ms);
+    std::printf(
+        "| %.1f | %s | %.0f |\n", deadline,
+        status.ok() ? "done" : absl::StatusCodeToString(static_cast<absl::StatusCode>(status.error_code())).c_str(),
+        ms);
     if (!status.ok()) freed.push_back(ms);
   }
   std::printf("\nworst %.0f ms after the deadline (target 100 ms)\n\n",
@@ -234,8 +238,9 @@ int Cancel(const Client& client, const std::string& id, double iso, const Band& 
 }
 
 int Main(int argc, char** argv) {
-  CLI::App app{"ariso-bench: latency, cache effect, Draco size and load of an ariso-server.\n"
-               "Example: ariso-bench caches embryo --iso 60 --iso2 62 --band 55:65"};
+  CLI::App app{
+      "ariso-bench: latency, cache effect, Draco size and load of an ariso-server.\n"
+      "Example: ariso-bench caches embryo --iso 60 --iso2 62 --band 55:65"};
   app.require_subcommand(1);
   client::Connection connection;
   app.add_option("--server", connection.server, "Server address HOST:PORT")->capture_default_str();
@@ -249,7 +254,8 @@ int Main(int argc, char** argv) {
   caches->add_option("--iso", iso, "Isovalue of the cold query")->required();
   caches->add_option("--iso2", iso2, "Second isovalue, inside the band")->required();
   caches->add_option("--band", band_text, "Band LO:HI")->required();
-  caches->add_option("--reps", reps, "Repetitions (each with a band new to the server)")->capture_default_str()
+  caches->add_option("--reps", reps, "Repetitions (each with a band new to the server)")
+      ->capture_default_str()
       ->check(CLI::Range(1, 100));
   CLI::App* cancel = app.add_subcommand("cancel", "How soon a cancelled cold query frees its worker");
   cancel->add_option("id", id, "Volume id")->required();
@@ -258,7 +264,9 @@ int Main(int argc, char** argv) {
   CLI::App* load = app.add_subcommand("load", "Many clients asking random isovalues inside a prepared band");
   load->add_option("id", id, "Volume id")->required();
   load->add_option("--band", band_text, "Band LO:HI")->required();
-  load->add_option("--concurrency", concurrency, "Concurrent clients")->capture_default_str()->check(CLI::Range(1, 1024));
+  load->add_option("--concurrency", concurrency, "Concurrent clients")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1024));
   load->add_option("--requests", requests, "Requests in all")->capture_default_str()->check(CLI::Range(1, 10000000));
   if (const std::optional<int> code = cli::ParseArguments(app, argc, argv, "ariso-bench")) return *code;
   auto band = cli::ParseBand(band_text);

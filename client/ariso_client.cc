@@ -13,22 +13,22 @@
 #include <chrono>
 #include <cstdio>
 
-#include <CLI/CLI.hpp>
 #include <grpcpp/grpcpp.h>
+#include <CLI/CLI.hpp>
 
 #include "absl/strings/str_cat.h"
 #include "ariso/io/draco_codec.h"
-#include "ariso/product/extract_stats.h"
 #include "ariso/io/json.h"
 #include "ariso/io/mesh_io.h"
 #include "ariso/io/tet_codec.h"
+#include "ariso/product/extract_stats.h"
 #include "cli_common.h"
-#include "stats_json.h"
 #include "connection.h"
 #include "extract_text.h"
 #include "header_proto.h"
-#include "request_proto.h"
 #include "move_rule_proto.h"
+#include "request_proto.h"
+#include "stats_json.h"
 
 namespace ariso {
 namespace {
@@ -78,22 +78,6 @@ ExtractStats StatsOf(const v1::ExtractHeader& h, double total_seconds) {
   return s;
 }
 
-// --band and --roi into a request's band and ROI (either may be empty).
-absl::Status SetBandAndRoi(const std::string& band_text, const std::string& roi_text, IsosurfaceRequest* r) {
-  if (!band_text.empty()) {
-    auto band = cli::ParseBand(band_text);
-    if (!band.ok()) return band.status();
-    r->band = *band;
-  }
-  if (!roi_text.empty()) {
-    auto roi = cli::ParseRoi(roi_text);
-    if (!roi.ok()) return roi.status();
-    r->roi_lo = roi->first;
-    r->roi_hi = roi->second;
-  }
-  return absl::OkStatus();
-}
-
 struct ExtractArgs {
   std::string id;
   std::optional<double> iso;
@@ -138,7 +122,7 @@ int RunExtract(const Client& client, const ExtractArgs& a) {
   }
   r.full = a.full;
   r.normals = a.normals;
-  if (absl::Status s = SetBandAndRoi(a.band, a.roi, &r); !s.ok()) return Usage(std::string(s.message()));
+  if (absl::Status s = cli::SetBandAndRoi(a.band, a.roi, &r); !s.ok()) return Usage(std::string(s.message()));
   r.max_box = a.max_box;
   r.ratio = a.ratio;
   r.min_component = a.min_component;
@@ -208,8 +192,10 @@ int Main(int argc, char** argv) {
   extract->add_option("--ratio", ea.ratio, "Largest side ratio of a box (default 4)");
   extract->add_option("--min-component", ea.min_component, "Cleanup: components with fewer vertices change sign");
   cli::AddMoveRuleOption(extract, &ea.move_rule);
-  extract->add_option("--max-error", ea.max_error, "Error bound in voxels for the adaptive surface: without band and cleanup (3D) checked against the "
-                      "full-resolution surface, otherwise estimated (docs/adaptive.md); 0: none");
+  extract->add_option(
+      "--max-error", ea.max_error,
+      "Error bound in voxels for the adaptive surface: without band and cleanup (3D) checked against the "
+      "full-resolution surface, otherwise estimated (docs/adaptive.md); 0: none");
   extract->add_option("--time", ea.time,
                       "4D: the slice at this time (world units of the 4th axis) instead of the tetrahedra; interval "
                       "volumes: the morphing surface at this layer coordinate");
@@ -279,7 +265,8 @@ int Main(int argc, char** argv) {
     if (prepare_band.empty() && !prepare_iso) return Usage("prepare needs --band LO:HI or --iso V");
     IsosurfaceRequest r;
     if (prepare_iso) r.isovalue = *prepare_iso;
-    if (absl::Status s = SetBandAndRoi(prepare_band, prepare_roi, &r); !s.ok()) return Usage(std::string(s.message()));
+    if (absl::Status s = cli::SetBandAndRoi(prepare_band, prepare_roi, &r); !s.ok())
+      return Usage(std::string(s.message()));
     r.max_box = prepare_max_box;
     r.ratio = prepare_ratio;
     r.min_component = prepare_min_component;

@@ -62,16 +62,15 @@ Received Client::Extract(const ariso::v1::ExtractRequest& request,
   if (r.status.ok() && !has_header) {
     r.status = grpc::Status(grpc::StatusCode::DATA_LOSS, "the server sent no header");
   } else if (r.status.ok() && r.bytes.size() != r.header.bytes()) {
-    r.status = grpc::Status(grpc::StatusCode::DATA_LOSS, absl::StrCat("got ", r.bytes.size(),
-                                                                      " mesh bytes, the header announced ",
-                                                                      r.header.bytes()));
+    r.status =
+        grpc::Status(grpc::StatusCode::DATA_LOSS,
+                     absl::StrCat("got ", r.bytes.size(), " mesh bytes, the header announced ", r.header.bytes()));
   }
   return r;
 }
 
 std::string StatusText(const grpc::Status& s) {
-  return absl::StrCat(absl::StatusCodeToString(static_cast<absl::StatusCode>(s.error_code())), ": ",
-                      s.error_message());
+  return absl::StrCat(absl::StatusCodeToString(static_cast<absl::StatusCode>(s.error_code())), ": ", s.error_message());
 }
 
 }  // namespace ariso::client

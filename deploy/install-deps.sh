@@ -12,7 +12,7 @@ packages=(
   libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler
   libdraco-dev draco libopenexr-dev libimath-dev python3-imath
   libgtest-dev libgmock-dev libbenchmark-dev libqhull-dev libtbb-dev libcli11-dev
-  libtomlplusplus-dev zlib1g-dev
+  libtomlplusplus-dev zlib1g-dev clang-format python3
 )
 if [[ "${1:-}" == "--bench" ]]; then
   packages+=(libvtk9-dev python3-vtk9 libopenvdb-dev)

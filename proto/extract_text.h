@@ -32,8 +32,9 @@ inline std::string MeshSummary(const v1::ExtractHeader& h) {
 }
 
 inline std::string CacheSummary(const v1::CacheUse& c) {
-  std::string text = absl::StrCat(std::string(CacheResultName(c.flags())), "/", std::string(CacheResultName(c.partition())),
-                                  "/", std::string(CacheResultName(c.mesh())));
+  std::string text =
+      absl::StrCat(std::string(CacheResultName(c.flags())), "/", std::string(CacheResultName(c.partition())), "/",
+                   std::string(CacheResultName(c.mesh())));
   if (c.tetrahedra() == v1::CACHE_RESULT_HIT || c.tetrahedra() == v1::CACHE_RESULT_MISS) {
     absl::StrAppend(&text, ", tetrahedra ", std::string(CacheResultName(c.tetrahedra())));
   }

@@ -9,8 +9,8 @@ namespace {
 
 // The partition fields shared by Extract and Prepare.
 absl::Status FillPartitionRequest(bool has_band, const v1::Band& band, bool has_roi, const v1::Roi& roi,
-                                  uint32_t max_box, uint32_t ratio, uint64_t min_component,
-                                  v1::MoveRule move_rule, double max_error, IsosurfaceRequest* r) {
+                                  uint32_t max_box, uint32_t ratio, uint64_t min_component, v1::MoveRule move_rule,
+                                  double max_error, IsosurfaceRequest* r) {
   if (has_band) r->band = Band{band.lo(), band.hi()};
   if (has_roi) {
     if (roi.lo_size() == 0 || roi.lo_size() != roi.hi_size()) {

@@ -13,8 +13,8 @@
 #include <string>
 
 #include "absl/status/statusor.h"
-#include "isosurface.pb.h"
 #include "ariso/product/extract_query.h"
+#include "isosurface.pb.h"
 
 namespace ariso {
 

@@ -38,8 +38,8 @@ std::string IntervalKey::Encode() const {
   std::string key = absl::StrCat(volume_id, "|interval");
   for (double s : isovalues) absl::StrAppend(&key, " ", Bits(s));
   absl::StrAppend(&key, "|full ", full, "|band ", band ? Bits(band->lo) + " " + Bits(band->hi) : "-", "|cleanup ",
-                  min_component, "|box ", max_box, "|ratio ", ratio, "|moves ", static_cast<int>(move_rule),
-                  "|error ", Bits(max_error), "|roi");
+                  min_component, "|box ", max_box, "|ratio ", ratio, "|moves ", static_cast<int>(move_rule), "|error ",
+                  Bits(max_error), "|roi");
   for (int64_t v : roi_lo) absl::StrAppend(&key, " ", v);
   for (int64_t v : roi_hi) absl::StrAppend(&key, " ", v);
   return key;
@@ -68,8 +68,7 @@ FlagsKey FlagsKeyOf(const std::string& volume_id, const IsosurfaceRequest& r) {
 }
 
 template <int D>
-PartitionKey<D> PartitionKeyOf(const std::string& volume_id, const IsosurfaceRequest& r,
-                               const PartitionOptions<D>& o) {
+PartitionKey<D> PartitionKeyOf(const std::string& volume_id, const IsosurfaceRequest& r, const PartitionOptions<D>& o) {
   return {.flags = FlagsKeyOf(volume_id, r),
           .max_box = o.max_box,
           .ratio = o.ratio,
@@ -115,13 +114,13 @@ MeshKey<D> MeshKeyOf(const ExtractQuery& q, const PartitionOptions<D>& options) 
   return key;
 }
 
-#define ARISO_INSTANTIATE(D)                                                                                  \
-  template struct PartitionKey<D>;                                                                            \
-  template struct SurfaceKey<D>;                                                                              \
-  template struct MeshKey<D>;                                                                                 \
-  template PartitionKey<D> PartitionKeyOf<D>(const std::string&, const IsosurfaceRequest&,                     \
-                                             const PartitionOptions<D>&);                                     \
-  template SurfaceKey<D> SurfaceKeyOf<D>(const ExtractQuery&, const PartitionOptions<D>&);                     \
+#define ARISO_INSTANTIATE(D)                                                               \
+  template struct PartitionKey<D>;                                                         \
+  template struct SurfaceKey<D>;                                                           \
+  template struct MeshKey<D>;                                                              \
+  template PartitionKey<D> PartitionKeyOf<D>(const std::string&, const IsosurfaceRequest&, \
+                                             const PartitionOptions<D>&);                  \
+  template SurfaceKey<D> SurfaceKeyOf<D>(const ExtractQuery&, const PartitionOptions<D>&); \
   template MeshKey<D> MeshKeyOf<D>(const ExtractQuery&, const PartitionOptions<D>&);
 ARISO_INSTANTIATE(3)
 ARISO_INSTANTIATE(4)

@@ -27,10 +27,10 @@
 #include <variant>
 #include <vector>
 
+#include "ariso/adaptive/partition.h"
 #include "ariso/base/band.h"
 #include "ariso/base/box.h"
 #include "ariso/base/move_rule.h"
-#include "ariso/adaptive/partition.h"
 #include "engine.h"
 
 namespace ariso::server {

@@ -9,8 +9,8 @@
 #include <toml++/toml.h>
 
 #include "absl/strings/str_cat.h"
-#include "ariso/io/file_bytes.h"
 #include "ariso/base/synthetic.h"
+#include "ariso/io/file_bytes.h"
 #include "ariso/io/volume_io.h"
 
 namespace ariso::server {
@@ -20,10 +20,12 @@ template <class T>
 absl::StatusOr<std::vector<T>> NumberArray(const toml::table& t, std::string_view key, const std::string& where) {
   std::vector<T> out;
   const toml::array* a = t[key].as_array();
-  if (a == nullptr) return absl::InvalidArgumentError(absl::StrCat(where, ": '", std::string(key), "' must be an array of numbers"));
+  if (a == nullptr)
+    return absl::InvalidArgumentError(absl::StrCat(where, ": '", std::string(key), "' must be an array of numbers"));
   for (const toml::node& n : *a) {
     std::optional<T> v = n.value<T>();
-    if (!v) return absl::InvalidArgumentError(absl::StrCat(where, ": '", std::string(key), "' must be an array of numbers"));
+    if (!v)
+      return absl::InvalidArgumentError(absl::StrCat(where, ": '", std::string(key), "' must be an array of numbers"));
     out.push_back(*v);
   }
   return out;
@@ -61,7 +63,9 @@ absl::StatusOr<CatalogEntry> ParseEntry(const toml::table& t, const std::string&
   const bool raw = t.contains("dims") || t.contains("type");
   if (!raw) {
     for (std::string_view key : {"big_endian", "header_bytes", "spacing"}) {
-      if (t.contains(key)) return absl::InvalidArgumentError(absl::StrCat(at, ": '", std::string(key), "' is for raw files (with dims and type)"));
+      if (t.contains(key))
+        return absl::InvalidArgumentError(
+            absl::StrCat(at, ": '", std::string(key), "' is for raw files (with dims and type)"));
     }
     return e;
   }
@@ -109,7 +113,8 @@ absl::StatusOr<std::vector<CatalogEntry>> ParseCatalog(std::string_view text, co
   }
   for (const auto& [key, node] : root) {
     if (key.str() != "volume") {
-      return absl::InvalidArgumentError(absl::StrCat(name, ": unknown key '", std::string(key.str()), "' (only [[volume]] tables)"));
+      return absl::InvalidArgumentError(
+          absl::StrCat(name, ": unknown key '", std::string(key.str()), "' (only [[volume]] tables)"));
     }
   }
   const toml::array* volumes = root["volume"].as_array();
@@ -152,11 +157,20 @@ absl::StatusOr<std::vector<CatalogEntry>> ReadCatalog(const std::string& path) {
 
 std::vector<CatalogEntry> BuiltinCatalog() {
   return {
-      {.id = "genus2", .path = "synth:genus2", .raw = std::nullopt, .isovalue = 0.0,
+      {.id = "genus2",
+       .path = "synth:genus2",
+       .raw = std::nullopt,
+       .isovalue = 0.0,
        .description = "two rings fused at x = 0 (Euler -2), 96x64x64"},
-      {.id = "marschner-lobb", .path = "synth:marschner-lobb:128", .raw = std::nullopt, .isovalue = 0.5,
+      {.id = "marschner-lobb",
+       .path = "synth:marschner-lobb:128",
+       .raw = std::nullopt,
+       .isovalue = 0.5,
        .description = "Marschner-Lobb test signal, 128^3"},
-      {.id = "moving-spheres", .path = "synth:moving-spheres", .raw = std::nullopt, .isovalue = 0.5,
+      {.id = "moving-spheres",
+       .path = "synth:moving-spheres",
+       .raw = std::nullopt,
+       .isovalue = 0.5,
        .description = "4D: two metaballs that merge and split over time, 48^3 x 24"},
   };
 }

@@ -1,5 +1,5 @@
-// The service's work without gRPC: the isosurface pipeline of isosurface.h
-// run through the caches of DESIGN.md §3.
+// The service's work without gRPC: the product path (product.h) run through
+// the caches of DESIGN.md §3, which fill its seams.
 //
 //   Volume ─ BandFlags  key (volume, lo, hi, cleanup)
 //              └─ Partition  key (+ roi, max_box, ratio, move rule, max error)
@@ -12,8 +12,8 @@
 // looks for its encoded mesh; on a miss it finds or computes
 // the band's flags, then the partition, and extracts only the last stage. A
 // full-resolution request uses the mesh cache alone (4D: and the tetrahedra).
-// A 4D isosurface is kept as tetrahedra with their slice index, so every
-// time slice of one extraction only slices (and encodes). An interval
+// A 4D isosurface is kept as tetrahedra with their slice index (TetSurface),
+// so every time slice of one extraction only slices (and encodes). An interval
 // volume lifts the volume for the computation only (k samples per voxel,
 // refused beyond the cache budget) and keeps its tetrahedra.
 //
@@ -29,11 +29,11 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "ariso/extract/isosurface.h"
 #include "ariso/io/draco_codec.h"
 #include "ariso/product/extract_query.h"
 #include "ariso/product/extract_stats.h"
-#include "ariso/extract/isosurface.h"
-#include "ariso/fourd/slice.h"
+#include "ariso/product/product.h"
 #include "catalog.h"
 #include "stage_cache.h"
 
@@ -49,21 +49,9 @@ struct CacheReport {
 
 enum class MeshEncoding { kDraco, kArisoTet };
 
-// The tetrahedra cache's entry: a 4D isosurface and its slice index. Cost:
-// the Mesh<4> (16 bytes per tetrahedron and per vertex) plus the index (4
-// bytes per tetrahedron per unit of w it spans).
-struct TetSurface {
-  Mesh<4> mesh;
-  SliceIndex index;
-  std::optional<AdaptiveCounts> counts;
-  size_t memory_bytes() const {
-    return sizeof(*this) + mesh.memory_bytes() + index.memory_bytes();
-  }
-};
-
 // The mesh cache's entry: what a response sends.
 struct EncodedMesh {
-  ExtractStats stats;  // counts, adaptive counts, topology when analyzed (no seconds)
+  ExtractStats stats;                          // counts, adaptive counts, topology when analyzed (no seconds)
   std::vector<double> bounds_min, bounds_max;  // world units; empty for an empty mesh
   MeshEncoding encoding = MeshEncoding::kDraco;
   std::string bytes;

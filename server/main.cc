@@ -1,21 +1,21 @@
 // ariso-server: serves isosurfaces of preloaded volumes over gRPC (ariso.v1).
+#include <atomic>
 #include <csignal>
 #include <cstdio>
-#include <atomic>
 #include <future>
 #include <thread>
 
-#include <CLI/CLI.hpp>
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/grpcpp.h>
 #include <grpcpp/health_check_service_interface.h>
 #include <tbb/global_control.h>
+#include <CLI/CLI.hpp>
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
 #include "ariso/io/file_bytes.h"
-#include "cli_common.h"
 #include "catalog.h"
+#include "cli_common.h"
 #include "engine.h"
 #include "service.h"
 

@@ -1,10 +1,10 @@
 #include "service.h"
 
+#include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <algorithm>
-#include <atomic>
 #include <mutex>
 
 #include <malloc.h>
@@ -245,9 +245,9 @@ grpc::Status IsosurfaceServiceImpl::Extract(grpc::ServerContext* context, const 
   if (answer.ok()) FillHeader(*answer, header.mutable_header());
   if (options_.log) {
     const v1::ExtractHeader& h = header.header();
-    const std::string what = answer.ok() ? absl::StrCat(MeshSummary(h), ", ", h.bytes(), " bytes, cache ",
-                                                        CacheSummary(h.cache()))
-                                         : answer.status().ToString();
+    const std::string what =
+        answer.ok() ? absl::StrCat(MeshSummary(h), ", ", h.bytes(), " bytes, cache ", CacheSummary(h.cache()))
+                    : answer.status().ToString();
     std::fprintf(stderr, "ariso-server: extract %s iso %g %s: %s, %.1f ms\n", LoggedId(request->volume_id()).c_str(),
                  request->isovalue(), request->full() ? "full" : "adaptive", what.c_str(), 1e3 * SecondsSince(start));
   }
@@ -281,8 +281,8 @@ grpc::Status IsosurfaceServiceImpl::Prepare(grpc::ServerContext* context, const 
   if (answer.ok()) ToProto(answer->cache, response->mutable_cache());
   if (options_.log) {
     const v1::CacheUse& c = response->cache();
-    const std::string what = answer.ok() ? absl::StrCat("flags ", std::string(CacheResultName(c.flags())), ", partition ",
-                                                        std::string(CacheResultName(c.partition())))
+    const std::string what = answer.ok() ? absl::StrCat("flags ", std::string(CacheResultName(c.flags())),
+                                                        ", partition ", std::string(CacheResultName(c.partition())))
                                          : answer.status().ToString();
     std::fprintf(stderr, "ariso-server: prepare %s band [%g, %g]: %s\n", LoggedId(request->volume_id()).c_str(),
                  r.band ? r.band->lo : r.isovalue, r.band ? r.band->hi : r.isovalue, what.c_str());

@@ -15,15 +15,15 @@
 
 #include <grpcpp/grpcpp.h>
 
-#include "isosurface.grpc.pb.h"
 #include "engine.h"
+#include "isosurface.grpc.pb.h"
 
 namespace ariso::server {
 
 struct ServiceOptions {
-  std::string token;      // empty: no authentication
-  int max_inflight = 4;   // Extract + Prepare running at once
-  bool log = true;        // one line per request on stderr
+  std::string token;     // empty: no authentication
+  int max_inflight = 4;  // Extract + Prepare running at once
+  bool log = true;       // one line per request on stderr
 };
 
 class IsosurfaceServiceImpl final : public ariso::v1::IsosurfaceService::Service {

@@ -18,9 +18,7 @@ std::string_view CacheName(CacheKind kind) {
 
 namespace {
 
-bool OwnFailure(const absl::Status& s) {
-  return absl::IsCancelled(s) || absl::IsDeadlineExceeded(s);
-}
+bool OwnFailure(const absl::Status& s) { return absl::IsCancelled(s) || absl::IsDeadlineExceeded(s); }
 
 std::string MiB(size_t bytes) { return absl::StrCat(static_cast<double>(bytes) / (1 << 20)); }
 

@@ -51,10 +51,10 @@ std::string_view CacheName(CacheKind kind);  // "flags", "partition", "mesh", "t
 struct CacheCounters {
   uint64_t hits = 0;
   uint64_t misses = 0;
-  uint64_t computed = 0;   // successful computations (kept entries)
+  uint64_t computed = 0;  // successful computations (kept entries)
   uint64_t evictions = 0;
-  uint64_t entries = 0;    // now
-  uint64_t bytes = 0;      // now
+  uint64_t entries = 0;  // now
+  uint64_t bytes = 0;    // now
 };
 
 class StageCache {
@@ -112,10 +112,10 @@ class StageCache {
   const size_t budget_;
   mutable std::mutex mutex_;
   std::condition_variable flight_done_;
-  std::unordered_map<std::string, Entry> entries_;        // key: kind byte + key
-  std::list<std::string> lru_;                            // most recent first
+  std::unordered_map<std::string, Entry> entries_;  // key: kind byte + key
+  std::list<std::string> lru_;                      // most recent first
   std::unordered_map<std::string, std::shared_ptr<Flight>> flights_;
-  std::unordered_map<std::string, size_t> too_large_;     // refused keys and their sizes
+  std::unordered_map<std::string, size_t> too_large_;  // refused keys and their sizes
   std::array<CacheCounters, kCacheKinds> counters_{};
   size_t used_ = 0;
 };

@@ -52,3 +52,7 @@ if(TARGET ariso-server)
   add_dependencies(ariso_server_tests ariso-server ariso-client ariso)
   gtest_discover_tests(ariso_server_tests PROPERTIES LABELS service DISCOVERY_TIMEOUT 60)
 endif()
+
+# The sources are as clang-format writes them (.clang-format, tools/check_format.sh --fix).
+add_test(NAME Format.SourcesAreClangFormatted COMMAND ${PROJECT_SOURCE_DIR}/tools/check_format.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(Format.SourcesAreClangFormatted PROPERTIES LABELS core)

@@ -9,9 +9,9 @@
 
 #include <gtest/gtest.h>
 
+#include "ariso/analysis/mesh_check.h"
 #include "ariso/base/grid.h"
 #include "ariso/extract/isosurface.h"
-#include "ariso/analysis/mesh_check.h"
 
 namespace ariso::testing {
 
@@ -32,7 +32,6 @@ void ForEachSeed(uint64_t base, int trials, F check) {
   for (int t = 0; t < trials && !::testing::Test::HasFailure(); ++t) check(base + static_cast<uint64_t>(t));
 }
 
-
 // A smooth random field (a few Gaussian blobs of both signs) plus uniform
 // noise of amplitude `noise`, sizes in [min_size, max_size] per axis, except
 // 2 vertices (one cube) along `thin_axis` when that is >= 0.
@@ -49,8 +48,10 @@ Grid<D> RandomField(std::mt19937_64& rng, int64_t min_size, int64_t max_size, do
   };
   std::vector<Blob> blobs(std::uniform_int_distribution<int>(1, 5)(rng));
   for (auto& b : blobs) {
-    for (int a = 0; a < D; ++a) b.c[a] = std::uniform_real_distribution<double>(0, static_cast<double>(dims[a] - 1))(rng);
-    b.r = std::uniform_real_distribution<double>(1.5, 0.4 * static_cast<double>(*std::max_element(dims.begin(), dims.end())))(rng);
+    for (int a = 0; a < D; ++a)
+      b.c[a] = std::uniform_real_distribution<double>(0, static_cast<double>(dims[a] - 1))(rng);
+    b.r = std::uniform_real_distribution<double>(
+        1.5, 0.4 * static_cast<double>(*std::max_element(dims.begin(), dims.end())))(rng);
     b.w = std::uniform_real_distribution<double>(-1, 1)(rng);
   }
   std::uniform_real_distribution<double> u(-noise, noise);
@@ -75,8 +76,8 @@ Grid<D> RandomField(std::mt19937_64& rng, int64_t min_size, int64_t max_size, do
 
 // R - |x - centre| + U(-noise, noise) on a grid of `dims` vertices.
 template <int D>
-Grid<D> NoisyDistanceField(std::mt19937_64& rng, const std::array<int64_t, D>& dims, const std::array<double, D>& centre,
-                           double radius, double noise) {
+Grid<D> NoisyDistanceField(std::mt19937_64& rng, const std::array<int64_t, D>& dims,
+                           const std::array<double, D>& centre, double radius, double noise) {
   int64_t n = 1;
   for (auto d : dims) n *= d;
   std::uniform_real_distribution<double> u(-noise, noise);

@@ -30,7 +30,8 @@ inline Grid<3> DistanceField(int64_t n, double spacing) {
 }
 
 // The 4D isosurface of the lift.
-inline Mesh<4> ExtractInterval(const Grid<3>& g, const std::vector<double>& isovalues, const IsosurfaceRequest& request) {
+inline Mesh<4> ExtractInterval(const Grid<3>& g, const std::vector<double>& isovalues,
+                               const IsosurfaceRequest& request) {
   auto lift = LiftToLayers(g, isovalues);
   EXPECT_TRUE(lift.ok()) << lift.status();
   if (!lift.ok()) return {};
@@ -44,7 +45,8 @@ inline int64_t NegativeTetrahedra(const Mesh<4>& m) {
   int64_t negative = 0;
   for (const Simplex<4>& t : m.simplices) {
     const auto d = [&](int i, int a) { return static_cast<double>(m.positions[t[i]][a]) - m.positions[t[0]][a]; };
-    const double det = d(1, 0) * (d(2, 1) * d(3, 2) - d(2, 2) * d(3, 1)) - d(1, 1) * (d(2, 0) * d(3, 2) - d(2, 2) * d(3, 0)) +
+    const double det = d(1, 0) * (d(2, 1) * d(3, 2) - d(2, 2) * d(3, 1)) -
+                       d(1, 1) * (d(2, 0) * d(3, 2) - d(2, 2) * d(3, 0)) +
                        d(1, 2) * (d(2, 0) * d(3, 1) - d(2, 1) * d(3, 0));
     negative += det < 0;
   }

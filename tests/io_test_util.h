@@ -107,8 +107,8 @@ inline std::string EncodeSamples(const Samples& samples, bool big_endian) {
   return std::visit([&](const auto& v) { return EncodeSamples(v, big_endian); }, samples);
 }
 
-inline constexpr ScalarType kAllTypes[] = {ScalarType::kUint8,  ScalarType::kInt8,    ScalarType::kUint16,
-                                           ScalarType::kInt16,  ScalarType::kUint32,  ScalarType::kInt32,
+inline constexpr ScalarType kAllTypes[] = {ScalarType::kUint8,   ScalarType::kInt8,   ScalarType::kUint16,
+                                           ScalarType::kInt16,   ScalarType::kUint32, ScalarType::kInt32,
                                            ScalarType::kFloat32, ScalarType::kFloat64};
 
 // A file in a fresh folder holding `bytes`.

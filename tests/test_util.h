@@ -38,16 +38,16 @@ std::string JsonQuery(const std::string& json_path, const std::string& expr);
 
 }  // namespace ariso::testing
 
-#define ASSERT_OK(expr)                                              \
-  do {                                                               \
+#define ASSERT_OK(expr)                                                         \
+  do {                                                                          \
     const ::absl::Status ariso_test_status_ = ::ariso::testing::AsStatus(expr); \
-    ASSERT_TRUE(ariso_test_status_.ok()) << ariso_test_status_;      \
+    ASSERT_TRUE(ariso_test_status_.ok()) << ariso_test_status_;                 \
   } while (false)
 
-#define EXPECT_OK(expr)                                              \
-  do {                                                               \
+#define EXPECT_OK(expr)                                                         \
+  do {                                                                          \
     const ::absl::Status ariso_test_status_ = ::ariso::testing::AsStatus(expr); \
-    EXPECT_TRUE(ariso_test_status_.ok()) << ariso_test_status_;      \
+    EXPECT_TRUE(ariso_test_status_.ok()) << ariso_test_status_;                 \
   } while (false)
 
 namespace ariso::testing {

@@ -8,9 +8,9 @@
 #include <mutex>
 
 #include "absl/strings/str_cat.h"
-#include "ariso/io/raw.h"
 #include "ariso/base/status_macros.h"
 #include "ariso/base/synthetic.h"
+#include "ariso/io/raw.h"
 #include "ariso/io/volume_io.h"
 
 namespace ariso::cli {
@@ -36,15 +36,16 @@ CLI::Option* AddMoveRuleOption(CLI::App* app, MoveRule* rule) {
                    "extraction accepts: checked (those after which the surface stays manifold for every isovalue of "
                    "the band and, without a band, keeps the full-resolution topology), strict (none: refine instead) "
                    "or paper (all; can give non-manifold edges). strict and paper are there for comparison")
-      ->transform(CLI::CheckedTransformer(std::map<std::string, MoveRule>{{"checked", MoveRule::kChecked},
-                                                                          {"strict", MoveRule::kStrict},
-                                                                          {"paper", MoveRule::kPaper}},
-                                          CLI::ignore_case))
+      ->transform(CLI::CheckedTransformer(
+          std::map<std::string, MoveRule>{
+              {"checked", MoveRule::kChecked}, {"strict", MoveRule::kStrict}, {"paper", MoveRule::kPaper}},
+          CLI::ignore_case))
       ->default_str("checked");
 }
 
 void AddRawOptions(CLI::App* app, RawArgs* raw) {
-  app->add_option("--raw-dims", raw->dims, "Headerless raw input: vertex counts, e.g. 64,64,93 (x fastest; 4 values for 4D)")
+  app->add_option("--raw-dims", raw->dims,
+                  "Headerless raw input: vertex counts, e.g. 64,64,93 (x fastest; 4 values for 4D)")
       ->delimiter(',')
       ->group("Raw input");
   app->add_option("--raw-type", raw->type, "Raw sample type: uint8 int8 uint16 int16 uint32 int32 float32 float64")
@@ -144,6 +145,18 @@ absl::StatusOr<std::pair<std::vector<int64_t>, std::vector<int64_t>>> ParseRoi(c
         absl::StrCat("--roi wants X0,Y0,Z0[,T0]:X1,Y1,Z1[,T1] (grid vertex coordinates), not '", text, "'"));
   }
   return roi;
+}
+
+absl::Status SetBandAndRoi(const std::string& band_text, const std::string& roi_text, IsosurfaceRequest* r) {
+  if (!band_text.empty()) {
+    ARISO_ASSIGN_OR_RETURN(r->band, ParseBand(band_text));
+  }
+  if (!roi_text.empty()) {
+    ARISO_ASSIGN_OR_RETURN(auto roi, ParseRoi(roi_text));
+    r->roi_lo = std::move(roi.first);
+    r->roi_hi = std::move(roi.second);
+  }
+  return absl::OkStatus();
 }
 
 }  // namespace ariso::cli

@@ -10,8 +10,8 @@
 #include <type_traits>
 #include <vector>
 
-#include <CLI/CLI.hpp>
 #include <tbb/global_control.h>
+#include <CLI/CLI.hpp>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
@@ -22,6 +22,7 @@
 #include "ariso/base/grid.h"
 #include "ariso/base/monitor.h"
 #include "ariso/base/move_rule.h"
+#include "ariso/extract/isosurface.h"
 
 namespace ariso::cli {
 
@@ -48,6 +49,8 @@ bool ParseList(absl::string_view text, char sep, std::vector<T>* out) {
 absl::StatusOr<Band> ParseBand(const std::string& text);
 // --roi "X0,Y0,Z0[,T0]:X1,Y1,Z1[,T1]": the two corners.
 absl::StatusOr<std::pair<std::vector<int64_t>, std::vector<int64_t>>> ParseRoi(const std::string& text);
+// --band and --roi into a request's band and ROI (either text may be empty).
+absl::Status SetBandAndRoi(const std::string& band_text, const std::string& roi_text, IsosurfaceRequest* request);
 
 // Options that say how to read a headerless raw file.
 struct RawArgs {

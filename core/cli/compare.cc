@@ -3,13 +3,13 @@
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
-#include "ariso/product/extract_stats.h"
-#include "ariso/io/json.h"
 #include "ariso/analysis/mesh_distance.h"
+#include "ariso/io/json.h"
 #include "ariso/io/mesh_io.h"
+#include "ariso/product/extract_stats.h"
 #include "cli_common.h"
-#include "stats_json.h"
 #include "commands.h"
+#include "stats_json.h"
 
 namespace ariso::cli {
 namespace {

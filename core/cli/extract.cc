@@ -8,19 +8,20 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
-#include "ariso/base/status_macros.h"
 #include "ariso/adaptive/cleanup.h"
-#include "ariso/io/draco_codec.h"
-#include "ariso/product/extract_stats.h"
-#include "ariso/fourd/interval_volume.h"
-#include "ariso/extract/isosurface.h"
 #include "ariso/analysis/mesh_check.h"
-#include "ariso/io/mesh_io.h"
-#include "ariso/fourd/slice.h"
+#include "ariso/base/status_macros.h"
 #include "ariso/base/synthetic.h"
+#include "ariso/extract/isosurface.h"
+#include "ariso/fourd/interval_volume.h"
+#include "ariso/fourd/slice.h"
+#include "ariso/io/draco_codec.h"
+#include "ariso/io/mesh_io.h"
+#include "ariso/product/extract_stats.h"
+#include "ariso/product/product.h"
 #include "cli_common.h"
-#include "stats_json.h"
 #include "commands.h"
+#include "stats_json.h"
 
 namespace ariso::cli {
 namespace {
@@ -86,9 +87,11 @@ absl::StatusOr<std::vector<double>> ParseTimes(const std::string& text) {
   }
   if (v[2] <= 0 || v[1] < v[0]) return absl::InvalidArgumentError("--times wants T0 <= T1 and STEP > 0");
   const double count = std::floor((v[1] - v[0]) / v[2] * (1 + 1e-12)) + 1;
-  if (count > 100000) return absl::InvalidArgumentError(absl::StrCat("--times asks for ", count, " slices (at most 100000)"));
+  if (count > 100000)
+    return absl::InvalidArgumentError(absl::StrCat("--times asks for ", count, " slices (at most 100000)"));
   std::vector<double> times;
-  for (int64_t i = 0; i < static_cast<int64_t>(count); ++i) times.push_back(std::min(v[1], v[0] + static_cast<double>(i) * v[2]));
+  for (int64_t i = 0; i < static_cast<int64_t>(count); ++i)
+    times.push_back(std::min(v[1], v[0] + static_cast<double>(i) * v[2]));
   return times;
 }
 
@@ -102,176 +105,157 @@ std::string NumberedPath(const std::string& path, size_t i) {
   return path.substr(0, cut) + number + path.substr(cut);
 }
 
-// --time / --times: slices of the 4D isosurface, written and counted.
-int RunSlices(const Mesh<4>& tets, const ExtractArgs& args, ExtractStats& stats, const TerminalProgress& progress) {
-  std::vector<double> times;
-  if (args.time) {
-    times = {*args.time};
-  } else {
-    auto parsed = ParseTimes(args.times);
-    if (!parsed.ok()) return Fail(parsed.status());
-    times = *parsed;
-    if (args.out.empty()) return Fail(std::string("--times needs --out FILE (written as FILE_0000.ext, ...)"));
-  }
-  const auto t_index = std::chrono::steady_clock::now();
-  const SliceIndex index = IndexForSlicing(tets);
-  stats.seconds.emplace_back("slice_index", Seconds(t_index));
+// The query of the command line: the isosurface request, the interval
+// isovalues of `ariso interval`, --time (--times slices in RunSlices).
+absl::StatusOr<ExtractQuery> QueryOf(const ExtractArgs& args, double isovalue) {
+  ExtractQuery q;
+  IsosurfaceRequest& r = q.request;
+  r.isovalue = isovalue;
+  r.normals = args.normals;
+  r.full = args.full;
+  r.min_component = args.min_component;
+  r.max_box = args.max_box;
+  r.ratio = args.ratio;
+  r.move_rule = args.move_rule;
+  r.max_error = args.max_error;
+  ARISO_RETURN_IF_ERROR(SetBandAndRoi(args.band, args.roi, &r));
+  q.interval_isovalues = args.isovalues;
+  q.time = args.time;
+  // An interval volume's stats describe its boundary (see Run), not the tetrahedra.
+  q.analyze = !args.stats.empty() && (args.isovalues.empty() || args.time);
+  return q;
+}
+
+// --times: slices of one 4D extraction (kept in `seams`), written and counted.
+template <int D>
+absl::Status RunSlices(const Grid<D>& grid, ExtractQuery query, const ProductSeams<D>& seams, const ExtractArgs& args,
+                       ExtractStats& stats, const TerminalProgress& progress) {
+  ARISO_ASSIGN_OR_RETURN(const std::vector<double> times, ParseTimes(args.times));
+  if (args.out.empty()) return absl::InvalidArgumentError("--times needs --out FILE (written as FILE_0000.ext, ...)");
+  query.analyze = !args.stats.empty();
   double slicing = 0, writing = 0, analyzing = 0;
   for (size_t i = 0; i < times.size(); ++i) {
     progress.Progress("slice", static_cast<double>(i) / static_cast<double>(times.size()));
-    const auto t = std::chrono::steady_clock::now();
-    auto slice = SliceAtTime(tets, times[i], &index, &progress);
-    if (!slice.ok()) return Fail(slice.status());
-    ExtractStats::Slice s;
-    s.time = times[i];
-    s.vertices = static_cast<int64_t>(slice->positions.size());
-    s.triangles = static_cast<int64_t>(slice->simplices.size());
-    s.seconds = Seconds(t);
+    query.time = times[i];
+    ARISO_ASSIGN_OR_RETURN(Product slice, MakeProduct(grid, query, seams, &progress));
+    ExtractStats::Slice s{.time = times[i],
+                          .file = NumberedPath(args.out, i),
+                          .vertices = slice.stats.vertices,
+                          .triangles = slice.stats.triangles,
+                          .topology = slice.stats.topology};
+    for (const auto& [stage, seconds] : slice.stats.seconds) {
+      if (stage == "slice") s.seconds = seconds;
+      if (stage == "analyze") analyzing += seconds;
+    }
     slicing += s.seconds;
-    if (!args.out.empty()) {
-      const auto w = std::chrono::steady_clock::now();
-      s.file = args.time ? args.out : NumberedPath(args.out, i);
-      if (auto status = Write(*slice, s.file, args, stats); !status.ok()) return Fail(status);
-      writing += Seconds(w);
-    }
-    if (!args.stats.empty()) {
-      const auto a = std::chrono::steady_clock::now();
-      s.topology = AnalyzeMesh(*slice);
-      analyzing += Seconds(a);
-    }
-    if (args.time) {
-      stats.time = s.time;
-      stats.vertices = s.vertices;
-      stats.triangles = s.triangles;
-      stats.topology = s.topology;
-      stats.topology_dimension = 3;
-    } else {
-      stats.slices.push_back(std::move(s));
-    }
+    const auto w = std::chrono::steady_clock::now();
+    ARISO_RETURN_IF_ERROR(Write(slice.triangles, s.file, args, stats));
+    writing += Seconds(w);
+    stats.slices.push_back(std::move(s));
   }
   stats.seconds.emplace_back("slice", slicing);
-  if (!args.out.empty()) stats.seconds.emplace_back("write", writing);
-  if (!args.stats.empty()) stats.seconds.emplace_back("analyze", analyzing);
-  return 0;
+  stats.seconds.emplace_back("write", writing);
+  if (!args.stats.empty()) stats.seconds.emplace_back("slice_analyze", analyzing);
+  return absl::OkStatus();
 }
 
 template <int D>
 int Run(const Grid<D>& grid, const ExtractArgs& args, double isovalue, double load_seconds,
         std::chrono::steady_clock::time_point start, const TerminalProgress& progress) {
-  IsosurfaceRequest request;
-  request.isovalue = isovalue;
-  request.normals = args.normals;
-  request.full = args.full;
-  request.min_component = args.min_component;
-  request.max_box = args.max_box;
-  request.ratio = args.ratio;
-  request.move_rule = args.move_rule;
-  request.max_error = args.max_error;
-  if (!args.band.empty()) {
-    auto band = ParseBand(args.band);
-    if (!band.ok()) return Fail(band.status());
-    request.band = *band;
-  }
-  if (!args.roi.empty()) {
-    auto roi = ParseRoi(args.roi);
-    if (!roi.ok()) return Fail(roi.status());
-    request.roi_lo = roi->first;
-    request.roi_hi = roi->second;
-  }
-  if (!args.isovalues.empty()) request = LiftedRequest(request, grid.dims[D - 1]);
-  auto iso = ExtractIsosurface(grid, request, &progress);
-  if (!iso.ok()) return Fail(iso.status());
-  ExtractStats stats = MakeExtractStats(iso->mesh, isovalue, args.full ? "full" : "adaptive");
-  stats.adaptive = iso->adaptive;
-  stats.seconds.emplace_back("load", load_seconds);
-  double extract_seconds = 0;
-  for (const auto& stage : iso->seconds) {
-    stats.seconds.push_back(stage);
-    extract_seconds += stage.second;
-  }
-  const bool slicing = args.time || !args.times.empty();
+  auto query = QueryOf(args, isovalue);
+  if (!query.ok()) return Fail(query.status());
   const bool interval = !args.isovalues.empty();
-  if constexpr (D == 4) {
-    if (interval) {
-      SetIntervalStats(stats, args.isovalues, TetrahedraVolume(iso->mesh));
-      if (!args.boundary.empty() || !args.stats.empty()) {
-        const auto t = std::chrono::steady_clock::now();
-        const Mesh<3> boundary = BoundarySurface(iso->mesh);
-        stats.triangles = static_cast<int64_t>(boundary.simplices.size());
-        if (!args.boundary.empty()) {
-          if (auto status = Write(boundary, args.boundary, args, stats); !status.ok()) return Fail(status);
-        }
-        if (!args.stats.empty()) stats.topology = AnalyzeMesh(boundary);
-        stats.topology_dimension = 3;
-        stats.seconds.emplace_back("boundary", Seconds(t));
-      }
-    }
-    if (slicing) {
-      if (int code = RunSlices(iso->mesh, args, stats, progress); code != 0) return code;
-    }
-  } else if (slicing) {
+  const bool slicing = args.time || !args.times.empty();
+  if (slicing && D == 3 && !interval)
     return Fail(std::string("--time and --times slice 4D volumes; this volume is 3D"));
+  if (args.error && (D == 4 || interval)) return Fail(std::string("--error measures 3D surfaces only"));
+  // One extraction: every slice of --times is cut from the tetrahedra kept here.
+  std::shared_ptr<const TetSurface> kept;
+  ProductSeams<D> seams;
+  seams.tets = [&kept](const Compute<TetSurface>& compute) -> absl::StatusOr<std::shared_ptr<const TetSurface>> {
+    if (kept == nullptr) {
+      ARISO_ASSIGN_OR_RETURN(TetSurface tets, compute());
+      kept = std::make_shared<const TetSurface>(std::move(tets));
+    }
+    return kept;
+  };
+  auto product = MakeProduct(grid, *query, seams, &progress);
+  if (!product.ok()) return Fail(product.status());
+  ExtractStats& stats = product->stats;
+  double extract_seconds = 0;
+  for (const auto& stage : stats.seconds) extract_seconds += stage.second;
+  stats.seconds.insert(stats.seconds.begin(), {"load", load_seconds});
+  if (interval && (!args.boundary.empty() || (!args.stats.empty() && !args.time))) {
+    const auto t = std::chrono::steady_clock::now();
+    const Mesh<3> boundary = BoundarySurface(product->tets->mesh);
+    if (!args.boundary.empty()) {
+      if (auto status = Write(boundary, args.boundary, args, stats); !status.ok()) return Fail(status);
+    }
+    if (!args.time) {
+      stats.triangles = static_cast<int64_t>(boundary.simplices.size());
+      if (!args.stats.empty()) stats.topology = AnalyzeMesh(boundary);
+      stats.topology_dimension = 3;
+    }
+    stats.seconds.emplace_back("boundary", Seconds(t));
   }
-  if (!args.out.empty() && !slicing) {
+  if (!args.times.empty()) {
+    if (auto status = RunSlices(grid, *query, seams, args, stats, progress); !status.ok()) return Fail(status);
+  } else if (!args.out.empty()) {
     const auto t = std::chrono::steady_clock::now();
     progress.Progress("write", 0.0);  // no finer progress inside the writers
-    if (auto status = Write(iso->mesh, args.out, args, stats); !status.ok()) return Fail(status);
+    const absl::Status written = product->is_tetrahedra() ? Write(product->tets->mesh, args.out, args, stats)
+                                                          : Write(product->triangles, args.out, args, stats);
+    if (!written.ok()) return Fail(written);
     stats.seconds.emplace_back("write", Seconds(t));
   }
-  if (args.error) {
-    if constexpr (D == 3) {
+  if constexpr (D == 3) {
+    if (args.error) {
       const auto t = std::chrono::steady_clock::now();
       progress.Progress("error", 0.0);
+      const IsosurfaceRequest& request = query->request;
       IsosurfaceRequest full = request;
       full.full = true;
       auto reference = ExtractIsosurface(grid, full, &progress);
       if (!reference.ok()) return Fail(reference.status());
-      auto error = CompareMeshes(reference->mesh, iso->mesh);
+      auto error = CompareMeshes(reference->mesh, product->triangles);
       if (!error.ok()) return Fail(error.status());
       stats.error = *error;
       if (request.band && !args.full) {
         auto overlay = RemoveSmallComponents(grid, *request.band, request.min_component, &progress);
         if (!overlay.ok()) return Fail(overlay.status());
-        auto sides = CheckBandSides(grid, *overlay, *request.band, isovalue, iso->mesh, reference->mesh);
+        auto sides = CheckBandSides(grid, *overlay, *request.band, isovalue, product->triangles, reference->mesh);
         if (!sides.ok()) return Fail(sides.status());
         stats.band_sides = *sides;
       }
       stats.seconds.emplace_back("error", Seconds(t));
-    } else {
-      return Fail(std::string("--error measures 3D surfaces only"));
     }
-  }
-  if (!args.stats.empty() && !args.time && !interval) {
-    const auto t = std::chrono::steady_clock::now();
-    progress.Progress("analyze", 0.0);
-    stats.topology = AnalyzeMesh(iso->mesh);
-    stats.seconds.emplace_back("analyze", Seconds(t));
   }
   stats.seconds.emplace_back("total", Seconds(start));
   if (!args.stats.empty()) {
     if (auto status = WriteText(args.stats, ExtractStatsJson(stats)); !status.ok()) return Fail(status);
   }
-  if (args.stats != "-" && interval) {
+  if (args.stats == "-") return 0;
+  const char* written = args.out.empty() || !args.times.empty() ? "" : " -> ";
+  const char* out = !args.times.empty() ? "" : args.out.c_str();
+  if (interval) {
     std::fprintf(stderr, "ariso: interval volume of %zu isovalues: %lld tetrahedra, volume %g in %.3f s%s%s\n",
-                 args.isovalues.size(), static_cast<long long>(iso->mesh.simplices.size()),
-                 stats.interval_volume.value_or(0), extract_seconds, args.out.empty() || slicing ? "" : " -> ",
-                 slicing ? "" : args.out.c_str());
-  } else if (args.stats != "-") {
-    std::fprintf(stderr, "ariso: %s isosurface at %g: %lld vertices, %lld %s in %.3f s%s%s\n",
-                 D == 3 ? "3D" : "4D", isovalue, static_cast<long long>(iso->mesh.positions.size()),
-                 static_cast<long long>(iso->mesh.simplices.size()), D == 3 ? "triangles" : "tetrahedra",
-                 extract_seconds, args.out.empty() || slicing ? "" : " -> ", slicing ? "" : args.out.c_str());
+                 args.isovalues.size(), static_cast<long long>(product->tets->mesh.simplices.size()),
+                 stats.interval_volume.value_or(0), extract_seconds, args.time ? "" : written, args.time ? "" : out);
+  } else {
+    const auto [vertices, simplices] =
+        product->tets ? std::pair{product->tets->mesh.positions.size(), product->tets->mesh.simplices.size()}
+                      : std::pair{product->triangles.positions.size(), product->triangles.simplices.size()};
+    std::fprintf(stderr, "ariso: %s isosurface at %g: %lld vertices, %lld %s in %.3f s%s%s\n", D == 3 ? "3D" : "4D",
+                 isovalue, static_cast<long long>(vertices), static_cast<long long>(simplices),
+                 D == 3 ? "triangles" : "tetrahedra", extract_seconds, args.time ? "" : written, args.time ? "" : out);
   }
-  if (args.stats != "-") {
-    if (args.time) {
-      std::fprintf(stderr, "ariso: slice at time %g: %lld vertices, %lld triangles%s%s\n", *args.time,
-                   static_cast<long long>(stats.vertices), static_cast<long long>(stats.triangles),
-                   args.out.empty() ? "" : " -> ", args.out.c_str());
-    } else if (!stats.slices.empty()) {
-      std::fprintf(stderr, "ariso: %zu slices at times %g .. %g -> %s .. %s\n", stats.slices.size(),
-                   stats.slices.front().time, stats.slices.back().time, stats.slices.front().file.c_str(),
-                   stats.slices.back().file.c_str());
-    }
+  if (args.time) {
+    std::fprintf(stderr, "ariso: slice at time %g: %lld vertices, %lld triangles%s%s\n", *args.time,
+                 static_cast<long long>(stats.vertices), static_cast<long long>(stats.triangles), written, out);
+  } else if (!stats.slices.empty()) {
+    std::fprintf(stderr, "ariso: %zu slices at times %g .. %g -> %s .. %s\n", stats.slices.size(),
+                 stats.slices.front().time, stats.slices.back().time, stats.slices.front().file.c_str(),
+                 stats.slices.back().file.c_str());
   }
   return 0;
 }
@@ -306,7 +290,8 @@ void AddPipelineOptions(CLI::App* sub, ExtractArgs* args) {
           },
           "VOXELS"));
   sub->add_flag("--normals", args->normals, "Add vertex normals from the field's gradient");
-  sub->add_option("--stats", args->stats, "Write the stats JSON (counts, topology checks, timings) to FILE, or - for stdout");
+  sub->add_option("--stats", args->stats,
+                  "Write the stats JSON (counts, topology checks, timings) to FILE, or - for stdout");
   sub->add_option("--threads", args->threads, "Worker threads (default: all cores)")->check(CLI::Range(1, 1024));
   sub->add_option("--draco-bits", args->draco_bits, "Draco position quantization bits (.drc)")
       ->capture_default_str()
@@ -345,9 +330,10 @@ Command AddExtract(CLI::App& app) {
   sub->add_option("--out", args->out,
                   "Mesh file: .ply .obj .drc .vtk for 3D and 4D slices; for the 4D tetrahedra .vtk (4th coordinate "
                   "as point scalar w) or .tet (compact, docs/tet-format.md)");
-  auto* time = sub->add_option("--time", args->time,
-                  "4D only: output the 3D slice of the tetrahedral isosurface at this time (world units of the "
-                  "4th axis, within its range) instead of the tetrahedra");
+  auto* time =
+      sub->add_option("--time", args->time,
+                      "4D only: output the 3D slice of the tetrahedral isosurface at this time (world units of the "
+                      "4th axis, within its range) instead of the tetrahedra");
   sub->add_option("--times", args->times,
                   "4D only: slices at T0, T0+STEP, ... up to T1 (T0:T1:STEP), from one 4D extraction, written "
                   "to --out with a number: out.drc -> out_0000.drc, out_0001.drc, ...")
@@ -394,9 +380,10 @@ Command AddInterval(CLI::App& app) {
   sub->add_option("--out", args->out,
                   "Tetrahedra: .vtk (ParaView; point scalar w = layer coordinate) or .tet (docs/tet-format.md); "
                   "with --time the morphing surface: .ply .obj .drc .vtk");
-  auto* time = sub->add_option("--time", args->time,
-                  "Output the surface at layer coordinate T in [0, k-1] instead of the tetrahedra: the isosurface "
-                  "f = S(j+1) at T = j, morphing linearly in between");
+  auto* time =
+      sub->add_option("--time", args->time,
+                      "Output the surface at layer coordinate T in [0, k-1] instead of the tetrahedra: the isosurface "
+                      "f = S(j+1) at T = j, morphing linearly in between");
   sub->add_option("--times", args->times,
                   "Morphing surfaces at T0, T0+STEP, ... up to T1 (T0:T1:STEP), written to --out with a number")
       ->excludes(time);
@@ -415,11 +402,8 @@ Command AddInterval(CLI::App& app) {
     if (!volume.ok()) return Fail(volume.status());
     const Grid<3>* grid = std::get_if<Grid<3>>(&*volume);
     if (grid == nullptr) return Fail(std::string("interval volumes are made from 3D volumes; this one is 4D"));
-    auto lift = LiftToLayers(*grid, args->isovalues);
-    if (!lift.ok()) return Fail(lift.status());
-    volume = Volume();  // the lift replaces the volume
     const double load_seconds = Seconds(start);
-    return Run(*lift, *args, 0.0, load_seconds, start, progress);
+    return Run(*grid, *args, 0.0, load_seconds, start, progress);
   };
 }
 

@@ -34,12 +34,14 @@ std::string Describe(const Grid<D>& g, const std::string& input, bool json) {
     j.EndObject();
     return j.str() + "\n";
   }
-  std::string s = absl::StrCat(input, "\n  dimension   ", D, D == 4 ? " (last axis is time)" : "", "\n  grid        ",
-                               absl::StrJoin(g.dims, " x "), " vertices\n  type        ", std::string(ScalarName(g.type())),
-                               "\n  spacing     ", absl::StrJoin(g.spacing, " x "), "\n  origin      ",
-                               absl::StrJoin(g.origin, ", "), "\n  values      ", g.range.min, " .. ", g.range.max, "\n");
+  std::string s =
+      absl::StrCat(input, "\n  dimension   ", D, D == 4 ? " (last axis is time)" : "", "\n  grid        ",
+                   absl::StrJoin(g.dims, " x "), " vertices\n  type        ", std::string(ScalarName(g.type())),
+                   "\n  spacing     ", absl::StrJoin(g.spacing, " x "), "\n  origin      ",
+                   absl::StrJoin(g.origin, ", "), "\n  values      ", g.range.min, " .. ", g.range.max, "\n");
   if (g.range.non_finite > 0) {
-    absl::StrAppend(&s, "  non-finite  ", g.range.non_finite, " samples (NaN or inf; they count as below any isovalue)\n");
+    absl::StrAppend(&s, "  non-finite  ", g.range.non_finite,
+                    " samples (NaN or inf; they count as below any isovalue)\n");
   }
   absl::StrAppend(&s, "  memory      ", g.sample_bytes(), " bytes (", ScalarSize(g.type()), " per vertex)\n");
   return s;

@@ -26,9 +26,8 @@ int main(int argc, char** argv) {
   add(ariso::cli::AddExtract);
   add(ariso::cli::AddInterval);
   add(ariso::cli::AddCompare);
-  const bool known = argc >= 2 && std::any_of(commands.begin(), commands.end(), [&](const auto& c) {
-    return c.first->get_name() == argv[1];
-  });
+  const bool known = argc >= 2 && std::any_of(commands.begin(), commands.end(),
+                                              [&](const auto& c) { return c.first->get_name() == argv[1]; });
   if (argc >= 2 && argv[1][0] != '-' && !known) {
     std::string names;
     for (const CLI::App* sub : app.get_subcommands({})) names += (names.empty() ? "" : ", ") + sub->get_name();

@@ -3,7 +3,8 @@
 namespace ariso {
 
 void WriteDistanceMembers(JsonWriter& j, const MeshDistance& d) {
-  for (const auto& [name, s] : {std::pair{"reference_to_mesh", d.to_mesh}, std::pair{"mesh_to_reference", d.to_reference}}) {
+  for (const auto& [name, s] :
+       {std::pair{"reference_to_mesh", d.to_mesh}, std::pair{"mesh_to_reference", d.to_reference}}) {
     j.Key(name);
     j.BeginObject();
     j.Member("mean", s.mean);

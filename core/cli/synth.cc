@@ -19,10 +19,12 @@ Command AddSynth(CLI::App& app) {
     bool list = false;
   };
   auto args = std::make_shared<Args>();
-  CLI::App* sub = app.add_subcommand("synth", "Write a synthetic volume (sphere, torus, genus2, gyroid, "
-                                              "marschner-lobb, tangle, moving-spheres); --list describes them");
+  CLI::App* sub = app.add_subcommand("synth",
+                                     "Write a synthetic volume (sphere, torus, genus2, gyroid, "
+                                     "marschner-lobb, tangle, moving-spheres); --list describes them");
   sub->add_option("name", args->name, "Field name");
-  sub->add_option("--dims", args->dims, "Vertex counts: one size (a cube) or one per axis, e.g. 64,64,64 or 48,48,48,24")
+  sub->add_option("--dims", args->dims,
+                  "Vertex counts: one size (a cube) or one per axis, e.g. 64,64,64 or 48,48,48,24")
       ->delimiter(',');
   sub->add_option("--noise", args->synth.noise, "Add uniform noise of this amplitude")->check(CLI::NonNegativeNumber);
   sub->add_option("--seed", args->synth.seed, "Seed of the noise");
@@ -50,8 +52,9 @@ Command AddConvert(CLI::App& app) {
     RawArgs raw;
   };
   auto args = std::make_shared<Args>();
-  CLI::App* sub = app.add_subcommand("convert", "Convert a volume between NRRD, OpenEXR and raw inputs "
-                                                "(writes .nrrd or .exr)");
+  CLI::App* sub = app.add_subcommand("convert",
+                                     "Convert a volume between NRRD, OpenEXR and raw inputs "
+                                     "(writes .nrrd or .exr)");
   sub->add_option("input", args->input, "Volume file or synth:NAME...")->required();
   sub->add_option("output", args->output, "Output .nrrd or .exr")->required();
   AddRawOptions(sub, &args->raw);

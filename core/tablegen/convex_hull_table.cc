@@ -56,9 +56,9 @@ struct Hull {
   std::vector<IPoint<D>> points;  // + corners, then bipolar-edge midpoints
   std::vector<int> edge_of;       // for each point: its edge index, or -1 for a corner
   struct Facet {
-    IPoint<D> normal;             // outward
-    int64_t offset;               // normal . p <= offset on the hull
-    std::vector<int> vertices;    // indices into points, sorted
+    IPoint<D> normal;           // outward
+    int64_t offset;             // normal . p <= offset on the hull
+    std::vector<int> vertices;  // indices into points, sorted
     bool on_cube_boundary;
   };
   std::vector<Facet> facets;
@@ -200,8 +200,7 @@ int AffineRank(const std::vector<IPoint<D>>& pts) {
 // direction around the first vertex.
 template <int D>
 std::vector<int> PolygonCycle(const Hull<D>& hull, std::vector<int> verts) {
-  std::sort(verts.begin(), verts.end(),
-            [&](int a, int b) { return hull.edge_of[a] < hull.edge_of[b]; });
+  std::sort(verts.begin(), verts.end(), [&](int a, int b) { return hull.edge_of[a] < hull.edge_of[b]; });
   const IPoint<D>& p0 = hull.points[verts[0]];
   const IPoint<D> u = Sub<D>(hull.points[verts[1]], p0);
   int ax = -1, ay = -1;
@@ -241,7 +240,7 @@ void Orient(const Hull<D>& hull, const IPoint<D>& outward, std::array<int, D>& s
 template <int D>
 std::vector<EdgeSimplex<D>> ConvexHullPatch(uint32_t labels) {
   std::vector<EdgeSimplex<D>> patch;
-  const uint32_t all = (kCubeCorners<D> == 32) ? 0xffffffffu : ((1u << kCubeCorners<D>) - 1);
+  const uint32_t all = (kCubeCorners<D> == 32) ? 0xffffffffu : ((1u << kCubeCorners<D>)-1);
   if (labels == 0 || labels == all) return patch;
   const Hull<D> hull = BuildHull<D>(labels);
   auto emit = [&](std::array<int, D> simplex, const IPoint<D>& outward) {

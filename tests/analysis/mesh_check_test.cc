@@ -33,12 +33,18 @@ Mesh<3> CubeSurface() {
     p.push_back({static_cast<float>(1 + (i & 1)), static_cast<float>(1 + ((i >> 1) & 1)),
                  static_cast<float>(1 + ((i >> 2) & 1))});
   }
-  return TriMesh(p, {{0, 2, 3}, {0, 3, 1},    // z = 0, normal -z
-                     {4, 5, 7}, {4, 7, 6},    // z = 1
-                     {0, 1, 5}, {0, 5, 4},    // y = 0
-                     {2, 6, 7}, {2, 7, 3},    // y = 1
-                     {0, 4, 6}, {0, 6, 2},    // x = 0
-                     {1, 3, 7}, {1, 7, 5}});  // x = 1
+  return TriMesh(p, {{0, 2, 3},
+                     {0, 3, 1},  // z = 0, normal -z
+                     {4, 5, 7},
+                     {4, 7, 6},  // z = 1
+                     {0, 1, 5},
+                     {0, 5, 4},  // y = 0
+                     {2, 6, 7},
+                     {2, 7, 3},  // y = 1
+                     {0, 4, 6},
+                     {0, 6, 2},  // x = 0
+                     {1, 3, 7},
+                     {1, 7, 5}});  // x = 1
 }
 
 template <int D>
@@ -165,8 +171,8 @@ TEST(MeshCheck, FlippedTriangleCountsEachInconsistentEdge) {
 
 TEST(MeshCheck, NonManifoldEdge) {
   // Three triangles on the edge {0, 1}; the other 6 edges are open.
-  const Topo t = AnalyzeMesh(TriMesh({{1, 1, 1}, {2, 1, 1}, {1, 2, 1}, {1, 1, 2}, {2, 2, 2}},
-                                     {{0, 1, 2}, {1, 0, 3}, {0, 1, 4}}));
+  const Topo t =
+      AnalyzeMesh(TriMesh({{1, 1, 1}, {2, 1, 1}, {1, 2, 1}, {1, 1, 2}, {2, 2, 2}}, {{0, 1, 2}, {1, 0, 3}, {0, 1, 4}}));
   EXPECT_EQ(t.nonmanifold_faces, 1);
   EXPECT_EQ(t.boundary_faces, 6);
   EXPECT_EQ(t.inconsistent_faces, 0);  // only faces in exactly two simplices count
@@ -400,8 +406,8 @@ TEST(MeshCheck, ResultDoesNotDependOnThreadCount) {
   std::uniform_int_distribution<size_t> tri(0, m.simplices.size() - 1);
   for (int i = 0; i < 500; ++i) {
     Simplex<3>& t = m.simplices[tri(rng)];
-    std::swap(t[0], t[1]);                                 // flipped: inconsistent edges
-    m.simplices.push_back({t[0], t[2], pick(rng)});        // a third triangle on an edge
+    std::swap(t[0], t[1]);                                     // flipped: inconsistent edges
+    m.simplices.push_back({t[0], t[2], pick(rng)});            // a third triangle on an edge
     m.simplices.push_back({pick(rng), pick(rng), pick(rng)});  // open, mostly
   }
   m = Scramble(m, 3);

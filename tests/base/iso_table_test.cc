@@ -9,14 +9,15 @@
 
 #include <algorithm>
 #include <array>
-#include <map>
 #include <functional>
+#include <map>
 #include <set>
 #include <vector>
 
 #include <gtest/gtest.h>
 
 #include "ariso/base/cube.h"
+#include "dimension_test_util.h"
 #include "tablegen/exact_geometry.h"
 
 namespace ariso {
@@ -181,17 +182,15 @@ void CheckEntry(uint32_t labels) {
   }
 }
 
-TEST(IsoTable, EveryEntryIsAnOrientedManifoldPatch3D) {
-  for (uint32_t labels = 0; labels < kIsoTableCases<3>; ++labels) {
-    CheckEntry<3>(labels);
-    if (HasFatalFailure()) return;
-  }
-}
+template <class T>
+class IsoTable : public ::testing::Test {};
+TYPED_TEST_SUITE(IsoTable, testing::Dimensions);
 
-TEST(IsoTable, EveryEntryIsAnOrientedManifoldPatch4D) {
-  for (uint32_t labels = 0; labels < kIsoTableCases<4>; ++labels) {
-    CheckEntry<4>(labels);
-    if (HasFatalFailure()) return;
+TYPED_TEST(IsoTable, EveryEntryIsAnOrientedManifoldPatch) {
+  constexpr int D = TypeParam::kDim;
+  for (uint32_t labels = 0; labels < kIsoTableCases<D>; ++labels) {
+    CheckEntry<D>(labels);
+    if (this->HasFatalFailure()) return;
   }
 }
 
@@ -243,8 +242,8 @@ void CheckNeighbourConsistency() {
         auto [it, inserted] = expected[a].try_emplace(facet_labels, faces);
         ++pairs_checked;
         if (!inserted) {
-          ASSERT_EQ(it->second, faces) << D << "D: labelling " << labels << " disagrees on facet axis " << a
-                                       << " side " << s << " with an earlier cube";
+          ASSERT_EQ(it->second, faces) << D << "D: labelling " << labels << " disagrees on facet axis " << a << " side "
+                                       << s << " with an earlier cube";
         }
       }
     }
@@ -254,8 +253,7 @@ void CheckNeighbourConsistency() {
   EXPECT_EQ(pairs_checked, int64_t{2} * D * kIsoTableCases<D>);
 }
 
-TEST(IsoTable, NeighboursAgreeOnSharedFacets3D) { CheckNeighbourConsistency<3>(); }
-TEST(IsoTable, NeighboursAgreeOnSharedFacets4D) { CheckNeighbourConsistency<4>(); }
+TYPED_TEST(IsoTable, NeighboursAgreeOnSharedFacets) { CheckNeighbourConsistency<TypeParam::kDim>(); }
 
 }  // namespace
 }  // namespace ariso

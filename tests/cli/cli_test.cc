@@ -31,8 +31,9 @@ TEST(Cli, ExtractWritesStatsWithTheDocumentedKeys3D) {
   const std::string s = dir + "/s.json";
   EXPECT_EQ(JsonQuery(s, "d['dimension'], d['mode'], d['isovalue'], d['grid']"), "3 full 0 [40, 40, 40]");
   EXPECT_EQ(JsonQuery(s, "d['tetrahedra'], d['triangles'] > 1000, d['vertices'] > 500"), "0 True True");
-  EXPECT_EQ(JsonQuery(s, "[d['topology'][k] for k in ('components', 'euler', 'euler_per_component', "
-                         "'boundary_edges', 'border_boundary_edges', 'nonmanifold_edges', 'orientation_consistent')]"),
+  EXPECT_EQ(JsonQuery(s,
+                      "[d['topology'][k] for k in ('components', 'euler', 'euler_per_component', "
+                      "'boundary_edges', 'border_boundary_edges', 'nonmanifold_edges', 'orientation_consistent')]"),
             "[1, 0, [0], 0, 0, 0, True]");
   EXPECT_EQ(JsonQuery(s, "sorted(k for k in ('load', 'extract', 'total') if d['seconds'][k] >= 0)"),
             "['extract', 'load', 'total']");
@@ -41,14 +42,15 @@ TEST(Cli, ExtractWritesStatsWithTheDocumentedKeys3D) {
 
 TEST(Cli, ExtractWritesStatsWithTheDocumentedKeys4D) {
   const std::string dir = testing::TempDir();
-  const auto r = Ariso("extract synth:moving-spheres:24,24,24,12 --iso 0.5 --full --out " + dir +
-                     "/m.vtk --stats " + dir + "/s.json");
+  const auto r = Ariso("extract synth:moving-spheres:24,24,24,12 --iso 0.5 --full --out " + dir + "/m.vtk --stats " +
+                       dir + "/s.json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::string s = dir + "/s.json";
   EXPECT_EQ(JsonQuery(s, "d['dimension'], d['triangles'], d['tetrahedra'] > 1000, d['grid']"),
             "4 0 True [24, 24, 24, 12]");
-  EXPECT_EQ(JsonQuery(s, "[d['topology'][k] for k in ('boundary_faces', 'nonmanifold_faces', "
-                         "'orientation_consistent')], d['topology']['border_boundary_faces'] > 0"),
+  EXPECT_EQ(JsonQuery(s,
+                      "[d['topology'][k] for k in ('boundary_faces', 'nonmanifold_faces', "
+                      "'orientation_consistent')], d['topology']['border_boundary_faces'] > 0"),
             "[0, 0, True] True");
   EXPECT_EQ(testing::ReadFile(dir + "/m.vtk").rfind("# vtk DataFile Version", 0), 0u);
 }
@@ -58,13 +60,16 @@ TEST(Cli, AdaptiveIsTheDefaultAndReportsItsStages) {
   const auto r = Ariso("extract synth:torus:40 --out " + dir + "/a.ply --error --stats " + dir + "/a.json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::string s = dir + "/a.json";
-  EXPECT_EQ(JsonQuery(s, "d['mode'], d['band'], d['max_box'], d['ratio'], d['min_component']"), "adaptive [0, 0] 8 4 0");
+  EXPECT_EQ(JsonQuery(s, "d['mode'], d['band'], d['max_box'], d['ratio'], d['min_component']"),
+            "adaptive [0, 0] 8 4 0");
   EXPECT_EQ(JsonQuery(s, "d['boxes'] > 100, d['elements'] > 100, d['hanging_moved'] > 0"), "True True True");
-  EXPECT_EQ(JsonQuery(s, "sorted(k for k in ('cleanup', 'flags', 'partition', 'conform', 'extract') "
-                         "if d['seconds'][k] >= 0)"),
+  EXPECT_EQ(JsonQuery(s,
+                      "sorted(k for k in ('cleanup', 'flags', 'partition', 'conform', 'extract') "
+                      "if d['seconds'][k] >= 0)"),
             "['cleanup', 'conform', 'extract', 'flags', 'partition']");
-  EXPECT_EQ(JsonQuery(s, "[d['topology'][k] for k in ('components', 'euler', 'boundary_edges', 'nonmanifold_edges', "
-                         "'orientation_consistent')]"),
+  EXPECT_EQ(JsonQuery(s,
+                      "[d['topology'][k] for k in ('components', 'euler', 'boundary_edges', 'nonmanifold_edges', "
+                      "'orientation_consistent')]"),
             "[1, 0, 0, 0, True]");
   EXPECT_EQ(JsonQuery(s, "0 < d['error']['reference_to_mesh']['mean'] < 1, d['error']['mesh_to_reference']['max'] < 2"),
             "True True");
@@ -73,8 +78,9 @@ TEST(Cli, AdaptiveIsTheDefaultAndReportsItsStages) {
   const auto c = Ariso("compare " + dir + "/f.ply " + dir + "/a.ply");
   ASSERT_EQ(c.exit_code, 0) << c.err;
   testing::WriteFile(dir + "/c.json", c.out);
-  EXPECT_EQ(JsonQuery(dir + "/c.json", "d['mesh_triangles'] < d['reference_triangles'] / 4, "
-                                      "d['reference_to_mesh']['p99'] >= d['reference_to_mesh']['mean'] > 0"),
+  EXPECT_EQ(JsonQuery(dir + "/c.json",
+                      "d['mesh_triangles'] < d['reference_triangles'] / 4, "
+                      "d['reference_to_mesh']['p99'] >= d['reference_to_mesh']['mean'] > 0"),
             "True True");
   // A band and a cleanup.
   const auto b = Ariso("extract synth:torus:40 --band -0.05:0.1 --min-component 10 --max-box 16 --ratio 2 --stats -");
@@ -130,8 +136,10 @@ TEST(Cli, MaxErrorBoundsTheDistanceToFullResolution) {
       const auto r = Ariso("extract " + field + " --max-error " + bound + " --error --stats -");
       ASSERT_EQ(r.exit_code, 0) << r.err;
       testing::WriteFile(dir + "/e.json", r.out);
-      EXPECT_EQ(JsonQuery(dir + "/e.json", "max(d['error'][k]['max'] for k in ('reference_to_mesh', "
-                                           "'mesh_to_reference')) <= " + bound),
+      EXPECT_EQ(JsonQuery(dir + "/e.json",
+                          "max(d['error'][k]['max'] for k in ('reference_to_mesh', "
+                          "'mesh_to_reference')) <= " +
+                              bound),
                 "True")
           << field << " --max-error " << bound << ": " << JsonQuery(dir + "/e.json", "d['error']");
       const int64_t triangles = std::stoll(JsonQuery(dir + "/e.json", "d['triangles']"));
@@ -195,13 +203,14 @@ TEST(Cli, BadArgumentsAndFilesFailWithOneLine) {
 
 TEST(Cli, TimeSlicesA4DVolume) {
   const std::string dir = testing::TempDir();
-  const auto r = Ariso("extract synth:moving-spheres:24,24,24,12 --iso 0.5 --time 5.5 --out " + dir + "/s.ply --stats " +
-                       dir + "/s.json");
+  const auto r = Ariso("extract synth:moving-spheres:24,24,24,12 --iso 0.5 --time 5.5 --out " + dir +
+                       "/s.ply --stats " + dir + "/s.json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::string s = dir + "/s.json";
   EXPECT_EQ(JsonQuery(s, "d['dimension'], d['time'], d['tetrahedra'] > 1000, d['triangles'] > 100"), "4 5.5 True True");
-  EXPECT_EQ(JsonQuery(s, "[d['topology'][k] for k in ('boundary_edges', 'border_boundary_edges', 'nonmanifold_edges', "
-                         "'orientation_consistent', 'degenerate_simplices')], 'boundary_faces' in d['topology']"),
+  EXPECT_EQ(JsonQuery(s,
+                      "[d['topology'][k] for k in ('boundary_edges', 'border_boundary_edges', 'nonmanifold_edges', "
+                      "'orientation_consistent', 'degenerate_simplices')], 'boundary_faces' in d['topology']"),
             "[0, 0, 0, True, 0] False");
   auto ply = ReadPly(dir + "/s.ply");
   ASSERT_TRUE(ply.ok()) << ply.status();
@@ -216,15 +225,17 @@ TEST(Cli, TimeSequencesReuseOneExtraction) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::string s = dir + "/s.json";
   EXPECT_EQ(JsonQuery(s, "[x['time'] for x in d['slices']]"), "[0, 2.5, 5, 7.5, 10]");
-  EXPECT_EQ(JsonQuery(s, "all(x['topology']['boundary_edges'] == 0 and x['topology']['nonmanifold_edges'] == 0 "
-                         "for x in d['slices']), d['seconds']['partition'] >= 0, d['tetrahedra'] > 1000"),
+  EXPECT_EQ(JsonQuery(s,
+                      "all(x['topology']['boundary_edges'] == 0 and x['topology']['nonmanifold_edges'] == 0 "
+                      "for x in d['slices']), d['seconds']['partition'] >= 0, d['tetrahedra'] > 1000"),
             "True True True");
   for (int i = 0; i < 5; ++i) {
     const std::string file = dir + "/f_000" + std::to_string(i) + ".drc";
     EXPECT_EQ(JsonQuery(s, "d['slices'][" + std::to_string(i) + "]['file']"), file);
     auto mesh = DecodeDraco(testing::ReadFile(file));
     ASSERT_TRUE(mesh.ok()) << file << ": " << mesh.status();
-    EXPECT_EQ(std::to_string(mesh->simplices.size()), JsonQuery(s, "d['slices'][" + std::to_string(i) + "]['triangles']"));
+    EXPECT_EQ(std::to_string(mesh->simplices.size()),
+              JsonQuery(s, "d['slices'][" + std::to_string(i) + "]['triangles']"));
   }
   EXPECT_NE(r.err.find("5 slices"), std::string::npos) << r.err;
 }
@@ -254,8 +265,9 @@ TEST(Cli, IntervalVolumeOfASphereShell) {
   // Coarse boxes on a small grid cut the spheres' curvature: within 3 % here
   // (2 % on a finer shell in interval_volume_test).
   EXPECT_NEAR(std::stod(JsonQuery(s, "d['interval_volume']")), exact, 0.03 * exact);
-  EXPECT_EQ(JsonQuery(s, "[d['topology'][k] for k in ('components', 'euler_per_component', 'boundary_edges', "
-                         "'border_boundary_edges', 'nonmanifold_edges', 'orientation_consistent')]"),
+  EXPECT_EQ(JsonQuery(s,
+                      "[d['topology'][k] for k in ('components', 'euler_per_component', 'boundary_edges', "
+                      "'border_boundary_edges', 'nonmanifold_edges', 'orientation_consistent')]"),
             "[2, [2, 2], 0, 0, 0, True]");
   auto skin = ReadPly(dir + "/b.ply");
   ASSERT_TRUE(skin.ok()) << skin.status();
@@ -263,11 +275,12 @@ TEST(Cli, IntervalVolumeOfASphereShell) {
   EXPECT_EQ(testing::ReadFile(dir + "/iv.vtk").rfind("# vtk DataFile Version", 0), 0u);
 
   // --time: the surface between the two isovalues, a sphere.
-  const auto m = Ariso("interval synth:sphere:32 --isovalues 0,0.25 --full --time 0.5 --out " + dir + "/m.obj --stats " +
-                       dir + "/m.json");
+  const auto m = Ariso("interval synth:sphere:32 --isovalues 0,0.25 --full --time 0.5 --out " + dir +
+                       "/m.obj --stats " + dir + "/m.json");
   ASSERT_EQ(m.exit_code, 0) << m.err;
-  EXPECT_EQ(JsonQuery(dir + "/m.json", "d['time'], d['topology']['components'], d['topology']['euler'], "
-                                         "d['topology']['boundary_edges']"),
+  EXPECT_EQ(JsonQuery(dir + "/m.json",
+                      "d['time'], d['topology']['components'], d['topology']['euler'], "
+                      "d['topology']['boundary_edges']"),
             "0.5 1 2 0");
   EXPECT_TRUE(ReadObj(dir + "/m.obj").ok());
 }

@@ -14,10 +14,10 @@
 #include <gtest/gtest.h>
 
 #include "adaptive_test_util.h"
-#include "ariso/io/draco_codec.h"
-#include "ariso/extract/isosurface.h"
 #include "ariso/analysis/mesh_check.h"
+#include "ariso/extract/isosurface.h"
 #include "ariso/fourd/slice.h"
+#include "ariso/io/draco_codec.h"
 #include "ariso/io/volume_io.h"
 #include "test_util.h"
 
@@ -36,11 +36,18 @@ void PrintTo(const Case& c, std::ostream* out) {
 
 // Every volume of ../shared/data at its suggested isovalues.
 const Case kVolumes[] = {
-    {"ct_head_headsq.nrrd", {1150, 500}}, {"ct_head_cranium0051.nrrd", {300.5, -400.5}},
-    {"walnut_ct.nrrd", {4000, 8000}},      {"neghip.nrrd", {64, 128}},
-    {"nucleon.nrrd", {128, 180}},         {"hydrogen.nrrd", {0.05, 0.1}},         {"ironprot.nrrd", {64, 128}},
-    {"carotid.nrrd", {200, 100}},         {"embryo.nrrd", {34, 60}},              {"mri_t1_chris.nrrd", {55, 115}},
-    {"mri4d_asl_mpld.nrrd", {615}},       {"fmri4d_nibabel_example4d.nrrd", {250}},
+    {"ct_head_headsq.nrrd", {1150, 500}},
+    {"ct_head_cranium0051.nrrd", {300.5, -400.5}},
+    {"walnut_ct.nrrd", {4000, 8000}},
+    {"neghip.nrrd", {64, 128}},
+    {"nucleon.nrrd", {128, 180}},
+    {"hydrogen.nrrd", {0.05, 0.1}},
+    {"ironprot.nrrd", {64, 128}},
+    {"carotid.nrrd", {200, 100}},
+    {"embryo.nrrd", {34, 60}},
+    {"mri_t1_chris.nrrd", {55, 115}},
+    {"mri4d_asl_mpld.nrrd", {615}},
+    {"fmri4d_nibabel_example4d.nrrd", {250}},
 };
 
 std::string CaseName(const ::testing::TestParamInfo<Case>& param) {
@@ -75,10 +82,7 @@ TEST_P(RealDataExtract, ManifoldCrackFreeAndOriented) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    SharedData, RealDataExtract,
-    ::testing::ValuesIn(kVolumes),
-    CaseName);
+INSTANTIATE_TEST_SUITE_P(SharedData, RealDataExtract, ::testing::ValuesIn(kVolumes), CaseName);
 
 class RealDataAdaptive : public ::testing::TestWithParam<Case> {};
 
@@ -103,7 +107,8 @@ TEST_P(RealDataAdaptive, TopologyOfFullResolutionAndCrackFreeWithBand) {
             EXPECT_LT(a.simplices, f.simplices);
           }
           const double width = 0.01 * (g.range.max - g.range.min);
-          auto band = ExtractIsosurface(g, {.isovalue = iso, .band = Band{iso - width, iso + width}, .min_component = 20});
+          auto band =
+              ExtractIsosurface(g, {.isovalue = iso, .band = Band{iso - width, iso + width}, .min_component = 20});
           ASSERT_TRUE(band.ok()) << band.status();
           testing::ExpectCrackFree(AnalyzeMesh(band->mesh));
         },
@@ -156,18 +161,15 @@ print(len(tris), k.GetNumberOfExtractedRegions(), m.GetNumberOfPoints() - len(co
       ASSERT_EQ(decoded.exit_code, 0) << decoded.err;
       const auto welded = testing::Run("/usr/bin/python3 " + dir + "/weld.py " + dir + "/m.ply");
       ASSERT_EQ(welded.exit_code, 0) << welded.err;
-      EXPECT_EQ(welded.out, ::testing::PrintToString(t.simplices) + " " + ::testing::PrintToString(t.components) +
-                                " " + ::testing::PrintToString(t.euler) + " " +
+      EXPECT_EQ(welded.out, ::testing::PrintToString(t.simplices) + " " + ::testing::PrintToString(t.components) + " " +
+                                ::testing::PrintToString(t.euler) + " " +
                                 ::testing::PrintToString(t.border_boundary_faces) + " 0\n")
           << "triangles, components, Euler characteristic, boundary and non-manifold edges after welding";
     }
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    SharedData, RealDataAdaptive,
-    ::testing::ValuesIn(kVolumes),
-    CaseName);
+INSTANTIATE_TEST_SUITE_P(SharedData, RealDataAdaptive, ::testing::ValuesIn(kVolumes), CaseName);
 
 // The 4D volumes: crack-free tetrahedral meshes (full, adaptive, adaptive
 // with a band) whose slices at frames and between frames are crack-free,
@@ -179,9 +181,10 @@ TEST(RealDataAdaptive4D, TetrahedraAndSlicesAreCrackFree) {
     const Grid<4>& g = std::get<Grid<4>>(*volume);
     const double iso = c.isovalues[0];
     const double width = 0.01 * (g.range.max - g.range.min);
-    for (const auto& [name, request] : {std::pair{"full", IsosurfaceRequest{.isovalue = iso, .full = true}},
-                                        std::pair{"adaptive", IsosurfaceRequest{.isovalue = iso}},
-                                        std::pair{"band", IsosurfaceRequest{.isovalue = iso, .band = Band{iso - width, iso + width}}}}) {
+    for (const auto& [name, request] :
+         {std::pair{"full", IsosurfaceRequest{.isovalue = iso, .full = true}},
+          std::pair{"adaptive", IsosurfaceRequest{.isovalue = iso}},
+          std::pair{"band", IsosurfaceRequest{.isovalue = iso, .band = Band{iso - width, iso + width}}}}) {
       SCOPED_TRACE(::testing::Message() << c.file << " " << name);
       auto tets = ExtractIsosurface(g, request);
       ASSERT_TRUE(tets.ok()) << tets.status();

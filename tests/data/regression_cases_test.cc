@@ -6,9 +6,9 @@
 #include "adaptive_test_util.h"
 #include "ariso/adaptive/band_flags.h"
 #include "ariso/adaptive/conform.h"
+#include "ariso/analysis/mesh_check.h"
 #include "ariso/extract/extract_elements.h"
 #include "ariso/extract/isosurface.h"
-#include "ariso/analysis/mesh_check.h"
 #include "ariso/io/volume_io.h"
 #include "partition_test_util.h"
 #include "test_util.h"
@@ -33,7 +33,7 @@ TEST(Regression, TopologyCase1KeepsFullResolutionTopology) {
                Box<3>{{10, 6, 11}, {11, 8, 12}}, Box<3>{{11, 6, 10}, {12, 8, 11}}, Box<3>{{11, 6, 11}, {12, 8, 12}},
                Box<3>{{12, 6, 8}, {14, 8, 10}}, Box<3>{{12, 6, 10}, {14, 8, 12}}});
   ASSERT_TRUE(Covers(p));
-  const BandFlags<3> flags = ComputeBandFlags(g, Band::Of(iso), 0, {});
+  const BandFlags<3> flags = *ComputeBandFlags(g, Band::Of(iso), 0, {});
   auto conformed = Conform(g, p, flags);
   ASSERT_OK(conformed);
   EXPECT_GT(conformed->refinements, 0);  // the fix had to act

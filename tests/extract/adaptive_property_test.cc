@@ -10,10 +10,11 @@
 #include <gtest/gtest.h>
 
 #include "adaptive_test_util.h"
-#include "ariso/extract/adaptive.h"
-#include "ariso/extract/isosurface.h"
 #include "ariso/analysis/mesh_check.h"
 #include "ariso/analysis/mesh_distance.h"
+#include "ariso/extract/adaptive.h"
+#include "ariso/extract/isosurface.h"
+#include "dimension_test_util.h"
 
 namespace ariso {
 namespace {
@@ -52,7 +53,8 @@ std::pair<int64_t, int64_t> CheckSameTopology(uint64_t seed, int64_t max_size) {
   const double iso = t.iso;
   SCOPED_TRACE(::testing::Message() << "replay with ARISO_ADAPTIVE_SEED=" << seed << " (" << D << "D, iso " << iso
                                     << ", max box " << s.max_box << ", ratio " << s.ratio << ")");
-  const auto [adaptive, full] = ExpectFullResolutionTopology(g, {.isovalue = iso, .max_box = s.max_box, .ratio = s.ratio});
+  const auto [adaptive, full] =
+      ExpectFullResolutionTopology(g, {.isovalue = iso, .max_box = s.max_box, .ratio = s.ratio});
   // A move that flips a simple vertex can add simplices on these tiny noisy
   // fields (up to 1.7x of a 21-simplex mesh); the sums must shrink.
   return {adaptive, full};
@@ -157,8 +159,8 @@ void CheckNoisySphereBand(uint64_t seed, int64_t max_size) {
                                   .ratio = s.ratio};
   SCOPED_TRACE(::testing::Message() << "replay with ARISO_ADAPTIVE_SEED=" << seed << " (" << D
                                     << "D noisy sphere, noise " << noise << ", iso " << iso << ", band +-" << width
-                                    << ", cleanup " << request.min_component << ", max box " << s.max_box
-                                    << ", ratio " << s.ratio << ")");
+                                    << ", cleanup " << request.min_component << ", max box " << s.max_box << ", ratio "
+                                    << s.ratio << ")");
   EXPECT_EQ(FirstBrokenIsovalue(g, request, rng), "");
 }
 
@@ -177,11 +179,15 @@ void ExpectFewerSimplicesInAll(uint64_t base, int trials, Check check) {
     EXPECT_LT(adaptive, full);
   }
 }
-TEST(AdaptiveProperty, SameTopologyAsFullResolution3D) {
-  ExpectFewerSimplicesInAll(1000000, Trials(10000), [](uint64_t seed) { return CheckSameTopology<3>(seed, 33); });
-}
-TEST(AdaptiveProperty, SameTopologyAsFullResolution4D) {
-  ExpectFewerSimplicesInAll(2000000, Trials(1000), [](uint64_t seed) { return CheckSameTopology<4>(seed, 9); });
+// The 3D and 4D pairs: seeds, trials and grid sizes per dimension.
+template <class T>
+class AdaptiveProperty : public ::testing::Test {};
+TYPED_TEST_SUITE(AdaptiveProperty, testing::Dimensions);
+
+TYPED_TEST(AdaptiveProperty, SameTopologyAsFullResolution) {
+  constexpr int D = TypeParam::kDim;
+  ExpectFewerSimplicesInAll(D == 3 ? 1000000 : 2000000, Trials(D == 3 ? 10000 : 1000),
+                            [](uint64_t seed) { return CheckSameTopology<D>(seed, D == 3 ? 33 : 9); });
 }
 // docs/adaptive.md: two degenerate elements produced the same tetrahedron
 // with opposite orientations (4 non-manifold faces) before folds cancelled.
@@ -215,9 +221,7 @@ std::pair<int64_t, int64_t> CheckMaxError(uint64_t seed) {
   EXPECT_LE(d->to_reference.max, e);
   return counts;
 }
-TEST(AdaptiveProperty, MaxErrorHoldsExactly3D) {
-  ExpectFewerSimplicesInAll(9000000, Trials(1000), CheckMaxError);
-}
+TEST(AdaptiveProperty, MaxErrorHoldsExactly3D) { ExpectFewerSimplicesInAll(9000000, Trials(1000), CheckMaxError); }
 
 // Grids one cube thick along an axis (a 4D volume of two time steps, a 3D
 // volume of two slices): every block is cut by the grid's end there, and
@@ -233,22 +237,22 @@ void CheckThinGrids(uint64_t base, int trials, int64_t max_size) {
     return ExpectFullResolutionTopology(g, {.isovalue = iso});
   });
 }
-TEST(AdaptiveProperty, ThinGridsMergeAndKeepTopology3D) { CheckThinGrids<3>(5000000, Trials(300), 40); }
-TEST(AdaptiveProperty, ThinGridsMergeAndKeepTopology4D) { CheckThinGrids<4>(6000000, Trials(300), 14); }
+TYPED_TEST(AdaptiveProperty, ThinGridsMergeAndKeepTopology) {
+  constexpr int D = TypeParam::kDim;
+  CheckThinGrids<D>(D == 3 ? 5000000 : 6000000, Trials(300), D == 3 ? 40 : 14);
+}
 
 // With a band the partition serves every isovalue in it: each is checked
 // at the band's ends, sample values and between them (IsovaluesOfBand).
-TEST(AdaptiveProperty, BandAndCleanupStayCrackFree3D) {
-  ForEachSeed(3000000, Trials(8000), [](uint64_t seed) { CheckBandCrackFree<3>(seed, 33); });
+TYPED_TEST(AdaptiveProperty, BandAndCleanupStayCrackFree) {
+  constexpr int D = TypeParam::kDim;
+  ForEachSeed(D == 3 ? 3000000 : 4000000, Trials(D == 3 ? 8000 : 800),
+              [](uint64_t seed) { CheckBandCrackFree<D>(seed, D == 3 ? 33 : 9); });
 }
-TEST(AdaptiveProperty, BandAndCleanupStayCrackFree4D) {
-  ForEachSeed(4000000, Trials(800), [](uint64_t seed) { CheckBandCrackFree<4>(seed, 9); });
-}
-TEST(AdaptiveProperty, NoisySphereBandsStayCrackFree3D) {
-  ForEachSeed(7000000, Trials(2000), [](uint64_t seed) { CheckNoisySphereBand<3>(seed, 24); });
-}
-TEST(AdaptiveProperty, NoisySphereBandsStayCrackFree4D) {
-  ForEachSeed(8000000, Trials(200), [](uint64_t seed) { CheckNoisySphereBand<4>(seed, 9); });
+TYPED_TEST(AdaptiveProperty, NoisySphereBandsStayCrackFree) {
+  constexpr int D = TypeParam::kDim;
+  ForEachSeed(D == 3 ? 7000000 : 8000000, Trials(D == 3 ? 2000 : 200),
+              [](uint64_t seed) { CheckNoisySphereBand<D>(seed, D == 3 ? 24 : 9); });
 }
 
 // The paper's rule (every move allowed) broke these band fields, found by
@@ -259,7 +263,8 @@ TEST(AdaptiveProperty, RegressionPaperRuleNonManifoldWithBand) {
     IsosurfaceRequest request = BandTrial<3>(t);
     request.move_rule = MoveRule::kPaper;
     std::mt19937_64 rng = t.rng;
-    EXPECT_NE(FirstBrokenIsovalue(t.g, request, rng, 100), "") << "seed " << seed << " no longer breaks the paper's rule";
+    EXPECT_NE(FirstBrokenIsovalue(t.g, request, rng, 100), "")
+        << "seed " << seed << " no longer breaks the paper's rule";
     CheckBandCrackFree<3>(seed, 33);
   }
 }
@@ -269,8 +274,8 @@ TEST(AdaptiveProperty, RegressionPaperRuleNonManifoldWithBand) {
 TEST(AdaptiveProperty, RegressionPaperRuleChangesTopology) {
   for (uint64_t seed : {1000023, 1000066, 1000619, 1000643, 1000844, 1000845}) {
     Trial<3> t(seed, 33);
-    const IsosurfaceRequest paper{.isovalue = t.iso, .max_box = t.s.max_box, .ratio = t.s.ratio,
-                                  .move_rule = MoveRule::kPaper};
+    const IsosurfaceRequest paper{
+        .isovalue = t.iso, .max_box = t.s.max_box, .ratio = t.s.ratio, .move_rule = MoveRule::kPaper};
     auto adaptive = ExtractIsosurface(t.g, paper);
     ASSERT_TRUE(adaptive.ok()) << adaptive.status();
     const MeshTopology a = AnalyzeMesh(adaptive->mesh), f = testing::FullTopology(t.g, t.iso);

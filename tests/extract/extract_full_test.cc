@@ -124,7 +124,7 @@ std::vector<std::array<Point<D>, D>> Canonical(const Mesh<D>& m) {
 
 template <int D>
 Mesh<D> Extract(const Grid<D>& g, double iso, bool normals = false) {
-  auto mesh = ExtractFull(g, ComputeSignLabels(g, iso), iso, {.normals = normals});
+  auto mesh = ExtractFull(g, *ComputeSignLabels(g, iso), iso, {.normals = normals});
   EXPECT_TRUE(mesh.ok()) << mesh.status();
   return *std::move(mesh);
 }
@@ -223,7 +223,7 @@ TEST(ExtractFull, VerticesInterpolateOnTheirEdge) {
 
 TEST(ExtractFull, RejectsNonFiniteIsovalue) {
   const Grid<3> g = std::get<Grid<3>>(*ParseSyntheticSpec("synth:sphere:8"));
-  const auto m = ExtractFull(g, ComputeSignLabels(g, 0.0), std::nan(""));
+  const auto m = ExtractFull(g, *ComputeSignLabels(g, 0.0), std::nan(""));
   EXPECT_EQ(m.status().code(), absl::StatusCode::kInvalidArgument);
 }
 
@@ -232,7 +232,7 @@ TEST(ExtractFull, CancelledByMonitor) {
     bool Cancelled() const override { return true; }
   } cancel;
   const Grid<3> g = std::get<Grid<3>>(*ParseSyntheticSpec("synth:sphere:20"));
-  const auto m = ExtractFull(g, ComputeSignLabels(g, 0.0), 0.0, {}, &cancel);
+  const auto m = ExtractFull(g, *ComputeSignLabels(g, 0.0), 0.0, {}, &cancel);
   EXPECT_EQ(m.status().code(), absl::StatusCode::kCancelled);
 }
 

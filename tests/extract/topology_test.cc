@@ -6,9 +6,10 @@
 
 #include <gtest/gtest.h>
 
-#include "ariso/extract/isosurface.h"
 #include "ariso/analysis/mesh_check.h"
 #include "ariso/base/synthetic.h"
+#include "ariso/extract/isosurface.h"
+#include "dimension_test_util.h"
 #include "test_util.h"
 
 namespace ariso {
@@ -51,9 +52,7 @@ TEST(Topology, SphereIsOneClosedSphereAtManyIsovalues) {
   ExpectShapeAtManyIsovalues("synth:sphere:41,37,45", -0.2, 0.6, 0.05, 2);
 }
 
-TEST(Topology, TorusHasEulerZeroAtManyIsovalues) {
-  ExpectShapeAtManyIsovalues("synth:torus:64", -0.12, 0.15, 0.03, 0);
-}
+TEST(Topology, TorusHasEulerZeroAtManyIsovalues) { ExpectShapeAtManyIsovalues("synth:torus:64", -0.12, 0.15, 0.03, 0); }
 
 TEST(Topology, GenusTwoHasEulerMinusTwoAtManyIsovalues) {
   ExpectShapeAtManyIsovalues("synth:genus2:96,64,64", -0.08, 0.05, 0.01, -2);
@@ -140,8 +139,13 @@ void CheckRandomClosed(int trials, int64_t max_size, uint64_t seed) {
   }
 }
 
-TEST(Topology, RandomFieldsGiveClosedOrientedManifolds3D) { CheckRandomClosed<3>(400, 20, 31); }
-TEST(Topology, RandomFieldsGiveClosedOrientedManifolds4D) { CheckRandomClosed<4>(150, 9, 32); }
+template <class T>
+class RandomTopology : public ::testing::Test {};
+TYPED_TEST_SUITE(RandomTopology, testing::Dimensions);
+TYPED_TEST(RandomTopology, FieldsGiveClosedOrientedManifolds) {
+  constexpr int D = TypeParam::kDim;
+  CheckRandomClosed<D>(D == 3 ? 400 : 150, D == 3 ? 20 : 9, D == 3 ? 31 : 32);
+}
 
 }  // namespace
 }  // namespace ariso

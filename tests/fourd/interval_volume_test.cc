@@ -10,18 +10,18 @@
 #include <gtest/gtest.h>
 
 #include "adaptive_test_util.h"
-#include "interval_test_util.h"
-#include "ariso/extract/isosurface.h"
 #include "ariso/analysis/mesh_check.h"
 #include "ariso/analysis/mesh_distance.h"
+#include "ariso/extract/isosurface.h"
 #include "ariso/fourd/slice.h"
+#include "interval_test_util.h"
 #include "test_util.h"
 
 namespace ariso {
 namespace {
 
-using testing::ExpectCrackFree;
 using testing::DistanceField;
+using testing::ExpectCrackFree;
 using testing::ExtractInterval;
 using testing::ForEachSeed;
 using testing::NegativeTetrahedra;
@@ -51,7 +51,8 @@ std::vector<Cover> Coverage(const Mesh<4>& m, int64_t n, int samples, uint64_t s
     }
     for (int64_t z = lo[2]; z <= hi[2]; ++z)
       for (int64_t y = lo[1]; y <= hi[1]; ++y)
-        for (int64_t x = lo[0]; x <= hi[0]; ++x) bucket[static_cast<size_t>((z * cells + y) * cells + x)].push_back(static_cast<uint32_t>(t));
+        for (int64_t x = lo[0]; x <= hi[0]; ++x)
+          bucket[static_cast<size_t>((z * cells + y) * cells + x)].push_back(static_cast<uint32_t>(t));
   }
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(0, static_cast<double>(cells));

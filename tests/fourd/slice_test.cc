@@ -10,10 +10,10 @@
 #include <gtest/gtest.h>
 
 #include "adaptive_test_util.h"
-#include "ariso/extract/isosurface.h"
 #include "ariso/analysis/mesh_check.h"
 #include "ariso/analysis/mesh_distance.h"
 #include "ariso/base/synthetic.h"
+#include "ariso/extract/isosurface.h"
 #include "test_util.h"
 
 namespace ariso {
@@ -41,7 +41,8 @@ double SignedVolume(const Mesh<3>& m) {
     const auto& b = m.positions[t[1]];
     const auto& c = m.positions[t[2]];
     v += (static_cast<double>(a[0]) * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) +
-          a[2] * (b[0] * c[1] - b[1] * c[0])) / 6;
+          a[2] * (b[0] * c[1] - b[1] * c[0])) /
+         6;
   }
   return v;
 }
@@ -59,7 +60,8 @@ TEST(Slice, FieldConstantInTimeGivesTheFrameSurface) {
     const int64_t frames = std::uniform_int_distribution<int64_t>(2, 4)(rng);
     const double iso = std::uniform_real_distribution<double>(-0.2, 0.2)(rng);
     const double t = std::uniform_real_distribution<double>(0.01, static_cast<double>(frames - 1) - 0.01)(rng);
-    SCOPED_TRACE(::testing::Message() << "replay with ARISO_ADAPTIVE_SEED=" << seed << " (t " << t << ", iso " << iso << ")");
+    SCOPED_TRACE(::testing::Message() << "replay with ARISO_ADAPTIVE_SEED=" << seed << " (t " << t << ", iso " << iso
+                                      << ")");
     auto surface = ExtractIsosurface(g3, {.isovalue = iso, .full = true});
     ASSERT_TRUE(surface.ok()) << surface.status();
     const Mesh<4> tets = Extract4(Repeat(g3, frames), {.isovalue = iso, .full = true});
@@ -98,7 +100,8 @@ TEST(Slice, AtAFrameGivesThatFrameSurfaceExactly) {
     SCOPED_TRACE(::testing::Message() << "frame " << k);
     const auto& v = std::get<std::vector<float>>(g.samples);
     const int64_t n = g.dims[0] * g.dims[1] * g.dims[2];
-    auto frame = MakeGrid<3>({g.dims[0], g.dims[1], g.dims[2]}, std::vector<float>(v.begin() + k * n, v.begin() + (k + 1) * n));
+    auto frame =
+        MakeGrid<3>({g.dims[0], g.dims[1], g.dims[2]}, std::vector<float>(v.begin() + k * n, v.begin() + (k + 1) * n));
     ASSERT_TRUE(frame.ok());
     auto surface = ExtractIsosurface(*frame, {.isovalue = 0.5, .full = true});
     ASSERT_TRUE(surface.ok());
@@ -191,7 +194,10 @@ TEST(Slice, RandomSlicesAreCrackFree) {
     if (seed % 4 < 2) t = std::round(t);
     SCOPED_TRACE(::testing::Message() << "replay with ARISO_ADAPTIVE_SEED=" << seed << " (t " << t << ", iso " << iso
                                       << (rounded ? ", rounded" : "") << ", "
-                                      << (kind == 0 ? "full" : kind == 1 ? "adaptive" : "band +-0.1") << ")");
+                                      << (kind == 0   ? "full"
+                                          : kind == 1 ? "adaptive"
+                                                      : "band +-0.1")
+                                      << ")");
     const Mesh<4> tets = Extract4(g, request);
     auto slice = SliceAtTime(tets, t);
     ASSERT_TRUE(slice.ok()) << slice.status();

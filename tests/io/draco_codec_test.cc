@@ -24,9 +24,7 @@ Mesh<3> ScaledTorus(int n) {
   return m;
 }
 
-float Distance(const Point<3>& a, const Point<3>& b) {
-  return std::hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
-}
+float Distance(const Point<3>& a, const Point<3>& b) { return std::hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]); }
 
 // Largest quantization error of `bits` over the bounding box of `points`:
 // a power-of-two step below 2 extent / (2^bits - 3), aligned with the grid;
@@ -74,7 +72,8 @@ void ExpectSameMesh(const Mesh<3>& decoded, const std::vector<Point<3>>& want_po
   ASSERT_EQ(decoded.simplices.size(), want_tris.size());
   const std::vector<uint32_t> match = MatchPoints(decoded.positions, want_positions);
   float worst = 0;
-  for (size_t i = 0; i < match.size(); ++i) worst = std::max(worst, Distance(decoded.positions[i], want_positions[match[i]]));
+  for (size_t i = 0; i < match.size(); ++i)
+    worst = std::max(worst, Distance(decoded.positions[i], want_positions[match[i]]));
   EXPECT_LE(worst, tolerance);
   EXPECT_EQ(std::set<uint32_t>(match.begin(), match.end()).size(), match.size()) << "two points matched one";
   std::vector<Simplex<3>> mapped = decoded.simplices;
@@ -92,9 +91,9 @@ std::vector<Point<3>> WorldPositions(const Mesh<3>& m) {
 
 TEST(Draco, ValidatesOptions) {
   const Mesh<3> m = testing::TetrahedronSurface();
-  for (DracoOptions bad : {DracoOptions{.position_bits = 0}, DracoOptions{.position_bits = 31},
-                           DracoOptions{.normal_bits = 0}, DracoOptions{.normal_bits = 31}, DracoOptions{.speed = -1},
-                           DracoOptions{.speed = 11}}) {
+  for (DracoOptions bad :
+       {DracoOptions{.position_bits = 0}, DracoOptions{.position_bits = 31}, DracoOptions{.normal_bits = 0},
+        DracoOptions{.normal_bits = 31}, DracoOptions{.speed = -1}, DracoOptions{.speed = 11}}) {
     const auto r = EncodeDraco(m, bad);
     EXPECT_EQ(r.status().code(), absl::StatusCode::kInvalidArgument);
     EXPECT_NE(r.status().message().find("Draco option"), absl::string_view::npos) << r.status();
@@ -192,7 +191,7 @@ TEST(Draco, RejectsInconsistentMeshes) {
 
 TEST(Draco, BadBytesGiveErrors) {
   for (const std::string& bad : {std::string("x"), std::string("hello world, not draco"), std::string("DRACO"),
-                                std::string("DRACO\x02\x02\x01\x01\x00\x00", 11), std::string(1000, '\0')}) {
+                                 std::string("DRACO\x02\x02\x01\x01\x00\x00", 11), std::string(1000, '\0')}) {
     const auto r = DecodeDraco(bad);
     EXPECT_EQ(r.status().code(), absl::StatusCode::kInvalidArgument) << r.status();
   }

@@ -253,8 +253,7 @@ TEST(ExrBad, NotAnExrFile) {
 }
 
 TEST(ExrBad, GarbageAfterMagic) {
-  ExpectError(ReadExrVolume(WriteTemp("p.exr", std::string("\x76\x2f\x31\x01", 4) + std::string(200, '\x5a')))
-                  .status(),
+  ExpectError(ReadExrVolume(WriteTemp("p.exr", std::string("\x76\x2f\x31\x01", 4) + std::string(200, '\x5a'))).status(),
               absl::StatusCode::kDataLoss, "corrupt or unreadable OpenEXR file");
 }
 

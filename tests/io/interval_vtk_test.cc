@@ -27,13 +27,14 @@ TEST(IntervalVolume, VtkMeasuresTheSameVolume) {
   const Mesh<4> iv = ExtractInterval(g, {2.0, 4.5}, {.isovalue = 0});
   const std::string dir = testing::TempDir();
   ASSERT_OK(WriteMesh(iv, dir + "/iv.vtk"));
-  testing::WriteFile(dir + "/volume.py",
-                     "import sys, vtkmodules.vtkIOLegacy as L, vtkmodules.vtkFiltersVerdict as V\n"
-                     "r = L.vtkUnstructuredGridReader(); r.SetFileName(sys.argv[1]); r.Update()\n"
-                     "q = V.vtkMeshQuality(); q.SetInputData(r.GetOutput()); q.SetTetQualityMeasureToVolume(); q.Update()\n"
-                     "a = q.GetOutput().GetCellData().GetArray('Quality')\n"
-                     "v = [a.GetValue(i) for i in range(a.GetNumberOfTuples())]\n"
-                     "print(len(v), sum(1 for x in v if x < 0), sum(v))\n");
+  testing::WriteFile(
+      dir + "/volume.py",
+      "import sys, vtkmodules.vtkIOLegacy as L, vtkmodules.vtkFiltersVerdict as V\n"
+      "r = L.vtkUnstructuredGridReader(); r.SetFileName(sys.argv[1]); r.Update()\n"
+      "q = V.vtkMeshQuality(); q.SetInputData(r.GetOutput()); q.SetTetQualityMeasureToVolume(); q.Update()\n"
+      "a = q.GetOutput().GetCellData().GetArray('Quality')\n"
+      "v = [a.GetValue(i) for i in range(a.GetNumberOfTuples())]\n"
+      "print(len(v), sum(1 for x in v if x < 0), sum(v))\n");
   const testing::CommandResult r = testing::Run(python + " " + dir + "/volume.py " + dir + "/iv.vtk");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   size_t cells = 0, negative = 1;

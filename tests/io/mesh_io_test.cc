@@ -113,9 +113,9 @@ TEST(MeshIo, ReadObjVariants) {
 }
 
 TEST(MeshIo, ReadObjErrors) {
-  for (const std::string bad : {"v 1 2\n", "v 1 2 x\n", "v 1 2 nan\n", "v 0 0 0\nf 1 2 3\n",
-                                "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2\n", "v 0 0 0\nf 0 1 1\n", "v 0 0 0\nf 1//7 1 1\n",
-                                "v 0 0 0\nf a b c\n"}) {
+  for (const std::string bad :
+       {"v 1 2\n", "v 1 2 x\n", "v 1 2 nan\n", "v 0 0 0\nf 1 2 3\n", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2\n",
+        "v 0 0 0\nf 0 1 1\n", "v 0 0 0\nf 1//7 1 1\n", "v 0 0 0\nf a b c\n"}) {
     const auto m = ParseObj(bad, "bad.obj");
     EXPECT_EQ(m.status().code(), absl::StatusCode::kInvalidArgument) << bad;
     EXPECT_NE(m.status().message().find("bad.obj"), absl::string_view::npos);
@@ -275,7 +275,8 @@ TEST(MeshIo, VtkTetrahedraInR4) {
   EXPECT_EQ(vtk.Line(), "CELLS 5 25");
   const std::vector<int32_t> cells = vtk.Block<int32_t>(25);
   std::vector<int32_t> want;
-  for (const auto& t : m.simplices) want.insert(want.end(), {4, int32_t(t[0]), int32_t(t[1]), int32_t(t[2]), int32_t(t[3])});
+  for (const auto& t : m.simplices)
+    want.insert(want.end(), {4, int32_t(t[0]), int32_t(t[1]), int32_t(t[2]), int32_t(t[3])});
   EXPECT_EQ(cells, want);
   EXPECT_EQ(vtk.Line(), "CELL_TYPES 5");
   EXPECT_EQ(vtk.Block<int32_t>(5), std::vector<int32_t>(5, 10));
@@ -324,7 +325,9 @@ TEST(MeshIo, VtkReadsOurFiles) {
   const std::string script =
       "import vtkmodules.vtkIOLegacy as L, vtkmodules.vtkIOPLY as P, vtkmodules.vtkIOGeometry as G\n"
       "import vtkmodules.vtkFiltersCore as F\n"
-      "d = '" + dir + "/'\n"
+      "d = '" +
+      dir +
+      "/'\n"
       "def load(reader, name):\n"
       "    reader.SetFileName(d + name); reader.Update(); return reader.GetOutput()\n"
       "s = load(L.vtkUnstructuredGridReader(), 's.vtk')\n"
@@ -332,9 +335,11 @@ TEST(MeshIo, VtkReadsOurFiles) {
       "print(s.GetNumberOfPoints(), s.GetNumberOfCells(), s.GetCellType(0), s.GetPointData().GetScalars().GetName(),\n"
       "      c.GetOutput().GetNumberOfPoints(), c.GetOutput().GetNumberOfCells())\n"
       "t = load(L.vtkUnstructuredGridReader(), 't.vtk')\n"
-      "print(t.GetNumberOfPoints(), t.GetNumberOfCells(), t.GetCellType(0), t.GetPointData().GetNormals() is not None)\n"
+      "print(t.GetNumberOfPoints(), t.GetNumberOfCells(), t.GetCellType(0), t.GetPointData().GetNormals() is not "
+      "None)\n"
       "for r, n in ((P.vtkPLYReader(), 't.ply'), (G.vtkOBJReader(), 't.obj')):\n"
-      "    o = load(r, n); print(o.GetNumberOfPoints(), o.GetNumberOfCells(), o.GetPointData().GetNormals() is not None)\n";
+      "    o = load(r, n); print(o.GetNumberOfPoints(), o.GetNumberOfCells(), o.GetPointData().GetNormals() is not "
+      "None)\n";
   testing::WriteFile(dir + "/check.py", script);
   const auto r = testing::Run(python + " " + dir + "/check.py");
   ASSERT_EQ(r.exit_code, 0) << r.err;

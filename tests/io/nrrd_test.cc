@@ -60,14 +60,12 @@ std::string Nrrd(const std::vector<std::string>& fields, const std::string& data
   return absl::StrCat("NRRD0004\n", absl::StrJoin(fields, "\n"), "\n\n", data);
 }
 
-
 // Peak resident memory of this process, in bytes.
 int64_t PeakRss() {
   struct rusage usage {};
   getrusage(RUSAGE_SELF, &usage);
   return static_cast<int64_t>(usage.ru_maxrss) * 1024;
 }
-
 
 // --- Every type x byte order x encoding x dimension, from hand-made bytes.
 
@@ -81,11 +79,11 @@ TEST_P(NrrdMatrix, ReadsHandWrittenFile) {
   const Samples expected = PatternSamples(type, static_cast<size_t>(Product(dims)));
   std::string data = EncodeSamples(expected, big);
   if (gzip) data = Gzip(data);
-  const std::string path = WriteTemp("m.nrrd", Nrrd({"type: " + HandSpelling(type), absl::StrCat("dimension: ", dim),
-                                                     "sizes: " + absl::StrJoin(dims, " "),
-                                                     std::string("endian: ") + (big ? "big" : "little"),
-                                                     std::string("encoding: ") + (gzip ? "gzip" : "raw")},
-                                                    data));
+  const std::string path = WriteTemp(
+      "m.nrrd",
+      Nrrd({"type: " + HandSpelling(type), absl::StrCat("dimension: ", dim), "sizes: " + absl::StrJoin(dims, " "),
+            std::string("endian: ") + (big ? "big" : "little"), std::string("encoding: ") + (gzip ? "gzip" : "raw")},
+           data));
   const auto v = ReadNrrd(path);
   ExpectVolume(v, dims, expected);
   if (v.ok()) {
@@ -211,8 +209,9 @@ TEST(NrrdDetached, ListWithSubdimension) {
   const std::vector<int64_t> dims = {3, 4, 2, 3};
   const Samples samples = PatternSamples(ScalarType::kFloat32, 72);
   const std::string bytes = EncodeSamples(samples, false);
-  std::string header = "NRRD0004\ntype: float\ndimension: 4\nsizes: 3 4 2 3\nendian: little\nencoding: raw\n"
-                       "data file: LIST 3\n";
+  std::string header =
+      "NRRD0004\ntype: float\ndimension: 4\nsizes: 3 4 2 3\nendian: little\nencoding: raw\n"
+      "data file: LIST 3\n";
   for (int t = 0; t < 3; ++t) {
     WriteFile(dir + absl::StrCat("/t", t, ".raw"), bytes.substr(t * 96, 96));
     absl::StrAppend(&header, "t", t, ".raw\n");
@@ -291,8 +290,7 @@ TEST(NrrdRead, ByteSkipMinusOneReadsTheEnd) {
 TEST(NrrdRead, ByteSkipGzipAppliesToDecompressedBytes) {
   std::vector<std::string> fields = kInt16Fields;
   fields.insert(fields.end(), {"encoding: gzip", "byte skip: 5"});
-  ExpectVolume(ReadNrrd(WriteTemp("a.nrrd", Nrrd(fields, Gzip("12345" + Int16Bytes(true))))), kDims,
-               Int16Samples());
+  ExpectVolume(ReadNrrd(WriteTemp("a.nrrd", Nrrd(fields, Gzip("12345" + Int16Bytes(true))))), kDims, Int16Samples());
 }
 
 TEST(NrrdRead, ByteSkipMinusOneNeedsRaw) {
@@ -313,9 +311,9 @@ TEST(NrrdRead, SpacingsWithNanAreUnknown) {
 
 TEST(NrrdRead, SpaceDirectionsOriginAndKinds) {
   std::vector<std::string> fields = kInt16Fields;
-  fields.insert(fields.end(), {"encoding: raw", "space: left-posterior-superior",
-                               "space directions: (0,0.5,0) ( 2, 0, 0 ) (0,0,-3)", "space origin: (10,-20,30.5)",
-                               "kinds: domain space domain", "space units: \"mm\" \"mm\" \"mm\""});
+  fields.insert(fields.end(),
+                {"encoding: raw", "space: left-posterior-superior", "space directions: (0,0.5,0) ( 2, 0, 0 ) (0,0,-3)",
+                 "space origin: (10,-20,30.5)", "kinds: domain space domain", "space units: \"mm\" \"mm\" \"mm\""});
   const auto v = ReadNrrd(WriteTemp("a.nrrd", Nrrd(fields, Int16Bytes(true))));
   ASSERT_OK(v);
   EXPECT_EQ(SpacingOf(*v), (std::vector<double>{0.5, 2, 3}));
@@ -324,11 +322,11 @@ TEST(NrrdRead, SpaceDirectionsOriginAndKinds) {
 
 TEST(NrrdRead, FourDimensionalGeometry) {
   const Samples samples = PatternSamples(ScalarType::kUint8, 72);
-  const auto v = ReadNrrd(WriteTemp(
-      "a.nrrd", Nrrd({"type: uint8", "dimension: 4", "sizes: 3 4 2 3", "encoding: raw", "space dimension: 3",
-                      "space directions: (1,0,0) (0,1,0) (0,0,2) none", "spacings: nan nan nan 0.25",
-                      "axis mins: nan nan nan 5", "space origin: (1,2,3)", "kinds: space space space time"},
-                     EncodeSamples(samples, false))));
+  const auto v = ReadNrrd(
+      WriteTemp("a.nrrd", Nrrd({"type: uint8", "dimension: 4", "sizes: 3 4 2 3", "encoding: raw", "space dimension: 3",
+                                "space directions: (1,0,0) (0,1,0) (0,0,2) none", "spacings: nan nan nan 0.25",
+                                "axis mins: nan nan nan 5", "space origin: (1,2,3)", "kinds: space space space time"},
+                               EncodeSamples(samples, false))));
   ExpectVolume(v, {3, 4, 2, 3}, samples);
   ASSERT_OK(v);
   EXPECT_EQ(SpacingOf(*v), (std::vector<double>{1, 1, 2, 0.25}));
@@ -337,9 +335,9 @@ TEST(NrrdRead, FourDimensionalGeometry) {
 
 TEST(NrrdRead, FourDimensionalWithOneStepLoadsAs3D) {
   const Samples samples = PatternSamples(ScalarType::kUint8, 24);
-  const auto v = ReadNrrd(WriteTemp("a.nrrd", Nrrd({"type: uint8", "dimension: 4", "sizes: 3 4 2 1",
-                                                    "spacings: 1 2 3 nan", "encoding: raw"},
-                                                   EncodeSamples(samples, false))));
+  const auto v = ReadNrrd(WriteTemp(
+      "a.nrrd", Nrrd({"type: uint8", "dimension: 4", "sizes: 3 4 2 1", "spacings: 1 2 3 nan", "encoding: raw"},
+                     EncodeSamples(samples, false))));
   ExpectVolume(v, {3, 4, 2}, samples);
   ASSERT_OK(v);
   EXPECT_EQ(SpacingOf(*v), (std::vector<double>{1, 2, 3}));
@@ -356,8 +354,8 @@ TEST(NrrdRead, ToleratesCommentsKeyValuesUnknownFieldsAndCrlf) {
 TEST(NrrdRead, GzipTrailingGarbageIsIgnored) {
   std::vector<std::string> fields = kInt16Fields;
   fields.push_back("encoding: gz");
-  ExpectVolume(ReadNrrd(WriteTemp("a.nrrd", Nrrd(fields, Gzip(Int16Bytes(true)) + std::string("\n\0garbage", 9)))), kDims,
-               Int16Samples());
+  ExpectVolume(ReadNrrd(WriteTemp("a.nrrd", Nrrd(fields, Gzip(Int16Bytes(true)) + std::string("\n\0garbage", 9)))),
+               kDims, Int16Samples());
 }
 
 TEST(NrrdRead, GzipMultipleMembers) {
@@ -526,8 +524,7 @@ class NrrdLyingHeader : public ::testing::Test {
     return status;
   }
   const std::vector<std::string> raw_ = {"type: uint8", "dimension: 3", "sizes: 10000 10000 10000", "encoding: raw"};
-  const std::vector<std::string> gzip_ = {"type: uint8", "dimension: 3", "sizes: 10000 10000 10000",
-                                          "encoding: gzip"};
+  const std::vector<std::string> gzip_ = {"type: uint8", "dimension: 3", "sizes: 10000 10000 10000", "encoding: gzip"};
 };
 
 TEST_F(NrrdLyingHeader, DefaultLimitRefusesBeforeReading) {
@@ -536,8 +533,8 @@ TEST_F(NrrdLyingHeader, DefaultLimitRefusesBeforeReading) {
 }
 
 TEST_F(NrrdLyingHeader, RawPayloadCheckedAgainstFileSize) {
-  ExpectError(Read(Nrrd(raw_, std::string(100, 'x')), std::numeric_limits<int64_t>::max()),
-              absl::StatusCode::kDataLoss, "truncated: expected 1000000000000 bytes of samples, got 100");
+  ExpectError(Read(Nrrd(raw_, std::string(100, 'x')), std::numeric_limits<int64_t>::max()), absl::StatusCode::kDataLoss,
+              "truncated: expected 1000000000000 bytes of samples, got 100");
 }
 
 TEST_F(NrrdLyingHeader, GzipBufferGrowsOnlyWithData) {

@@ -66,8 +66,8 @@ TEST(RawRead, DefaultsToUnitSpacing) {
 }
 
 TEST(RawRead, TruncatedFile) {
-  ExpectError(ReadRaw(WriteTemp("v.raw", std::string(50, 'x')), Int16Format()).status(),
-              absl::StatusCode::kDataLoss, "truncated: expected 120 bytes of samples, got 50");
+  ExpectError(ReadRaw(WriteTemp("v.raw", std::string(50, 'x')), Int16Format()).status(), absl::StatusCode::kDataLoss,
+              "truncated: expected 120 bytes of samples, got 50");
 }
 
 TEST(RawRead, HeaderLargerThanFile) {

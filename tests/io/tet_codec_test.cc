@@ -7,11 +7,11 @@
 
 #include <gtest/gtest.h>
 
-#include "ariso/extract/isosurface.h"
 #include "ariso/analysis/mesh_check.h"
-#include "ariso/io/mesh_io.h"
-#include "ariso/fourd/slice.h"
 #include "ariso/base/synthetic.h"
+#include "ariso/extract/isosurface.h"
+#include "ariso/fourd/slice.h"
+#include "ariso/io/mesh_io.h"
 #include "test_util.h"
 
 namespace ariso {

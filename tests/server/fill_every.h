@@ -28,7 +28,9 @@ inline void FillEvery(google::protobuf::Message* m, int& k) {
       case FieldDescriptor::CPPTYPE_UINT32: rep ? r->AddUInt32(m, f, k) : r->SetUInt32(m, f, k); break;
       case FieldDescriptor::CPPTYPE_UINT64: rep ? r->AddUInt64(m, f, k) : r->SetUInt64(m, f, k); break;
       case FieldDescriptor::CPPTYPE_DOUBLE: rep ? r->AddDouble(m, f, k + 0.5) : r->SetDouble(m, f, k + 0.5); break;
-      case FieldDescriptor::CPPTYPE_FLOAT: rep ? r->AddFloat(m, f, static_cast<float>(k) + 0.5f) : r->SetFloat(m, f, static_cast<float>(k) + 0.5f); break;
+      case FieldDescriptor::CPPTYPE_FLOAT:
+        rep ? r->AddFloat(m, f, static_cast<float>(k) + 0.5f) : r->SetFloat(m, f, static_cast<float>(k) + 0.5f);
+        break;
       case FieldDescriptor::CPPTYPE_BOOL: rep ? r->AddBool(m, f, true) : r->SetBool(m, f, true); break;
       case FieldDescriptor::CPPTYPE_STRING: {
         const std::string s = absl::StrCat("s", k);

@@ -18,8 +18,8 @@ TEST(RequestProto, EveryRequestFieldSurvivesTheQueryRoundTrip) {
   v1::ExtractRequest request;
   int k = 0;
   testing::FillEvery(&request, k);
-  request.set_draco_speed(7);      // within 0..10, which FromProto checks
-  request.clear_progress();        // the call's own option, not the query's
+  request.set_draco_speed(7);  // within 0..10, which FromProto checks
+  request.clear_progress();    // the call's own option, not the query's
   const absl::StatusOr<ExtractQuery> query = FromProto(request);
   ASSERT_TRUE(query.ok()) << query.status();
   google::protobuf::util::MessageDifferencer differ;

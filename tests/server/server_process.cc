@@ -16,8 +16,8 @@ namespace ariso::testing {
 
 ServerProcess::ServerProcess(const std::string& args) {
   log_path_ = TempDir() + "/server.log";
-  const std::string command = std::string("exec ") + ARISO_SERVER + " --listen 127.0.0.1:0 " + args + " 2>" +
-                              log_path_ + " >/dev/null";
+  const std::string command =
+      std::string("exec ") + ARISO_SERVER + " --listen 127.0.0.1:0 " + args + " 2>" + log_path_ + " >/dev/null";
   pid_ = fork();
   if (pid_ == 0) {
     execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));

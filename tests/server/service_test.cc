@@ -11,8 +11,8 @@
 
 #include "absl/strings/str_cat.h"
 #include "ariso/io/draco_codec.h"
-#include "ariso/io/tet_codec.h"
 #include "ariso/io/mesh_io.h"
+#include "ariso/io/tet_codec.h"
 #include "server_process.h"
 #include "test_util.h"
 
@@ -28,21 +28,26 @@ std::string Catalog(const std::string& extra = "") {
   const std::string path = dir + "/catalog.toml";
   testing::WriteFile(path, absl::StrCat(R"([[volume]]
 id = "head"
-path = ")", testing::SharedData("ct_head_headsq.nrrd"), R"("
+path = ")",
+                                        testing::SharedData("ct_head_headsq.nrrd"), R"("
 isovalue = 1150
 [[volume]]
 id = "neghip"
-path = ")", testing::SharedData("neghip.nrrd"), R"("
+path = ")",
+                                        testing::SharedData("neghip.nrrd"), R"("
 isovalue = 64
 [[volume]]
 id = "fmri"
-path = ")", testing::SharedData("fmri4d_nibabel_example4d.nrrd"), R"("
+path = ")",
+                                        testing::SharedData("fmri4d_nibabel_example4d.nrrd"), R"("
 isovalue = 250
 [[volume]]
 id = "embryo"
-path = ")", testing::SharedData("embryo.nrrd"), R"("
+path = ")",
+                                        testing::SharedData("embryo.nrrd"), R"("
 isovalue = 60
-)", extra));
+)",
+                                        extra));
   return path;
 }
 
@@ -118,8 +123,8 @@ TEST_F(Service, MeshesMatchTheHeaderTheDecoderAndALocalExtraction) {
   for (const Case& c : cases) {
     SCOPED_TRACE(c.id + " " + c.args);
     const std::string dir = testing::TempDir();
-    const auto remote = Client(*server_, absl::StrCat("extract ", c.id, " ", c.args, " --out ", dir,
-                                                      "/m.drc --stats ", dir, "/remote.json"));
+    const auto remote = Client(
+        *server_, absl::StrCat("extract ", c.id, " ", c.args, " --out ", dir, "/m.drc --stats ", dir, "/remote.json"));
     ASSERT_EQ(remote.exit_code, 0) << remote.err;
     const auto local = testing::Run(absl::StrCat(ARISO_CLI, " extract ", testing::SharedData(c.file), " ", c.args,
                                                  " --stats ", dir, "/local.json"));
@@ -150,11 +155,13 @@ TEST_F(Service, FourDVolumesGiveClosedTetrahedralMeshes) {
   const std::string dir = testing::TempDir();
   const auto remote = Client(*server_, absl::StrCat("extract fmri --out ", dir, "/m.vtk --stats ", dir, "/r.json"));
   ASSERT_EQ(remote.exit_code, 0) << remote.err;
-  const auto local = testing::Run(absl::StrCat(ARISO_CLI, " extract ", testing::SharedData("fmri4d_nibabel_example4d.nrrd"),
-                                               " --iso 250 --stats ", dir, "/l.json"));
+  const auto local =
+      testing::Run(absl::StrCat(ARISO_CLI, " extract ", testing::SharedData("fmri4d_nibabel_example4d.nrrd"),
+                                " --iso 250 --stats ", dir, "/l.json"));
   ASSERT_EQ(local.exit_code, 0) << local.err;
   EXPECT_EQ(JsonQuery(dir + "/r.json", "d['dimension'], d['tetrahedra'] > 0"), "4 True");
-  EXPECT_EQ(JsonQuery(dir + "/r.json", "d['tetrahedra'], d['vertices']"), JsonQuery(dir + "/l.json", "d['tetrahedra'], d['vertices']"));
+  EXPECT_EQ(JsonQuery(dir + "/r.json", "d['tetrahedra'], d['vertices']"),
+            JsonQuery(dir + "/l.json", "d['tetrahedra'], d['vertices']"));
   EXPECT_EQ(JsonQuery(dir + "/r.json", "d['topology']['boundary_faces'], d['topology']['nonmanifold_faces']"), "0 0");
   EXPECT_EQ(testing::ReadFile(dir + "/m.vtk").rfind("# vtk DataFile Version", 0), 0u);
 }
@@ -164,16 +171,19 @@ TEST_F(Service, SlicesAndIntervalVolumesComeFromCachedTetrahedra) {
   const std::string fmri = testing::SharedData("fmri4d_nibabel_example4d.nrrd");
   const std::string head = testing::SharedData("ct_head_headsq.nrrd");
   // A slice (isovalue 260: no other test asks for it) equals the local one.
-  const auto first = Client(*server_, absl::StrCat("extract fmri --iso 260 --time 0.5 --out ", dir, "/s.ply --stats ", dir,
-                                                   "/r1.json"));
+  const auto first = Client(
+      *server_, absl::StrCat("extract fmri --iso 260 --time 0.5 --out ", dir, "/s.ply --stats ", dir, "/r1.json"));
   ASSERT_EQ(first.exit_code, 0) << first.err;
-  const auto local = testing::Run(absl::StrCat(ARISO_CLI, " extract ", fmri, " --iso 260 --time 0.5 --stats ", dir, "/l1.json"));
+  const auto local =
+      testing::Run(absl::StrCat(ARISO_CLI, " extract ", fmri, " --iso 260 --time 0.5 --stats ", dir, "/l1.json"));
   ASSERT_EQ(local.exit_code, 0) << local.err;
-  const std::string counts = "d['time'], d['vertices'], d['triangles'], d['tetrahedra'], "
-                             "d['topology']['euler_per_component'], d['topology']['nonmanifold_edges']";
+  const std::string counts =
+      "d['time'], d['vertices'], d['triangles'], d['tetrahedra'], "
+      "d['topology']['euler_per_component'], d['topology']['nonmanifold_edges']";
   EXPECT_EQ(JsonQuery(dir + "/r1.json", counts), JsonQuery(dir + "/l1.json", counts));
-  EXPECT_EQ(JsonQuery(dir + "/r1.json", "d['cache']['tetrahedra'], d['cache']['partition'], d['topology']['boundary_edges']"),
-            "miss miss 0");
+  EXPECT_EQ(
+      JsonQuery(dir + "/r1.json", "d['cache']['tetrahedra'], d['cache']['partition'], d['topology']['boundary_edges']"),
+      "miss miss 0");
   auto ply = ReadPly(dir + "/s.ply");
   ASSERT_OK(ply);
   EXPECT_EQ(JsonQuery(dir + "/r1.json", "d['triangles']"), std::to_string(ply->simplices.size()));
@@ -181,12 +191,15 @@ TEST_F(Service, SlicesAndIntervalVolumesComeFromCachedTetrahedra) {
   // tetrahedral mesh itself, sent in the .tet encoding.
   const auto second = Client(*server_, absl::StrCat("extract fmri --iso 260 --time 0.75 --stats ", dir, "/r2.json"));
   ASSERT_EQ(second.exit_code, 0) << second.err;
-  EXPECT_EQ(JsonQuery(dir + "/r2.json", "d['cache']['tetrahedra'], d['cache']['mesh'], d['cache']['partition'], "
-                                         "'conform' in d['seconds'], d['seconds']['slice'] >= 0"),
+  EXPECT_EQ(JsonQuery(dir + "/r2.json",
+                      "d['cache']['tetrahedra'], d['cache']['mesh'], d['cache']['partition'], "
+                      "'conform' in d['seconds'], d['seconds']['slice'] >= 0"),
             "hit miss unused False True");
-  const auto tets = Client(*server_, absl::StrCat("extract fmri --iso 260 --out ", dir, "/m.tet --stats ", dir, "/r3.json"));
+  const auto tets =
+      Client(*server_, absl::StrCat("extract fmri --iso 260 --out ", dir, "/m.tet --stats ", dir, "/r3.json"));
   ASSERT_EQ(tets.exit_code, 0) << tets.err;
-  EXPECT_EQ(JsonQuery(dir + "/r3.json", "d['cache']['tetrahedra'], d['tetrahedra'] == " + JsonQuery(dir + "/l1.json", "d['tetrahedra']")),
+  EXPECT_EQ(JsonQuery(dir + "/r3.json",
+                      "d['cache']['tetrahedra'], d['tetrahedra'] == " + JsonQuery(dir + "/l1.json", "d['tetrahedra']")),
             "hit True");
   auto decoded = DecodeTet(testing::ReadFile(dir + "/m.tet"));
   ASSERT_OK(decoded);
@@ -195,19 +208,21 @@ TEST_F(Service, SlicesAndIntervalVolumesComeFromCachedTetrahedra) {
 
   // An interval volume of a 3D volume equals the local one, and so does its
   // morphing surface.
-  const auto iv = Client(*server_, absl::StrCat("extract head --isovalues 500,1150 --out ", dir, "/iv.vtk --stats ", dir,
-                                                "/i.json"));
+  const auto iv = Client(
+      *server_, absl::StrCat("extract head --isovalues 500,1150 --out ", dir, "/iv.vtk --stats ", dir, "/i.json"));
   ASSERT_EQ(iv.exit_code, 0) << iv.err;
-  const auto iv_local = testing::Run(absl::StrCat(ARISO_CLI, " interval ", head, " --isovalues 500,1150 --stats ", dir, "/li.json"));
+  const auto iv_local =
+      testing::Run(absl::StrCat(ARISO_CLI, " interval ", head, " --isovalues 500,1150 --stats ", dir, "/li.json"));
   ASSERT_EQ(iv_local.exit_code, 0) << iv_local.err;
   const std::string volume = "d['dimension'], d['isovalues'], d['tetrahedra'], round(d['interval_volume'], 3)";
   EXPECT_EQ(JsonQuery(dir + "/i.json", volume), JsonQuery(dir + "/li.json", volume));
   EXPECT_EQ(JsonQuery(dir + "/i.json", "d['cache']['tetrahedra'], d['topology']['boundary_faces']"), "miss 0");
   EXPECT_EQ(testing::ReadFile(dir + "/iv.vtk").rfind("# vtk DataFile Version", 0), 0u);
-  const auto morph = Client(*server_, absl::StrCat("extract head --isovalues 500,1150 --time 0.5 --stats ", dir, "/mo.json"));
+  const auto morph =
+      Client(*server_, absl::StrCat("extract head --isovalues 500,1150 --time 0.5 --stats ", dir, "/mo.json"));
   ASSERT_EQ(morph.exit_code, 0) << morph.err;
-  const auto morph_local = testing::Run(absl::StrCat(ARISO_CLI, " interval ", head, " --isovalues 500,1150 --time 0.5 --stats ",
-                                                     dir, "/lmo.json"));
+  const auto morph_local = testing::Run(
+      absl::StrCat(ARISO_CLI, " interval ", head, " --isovalues 500,1150 --time 0.5 --stats ", dir, "/lmo.json"));
   ASSERT_EQ(morph_local.exit_code, 0) << morph_local.err;
   EXPECT_EQ(JsonQuery(dir + "/mo.json", "d['triangles'], d['topology']['euler_per_component']"),
             JsonQuery(dir + "/lmo.json", "d['triangles'], d['topology']['euler_per_component']"));
@@ -272,26 +287,51 @@ TEST_F(Service, BadRequestsGetTheirStatusAndTheServerKeepsServing) {
       {"malformed volume id", Request(std::string(100000, 'x') + "\n", 1), grpc::StatusCode::INVALID_ARGUMENT},
       {"NaN isovalue", Request("head", std::nan("")), grpc::StatusCode::INVALID_ARGUMENT},
       {"infinite isovalue", Request("head", INFINITY), grpc::StatusCode::INVALID_ARGUMENT},
-      {"isovalue outside band", with(head, [](auto& r) { r.mutable_band()->set_lo(1200); r.mutable_band()->set_hi(1300); }),
+      {"isovalue outside band",
+       with(head,
+            [](auto& r) {
+              r.mutable_band()->set_lo(1200);
+              r.mutable_band()->set_hi(1300);
+            }),
        grpc::StatusCode::INVALID_ARGUMENT},
-      {"empty band", with(head, [](auto& r) { r.mutable_band()->set_lo(1200); r.mutable_band()->set_hi(1100); }),
+      {"empty band",
+       with(head,
+            [](auto& r) {
+              r.mutable_band()->set_lo(1200);
+              r.mutable_band()->set_hi(1100);
+            }),
        grpc::StatusCode::INVALID_ARGUMENT},
-      {"NaN band", with(head, [](auto& r) { r.mutable_band()->set_lo(std::nan("")); r.mutable_band()->set_hi(1200); }),
+      {"NaN band",
+       with(head,
+            [](auto& r) {
+              r.mutable_band()->set_lo(std::nan(""));
+              r.mutable_band()->set_hi(1200);
+            }),
        grpc::StatusCode::INVALID_ARGUMENT},
       {"empty roi", with(head, [](auto& r) { r.mutable_roi(); }), grpc::StatusCode::INVALID_ARGUMENT},
-      {"roi without volume", with(head, [](auto& r) {
-         for (int v : {5, 5, 5}) r.mutable_roi()->add_lo(v);
-         for (int v : {5, 9, 9}) r.mutable_roi()->add_hi(v);
-       }), grpc::StatusCode::INVALID_ARGUMENT},
-      {"roi outside the grid", with(head, [](auto& r) {
-         for (int v : {0, 0, 0}) r.mutable_roi()->add_lo(v);
-         for (int v : {10, 10, 93}) r.mutable_roi()->add_hi(v);
-       }), grpc::StatusCode::INVALID_ARGUMENT},
-      {"roi of the wrong dimension", with(head, [](auto& r) {
-         for (int v : {0, 0, 0, 0}) r.mutable_roi()->add_lo(v);
-         for (int v : {1, 1, 1, 1}) r.mutable_roi()->add_hi(v);
-       }), grpc::StatusCode::INVALID_ARGUMENT},
-      {"max box not a power of two", with(head, [](auto& r) { r.set_max_box(12); }), grpc::StatusCode::INVALID_ARGUMENT},
+      {"roi without volume",
+       with(head,
+            [](auto& r) {
+              for (int v : {5, 5, 5}) r.mutable_roi()->add_lo(v);
+              for (int v : {5, 9, 9}) r.mutable_roi()->add_hi(v);
+            }),
+       grpc::StatusCode::INVALID_ARGUMENT},
+      {"roi outside the grid",
+       with(head,
+            [](auto& r) {
+              for (int v : {0, 0, 0}) r.mutable_roi()->add_lo(v);
+              for (int v : {10, 10, 93}) r.mutable_roi()->add_hi(v);
+            }),
+       grpc::StatusCode::INVALID_ARGUMENT},
+      {"roi of the wrong dimension",
+       with(head,
+            [](auto& r) {
+              for (int v : {0, 0, 0, 0}) r.mutable_roi()->add_lo(v);
+              for (int v : {1, 1, 1, 1}) r.mutable_roi()->add_hi(v);
+            }),
+       grpc::StatusCode::INVALID_ARGUMENT},
+      {"max box not a power of two", with(head, [](auto& r) { r.set_max_box(12); }),
+       grpc::StatusCode::INVALID_ARGUMENT},
       {"huge max box", with(head, [](auto& r) { r.set_max_box(1u << 30); }), grpc::StatusCode::INVALID_ARGUMENT},
       {"huge ratio", with(head, [](auto& r) { r.set_ratio(1u << 30); }), grpc::StatusCode::INVALID_ARGUMENT},
       {"huge cleanup", with(head, [](auto& r) { r.set_min_component(uint64_t{1} << 50); }),
@@ -302,19 +342,40 @@ TEST_F(Service, BadRequestsGetTheirStatusAndTheServerKeepsServing) {
        grpc::StatusCode::INVALID_ARGUMENT},
       {"draco bits", with(head, [](auto& r) { r.set_draco_position_bits(31); }), grpc::StatusCode::INVALID_ARGUMENT},
       {"draco speed", with(head, [](auto& r) { r.set_draco_speed(11); }), grpc::StatusCode::INVALID_ARGUMENT},
-      {"band with full", with(head, [](auto& r) { r.set_full(true); r.mutable_band()->set_lo(1100); r.mutable_band()->set_hi(1200); }),
+      {"band with full",
+       with(head,
+            [](auto& r) {
+              r.set_full(true);
+              r.mutable_band()->set_lo(1100);
+              r.mutable_band()->set_hi(1200);
+            }),
        grpc::StatusCode::INVALID_ARGUMENT},
       {"time on 3D", with(head, [](auto& r) { r.set_time(0.5); }), grpc::StatusCode::INVALID_ARGUMENT},
       {"time outside the steps", with(Request("fmri", 250), [](auto& r) { r.set_time(1.5); }),
        grpc::StatusCode::INVALID_ARGUMENT},
-      {"interval isovalues decreasing", with(head, [](auto& r) { r.add_interval_isovalues(2); r.add_interval_isovalues(1); }),
+      {"interval isovalues decreasing",
+       with(head,
+            [](auto& r) {
+              r.add_interval_isovalues(2);
+              r.add_interval_isovalues(1);
+            }),
        grpc::StatusCode::INVALID_ARGUMENT},
       {"interval of one isovalue", with(head, [](auto& r) { r.add_interval_isovalues(2); }),
        grpc::StatusCode::INVALID_ARGUMENT},
-      {"interval time beyond the layers", with(head, [](auto& r) {
-         r.add_interval_isovalues(500); r.add_interval_isovalues(1150); r.set_time(1.5); }),
+      {"interval time beyond the layers",
+       with(head,
+            [](auto& r) {
+              r.add_interval_isovalues(500);
+              r.add_interval_isovalues(1150);
+              r.set_time(1.5);
+            }),
        grpc::StatusCode::INVALID_ARGUMENT},
-      {"interval on 4D", with(Request("fmri", 250), [](auto& r) { r.add_interval_isovalues(1); r.add_interval_isovalues(2); }),
+      {"interval on 4D",
+       with(Request("fmri", 250),
+            [](auto& r) {
+              r.add_interval_isovalues(1);
+              r.add_interval_isovalues(2);
+            }),
        grpc::StatusCode::INVALID_ARGUMENT},
   };
   for (const auto& [name, request, code] : cases) {
@@ -415,9 +476,7 @@ TEST_F(Service, ConcurrentIdenticalColdRequestsComputeOnce) {
   v1::ExtractRequest r = Request("neghip", 101.5);  // used by no other test
   std::vector<std::future<client::Received>> calls;
   for (int i = 0; i < 16; ++i) {
-    calls.push_back(std::async(std::launch::async, [&] {
-      return server_->Extract(r);
-    }));
+    calls.push_back(std::async(std::launch::async, [&] { return server_->Extract(r); }));
   }
   std::string bytes;
   for (auto& c : calls) {
@@ -494,8 +553,9 @@ TEST(ServiceLimits, AResultLargerThanTheBudgetIsRefused) {
 TEST(ServiceStart, ServesTheVolumesThatLoadAndRefusesWhenNoneDo) {
   const std::string dir = testing::TempDir();
   testing::WriteFile(dir + "/bad.nrrd", "NRRD0004\ngarbage\n");
-  testing::WriteFile(dir + "/some.toml", "[[volume]]\nid = \"bad\"\npath = \"bad.nrrd\"\n"
-                                         "[[volume]]\nid = \"torus\"\npath = \"synth:torus:24\"\n");
+  testing::WriteFile(dir + "/some.toml",
+                     "[[volume]]\nid = \"bad\"\npath = \"bad.nrrd\"\n"
+                     "[[volume]]\nid = \"torus\"\npath = \"synth:torus:24\"\n");
   {
     ServerProcess server("--catalog " + dir + "/some.toml");
     ASSERT_TRUE(server.ok()) << server.log();
@@ -509,7 +569,8 @@ TEST(ServiceStart, ServesTheVolumesThatLoadAndRefusesWhenNoneDo) {
   EXPECT_EQ(none.exit_code, 1);
   EXPECT_NE(none.err.find("no volume loaded"), std::string::npos) << none.err;
   testing::WriteFile(dir + "/broken.toml", "[[volume]\n");
-  const auto broken = testing::Run(std::string(ARISO_SERVER) + " --listen 127.0.0.1:0 --catalog " + dir + "/broken.toml");
+  const auto broken =
+      testing::Run(std::string(ARISO_SERVER) + " --listen 127.0.0.1:0 --catalog " + dir + "/broken.toml");
   EXPECT_EQ(broken.exit_code, 2);
   EXPECT_NE(broken.err.find("broken.toml:1:"), std::string::npos) << broken.err;
 }
@@ -550,14 +611,15 @@ grpc::Status HealthCheck(const std::shared_ptr<grpc::Channel>& channel, std::str
 
 TEST(ServiceSecurity, TlsAndBearerToken) {
   const std::string dir = testing::TempDir();
-  const auto gen = testing::Run(absl::StrCat(
-      "openssl req -x509 -newkey rsa:2048 -nodes -days 1 -subj /CN=localhost -addext "
-      "subjectAltName=IP:127.0.0.1,DNS:localhost -keyout ", dir, "/key.pem -out ", dir, "/cert.pem"));
+  const auto gen =
+      testing::Run(absl::StrCat("openssl req -x509 -newkey rsa:2048 -nodes -days 1 -subj /CN=localhost -addext "
+                                "subjectAltName=IP:127.0.0.1,DNS:localhost -keyout ",
+                                dir, "/key.pem -out ", dir, "/cert.pem"));
   ASSERT_EQ(gen.exit_code, 0) << gen.err;
   testing::WriteFile(dir + "/token", "s3cret-token\n");
   testing::WriteFile(dir + "/wrong", "guess\n");
-  ServerProcess server(absl::StrCat("--tls-cert ", dir, "/cert.pem --tls-key ", dir, "/key.pem --token-file ", dir,
-                                    "/token"));
+  ServerProcess server(
+      absl::StrCat("--tls-cert ", dir, "/cert.pem --tls-key ", dir, "/key.pem --token-file ", dir, "/token"));
   ASSERT_TRUE(server.ok()) << server.log();
   const std::string tls = absl::StrCat(" --tls-ca ", dir, "/cert.pem");
 
@@ -566,8 +628,8 @@ TEST(ServiceSecurity, TlsAndBearerToken) {
   EXPECT_NE(good.out.find("genus2"), std::string::npos);
   const auto extract = Client(server, tls + " --token-file " + dir + "/token extract moving-spheres --stats -");
   EXPECT_EQ(extract.exit_code, 0) << extract.err;
-  for (const std::string& args : {tls + " list", tls + " --token-file " + dir + "/wrong list",
-                                  tls + " extract genus2", tls + " stats"}) {
+  for (const std::string& args :
+       {tls + " list", tls + " --token-file " + dir + "/wrong list", tls + " extract genus2", tls + " stats"}) {
     const auto r = Client(server, args);
     EXPECT_EQ(r.exit_code, 1) << args;
     EXPECT_EQ(r.err.rfind("ariso-client: UNAUTHENTICATED: ", 0), 0u) << r.err;

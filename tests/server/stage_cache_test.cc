@@ -99,13 +99,11 @@ TEST(StageCache, AValueLargerThanTheBudgetIsRefusedAtOnceTheNextTime) {
 
 TEST(StageCache, AThrowingComputationFailsAndDoesNotWedgeItsKey) {
   StageCache cache(100);
-  auto thrown = cache.GetOrCompute<Blob>(CacheKind::kFlags, "k", nullptr, []() -> absl::StatusOr<Blob> {
-    throw std::bad_alloc();
-  });
+  auto thrown = cache.GetOrCompute<Blob>(CacheKind::kFlags, "k", nullptr,
+                                         []() -> absl::StatusOr<Blob> { throw std::bad_alloc(); });
   EXPECT_TRUE(absl::IsResourceExhausted(thrown.status())) << thrown.status();
-  auto other = cache.GetOrCompute<Blob>(CacheKind::kFlags, "k", nullptr, []() -> absl::StatusOr<Blob> {
-    throw std::runtime_error("boom");
-  });
+  auto other = cache.GetOrCompute<Blob>(CacheKind::kFlags, "k", nullptr,
+                                        []() -> absl::StatusOr<Blob> { throw std::runtime_error("boom"); });
   EXPECT_TRUE(absl::IsInternal(other.status())) << other.status();
   EXPECT_NE(other.status().message().find("boom"), std::string::npos);
   auto after = cache.GetOrCompute<Blob>(CacheKind::kFlags, "k", nullptr, Make(8, 4));

@@ -7,7 +7,6 @@
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
-
 namespace ariso {
 namespace {
 
@@ -90,7 +89,8 @@ absl::Status Rebalance(BoxSet<D>& set, const Monitor* monitor, const std::vector
         axis[k] = static_cast<int8_t>(first_axis(box, id, neighbours));
         if (axis[k] >= 0 || everyone) continue;  // its halves check both ways in the next wave
         for (int32_t n : neighbours) {
-          if (!in_wave[static_cast<size_t>(n)] && AxisToSplit(boxes[static_cast<size_t>(n)], box) >= 0) out.push_back(n);
+          if (!in_wave[static_cast<size_t>(n)] && AxisToSplit(boxes[static_cast<size_t>(n)], box) >= 0)
+            out.push_back(n);
         }
       }
     });

@@ -1,5 +1,7 @@
 #include "ariso/adaptive/band_flags.h"
 
+#include "ariso/base/status_macros.h"
+
 namespace ariso {
 namespace {
 
@@ -17,22 +19,24 @@ void ApplyOverlay(const ValueOverlay& overlay, double threshold, SignLabels<D>& 
 }  // namespace
 
 template <int D>
-BandFlags<D> ComputeBandFlags(const Grid<D>& grid, const Band& band, int64_t min_component, ValueOverlay overlay,
-                              const Monitor* monitor) {
+absl::StatusOr<BandFlags<D>> ComputeBandFlags(const Grid<D>& grid, const Band& band, int64_t min_component,
+                                              ValueOverlay overlay, const Monitor* monitor) {
   BandFlags<D> flags;
   flags.band = band;
   flags.min_component = min_component;
   flags.overlay = std::move(overlay);
-  flags.lo = ComputeSignLabels(grid, band.lo, monitor);
+  ARISO_ASSIGN_OR_RETURN(flags.lo, ComputeSignLabels(grid, band.lo, monitor));
   ApplyOverlay(flags.overlay, band.lo, flags.lo);
   if (!band.single()) {
-    flags.hi = ComputeSignLabels(grid, band.hi, monitor);
+    ARISO_ASSIGN_OR_RETURN(flags.hi, ComputeSignLabels(grid, band.hi, monitor));
     ApplyOverlay(flags.overlay, band.hi, *flags.hi);
   }
   return flags;
 }
 
-template BandFlags<3> ComputeBandFlags<3>(const Grid<3>&, const Band&, int64_t, ValueOverlay, const Monitor*);
-template BandFlags<4> ComputeBandFlags<4>(const Grid<4>&, const Band&, int64_t, ValueOverlay, const Monitor*);
+template absl::StatusOr<BandFlags<3>> ComputeBandFlags<3>(const Grid<3>&, const Band&, int64_t, ValueOverlay,
+                                                          const Monitor*);
+template absl::StatusOr<BandFlags<4>> ComputeBandFlags<4>(const Grid<4>&, const Band&, int64_t, ValueOverlay,
+                                                          const Monitor*);
 
 }  // namespace ariso

@@ -23,6 +23,7 @@
 #include <cstdint>
 #include <optional>
 
+#include "absl/status/statusor.h"
 #include "ariso/base/band.h"
 #include "ariso/base/grid.h"
 #include "ariso/base/monitor.h"
@@ -48,15 +49,14 @@ struct BandFlags {
   std::optional<SignLabels<D>> hi;  // value > band.hi; absent when lo == hi
 
   const SignLabels<D>& labels_hi() const { return hi ? *hi : lo; }
-  size_t memory_bytes() const {
-    return lo.memory_bytes() + (hi ? hi->memory_bytes() : 0) + overlay.memory_bytes();
-  }
+  size_t memory_bytes() const { return lo.memory_bytes() + (hi ? hi->memory_bytes() : 0) + overlay.memory_bytes(); }
 };
 
 // The labels of `grid` through `overlay` for both thresholds of `band`.
-// Parallel (TBB); independent of the thread count.
+// Parallel (TBB); independent of the thread count. Cancelled when the
+// monitor asks.
 template <int D>
-BandFlags<D> ComputeBandFlags(const Grid<D>& grid, const Band& band, int64_t min_component, ValueOverlay overlay,
-                              const Monitor* monitor = nullptr);
+absl::StatusOr<BandFlags<D>> ComputeBandFlags(const Grid<D>& grid, const Band& band, int64_t min_component,
+                                              ValueOverlay overlay, const Monitor* monitor = nullptr);
 
 }  // namespace ariso

@@ -39,8 +39,7 @@ double BoxError<D>::Estimate(const Box<D>& box) const {
   std::array<double, kCorners> corner{};
   for (int c = 0; c < kCorners; ++c) corner[static_cast<size_t>(c)] = Value(box.corner(c));
   double worst = 0;
-  Coord<D> v = box.lo;
-  while (true) {
+  ForEachIn(box.lo, PastEnd(box.hi), [&](const Coord<D>& v) {
     // The multilinear interpolant and its gradient at v.
     std::array<double, D> u{};
     for (int a = 0; a < D; ++a) u[a] = static_cast<double>(v[a] - box.lo[a]) / box.size(a);
@@ -64,25 +63,18 @@ double BoxError<D>::Estimate(const Box<D>& box) const {
     coarse_gradient = std::sqrt(coarse_gradient);
     const double fine = Value(v);
     const double fine_gradient = GradientLength(v);
-    for (const double t : {band_.lo, band_.hi, std::clamp(fine, band_.lo, band_.hi),
-                           std::clamp(coarse, band_.lo, band_.hi)}) {
+    for (const double t :
+         {band_.lo, band_.hi, std::clamp(fine, band_.lo, band_.hi), std::clamp(coarse, band_.lo, band_.hi)}) {
       const double to_fine = fine_gradient > flat_ ? (fine - t) / fine_gradient
                                                    : (fine == t ? 0 : std::numeric_limits<double>::infinity());
       const double to_coarse = coarse_gradient > flat_ ? (coarse - t) / coarse_gradient
                                                        : (coarse == t ? 0 : std::numeric_limits<double>::infinity());
       if (std::abs(to_fine) > 1 && std::abs(to_coarse) > 1) continue;  // near neither surface
-      worst = std::max(worst, std::isfinite(to_fine) && std::isfinite(to_coarse)
-                                  ? std::abs(to_fine - to_coarse)
-                                  : std::numeric_limits<double>::infinity());
+      worst =
+          std::max(worst, std::isfinite(to_fine) && std::isfinite(to_coarse) ? std::abs(to_fine - to_coarse)
+                                                                             : std::numeric_limits<double>::infinity());
     }
-    int a = 0;
-    while (a < D && v[a] == box.hi[a]) {
-      v[a] = box.lo[a];
-      ++a;
-    }
-    if (a == D) break;
-    ++v[a];
-  }
+  });
   return worst;
 }
 

@@ -28,8 +28,8 @@
 //   if (error.Estimate(box) <= 0.5) { /* merge */ }
 #pragma once
 
-#include "ariso/base/band.h"
 #include "ariso/adaptive/band_flags.h"
+#include "ariso/base/band.h"
 #include "ariso/base/box.h"
 #include "ariso/base/grid.h"
 #include "ariso/base/value_overlay.h"

@@ -8,6 +8,7 @@
 
 #include <tbb/parallel_for.h>
 
+#include "ariso/base/grid_index.h"
 #include "ariso/base/sign_labels.h"
 #include "ariso/base/status_macros.h"
 
@@ -199,7 +200,7 @@ class ComponentRemover {
         for (int64_t x = components.run(run).x0; x <= components.run(run).x1; ++x) {
           const int64_t id = row * grid_.dims[0] + x;
           members.push_back(id);
-          const auto p = IndexCoords<D>(grid_.dims, id);
+          const auto p = CoordsOf<int64_t>(grid_.dims, id);
           for (const auto& d : offsets) {
             int64_t j = id;
             bool ok = true;
@@ -226,7 +227,8 @@ class ComponentRemover {
   const std::vector<std::pair<int64_t, double>>& replaced() const { return replaced_; }
 
   ValueOverlay TakeOverlay() {
-    std::stable_sort(replaced_.begin(), replaced_.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    std::stable_sort(replaced_.begin(), replaced_.end(),
+                     [](const auto& a, const auto& b) { return a.first < b.first; });
     ValueOverlay overlay;
     for (const auto& [i, v] : replaced_) {
       if (!overlay.index.empty() && overlay.index.back() == i) {
@@ -255,20 +257,19 @@ absl::StatusOr<ValueOverlay> RemoveSmallComponents(const Grid<D>& grid, const Ba
   if (monitor != nullptr) monitor->Progress("cleanup", 0.0);
   ComponentRemover<D> remover(grid, min_size);
   // 1. `value > lo` (NaN is `-`: never in this pass), joined across cubes.
-  const SignLabels<D> above_lo = ComputeSignLabels(grid, band.lo, monitor);
-  if (IsCancelled(monitor)) return absl::CancelledError("cleanup cancelled");
+  ARISO_ASSIGN_OR_RETURN(const SignLabels<D> above_lo, ComputeSignLabels(grid, band.lo, monitor));
   remover.Run(above_lo, /*full=*/true, /*take_max=*/true, band.lo);
   if (IsCancelled(monitor)) return absl::CancelledError("cleanup cancelled");
   if (monitor != nullptr) monitor->Progress("cleanup", 0.5);
   // 2. `value <= hi` after pass 1 (which only lowered values to <= lo),
   // joined along edges: the complement of `value > hi`, plus the replaced.
-  SignLabels<D> at_most_hi = ComputeSignLabels(grid, band.hi, monitor);
-  if (IsCancelled(monitor)) return absl::CancelledError("cleanup cancelled");
+  ARISO_ASSIGN_OR_RETURN(SignLabels<D> at_most_hi, ComputeSignLabels(grid, band.hi, monitor));
   const int64_t nx = grid.dims[0];
   const int64_t words = at_most_hi.words_per_row;
   for (int64_t r = 0; r < at_most_hi.num_rows(); ++r) {
     uint64_t* row = at_most_hi.bits.data() + r * words;
-    for (int64_t w = 0; w < words; ++w) row[w] = ~row[w] & LowBits(static_cast<int>(std::min<int64_t>(64, nx - w * 64)));
+    for (int64_t w = 0; w < words; ++w)
+      row[w] = ~row[w] & LowBits(static_cast<int>(std::min<int64_t>(64, nx - w * 64)));
   }
   for (const auto& [id, value] : remover.replaced()) {
     at_most_hi.bits[static_cast<size_t>(id / nx * words + id % nx / 64)] |= uint64_t{1} << (id % nx % 64);
@@ -278,9 +279,7 @@ absl::StatusOr<ValueOverlay> RemoveSmallComponents(const Grid<D>& grid, const Ba
   return remover.TakeOverlay();
 }
 
-template absl::StatusOr<ValueOverlay> RemoveSmallComponents<3>(const Grid<3>&, const Band&, int64_t,
-                                                               const Monitor*);
-template absl::StatusOr<ValueOverlay> RemoveSmallComponents<4>(const Grid<4>&, const Band&, int64_t,
-                                                               const Monitor*);
+template absl::StatusOr<ValueOverlay> RemoveSmallComponents<3>(const Grid<3>&, const Band&, int64_t, const Monitor*);
+template absl::StatusOr<ValueOverlay> RemoveSmallComponents<4>(const Grid<4>&, const Band&, int64_t, const Monitor*);
 
 }  // namespace ariso

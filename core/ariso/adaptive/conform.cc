@@ -157,9 +157,9 @@ void RefineAround(const BoxSet<D>& set, const std::vector<std::type_identity_t<P
 }  // namespace
 
 template <int D>
-absl::StatusOr<ConformedMesh<D>> Conform(const Grid<D>& grid, const Partition<D>& partition,
-                                         const BandFlags<D>& flags, MoveRule rule, double max_error,
-                                         const Monitor* monitor, const std::type_identity_t<FarPointsCheck<D>>& far) {
+absl::StatusOr<ConformedMesh<D>> Conform(const Grid<D>& grid, const Partition<D>& partition, const BandFlags<D>& flags,
+                                         MoveRule rule, double max_error, const Monitor* monitor,
+                                         const std::type_identity_t<FarPointsCheck<D>>& far) {
   ConformedMesh<D> out;
   if (monitor != nullptr) monitor->Progress("conform", 0.0);  // rounds: no known total
   const SignLabels<D>& lo = flags.lo;
@@ -185,15 +185,12 @@ absl::StatusOr<ConformedMesh<D>> Conform(const Grid<D>& grid, const Partition<D>
     ++out.rounds;
     const bool covers = next_covers;
     next_covers = false;
-    // The steps stop early when cancelled; then their results are not used.
     if (IsCancelled(monitor)) return absl::CancelledError("conforming cancelled");
     const std::vector<int32_t> ids = full ? set.AliveIds() : Surroundings(set, changed, ring, monitor);
-    if (IsCancelled(monitor)) return absl::CancelledError("conforming cancelled");
-    const SplitPartition<D> split = PreprocessSplit(set.boxes, set.index, ids, monitor);
-    if (IsCancelled(monitor)) return absl::CancelledError("conforming cancelled");
+    if (IsCancelled(monitor)) return absl::CancelledError("conforming cancelled");  // Surroundings stops early
+    ARISO_ASSIGN_OR_RETURN(const SplitPartition<D> split, PreprocessSplit(set.boxes, set.index, ids, monitor));
     contraction = {};  // the last round's, freed before the new one is made
-    contraction = ContractHangingVertices(split, set.index, monitor);
-    if (IsCancelled(monitor)) return absl::CancelledError("conforming cancelled");
+    ARISO_ASSIGN_OR_RETURN(contraction, ContractHangingVertices(split, set.index, monitor));
     // Boxes to halve, with the axes to halve them along.
     std::map<int32_t, unsigned> halve;
     const auto refine = [&](const Move<D>& m) {
@@ -235,9 +232,9 @@ absl::StatusOr<ConformedMesh<D>> Conform(const Grid<D>& grid, const Partition<D>
             }
           }
         }
-        const std::vector<int32_t> failing =
-            FailingElements(grid, flags.overlay, flags.band, contraction.elements, degenerate, monitor);
-        if (IsCancelled(monitor)) return absl::CancelledError("conforming cancelled");
+        ARISO_ASSIGN_OR_RETURN(
+            const std::vector<int32_t> failing,
+            FailingElements(grid, flags.overlay, flags.band, contraction.elements, degenerate, monitor));
         // Refine where the element's corners moved across a threshold, or
         // if none did, where any of them moved.
         for (int32_t k : failing) {
@@ -249,8 +246,9 @@ absl::StatusOr<ConformedMesh<D>> Conform(const Grid<D>& grid, const Partition<D>
             if (flipped.Contains(v)) crossing.push_back(v);
           }
           for (int64_t v : crossing.empty() ? corners : crossing) {
-            refine(*std::lower_bound(contraction.moves.begin(), contraction.moves.end(), v,
-                                     [&](const Move<D>& m, int64_t x) { return VertexId<D>(partition.dims, m.from) < x; }));
+            refine(*std::lower_bound(
+                contraction.moves.begin(), contraction.moves.end(), v,
+                [&](const Move<D>& m, int64_t x) { return VertexId<D>(partition.dims, m.from) < x; }));
           }
         }
       }
@@ -308,9 +306,9 @@ absl::StatusOr<ConformedMesh<D>> Conform(const Grid<D>& grid, const Partition<D>
   return out;
 }
 
-template absl::StatusOr<ConformedMesh<3>> Conform<3>(const Grid<3>&, const Partition<3>&, const BandFlags<3>&, MoveRule, double,
-                                                    const Monitor*, const FarPointsCheck<3>&);
-template absl::StatusOr<ConformedMesh<4>> Conform<4>(const Grid<4>&, const Partition<4>&, const BandFlags<4>&, MoveRule, double,
-                                                    const Monitor*, const FarPointsCheck<4>&);
+template absl::StatusOr<ConformedMesh<3>> Conform<3>(const Grid<3>&, const Partition<3>&, const BandFlags<3>&, MoveRule,
+                                                     double, const Monitor*, const FarPointsCheck<3>&);
+template absl::StatusOr<ConformedMesh<4>> Conform<4>(const Grid<4>&, const Partition<4>&, const BandFlags<4>&, MoveRule,
+                                                     double, const Monitor*, const FarPointsCheck<4>&);
 
 }  // namespace ariso

@@ -67,7 +67,7 @@ namespace ariso {
 
 template <int D>
 struct ConformedMesh {
-  Elements<D> elements;       // the elements that can carry surface
+  Elements<D> elements;        // the elements that can carry surface
   int64_t balanced_boxes = 0;  // boxes after the last balance
   int64_t pieces = 0;          // boxes after the preprocessing split (all elements)
   int64_t hanging_moved = 0;   // distinct vertices moved by the contraction
@@ -87,9 +87,9 @@ using FarPointsCheck = std::function<absl::StatusOr<std::vector<Point<D>>>(
 // checked, `far` (empty: none); the pipeline (adaptive.h) gives one or the
 // other. Errors: those of `far`; Cancelled.
 template <int D>
-absl::StatusOr<ConformedMesh<D>> Conform(const Grid<D>& grid, const Partition<D>& partition,
-                                         const BandFlags<D>& flags, MoveRule rule = MoveRule::kChecked,
-                                         double max_error = 0, const Monitor* monitor = nullptr,
+absl::StatusOr<ConformedMesh<D>> Conform(const Grid<D>& grid, const Partition<D>& partition, const BandFlags<D>& flags,
+                                         MoveRule rule = MoveRule::kChecked, double max_error = 0,
+                                         const Monitor* monitor = nullptr,
                                          const std::type_identity_t<FarPointsCheck<D>>& far = {});
 
 }  // namespace ariso

@@ -9,6 +9,7 @@
 #include <tbb/parallel_sort.h>
 
 #include "ariso/base/box_index.h"
+#include "ariso/base/status_macros.h"
 #include "ariso/base/vertex_set.h"
 
 namespace ariso {
@@ -137,7 +138,8 @@ class Contractor {
     VertexSet moved(n);
     for (size_t k = 0; k < vertices.size(); ++k) {
       if (host[k] < 0) continue;
-      out.moves.push_back({VertexCoord<D>(pieces_.dims, vertices[k]), VertexCoord<D>(pieces_.dims, target[k]), host[k]});
+      out.moves.push_back(
+          {VertexCoord<D>(pieces_.dims, vertices[k]), VertexCoord<D>(pieces_.dims, target[k]), host[k]});
       from.push_back(vertices[k]);
       to.push_back(target[k]);
       moved.Insert(vertices[k]);
@@ -165,21 +167,27 @@ class Contractor {
 }  // namespace
 
 template <int D>
-Contraction<D> ContractHangingVertices(const Partition<D>& pieces, const Monitor* monitor) {
+absl::StatusOr<Contraction<D>> ContractHangingVertices(const Partition<D>& pieces, const Monitor* monitor) {
   const BoxIndex<D> index(pieces);
-  return Contractor<D, BoxIndex<D>>(pieces, index, monitor).Run(nullptr);
+  Contraction<D> out = Contractor<D, BoxIndex<D>>(pieces, index, monitor).Run(nullptr);
+  ARISO_RETURN_IF_ERROR(CheckCancelled(monitor, "the contraction"));
+  return out;
 }
 
 template <int D>
-Contraction<D> ContractHangingVertices(const SplitPartition<D>& split, const BoxIndex<D>& boxes,
-                                       const Monitor* monitor) {
+absl::StatusOr<Contraction<D>> ContractHangingVertices(const SplitPartition<D>& split, const BoxIndex<D>& boxes,
+                                                       const Monitor* monitor) {
   const PieceIndex<D> index(split, boxes);
-  return Contractor<D, PieceIndex<D>>(split.pieces, index, monitor).Run(&split.created);
+  Contraction<D> out = Contractor<D, PieceIndex<D>>(split.pieces, index, monitor).Run(&split.created);
+  ARISO_RETURN_IF_ERROR(CheckCancelled(monitor, "the contraction"));
+  return out;
 }
 
-template Contraction<3> ContractHangingVertices<3>(const Partition<3>&, const Monitor*);
-template Contraction<4> ContractHangingVertices<4>(const Partition<4>&, const Monitor*);
-template Contraction<3> ContractHangingVertices<3>(const SplitPartition<3>&, const BoxIndex<3>&, const Monitor*);
-template Contraction<4> ContractHangingVertices<4>(const SplitPartition<4>&, const BoxIndex<4>&, const Monitor*);
+template absl::StatusOr<Contraction<3>> ContractHangingVertices<3>(const Partition<3>&, const Monitor*);
+template absl::StatusOr<Contraction<4>> ContractHangingVertices<4>(const Partition<4>&, const Monitor*);
+template absl::StatusOr<Contraction<3>> ContractHangingVertices<3>(const SplitPartition<3>&, const BoxIndex<3>&,
+                                                                   const Monitor*);
+template absl::StatusOr<Contraction<4>> ContractHangingVertices<4>(const SplitPartition<4>&, const BoxIndex<4>&,
+                                                                   const Monitor*);
 
 }  // namespace ariso

@@ -21,11 +21,12 @@
 #include <cstdint>
 #include <vector>
 
+#include "absl/status/statusor.h"
+#include "ariso/adaptive/preprocess_split.h"
 #include "ariso/base/box.h"
 #include "ariso/base/box_index.h"
 #include "ariso/base/elements.h"
 #include "ariso/base/monitor.h"
-#include "ariso/adaptive/preprocess_split.h"
 
 namespace ariso {
 
@@ -38,15 +39,14 @@ struct Move {
 
 template <int D>
 struct Contraction {
-  Elements<D> elements;         // one per input box, in input order
-  std::vector<Move<D>> moves;   // one per moved vertex, sorted by `from` (x fastest)
+  Elements<D> elements;        // one per input box, in input order
+  std::vector<Move<D>> moves;  // one per moved vertex, sorted by `from` (x fastest)
 };
 
 // Every box corner may hang; it builds an index of `pieces` (box_index.h).
-// When `monitor` cancels, the result is incomplete (the caller
-// checks the monitor).
+// Cancelled when the monitor asks (both overloads).
 template <int D>
-Contraction<D> ContractHangingVertices(const Partition<D>& pieces, const Monitor* monitor = nullptr);
+absl::StatusOr<Contraction<D>> ContractHangingVertices(const Partition<D>& pieces, const Monitor* monitor = nullptr);
 
 // The pieces of `split`, where only `split.created` may hang; `boxes` names
 // for each cube the box of the partition `split` was cut from (its ids are
@@ -54,7 +54,7 @@ Contraction<D> ContractHangingVertices(const Partition<D>& pieces, const Monitor
 // cube's piece is found among its box's at most 2^D (cubes of boxes `split`
 // did not cover have none). Extra memory: 4 bytes per box of that partition.
 template <int D>
-Contraction<D> ContractHangingVertices(const SplitPartition<D>& split, const BoxIndex<D>& boxes,
-                                       const Monitor* monitor = nullptr);
+absl::StatusOr<Contraction<D>> ContractHangingVertices(const SplitPartition<D>& split, const BoxIndex<D>& boxes,
+                                                       const Monitor* monitor = nullptr);
 
 }  // namespace ariso

@@ -140,8 +140,9 @@ void BlockMonotonicity<D>::BuildTable() {
   // entry's index and its first half's advance by fixed steps.
   std::array<size_t, D> step{};
   for (int a = 0; a < D; ++a) step[a] = a == 0 ? 1 : step[a - 1] * static_cast<size_t>(per_axis_);
-  std::array<int, D> level{};
-  while (true) {
+  std::array<int, D> level_end;
+  level_end.fill(levels_ + 1);
+  ForEachIn(std::array<int, D>{}, level_end, [&](const std::array<int, D>& level) {
     int a0 = 0;
     while (a0 < D && level[a0] == 0) ++a0;
     std::array<int, D> count{};
@@ -155,6 +156,7 @@ void BlockMonotonicity<D>::BuildTable() {
     }
     if (any) {
       const size_t other = step[a0];  // the second half, next to the first along a0
+      // Not ForEachIn: the two offsets advance incrementally, the hot loop of the table.
       std::array<int, D> p{};
       while (true) {
         // One row along x.
@@ -176,11 +178,7 @@ void BlockMonotonicity<D>::BuildTable() {
         half += (a == a0 ? 2 : 1) * step[a];
       }
     }
-    int a = 0;
-    while (a < D && level[a] == levels_) level[a++] = 0;
-    if (a == D) break;
-    ++level[a];
-  }
+  });
 }
 
 template <int D>
@@ -199,8 +197,7 @@ FaceFlags BlockMonotonicity<D>::ScanFlags(const std::array<int, D>& lo, const st
   const uint64_t edge_mask = LowBits(hi[0]) & ~LowBits(lo[0]);
   const uint64_t vertex_mask = LowBits(hi[0] + 1) & ~LowBits(lo[0]);
   std::array<uint64_t, 4 * D> bits{};
-  std::array<int, D> q = lo;
-  while (true) {
+  ForEachIn<1>(lo, PastEnd(hi), [&](const std::array<int, D>& q) {  // rows along x
     int r = 0;
     for (int a = 1; a < D; ++a) r += q[a] * row_stride_[a];
     for (int t = 0; t < 2; ++t) {
@@ -217,14 +214,7 @@ FaceFlags BlockMonotonicity<D>::ScanFlags(const std::array<int, D>& lo, const st
         bits[4 * a + 2 * t + 1] |= s & ~s2 & vertex_mask;
       }
     }
-    int a = 1;
-    while (a < D && q[a] == hi[a]) {
-      q[a] = lo[a];
-      ++a;
-    }
-    if (a == D) break;
-    ++q[a];
-  }
+  });
   FaceFlags f = 0;
   for (int k = 0; k < 4 * D; ++k) f |= static_cast<FaceFlags>(bits[k] != 0) << k;
   return f;
@@ -302,8 +292,7 @@ namespace {
 template <int D, class Label>
 FaceFlags FaceFlagsOf(const Coord<D>& lo, const Coord<D>& hi, int thresholds, const Label& label) {
   FaceFlags f = 0;
-  Coord<D> p = lo;
-  while (true) {
+  ForEachIn(lo, PastEnd(hi), [&](const Coord<D>& p) {
     for (int a = 0; a < D; ++a) {
       if (p[a] >= hi[a]) continue;
       Coord<D> p1 = p;
@@ -313,14 +302,7 @@ FaceFlags FaceFlagsOf(const Coord<D>& lo, const Coord<D>& hi, int thresholds, co
         f |= EdgeBits(!s0 && s1, s0 && !s1, a, t);
       }
     }
-    int a = 0;
-    while (a < D && p[a] == hi[a]) {
-      p[a] = lo[a];
-      ++a;
-    }
-    if (a == D) break;
-    ++p[a];
-  }
+  });
   return f;
 }
 

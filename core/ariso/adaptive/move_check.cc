@@ -9,7 +9,9 @@
 #include <tbb/parallel_sort.h>
 
 #include "ariso/base/cube.h"
+#include "ariso/base/grid_index.h"
 #include "ariso/base/iso_table.h"
+#include "ariso/base/status_macros.h"
 #include "ariso/base/vertex_set.h"
 
 namespace ariso {
@@ -42,7 +44,7 @@ bool OnGridBorder(const std::array<int64_t, D>& dims, const std::array<Key, D - 
   for (int a = 0; a < D; ++a) {
     for (const int64_t end : {int64_t{0}, dims[a] - 1}) {
       bool all = true;
-      for (const Key& k : face) all &= IndexCoords<D>(dims, k.u)[a] == end && IndexCoords<D>(dims, k.w)[a] == end;
+      for (const Key& k : face) all &= CoordsOf<int64_t>(dims, k.u)[a] == end && CoordsOf<int64_t>(dims, k.w)[a] == end;
       if (all) return true;
     }
   }
@@ -214,8 +216,8 @@ class ElementChecker {
   struct Near {
     const ElementCorners<D>* corners;
     std::array<double, (1 << D)> value;
-    uint32_t inside;  // bit c: corner c is one of E's
-    uint32_t labels;  // at the last threshold
+    uint32_t inside;                 // bit c: corner c is one of E's
+    uint32_t labels;                 // at the last threshold
     std::vector<Simplex> simplices;  // then: those with a face on E's corners
   };
 
@@ -261,12 +263,15 @@ class ElementChecker {
               [](const Simplex& a, const Simplex& b) { return a.sorted < b.sorted; });
     faces_.clear();
     // The faces whose grid vertices are all corners of E.
-    FacesAfterFolds<D>(simplices_, [&](const std::array<Key, D - 1>& face) {
-      for (const Key& k : face) {
-        if (!InCorners(k.u) || !InCorners(k.w)) return false;
-      }
-      return true;
-    }, faces_);
+    FacesAfterFolds<D>(
+        simplices_,
+        [&](const std::array<Key, D - 1>& face) {
+          for (const Key& k : face) {
+            if (!InCorners(k.u) || !InCorners(k.w)) return false;
+          }
+          return true;
+        },
+        faces_);
     std::sort(faces_.begin(), faces_.end(), [](const Face& a, const Face& b) { return a.sorted < b.sorted; });
     return AllFacesManifold<D>(grid_.dims, faces_, [](size_t, size_t) { return false; });
   }
@@ -332,12 +337,15 @@ std::vector<int32_t> FailingElementsAt(const Grid<D>& grid, const ValueOverlay& 
   });
   std::vector<Face> faces;
   // Only faces on checked corners can hold a checked element's face.
-  FacesAfterFolds<D>(simplices, [&](const std::array<Key, D - 1>& face) {
-    for (const Key& k : face) {
-      if (!marked.Contains(k.u) || !marked.Contains(k.w)) return false;
-    }
-    return true;
-  }, faces);
+  FacesAfterFolds<D>(
+      simplices,
+      [&](const std::array<Key, D - 1>& face) {
+        for (const Key& k : face) {
+          if (!marked.Contains(k.u) || !marked.Contains(k.w)) return false;
+        }
+        return true;
+      },
+      faces);
   std::vector<Simplex>().swap(simplices);
   tbb::parallel_sort(faces.begin(), faces.end(), [](const Face& a, const Face& b) { return a.sorted < b.sorted; });
   std::vector<int32_t> bad;
@@ -355,9 +363,9 @@ std::vector<int32_t> FailingElementsAt(const Grid<D>& grid, const ValueOverlay& 
 }  // namespace
 
 template <int D>
-std::vector<int32_t> FailingElements(const Grid<D>& grid, const ValueOverlay& overlay, const Band& band,
-                                     const Elements<D>& elements, const std::vector<int32_t>& all_checks,
-                                     const Monitor* monitor) {
+absl::StatusOr<std::vector<int32_t>> FailingElements(const Grid<D>& grid, const ValueOverlay& overlay, const Band& band,
+                                                     const Elements<D>& elements,
+                                                     const std::vector<int32_t>& all_checks, const Monitor* monitor) {
   // An element with every corner above hi, or every one at or below lo,
   // spans no face at any isovalue (a face's vertices pair a + corner with
   // a - one): it passes.
@@ -373,10 +381,12 @@ std::vector<int32_t> FailingElements(const Grid<D>& grid, const ValueOverlay& ov
       if (above_lo != 0 && above_hi != (1 << D)) check.push_back(id);
     }
   });
-  if (check.empty()) return {};
+  if (check.empty()) return std::vector<int32_t>{};
   if (band.single()) {
     std::sort(check.begin(), check.end());
-    return FailingElementsAt(grid, overlay, band.lo, elements, check, monitor);
+    std::vector<int32_t> out = FailingElementsAt(grid, overlay, band.lo, elements, check, monitor);
+    ARISO_RETURN_IF_ERROR(CheckCancelled(monitor, "the move check"));
+    return out;
   }
   // The corners of the checked elements, and every (corner, element) pair
   // among them, sorted.
@@ -414,14 +424,17 @@ std::vector<int32_t> FailingElements(const Grid<D>& grid, const ValueOverlay& ov
   for (size_t k = 0; k < check.size(); ++k) {
     if (failed[k]) out.push_back(check[k]);
   }
+  ARISO_RETURN_IF_ERROR(CheckCancelled(monitor, "the move check"));
   std::sort(out.begin(), out.end());
   out.erase(std::unique(out.begin(), out.end()), out.end());
   return out;
 }
 
-template std::vector<int32_t> FailingElements<3>(const Grid<3>&, const ValueOverlay&, const Band&, const Elements<3>&,
-                                                 const std::vector<int32_t>&, const Monitor*);
-template std::vector<int32_t> FailingElements<4>(const Grid<4>&, const ValueOverlay&, const Band&, const Elements<4>&,
-                                                 const std::vector<int32_t>&, const Monitor*);
+template absl::StatusOr<std::vector<int32_t>> FailingElements<3>(const Grid<3>&, const ValueOverlay&, const Band&,
+                                                                 const Elements<3>&, const std::vector<int32_t>&,
+                                                                 const Monitor*);
+template absl::StatusOr<std::vector<int32_t>> FailingElements<4>(const Grid<4>&, const ValueOverlay&, const Band&,
+                                                                 const Elements<4>&, const std::vector<int32_t>&,
+                                                                 const Monitor*);
 
 }  // namespace ariso

@@ -34,6 +34,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "absl/status/statusor.h"
 #include "ariso/base/band.h"
 #include "ariso/base/elements.h"
 #include "ariso/base/grid.h"
@@ -43,11 +44,10 @@
 namespace ariso {
 
 // The elements of `check` (indices into `elements.corners`, any order) that
-// fail, sorted. When `monitor` cancels, the result is incomplete (the caller
-// checks the monitor).
+// fail, sorted. Cancelled when the monitor asks.
 template <int D>
-std::vector<int32_t> FailingElements(const Grid<D>& grid, const ValueOverlay& overlay, const Band& band,
-                                     const Elements<D>& elements, const std::vector<int32_t>& check,
-                                     const Monitor* monitor = nullptr);
+absl::StatusOr<std::vector<int32_t>> FailingElements(const Grid<D>& grid, const ValueOverlay& overlay, const Band& band,
+                                                     const Elements<D>& elements, const std::vector<int32_t>& check,
+                                                     const Monitor* monitor = nullptr);
 
 }  // namespace ariso

@@ -21,15 +21,12 @@ namespace {
 template <int D>
 std::vector<std::array<int, D>> Candidates(int i, int ratio) {
   std::vector<std::array<int, D>> out;
-  std::array<int, D> j{};
-  while (true) {
+  std::array<int, D> end;
+  end.fill(i + 1);
+  ForEachIn(std::array<int, D>{}, end, [&](const std::array<int, D>& j) {
     const auto [mn, mx] = std::minmax_element(j.begin(), j.end());
     if ((int64_t{1} << (*mx - *mn)) <= ratio) out.push_back(j);
-    int a = 0;
-    while (a < D && j[a] == i) j[a++] = 0;
-    if (a == D) break;
-    ++j[a];
-  }
+  });
   auto key = [](const std::array<int, D>& c) {
     int sum = 0;
     for (int x : c) sum += x;
@@ -159,7 +156,8 @@ class BlockPartitioner {
 
 template <int D>
 absl::Status CheckPartitionOptions(const std::array<int64_t, D>& dims, const PartitionOptions<D>& options) {
-  if (options.max_box < 1 || options.max_box > kMaxBlock || !std::has_single_bit(static_cast<unsigned>(options.max_box))) {
+  if (options.max_box < 1 || options.max_box > kMaxBlock ||
+      !std::has_single_bit(static_cast<unsigned>(options.max_box))) {
     return absl::InvalidArgumentError(
         absl::StrCat("max box ", options.max_box, " must be a power of two from 1 to ", kMaxBlock));
   }
@@ -172,10 +170,10 @@ absl::Status CheckPartitionOptions(const std::array<int64_t, D>& dims, const Par
     const Box<D>& r = *options.roi;
     for (int a = 0; a < D; ++a) {
       if (r.lo[a] < 0 || r.hi[a] > dims[a] - 1 || r.lo[a] >= r.hi[a]) {
-        return absl::InvalidArgumentError(absl::StrCat(
-            "the region of interest ", absl::StrJoin(r.lo, ","), ":", absl::StrJoin(r.hi, ","),
-            " must span at least one cube on every axis inside the grid's vertices 0..",
-            absl::StrJoin(dims, "x", [](std::string* s, int64_t d) { absl::StrAppend(s, d - 1); })));
+        return absl::InvalidArgumentError(
+            absl::StrCat("the region of interest ", absl::StrJoin(r.lo, ","), ":", absl::StrJoin(r.hi, ","),
+                         " must span at least one cube on every axis inside the grid's vertices 0..",
+                         absl::StrJoin(dims, "x", [](std::string* s, int64_t d) { absl::StrAppend(s, d - 1); })));
       }
     }
   }

@@ -8,6 +8,8 @@
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_sort.h>
 
+#include "ariso/base/status_macros.h"
+
 namespace ariso {
 namespace {
 
@@ -60,16 +62,17 @@ void AppendCreated(const Box<D>& box, unsigned axes, const std::type_identity_t<
 }  // namespace
 
 template <int D>
-SplitPartition<D> PreprocessSplit(const std::vector<Box<D>>& boxes, const BoxIndex<D>& index,
-                                  const std::vector<int32_t>& which, const Monitor* monitor) {
+absl::StatusOr<SplitPartition<D>> PreprocessSplit(const std::vector<Box<D>>& boxes, const BoxIndex<D>& index,
+                                                  const std::vector<int32_t>& which, const Monitor* monitor) {
   SplitPartition<D> out;
   out.pieces.dims = index.dims();
   std::vector<unsigned> axes(which.size());
   tbb::parallel_for(tbb::blocked_range<size_t>(0, which.size(), 4096), [&](const tbb::blocked_range<size_t>& r) {
     if (IsCancelled(monitor)) return;
-    for (size_t k = r.begin(); k < r.end(); ++k) axes[k] = AxesToSplit(index, boxes, boxes[static_cast<size_t>(which[k])]);
+    for (size_t k = r.begin(); k < r.end(); ++k)
+      axes[k] = AxesToSplit(index, boxes, boxes[static_cast<size_t>(which[k])]);
   });
-  if (IsCancelled(monitor)) return out;
+  ARISO_RETURN_IF_ERROR(CheckCancelled(monitor, "the preprocessing split"));
   for (size_t k = 0; k < which.size(); ++k) {
     const Box<D>& box = boxes[static_cast<size_t>(which[k])];
     AppendPieces(box, axes[k], out.pieces.boxes);
@@ -86,14 +89,14 @@ SplitPartition<D> PreprocessSplit(const Partition<D>& balanced) {
   const BoxIndex<D> index(balanced);
   std::vector<int32_t> all(balanced.boxes.size());
   std::iota(all.begin(), all.end(), 0);
-  return PreprocessSplit(balanced.boxes, index, all);
+  return *PreprocessSplit(balanced.boxes, index, all);  // no monitor: never cancelled
 }
 
 template SplitPartition<3> PreprocessSplit<3>(const Partition<3>&);
 template SplitPartition<4> PreprocessSplit<4>(const Partition<4>&);
-template SplitPartition<3> PreprocessSplit<3>(const std::vector<Box<3>>&, const BoxIndex<3>&, const std::vector<int32_t>&,
-                                              const Monitor*);
-template SplitPartition<4> PreprocessSplit<4>(const std::vector<Box<4>>&, const BoxIndex<4>&, const std::vector<int32_t>&,
-                                              const Monitor*);
+template absl::StatusOr<SplitPartition<3>> PreprocessSplit<3>(const std::vector<Box<3>>&, const BoxIndex<3>&,
+                                                              const std::vector<int32_t>&, const Monitor*);
+template absl::StatusOr<SplitPartition<4>> PreprocessSplit<4>(const std::vector<Box<4>>&, const BoxIndex<4>&,
+                                                              const std::vector<int32_t>&, const Monitor*);
 
 }  // namespace ariso

@@ -16,6 +16,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "absl/status/statusor.h"
 #include "ariso/base/box.h"
 #include "ariso/base/box_index.h"
 #include "ariso/base/monitor.h"
@@ -38,10 +39,9 @@ SplitPartition<D> PreprocessSplit(const Partition<D>& balanced);
 
 // The same for the boxes `which` of `boxes` only, with `index` naming the
 // box (in `boxes`) that owns each cube; `parent` then holds ids in `boxes`.
-// No extra memory beyond the output. When `monitor` cancels, the result is
-// incomplete (the caller checks the monitor).
+// No extra memory beyond the output. Cancelled when the monitor asks.
 template <int D>
-SplitPartition<D> PreprocessSplit(const std::vector<Box<D>>& boxes, const BoxIndex<D>& index,
-                                  const std::vector<int32_t>& which, const Monitor* monitor = nullptr);
+absl::StatusOr<SplitPartition<D>> PreprocessSplit(const std::vector<Box<D>>& boxes, const BoxIndex<D>& index,
+                                                  const std::vector<int32_t>& which, const Monitor* monitor = nullptr);
 
 }  // namespace ariso

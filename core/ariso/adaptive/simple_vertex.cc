@@ -22,7 +22,7 @@ struct Component {
 // The coordinates of grid vertex v and the grid's strides.
 template <int D>
 std::pair<std::array<int64_t, D>, std::array<int64_t, D>> CoordsAndStrides(const std::array<int64_t, D>& dims,
-                                                                          int64_t v) {
+                                                                           int64_t v) {
   std::array<int64_t, D> at{}, stride{};
   int64_t s = 1;
   for (int a = 0; a < D; ++a) {
@@ -98,7 +98,8 @@ std::vector<Component> StarComponents(const std::array<int64_t, D>& dims, int64_
   faces.reserve(simplices.size() * ((1u << D) - 1));
   for (const auto& simplex : simplices) {
     std::array<uint32_t, D> ids{};
-    for (int j = 0; j < D; ++j) ids[static_cast<size_t>(j)] = static_cast<uint32_t>(index(simplex[static_cast<size_t>(j)]));
+    for (int j = 0; j < D; ++j)
+      ids[static_cast<size_t>(j)] = static_cast<uint32_t>(index(simplex[static_cast<size_t>(j)]));
     const auto root = static_cast<uint32_t>(find(ids[0]));
     for (unsigned subset = 1; subset < (1u << D); ++subset) {
       Face f{root, 0, {}};

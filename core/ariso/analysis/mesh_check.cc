@@ -248,7 +248,9 @@ class Analyzer {
           }
           return c;
         },
-        [](Counts a, const Counts& b) { return Counts{a.first + b.first, a.second + b.second}; });
+        [](Counts a, const Counts& b) {
+          return Counts{a.first + b.first, a.second + b.second};
+        });
     t.invalid_simplices = counts.first;
     t.degenerate_simplices = counts.second;
   }
@@ -304,9 +306,7 @@ class Analyzer {
                           }
                         });
     };
-    for_each_face([&](uint32_t v, const Entry&) {
-      Atomic(offsets[v]).fetch_add(1, std::memory_order_relaxed);
-    });
+    for_each_face([&](uint32_t v, const Entry&) { Atomic(offsets[v]).fetch_add(1, std::memory_order_relaxed); });
     uint64_t sum = 0;
     for (uint64_t v = 0; v < num_vertices_; ++v) {
       sum += offsets[v];
@@ -401,13 +401,12 @@ std::vector<int64_t> SortedEuler(const MeshTopology& t) {
 }
 
 std::string ToString(const MeshTopology& t) {
-  return absl::StrCat(
-      "vertices ", t.vertices, ", simplices ", t.simplices, ", components ", t.components,
-      ", euler ", t.euler, " (per component: ", absl::StrJoin(t.euler_per_component, " "),
-      "; simplices per component: ", absl::StrJoin(t.component_simplices, " "),
-      "), boundary faces ", t.boundary_faces, ", border faces ", t.border_boundary_faces,
-      ", non-manifold faces ", t.nonmanifold_faces, ", inconsistent faces ", t.inconsistent_faces,
-      ", degenerate ", t.degenerate_simplices, ", invalid ", t.invalid_simplices);
+  return absl::StrCat("vertices ", t.vertices, ", simplices ", t.simplices, ", components ", t.components, ", euler ",
+                      t.euler, " (per component: ", absl::StrJoin(t.euler_per_component, " "),
+                      "; simplices per component: ", absl::StrJoin(t.component_simplices, " "), "), boundary faces ",
+                      t.boundary_faces, ", border faces ", t.border_boundary_faces, ", non-manifold faces ",
+                      t.nonmanifold_faces, ", inconsistent faces ", t.inconsistent_faces, ", degenerate ",
+                      t.degenerate_simplices, ", invalid ", t.invalid_simplices);
 }
 
 }  // namespace ariso

@@ -60,19 +60,19 @@ struct MeshTopology {
   int64_t euler = 0;
   std::vector<int64_t> euler_per_component;  // same order as component_simplices
   std::vector<int64_t> component_simplices;  // descending
-  int64_t boundary_faces = 0;         // in exactly one simplex, not on the grid border (cracks)
-  int64_t border_boundary_faces = 0;  // in exactly one simplex, on a grid border hyperplane
-  int64_t nonmanifold_faces = 0;      // in three or more simplices
-  bool orientation_consistent = true;  // inconsistent_faces == 0
-  int64_t inconsistent_faces = 0;      // in exactly two simplices with equal induced orientation
-  int64_t degenerate_simplices = 0;    // a repeated vertex index
-  int64_t invalid_simplices = 0;       // a vertex index >= positions.size()
+  int64_t boundary_faces = 0;                // in exactly one simplex, not on the grid border (cracks)
+  int64_t border_boundary_faces = 0;         // in exactly one simplex, on a grid border hyperplane
+  int64_t nonmanifold_faces = 0;             // in three or more simplices
+  bool orientation_consistent = true;        // inconsistent_faces == 0
+  int64_t inconsistent_faces = 0;            // in exactly two simplices with equal induced orientation
+  int64_t degenerate_simplices = 0;          // a repeated vertex index
+  int64_t invalid_simplices = 0;             // a vertex index >= positions.size()
 
   // Closed (no cracks, no border faces), manifold, consistently oriented,
   // nothing degenerate or invalid.
   bool IsClosedManifold() const {
-    return boundary_faces == 0 && border_boundary_faces == 0 && nonmanifold_faces == 0 &&
-           inconsistent_faces == 0 && degenerate_simplices == 0 && invalid_simplices == 0;
+    return boundary_faces == 0 && border_boundary_faces == 0 && nonmanifold_faces == 0 && inconsistent_faces == 0 &&
+           degenerate_simplices == 0 && invalid_simplices == 0;
   }
   bool operator==(const MeshTopology&) const = default;
 };

@@ -152,8 +152,8 @@ double SurfaceDistance::operator()(const Vec& p, double enough) const {
           const size_t cell = static_cast<size_t>(x + n_[0] * (y + n_[1] * z));
           for (uint32_t i = start_[cell]; i < start_[cell + 1]; ++i) {
             const auto& t = mesh_.simplices[items_[i]];
-            best = std::min(best, PointTriangleDistance2(p, ToVec(mesh_.positions[t[0]]),
-                                                         ToVec(mesh_.positions[t[1]]), ToVec(mesh_.positions[t[2]])));
+            best = std::min(best, PointTriangleDistance2(p, ToVec(mesh_.positions[t[0]]), ToVec(mesh_.positions[t[1]]),
+                                                         ToVec(mesh_.positions[t[2]])));
             if (best <= enough * enough) return std::sqrt(best);
           }
         }

@@ -18,6 +18,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "ariso/base/grid_index.h"
+
 namespace ariso {
 
 template <int D>
@@ -77,37 +79,18 @@ void AppendPieces(const Box<D>& box, unsigned axes, std::vector<Box<D>>& out) {
 // Calls f(c) for the lowest vertex c of every cube of `box`, x fastest.
 template <int D, class F>
 void ForEachCube(const Box<D>& box, F&& f) {
-  Coord<D> c = box.lo;
-  while (true) {
-    f(static_cast<const Coord<D>&>(c));
-    int a = 0;
-    while (a < D && ++c[a] == box.hi[a]) {
-      c[a] = box.lo[a];
-      ++a;
-    }
-    if (a == D) return;
-  }
+  ForEachIn(box.lo, box.hi, f);
 }
 
 // Linear id of grid vertex v (x fastest, as Grid::Index) in a grid with
 // `dims` vertices, and back.
 template <int D>
 int64_t VertexId(const std::array<int64_t, D>& dims, const Coord<D>& v) {
-  int64_t id = 0, stride = 1;
-  for (int a = 0; a < D; ++a) {
-    id += v[a] * stride;
-    stride *= dims[a];
-  }
-  return id;
+  return LinearId(dims, v);
 }
 template <int D>
 Coord<D> VertexCoord(const std::array<int64_t, D>& dims, int64_t id) {
-  Coord<D> v{};
-  for (int a = 0; a < D; ++a) {
-    v[a] = static_cast<int32_t>(id % dims[a]);
-    id /= dims[a];
-  }
-  return v;
+  return CoordsOf<int32_t>(dims, id);
 }
 
 template <int D>

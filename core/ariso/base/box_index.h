@@ -51,22 +51,12 @@ class BoxIndex {
   // Names `id` (-1: none) as the owner of every cube of `box`. Not
   // thread-safe.
   void Assign(const Box<D>& box, int32_t id) {
-    std::array<int64_t, D> b{}, b_lo{}, b_hi{};
+    std::array<int64_t, D> b_lo{}, b_end{};
     for (int a = 0; a < D; ++a) {
       b_lo[a] = box.lo[a] >> kShift;
-      b_hi[a] = (box.hi[a] - 1) >> kShift;
-      b[a] = b_lo[a];
+      b_end[a] = ((box.hi[a] - 1) >> kShift) + 1;
     }
-    while (true) {
-      AssignInBlock(b, box, id);
-      int a = 0;
-      while (a < D && b[a] == b_hi[a]) {
-        b[a] = b_lo[a];
-        ++a;
-      }
-      if (a == D) return;
-      ++b[a];
-    }
+    ForEachIn(b_lo, b_end, [&](const std::array<int64_t, D>& b) { AssignInBlock(b, box, id); });
   }
   // Owner of the cube whose lowest vertex is `c`, or -1 outside the grid.
   int32_t Owner(const Coord<D>& c) const {
@@ -120,9 +110,13 @@ class BoxIndex {
     const int32_t x0 = std::max<int32_t>(box.lo[0] - 1, 0);
     const auto x1 = static_cast<int32_t>(std::min<int64_t>(box.hi[0], cubes_[0] - 1));
     // Rows along x of the shell one cube thick around the box.
-    Coord<D> c{};
-    for (int a = 1; a < D; ++a) c[a] = box.lo[a] - 1;
-    while (true) {
+    Coord<D> shell_lo{}, shell_end{};
+    for (int a = 1; a < D; ++a) {
+      shell_lo[a] = box.lo[a] - 1;
+      shell_end[a] = box.hi[a] + 1;
+    }
+    ForEachIn<1>(shell_lo, shell_end, [&](const Coord<D>& row) {
+      Coord<D> c = row;
       bool valid = true, interior = true;
       for (int a = 1; a < D; ++a) {
         valid &= c[a] >= 0 && c[a] < cubes_[a];
@@ -141,14 +135,7 @@ class BoxIndex {
           x = OwnedWhole(c) ? ((x >> kShift) + 1) << kShift : x + 1;
         }
       }
-      int a = 1;
-      while (a < D && c[a] == box.hi[a]) {
-        c[a] = box.lo[a] - 1;
-        ++a;
-      }
-      if (a == D) break;
-      ++c[a];
-    }
+    });
     std::sort(out.begin(), out.end());
     out.erase(std::unique(out.begin(), out.end()), out.end());
   }
@@ -191,19 +178,11 @@ class BoxIndex {
       std::fill_n(pool_.begin() + slot * kBlockCubes, kBlockCubes, uniform_[static_cast<size_t>(block)]);
     }
     int32_t* cells = pool_.data() + slot * kBlockCubes;
-    std::array<int32_t, D> q = lo;
-    while (true) {
+    ForEachIn<1>(lo, hi, [&](const std::array<int32_t, D>& q) {  // rows along x
       int64_t local = 0;
       for (int a = 0; a < D; ++a) local |= static_cast<int64_t>(q[a]) << (kShift * a);
       std::fill_n(cells + local, hi[0] - lo[0], id);
-      int a = 1;
-      while (a < D && q[a] + 1 == hi[a]) {
-        q[a] = lo[a];
-        ++a;
-      }
-      if (a == D) return;
-      ++q[a];
-    }
+    });
   }
 
   std::array<int64_t, D> dims_{};
@@ -213,7 +192,7 @@ class BoxIndex {
   std::vector<int32_t> uniform_;  // per block: the owner of its cubes when it has no slot
   std::vector<int32_t> dense_;    // per block: its slot of kBlockCubes owners in pool_, or -1
   std::vector<int32_t> pool_;
-  std::vector<int32_t> free_;     // slots no block uses
+  std::vector<int32_t> free_;  // slots no block uses
 };
 
 }  // namespace ariso

@@ -20,8 +20,8 @@
 namespace ariso {
 
 struct CubeEdge {
-  uint8_t lo;    // corner with the lower coordinate along `axis`
-  uint8_t hi;    // lo + (1 << axis)
+  uint8_t lo;  // corner with the lower coordinate along `axis`
+  uint8_t hi;  // lo + (1 << axis)
   uint8_t axis;
 };
 
@@ -45,8 +45,8 @@ constexpr std::array<CubeEdge, kCubeEdges<D>> MakeCubeEdges() {
     }
     for (int a = 0; a < D; ++a) {
       if (corner & (1 << a)) continue;
-      edges[n++] = CubeEdge{static_cast<uint8_t>(corner), static_cast<uint8_t>(corner | (1 << a)),
-                            static_cast<uint8_t>(a)};
+      edges[n++] =
+          CubeEdge{static_cast<uint8_t>(corner), static_cast<uint8_t>(corner | (1 << a)), static_cast<uint8_t>(a)};
     }
   }
   return edges;

@@ -9,9 +9,8 @@
 namespace ariso {
 
 ScalarType SamplesType(const Samples& samples) {
-  return std::visit(
-      [](const auto& v) { return ScalarTypeOf<typename std::decay_t<decltype(v)>::value_type>(); },
-      samples);
+  return std::visit([](const auto& v) { return ScalarTypeOf<typename std::decay_t<decltype(v)>::value_type>(); },
+                    samples);
 }
 
 size_t SamplesCount(const Samples& samples) {
@@ -57,7 +56,8 @@ ValueRange ComputeValueRange(const Samples& samples) {
 absl::StatusOr<int64_t> CheckedVertexCount(const int64_t* dims, int count, int64_t limit) {
   int64_t n = 1;
   for (int a = 0; a < count; ++a) {
-    if (dims[a] < 1) return absl::InvalidArgumentError(absl::StrCat("size of axis ", a, " is ", dims[a], "; sizes must be >= 1"));
+    if (dims[a] < 1)
+      return absl::InvalidArgumentError(absl::StrCat("size of axis ", a, " is ", dims[a], "; sizes must be >= 1"));
     if (n > limit / dims[a]) {
       return absl::InvalidArgumentError(absl::StrCat("grid of more than ", limit, " vertices is not supported"));
     }
@@ -68,8 +68,7 @@ absl::StatusOr<int64_t> CheckedVertexCount(const int64_t* dims, int count, int64
 
 template <int D>
 absl::StatusOr<Grid<D>> MakeGrid(const std::array<int64_t, D>& dims, Samples samples,
-                                 const std::array<double, D>& spacing,
-                                 const std::array<double, D>& origin) {
+                                 const std::array<double, D>& spacing, const std::array<double, D>& origin) {
   auto count = CheckedVertexCount(dims.data(), D, std::numeric_limits<int64_t>::max());
   if (!count.ok()) return count.status();
   if (static_cast<int64_t>(SamplesCount(samples)) != *count) {

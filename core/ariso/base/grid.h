@@ -25,9 +25,8 @@
 namespace ariso {
 
 // One vector per supported native type; exactly one is held.
-using Samples = std::variant<std::vector<uint8_t>, std::vector<int8_t>, std::vector<uint16_t>,
-                             std::vector<int16_t>, std::vector<uint32_t>, std::vector<int32_t>,
-                             std::vector<float>, std::vector<double>>;
+using Samples = std::variant<std::vector<uint8_t>, std::vector<int8_t>, std::vector<uint16_t>, std::vector<int16_t>,
+                             std::vector<uint32_t>, std::vector<int32_t>, std::vector<float>, std::vector<double>>;
 
 ScalarType SamplesType(const Samples& samples);
 size_t SamplesCount(const Samples& samples);
@@ -102,18 +101,6 @@ template <int D>
 absl::StatusOr<Grid<D>> MakeGrid(const std::array<int64_t, D>& dims, Samples samples,
                                  const std::array<double, D>& spacing = UnitSpacing<D>(),
                                  const std::array<double, D>& origin = {});
-
-// Coordinates of the vertex with linear index i (x fastest): the inverse of
-// Grid::Index.
-template <int D>
-std::array<int64_t, D> IndexCoords(const std::array<int64_t, D>& dims, int64_t i) {
-  std::array<int64_t, D> p{};
-  for (int a = 0; a < D; ++a) {
-    p[a] = i % dims[a];
-    i /= dims[a];
-  }
-  return p;
-}
 
 // A volume read from a file whose dimension is known only at run time.
 using Volume = std::variant<Grid<3>, Grid<4>>;

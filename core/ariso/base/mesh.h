@@ -33,8 +33,8 @@ struct Mesh {
   static constexpr int kDim = D;
 
   std::vector<Point<D>> positions;
-  std::vector<Point<D>> normals;       // empty, or one per position
-  std::vector<Simplex<D>> simplices;   // triangles (D = 3) or tetrahedra (D = 4)
+  std::vector<Point<D>> normals;      // empty, or one per position
+  std::vector<Simplex<D>> simplices;  // triangles (D = 3) or tetrahedra (D = 4)
 
   // The grid the mesh was extracted from: its vertex counts (to tell the grid
   // border from cracks) and its index-to-world map.

@@ -50,7 +50,7 @@ PositionBox<D> PositionBounds(const Mesh<D>& mesh, bool world = true) {
 // the grid-aligned quantization step of the .drc and .tet encoders.
 inline int PowerOfTwoExponentAtLeast(double x) {
   int e = static_cast<int>(std::floor(std::log2(x)));
-  while (std::ldexp(1.0, e) < x) ++e;        // log2 may round either way
+  while (std::ldexp(1.0, e) < x) ++e;  // log2 may round either way
   while (std::ldexp(1.0, e - 1) >= x) --e;
   return e;
 }
@@ -64,8 +64,7 @@ inline Point<3> NormalToWorld(const Mesh<3>& mesh, const Point<3>& n) {
     len2 += v[a] * v[a];
   }
   const double inv = len2 > 0 ? 1.0 / std::sqrt(len2) : 0.0;
-  return {static_cast<float>(v[0] * inv), static_cast<float>(v[1] * inv),
-          static_cast<float>(v[2] * inv)};
+  return {static_cast<float>(v[0] * inv), static_cast<float>(v[1] * inv), static_cast<float>(v[2] * inv)};
 }
 
 }  // namespace ariso

@@ -3,9 +3,10 @@
 // Long steps (reading, extraction, ...) take an optional `const Monitor*`.
 // They call Progress() now and then (from any thread; implementations must be
 // thread-safe) and poll Cancelled() between stages and inside long loops; when
-// it returns true they stop and return absl::CancelledError. Once it has
-// returned true it must keep doing so: steps that return plain values stop
-// early with an incomplete result, and their callers look again.
+// it returns true they stop and return absl::CancelledError (CheckCancelled):
+// every step that takes a monitor returns absl::Status or absl::StatusOr,
+// never an incomplete result. Once Cancelled() has returned true it must
+// keep doing so.
 //
 //   TerminalProgress progress;            // prints to stderr if it is a tty
 //   auto mesh = ExtractFull(grid, iso, options, &progress);
@@ -16,6 +17,8 @@
 #include <string>
 #include <string_view>
 #include <utility>
+
+#include "absl/status/status.h"
 
 namespace ariso {
 
@@ -29,6 +32,11 @@ class Monitor {
 
 // True when `monitor` is set and asks to stop.
 inline bool IsCancelled(const Monitor* monitor) { return monitor != nullptr && monitor->Cancelled(); }
+// Cancelled ("STEP cancelled") when `monitor` asks to stop, else OK.
+inline absl::Status CheckCancelled(const Monitor* monitor, std::string_view step) {
+  if (!IsCancelled(monitor)) return absl::OkStatus();
+  return absl::CancelledError(std::string(step) + " cancelled");
+}
 
 // Counts work done by parallel tasks and forwards it to a Monitor about a
 // hundred times per stage. Thread-safe; a null monitor makes it a no-op.

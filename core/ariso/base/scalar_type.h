@@ -38,13 +38,37 @@ absl::StatusOr<ScalarType> ParseScalarType(std::string_view name);
 // The ScalarType of a C++ sample type.
 template <class T>
 constexpr ScalarType ScalarTypeOf();
-template <> constexpr ScalarType ScalarTypeOf<uint8_t>() { return ScalarType::kUint8; }
-template <> constexpr ScalarType ScalarTypeOf<int8_t>() { return ScalarType::kInt8; }
-template <> constexpr ScalarType ScalarTypeOf<uint16_t>() { return ScalarType::kUint16; }
-template <> constexpr ScalarType ScalarTypeOf<int16_t>() { return ScalarType::kInt16; }
-template <> constexpr ScalarType ScalarTypeOf<uint32_t>() { return ScalarType::kUint32; }
-template <> constexpr ScalarType ScalarTypeOf<int32_t>() { return ScalarType::kInt32; }
-template <> constexpr ScalarType ScalarTypeOf<float>() { return ScalarType::kFloat32; }
-template <> constexpr ScalarType ScalarTypeOf<double>() { return ScalarType::kFloat64; }
+template <>
+constexpr ScalarType ScalarTypeOf<uint8_t>() {
+  return ScalarType::kUint8;
+}
+template <>
+constexpr ScalarType ScalarTypeOf<int8_t>() {
+  return ScalarType::kInt8;
+}
+template <>
+constexpr ScalarType ScalarTypeOf<uint16_t>() {
+  return ScalarType::kUint16;
+}
+template <>
+constexpr ScalarType ScalarTypeOf<int16_t>() {
+  return ScalarType::kInt16;
+}
+template <>
+constexpr ScalarType ScalarTypeOf<uint32_t>() {
+  return ScalarType::kUint32;
+}
+template <>
+constexpr ScalarType ScalarTypeOf<int32_t>() {
+  return ScalarType::kInt32;
+}
+template <>
+constexpr ScalarType ScalarTypeOf<float>() {
+  return ScalarType::kFloat32;
+}
+template <>
+constexpr ScalarType ScalarTypeOf<double>() {
+  return ScalarType::kFloat64;
+}
 
 }  // namespace ariso

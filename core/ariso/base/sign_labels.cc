@@ -7,6 +7,8 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include "ariso/base/status_macros.h"
+
 namespace ariso {
 namespace {
 
@@ -39,7 +41,7 @@ struct AboveThreshold {
 }  // namespace
 
 template <int D>
-SignLabels<D> ComputeSignLabels(const Grid<D>& grid, double threshold, const Monitor* monitor) {
+absl::StatusOr<SignLabels<D>> ComputeSignLabels(const Grid<D>& grid, double threshold, const Monitor* monitor) {
   SignLabels<D> labels;
   labels.dims = grid.dims;
   const int64_t nx = grid.dims[0];
@@ -63,10 +65,11 @@ SignLabels<D> ComputeSignLabels(const Grid<D>& grid, double threshold, const Mon
       }
     });
   });
+  ARISO_RETURN_IF_ERROR(CheckCancelled(monitor, "sign labels"));
   return labels;
 }
 
-template SignLabels<3> ComputeSignLabels<3>(const Grid<3>&, double, const Monitor*);
-template SignLabels<4> ComputeSignLabels<4>(const Grid<4>&, double, const Monitor*);
+template absl::StatusOr<SignLabels<3>> ComputeSignLabels<3>(const Grid<3>&, double, const Monitor*);
+template absl::StatusOr<SignLabels<4>> ComputeSignLabels<4>(const Grid<4>&, double, const Monitor*);
 
 }  // namespace ariso

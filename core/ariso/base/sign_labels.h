@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "absl/status/statusor.h"
 #include "ariso/base/grid.h"
 #include "ariso/base/monitor.h"
 
@@ -45,8 +46,10 @@ struct SignLabels {
 };
 
 // Labels `value > threshold`. Parallel over rows (TBB); the result does not
-// depend on the thread count. `threshold` must be finite.
+// depend on the thread count. `threshold` must be finite. Cancelled when
+// the monitor asks.
 template <int D>
-SignLabels<D> ComputeSignLabels(const Grid<D>& grid, double threshold, const Monitor* monitor = nullptr);
+absl::StatusOr<SignLabels<D>> ComputeSignLabels(const Grid<D>& grid, double threshold,
+                                                const Monitor* monitor = nullptr);
 
 }  // namespace ariso

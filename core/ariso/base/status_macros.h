@@ -11,10 +11,10 @@
 #define ARISO_CONCAT_INNER(a, b) a##b
 #define ARISO_CONCAT(a, b) ARISO_CONCAT_INNER(a, b)
 
-#define ARISO_RETURN_IF_ERROR(expr)                 \
-  do {                                              \
-    ::absl::Status ariso_status_ = (expr);          \
-    if (!ariso_status_.ok()) return ariso_status_;  \
+#define ARISO_RETURN_IF_ERROR(expr)                \
+  do {                                             \
+    ::absl::Status ariso_status_ = (expr);         \
+    if (!ariso_status_.ok()) return ariso_status_; \
   } while (false)
 
 #define ARISO_ASSIGN_OR_RETURN(lhs, expr) \

@@ -91,7 +91,9 @@ absl::StatusOr<Volume> Sample(const SyntheticField& field, const std::array<int6
         }
         const int64_t index = r * nx + i;
         if (options.noise != 0) {
-          const double u = static_cast<double>(SplitMix64(options.seed * 0x100000001b3ull ^ static_cast<uint64_t>(index)) >> 11) * 0x1.0p-53;
+          const double u =
+              static_cast<double>(SplitMix64(options.seed * 0x100000001b3ull ^ static_cast<uint64_t>(index)) >> 11) *
+              0x1.0p-53;
           f += options.noise * (2 * u - 1);
         }
         v[static_cast<size_t>(index)] = static_cast<float>(f);
@@ -157,11 +159,12 @@ const SyntheticField* SyntheticFieldOfSpec(std::string_view spec) {
 }
 
 absl::StatusOr<Volume> ParseSyntheticSpec(std::string_view spec) {
-  if (!IsSyntheticSpec(spec)) return absl::InvalidArgumentError("a synthetic volume is written synth:NAME[:DIMS[:NOISE[:SEED]]]");
+  if (!IsSyntheticSpec(spec))
+    return absl::InvalidArgumentError("a synthetic volume is written synth:NAME[:DIMS[:NOISE[:SEED]]]");
   const std::vector<std::string> parts = absl::StrSplit(std::string(spec.substr(6)), ':');
   if (parts.size() > 4 || parts[0].empty()) {
-    return absl::InvalidArgumentError(absl::StrCat("bad synthetic volume '", std::string(spec),
-                                                   "': expected synth:NAME[:DIMS[:NOISE[:SEED]]]"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("bad synthetic volume '", std::string(spec), "': expected synth:NAME[:DIMS[:NOISE[:SEED]]]"));
   }
   std::vector<int64_t> dims;
   if (parts.size() > 1 && !parts[1].empty()) {

@@ -34,7 +34,7 @@ namespace ariso {
 
 struct SyntheticField {
   std::string_view name;
-  int dimension;                      // 3 or 4
+  int dimension;  // 3 or 4
   double default_isovalue;
   std::vector<int64_t> default_dims;
   std::string_view description;

@@ -4,8 +4,8 @@
 
 #include "ariso/adaptive/box_error.h"
 #include "ariso/adaptive/cleanup.h"
-#include "ariso/extract/far_points.h"
 #include "ariso/base/status_macros.h"
+#include "ariso/extract/far_points.h"
 
 namespace ariso {
 
@@ -16,16 +16,15 @@ absl::StatusOr<BandFlags<D>> PrepareBand(const Grid<D>& grid, const Band& band, 
   Stopwatch watch;
   ARISO_ASSIGN_OR_RETURN(ValueOverlay overlay, RemoveSmallComponents(grid, band, min_component, monitor));
   seconds->emplace_back("cleanup", watch.Lap());
-  BandFlags<D> flags = ComputeBandFlags(grid, band, min_component, std::move(overlay), monitor);
-  if (monitor != nullptr && monitor->Cancelled()) return absl::CancelledError("cancelled");
+  ARISO_ASSIGN_OR_RETURN(BandFlags<D> flags, ComputeBandFlags(grid, band, min_component, std::move(overlay), monitor));
   seconds->emplace_back("flags", watch.Lap());
   return flags;
 }
 
 template <int D>
 absl::StatusOr<AdaptiveMesh<D>> PreparePartition(const Grid<D>& grid, const BandFlags<D>& flags,
-                                                 const PartitionOptions<D>& options,
-                                                 StageSeconds* seconds, const Monitor* monitor) {
+                                                 const PartitionOptions<D>& options, StageSeconds* seconds,
+                                                 const Monitor* monitor) {
   Stopwatch watch;
   AdaptiveMesh<D> out;
   out.options = options;
@@ -43,24 +42,23 @@ absl::StatusOr<AdaptiveMesh<D>> PreparePartition(const Grid<D>& grid, const Band
   if constexpr (D == 3) {
     if (checked) {
       ARISO_ASSIGN_OR_RETURN(full, FullResolutionSurface::Make(grid, flags.lo, flags.band.lo, monitor));
-      far = [&](const Elements<3>& elements, absl::FunctionRef<bool(const Point<3>&)> where)
-          -> absl::StatusOr<std::vector<Point<3>>> {
+      far = [&](const Elements<3>& elements,
+                absl::FunctionRef<bool(const Point<3>&)> where) -> absl::StatusOr<std::vector<Point<3>>> {
         ARISO_ASSIGN_OR_RETURN(const Mesh<3> mesh,
                                ExtractElements(grid, flags.overlay, elements, flags.band.lo, {}, monitor));
         return full->FarPoints(mesh, options.max_error, where);
       };
     }
   }
-  ARISO_ASSIGN_OR_RETURN(out.mesh, Conform(grid, partition, flags, options.move_rule, estimated.max_error,
-                                           monitor, far));
+  ARISO_ASSIGN_OR_RETURN(out.mesh,
+                         Conform(grid, partition, flags, options.move_rule, estimated.max_error, monitor, far));
   seconds->emplace_back("conform", watch.Lap());
   return out;
 }
 
 template <int D>
-absl::StatusOr<Mesh<D>> ExtractAdaptive(const Grid<D>& grid, const BandFlags<D>& flags,
-                                        const AdaptiveMesh<D>& elements, double isovalue,
-                                        const ElementExtractOptions& options, StageSeconds* seconds,
+absl::StatusOr<Mesh<D>> ExtractAdaptive(const Grid<D>& grid, const BandFlags<D>& flags, const AdaptiveMesh<D>& elements,
+                                        double isovalue, const ElementExtractOptions& options, StageSeconds* seconds,
                                         const Monitor* monitor) {
   ARISO_RETURN_IF_ERROR(CheckIsovalueInBand(flags.band, isovalue));
   Stopwatch watch;
@@ -70,14 +68,14 @@ absl::StatusOr<Mesh<D>> ExtractAdaptive(const Grid<D>& grid, const BandFlags<D>&
   return mesh;
 }
 
-#define ARISO_INSTANTIATE(D)                                                                                   \
-  template absl::StatusOr<BandFlags<D>> PrepareBand<D>(const Grid<D>&, const Band&, int64_t, StageSeconds*,    \
-                                                       const Monitor*);                                        \
-  template absl::StatusOr<AdaptiveMesh<D>> PreparePartition<D>(const Grid<D>&, const BandFlags<D>&, const PartitionOptions<D>&, \
-                                                               StageSeconds*, const Monitor*);                 \
-  template absl::StatusOr<Mesh<D>> ExtractAdaptive<D>(const Grid<D>&, const BandFlags<D>&,                    \
-                                                      const AdaptiveMesh<D>&, double,                          \
-                                                      const ElementExtractOptions&, StageSeconds*, const Monitor*);
+#define ARISO_INSTANTIATE(D)                                                                                       \
+  template absl::StatusOr<BandFlags<D>> PrepareBand<D>(const Grid<D>&, const Band&, int64_t, StageSeconds*,        \
+                                                       const Monitor*);                                            \
+  template absl::StatusOr<AdaptiveMesh<D>> PreparePartition<D>(                                                    \
+      const Grid<D>&, const BandFlags<D>&, const PartitionOptions<D>&, StageSeconds*, const Monitor*);             \
+  template absl::StatusOr<Mesh<D>> ExtractAdaptive<D>(const Grid<D>&, const BandFlags<D>&, const AdaptiveMesh<D>&, \
+                                                      double, const ElementExtractOptions&, StageSeconds*,         \
+                                                      const Monitor*);
 ARISO_INSTANTIATE(3)
 ARISO_INSTANTIATE(4)
 #undef ARISO_INSTANTIATE

@@ -24,11 +24,11 @@
 #include "absl/status/statusor.h"
 #include "ariso/adaptive/band_flags.h"
 #include "ariso/adaptive/conform.h"
-#include "ariso/extract/extract_elements.h"
+#include "ariso/adaptive/partition.h"
 #include "ariso/base/grid.h"
 #include "ariso/base/mesh.h"
 #include "ariso/base/monitor.h"
-#include "ariso/adaptive/partition.h"
+#include "ariso/extract/extract_elements.h"
 
 namespace ariso {
 
@@ -51,8 +51,8 @@ class Stopwatch {
 template <int D>
 struct AdaptiveMesh {
   PartitionOptions<D> options;
-  int64_t boxes = 0;       // boxes of the initial partition
-  ConformedMesh<D> mesh;   // the elements, and what conforming did
+  int64_t boxes = 0;      // boxes of the initial partition
+  ConformedMesh<D> mesh;  // the elements, and what conforming did
   size_t memory_bytes() const { return mesh.memory_bytes(); }
 };
 
@@ -67,14 +67,13 @@ absl::StatusOr<BandFlags<D>> PrepareBand(const Grid<D>& grid, const Band& band, 
 // Cancelled.
 template <int D>
 absl::StatusOr<AdaptiveMesh<D>> PreparePartition(const Grid<D>& grid, const BandFlags<D>& flags,
-                                                 const PartitionOptions<D>& options,
-                                                 StageSeconds* seconds, const Monitor* monitor = nullptr);
+                                                 const PartitionOptions<D>& options, StageSeconds* seconds,
+                                                 const Monitor* monitor = nullptr);
 
 // Step 6: the isosurface at `isovalue`, which must lie inside the band.
 template <int D>
-absl::StatusOr<Mesh<D>> ExtractAdaptive(const Grid<D>& grid, const BandFlags<D>& flags,
-                                        const AdaptiveMesh<D>& elements, double isovalue,
-                                        const ElementExtractOptions& options, StageSeconds* seconds,
+absl::StatusOr<Mesh<D>> ExtractAdaptive(const Grid<D>& grid, const BandFlags<D>& flags, const AdaptiveMesh<D>& elements,
+                                        double isovalue, const ElementExtractOptions& options, StageSeconds* seconds,
                                         const Monitor* monitor = nullptr);
 
 }  // namespace ariso

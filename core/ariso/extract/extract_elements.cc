@@ -8,8 +8,9 @@
 
 #include "absl/strings/str_cat.h"
 #include "ariso/base/cube.h"
-#include "ariso/extract/edge_vertex.h"
+#include "ariso/base/grid_index.h"
 #include "ariso/base/iso_table.h"
+#include "ariso/extract/edge_vertex.h"
 
 namespace ariso {
 namespace {
@@ -102,7 +103,8 @@ bool SortCancellably(std::vector<Key>& keys, const StageProgress& progress) {
     const size_t pairs = (n + 2 * width - 1) / (2 * width);
     tbb::parallel_for(size_t{0}, pairs, [&](size_t p) {
       const size_t lo = p * 2 * width, mid = std::min(n, lo + width), hi = std::min(n, lo + 2 * width);
-      std::inplace_merge(keys.begin() + static_cast<std::ptrdiff_t>(lo), keys.begin() + static_cast<std::ptrdiff_t>(mid),
+      std::inplace_merge(keys.begin() + static_cast<std::ptrdiff_t>(lo),
+                         keys.begin() + static_cast<std::ptrdiff_t>(mid),
                          keys.begin() + static_cast<std::ptrdiff_t>(hi));
     });
   }
@@ -112,9 +114,8 @@ bool SortCancellably(std::vector<Key>& keys, const StageProgress& progress) {
 }  // namespace
 
 template <int D>
-absl::StatusOr<Mesh<D>> ExtractElements(const Grid<D>& grid, const ValueOverlay& overlay,
-                                        const Elements<D>& elements, double isovalue,
-                                        const ElementExtractOptions& options, const Monitor* monitor) {
+absl::StatusOr<Mesh<D>> ExtractElements(const Grid<D>& grid, const ValueOverlay& overlay, const Elements<D>& elements,
+                                        double isovalue, const ElementExtractOptions& options, const Monitor* monitor) {
   if (!std::isfinite(isovalue)) return absl::InvalidArgumentError("the isovalue must be a finite number");
   if (elements.dims != grid.dims) return absl::InvalidArgumentError("the elements do not belong to this grid");
   Mesh<D> mesh;
@@ -151,7 +152,8 @@ absl::StatusOr<Mesh<D>> ExtractElements(const Grid<D>& grid, const ValueOverlay&
             const CubeEdge& edge = CubeEdges<D>()[patch.simplex(s)[j]];
             const int64_t a = e[edge.lo], b = e[edge.hi];
             simplex[static_cast<size_t>(j)] = Keys::Make(a, b);
-            for (int i = 0; i < j; ++i) degenerate |= simplex[static_cast<size_t>(i)] == simplex[static_cast<size_t>(j)];
+            for (int i = 0; i < j; ++i)
+              degenerate |= simplex[static_cast<size_t>(i)] == simplex[static_cast<size_t>(j)];
           }
           if (!degenerate) out.insert(out.end(), simplex.begin(), simplex.end());
         }
@@ -197,8 +199,8 @@ absl::StatusOr<Mesh<D>> ExtractElements(const Grid<D>& grid, const ValueOverlay&
     if (options.normals) mesh.normals.resize(unique.size());
     tbb::parallel_for(size_t{0}, unique.size(), [&](size_t v) {
       const auto [u, w] = Keys::Split(unique[v]);
-      auto pu = IndexCoords<D>(grid.dims, u);
-      const auto pw = IndexCoords<D>(grid.dims, w);
+      auto pu = CoordsOf<int64_t>(grid.dims, u);
+      const auto pw = CoordsOf<int64_t>(grid.dims, w);
       int axis = -1, differing = 0;
       for (int a = 0; a < D; ++a) {
         if (pu[a] != pw[a]) {

@@ -39,9 +39,8 @@ struct ElementExtractOptions {
 // Errors: InvalidArgument for a non-finite isovalue or elements of another
 // grid; ResourceExhausted past 2^32 - 1 vertices; Cancelled.
 template <int D>
-absl::StatusOr<Mesh<D>> ExtractElements(const Grid<D>& grid, const ValueOverlay& overlay,
-                                        const Elements<D>& elements, double isovalue,
-                                        const ElementExtractOptions& options = {},
+absl::StatusOr<Mesh<D>> ExtractElements(const Grid<D>& grid, const ValueOverlay& overlay, const Elements<D>& elements,
+                                        double isovalue, const ElementExtractOptions& options = {},
                                         const Monitor* monitor = nullptr);
 
 }  // namespace ariso

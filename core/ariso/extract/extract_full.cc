@@ -11,8 +11,8 @@
 
 #include "absl/strings/str_cat.h"
 #include "ariso/base/cube.h"
-#include "ariso/extract/edge_vertex.h"
 #include "ariso/base/iso_table.h"
+#include "ariso/extract/edge_vertex.h"
 
 namespace ariso {
 namespace {
@@ -107,8 +107,7 @@ struct CubeWord {
   std::array<uint64_t, kRows> at{}, next{};
   uint64_t active = 0;  // cubes with corners of both signs
 
-  CubeWord(const SignLabels<D>& labels, const RowLayout<D>& layout, const CubeRowPlan<D>& plan, int64_t r,
-           int64_t w) {
+  CubeWord(const SignLabels<D>& labels, const RowLayout<D>& layout, const CubeRowPlan<D>& plan, int64_t r, int64_t w) {
     uint64_t any = 0, all = ~uint64_t{0};
     for (int j = 0; j < kRows; ++j) {
       const uint64_t* row = labels.row(r + plan.row_offset[j]);
@@ -304,9 +303,9 @@ absl::StatusOr<Mesh<D>> ExtractFull(const Grid<D>& grid, const SignLabels<D>& la
   return mesh;
 }
 
-template absl::StatusOr<Mesh<3>> ExtractFull<3>(const Grid<3>&, const SignLabels<3>&, double,
-                                                const FullExtractOptions&, const Monitor*);
-template absl::StatusOr<Mesh<4>> ExtractFull<4>(const Grid<4>&, const SignLabels<4>&, double,
-                                                const FullExtractOptions&, const Monitor*);
+template absl::StatusOr<Mesh<3>> ExtractFull<3>(const Grid<3>&, const SignLabels<3>&, double, const FullExtractOptions&,
+                                                const Monitor*);
+template absl::StatusOr<Mesh<4>> ExtractFull<4>(const Grid<4>&, const SignLabels<4>&, double, const FullExtractOptions&,
+                                                const Monitor*);
 
 }  // namespace ariso

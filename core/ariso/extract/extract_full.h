@@ -15,7 +15,7 @@
 //
 // Extra memory beyond the labels and the output: 16 bytes per x-row.
 //
-//   SignLabels<3> labels = ComputeSignLabels(grid, iso);
+//   ARISO_ASSIGN_OR_RETURN(SignLabels<3> labels, ComputeSignLabels(grid, iso));
 //   ARISO_ASSIGN_OR_RETURN(Mesh<3> mesh, ExtractFull(grid, labels, iso, {.normals = true}));
 #pragma once
 

@@ -2,8 +2,8 @@
 
 #include <tbb/parallel_for.h>
 
-#include "ariso/extract/extract_full.h"
 #include "ariso/base/status_macros.h"
+#include "ariso/extract/extract_full.h"
 
 namespace ariso {
 namespace {
@@ -14,8 +14,8 @@ SurfaceDistance::Vec GridCorner(const std::array<int64_t, 3>& dims) {
 
 // The vertices of `from` used by a triangle, where `where` holds, that lie
 // farther than `e` from the surface `to` (every one when `to` is null).
-void AppendFar(const Mesh<3>& from, const SurfaceDistance* to, double e,
-               absl::FunctionRef<bool(const Point<3>&)> where, std::vector<Point<3>>& out) {
+void AppendFar(const Mesh<3>& from, const SurfaceDistance* to, double e, absl::FunctionRef<bool(const Point<3>&)> where,
+               std::vector<Point<3>>& out) {
   std::vector<uint8_t> far(from.positions.size(), 0);
   for (const Simplex<3>& t : from.simplices) {
     for (uint32_t v : t) far[v] = 1;

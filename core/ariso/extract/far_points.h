@@ -25,9 +25,9 @@
 
 #include "absl/functional/function_ref.h"
 #include "absl/status/statusor.h"
+#include "ariso/analysis/mesh_distance.h"
 #include "ariso/base/grid.h"
 #include "ariso/base/mesh.h"
-#include "ariso/analysis/mesh_distance.h"
 #include "ariso/base/monitor.h"
 #include "ariso/base/sign_labels.h"
 
@@ -37,17 +37,15 @@ class FullResolutionSurface {
  public:
   // `labels` must be ComputeSignLabels(grid, isovalue). Errors: as
   // ExtractFull (extract_full.h).
-  static absl::StatusOr<std::unique_ptr<FullResolutionSurface>> Make(const Grid<3>& grid,
-                                                                     const SignLabels<3>& labels, double isovalue,
-                                                                     const Monitor* monitor = nullptr);
+  static absl::StatusOr<std::unique_ptr<FullResolutionSurface>> Make(const Grid<3>& grid, const SignLabels<3>& labels,
+                                                                     double isovalue, const Monitor* monitor = nullptr);
 
   // The vertices of `mesh` farther than `e` from the full-resolution
   // surface, then those of the full-resolution surface farther than `e`
   // from `mesh`'s (all of them when one surface is empty and the other is
   // not), among the vertices for which `where` holds (called from several
   // threads). Parallel (TBB); the order does not depend on the thread count.
-  std::vector<Point<3>> FarPoints(const Mesh<3>& mesh, double e,
-                                  absl::FunctionRef<bool(const Point<3>&)> where) const;
+  std::vector<Point<3>> FarPoints(const Mesh<3>& mesh, double e, absl::FunctionRef<bool(const Point<3>&)> where) const;
 
  private:
   FullResolutionSurface() = default;

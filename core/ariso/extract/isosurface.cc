@@ -3,9 +3,9 @@
 #include <cmath>
 
 #include "absl/strings/str_cat.h"
-#include "ariso/extract/extract_full.h"
 #include "ariso/base/sign_labels.h"
 #include "ariso/base/status_macros.h"
+#include "ariso/extract/extract_full.h"
 
 namespace ariso {
 
@@ -64,33 +64,51 @@ AdaptiveCounts CountsOf(const IsosurfaceRequest& request, const BandFlags<D>& fl
 }
 
 template <int D>
+absl::StatusOr<AdaptiveStages<D>> PrepareStages(const Grid<D>& grid, const IsosurfaceRequest& request,
+                                                const PartitionOptions<D>& options, const StageSeams<D>& seams,
+                                                StageSeconds* seconds, const Monitor* monitor) {
+  const Band band = request.band.value_or(Band::Of(request.isovalue));
+  AdaptiveStages<D> stages;
+  ARISO_ASSIGN_OR_RETURN(stages.flags, ThroughSeam(seams.flags, [&] {
+                           return PrepareBand(grid, band, request.min_component, seconds, monitor);
+                         }));
+  ARISO_ASSIGN_OR_RETURN(stages.partition, ThroughSeam(seams.partition, [&] {
+                           return PreparePartition(grid, *stages.flags, options, seconds, monitor);
+                         }));
+  return stages;
+}
+
+template <int D>
 absl::StatusOr<Isosurface<D>> ExtractIsosurface(const Grid<D>& grid, const IsosurfaceRequest& request,
-                                                const Monitor* monitor) {
+                                                const Monitor* monitor, const StageSeams<D>& seams) {
   ARISO_ASSIGN_OR_RETURN(const PartitionOptions<D> options, ValidateRequest(grid, request));  // before any work
   Isosurface<D> result;
   if (request.full) {
     Stopwatch watch;
-    const SignLabels<D> labels = ComputeSignLabels(grid, request.isovalue, monitor);
-    if (monitor != nullptr && monitor->Cancelled()) return absl::CancelledError("extraction cancelled");
+    ARISO_ASSIGN_OR_RETURN(const SignLabels<D> labels, ComputeSignLabels(grid, request.isovalue, monitor));
     ARISO_ASSIGN_OR_RETURN(result.mesh,
                            ExtractFull(grid, labels, request.isovalue, {.normals = request.normals}, monitor));
     result.seconds.emplace_back("extract", watch.Lap());
     return result;
   }
-  const Band band = request.band.value_or(Band::Of(request.isovalue));
-  ARISO_ASSIGN_OR_RETURN(const BandFlags<D> flags,
-                         PrepareBand(grid, band, request.min_component, &result.seconds, monitor));
-  ARISO_ASSIGN_OR_RETURN(const AdaptiveMesh<D> elements, PreparePartition(grid, flags, options, &result.seconds, monitor));
-  ARISO_ASSIGN_OR_RETURN(result.mesh, ExtractAdaptive(grid, flags, elements, request.isovalue,
+  ARISO_ASSIGN_OR_RETURN(const AdaptiveStages<D> stages,
+                         PrepareStages(grid, request, options, seams, &result.seconds, monitor));
+  ARISO_ASSIGN_OR_RETURN(result.mesh, ExtractAdaptive(grid, *stages.flags, *stages.partition, request.isovalue,
                                                       {.normals = request.normals}, &result.seconds, monitor));
-  result.adaptive = CountsOf(request, flags, elements);
+  result.adaptive = CountsOf(request, *stages.flags, *stages.partition);
   return result;
 }
 
-template absl::StatusOr<Isosurface<3>> ExtractIsosurface<3>(const Grid<3>&, const IsosurfaceRequest&,
-                                                            const Monitor*);
-template absl::StatusOr<Isosurface<4>> ExtractIsosurface<4>(const Grid<4>&, const IsosurfaceRequest&,
-                                                            const Monitor*);
+template absl::StatusOr<Isosurface<3>> ExtractIsosurface<3>(const Grid<3>&, const IsosurfaceRequest&, const Monitor*,
+                                                            const StageSeams<3>&);
+template absl::StatusOr<Isosurface<4>> ExtractIsosurface<4>(const Grid<4>&, const IsosurfaceRequest&, const Monitor*,
+                                                            const StageSeams<4>&);
+template absl::StatusOr<AdaptiveStages<3>> PrepareStages<3>(const Grid<3>&, const IsosurfaceRequest&,
+                                                            const PartitionOptions<3>&, const StageSeams<3>&,
+                                                            StageSeconds*, const Monitor*);
+template absl::StatusOr<AdaptiveStages<4>> PrepareStages<4>(const Grid<4>&, const IsosurfaceRequest&,
+                                                            const PartitionOptions<4>&, const StageSeams<4>&,
+                                                            StageSeconds*, const Monitor*);
 template absl::StatusOr<PartitionOptions<3>> PartitionOptionsOf<3>(const IsosurfaceRequest&);
 template absl::StatusOr<PartitionOptions<4>> PartitionOptionsOf<4>(const IsosurfaceRequest&);
 template absl::StatusOr<PartitionOptions<3>> ValidateRequest<3>(const Grid<3>&, const IsosurfaceRequest&);

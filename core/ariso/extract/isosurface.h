@@ -13,23 +13,26 @@
 //   full resolution (`full = true`)
 //        sign labels + ExtractFull (extract_full.h), one stage "extract".
 //
-// The stages are cacheable on their own (adaptive.h); this function runs
-// them all, cold.
+// The flags and the partition are cacheable on their own (adaptive.h): they
+// pass through the seams of StageSeams (seam.h), which a cache fills; with
+// no seams this function runs every stage, cold.
 //
 //   IsosurfaceRequest request{.isovalue = 1150, .band = Band{1100, 1200}};
 //   ARISO_ASSIGN_OR_RETURN(Isosurface<3> iso, ExtractIsosurface(grid, request, &progress));
 //   // iso.mesh; iso.seconds = {{"cleanup", ..}, {"flags", ..}, {"partition", ..}, {"conform", ..}, {"extract", ..}}
 #pragma once
 
+#include <memory>
 #include <optional>
 #include <vector>
 
 #include "absl/status/statusor.h"
-#include "ariso/extract/adaptive.h"
 #include "ariso/base/band.h"
 #include "ariso/base/grid.h"
 #include "ariso/base/mesh.h"
 #include "ariso/base/monitor.h"
+#include "ariso/base/seam.h"
+#include "ariso/extract/adaptive.h"
 
 namespace ariso {
 
@@ -39,11 +42,11 @@ struct IsosurfaceRequest {
   bool full = false;     // full resolution instead of adaptive
   // Adaptive only.
   std::optional<Band> band = std::nullopt;  // none: lo = hi = isovalue (topology is kept)
-  int64_t min_component = 0;  // cleanup: components smaller than this change sign
+  int64_t min_component = 0;                // cleanup: components smaller than this change sign
   int max_box = 8;
   int ratio = 4;
   MoveRule move_rule = MoveRule::kChecked;  // kStrict and kPaper are for comparison (move_rule.h)
-  double max_error = 0;  // voxels: the partition's error bound (partition.h); 0: none
+  double max_error = 0;                     // voxels: the partition's error bound (partition.h); 0: none
   // Region of interest, grid vertex coordinates (D values each), or empty.
   std::vector<int64_t> roi_lo = {}, roi_hi = {};
 };
@@ -57,8 +60,8 @@ struct AdaptiveCounts {
   int64_t overlay_vertices = 0;  // vertices whose sign the cleanup changed
   int64_t boxes = 0;             // initial partition
   int64_t balanced_boxes = 0;
-  int64_t elements = 0;          // kept (not uniform over the band)
-  int64_t all_elements = 0;      // after the preprocessing split
+  int64_t elements = 0;      // kept (not uniform over the band)
+  int64_t all_elements = 0;  // after the preprocessing split
   int64_t hanging_moved = 0;
   int64_t refinements = 0;
 };
@@ -70,12 +73,31 @@ struct Isosurface {
   std::optional<AdaptiveCounts> adaptive;
 };
 
+// The cacheable stages of an adaptive extraction, and where they come from.
+template <int D>
+struct StageSeams {
+  Seam<BandFlags<D>> flags;         // keyed by the band and the cleanup
+  Seam<AdaptiveMesh<D>> partition;  // keyed by those and the partition options
+};
+template <int D>
+struct AdaptiveStages {
+  std::shared_ptr<const BandFlags<D>> flags;
+  std::shared_ptr<const AdaptiveMesh<D>> partition;
+};
+
+// The flags and the partition of an adaptive request whose partition
+// options ValidateRequest gave; the stages computed add their seconds.
+template <int D>
+absl::StatusOr<AdaptiveStages<D>> PrepareStages(const Grid<D>& grid, const IsosurfaceRequest& request,
+                                                const PartitionOptions<D>& options, const StageSeams<D>& seams,
+                                                StageSeconds* seconds, const Monitor* monitor = nullptr);
+
 // Errors: InvalidArgument for a non-finite isovalue, an isovalue outside the
 // band, bad partition options or ROI; ResourceExhausted for meshes beyond
 // 2^32 - 1 vertices; Cancelled when the monitor asks.
 template <int D>
 absl::StatusOr<Isosurface<D>> ExtractIsosurface(const Grid<D>& grid, const IsosurfaceRequest& request,
-                                                const Monitor* monitor = nullptr);
+                                                const Monitor* monitor = nullptr, const StageSeams<D>& seams = {});
 
 // The partition options of a request (validates the ROI's length).
 template <int D>

@@ -14,9 +14,12 @@ namespace {
 
 // det[b - a, c - a, d - a] of the (x, y, z) parts: 6 x the signed volume.
 double Det3(const Point<4>& a, const Point<4>& b, const Point<4>& c, const Point<4>& d) {
-  const double u[3] = {static_cast<double>(b[0]) - a[0], static_cast<double>(b[1]) - a[1], static_cast<double>(b[2]) - a[2]};
-  const double v[3] = {static_cast<double>(c[0]) - a[0], static_cast<double>(c[1]) - a[1], static_cast<double>(c[2]) - a[2]};
-  const double w[3] = {static_cast<double>(d[0]) - a[0], static_cast<double>(d[1]) - a[1], static_cast<double>(d[2]) - a[2]};
+  const double u[3] = {static_cast<double>(b[0]) - a[0], static_cast<double>(b[1]) - a[1],
+                       static_cast<double>(b[2]) - a[2]};
+  const double v[3] = {static_cast<double>(c[0]) - a[0], static_cast<double>(c[1]) - a[1],
+                       static_cast<double>(c[2]) - a[2]};
+  const double w[3] = {static_cast<double>(d[0]) - a[0], static_cast<double>(d[1]) - a[1],
+                       static_cast<double>(d[2]) - a[2]};
   return u[0] * (v[1] * w[2] - v[2] * w[1]) - u[1] * (v[0] * w[2] - v[2] * w[0]) + u[2] * (v[0] * w[1] - v[1] * w[0]);
 }
 
@@ -50,15 +53,15 @@ absl::StatusOr<Grid<4>> LiftToLayers(const Grid<3>& grid, const std::vector<doub
   for (size_t j = 0; j < isovalues.size(); ++j) {
     if (!std::isfinite(isovalues[j])) return absl::InvalidArgumentError("isovalues must be finite");
     if (j > 0 && !(isovalues[j] > isovalues[j - 1])) {
-      return absl::InvalidArgumentError(absl::StrCat("isovalues must increase strictly, got ", isovalues[j - 1],
-                                                     " then ", isovalues[j]));
+      return absl::InvalidArgumentError(
+          absl::StrCat("isovalues must increase strictly, got ", isovalues[j - 1], " then ", isovalues[j]));
     }
   }
   const int64_t n = grid.num_vertices();
   const auto layers = static_cast<int64_t>(isovalues.size());
   if (n > (int64_t{1} << 40) / layers) {
-    return absl::ResourceExhaustedError(absl::StrCat("the lift of ", n, " voxels to ", layers,
-                                                     " layers exceeds 2^40 samples"));
+    return absl::ResourceExhaustedError(
+        absl::StrCat("the lift of ", n, " voxels to ", layers, " layers exceeds 2^40 samples"));
   }
   auto lift = [&](auto zero) -> Samples {
     using T = decltype(zero);
@@ -96,9 +99,7 @@ Mesh<3> BoundarySurface(const Mesh<4>& tets) {
     uint32_t v[3];
     uint32_t tet;
     uint8_t opposite;
-    bool operator<(const Face& o) const {
-      return std::lexicographical_compare(v, v + 3, o.v, o.v + 3);
-    }
+    bool operator<(const Face& o) const { return std::lexicographical_compare(v, v + 3, o.v, o.v + 3); }
     bool Same(const Face& o) const { return v[0] == o.v[0] && v[1] == o.v[1] && v[2] == o.v[2]; }
   };
   std::vector<Face> faces(tets.simplices.size() * 4);

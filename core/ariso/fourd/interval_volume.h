@@ -41,8 +41,8 @@
 
 #include "absl/status/statusor.h"
 #include "ariso/base/grid.h"
-#include "ariso/extract/isosurface.h"
 #include "ariso/base/mesh.h"
+#include "ariso/extract/isosurface.h"
 
 namespace ariso {
 

@@ -14,9 +14,7 @@
 namespace ariso {
 namespace {
 
-uint64_t PointKey(uint32_t u, uint32_t v) {
-  return static_cast<uint64_t>(std::min(u, v)) << 32 | std::max(u, v);
-}
+uint64_t PointKey(uint32_t u, uint32_t v) { return static_cast<uint64_t>(std::min(u, v)) << 32 | std::max(u, v); }
 
 // A cut point: on the tet-mesh edge from vertex `below` to vertex `above`;
 // `at` says which end, if any, lies exactly at w = t (0 below, 1 above).
@@ -115,7 +113,8 @@ Mesh<3> Weld(const Mesh<4>& mesh, const Side& side, const std::vector<std::vecto
   for (const auto& block : cuts) {
     for (const Cut& cut : block) {
       for (int i = 0; i < cut.size; ++i) {
-        const auto [it, added] = number.try_emplace(KeyOf(cut.corners[i], collapsed), static_cast<uint32_t>(keys.size()));
+        const auto [it, added] =
+            number.try_emplace(KeyOf(cut.corners[i], collapsed), static_cast<uint32_t>(keys.size()));
         if (added) keys.push_back(it->first);
         ids.push_back(it->second);
       }
@@ -278,12 +277,11 @@ SliceIndex IndexForSlicing(const Mesh<4>& mesh) {
   return index;
 }
 
-absl::StatusOr<Mesh<3>> SliceAtTime(const Mesh<4>& mesh, double time, const SliceIndex* index,
-                                    const Monitor* monitor) {
+absl::StatusOr<Mesh<3>> SliceAtTime(const Mesh<4>& mesh, double time, const SliceIndex* index, const Monitor* monitor) {
   const TimeRange range = TimeRangeOf(mesh);
   if (!std::isfinite(time) || (range.first <= range.last && (time < range.first || time > range.last))) {
-    return absl::InvalidArgumentError(absl::StrCat("time ", time, " is outside the volume's time range [",
-                                                   range.first, ", ", range.last, "]"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("time ", time, " is outside the volume's time range [", range.first, ", ", range.last, "]"));
   }
   const Side side{(time - mesh.origin[3]) / mesh.spacing[3], range.first <= range.last && time == range.first};
 

@@ -12,9 +12,9 @@
 
 #include "absl/strings/str_cat.h"
 #include "ariso/base/mesh_world.h"
+#include "ariso/base/status_macros.h"
 #include "ariso/io/file_bytes.h"
 #include "ariso/io/validate_mesh.h"
-#include "ariso/base/status_macros.h"
 
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wconversion"
@@ -42,8 +42,8 @@ int AddFloat3Attribute(draco::Mesh& dm, draco::GeometryAttribute::Type type, siz
 }
 
 // Reads a 3-component attribute of every point, or fails on inconsistent data.
-absl::Status ReadFloat3(const draco::PointCloud& pc, const draco::PointAttribute& attr,
-                        const char* what, std::vector<Point<3>>& out) {
+absl::Status ReadFloat3(const draco::PointCloud& pc, const draco::PointAttribute& attr, const char* what,
+                        std::vector<Point<3>>& out) {
   if (attr.num_components() != 3) {
     return absl::InvalidArgumentError(
         absl::StrCat("Draco ", what, " attribute has ", attr.num_components(), " components, expected 3"));
@@ -219,7 +219,8 @@ absl::StatusOr<std::string> EncodeDraco(const Mesh<3>& mesh, const DracoOptions&
   draco::Mesh dm;
   dm.set_num_points(static_cast<uint32_t>(n));
   draco::PointAttribute* pos = dm.attribute(AddFloat3Attribute(dm, draco::GeometryAttribute::POSITION, n));
-  for (size_t i = 0; i < n; ++i) pos->SetAttributeValue(draco::AttributeValueIndex(static_cast<uint32_t>(i)), points[i].data());
+  for (size_t i = 0; i < n; ++i)
+    pos->SetAttributeValue(draco::AttributeValueIndex(static_cast<uint32_t>(i)), points[i].data());
   const bool normals = options.normals && !mesh.normals.empty();
   if (normals) {
     draco::PointAttribute* nrm = dm.attribute(AddFloat3Attribute(dm, draco::GeometryAttribute::NORMAL, n));
@@ -285,8 +286,8 @@ absl::StatusOr<Mesh<3>> DecodeDraco(std::string_view bytes) {
   return mesh;
 }
 
-absl::Status WriteDraco(const Mesh<3>& mesh, const std::string& path, const DracoOptions& options,
-                        bool world, DracoReport* report) {
+absl::Status WriteDraco(const Mesh<3>& mesh, const std::string& path, const DracoOptions& options, bool world,
+                        DracoReport* report) {
   ARISO_ASSIGN_OR_RETURN(const std::string bytes, EncodeDraco(mesh, options, world, report));
   return WriteFileBytes(path, bytes);
 }

@@ -74,13 +74,13 @@ absl::Status ValidateDracoOptions(const DracoOptions& options);
 
 // InvalidArgument for bad options, out-of-range indices, normals whose count
 // differs from the positions', or non-finite coordinates.
-absl::StatusOr<std::string> EncodeDraco(const Mesh<3>& mesh, const DracoOptions& options,
-                                        bool world = true, DracoReport* report = nullptr);
+absl::StatusOr<std::string> EncodeDraco(const Mesh<3>& mesh, const DracoOptions& options, bool world = true,
+                                        DracoReport* report = nullptr);
 
 absl::StatusOr<Mesh<3>> DecodeDraco(std::string_view bytes);
 
 // EncodeDraco, then writes the bytes to `path` (errors name the path).
-absl::Status WriteDraco(const Mesh<3>& mesh, const std::string& path, const DracoOptions& options,
-                        bool world = true, DracoReport* report = nullptr);
+absl::Status WriteDraco(const Mesh<3>& mesh, const std::string& path, const DracoOptions& options, bool world = true,
+                        DracoReport* report = nullptr);
 
 }  // namespace ariso

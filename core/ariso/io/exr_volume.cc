@@ -1,5 +1,6 @@
 #include "ariso/io/exr_volume.h"
 
+#include <Imath/half.h>
 #include <ImfChannelList.h>
 #include <ImfFrameBuffer.h>
 #include <ImfHeader.h>
@@ -9,7 +10,6 @@
 #include <ImfOutputPart.h>
 #include <ImfPartType.h>
 #include <ImfStringAttribute.h>
-#include <Imath/half.h>
 
 #include <algorithm>
 #include <array>
@@ -64,8 +64,8 @@ absl::StatusOr<Volume> ReadParts(Imf::MultiPartInputFile& in, const ReadOptions&
   if (dims.size() != 3 && dims.size() != 4) {
     return absl::InvalidArgumentError(absl::StrCat(kDims, " has ", dims.size(), " numbers; expected nx ny nz [nt]"));
   }
-  ARISO_ASSIGN_OR_RETURN(const int64_t bytes, io_internal::CheckedSampleBytes(dims, ScalarType::kFloat32,
-                                                                               options.max_bytes));
+  ARISO_ASSIGN_OR_RETURN(const int64_t bytes,
+                         io_internal::CheckedSampleBytes(dims, ScalarType::kFloat32, options.max_bytes));
   const int64_t slices = dims[2] * (dims.size() == 4 ? dims[3] : 1);
   if (slices != parts) {
     return absl::InvalidArgumentError(absl::StrCat(kDims, " = ", absl::StrJoin(dims, " "), " needs ", slices,
@@ -75,8 +75,8 @@ absl::StatusOr<Volume> ReadParts(Imf::MultiPartInputFile& in, const ReadOptions&
   ARISO_ASSIGN_OR_RETURN(const std::vector<double> origin, NumbersAttribute<double>(first, kOrigin));
   for (const auto* v : {&spacing, &origin}) {
     if (!v->empty() && v->size() != dims.size()) {
-      return absl::InvalidArgumentError(absl::StrCat(v == &spacing ? kSpacing : kOrigin, " has ", v->size(),
-                                                     " numbers for ", dims.size(), " axes"));
+      return absl::InvalidArgumentError(
+          absl::StrCat(v == &spacing ? kSpacing : kOrigin, " has ", v->size(), " numbers for ", dims.size(), " axes"));
     }
   }
   std::vector<std::string> channels(parts);
@@ -88,14 +88,13 @@ absl::StatusOr<Volume> ReadParts(Imf::MultiPartInputFile& in, const ReadOptions&
     const Imath::Box2i w = h.dataWindow();
     const int64_t width = int64_t{w.max.x} - w.min.x + 1, height = int64_t{w.max.y} - w.min.y + 1;
     if (width != dims[0] || height != dims[1]) {
-      return absl::InvalidArgumentError(absl::StrCat("part ", p, " is ", width, "x", height, " but the slices are ",
-                                                     dims[0], "x", dims[1]));
+      return absl::InvalidArgumentError(
+          absl::StrCat("part ", p, " is ", width, "x", height, " but the slices are ", dims[0], "x", dims[1]));
     }
     std::vector<std::string> names;
     for (auto c = h.channels().begin(); c != h.channels().end(); ++c) {
       if (c.channel().type != Imf::FLOAT && c.channel().type != Imf::HALF) {
-        return absl::InvalidArgumentError(
-            absl::StrCat("part ", p, " channel '", c.name(), "' is not FLOAT or HALF"));
+        return absl::InvalidArgumentError(absl::StrCat("part ", p, " channel '", c.name(), "' is not FLOAT or HALF"));
       }
       if (c.channel().xSampling != 1 || c.channel().ySampling != 1) {
         return absl::InvalidArgumentError(absl::StrCat("part ", p, " channel '", c.name(), "' is subsampled"));
@@ -104,8 +103,7 @@ absl::StatusOr<Volume> ReadParts(Imf::MultiPartInputFile& in, const ReadOptions&
     }
     if (names.size() != 1) {
       return absl::InvalidArgumentError(absl::StrCat("part ", p, " has ", names.size(), " channels (",
-                                                     absl::StrJoin(names, ", "),
-                                                     "); a volume slice has exactly one"));
+                                                     absl::StrJoin(names, ", "), "); a volume slice has exactly one"));
     }
     channels[p] = names[0];
   }

@@ -1,7 +1,7 @@
 #include "ariso/io/file_bytes.h"
 
-#include "ariso/io/io_common.h"
 #include "ariso/base/status_macros.h"
+#include "ariso/io/io_common.h"
 
 namespace ariso {
 

@@ -165,14 +165,14 @@ absl::StatusOr<int64_t> CheckedSampleBytes(std::span<const int64_t> dims, Scalar
   int64_t bytes = sample_size;
   for (int64_t d : dims) {
     if (__builtin_mul_overflow(bytes, d, &bytes)) {
-      return absl::InvalidArgumentError(absl::StrCat("sizes ", sizes, " of ", std::string(ScalarName(type)),
-                                                     " samples overflow 64-bit byte counts"));
+      return absl::InvalidArgumentError(
+          absl::StrCat("sizes ", sizes, " of ", std::string(ScalarName(type)), " samples overflow 64-bit byte counts"));
     }
   }
   if (bytes > max_bytes) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "sizes ", sizes, " of ", std::string(ScalarName(type)), " samples need ", bytes,
-        " bytes, more than the limit of ", max_bytes, " bytes (ReadOptions::max_bytes)"));
+    return absl::InvalidArgumentError(absl::StrCat("sizes ", sizes, " of ", std::string(ScalarName(type)),
+                                                   " samples need ", bytes, " bytes, more than the limit of ",
+                                                   max_bytes, " bytes (ReadOptions::max_bytes)"));
   }
   return bytes;
 }

@@ -71,8 +71,7 @@ class InputFile {
   struct Closer {
     void operator()(std::FILE* f) const { std::fclose(f); }
   };
-  InputFile(std::string path, std::FILE* file, int64_t size)
-      : path_(std::move(path)), file_(file), size_(size) {}
+  InputFile(std::string path, std::FILE* file, int64_t size) : path_(std::move(path)), file_(file), size_(size) {}
 
   std::string path_;
   std::unique_ptr<std::FILE, Closer> file_;
@@ -115,8 +114,7 @@ class ReadProgress {
 // Bytes of `count` samples of `type` given per-axis sizes, with overflow
 // checks; InvalidArgument (naming the sizes) when a size is < 1 or the bytes
 // exceed `max_bytes`.
-absl::StatusOr<int64_t> CheckedSampleBytes(std::span<const int64_t> dims, ScalarType type,
-                                           int64_t max_bytes);
+absl::StatusOr<int64_t> CheckedSampleBytes(std::span<const int64_t> dims, ScalarType type, int64_t max_bytes);
 
 // The samples of a volume being read. Storage grows only when asked, in
 // whole samples and never beyond the declared total, so a header that lies
@@ -149,13 +147,12 @@ class SampleBuffer {
 // Reads exactly `bytes` bytes at the file's current position into `buffer`
 // (which must have room), reporting progress. DataLoss "truncated: expected N
 // bytes of samples, got M" when the file ends first.
-absl::Status ReadSampleBytes(InputFile& file, int64_t bytes, SampleBuffer& buffer,
-                             ReadProgress& progress);
+absl::Status ReadSampleBytes(InputFile& file, int64_t bytes, SampleBuffer& buffer, ReadProgress& progress);
 
 // A Grid<3> or Grid<4> from per-axis sizes (3 or 4 of them). Empty spacing
 // or origin means unit spacing or zero origin.
-absl::StatusOr<Volume> MakeVolume(std::span<const int64_t> dims, Samples samples,
-                                  std::span<const double> spacing, std::span<const double> origin);
+absl::StatusOr<Volume> MakeVolume(std::span<const int64_t> dims, Samples samples, std::span<const double> spacing,
+                                  std::span<const double> origin);
 
 // Calls `sink(bytes, n)` on consecutive chunks holding the samples in
 // little-endian byte order (no copy on little-endian hosts).

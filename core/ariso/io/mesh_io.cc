@@ -12,9 +12,9 @@
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
-#include "ariso/io/io_common.h"
 #include "ariso/base/scalar_type.h"
 #include "ariso/base/status_macros.h"
+#include "ariso/io/io_common.h"
 
 namespace ariso {
 namespace {
@@ -95,15 +95,16 @@ absl::Status WriteVtkImpl(const Mesh<D>& mesh, const std::string& path, const Me
   const uint64_t cell_ints = cells * (D + 1);
   if (cell_ints > static_cast<uint64_t>(std::numeric_limits<int32_t>::max()) ||
       mesh.positions.size() > static_cast<uint64_t>(std::numeric_limits<int32_t>::max())) {
-    return absl::InvalidArgumentError(absl::StrCat("cannot write '", path, "': ", cells,
-                                                   " cells are too many for legacy VTK's 32-bit ints"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("cannot write '", path, "': ", cells, " cells are too many for legacy VTK's 32-bit ints"));
   }
   constexpr auto kBig = std::endian::big;
   BufferedWriter out(path);
   ARISO_RETURN_IF_ERROR(out.status());
   const uint64_t n = mesh.positions.size();
-  out.Write(D == 4 ? "# vtk DataFile Version 3.0\nariso tetrahedra in R^4: POINTS are x y z, scalar w is the 4th coordinate\n"
-                   : "# vtk DataFile Version 3.0\nariso triangle mesh\n");
+  out.Write(
+      D == 4 ? "# vtk DataFile Version 3.0\nariso tetrahedra in R^4: POINTS are x y z, scalar w is the 4th coordinate\n"
+             : "# vtk DataFile Version 3.0\nariso triangle mesh\n");
   out.Write(absl::StrCat("BINARY\nDATASET UNSTRUCTURED_GRID\nPOINTS ", n, " float\n"));
   for (uint64_t i = 0; i < n; ++i) {
     const Point<D> p = options.world ? ToWorld(mesh, mesh.positions[i]) : mesh.positions[i];
@@ -143,11 +144,11 @@ absl::Status WriteVtkImpl(const Mesh<D>& mesh, const std::string& path, const Me
 // PLY property type names.
 std::optional<ScalarType> ParsePlyType(std::string_view name) {
   static constexpr std::pair<std::string_view, ScalarType> kNames[] = {
-      {"char", ScalarType::kInt8},     {"int8", ScalarType::kInt8},       {"uchar", ScalarType::kUint8},
-      {"uint8", ScalarType::kUint8},   {"short", ScalarType::kInt16},     {"int16", ScalarType::kInt16},
-      {"ushort", ScalarType::kUint16}, {"uint16", ScalarType::kUint16},   {"int", ScalarType::kInt32},
-      {"int32", ScalarType::kInt32},   {"uint", ScalarType::kUint32},     {"uint32", ScalarType::kUint32},
-      {"float", ScalarType::kFloat32}, {"float32", ScalarType::kFloat32}, {"double", ScalarType::kFloat64},
+      {"char", ScalarType::kInt8},      {"int8", ScalarType::kInt8},       {"uchar", ScalarType::kUint8},
+      {"uint8", ScalarType::kUint8},    {"short", ScalarType::kInt16},     {"int16", ScalarType::kInt16},
+      {"ushort", ScalarType::kUint16},  {"uint16", ScalarType::kUint16},   {"int", ScalarType::kInt32},
+      {"int32", ScalarType::kInt32},    {"uint", ScalarType::kUint32},     {"uint32", ScalarType::kUint32},
+      {"float", ScalarType::kFloat32},  {"float32", ScalarType::kFloat32}, {"double", ScalarType::kFloat64},
       {"float64", ScalarType::kFloat64}};
   for (const auto& [n, t] : kNames) {
     if (n == name) return t;
@@ -243,8 +244,8 @@ bool AddFan(const std::vector<uint32_t>& corners, std::vector<Simplex<3>>& out) 
 }
 
 // Parses the PLY header; on success `body` is the offset of the first data byte.
-absl::Status ParsePlyHeader(std::string_view bytes, const std::string& name,
-                            std::vector<PlyElement>& elements, size_t& body) {
+absl::Status ParsePlyHeader(std::string_view bytes, const std::string& name, std::vector<PlyElement>& elements,
+                            size_t& body) {
   auto bad = [&](std::string_view why) {
     return absl::InvalidArgumentError(absl::StrCat("'", name, "' is not a readable PLY file: ", std::string(why)));
   };
@@ -264,8 +265,8 @@ absl::Status ParsePlyHeader(std::string_view bytes, const std::string& name,
     if (w[0] == "end_header") break;
     if (w[0] == "format") {
       if (w.size() != 3 || w[1] != "binary_little_endian") {
-        return bad(absl::StrCat("unsupported format line '", std::string(line),
-                                "' (only binary_little_endian is read)"));
+        return bad(
+            absl::StrCat("unsupported format line '", std::string(line), "' (only binary_little_endian is read)"));
       }
       saw_format = true;
     } else if (w[0] == "element") {
@@ -300,7 +301,6 @@ absl::Status ParsePlyHeader(std::string_view bytes, const std::string& name,
 
 }  // namespace
 
-
 absl::Status WritePly(const Mesh<3>& mesh, const std::string& path, const MeshWriteOptions& options) {
   ARISO_RETURN_IF_ERROR(ValidateMesh(mesh));
   constexpr auto kLittle = std::endian::little;
@@ -311,9 +311,9 @@ absl::Status WritePly(const Mesh<3>& mesh, const std::string& path, const MeshWr
   ARISO_RETURN_IF_ERROR(out.status());
   out.Write(absl::StrCat("ply\nformat binary_little_endian 1.0\ncomment written by ariso\nelement vertex ", n,
                          "\nproperty float x\nproperty float y\nproperty float z\n",
-                         normals ? "property float nx\nproperty float ny\nproperty float nz\n" : "",
-                         "element face ", mesh.simplices.size(), "\nproperty list uchar ",
-                         signed_indices ? "int" : "uint", " vertex_indices\nend_header\n"));
+                         normals ? "property float nx\nproperty float ny\nproperty float nz\n" : "", "element face ",
+                         mesh.simplices.size(), "\nproperty list uchar ", signed_indices ? "int" : "uint",
+                         " vertex_indices\nend_header\n"));
   for (uint64_t i = 0; i < n; ++i) {
     for (float x : OutputPosition(mesh, i, options)) out.Put(x, kLittle);
     if (normals) {
@@ -508,8 +508,8 @@ absl::StatusOr<Mesh<3>> ParseObj(std::string_view bytes, const std::string& name
     const std::string_view line = bytes.substr(pos, eol - pos);
     pos = eol + 1;
     auto bad = [&](std::string_view why) {
-      return absl::InvalidArgumentError(
-          absl::StrCat("'", name, "' line ", line_no, ": ", std::string(why), ": '", std::string(line.substr(0, 80)), "'"));
+      return absl::InvalidArgumentError(absl::StrCat("'", name, "' line ", line_no, ": ", std::string(why), ": '",
+                                                     std::string(line.substr(0, 80)), "'"));
     };
     const std::vector<std::string_view> w = SplitWords(line);
     if (w.empty() || w[0].front() == '#') continue;

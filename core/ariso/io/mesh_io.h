@@ -52,10 +52,10 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
-#include "ariso/io/draco_codec.h"
-#include "ariso/io/file_bytes.h"
 #include "ariso/base/mesh.h"
 #include "ariso/base/mesh_world.h"
+#include "ariso/io/draco_codec.h"
+#include "ariso/io/file_bytes.h"
 #include "ariso/io/tet_codec.h"
 #include "ariso/io/validate_mesh.h"
 
@@ -66,23 +66,18 @@ struct MeshWriteOptions {
   bool normals = true;  // write normals when the mesh has them (PLY, OBJ, VTK)
 };
 
-
-absl::Status WritePly(const Mesh<3>& mesh, const std::string& path,
-                      const MeshWriteOptions& options = {});
-absl::Status WriteObj(const Mesh<3>& mesh, const std::string& path,
-                      const MeshWriteOptions& options = {});
-absl::Status WriteVtk(const Mesh<3>& mesh, const std::string& path,
-                      const MeshWriteOptions& options = {});
-absl::Status WriteVtk(const Mesh<4>& mesh, const std::string& path,
-                      const MeshWriteOptions& options = {});
+absl::Status WritePly(const Mesh<3>& mesh, const std::string& path, const MeshWriteOptions& options = {});
+absl::Status WriteObj(const Mesh<3>& mesh, const std::string& path, const MeshWriteOptions& options = {});
+absl::Status WriteVtk(const Mesh<3>& mesh, const std::string& path, const MeshWriteOptions& options = {});
+absl::Status WriteVtk(const Mesh<4>& mesh, const std::string& path, const MeshWriteOptions& options = {});
 
 // Dispatches on the extension (case-insensitive): .ply, .obj, .drc, .vtk for
 // Mesh<3>; .vtk and .tet (tet_codec.h; `options` do not apply) for Mesh<4>. Other extensions: InvalidArgument naming
 // the path and the accepted extensions.
-absl::Status WriteMesh(const Mesh<3>& mesh, const std::string& path,
-                       const MeshWriteOptions& options = {}, const DracoOptions& draco = {});
-absl::Status WriteMesh(const Mesh<4>& mesh, const std::string& path,
-                       const MeshWriteOptions& options = {}, const TetOptions& tet = {});
+absl::Status WriteMesh(const Mesh<3>& mesh, const std::string& path, const MeshWriteOptions& options = {},
+                       const DracoOptions& draco = {});
+absl::Status WriteMesh(const Mesh<4>& mesh, const std::string& path, const MeshWriteOptions& options = {},
+                       const TetOptions& tet = {});
 
 absl::StatusOr<Mesh<3>> ReadPly(const std::string& path);
 absl::StatusOr<Mesh<3>> ReadObj(const std::string& path);

@@ -90,8 +90,7 @@ std::optional<double> ParseDouble(absl::string_view text) {
 }
 
 absl::Status FieldError(const Field& field, absl::string_view name, absl::string_view problem) {
-  return absl::InvalidArgumentError(
-      absl::StrCat("line ", field.line, ": '", name, "' ", problem));
+  return absl::InvalidArgumentError(absl::StrCat("line ", field.line, ": '", name, "' ", problem));
 }
 
 const Field* Find(const HeaderText& h, std::initializer_list<const char*> names) {
@@ -203,8 +202,8 @@ absl::StatusOr<std::vector<double>> ParseAxisDoubles(const Field& field, absl::s
 
 // Kinds that describe a per-voxel component axis (vectors, colors, tensors).
 bool IsComponentKind(absl::string_view kind) {
-  static constexpr std::array<absl::string_view, 9> kScalarKinds = {
-      "domain", "space", "time", "???", "none", "list", "scalar", "stub", "point"};
+  static constexpr std::array<absl::string_view, 9> kScalarKinds = {"domain", "space",  "time", "???",  "none",
+                                                                    "list",   "scalar", "stub", "point"};
   for (absl::string_view k : kScalarKinds) {
     if (absl::EqualsIgnoreCase(kind, k)) return false;
   }
@@ -314,7 +313,8 @@ absl::StatusOr<Layout> Interpret(const HeaderText& h, const std::string& header_
 
   ARISO_ASSIGN_OR_RETURN(const Field* dim_field, required({"dimension"}));
   const auto dim_value = ParseInt(dim_field->value);
-  if (!dim_value) return FieldError(*dim_field, "dimension", absl::StrCat(Quote(dim_field->value), " is not an integer"));
+  if (!dim_value)
+    return FieldError(*dim_field, "dimension", absl::StrCat(Quote(dim_field->value), " is not an integer"));
   if (*dim_value != 3 && *dim_value != 4) {
     return FieldError(*dim_field, "dimension",
                       absl::StrCat(*dim_value, " is not supported: ariso reads 3D volumes and 4D time series"));
@@ -344,8 +344,8 @@ absl::StatusOr<Layout> Interpret(const HeaderText& h, const std::string& header_
     }
     layout.big_endian = endian == "big";
   } else if (ScalarSize(layout.type) > 1) {
-    return absl::InvalidArgumentError(absl::StrCat("missing field 'endian', required for ",
-                                                   std::string(ScalarName(layout.type)), " samples"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("missing field 'endian', required for ", std::string(ScalarName(layout.type)), " samples"));
   }
 
   ARISO_ASSIGN_OR_RETURN(const Field* sizes_field, required({"sizes"}));
@@ -504,8 +504,8 @@ absl::Status InflateSamples(InputFile& file, int64_t skip, int64_t bytes, Sample
   bool eof = false;
   while (true) {
     if (zs.avail_in == 0 && !eof) {
-      ARISO_ASSIGN_OR_RETURN(const int64_t n, file.Read(reinterpret_cast<char*>(input.data()),
-                                                        static_cast<int64_t>(input.size())));
+      ARISO_ASSIGN_OR_RETURN(const int64_t n,
+                             file.Read(reinterpret_cast<char*>(input.data()), static_cast<int64_t>(input.size())));
       zs.next_in = input.data();
       zs.avail_in = static_cast<uInt>(n);
       read += n;
@@ -537,9 +537,9 @@ absl::Status InflateSamples(InputFile& file, int64_t skip, int64_t bytes, Sample
     } else if (skip > 0) {
       skip -= wrote;
     } else if (wrote > 0) {
-      return absl::InvalidArgumentError(absl::StrCat(
-          file.path(), ": the gzip data hold more than the ", bytes,
-          " bytes of samples the header declares; check 'sizes' and 'type'"));
+      return absl::InvalidArgumentError(
+          absl::StrCat(file.path(), ": the gzip data hold more than the ", bytes,
+                       " bytes of samples the header declares; check 'sizes' and 'type'"));
     }
     switch (ret) {
       case Z_OK: break;
@@ -551,8 +551,10 @@ absl::Status InflateSamples(InputFile& file, int64_t skip, int64_t bytes, Sample
       case Z_BUF_ERROR:
         if (eof && zs.avail_in == 0) {
           if (produced == bytes) {
-            return absl::DataLossError(absl::StrCat(file.path(), ": truncated: the gzip stream ends before its trailer"
-                                                                 " (all ", bytes, " bytes of samples arrived)"));
+            return absl::DataLossError(absl::StrCat(file.path(),
+                                                    ": truncated: the gzip stream ends before its trailer"
+                                                    " (all ",
+                                                    bytes, " bytes of samples arrived)"));
           }
           return TruncatedError(file, bytes, produced);
         }
@@ -597,19 +599,19 @@ absl::Status ReadSamples(InputFile& header_file, const Layout& layout, const Rea
     // Check that every file holds its samples before committing memory.
     std::vector<int64_t> starts;
     for (size_t i = 0; i < count; ++i) {
-      ARISO_ASSIGN_OR_RETURN(InputFile* file, open(i));
+      ARISO_ASSIGN_OR_RETURN(InputFile * file, open(i));
       ARISO_ASSIGN_OR_RETURN(const int64_t start, RawStart(*file, base, layout, bytes_per_file));
       starts.push_back(start);
     }
     for (size_t i = 0; i < count; ++i) {
-      ARISO_ASSIGN_OR_RETURN(InputFile* file, open(i));
+      ARISO_ASSIGN_OR_RETURN(InputFile * file, open(i));
       ARISO_RETURN_IF_ERROR(file->Seek(starts[i]));
       ARISO_RETURN_IF_ERROR(io_internal::ReadSampleBytes(*file, bytes_per_file, buffer, progress));
     }
     return absl::OkStatus();
   }
   for (size_t i = 0; i < count; ++i) {
-    ARISO_ASSIGN_OR_RETURN(InputFile* file, open(i));
+    ARISO_ASSIGN_OR_RETURN(InputFile * file, open(i));
     ARISO_RETURN_IF_ERROR(file->Seek(base));
     ARISO_RETURN_IF_ERROR(SkipLines(*file, layout.line_skip));
     ARISO_RETURN_IF_ERROR(InflateSamples(*file, layout.byte_skip, bytes_per_file, buffer, progress));
@@ -657,8 +659,7 @@ std::string HeaderFor(const Grid<D>& grid, bool gzip, const std::string& data_fi
 
 absl::Status WriteSamples(const Samples& samples, bool gzip, OutputFile& out) {
   if (!gzip) {
-    return io_internal::ForEachLittleEndianChunk(samples,
-                                                 [&](const char* p, size_t n) { return out.Write(p, n); });
+    return io_internal::ForEachLittleEndianChunk(samples, [&](const char* p, size_t n) { return out.Write(p, n); });
   }
   z_stream zs{};
   if (deflateInit2(&zs, Z_DEFAULT_COMPRESSION, Z_DEFLATED, 15 + 16, 8, Z_DEFAULT_STRATEGY) != Z_OK) {

@@ -17,8 +17,8 @@
 
 #include "absl/status/statusor.h"
 #include "ariso/base/grid.h"
-#include "ariso/io/io_common.h"
 #include "ariso/base/scalar_type.h"
+#include "ariso/io/io_common.h"
 
 namespace ariso {
 

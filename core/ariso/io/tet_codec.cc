@@ -31,9 +31,9 @@ struct Header {
   int64_t grid_dims[4];
   double spacing[4];
   double origin[4];
-  double lo[4];           // index units
-  int32_t step_log2[4];   // quantization step 2^e per axis
-  uint64_t raw_bytes;     // the inflated stream
+  double lo[4];          // index units
+  int32_t step_log2[4];  // quantization step 2^e per axis
+  uint64_t raw_bytes;    // the inflated stream
   uint64_t deflated_bytes;
 };
 static_assert(sizeof(Header) == 192);
@@ -68,7 +68,9 @@ struct VarintReader {
   }
 };
 
-absl::Status Corrupt(std::string_view what) { return absl::DataLossError(absl::StrCat("corrupt .tet data: ", std::string(what))); }
+absl::Status Corrupt(std::string_view what) {
+  return absl::DataLossError(absl::StrCat("corrupt .tet data: ", std::string(what)));
+}
 
 }  // namespace
 
@@ -137,8 +139,8 @@ absl::StatusOr<Mesh<4>> DecodeTet(std::string_view bytes) {
   if (h.deflated_bytes != bytes.size() - sizeof h) return Corrupt("the deflated size does not match the data");
   // Every varint is 1..5 bytes; zlib inflates at most ~1032x.
   const uint64_t items = 4 * (h.vertices + h.tetrahedra);
-  if (h.vertices > std::numeric_limits<uint32_t>::max() || h.tetrahedra > (uint64_t{1} << 40) ||
-      h.raw_bytes < items || h.raw_bytes > 5 * items || h.raw_bytes > 1100 * h.deflated_bytes + 64) {
+  if (h.vertices > std::numeric_limits<uint32_t>::max() || h.tetrahedra > (uint64_t{1} << 40) || h.raw_bytes < items ||
+      h.raw_bytes > 5 * items || h.raw_bytes > 1100 * h.deflated_bytes + 64) {
     return Corrupt("counts and sizes disagree");
   }
   for (int a = 0; a < 4; ++a) {
@@ -150,7 +152,8 @@ absl::StatusOr<Mesh<4>> DecodeTet(std::string_view bytes) {
   std::string raw(h.raw_bytes, '\0');
   uLongf inflated = static_cast<uLongf>(raw.size());
   if (uncompress(reinterpret_cast<Bytef*>(raw.data()), &inflated,
-                 reinterpret_cast<const Bytef*>(bytes.data() + sizeof h), static_cast<uLong>(h.deflated_bytes)) != Z_OK ||
+                 reinterpret_cast<const Bytef*>(bytes.data() + sizeof h),
+                 static_cast<uLong>(h.deflated_bytes)) != Z_OK ||
       inflated != raw.size()) {
     return Corrupt("the deflated stream does not inflate to its size");
   }

@@ -10,8 +10,7 @@ template <int D>
 absl::Status ValidateMesh(const Mesh<D>& mesh) {
   const uint64_t n = mesh.positions.size();
   if (!mesh.normals.empty() && mesh.normals.size() != n) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("mesh has ", mesh.normals.size(), " normals for ", n, " positions"));
+    return absl::InvalidArgumentError(absl::StrCat("mesh has ", mesh.normals.size(), " normals for ", n, " positions"));
   }
   for (size_t s = 0; s < mesh.simplices.size(); ++s) {
     for (uint32_t v : mesh.simplices[s]) {
@@ -25,8 +24,8 @@ absl::Status ValidateMesh(const Mesh<D>& mesh) {
     for (size_t i = 0; i < points->size(); ++i) {
       for (float x : (*points)[i]) {
         if (!std::isfinite(x)) {
-          return absl::InvalidArgumentError(absl::StrCat(points == &mesh.positions ? "position " : "normal ", i,
-                                                         " has a non-finite coordinate"));
+          return absl::InvalidArgumentError(
+              absl::StrCat(points == &mesh.positions ? "position " : "normal ", i, " has a non-finite coordinate"));
         }
       }
     }

@@ -5,9 +5,9 @@
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/string_view.h"
+#include "ariso/base/status_macros.h"
 #include "ariso/io/exr_volume.h"
 #include "ariso/io/nrrd.h"
-#include "ariso/base/status_macros.h"
 
 namespace ariso {
 

@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "ariso/io/draco_codec.h"
 #include "ariso/extract/isosurface.h"
+#include "ariso/io/draco_codec.h"
 
 namespace ariso {
 
@@ -21,9 +21,9 @@ struct ExtractQuery {
   std::string volume_id;
   IsosurfaceRequest request;
   DracoOptions draco;
-  bool analyze = false;                     // topology in the stats
-  std::optional<double> time;               // 4D or interval slice (world time, or layer coordinate)
-  std::vector<double> interval_isovalues;   // 3D interval volume
+  bool analyze = false;                    // topology in the stats
+  std::optional<double> time;              // 4D or interval slice (world time, or layer coordinate)
+  std::vector<double> interval_isovalues;  // 3D interval volume
 };
 
 }  // namespace ariso

@@ -47,10 +47,10 @@
 #include <vector>
 
 #include "ariso/analysis/band_sides.h"
-#include "ariso/io/draco_codec.h"
-#include "ariso/extract/isosurface.h"
 #include "ariso/analysis/mesh_check.h"
 #include "ariso/analysis/mesh_distance.h"
+#include "ariso/extract/isosurface.h"
+#include "ariso/io/draco_codec.h"
 
 namespace ariso {
 
@@ -62,9 +62,9 @@ struct ExtractStats {
   int64_t vertices = 0;
   int64_t triangles = 0;
   int64_t tetrahedra = 0;
-  std::optional<double> time;             // a slice of the 4D isosurface
-  std::vector<double> isovalues;          // an interval volume's (then `isovalue` is unused)
-  std::optional<double> interval_volume;  // world units
+  std::optional<double> time;              // a slice of the 4D isosurface
+  std::vector<double> isovalues;           // an interval volume's (then `isovalue` is unused)
+  std::optional<double> interval_volume;   // world units
   std::optional<AdaptiveCounts> adaptive;  // mode "adaptive" only
   std::optional<MeshTopology> topology;
   int topology_dimension = 3;  // of the mesh `topology` describes: triangles 3, tetrahedra 4
@@ -75,11 +75,11 @@ struct ExtractStats {
     std::optional<MeshTopology> topology;
     double seconds = 0;
   };
-  std::vector<Slice> slices;  // a slice sequence
-  std::optional<MeshDistance> error;  // against full resolution (extract --error)
+  std::vector<Slice> slices;            // a slice sequence
+  std::optional<MeshDistance> error;    // against full resolution (extract --error)
   std::optional<BandSides> band_sides;  // with --error and a band
   std::optional<DracoReport> draco;     // a Draco mesh was written or sent
-  StageSeconds seconds;  // written in order
+  StageSeconds seconds;                 // written in order
   // The service's response header only.
   std::vector<std::pair<std::string, std::string>> cache;  // cache name, "hit" | "miss" | "unused"
   std::optional<int64_t> bytes;

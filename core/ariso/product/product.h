@@ -1,0 +1,78 @@
+// The product path: what one query (extract_query.h) makes of one volume,
+// and its stats. `ariso extract`, `ariso interval` and the service's engine
+// all call MakeProduct; the engine only adds its caches, through the seams.
+//
+//   3D volume ── ExtractIsosurface ─────────────────────────────── triangles
+//                 (seams: flags, partition)
+//   4D volume ── ExtractIsosurface ──┐
+//   3D volume + interval isovalues   ├─ TetSurface (seam) ─┬───── tetrahedra
+//     ── LiftToLayers ── ExtractIsosurface (of the lift) ──┘ └─ at a time: slice (triangles)
+//
+// Every product's stats hold its counts, the adaptive counts, the time or
+// the interval's isovalues and volume, the topology when query.analyze, and
+// the seconds of the stages this call ran (none for a stage a seam gave).
+// Encoding and writing are the caller's.
+//
+//   ARISO_ASSIGN_OR_RETURN(Product p, MakeProduct(grid, query, ProductSeams<3>{}, &monitor));
+//   p.is_tetrahedra() ? WriteMesh(p.tets->mesh, "out.vtk") : WriteMesh(p.triangles, "out.ply");
+#pragma once
+
+#include <cstddef>
+#include <memory>
+#include <optional>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "ariso/analysis/mesh_check.h"
+#include "ariso/base/grid.h"
+#include "ariso/base/mesh.h"
+#include "ariso/base/monitor.h"
+#include "ariso/base/seam.h"
+#include "ariso/extract/isosurface.h"
+#include "ariso/fourd/slice.h"
+#include "ariso/product/extract_query.h"
+#include "ariso/product/extract_stats.h"
+
+namespace ariso {
+
+// A 4D isosurface (of a 4D volume, or of a 3D volume's lift for an interval
+// volume) and its slice index: every time slice of one extraction only
+// slices. Cost: the Mesh<4> (16 bytes per tetrahedron and per vertex) plus
+// the index (4 bytes per tetrahedron per unit of w it spans).
+struct TetSurface {
+  Mesh<4> mesh;
+  SliceIndex index;
+  std::optional<AdaptiveCounts> counts;
+  size_t memory_bytes() const { return sizeof(*this) + mesh.memory_bytes() + index.memory_bytes(); }
+};
+
+template <int D>
+struct ProductSeams {
+  StageSeams<D> stages;   // the flags and partition of the volume's isosurface (not of a lift)
+  Seam<TetSurface> tets;  // 4D volumes and interval volumes
+};
+
+struct Product {
+  ExtractStats stats;
+  Mesh<3> triangles;                       // a 3D isosurface or a slice
+  std::shared_ptr<const TetSurface> tets;  // 4D volumes and interval volumes
+  // The product is the tetrahedra (no time asked), not the triangles.
+  bool is_tetrahedra() const { return tets != nullptr && !stats.time; }
+};
+
+// Checks a query against a volume before any work and gives the partition
+// options of its request (defaults for full resolution and interval
+// volumes). InvalidArgument: ValidateRequest's errors; band, ROI or cleanup
+// with full resolution; interval isovalues for a 4D volume; a time for a 3D
+// volume without interval isovalues, or outside the volume's time range
+// (4D: the 4th axis in world units) or the interval's layers [0, k - 1].
+template <int D>
+absl::StatusOr<PartitionOptions<D>> ValidateQuery(const Grid<D>& grid, const ExtractQuery& query);
+
+// Errors: ValidateQuery's, ExtractIsosurface's, LiftToLayers's (an interval
+// volume's lift is transient: LiftBytes tells its size first); Cancelled.
+template <int D>
+absl::StatusOr<Product> MakeProduct(const Grid<D>& grid, const ExtractQuery& query, const ProductSeams<D>& seams,
+                                    const Monitor* monitor = nullptr);
+
+}  // namespace ariso
