@@ -61,5 +61,15 @@ TEST(GridIndex, LinearIdsAreXFastestAndCoordsOfInvertsThem) {
   }
 }
 
+TEST(GridIndex, RowCoordsOfNumbersRowsXFastestOverTheOtherAxes) {
+  const std::array<int64_t, 3> dims{9, 4, 3};
+  int64_t row = 0;
+  for (int64_t z = 0; z < dims[2]; ++z) {
+    for (int64_t y = 0; y < dims[1]; ++y, ++row) {
+      EXPECT_EQ((RowCoordsOf<int64_t>(dims, row)), (std::array<int64_t, 3>{0, y, z}));
+    }
+  }
+}
+
 }  // namespace
 }  // namespace ariso

@@ -11,6 +11,7 @@
 #include "ariso/base/cube.h"
 #include "ariso/base/iso_table.h"
 #include "ariso/base/synthetic.h"
+#include "dimension_test_util.h"
 #include "test_util.h"
 
 namespace ariso {
@@ -129,31 +130,27 @@ Mesh<D> Extract(const Grid<D>& g, double iso, bool normals = false) {
   return *std::move(mesh);
 }
 
-TEST(ExtractFull, MatchesPerCubeReferenceOnRandomFields3D) {
-  std::mt19937_64 rng(11);
-  std::uniform_int_distribution<int64_t> size(2, 70);  // crosses the 64-bit word boundary
-  for (int trial = 0; trial < 60; ++trial) {
-    const std::array<int64_t, 3> dims{size(rng), size(rng) % 12 + 2, size(rng) % 12 + 2};
-    const Grid<3> g = RandomField<3>(rng, dims);
+// Against the per-cube reference on random fields: in 3D up to 70 wide (rows
+// cross the 64-bit word boundary), in 4D thin in y, z, t.
+template <class T>
+class ExtractFullRandom : public ::testing::Test {};
+TYPED_TEST_SUITE(ExtractFullRandom, testing::Dimensions);
+TYPED_TEST(ExtractFullRandom, MatchesPerCubeReference) {
+  constexpr int D = TypeParam::kDim;
+  std::mt19937_64 rng(D == 3 ? 11 : 12);
+  std::uniform_int_distribution<int64_t> size(2, D == 3 ? 70 : 9);
+  for (int trial = 0; trial < (D == 3 ? 60 : 40); ++trial) {
+    std::array<int64_t, D> dims;
+    if constexpr (D == 3) {
+      dims = {size(rng), size(rng) % 12 + 2, size(rng) % 12 + 2};
+    } else {
+      dims = {size(rng) * 8 - 6, size(rng), size(rng), size(rng)};
+    }
+    const Grid<D> g = RandomField<D>(rng, dims);
     const double iso = std::uniform_real_distribution<double>(-0.3, 0.3)(rng);
-    SCOPED_TRACE(::testing::Message() << "trial " << trial << " dims " << dims[0] << "x" << dims[1] << "x" << dims[2]);
-    const Mesh<3> fast = Extract(g, iso);
-    const Mesh<3> ref = ReferenceExtract(g, iso);
-    ASSERT_EQ(fast.positions.size(), ref.positions.size());
-    ASSERT_EQ(Canonical(fast), Canonical(ref));
-  }
-}
-
-TEST(ExtractFull, MatchesPerCubeReferenceOnRandomFields4D) {
-  std::mt19937_64 rng(12);
-  std::uniform_int_distribution<int64_t> size(2, 9);
-  for (int trial = 0; trial < 40; ++trial) {
-    const std::array<int64_t, 4> dims{size(rng) * 8 - 6, size(rng), size(rng), size(rng)};
-    const Grid<4> g = RandomField<4>(rng, dims);
-    const double iso = std::uniform_real_distribution<double>(-0.3, 0.3)(rng);
-    SCOPED_TRACE(::testing::Message() << "trial " << trial);
-    const Mesh<4> fast = Extract(g, iso);
-    const Mesh<4> ref = ReferenceExtract(g, iso);
+    SCOPED_TRACE(::testing::Message() << "trial " << trial << " dims " << ::testing::PrintToString(dims));
+    const Mesh<D> fast = Extract(g, iso);
+    const Mesh<D> ref = ReferenceExtract(g, iso);
     ASSERT_EQ(fast.positions.size(), ref.positions.size());
     ASSERT_EQ(Canonical(fast), Canonical(ref));
   }

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "ariso/base/cube.h"
+#include "ariso/base/grid_index.h"
 #include "ariso/base/iso_table.h"
 
 namespace ariso {
@@ -23,15 +24,13 @@ struct Component {
 template <int D>
 std::pair<std::array<int64_t, D>, std::array<int64_t, D>> CoordsAndStrides(const std::array<int64_t, D>& dims,
                                                                            int64_t v) {
-  std::array<int64_t, D> at{}, stride{};
+  std::array<int64_t, D> stride{};
   int64_t s = 1;
   for (int a = 0; a < D; ++a) {
-    at[a] = v % dims[a];
-    v /= dims[a];
     stride[a] = s;
     s *= dims[a];
   }
-  return {at, stride};
+  return {CoordsOf<int64_t>(dims, v), stride};
 }
 
 // The components of the patches of the cubes around v, with v's sign `v_plus`.

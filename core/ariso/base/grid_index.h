@@ -34,6 +34,14 @@ std::array<T, D> CoordsOf(const std::array<int64_t, D>& dims, int64_t id) {
   return c;
 }
 
+// The coordinates of row `row` (rows along x, numbered x fastest over the
+// other axes), with x = 0.
+template <class T, size_t D>
+std::array<T, D> RowCoordsOf(std::array<int64_t, D> dims, int64_t row) {
+  dims[0] = 1;
+  return CoordsOf<T>(dims, row);
+}
+
 // Calls f(c) for every c with lo[a] <= c[a] < hi[a] on the axes a >= First,
 // axis First fastest; below First c[a] = lo[a] (a caller that walks rows
 // along x itself passes First = 1). Nothing when a range is empty.

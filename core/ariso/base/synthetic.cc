@@ -10,6 +10,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
+#include "ariso/base/grid_index.h"
 
 namespace ariso {
 namespace {
@@ -76,11 +77,8 @@ absl::StatusOr<Volume> Sample(const SyntheticField& field, const std::array<int6
   tbb::parallel_for(tbb::blocked_range<int64_t>(0, rows), [&](const tbb::blocked_range<int64_t>& range) {
     for (int64_t r = range.begin(); r != range.end(); ++r) {
       std::array<double, D> p{};
-      int64_t rest = r;
-      for (int a = 1; a < D; ++a) {
-        p[a] = coord(a, rest % dims[a]);
-        rest /= dims[a];
-      }
+      const auto row = RowCoordsOf<int64_t>(dims, r);
+      for (int a = 1; a < D; ++a) p[a] = coord(a, row[a]);
       for (int64_t i = 0; i < nx; ++i) {
         p[0] = coord(0, i);
         double f;

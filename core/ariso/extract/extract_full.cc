@@ -11,6 +11,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "ariso/base/cube.h"
+#include "ariso/base/grid_index.h"
 #include "ariso/base/iso_table.h"
 #include "ariso/extract/edge_vertex.h"
 
@@ -33,14 +34,8 @@ struct RowLayout {
     }
     words = (dims[0] + 63) / 64;
   }
-  std::array<int64_t, D> Coords(int64_t r) const {
-    std::array<int64_t, D> p{};
-    for (int a = 1; a < D; ++a) {
-      p[a] = r % dims[a];
-      r /= dims[a];
-    }
-    return p;
-  }
+  // The coordinates of row r (x = 0).
+  std::array<int64_t, D> Coords(int64_t r) const { return RowCoordsOf<int64_t>(dims, r); }
   // Bits of word w at valid lower x-positions of x-edges / cubes (x < nx-1).
   uint64_t CubeMask(int64_t w) const {
     const int64_t valid = dims[0] - 1 - w * 64;
