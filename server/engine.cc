@@ -1,6 +1,7 @@
 #include "engine.h"
 
 #include <cmath>
+#include <variant>
 
 #include "absl/strings/str_cat.h"
 #include "ariso/base/mesh_world.h"
@@ -24,19 +25,12 @@ Seam<T> CacheSeam(StageCache& cache, CacheKind kind, std::string key, const Moni
   };
 }
 
-// The flags, the partition and (with a surface key) the tetrahedra from the caches.
+// The flags and the partition of `key` from the caches.
 template <int D>
-ProductSeams<D> CachedSeams(StageCache& cache, const PartitionKey<D>& partition, const SurfaceKey<D>* surface,
-                            const Monitor* monitor, CacheReport* report) {
-  ProductSeams<D> seams;
-  seams.stages.flags =
-      CacheSeam<BandFlags<D>>(cache, CacheKind::kFlags, partition.flags.Encode(), monitor, &report->flags);
-  seams.stages.partition =
-      CacheSeam<AdaptiveMesh<D>>(cache, CacheKind::kPartition, partition.Encode(), monitor, &report->partition);
-  if (surface != nullptr) {
-    seams.tets = CacheSeam<TetSurface>(cache, CacheKind::kTets, surface->Encode(), monitor, &report->tets);
-  }
-  return seams;
+StageSeams<D> CachedStages(StageCache& cache, const PartitionKey<D>& key, const Monitor* monitor, CacheReport* report) {
+  return {
+      .flags = CacheSeam<BandFlags<D>>(cache, CacheKind::kFlags, key.flags.Encode(), monitor, &report->flags),
+      .partition = CacheSeam<AdaptiveMesh<D>>(cache, CacheKind::kPartition, key.Encode(), monitor, &report->partition)};
 }
 
 template <int D>
@@ -70,8 +64,8 @@ absl::StatusOr<EncodedMesh> Encode(Product product, const ExtractQuery& query, S
 }
 
 template <int D>
-absl::StatusOr<ExtractAnswer> ExtractFrom(StageCache& cache, const std::string& volume_id, const Grid<D>& grid,
-                                          const ExtractQuery& query, const Monitor* monitor) {
+absl::StatusOr<ExtractAnswer> ExtractFrom(StageCache& cache, const Grid<D>& grid, const ExtractQuery& query,
+                                          const Monitor* monitor) {
   ARISO_ASSIGN_OR_RETURN(const PartitionOptions<D> options, ValidateQuery(grid, query));
   ARISO_RETURN_IF_ERROR(ValidateDracoOptions(query.draco));
   if constexpr (D == 3) {
@@ -88,8 +82,16 @@ absl::StatusOr<ExtractAnswer> ExtractFrom(StageCache& cache, const std::string& 
   ARISO_ASSIGN_OR_RETURN(
       auto found,
       cache.GetOrCompute<EncodedMesh>(CacheKind::kMesh, key.Encode(), monitor, [&]() -> absl::StatusOr<EncodedMesh> {
-        const ProductSeams<D> seams = CachedSeams(cache, PartitionKeyOf(volume_id, query.request, options),
-                                                  tetrahedra ? &key.surface : nullptr, monitor, &answer.cache);
+        // An adaptive surface's key holds its partition's; full resolution and
+        // an interval's lift use no cached stages.
+        ProductSeams<D> seams;
+        if (const auto* partition = std::get_if<PartitionKey<D>>(&key.surface.source)) {
+          seams.stages = CachedStages(cache, *partition, monitor, &answer.cache);
+        }
+        if (tetrahedra) {
+          seams.tets =
+              CacheSeam<TetSurface>(cache, CacheKind::kTets, key.surface.Encode(), monitor, &answer.cache.tets);
+        }
         ARISO_ASSIGN_OR_RETURN(Product product, MakeProduct(grid, query, seams, monitor));
         answer.seconds = std::move(product.stats.seconds);
         product.stats.seconds.clear();
@@ -127,8 +129,7 @@ size_t Engine::volume_bytes() const {
 
 absl::StatusOr<ExtractAnswer> Engine::Extract(const ExtractQuery& query, const Monitor* monitor) const {
   ARISO_ASSIGN_OR_RETURN(const LoadedVolume* volume, Find(query.volume_id));
-  return std::visit([&](const auto& grid) { return ExtractFrom(cache_, volume->entry.id, grid, query, monitor); },
-                    volume->volume);
+  return std::visit([&](const auto& grid) { return ExtractFrom(cache_, grid, query, monitor); }, volume->volume);
 }
 
 absl::StatusOr<PrepareAnswer> Engine::Prepare(const std::string& volume_id, const IsosurfaceRequest& request,
@@ -140,10 +141,10 @@ absl::StatusOr<PrepareAnswer> Engine::Prepare(const std::string& volume_id, cons
         constexpr int D = std::remove_cvref_t<decltype(grid)>::kDim;
         ARISO_ASSIGN_OR_RETURN(const PartitionOptions<D> options, ValidateRequest(grid, request));
         PrepareAnswer answer;
-        const ProductSeams<D> seams =
-            CachedSeams<D>(cache_, PartitionKeyOf(volume->entry.id, request, options), nullptr, monitor, &answer.cache);
+        const StageSeams<D> seams =
+            CachedStages(cache_, PartitionKeyOf(volume->entry.id, request, options), monitor, &answer.cache);
         ARISO_ASSIGN_OR_RETURN(const AdaptiveStages<D> stages,
-                               PrepareStages(grid, request, options, seams.stages, &answer.seconds, monitor));
+                               PrepareStages(grid, request, options, seams, &answer.seconds, monitor));
         answer.counts = CountsOf(request, *stages.flags, *stages.partition);
         answer.flags_bytes = stages.flags->memory_bytes();
         answer.partition_bytes = stages.partition->memory_bytes();

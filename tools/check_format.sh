@@ -20,10 +20,8 @@ if [[ $fix == 1 ]]; then
   clang-format -i "${files[@]}"
   exit 0
 fi
-bad=()
-for f in "${files[@]}"; do
-  clang-format --dry-run -Werror "$f" >/dev/null 2>&1 || bad+=("$f")
-done
+# One run over every file; each unformatted place is reported as FILE:LINE:COL: error: ...
+mapfile -t bad < <(clang-format --dry-run -Werror "${files[@]}" 2>&1 | sed -n 's/^\([^:]*\):[0-9]*:[0-9]*: error:.*/\1/p' | sort -u)
 if [[ ${#bad[@]} -ne 0 ]]; then
   printf 'not clang-formatted: %s\n' "${bad[@]}"
   echo "${#bad[@]} file(s); tools/check_format.sh --fix reformats them"
