@@ -12,8 +12,10 @@
 #include <CLI/CLI.hpp>
 
 #include "absl/strings/ascii.h"
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "ariso/io/file_bytes.h"
+#include "auth.h"
 #include "catalog.h"
 #include "cli_common.h"
 #include "engine.h"
@@ -69,7 +71,7 @@ int main(int argc, char** argv) {
   app.add_option("--tls-key", tls_key, "PEM private key of --tls-cert");
   app.add_option("--token-file", token_file,
                  "File holding a bearer token; requests then need 'authorization: Bearer TOKEN' "
-                 "(health and reflection stay open)");
+                 "(health and reflection stay open). Needs TLS, or --listen on loopback or a unix socket");
   app.add_flag("--quiet", quiet, "No line per request on stderr");
   if (const std::optional<int> code = ariso::cli::ParseArguments(app, argc, argv, "ariso-server")) return *code;
 
@@ -105,17 +107,35 @@ int main(int argc, char** argv) {
   ariso::server::ServiceOptions service_options;
   service_options.max_inflight = max_inflight;
   service_options.log = !quiet;
+  std::string token;
   if (!token_file.empty()) {
-    auto token = ariso::ReadFileBytes(token_file);
-    if (!token.ok()) {
-      std::fprintf(stderr, "ariso-server: --token-file: %s\n", std::string(token.status().message()).c_str());
+    auto read = ariso::ReadFileBytes(token_file);
+    if (!read.ok()) {
+      std::fprintf(stderr, "ariso-server: --token-file: %s\n", std::string(read.status().message()).c_str());
       return 2;
     }
-    service_options.token = std::string(absl::StripAsciiWhitespace(*token));
-    if (service_options.token.empty()) {
+    token = std::string(absl::StripAsciiWhitespace(*read));
+    if (token.empty()) {
       std::fprintf(stderr, "ariso-server: --token-file %s is empty\n", token_file.c_str());
       return 2;
     }
+  }
+  std::optional<grpc::SslServerCredentialsOptions> tls;
+  if (!tls_cert.empty()) {
+    auto cert = ariso::ReadFileBytes(tls_cert);
+    auto key = ariso::ReadFileBytes(tls_key);
+    if (!cert.ok() || !key.ok()) {
+      std::fprintf(stderr, "ariso-server: %s\n",
+                   std::string((cert.ok() ? key.status() : cert.status()).message()).c_str());
+      return 2;
+    }
+    tls.emplace().pem_key_cert_pairs.push_back({*key, *cert});
+  }
+  // Before the volumes load: a refused configuration fails at once.
+  const auto credentials = ariso::server::ServerCredentialsFor(listen, tls, token);
+  if (!credentials.ok()) {
+    std::fprintf(stderr, "ariso-server: %s\n", std::string(credentials.status().message()).c_str());
+    return 2;
   }
 
   std::vector<ariso::server::CatalogEntry> entries;
@@ -152,26 +172,12 @@ int main(int argc, char** argv) {
   std::fprintf(stderr, "ariso-server: %zu volume(s), %s of samples; cache budget %s\n", engine.volumes().size(),
                MiB(engine.volume_bytes()).c_str(), MiB(engine.cache().budget_bytes()).c_str());
 
-  std::shared_ptr<grpc::ServerCredentials> credentials = grpc::InsecureServerCredentials();
-  if (!tls_cert.empty()) {
-    auto cert = ariso::ReadFileBytes(tls_cert);
-    auto key = ariso::ReadFileBytes(tls_key);
-    if (!cert.ok() || !key.ok()) {
-      std::fprintf(stderr, "ariso-server: %s\n",
-                   std::string((cert.ok() ? key.status() : cert.status()).message()).c_str());
-      return 2;
-    }
-    grpc::SslServerCredentialsOptions ssl;
-    ssl.pem_key_cert_pairs.push_back({*key, *cert});
-    credentials = grpc::SslServerCredentials(ssl);
-  }
-
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   ariso::server::IsosurfaceServiceImpl service(engine, service_options);
   grpc::ServerBuilder builder;
   int port = 0;
-  builder.AddListeningPort(listen, credentials, &port);
+  builder.AddListeningPort(listen, *credentials, &port);
   builder.RegisterService(&service);
   builder.SetMaxReceiveMessageSize(1 << 20);  // requests are small
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
@@ -180,9 +186,11 @@ int main(int argc, char** argv) {
     return 1;
   }
   server->GetHealthCheckService()->SetServingStatus("ariso.v1.IsosurfaceService", true);
-  const std::string host = listen.substr(0, listen.rfind(':'));
-  std::fprintf(stderr, "ariso-server: listening on %s:%d%s%s\n", host.c_str(), port, tls_cert.empty() ? "" : " (TLS)",
-               service_options.token.empty() ? "" : " (bearer token)");
+  const std::string where = absl::StartsWith(listen, "unix")
+                                ? listen
+                                : absl::StrCat(listen.substr(0, listen.rfind(':')), ":", port);  // port 0 resolved
+  std::fprintf(stderr, "ariso-server: listening on %s%s%s\n", where.c_str(), tls_cert.empty() ? "" : " (TLS)",
+               token.empty() ? "" : " (bearer token)");
 
   serving = server.get();
   server->Wait();  // until the signal thread shuts it down

@@ -193,32 +193,14 @@ double SecondsSince(std::chrono::steady_clock::time_point t) {
 
 }  // namespace
 
-grpc::Status IsosurfaceServiceImpl::Authenticate(const grpc::ServerContext& context) const {
-  if (options_.token.empty()) return grpc::Status::OK;
-  const auto& metadata = context.client_metadata();
-  const auto it = metadata.find("authorization");
-  if (it == metadata.end()) {
-    return grpc::Status(grpc::StatusCode::UNAUTHENTICATED, "this server wants 'authorization: Bearer TOKEN'");
-  }
-  const std::string given(it->second.data(), it->second.size());
-  const std::string want = "Bearer " + options_.token;
-  // Constant time in the token's length.
-  unsigned diff = given.size() == want.size() ? 0u : 1u;
-  for (size_t i = 0; i < want.size(); ++i) diff |= static_cast<unsigned>(want[i] ^ (i < given.size() ? given[i] : 0));
-  if (diff != 0) return grpc::Status(grpc::StatusCode::UNAUTHENTICATED, "wrong bearer token");
-  return grpc::Status::OK;
-}
-
-grpc::Status IsosurfaceServiceImpl::ListVolumes(grpc::ServerContext* context, const v1::ListVolumesRequest*,
+grpc::Status IsosurfaceServiceImpl::ListVolumes(grpc::ServerContext*, const v1::ListVolumesRequest*,
                                                 v1::ListVolumesResponse* response) {
-  if (grpc::Status s = Authenticate(*context); !s.ok()) return s;
   for (const auto& v : engine_.volumes()) FillVolumeInfo(*v, response->add_volumes());
   return grpc::Status::OK;
 }
 
-grpc::Status IsosurfaceServiceImpl::GetVolume(grpc::ServerContext* context, const v1::GetVolumeRequest* request,
+grpc::Status IsosurfaceServiceImpl::GetVolume(grpc::ServerContext*, const v1::GetVolumeRequest* request,
                                               v1::VolumeInfo* response) {
-  if (grpc::Status s = Authenticate(*context); !s.ok()) return s;
   absl::StatusOr<const LoadedVolume*> v = engine_.Find(request->volume_id());
   if (!v.ok()) return ToGrpc(v.status());
   FillVolumeInfo(**v, response);
@@ -227,7 +209,6 @@ grpc::Status IsosurfaceServiceImpl::GetVolume(grpc::ServerContext* context, cons
 
 grpc::Status IsosurfaceServiceImpl::Extract(grpc::ServerContext* context, const v1::ExtractRequest* request,
                                             grpc::ServerWriter<v1::ExtractResponse>* writer) {
-  if (grpc::Status s = Authenticate(*context); !s.ok()) return s;
   ++extract_requests_;
   const auto start = std::chrono::steady_clock::now();
   MemoryRelease release;
@@ -265,7 +246,6 @@ grpc::Status IsosurfaceServiceImpl::Extract(grpc::ServerContext* context, const 
 
 grpc::Status IsosurfaceServiceImpl::Prepare(grpc::ServerContext* context, const v1::PrepareRequest* request,
                                             v1::PrepareResponse* response) {
-  if (grpc::Status s = Authenticate(*context); !s.ok()) return s;
   ++prepare_requests_;
   MemoryRelease release;
   InflightSlot slot(inflight_, options_.max_inflight);
@@ -296,9 +276,8 @@ grpc::Status IsosurfaceServiceImpl::Prepare(grpc::ServerContext* context, const 
   return grpc::Status::OK;
 }
 
-grpc::Status IsosurfaceServiceImpl::GetStats(grpc::ServerContext* context, const v1::GetStatsRequest*,
+grpc::Status IsosurfaceServiceImpl::GetStats(grpc::ServerContext*, const v1::GetStatsRequest*,
                                              v1::ServerStats* response) {
-  if (grpc::Status s = Authenticate(*context); !s.ok()) return s;
   const auto counters = engine_.cache().counters();
   for (int k = 0; k < kCacheKinds; ++k) {
     const CacheCounters& c = counters[k];

@@ -1,8 +1,7 @@
 // The ariso.v1 gRPC handlers: each converts its request, calls the Engine,
 // and converts the answer back. No geometry here.
 //
-// Every handler first checks the bearer token (when the server has one:
-// metadata `authorization: Bearer TOKEN`, else UNAUTHENTICATED). Extract and
+// The bearer token is checked before a call reaches them (auth.h). Extract and
 // Prepare count against `max_inflight`: a request beyond it is refused at
 // once with RESOURCE_EXHAUSTED (clients retry with backoff) rather than
 // queued, so a busy server answers fast and its memory stays bounded.
@@ -21,7 +20,6 @@
 namespace ariso::server {
 
 struct ServiceOptions {
-  std::string token;     // empty: no authentication
   int max_inflight = 4;  // Extract + Prepare running at once
   bool log = true;       // one line per request on stderr
 };
@@ -42,8 +40,6 @@ class IsosurfaceServiceImpl final : public ariso::v1::IsosurfaceService::Service
                         v1::ServerStats* response) override;
 
  private:
-  grpc::Status Authenticate(const grpc::ServerContext& context) const;
-
   const Engine& engine_;
   const ServiceOptions options_;
   std::atomic<int> inflight_{0};

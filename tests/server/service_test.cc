@@ -609,6 +609,37 @@ grpc::Status HealthCheck(const std::shared_ptr<grpc::Channel>& channel, std::str
   return s;
 }
 
+// The token checks of a server with `--token-file DIR/token` reached with
+// `client_args`: the right token passes; none, a wrong one, and every method
+// without one end UNAUTHENTICATED before the handler runs (its request
+// counters stay at zero); health stays open.
+void ExpectTokenChecked(const ServerProcess& server, const std::string& dir, const std::string& client_args,
+                        const std::shared_ptr<grpc::ChannelCredentials>& channel_credentials) {
+  testing::WriteFile(dir + "/wrong", "guess\n");
+  const std::string with_token = client_args + " --token-file " + dir + "/token";
+  const auto good = Client(server, with_token + " list");
+  EXPECT_EQ(good.exit_code, 0) << good.err;
+  EXPECT_NE(good.out.find("genus2"), std::string::npos);
+  for (const std::string& args :
+       {client_args + " list", client_args + " --token-file " + dir + "/wrong list", client_args + " info genus2",
+        client_args + " extract genus2", client_args + " prepare genus2 --band 0:0.1", client_args + " stats"}) {
+    const auto r = Client(server, args);
+    EXPECT_EQ(r.exit_code, 1) << args;
+    EXPECT_EQ(r.err.rfind("ariso-client: UNAUTHENTICATED: ", 0), 0u) << r.err;
+  }
+  const auto stats = Client(server, with_token + " stats");
+  ASSERT_EQ(stats.exit_code, 0) << stats.err;
+  const std::string path = dir + "/stats.json";
+  testing::WriteFile(path, stats.out);
+  EXPECT_EQ(JsonQuery(path, "d['extract_requests'], d['prepare_requests']"), "0 0") << stats.out;
+  const auto extract = Client(server, with_token + " extract moving-spheres --stats -");
+  EXPECT_EQ(extract.exit_code, 0) << extract.err;
+  std::string reply;
+  const grpc::Status health = HealthCheck(grpc::CreateChannel(server.address(), channel_credentials), &reply);
+  EXPECT_TRUE(health.ok()) << health.error_message();
+  EXPECT_EQ(reply, std::string("\x08\x01", 2));
+}
+
 TEST(ServiceSecurity, TlsAndBearerToken) {
   const std::string dir = testing::TempDir();
   const auto gen =
@@ -617,34 +648,28 @@ TEST(ServiceSecurity, TlsAndBearerToken) {
                                 dir, "/key.pem -out ", dir, "/cert.pem"));
   ASSERT_EQ(gen.exit_code, 0) << gen.err;
   testing::WriteFile(dir + "/token", "s3cret-token\n");
-  testing::WriteFile(dir + "/wrong", "guess\n");
   ServerProcess server(
       absl::StrCat("--tls-cert ", dir, "/cert.pem --tls-key ", dir, "/key.pem --token-file ", dir, "/token"));
   ASSERT_TRUE(server.ok()) << server.log();
-  const std::string tls = absl::StrCat(" --tls-ca ", dir, "/cert.pem");
-
-  const auto good = Client(server, tls + " --token-file " + dir + "/token list");
-  EXPECT_EQ(good.exit_code, 0) << good.err;
-  EXPECT_NE(good.out.find("genus2"), std::string::npos);
-  const auto extract = Client(server, tls + " --token-file " + dir + "/token extract moving-spheres --stats -");
-  EXPECT_EQ(extract.exit_code, 0) << extract.err;
-  for (const std::string& args :
-       {tls + " list", tls + " --token-file " + dir + "/wrong list", tls + " extract genus2", tls + " stats"}) {
-    const auto r = Client(server, args);
-    EXPECT_EQ(r.exit_code, 1) << args;
-    EXPECT_EQ(r.err.rfind("ariso-client: UNAUTHENTICATED: ", 0), 0u) << r.err;
-  }
+  grpc::SslCredentialsOptions ssl;
+  ssl.pem_root_certs = testing::ReadFile(dir + "/cert.pem");
+  ExpectTokenChecked(server, dir, absl::StrCat(" --tls-ca ", dir, "/cert.pem"), grpc::SslCredentials(ssl));
   // Plaintext to a TLS server fails.
   const auto plain = Client(server, "--token-file " + dir + "/token --timeout 5 list");
   EXPECT_EQ(plain.exit_code, 1);
   EXPECT_EQ(plain.err.rfind("ariso-client: UNAVAILABLE", 0), 0u) << plain.err;
-  // Health stays reachable without a token.
-  grpc::SslCredentialsOptions ssl;
-  ssl.pem_root_certs = testing::ReadFile(dir + "/cert.pem");
-  std::string reply;
-  const grpc::Status health = HealthCheck(grpc::CreateChannel(server.address(), grpc::SslCredentials(ssl)), &reply);
-  EXPECT_TRUE(health.ok()) << health.error_message();
-  EXPECT_EQ(reply, std::string("\x08\x01", 2));
+}
+
+TEST(ServiceSecurity, BearerTokenInPlaintextOnlyOnLoopback) {
+  const std::string dir = testing::TempDir();
+  testing::WriteFile(dir + "/token", "s3cret-token\n");
+  ServerProcess server("--token-file " + dir + "/token");  // on 127.0.0.1
+  ASSERT_TRUE(server.ok()) << server.log();
+  ExpectTokenChecked(server, dir, "", grpc::InsecureChannelCredentials());
+  const auto open = testing::Run(absl::StrCat(ARISO_SERVER, " --listen 0.0.0.0:0 --token-file ", dir, "/token"));
+  EXPECT_EQ(open.exit_code, 2);
+  EXPECT_NE(open.err.find("would travel in the clear"), std::string::npos) << open.err;
+  EXPECT_EQ(open.err.find("loading"), std::string::npos) << "refused before loading volumes: " << open.err;
 }
 
 }  // namespace
