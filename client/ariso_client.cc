@@ -67,6 +67,7 @@ std::string VolumeJson(const v1::VolumeInfo& v) {
   j.Member("sample_bytes", static_cast<int64_t>(v.sample_bytes()));
   if (v.has_default_isovalue()) j.Member("default_isovalue", v.default_isovalue());
   j.Member("description", v.description());
+  j.ArrayMember("histogram", v.histogram());
   j.EndObject();
   return j.str();
 }
@@ -321,6 +322,7 @@ int Main(int argc, char** argv) {
     j.Member("extract_requests", static_cast<int64_t>(response.extract_requests()));
     j.Member("prepare_requests", static_cast<int64_t>(response.prepare_requests()));
     j.Member("rejected_busy", static_cast<int64_t>(response.rejected_busy()));
+    j.Member("cancelled_requests", static_cast<int64_t>(response.cancelled_requests()));
     j.Member("inflight", static_cast<int64_t>(response.inflight()));
     j.Member("max_inflight", static_cast<int64_t>(response.max_inflight()));
     j.Member("rss_bytes", static_cast<int64_t>(response.rss_bytes()));

@@ -9,6 +9,7 @@
 #include <toml++/toml.h>
 
 #include "absl/strings/str_cat.h"
+#include "ariso/analysis/value_histogram.h"
 #include "ariso/base/synthetic.h"
 #include "ariso/io/file_bytes.h"
 #include "ariso/io/volume_io.h"
@@ -191,6 +192,8 @@ std::vector<LoadResult> LoadCatalog(const std::vector<CatalogEntry>& entries) {
     auto loaded = std::make_shared<LoadedVolume>();
     loaded->entry = e;
     loaded->volume = std::move(*volume);
+    loaded->histogram =
+        std::visit([](const auto& g) { return ValueHistogram(g.samples, g.range, kHistogramBins); }, loaded->volume);
     loaded->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     results[i].volume = std::shared_ptr<const LoadedVolume>(std::move(loaded));
   });

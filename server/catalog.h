@@ -61,8 +61,10 @@ std::vector<CatalogEntry> BuiltinCatalog();
 struct LoadedVolume {
   CatalogEntry entry;
   Volume volume;
+  std::vector<int64_t> histogram;  // kHistogramBins counts (ValueHistogram), 1 KiB
   double seconds = 0;
 };
+inline constexpr int kHistogramBins = 128;
 
 struct LoadResult {
   std::string id;

@@ -123,6 +123,7 @@ void ToProto(const CacheReport& r, v1::CacheUse* out) {
 void FillVolumeInfo(const LoadedVolume& v, v1::VolumeInfo* out) {
   out->set_id(v.entry.id);
   out->set_description(v.entry.description);
+  for (int64_t count : v.histogram) out->add_histogram(static_cast<uint64_t>(count));
   if (v.entry.isovalue) out->set_default_isovalue(*v.entry.isovalue);
   std::visit(
       [&](const auto& g) {
@@ -233,13 +234,18 @@ grpc::Status IsosurfaceServiceImpl::Extract(grpc::ServerContext* context, const 
                  request->isovalue(), request->full() ? "full" : "adaptive", what.c_str(), 1e3 * SecondsSince(start));
   }
   if (answer.ok() ? answer->cache.mesh == CacheUse::kMiss : WorkWasDone(answer.status())) release.Arm();
-  if (!answer.ok()) return monitor.Stopped(answer.status());
-  if (!writer->Write(header)) return grpc::Status(grpc::StatusCode::CANCELLED, "the client went away");
+  const auto cancelled = [&](grpc::Status s) {
+    if (s.error_code() == grpc::StatusCode::CANCELLED) ++cancelled_requests_;
+    return s;
+  };
+  if (!answer.ok()) return cancelled(monitor.Stopped(answer.status()));
+  const grpc::Status gone(grpc::StatusCode::CANCELLED, "the client went away");
+  if (!writer->Write(header)) return cancelled(gone);
   const std::string& bytes = answer->mesh->bytes;
   for (size_t at = 0; at < bytes.size(); at += kChunkBytes) {
     v1::ExtractResponse chunk;
     chunk.set_chunk(bytes.substr(at, kChunkBytes));
-    if (!writer->Write(chunk)) return grpc::Status(grpc::StatusCode::CANCELLED, "the client went away");
+    if (!writer->Write(chunk)) return cancelled(gone);
   }
   return grpc::Status::OK;
 }
@@ -296,6 +302,7 @@ grpc::Status IsosurfaceServiceImpl::GetStats(grpc::ServerContext*, const v1::Get
   response->set_extract_requests(extract_requests_);
   response->set_prepare_requests(prepare_requests_);
   response->set_rejected_busy(rejected_busy_);
+  response->set_cancelled_requests(cancelled_requests_);
   response->set_inflight(static_cast<uint32_t>(inflight_.load()));
   response->set_max_inflight(static_cast<uint32_t>(options_.max_inflight));
   response->set_rss_bytes(ResidentBytes());

@@ -43,7 +43,7 @@ class IsosurfaceServiceImpl final : public ariso::v1::IsosurfaceService::Service
   const Engine& engine_;
   const ServiceOptions options_;
   std::atomic<int> inflight_{0};
-  std::atomic<uint64_t> extract_requests_{0}, prepare_requests_{0}, rejected_busy_{0};
+  std::atomic<uint64_t> extract_requests_{0}, prepare_requests_{0}, rejected_busy_{0}, cancelled_requests_{0};
 };
 
 // At most this many bytes per chunk message.

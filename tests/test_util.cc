@@ -67,7 +67,7 @@ CommandResult Run(const std::string& command) {
 
 std::string JsonQuery(const std::string& json_path, const std::string& expr) {
   const std::string script = TempDir() + "/query.py";
-  WriteFile(script, "import json, sys\nd = json.load(open(sys.argv[1]))\nprint(" + expr + ")\n");
+  WriteFile(script, "import json, math, sys\nd = json.load(open(sys.argv[1]))\nprint(" + expr + ")\n");
   const auto r = Run("/usr/bin/python3 " + script + " " + json_path);
   EXPECT_EQ(r.exit_code, 0) << r.err;
   std::string out = r.out;

@@ -106,6 +106,12 @@ TEST_F(Service, ListsAndDescribesItsVolumes) {
   testing::WriteFile(info, r.out);
   EXPECT_EQ(JsonQuery(info, "d['dimension'], d['dims'], d['scalar_type'], d['default_isovalue']"),
             "4 [128, 96, 24, 2] int16 250");
+  // The histogram counts every finite sample; the smallest is in the first
+  // bin, the largest in the last.
+  EXPECT_EQ(JsonQuery(info,
+                      "len(d['histogram']), sum(d['histogram']) == math.prod(d['dims']) - d['non_finite'], "
+                      "d['histogram'][0] > 0, d['histogram'][-1] > 0"),
+            "128 True True True");
 }
 
 // The client's mesh equals the header's counts, the independent Draco
@@ -520,6 +526,7 @@ TEST(ServiceLimits, CancelledExtractionFreesTheWorkerAndKeepsNoPartialEntry) {
   EXPECT_LT(freed_ms, 2000);  // generous on a shared machine; the benchmark measures it
   const v1::ServerStats stats = Stats(*stub);
   EXPECT_EQ(stats.rejected_busy(), 1u);
+  EXPECT_EQ(stats.cancelled_requests(), 0u);  // a deadline is not a cancellation
   EXPECT_EQ(CacheOf(stats, "partition").entries(), 0u);
   EXPECT_EQ(CacheOf(stats, "partition").computed(), 0u);
   EXPECT_EQ(CacheOf(stats, "mesh").entries(), 0u);
@@ -529,6 +536,33 @@ TEST(ServiceLimits, CancelledExtractionFreesTheWorkerAndKeepsNoPartialEntry) {
   const auto served = server.Extract(next, 30);
   EXPECT_TRUE(served.status.ok()) << served.status.error_message();
   EXPECT_GT(served.header.triangles(), 0);
+}
+
+// A viewer cancels the requests a newer one supersedes: the server stops
+// the work and counts them.
+TEST(ServiceLimits, AClientCancelledExtractionStopsAndIsCounted) {
+  ServerProcess server("--catalog " + Catalog());
+  ASSERT_TRUE(server.ok()) << server.log();
+  auto stub = server.Stub();
+  grpc::ClientContext context;
+  v1::ExtractRequest request = Request("embryo", 60);  // seconds cold
+  request.set_progress(true);
+  auto reader = stub->Extract(&context, request);
+  v1::ExtractResponse first;
+  ASSERT_TRUE(reader->Read(&first));  // the first progress message: the work has started
+  EXPECT_TRUE(first.has_progress());
+  context.TryCancel();
+  v1::ExtractResponse rest;
+  while (reader->Read(&rest)) {
+  }
+  EXPECT_EQ(reader->Finish().error_code(), grpc::StatusCode::CANCELLED);
+  const auto at = std::chrono::steady_clock::now();
+  while (Stats(*stub).inflight() != 0 && std::chrono::steady_clock::now() - at < std::chrono::seconds(10)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  const v1::ServerStats stats = Stats(*stub);
+  EXPECT_EQ(stats.cancelled_requests(), 1u);
+  EXPECT_EQ(CacheOf(stats, "mesh").entries(), 0u);
 }
 
 TEST(ServiceLimits, AResultLargerThanTheBudgetIsRefused) {
