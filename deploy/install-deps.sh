@@ -2,9 +2,13 @@
 # Installs every Debian 12 package ariso needs. Idempotent: packages already
 # present are left as they are, and nothing is done when all are there.
 #
-#   deploy/install-deps.sh           build + test dependencies
-#   deploy/install-deps.sh --bench   also VTK and OpenVDB, the references the benchmarks measure
-#                                    against and the tests read our files with
+#   deploy/install-deps.sh             build + test dependencies
+#   deploy/install-deps.sh --bench     also VTK and OpenVDB, the references the benchmarks measure
+#                                      against and the tests read our files with
+#   deploy/install-deps.sh --browser   also Debian's Chromium, for the viewer's browser tests
+#
+# The web gateway and viewer need Node.js 20 or newer with npm (Debian 12's
+# own nodejs is 18): this checks for it and says so when it is missing.
 set -euo pipefail
 
 packages=(
@@ -12,10 +16,20 @@ packages=(
   libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler
   libdraco-dev draco libopenexr-dev libimath-dev python3-imath
   libgtest-dev libgmock-dev libbenchmark-dev libqhull-dev libtbb-dev libcli11-dev
-  libtomlplusplus-dev zlib1g-dev clang-format python3
+  libtomlplusplus-dev zlib1g-dev clang-format python3 curl
 )
-if [[ "${1:-}" == "--bench" ]]; then
-  packages+=(libvtk9-dev python3-vtk9 libopenvdb-dev)
+for flag in "$@"; do
+  case "$flag" in
+    --bench) packages+=(libvtk9-dev python3-vtk9 libopenvdb-dev) ;;
+    --browser) packages+=(chromium) ;;
+    *) echo "install-deps: unknown flag $flag (--bench, --browser)" >&2; exit 2 ;;
+  esac
+done
+
+node_major=$(node --version 2>/dev/null | sed -n 's/^v\([0-9]*\).*/\1/p')
+if [[ -z "$node_major" || "$node_major" -lt 20 ]] || ! command -v npm >/dev/null; then
+  echo "install-deps: the web gateway and viewer need Node.js >= 20 with npm (found: $(node --version 2>/dev/null || echo none))" >&2
+  exit 1
 fi
 
 missing=()

@@ -1,0 +1,140 @@
+// The gateway between browsers and ariso-server: it serves the Connect and
+// gRPC-Web protocols (HTTP/1.1, what a browser speaks) at
+// /ariso.v1.IsosurfaceService/METHOD and forwards every call to the
+// upstream over gRPC (HTTP/2): each message of a stream as it comes, the
+// `authorization` and `x-ariso-volume` metadata, the deadline and the
+// cancellation. It also serves the viewer's static files.
+//
+// The forwarding is one function for every method of the service, taken
+// from its descriptor: a method added to proto/ is forwarded without a
+// change here.
+import * as fs from "node:fs";
+import * as http from "node:http";
+import * as path from "node:path";
+
+import type { DescMethod } from "@bufbuild/protobuf";
+import { Code, ConnectError, createClient, type HandlerContext, type ServiceImpl } from "@connectrpc/connect";
+import { connectNodeAdapter, createGrpcTransport } from "@connectrpc/connect-node";
+
+import { IsosurfaceService } from "../gen/ariso/v1/isosurface_pb.js";
+
+export interface GatewayOptions {
+  upstream: string;            // HOST:PORT of ariso-server or of the load balancer
+  upstreamCa?: Buffer;         // PEM: TLS to the upstream, trusting this CA
+  staticDir?: string;          // files served at / (index.html for /)
+  defaultTimeoutMs: number;    // deadline of a call that brings none
+  log?: (line: string) => void;
+}
+
+// The only request headers that go upstream (cookies and the like stay).
+export const FORWARDED_HEADERS = ["authorization", "x-ariso-volume"];
+
+type Client = ReturnType<typeof createClient<typeof IsosurfaceService>>;
+
+// The upstream call's options: the browser's deadline (else the default),
+// its abort signal and the forwarded headers. `x-ariso-volume`, the key the
+// load balancer hashes on, is set from the request when the browser did not.
+function callOptions(request: { volumeId?: string }, context: HandlerContext, options: GatewayOptions) {
+  const headers = new Headers();
+  for (const name of FORWARDED_HEADERS) {
+    const value = context.requestHeader.get(name);
+    if (value !== null) headers.set(name, value);
+  }
+  if (!headers.has("x-ariso-volume") && request.volumeId) headers.set("x-ariso-volume", request.volumeId);
+  return { headers, signal: context.signal, timeoutMs: context.timeoutMs() ?? options.defaultTimeoutMs };
+}
+
+// An upstream failure as the browser sees it: the upstream's code and
+// message (not its response headers, whose content-type is gRPC's), and
+// for UNAVAILABLE (refused, reset, unreachable) the upstream's address.
+function upstreamError(e: unknown, options: GatewayOptions): ConnectError {
+  const error = ConnectError.from(e);
+  if (error.code === Code.Unavailable && !error.rawMessage.includes(options.upstream)) {
+    return new ConnectError(`upstream ${options.upstream}: ${error.rawMessage}`, Code.Unavailable);
+  }
+  return new ConnectError(error.rawMessage, error.code);
+}
+
+function forwarder(client: Client, method: DescMethod, options: GatewayOptions) {
+  const call = (client as unknown as Record<string, Function>)[method.localName].bind(client);
+  const log = (request: { volumeId?: string }, start: number, code: string) =>
+    options.log?.(`${method.name}${request.volumeId ? ` ${request.volumeId}` : ""}: ${code}, ${(performance.now() - start).toFixed(1)} ms`);
+  if (method.methodKind === "server_streaming") {
+    return async function* (request: { volumeId?: string }, context: HandlerContext) {
+      const start = performance.now();
+      try {
+        for await (const message of call(request, callOptions(request, context, options))) yield message;
+        log(request, start, "ok");
+      } catch (e) {
+        const error = upstreamError(e, options);
+        log(request, start, Code[error.code]);
+        throw error;
+      }
+    };
+  }
+  return async function (request: { volumeId?: string }, context: HandlerContext) {
+    const start = performance.now();
+    try {
+      const response = await call(request, callOptions(request, context, options));
+      log(request, start, "ok");
+      return response;
+    } catch (e) {
+      const error = upstreamError(e, options);
+      log(request, start, Code[error.code]);
+      throw error;
+    }
+  };
+}
+
+const CONTENT_TYPES: Record<string, string> = {
+  ".html": "text/html; charset=utf-8",
+  ".js": "text/javascript; charset=utf-8",
+  ".css": "text/css; charset=utf-8",
+  ".wasm": "application/wasm",
+  ".json": "application/json",
+  ".png": "image/png",
+  ".svg": "image/svg+xml",
+};
+
+// GET of a file under `root` (index.html for a folder); 404 otherwise,
+// never a file outside it.
+function serveStatic(root: string, req: http.IncomingMessage, res: http.ServerResponse) {
+  const url = new URL(req.url ?? "/", "http://gateway");
+  let file = path.normalize(path.join(root, decodeURIComponent(url.pathname)));
+  if (file !== root && !file.startsWith(root + path.sep)) file = "";
+  if (file !== "" && fs.existsSync(file) && fs.statSync(file).isDirectory()) file = path.join(file, "index.html");
+  if (req.method !== "GET" && req.method !== "HEAD") {
+    res.writeHead(405, { "content-type": "text/plain" }).end("method not allowed\n");
+  } else if (file === "" || !fs.existsSync(file)) {
+    res.writeHead(404, { "content-type": "text/plain" }).end("not found\n");
+  } else {
+    res.writeHead(200, {
+      "content-type": CONTENT_TYPES[path.extname(file)] ?? "application/octet-stream",
+      "cache-control": "no-cache",
+    });
+    if (req.method === "HEAD") res.end();
+    else fs.createReadStream(file).pipe(res);
+  }
+}
+
+// The request listener: Connect / gRPC-Web for the service, the static
+// files for everything else.
+export function createGateway(options: GatewayOptions): http.RequestListener {
+  const scheme = options.upstreamCa ? "https" : "http";
+  const transport = createGrpcTransport({
+    baseUrl: `${scheme}://${options.upstream}`,
+    nodeOptions: options.upstreamCa ? { ca: options.upstreamCa } : {},
+    readMaxBytes: 0xffffffff,
+  });
+  const client = createClient(IsosurfaceService, transport);
+  const impl: Record<string, unknown> = {};
+  for (const method of IsosurfaceService.methods) impl[method.localName] = forwarder(client, method, options);
+  const root = options.staticDir ? path.resolve(options.staticDir) : undefined;
+  return connectNodeAdapter({
+    routes: (router) => router.service(IsosurfaceService, impl as ServiceImpl<typeof IsosurfaceService>),
+    fallback: (req, res) => {
+      if (root) serveStatic(root, req as http.IncomingMessage, res as http.ServerResponse);
+      else (res as http.ServerResponse).writeHead(404).end();
+    },
+  }) as http.RequestListener;
+}

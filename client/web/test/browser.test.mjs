@@ -1,0 +1,181 @@
+// The viewer in Debian's Chromium (headless, software WebGL), driven by
+// Playwright against a real ariso-server and gateway on loopback ports.
+// Screenshots go to build/web-test/.
+import { test, before, after } from "node:test";
+import assert from "node:assert/strict";
+import * as fs from "node:fs";
+import * as path from "node:path";
+
+import { chromium } from "playwright-core";
+
+import { client, root, startGateway, startServer } from "./processes.mjs";
+
+const artefacts = path.join(root, "build/web-test");
+fs.mkdirSync(artefacts, { recursive: true });
+let server, gateway, browser;
+before(async () => {
+  server = await startServer();  // the built-in volumes
+  gateway = await startGateway(server.address, ["--quiet"]);
+  browser = await chromium.launch({
+    executablePath: process.env.ARISO_CHROMIUM ?? "/usr/bin/chromium",
+    args: ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
+           "--disable-component-update", "--disable-sync"],
+  });
+});
+after(async () => {
+  await browser?.close();
+  await gateway?.stop();
+  await server?.stop();
+});
+
+async function open(query) {
+  const page = await browser.newPage({ viewport: { width: 1100, height: 760 } });
+  const errors = [];
+  page.on("pageerror", (e) => errors.push(e.message));
+  page.errors = errors;
+  await page.goto(`${gateway.url}/?${query}`);
+  await page.waitForFunction(() => window.arisoTimings?.length > 0, null, { timeout: 60000 });
+  return page;
+}
+
+// Runs `action` and waits for the next mesh on screen.
+async function nextMesh(page, action) {
+  const n = await page.evaluate(() => window.arisoTimings.length);
+  await action();
+  await page.waitForFunction((n) => window.arisoTimings.length > n, n, { timeout: 60000 });
+  return view(page);
+}
+
+async function view(page) {
+  return page.evaluate(() => ({
+    triangles: Number(document.querySelector("[data-testid=triangles]").textContent),
+    cache: document.querySelector("[data-testid=cache]").textContent,
+    flags: document.querySelector("[data-testid=cache]").dataset.flags,
+    partition: document.querySelector("[data-testid=cache]").dataset.partition,
+    status: document.querySelector("[data-testid=status]").textContent,
+    error: document.querySelector("[data-testid=error]").hidden ? "" : document.querySelector("[data-testid=error]").textContent,
+  }));
+}
+
+// The share of canvas pixels that are not the background.
+async function drawnShare(page) {
+  return page.evaluate(() => {
+    const src = document.querySelector("[data-testid=view]");
+    const c = document.createElement("canvas");
+    c.width = src.width;
+    c.height = src.height;
+    const g = c.getContext("2d");
+    g.drawImage(src, 0, 0);
+    const d = g.getImageData(0, 0, c.width, c.height).data;
+    let drawn = 0;
+    for (let i = 0; i < d.length; i += 4) {
+      if (Math.abs(d[i] - 0x20) + Math.abs(d[i + 1] - 0x24) + Math.abs(d[i + 2] - 0x2b) > 24) ++drawn;
+    }
+    return drawn / (d.length / 4);
+  });
+}
+
+async function setValue(page, testid, value, event) {
+  await page.evaluate(([testid, value, event]) => {
+    const e = document.querySelector(`[data-testid=${testid}]`);
+    e.value = String(value);
+    e.dispatchEvent(new Event(event));
+  }, [testid, value, event]);
+}
+
+async function serverStats() {
+  return JSON.parse((await client(["--server", server.address, "stats"])).stdout);
+}
+
+test("a 3D volume: the mesh the page shows is the one ariso-client gets, and it is drawn", async () => {
+  const page = await open("volume=genus2");
+  const shown = await view(page);
+  const cli = JSON.parse((await client(["--server", server.address, "extract", "genus2", "--stats", "-"])).stdout);
+  assert.equal(shown.triangles, cli.triangles);
+  assert.ok((await drawnShare(page)) > 0.03);
+  await page.screenshot({ path: path.join(artefacts, "genus2.png") });
+  assert.deepEqual(page.errors, []);
+  await page.close();
+});
+
+test("a new isovalue in the band reuses its flags and partition", async () => {
+  const page = await open("volume=marschner-lobb");
+  await nextMesh(page, () => page.selectOption("[data-testid=band]", "0.2"));
+  const url = new URL(page.url());
+  const [lo, hi] = url.searchParams.get("band").split(",").map(Number);
+  const moved = await nextMesh(page, () => setValue(page, "iso-text", (lo + 3 * hi) / 4, "change"));
+  assert.equal(moved.flags, "hit", moved.cache);
+  assert.equal(moved.partition, "hit", moved.cache);
+  assert.match(moved.cache, /mesh miss/);
+  assert.deepEqual(new URL(page.url()).searchParams.get("band"), url.searchParams.get("band"));
+  await page.screenshot({ path: path.join(artefacts, "marschner-lobb-band.png") });
+  await page.close();
+});
+
+test("a dragged slider cancels the requests it supersedes, on the server", async () => {
+  const page = await open("volume=marschner-lobb&iso=0.3");
+  const before = (await serverStats()).cancelled_requests;
+  await nextMesh(page, async () => {
+    for (let i = 0; i < 10; ++i) {
+      await setValue(page, "iso", 0.31 + 0.013 * i, "input");  // each one a cold partition
+      await page.waitForTimeout(60);
+    }
+  });
+  // Wait for the last mesh (the one for the last value).
+  await page.waitForFunction(() => document.querySelector("[data-testid=iso-text]").value.startsWith("0.427"));
+  await page.waitForFunction(() => document.querySelector("[data-testid=status]").textContent === "ready");
+  let cancelled = 0;
+  for (let i = 0; i < 100 && cancelled === 0; ++i) {
+    cancelled = (await serverStats()).cancelled_requests - before;
+    if (cancelled === 0) await page.waitForTimeout(50);
+  }
+  assert.ok(cancelled >= 1, `cancelled ${cancelled}`);
+  console.log(`# ${cancelled} of 10 superseded requests cancelled on the server`);
+  await page.close();
+});
+
+test("the ROI changes the mesh, and a shared URL gives the same view", async () => {
+  const page = await open("volume=marschner-lobb&iso=0.5");
+  const plain = await view(page);
+  const withRoi = await nextMesh(page, () => page.check("[data-testid=roi]"));
+  assert.notEqual(withRoi.triangles, plain.triangles);
+  assert.match(new URL(page.url()).searchParams.get("roi"), /^\d+,\d+,\d+;\d+,\d+,\d+$/);
+  await page.screenshot({ path: path.join(artefacts, "marschner-lobb-roi.png") });
+  // Reload elsewhere from the URL.
+  const shared = page.url();
+  const again = await open(new URL(shared).search.slice(1));
+  const reloaded = await view(again);
+  assert.equal(reloaded.triangles, withRoi.triangles);
+  assert.equal(again.url(), shared);
+  assert.equal(await again.inputValue("[data-testid=iso-text]"), "0.5");
+  assert.ok(await again.isChecked("[data-testid=roi]"));
+  await again.screenshot({ path: path.join(artefacts, "marschner-lobb-roi-reloaded.png") });
+  await again.close();
+  await page.close();
+});
+
+test("a 4D volume: the time slider steps through slices", async () => {
+  const page = await open("volume=genus2");
+  const first = await nextMesh(page, () => page.selectOption("[data-testid=volume]", "moving-spheres"));
+  assert.ok(first.triangles > 0);
+  assert.ok(await page.isVisible("[data-testid=time]"));
+  const later = await nextMesh(page, () => setValue(page, "time", 12, "input"));
+  assert.ok(later.triangles > 0);
+  assert.equal(new URL(page.url()).searchParams.get("time"), "12");
+  assert.match(later.cache, /tetrahedra hit/);  // every slice from the one cached 4D surface
+  await page.screenshot({ path: path.join(artefacts, "moving-spheres-t12.png") });
+  const share = await drawnShare(page);
+  assert.ok(share > 0.01, `drawn ${share}`);
+  await page.close();
+});
+
+test("the upstream stopped: the page says so", async () => {
+  const page = await open("volume=genus2");
+  await server.stop();
+  await setValue(page, "iso-text", 0.05, "change");
+  await page.waitForFunction(() => !document.querySelector("[data-testid=error]").hidden, null, { timeout: 30000 });
+  const shown = await view(page);
+  assert.match(shown.error, /^Unavailable: /);
+  await page.screenshot({ path: path.join(artefacts, "upstream-down.png") });
+  await page.close();
+});

@@ -1,0 +1,51 @@
+// The view's URL form: what is written reads back the same, and malformed
+// parameters fall back to the defaults.
+import { test } from "node:test";
+import assert from "node:assert/strict";
+
+import { DEFAULT_STATE, extractRequestOf, formatState, parseState } from "../dist/view_state.js";
+
+test("every field survives the URL", () => {
+  const s = {
+    ...DEFAULT_STATE,
+    volume: "head",
+    iso: 1150.5,
+    band: [1100, 1200],
+    full: false,
+    maxBox: 16,
+    minComponent: 40,
+    roi: [[1, 2, 3], [40, 50, 60]],
+    time: 3.25,
+    interval: [10, 20],
+    morph: 0.25,
+    wireframe: true,
+    flat: true,
+    normals: true,
+    camera: [1, 2, 3, 4, 5, 6],
+  };
+  assert.deepEqual(parseState(formatState(s)), s);
+  assert.deepEqual(parseState(formatState({ ...DEFAULT_STATE, volume: "x" })), { ...DEFAULT_STATE, volume: "x" });
+});
+
+test("malformed parameters are ignored", () => {
+  const s = parseState("volume=v&iso=abc&band=3,1&maxbox=-4&roi=1,2;3&interval=5,5&morph=7&cam=1,2");
+  assert.deepEqual(s, { ...DEFAULT_STATE, volume: "v", morph: 1 });
+});
+
+test("the request of a view", () => {
+  const v3 = { id: "g", dimension: 3, minValue: 0, maxValue: 10 };
+  const r = extractRequestOf({ ...DEFAULT_STATE, volume: "g", band: [4, 6], roi: [[0, 0, 0], [5, 5, 5]] }, v3);
+  assert.equal(r.isovalue, 5);  // the middle of the range
+  assert.deepEqual(r.band, { lo: 4, hi: 6 });
+  assert.deepEqual(r.roi, { lo: [0n, 0n, 0n], hi: [5n, 5n, 5n] });
+  assert.equal(r.progress, true);
+  assert.equal(r.time, undefined);
+  const full = extractRequestOf({ ...DEFAULT_STATE, volume: "g", full: true, band: [4, 6] }, v3);
+  assert.equal(full.band, undefined);  // a band or ROI with full resolution is refused by the server
+  const v4 = { id: "s", dimension: 4, minValue: 0, maxValue: 2, defaultIsovalue: 0.5 };
+  assert.equal(extractRequestOf({ ...DEFAULT_STATE, volume: "s" }, v4).time, 0);
+  assert.equal(extractRequestOf({ ...DEFAULT_STATE, volume: "s" }, v4).isovalue, 0.5);
+  const interval = extractRequestOf({ ...DEFAULT_STATE, volume: "g", interval: [1, 2], morph: 0.25 }, v3);
+  assert.deepEqual(interval.intervalIsovalues, [1, 2]);
+  assert.equal(interval.time, 0.25);
+});
