@@ -90,6 +90,7 @@ struct ExtractArgs {
   double max_error = 0;
   std::optional<double> time;
   std::string isovalues;
+  bool boundary = false;
   uint32_t draco_bits = 14, draco_speed = 5;
 };
 
@@ -133,6 +134,7 @@ int RunExtract(const Client& client, const ExtractArgs& a) {
   if (!a.isovalues.empty() && !cli::ParseList(a.isovalues, ',', &query.interval_isovalues)) {
     return Usage("--isovalues wants numbers S1,S2[,...]");
   }
+  query.boundary = a.boundary;
   query.draco.position_bits = a.draco_bits;
   query.draco.speed = a.draco_speed;
   query.analyze = !a.stats.empty();
@@ -203,6 +205,7 @@ int Main(int argc, char** argv) {
   extract->add_option("--isovalues", ea.isovalues,
                       "3D: the interval volume of these increasing isovalues S1,S2[,...] (its tetrahedra, w = layer "
                       "coordinate; with --time the morphing surface)");
+  extract->add_flag("--boundary", ea.boundary, "With --isovalues: the interval volume's boundary surface (Draco)");
   extract->add_flag("--normals", ea.normals, "Vertex normals in the mesh");
   extract->add_option("--draco-bits", ea.draco_bits, "Draco position quantization bits")
       ->capture_default_str()

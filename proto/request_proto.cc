@@ -79,6 +79,7 @@ absl::StatusOr<ExtractQuery> FromProto(const v1::ExtractRequest& p) {
   q.analyze = p.analyze();
   if (p.has_time()) q.time = p.time();
   q.interval_isovalues.assign(p.interval_isovalues().begin(), p.interval_isovalues().end());
+  q.boundary = p.interval_boundary();
   return q;
 }
 
@@ -94,6 +95,7 @@ v1::ExtractRequest ToProto(const ExtractQuery& q) {
   p.set_analyze(q.analyze);
   if (q.time) p.set_time(*q.time);
   for (double v : q.interval_isovalues) p.add_interval_isovalues(v);
+  p.set_interval_boundary(q.boundary);
   return p;
 }
 

@@ -58,6 +58,7 @@ std::string MeshKey<D>::Encode() const {
   std::string key = absl::StrCat(surface.Encode(), "|analyze ", analyze);
   if (draco) absl::StrAppend(&key, "|draco ", draco->position_bits, " ", draco->speed);
   if (time) absl::StrAppend(&key, "|time ", Bits(*time));
+  if (boundary) absl::StrAppend(&key, "|boundary");
   return key;
 }
 
@@ -109,8 +110,9 @@ MeshKey<D> MeshKeyOf(const ExtractQuery& q, const PartitionOptions<D>& options) 
   key.surface = SurfaceKeyOf(q, options);
   key.analyze = q.analyze;
   key.time = q.time;
-  const bool tetrahedra = D == 4 || !q.interval_isovalues.empty();  // sent as .tet unless sliced
-  if (!tetrahedra || q.time) key.draco = q.draco;
+  key.boundary = q.boundary;
+  const bool tetrahedra = D == 4 || !q.interval_isovalues.empty();  // sent as .tet unless sliced or bounded
+  if (!tetrahedra || q.time || q.boundary) key.draco = q.draco;
   return key;
 }
 

@@ -85,6 +85,7 @@ struct MeshKey {
   bool analyze = false;
   std::optional<DracoOptions> draco;  // when the mesh is sent as Draco
   std::optional<double> time;
+  bool boundary = false;  // an interval volume's boundary surface
   std::string Encode() const;
 };
 

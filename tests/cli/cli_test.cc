@@ -24,7 +24,7 @@ void ExpectOneLineError(const testing::CommandResult& r, const std::string& need
   EXPECT_NE(r.err.find(needle), std::string::npos) << r.err;
 }
 
-TEST(Cli, ExtractWritesStatsWithTheDocumentedKeys3D) {
+TEST(Cli, TriangleStatsHaveTheDocumentedKeys) {
   const std::string dir = testing::TempDir();
   const auto r = Ariso("extract synth:torus:40 --full --out " + dir + "/t.ply --stats " + dir + "/s.json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -40,7 +40,7 @@ TEST(Cli, ExtractWritesStatsWithTheDocumentedKeys3D) {
   EXPECT_GT(testing::ReadFile(dir + "/t.ply").size(), 1000u);
 }
 
-TEST(Cli, ExtractWritesStatsWithTheDocumentedKeys4D) {
+TEST(Cli, TetrahedronStatsHaveTheDocumentedKeys) {
   const std::string dir = testing::TempDir();
   const auto r = Ariso("extract synth:moving-spheres:24,24,24,12 --iso 0.5 --full --out " + dir + "/m.vtk --stats " +
                        dir + "/s.json");

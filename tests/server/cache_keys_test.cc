@@ -105,6 +105,7 @@ const std::map<std::string, Row>& Rows() {
       {"progress", {[](auto& r) { r.set_progress(true); }, "none"}},
       {"move_rule", {[](auto& r) { r.set_move_rule(v1::MOVE_RULE_STRICT); }, "partition surface mesh"}},
       {"max_error", {[](auto& r) { r.set_max_error(1); }, "partition surface mesh"}},
+      {"interval_boundary", {[](auto& r) { r.set_interval_boundary(true); }, "mesh"}},
   };
   return *rows;
 }
@@ -156,6 +157,10 @@ TEST(CacheKeys, DracoOptionsCountOnlyWhenDracoIsSent) {
   }
   d.set_draco_speed(9);
   EXPECT_EQ(Changed(KeysOf<3>(c), KeysOf<3>(d)), "none");
+  // Its boundary is sent as Draco.
+  c.set_interval_boundary(true);
+  d.set_interval_boundary(true);
+  EXPECT_EQ(Changed(KeysOf<3>(c), KeysOf<3>(d)), "mesh");
   // Its isovalue is not used.
   d = c;
   d.set_isovalue(99);

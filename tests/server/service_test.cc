@@ -233,6 +233,19 @@ TEST_F(Service, SlicesAndIntervalVolumesComeFromCachedTetrahedra) {
   EXPECT_EQ(JsonQuery(dir + "/mo.json", "d['triangles'], d['topology']['euler_per_component']"),
             JsonQuery(dir + "/lmo.json", "d['triangles'], d['topology']['euler_per_component']"));
   EXPECT_EQ(JsonQuery(dir + "/mo.json", "d['cache']['tetrahedra']"), "hit");
+  // Its boundary surface too (the local stats describe the boundary), as
+  // Draco that Debian's decoder reads back whole.
+  const auto bound = Client(*server_, absl::StrCat("extract head --isovalues 500,1150 --boundary --out ", dir,
+                                                   "/b.drc --stats ", dir, "/b.json"));
+  ASSERT_EQ(bound.exit_code, 0) << bound.err;
+  const std::string surface = "d['triangles'], d['topology']['euler_per_component'], d['topology']['boundary_edges']";
+  EXPECT_EQ(JsonQuery(dir + "/b.json", surface), JsonQuery(dir + "/li.json", surface));
+  EXPECT_EQ(JsonQuery(dir + "/b.json", "d['cache']['tetrahedra'], d['tetrahedra'] > 0"), "hit True");
+  const auto decoded_boundary = testing::Run(absl::StrCat("draco_decoder -i ", dir, "/b.drc -o ", dir, "/b.ply"));
+  ASSERT_EQ(decoded_boundary.exit_code, 0) << decoded_boundary.err;
+  EXPECT_NE(testing::ReadFile(dir + "/b.ply")
+                .find(absl::StrCat("element face ", JsonQuery(dir + "/b.json", "d['triangles']"), "\n")),
+            std::string::npos);
 }
 
 TEST_F(Service, ProgressComesBeforeTheHeaderWhenAsked) {

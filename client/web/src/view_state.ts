@@ -10,8 +10,9 @@ export interface ViewState {
   minComponent: number;    // 0: keep every component
   roi?: [number[], number[]];  // vertex index box (lo, hi inclusive), full resolution inside
   time?: number;           // 4D: the slice's time (index units)
-  interval?: [number, number];  // an interval volume's isovalues (shown as a morph at `morph`)
+  interval?: [number, number];  // an interval volume's isovalues
   morph: number;           // the interval's surface at lo + morph * (hi - lo)
+  boundary: boolean;       // the interval volume's boundary instead of a morph
   wireframe: boolean;
   flat: boolean;
   normals: boolean;        // vertex normals from the server
@@ -24,6 +25,7 @@ export const DEFAULT_STATE: ViewState = {
   maxBox: 0,
   minComponent: 0,
   morph: 0.5,
+  boundary: false,
   wireframe: false,
   flat: false,
   normals: false,
@@ -61,6 +63,7 @@ export function parseState(query: string): ViewState {
   const interval = numbers(p.get("interval"), 2);
   if (interval && interval[0] < interval[1]) s.interval = [interval[0], interval[1]];
   s.morph = Math.min(1, Math.max(0, number(p.get("morph")) ?? 0.5));
+  s.boundary = p.get("bound") === "1";
   s.wireframe = p.get("wire") === "1";
   s.flat = p.get("flat") === "1";
   s.normals = p.get("normals") === "1";
@@ -83,6 +86,7 @@ export function formatState(s: ViewState): string {
   if (s.time !== undefined) p.set("time", String(round(s.time)));
   if (s.interval) p.set("interval", s.interval.map(round).join(","));
   if (s.interval && s.morph !== 0.5) p.set("morph", String(round(s.morph)));
+  if (s.interval && s.boundary) p.set("bound", "1");
   if (s.wireframe) p.set("wire", "1");
   if (s.flat) p.set("flat", "1");
   if (s.normals) p.set("normals", "1");
@@ -97,8 +101,8 @@ export function isovalueOf(s: ViewState, v: { defaultIsovalue?: number; minValue
 }
 
 // The ExtractRequest of a view (as a message init object): progress on, a
-// 4D volume sliced at `time` (0 unless set), an interval volume's surface at
-// `morph`.
+// 4D volume sliced at `time` (0 unless set), an interval volume's boundary
+// or its surface at `morph`.
 export function extractRequestOf(s: ViewState, v: { id: string; dimension: number; defaultIsovalue?: number;
                                                     minValue: number; maxValue: number }) {
   const request: Record<string, unknown> = {
@@ -113,7 +117,8 @@ export function extractRequestOf(s: ViewState, v: { id: string; dimension: numbe
   if (s.interval) {
     request.isovalue = 0;
     request.intervalIsovalues = [...s.interval];
-    request.time = s.morph;
+    if (s.boundary) request.intervalBoundary = true;
+    else request.time = s.morph;
   } else if (v.dimension === 4) {
     request.time = s.time ?? 0;
   }

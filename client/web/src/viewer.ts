@@ -188,9 +188,11 @@ function syncControls() {
   }
   $("interval-row").hidden = state.interval === undefined;
   if (state.interval) {
-    $<HTMLInputElement>("interval-lo").value = String(state.interval[0]);
-    $<HTMLInputElement>("interval-hi").value = String(state.interval[1]);
+    $<HTMLInputElement>("interval-lo").value = String(Number(state.interval[0].toPrecision(6)));
+    $<HTMLInputElement>("interval-hi").value = String(Number(state.interval[1].toPrecision(6)));
     $<HTMLInputElement>("morph").value = String(state.morph);
+    $<HTMLInputElement>("boundary").checked = state.boundary;
+    $<HTMLInputElement>("morph").disabled = state.boundary;
   }
   material.wireframe = state.wireframe;
   material.flatShading = state.flat;
@@ -214,6 +216,15 @@ function placeRoiBox() {
   for (const h of handles) h.scale.setScalar(size / 80);
   $("roi-text").textContent = `[${state.roi![0].join(", ")}] – [${state.roi![1].join(", ")}]`;
 }
+
+// The handles' positions on the page in CSS pixels, for tests that drag them.
+(window as unknown as { arisoRoiHandles: () => number[][] }).arisoRoiHandles = () => {
+  const r = canvas.getBoundingClientRect();
+  return handles.map((h) => {
+    const p = h.position.clone().project(camera);
+    return [r.left + ((p.x + 1) / 2) * r.width, r.top + ((1 - p.y) / 2) * r.height];
+  });
+};
 
 function updateRoiFromHandles(request: boolean) {
   const v = volume!;
@@ -444,6 +455,7 @@ for (const id of ["interval-lo", "interval-hi"]) {
   }, "change");
 }
 onInput("morph", () => (state.morph = Number($<HTMLInputElement>("morph").value)));
+onInput("boundary", () => (state.boundary = $<HTMLInputElement>("boundary").checked), "change");
 for (const [id, key] of [["wireframe", "wireframe"], ["flat", "flat"]] as const) {
   $(id).addEventListener("change", () => {
     state[key] = $<HTMLInputElement>(id).checked;

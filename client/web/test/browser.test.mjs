@@ -139,13 +139,24 @@ test("the ROI changes the mesh, and a shared URL gives the same view", async () 
   const plain = await view(page);
   const withRoi = await nextMesh(page, () => page.check("[data-testid=roi]"));
   assert.notEqual(withRoi.triangles, plain.triangles);
-  assert.match(new URL(page.url()).searchParams.get("roi"), /^\d+,\d+,\d+;\d+,\d+,\d+$/);
+  const roi = new URL(page.url()).searchParams.get("roi");
+  assert.match(roi, /^\d+,\d+,\d+;\d+,\d+,\d+$/);
+  // Drag the far corner's handle in the view: a new ROI and a new mesh.
+  const [, [x, y]] = await page.evaluate(() => window.arisoRoiHandles());
+  const dragged = await nextMesh(page, async () => {
+    await page.mouse.move(x, y);
+    await page.mouse.down();
+    await page.mouse.move(x - 40, y + 30, { steps: 8 });
+    await page.mouse.up();
+  });
+  assert.notEqual(new URL(page.url()).searchParams.get("roi"), roi);
+  assert.notEqual(dragged.triangles, withRoi.triangles);
   await page.screenshot({ path: path.join(artefacts, "marschner-lobb-roi.png") });
   // Reload elsewhere from the URL.
   const shared = page.url();
   const again = await open(new URL(shared).search.slice(1));
   const reloaded = await view(again);
-  assert.equal(reloaded.triangles, withRoi.triangles);
+  assert.equal(reloaded.triangles, dragged.triangles);
   assert.equal(again.url(), shared);
   assert.equal(await again.inputValue("[data-testid=iso-text]"), "0.5");
   assert.ok(await again.isChecked("[data-testid=roi]"));
@@ -166,6 +177,23 @@ test("a 4D volume: the time slider steps through slices", async () => {
   await page.screenshot({ path: path.join(artefacts, "moving-spheres-t12.png") });
   const share = await drawnShare(page);
   assert.ok(share > 0.01, `drawn ${share}`);
+  await page.close();
+});
+
+test("an interval volume: its morphing surface and its boundary", async () => {
+  const page = await open("volume=genus2");
+  const morph = await nextMesh(page, () => page.check("[data-testid=interval]"));
+  assert.ok(morph.triangles > 0);
+  const boundary = await nextMesh(page, () => page.check("[data-testid=boundary]"));
+  assert.match(boundary.cache, /tetrahedra hit/);
+  const url = new URL(page.url());
+  assert.equal(url.searchParams.get("bound"), "1");
+  const isovalues = url.searchParams.get("interval");
+  const cli = JSON.parse((await client(["--server", server.address, "extract", "genus2", "--isovalues", isovalues,
+                                        "--boundary", "--stats", "-"])).stdout);
+  assert.equal(boundary.triangles, cli.triangles);
+  assert.notEqual(boundary.triangles, morph.triangles);
+  await page.screenshot({ path: path.join(artefacts, "genus2-interval-boundary.png") });
   await page.close();
 });
 

@@ -18,6 +18,7 @@ test("every field survives the URL", () => {
     time: 3.25,
     interval: [10, 20],
     morph: 0.25,
+    boundary: true,
     wireframe: true,
     flat: true,
     normals: true,
@@ -48,4 +49,8 @@ test("the request of a view", () => {
   const interval = extractRequestOf({ ...DEFAULT_STATE, volume: "g", interval: [1, 2], morph: 0.25 }, v3);
   assert.deepEqual(interval.intervalIsovalues, [1, 2]);
   assert.equal(interval.time, 0.25);
+  assert.equal(interval.intervalBoundary, undefined);
+  const bounded = extractRequestOf({ ...DEFAULT_STATE, volume: "g", interval: [1, 2], boundary: true }, v3);
+  assert.equal(bounded.intervalBoundary, true);
+  assert.equal(bounded.time, undefined);
 });

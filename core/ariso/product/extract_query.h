@@ -24,6 +24,7 @@ struct ExtractQuery {
   bool analyze = false;                    // topology in the stats
   std::optional<double> time;              // 4D or interval slice (world time, or layer coordinate)
   std::vector<double> interval_isovalues;  // 3D interval volume
+  bool boundary = false;                   // interval volume, no time: its boundary surface (triangles)
 };
 
 }  // namespace ariso

@@ -44,6 +44,9 @@ absl::StatusOr<PartitionOptions<D>> ValidateQuery(const Grid<D>& grid, const Ext
   if (q.time && D == 3 && !interval) {
     return absl::InvalidArgumentError("a slice time applies to 4D volumes and interval volumes only");
   }
+  if (q.boundary && (!interval || q.time)) {
+    return absl::InvalidArgumentError("a boundary applies to interval volumes without a time only");
+  }
   if (q.time) {
     // The time range: the 4th axis in world units, or the layers.
     double first = 0, last = static_cast<double>(q.interval_isovalues.size()) - 1;
@@ -85,11 +88,17 @@ absl::StatusOr<Product> MakeProduct(const Grid<D>& grid, const ExtractQuery& q, 
     if (!q.interval_isovalues.empty()) {
       SetIntervalStats(p.stats, q.interval_isovalues, TetrahedraVolume(p.tets->mesh));
     }
-    if (q.time) {
+    if (q.time || q.boundary) {
       Stopwatch watch;
-      ARISO_ASSIGN_OR_RETURN(p.triangles, SliceAtTime(p.tets->mesh, *q.time, &p.tets->index, monitor));
-      seconds.emplace_back("slice", watch.Lap());
-      p.stats.time = *q.time;
+      if (q.time) {
+        ARISO_ASSIGN_OR_RETURN(p.triangles, SliceAtTime(p.tets->mesh, *q.time, &p.tets->index, monitor));
+        seconds.emplace_back("slice", watch.Lap());
+        p.stats.time = *q.time;
+      } else {
+        p.triangles = BoundarySurface(p.tets->mesh);
+        seconds.emplace_back("boundary", watch.Lap());
+      }
+      p.triangles_of_tets = true;
       p.stats.vertices = static_cast<int64_t>(p.triangles.positions.size());
       p.stats.triangles = static_cast<int64_t>(p.triangles.simplices.size());
     }

@@ -54,10 +54,11 @@ struct ProductSeams {
 
 struct Product {
   ExtractStats stats;
-  Mesh<3> triangles;                       // a 3D isosurface or a slice
+  Mesh<3> triangles;                       // a 3D isosurface, a slice or an interval volume's boundary
   std::shared_ptr<const TetSurface> tets;  // 4D volumes and interval volumes
-  // The product is the tetrahedra (no time asked), not the triangles.
-  bool is_tetrahedra() const { return tets != nullptr && !stats.time; }
+  bool triangles_of_tets = false;          // `triangles` were made from `tets` (a slice or a boundary)
+  // The product is the tetrahedra (no time or boundary asked), not the triangles.
+  bool is_tetrahedra() const { return tets != nullptr && !triangles_of_tets; }
 };
 
 // Checks a query against a volume before any work and gives the partition
@@ -65,7 +66,8 @@ struct Product {
 // volumes). InvalidArgument: ValidateRequest's errors; band, ROI or cleanup
 // with full resolution; interval isovalues for a 4D volume; a time for a 3D
 // volume without interval isovalues, or outside the volume's time range
-// (4D: the 4th axis in world units) or the interval's layers [0, k - 1].
+// (4D: the 4th axis in world units) or the interval's layers [0, k - 1]; a
+// boundary without interval isovalues, or with a time.
 template <int D>
 absl::StatusOr<PartitionOptions<D>> ValidateQuery(const Grid<D>& grid, const ExtractQuery& query);
 
