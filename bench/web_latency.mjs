@@ -7,8 +7,9 @@
 // through the gateway over Connect, side by side.
 //
 //   node bench/web_latency.mjs      # after ./dev build and the web build (or: ./dev bench web)
-// Environment: ARISO_SHARED_DIR (default ../shared), VOLUME (default ct_head_headsq.nrrd),
-// ISO (default 1150), BAND (default 1100:1200), REPS (default 15).
+// Environment: ARISO_SHARED_DIR (default ../shared), VOLUME (default
+// ct_head_cranium0051.nrrd: about 290,000 triangles in the band), ISO (default 300),
+// BAND (default 200:400), REPS (default 15).
 import * as fs from "node:fs";
 import * as os from "node:os";
 import * as path from "node:path";
@@ -24,9 +25,9 @@ const { IsosurfaceService } = await load("dist/isosurface_pb.js");
 const { startServer, startGateway } = await load("test/processes.mjs");
 
 const shared = process.env.ARISO_SHARED_DIR ?? path.resolve(root, "../shared");
-const file = process.env.VOLUME ?? "ct_head_headsq.nrrd";
-const iso = Number(process.env.ISO ?? 1150);
-const [bandLo, bandHi] = (process.env.BAND ?? "1100:1200").split(":").map(Number);
+const file = process.env.VOLUME ?? "ct_head_cranium0051.nrrd";
+const iso = Number(process.env.ISO ?? 300);
+const [bandLo, bandHi] = (process.env.BAND ?? "200:400").split(":").map(Number);
 const reps = Number(process.env.REPS ?? 15);
 
 const tmp = fs.mkdtempSync(path.join(os.tmpdir(), "ariso-web-bench-"));

@@ -125,12 +125,14 @@ export function createGateway(options: GatewayOptions): http.RequestListener {
     baseUrl: `${scheme}://${options.upstream}`,
     nodeOptions: options.upstreamCa ? { ca: options.upstreamCa } : {},
     readMaxBytes: 0xffffffff,
+    acceptCompression: [],  // Draco and .tet bytes are compressed already
   });
   const client = createClient(IsosurfaceService, transport);
   const impl: Record<string, unknown> = {};
   for (const method of IsosurfaceService.methods) impl[method.localName] = forwarder(client, method, options);
   const root = options.staticDir ? path.resolve(options.staticDir) : undefined;
   return connectNodeAdapter({
+    acceptCompression: [],  // gzip would cost ~70 ms per MiB of Draco bytes and save nothing
     routes: (router) => router.service(IsosurfaceService, impl as ServiceImpl<typeof IsosurfaceService>),
     fallback: (req, res) => {
       if (root) serveStatic(root, req as http.IncomingMessage, res as http.ServerResponse);

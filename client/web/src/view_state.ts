@@ -72,7 +72,10 @@ export function parseState(query: string): ViewState {
   return s;
 }
 
-const round = (v: number) => Number(v.toPrecision(6));
+// Numbers as the URL holds them (6 significant digits). The viewer rounds
+// what it puts in the state the same way, so that a reloaded view asks for
+// exactly the same band and isovalue, and hits the same cache entries.
+export const round = (v: number) => Number(v.toPrecision(6));
 
 export function formatState(s: ViewState): string {
   const p = new URLSearchParams();

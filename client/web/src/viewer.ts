@@ -16,7 +16,7 @@ import {
   type ExtractHeader,
   type VolumeInfo,
 } from "../gen/ariso/v1/isosurface_pb.js";
-import { extractRequestOf, formatState, isovalueOf, parseState, type ViewState } from "./view_state.js";
+import { extractRequestOf, formatState, isovalueOf, parseState, round, type ViewState } from "./view_state.js";
 
 const client = createClient(
   IsosurfaceService,
@@ -147,6 +147,23 @@ function drawHistogram(v: VolumeInfo) {
   }
 }
 
+// The band menu shows the state's band width (a width from a shared URL
+// that the menu lacks is added to it).
+function syncBandMenu(v: VolumeInfo) {
+  const menu = $<HTMLSelectElement>("band");
+  if (!state.band) {
+    menu.value = "0";
+    return;
+  }
+  const fraction = (state.band[1] - state.band[0]) / (v.maxValue - v.minValue || 1);
+  let option = [...menu.options].find((o) => Math.abs(Number(o.value) - fraction) <= 1e-4 * fraction);
+  if (!option) {
+    option = new Option(`${Number((100 * fraction).toPrecision(3))} % (from the URL)`, String(fraction));
+    menu.add(option);
+  }
+  menu.value = option.value;
+}
+
 // The band follows the isovalue: kept while the isovalue stays inside (so
 // its flags and partition are reused), centred on it again when it leaves.
 function placeBand() {
@@ -156,8 +173,8 @@ function placeBand() {
     return;
   }
   const v = isovalueOf(state, volume), w = width * (volume.maxValue - volume.minValue);
-  if (!state.band || v < state.band[0] || v > state.band[1] || Math.abs(state.band[1] - state.band[0] - w) > 1e-9 * w) {
-    state.band = [v - w / 2, v + w / 2];
+  if (!state.band || v < state.band[0] || v > state.band[1] || Math.abs(state.band[1] - state.band[0] - w) > 1e-4 * w) {
+    state.band = [round(v - w / 2), round(v + w / 2)];
   }
 }
 
@@ -169,6 +186,7 @@ function syncControls() {
   iso.step = String((v.maxValue - v.minValue) / 1000 || 1);
   iso.value = String(value);
   isoText.value = String(Number(value.toPrecision(6)));
+  syncBandMenu(v);
   $<HTMLInputElement>("full").checked = state.full;
   $<HTMLSelectElement>("max-box").value = String(state.maxBox);
   $<HTMLInputElement>("min-component").value = String(state.minComponent);
@@ -404,6 +422,7 @@ async function selectVolume(id: string, fresh: boolean) {
     camera.updateProjectionMatrix();
     controls.update();
   }
+  syncBandMenu(volume);
   changed();
 }
 
@@ -414,10 +433,10 @@ function onInput(id: string, f: () => void, event = "input") {
     changed();
   });
 }
-onInput("iso", () => (state.iso = Number(iso.value)));
+onInput("iso", () => (state.iso = round(Number(iso.value))));
 onInput("iso-text", () => {
   const v = Number(isoText.value);
-  if (Number.isFinite(v)) state.iso = v;
+  if (Number.isFinite(v)) state.iso = round(v);
 }, "change");
 onInput("band", () => (state.band = undefined), "change");
 onInput("full", () => (state.full = $<HTMLInputElement>("full").checked), "change");
@@ -443,7 +462,7 @@ onInput("interval", () => {
   const v = volume!;
   if ($<HTMLInputElement>("interval").checked) {
     const c = isovalueOf(state, v), w = 0.05 * (v.maxValue - v.minValue);
-    state.interval = [c - w, c + w];
+    state.interval = [round(c - w), round(c + w)];
   } else {
     state.interval = undefined;
   }

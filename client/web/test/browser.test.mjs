@@ -109,6 +109,12 @@ test("a new isovalue in the band reuses its flags and partition", async () => {
   assert.match(moved.cache, /mesh miss/);
   assert.deepEqual(new URL(page.url()).searchParams.get("band"), url.searchParams.get("band"));
   await page.screenshot({ path: path.join(artefacts, "marschner-lobb-band.png") });
+  // The band of a shared URL is the band asked for: its partition is reused.
+  const again = await open(`volume=marschner-lobb&iso=${(3 * lo + hi) / 4}&band=${lo},${hi}`);
+  const shared = await view(again);
+  assert.equal(shared.partition, "hit", shared.cache);
+  assert.equal(new URL(again.url()).searchParams.get("band"), url.searchParams.get("band"));
+  await again.close();
   await page.close();
 });
 
