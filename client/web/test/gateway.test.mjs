@@ -3,6 +3,7 @@
 // silent, and the Connect protocol's JSON as curl sends it.
 import { test, before, after } from "node:test";
 import assert from "node:assert/strict";
+import { execFileSync } from "node:child_process";
 import * as fs from "node:fs";
 import * as http2 from "node:http2";
 import * as net from "node:net";
@@ -135,6 +136,24 @@ test("authorization is forwarded to a server that wants a token", async () => {
   } finally {
     await g.stop();
     await guarded.stop();
+  }
+});
+
+test("TLS to the upstream, trusting --upstream-tls-ca", async () => {
+  execFileSync("openssl", ["req", "-x509", "-newkey", "rsa:2048", "-nodes", "-days", "1", "-subj", "/CN=localhost",
+                           "-addext", "subjectAltName=IP:127.0.0.1,DNS:localhost", "-keyout", path.join(tmp, "key.pem"),
+                           "-out", path.join(tmp, "cert.pem")], { stdio: "ignore" });
+  const secure = await startServer(["--tls-cert", path.join(tmp, "cert.pem"), "--tls-key", path.join(tmp, "key.pem")]);
+  const trusting = await startGateway(secure.address, ["--quiet", "--upstream-tls-ca", path.join(tmp, "cert.pem")]);
+  const plain = await startGateway(secure.address, ["--quiet", "--timeout", "5"]);
+  try {
+    const via = (g) => createClient(IsosurfaceService, createConnectTransport({ baseUrl: g.url, httpVersion: "1.1" }));
+    assert.ok((await via(trusting).listVolumes({})).volumes.length > 0);
+    await assert.rejects(via(plain).listVolumes({}), (e) => ConnectError.from(e).code !== Code.OK);
+  } finally {
+    await plain.stop();
+    await trusting.stop();
+    await secure.stop();
   }
 });
 

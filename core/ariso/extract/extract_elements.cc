@@ -10,6 +10,7 @@
 #include "ariso/base/cube.h"
 #include "ariso/base/grid_index.h"
 #include "ariso/base/iso_table.h"
+#include "ariso/base/radix_sort.h"
 #include "ariso/extract/edge_vertex.h"
 
 namespace ariso {
@@ -85,29 +86,37 @@ void CancelFolds(std::vector<Simplex<D>>& simplices) {
   simplices.resize(out);
 }
 
-// Sorts `keys` in slices sorted in parallel, then merged pairwise, looking
-// at the monitor between steps (tbb::parallel_sort cannot be stopped, and
-// takes 0.2 s on the 2.9 M keys of embryo). False when cancelled.
-template <class Key>
-bool SortCancellably(std::vector<Key>& keys, const StageProgress& progress) {
+// Sorts `keys` by key, carrying `places` along; false when cancelled.
+// Packed keys go through the radix sort (linear: with the one numbering scan
+// it took embryo's extract stage from 271 to 220 ms, against a parallel
+// comparison sort and a binary search per corner). Pairs
+// (grids past 2^32 vertices) are sorted in slices in parallel, then merged
+// pairwise, looking at the monitor between steps.
+bool SortWithPlaces(std::vector<uint64_t>& keys, std::vector<uint32_t>& places, const StageProgress& progress) {
+  return RadixSortByKey(keys, places, [&] { return progress.Cancelled(); });
+}
+bool SortWithPlaces(std::vector<PairKeys::Key>& keys, std::vector<uint32_t>& places, const StageProgress& progress) {
+  std::vector<std::pair<PairKeys::Key, uint32_t>> pairs(keys.size());
+  for (size_t i = 0; i < keys.size(); ++i) pairs[i] = {keys[i], places[i]};
   constexpr size_t kSlice = size_t{1} << 16;
-  const size_t n = keys.size();
+  const size_t n = pairs.size();
   const size_t slices = (n + kSlice - 1) / kSlice;
   tbb::parallel_for(size_t{0}, slices, [&](size_t i) {
     if (progress.Cancelled()) return;
-    std::sort(keys.begin() + static_cast<std::ptrdiff_t>(i * kSlice),
-              keys.begin() + static_cast<std::ptrdiff_t>(std::min(n, (i + 1) * kSlice)));
+    std::sort(pairs.begin() + static_cast<std::ptrdiff_t>(i * kSlice),
+              pairs.begin() + static_cast<std::ptrdiff_t>(std::min(n, (i + 1) * kSlice)));
   });
   for (size_t width = kSlice; width < n; width *= 2) {
     if (progress.Cancelled()) return false;
-    const size_t pairs = (n + 2 * width - 1) / (2 * width);
-    tbb::parallel_for(size_t{0}, pairs, [&](size_t p) {
+    const size_t count = (n + 2 * width - 1) / (2 * width);
+    tbb::parallel_for(size_t{0}, count, [&](size_t p) {
       const size_t lo = p * 2 * width, mid = std::min(n, lo + width), hi = std::min(n, lo + 2 * width);
-      std::inplace_merge(keys.begin() + static_cast<std::ptrdiff_t>(lo),
-                         keys.begin() + static_cast<std::ptrdiff_t>(mid),
-                         keys.begin() + static_cast<std::ptrdiff_t>(hi));
+      std::inplace_merge(pairs.begin() + static_cast<std::ptrdiff_t>(lo),
+                         pairs.begin() + static_cast<std::ptrdiff_t>(mid),
+                         pairs.begin() + static_cast<std::ptrdiff_t>(hi));
     });
   }
+  for (size_t i = 0; i < n; ++i) std::tie(keys[i], places[i]) = pairs[i];
   return !progress.Cancelled();
 }
 
@@ -170,24 +179,28 @@ absl::StatusOr<Mesh<D>> ExtractElements(const Grid<D>& grid, const ValueOverlay&
       std::vector<EdgeKey>().swap(k);
     }
 
-    // 2. One vertex per distinct key, in key order.
-    std::vector<EdgeKey> unique = corners;
-    if (!SortCancellably(unique, progress)) return;
-    unique.erase(std::unique(unique.begin(), unique.end()), unique.end());
+    // 2. One vertex per distinct key, in key order: the corners sorted by
+    // key with their places, then numbered in one scan.
+    if (corners.size() > std::numeric_limits<uint32_t>::max()) {
+      too_many = true;
+      return;
+    }
+    std::vector<uint32_t> places(corners.size());
+    for (size_t i = 0; i < places.size(); ++i) places[i] = static_cast<uint32_t>(i);
+    if (!SortWithPlaces(corners, places, progress)) return;
     progress.Add(1);
-    if (progress.Cancelled()) return;
+    std::vector<EdgeKey> unique;
+    mesh.simplices.resize(corners.size() / D);
+    for (size_t i = 0; i < corners.size(); ++i) {
+      if (i == 0 || corners[i] != corners[i - 1]) unique.push_back(corners[i]);
+      mesh.simplices[places[i] / D][places[i] % D] = static_cast<uint32_t>(unique.size() - 1);
+    }
+    std::vector<EdgeKey>().swap(corners);
+    std::vector<uint32_t>().swap(places);
     if (unique.size() > std::numeric_limits<uint32_t>::max()) {
       too_many = true;
       return;
     }
-    mesh.simplices.resize(corners.size() / D);
-    tbb::parallel_for(size_t{0}, mesh.simplices.size(), [&](size_t s) {
-      for (int j = 0; j < D; ++j) {
-        const EdgeKey& key = corners[s * D + static_cast<size_t>(j)];
-        mesh.simplices[s][static_cast<size_t>(j)] =
-            static_cast<uint32_t>(std::lower_bound(unique.begin(), unique.end(), key) - unique.begin());
-      }
-    });
 
     // 3. A simplex made twice with opposite orientations (by two degenerate
     // elements folding onto each other) is a zero-volume fold: drop both.
