@@ -59,14 +59,25 @@ void CancelFolds(std::vector<Simplex<D>>& simplices) {
       }
     }
   });
+  // Element by element: std::array's == and != call memcmp, which made this
+  // sort a sixth of a cached band query's time on the cranium CT.
+  const auto same = [](const Simplex<D>& x, const Simplex<D>& y) {
+    for (int k = 0; k < D; ++k) {
+      if (x[k] != y[k]) return false;
+    }
+    return true;
+  };
   tbb::parallel_sort(entries.begin(), entries.end(), [](const Entry& x, const Entry& y) {
-    return x.sorted != y.sorted ? x.sorted < y.sorted : x.index < y.index;
+    for (int k = 0; k < D; ++k) {
+      if (x.sorted[k] != y.sorted[k]) return x.sorted[k] < y.sorted[k];
+    }
+    return x.index < y.index;
   });
   std::vector<uint8_t> drop(simplices.size(), 0);
   bool any = false;
   for (size_t i = 0; i < entries.size();) {
     size_t j = i;
-    while (j < entries.size() && entries[j].sorted == entries[i].sorted) ++j;
+    while (j < entries.size() && same(entries[j].sorted, entries[i].sorted)) ++j;
     if (j - i > 1) {
       // Pair up opposite orientations in index order.
       std::vector<uint32_t> even, odd;
