@@ -1,4 +1,4 @@
-// Progress reporting and cancellation for long computations.
+// Progress reporting, cancellation and stage timing for long computations.
 //
 // Long steps (reading, extraction, ...) take an optional `const Monitor*`.
 // They call Progress() now and then (from any thread; implementations must be
@@ -13,10 +13,12 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <string>
 #include <string_view>
 #include <utility>
+#include <vector>
 
 #include "absl/status/status.h"
 
@@ -37,6 +39,23 @@ inline absl::Status CheckCancelled(const Monitor* monitor, std::string_view step
   if (!IsCancelled(monitor)) return absl::OkStatus();
   return absl::CancelledError(std::string(step) + " cancelled");
 }
+
+// Wall-clock seconds per stage, in pipeline order, and the clock that
+// measures them (Lap: seconds since the last lap, or since construction).
+using StageSeconds = std::vector<std::pair<std::string, double>>;
+
+class Stopwatch {
+ public:
+  double Lap() {
+    const auto now = std::chrono::steady_clock::now();
+    const double s = std::chrono::duration<double>(now - last_).count();
+    last_ = now;
+    return s;
+  }
+
+ private:
+  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
+};
 
 // Counts work done by parallel tasks and forwards it to a Monitor about a
 // hundred times per stage. Thread-safe; a null monitor makes it a no-op.

@@ -16,11 +16,6 @@
 //   ARISO_ASSIGN_OR_RETURN(Mesh<3> mesh, ExtractAdaptive(grid, flags, elements, 1100, {}, &s));
 #pragma once
 
-#include <chrono>
-#include <string>
-#include <utility>
-#include <vector>
-
 #include "absl/status/statusor.h"
 #include "ariso/adaptive/band_flags.h"
 #include "ariso/adaptive/conform.h"
@@ -31,22 +26,6 @@
 #include "ariso/extract/extract_elements.h"
 
 namespace ariso {
-
-// Wall-clock seconds per stage, in pipeline order.
-using StageSeconds = std::vector<std::pair<std::string, double>>;
-
-class Stopwatch {
- public:
-  double Lap() {
-    const auto now = std::chrono::steady_clock::now();
-    const double s = std::chrono::duration<double>(now - last_).count();
-    last_ = now;
-    return s;
-  }
-
- private:
-  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
-};
 
 template <int D>
 struct AdaptiveMesh {

@@ -49,6 +49,7 @@
 #include "ariso/analysis/band_sides.h"
 #include "ariso/analysis/mesh_check.h"
 #include "ariso/analysis/mesh_distance.h"
+#include "ariso/base/monitor.h"  // StageSeconds
 #include "ariso/extract/isosurface.h"
 #include "ariso/io/draco_codec.h"
 
