@@ -251,8 +251,10 @@ function updateRoiFromHandles(request: boolean) {
   const lo: number[] = [], hi: number[] = [];
   for (let a = 0; a < 3; ++a) {
     const i = index(handles[0].position, a), j = index(handles[1].position, a);
-    lo.push(Math.min(i, j));
-    hi.push(Math.max(i, j, Math.min(i, j) + 1));
+    // At least one cell wide, inside the grid.
+    const l = Math.min(i, j, Number(v.dims[a]) - 2), h = Math.max(i, j, l + 1);
+    lo.push(Math.max(0, l));
+    hi.push(h);
   }
   if (v.dimension === 4) {
     lo.push(0);
