@@ -59,6 +59,12 @@ function forwarder(client: Client, method: DescMethod, options: GatewayOptions) 
   const call = (client as unknown as Record<string, Function>)[method.localName].bind(client);
   const log = (request: { volumeId?: string }, start: number, code: string) =>
     options.log?.(`${method.name}${request.volumeId ? ` ${request.volumeId}` : ""}: ${code}, ${(performance.now() - start).toFixed(1)} ms`);
+  // The error to give the browser, logged.
+  const failed = (e: unknown, request: { volumeId?: string }, start: number) => {
+    const error = upstreamError(e, options);
+    log(request, start, Code[error.code]);
+    return error;
+  };
   if (method.methodKind === "server_streaming") {
     return async function* (request: { volumeId?: string }, context: HandlerContext) {
       const start = performance.now();
@@ -66,9 +72,7 @@ function forwarder(client: Client, method: DescMethod, options: GatewayOptions) 
         for await (const message of call(request, callOptions(request, context, options))) yield message;
         log(request, start, "ok");
       } catch (e) {
-        const error = upstreamError(e, options);
-        log(request, start, Code[error.code]);
-        throw error;
+        throw failed(e, request, start);
       }
     };
   }
@@ -79,9 +83,7 @@ function forwarder(client: Client, method: DescMethod, options: GatewayOptions) 
       log(request, start, "ok");
       return response;
     } catch (e) {
-      const error = upstreamError(e, options);
-      log(request, start, Code[error.code]);
-      throw error;
+      throw failed(e, request, start);
     }
   };
 }

@@ -116,10 +116,13 @@ function errorText(e: unknown): string {
 const iso = $<HTMLInputElement>("iso"), isoText = $<HTMLInputElement>("iso-text");
 const time = $<HTMLInputElement>("time");
 
+// The world position of vertex index p (x, y, z).
+function toWorld(v: VolumeInfo, p: number[]) {
+  return new THREE.Vector3(...[0, 1, 2].map((a) => (v.origin[a] ?? 0) + (v.spacing[a] ?? 1) * p[a]));
+}
+
 function worldBounds(v: VolumeInfo) {
-  const lo = [0, 1, 2].map((a) => v.origin[a] ?? 0);
-  const hi = [0, 1, 2].map((a) => lo[a] + (v.spacing[a] ?? 1) * (Number(v.dims[a]) - 1));
-  return new THREE.Box3(new THREE.Vector3(...lo), new THREE.Vector3(...hi));
+  return new THREE.Box3(toWorld(v, [0, 0, 0]), toWorld(v, v.dims.map((n) => Number(n) - 1)));
 }
 
 function drawHistogram(v: VolumeInfo) {
@@ -185,7 +188,7 @@ function syncControls() {
   iso.max = String(v.maxValue);
   iso.step = String((v.maxValue - v.minValue) / 1000 || 1);
   iso.value = String(value);
-  isoText.value = String(Number(value.toPrecision(6)));
+  isoText.value = String(round(value));
   syncBandMenu(v);
   $<HTMLInputElement>("full").checked = state.full;
   $<HTMLSelectElement>("max-box").value = String(state.maxBox);
@@ -206,8 +209,8 @@ function syncControls() {
   }
   $("interval-row").hidden = state.interval === undefined;
   if (state.interval) {
-    $<HTMLInputElement>("interval-lo").value = String(Number(state.interval[0].toPrecision(6)));
-    $<HTMLInputElement>("interval-hi").value = String(Number(state.interval[1].toPrecision(6)));
+    $<HTMLInputElement>("interval-lo").value = String(round(state.interval[0]));
+    $<HTMLInputElement>("interval-hi").value = String(round(state.interval[1]));
     $<HTMLInputElement>("morph").value = String(state.morph);
     $<HTMLInputElement>("boundary").checked = state.boundary;
     $<HTMLInputElement>("morph").disabled = state.boundary;
@@ -226,8 +229,7 @@ function placeRoiBox() {
   roiBox.visible = on;
   for (const h of handles) h.visible = on;
   if (!on) return;
-  const toWorld = (p: number[]) => new THREE.Vector3(...[0, 1, 2].map((a) => (v.origin[a] ?? 0) + (v.spacing[a] ?? 1) * p[a]));
-  roiBox.box.set(toWorld(state.roi![0]), toWorld(state.roi![1]));
+  roiBox.box.set(toWorld(v, state.roi![0]), toWorld(v, state.roi![1]));
   handles[0].position.copy(roiBox.box.min);
   handles[1].position.copy(roiBox.box.max);
   const size = worldBounds(v).getSize(new THREE.Vector3()).length();
@@ -333,7 +335,7 @@ async function extract(inputTime: number) {
     mesh = new THREE.Mesh(geometry, material);
     scene.add(mesh);
   }
-  if (first && !state.camera) frame(v);
+  if (first && !state.camera) aim(v);
   render();
   const drawn = performance.now();
   lastBytes = bytes;
@@ -352,12 +354,17 @@ async function extract(inputTime: number) {
   showHeader(header, triangles, bytes.length, timing);
 }
 
-function frame(v: VolumeInfo) {
+// Points the camera from `position` at `target` (the volume's centre and a
+// view from the front-right above, by default), z up, its clipping planes
+// fitted to the volume.
+function aim(v: VolumeInfo, position?: number[], target?: number[]) {
   const box = worldBounds(v);
   const center = box.getCenter(new THREE.Vector3());
   const size = box.getSize(new THREE.Vector3()).length();
-  controls.target.copy(center);
-  camera.position.copy(center).add(new THREE.Vector3(0.45, -0.7, 0.5).multiplyScalar(size));
+  controls.target.copy(target ? new THREE.Vector3().fromArray(target) : center);
+  camera.position.copy(
+    position ? new THREE.Vector3().fromArray(position) : center.add(new THREE.Vector3(0.45, -0.7, 0.5).multiplyScalar(size)),
+  );
   camera.up.set(0, 0, 1);
   camera.near = size / 1000;
   camera.far = size * 100;
@@ -414,16 +421,7 @@ async function selectVolume(id: string, fresh: boolean) {
     mesh.geometry.dispose();
     mesh = undefined;
   }
-  if (state.camera) {
-    camera.position.fromArray(state.camera.slice(0, 3));
-    controls.target.fromArray(state.camera.slice(3, 6));
-    camera.up.set(0, 0, 1);
-    const size = worldBounds(volume).getSize(new THREE.Vector3()).length();
-    camera.near = size / 1000;
-    camera.far = size * 100;
-    camera.updateProjectionMatrix();
-    controls.update();
-  }
+  if (state.camera) aim(volume, state.camera.slice(0, 3), state.camera.slice(3, 6));
   syncBandMenu(volume);
   changed();
 }
