@@ -97,38 +97,46 @@ void CancelFolds(std::vector<Simplex<D>>& simplices) {
   simplices.resize(out);
 }
 
+// Sorts `keys` in slices sorted in parallel, then merged pairwise, looking
+// at the monitor between steps (tbb::parallel_sort cannot be stopped, and
+// takes 0.2 s on the 2.9 M keys of embryo). False when cancelled.
+template <class Key>
+bool SortCancellably(std::vector<Key>& keys, const StageProgress& progress) {
+  constexpr size_t kSlice = size_t{1} << 16;
+  const size_t n = keys.size();
+  const size_t slices = (n + kSlice - 1) / kSlice;
+  tbb::parallel_for(size_t{0}, slices, [&](size_t i) {
+    if (progress.Cancelled()) return;
+    std::sort(keys.begin() + static_cast<std::ptrdiff_t>(i * kSlice),
+              keys.begin() + static_cast<std::ptrdiff_t>(std::min(n, (i + 1) * kSlice)));
+  });
+  for (size_t width = kSlice; width < n; width *= 2) {
+    if (progress.Cancelled()) return false;
+    const size_t pairs = (n + 2 * width - 1) / (2 * width);
+    tbb::parallel_for(size_t{0}, pairs, [&](size_t p) {
+      const size_t lo = p * 2 * width, mid = std::min(n, lo + width), hi = std::min(n, lo + 2 * width);
+      std::inplace_merge(keys.begin() + static_cast<std::ptrdiff_t>(lo),
+                         keys.begin() + static_cast<std::ptrdiff_t>(mid),
+                         keys.begin() + static_cast<std::ptrdiff_t>(hi));
+    });
+  }
+  return !progress.Cancelled();
+}
+
 // Sorts `keys` by key, carrying `places` along; false when cancelled.
 // Packed keys go through the radix sort (linear: with the one numbering scan
 // it took embryo's extract stage from 271 to 220 ms, against a parallel
-// comparison sort and a binary search per corner). Pairs
-// (grids past 2^32 vertices) are sorted in slices in parallel, then merged
-// pairwise, looking at the monitor between steps.
+// comparison sort and a binary search per corner); pairs (grids past 2^32
+// vertices) through SortCancellably.
 bool SortWithPlaces(std::vector<uint64_t>& keys, std::vector<uint32_t>& places, const StageProgress& progress) {
   return RadixSortByKey(keys, places, [&] { return progress.Cancelled(); });
 }
 bool SortWithPlaces(std::vector<PairKeys::Key>& keys, std::vector<uint32_t>& places, const StageProgress& progress) {
   std::vector<std::pair<PairKeys::Key, uint32_t>> pairs(keys.size());
   for (size_t i = 0; i < keys.size(); ++i) pairs[i] = {keys[i], places[i]};
-  constexpr size_t kSlice = size_t{1} << 16;
-  const size_t n = pairs.size();
-  const size_t slices = (n + kSlice - 1) / kSlice;
-  tbb::parallel_for(size_t{0}, slices, [&](size_t i) {
-    if (progress.Cancelled()) return;
-    std::sort(pairs.begin() + static_cast<std::ptrdiff_t>(i * kSlice),
-              pairs.begin() + static_cast<std::ptrdiff_t>(std::min(n, (i + 1) * kSlice)));
-  });
-  for (size_t width = kSlice; width < n; width *= 2) {
-    if (progress.Cancelled()) return false;
-    const size_t count = (n + 2 * width - 1) / (2 * width);
-    tbb::parallel_for(size_t{0}, count, [&](size_t p) {
-      const size_t lo = p * 2 * width, mid = std::min(n, lo + width), hi = std::min(n, lo + 2 * width);
-      std::inplace_merge(pairs.begin() + static_cast<std::ptrdiff_t>(lo),
-                         pairs.begin() + static_cast<std::ptrdiff_t>(mid),
-                         pairs.begin() + static_cast<std::ptrdiff_t>(hi));
-    });
-  }
-  for (size_t i = 0; i < n; ++i) std::tie(keys[i], places[i]) = pairs[i];
-  return !progress.Cancelled();
+  if (!SortCancellably(pairs, progress)) return false;
+  for (size_t i = 0; i < pairs.size(); ++i) std::tie(keys[i], places[i]) = pairs[i];
+  return true;
 }
 
 }  // namespace
