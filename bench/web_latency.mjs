@@ -47,14 +47,19 @@ const quantile = (xs, q) => {
 };
 const row = (name, ts, triangles) => {
   const parts = ["total", "request", "transfer", "decode", "upload"];
-  console.log(`${name.padEnd(26)} ${String(triangles).padStart(8)} tris  ` +
+  console.log(`${name.padEnd(34)} ${String(triangles).padStart(8)} tris  ` +
     parts.map((p) => `${p} ${quantile(ts.map((t) => t[p]), 0.5).toFixed(0)}/${quantile(ts.map((t) => t[p]), 0.95).toFixed(0)}`).join("  ") +
     "  ms p50/p95");
 };
 
 try {
-  const page = await browser.newPage({ viewport: { width: 1100, height: 760 } });
-  const mesh = async (query) => {
+  const open = async (query) => {
+    const page = await browser.newPage({ viewport: { width: 1100, height: 760 } });
+    await page.goto(`${gateway.url}/?${query}`);
+    await page.waitForFunction(() => window.arisoTimings?.length > 0, null, { timeout: 300000 });
+    return page;
+  };
+  const mesh = async (page, query) => {
     const n = await page.evaluate(() => window.arisoTimings?.length ?? 0);
     await page.evaluate((q) => {
       const e = document.querySelector("[data-testid=iso-text]");
@@ -64,24 +69,32 @@ try {
     await page.waitForFunction((n) => window.arisoTimings.length > n, n, { timeout: 300000 });
     return page.evaluate(() => ({ t: window.arisoTimings.at(-1), triangles: Number(document.querySelector("[data-testid=triangles]").textContent) }));
   };
-  await page.goto(`${gateway.url}/?volume=v&iso=${iso}`);
-  await page.waitForFunction(() => window.arisoTimings?.length > 0, null, { timeout: 300000 });
+  let page = await open(`volume=v&iso=${iso}`);
   console.log(`${file} at ${iso}, band [${bandLo}, ${bandHi}], ${reps} each, Chromium (software WebGL) through the gateway`);
   const step = (bandHi - bandLo) / (4 * reps + 4);
   // Cold: a new isovalue each time, no band (flags, partition and mesh computed).
   const cold = [];
   let triangles = 0;
-  for (let i = 1; i <= Math.min(reps, 5); ++i) ({ t: cold[cold.length], triangles } = await mesh(iso + i * 0.37));
+  for (let i = 1; i <= Math.min(reps, 5); ++i) ({ t: cold[cold.length], triangles } = await mesh(page, iso + i * 0.37));
   row("cold (no band)", cold, triangles);
-  // A prepared band: new isovalues inside it reuse flags and partition.
-  await page.goto(`${gateway.url}/?volume=v&iso=${iso}&band=${bandLo},${bandHi}`);
-  await page.waitForFunction(() => window.arisoTimings?.length > 0, null, { timeout: 300000 });
-  const band = [];
-  for (let i = 1; i <= reps; ++i) ({ t: band[band.length], triangles } = await mesh(iso + (i % 2 ? 1 : -1) * i * step));
-  row("new isovalue in the band", band, triangles);
-  const same = [];
-  for (let i = 1; i <= reps; ++i) ({ t: same[same.length], triangles } = await mesh(iso + ((i % 2) ? 0 : 1e-9)));
-  row("identical query", same.slice(2), triangles);
+  // A prepared band: new isovalues inside it reuse flags and partition. The
+  // viewer's mesh in 4 Draco parts (its default) and in one stream, turn
+  // about, the same isovalues.
+  await page.close();
+  const pages = { 4: await open(`volume=v&iso=${iso}&band=${bandLo},${bandHi}`),
+                  1: await open(`volume=v&iso=${iso}&band=${bandLo},${bandHi}&parts=1`) };
+  const band = { 1: [], 4: [] }, same = { 1: [], 4: [] };
+  for (let i = 1; i <= reps; ++i) {
+    for (const parts of [4, 1]) {
+      ({ t: band[parts][i - 1], triangles } = await mesh(pages[parts], iso + (i % 2 ? 1 : -1) * i * step));
+    }
+  }
+  for (const parts of [4, 1]) row(`new isovalue in the band, ${parts} part${parts > 1 ? "s" : ""}`, band[parts], triangles);
+  for (let i = 1; i <= reps; ++i) {
+    for (const parts of [4, 1]) ({ t: same[parts][i - 1], triangles } = await mesh(pages[parts], iso + ((i % 2) ? 0 : 1e-9)));
+  }
+  for (const parts of [4, 1]) row(`identical query, ${parts} part${parts > 1 ? "s" : ""}`, same[parts].slice(2), triangles);
+  page = pages[4];
 
   // The gateway's share, from Node: identical queries (the mesh cache), and
   // new isovalues in the band.
@@ -93,8 +106,8 @@ try {
     return performance.now() - t0;
   };
   for (const [name, requestOf] of [
-    ["identical query", () => ({ volumeId: "v", isovalue: iso, band: { lo: bandLo, hi: bandHi } })],
-    ["new isovalue in the band", (i) => ({ volumeId: "v", isovalue: bandLo + (i + 0.5) * step, band: { lo: bandLo, hi: bandHi } })],
+    ["identical query", () => ({ volumeId: "v", isovalue: iso, band: { lo: bandLo, hi: bandHi }, dracoParts: 4 })],
+    ["new isovalue in the band", (i) => ({ volumeId: "v", isovalue: bandLo + (i + 0.5) * step, band: { lo: bandLo, hi: bandHi }, dracoParts: 4 })],
   ]) {
     const d = [], g = [];
     for (let i = 0; i < 2 * reps; ++i) {

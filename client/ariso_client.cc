@@ -91,14 +91,21 @@ struct ExtractArgs {
   std::optional<double> time;
   std::string isovalues;
   bool boundary = false;
-  uint32_t draco_bits = 14, draco_speed = 5;
+  uint32_t draco_bits = 14, draco_speed = 5, draco_parts = 1;
 };
 
 absl::Status WriteOutput(const v1::ExtractHeader& h, const std::string& bytes, const std::string& path) {
   const bool raw = path.ends_with(h.encoding() == v1::MESH_ENCODING_DRACO ? ".drc" : ".tet");
-  if (raw) return WriteFileBytes(path, bytes);
+  if (raw) {
+    if (h.part_bytes_size() > 1) {
+      return absl::InvalidArgumentError(absl::StrCat("the mesh came in ", h.part_bytes_size(),
+                                                     " Draco streams and a .drc file holds one: use --draco-parts 1, "
+                                                     "or write .ply, .obj or .vtk"));
+    }
+    return WriteFileBytes(path, bytes);
+  }
   if (h.encoding() == v1::MESH_ENCODING_DRACO) {
-    auto mesh = DecodeDraco(bytes);
+    auto mesh = DecodeDracoParts(bytes, {h.part_bytes().begin(), h.part_bytes().end()});
     if (!mesh.ok()) return mesh.status();
     return WriteMesh(*mesh, path, MeshWriteOptions{.world = true, .normals = !mesh->normals.empty()});
   }
@@ -137,6 +144,7 @@ int RunExtract(const Client& client, const ExtractArgs& a) {
   query.boundary = a.boundary;
   query.draco.position_bits = a.draco_bits;
   query.draco.speed = a.draco_speed;
+  query.draco.parts = static_cast<int>(a.draco_parts);
   query.analyze = !a.stats.empty();
   v1::ExtractRequest request = ToProto(query);
 
@@ -213,6 +221,12 @@ int Main(int argc, char** argv) {
   extract->add_option("--draco-speed", ea.draco_speed, "Draco speed 0 (smallest) .. 10 (fastest)")
       ->capture_default_str()
       ->check(CLI::Range(0, 10));
+  extract
+      ->add_option("--draco-parts", ea.draco_parts,
+                   "Draco streams the server may split the mesh into, encoded in parallel (faster for large "
+                   "meshes; .ply/.obj/.vtk output welds them back; .drc output needs 1)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, kMaxDracoParts));
   extract->add_option("--out", ea.out,
                       "Mesh file: .drc (the bytes as received), .ply, .obj, .vtk; tetrahedra: .tet (the bytes as "
                       "received) or .vtk");

@@ -7,7 +7,7 @@
 // the encoding: 4 for .tet, else 3), and of the topology its vertices,
 // simplices, component_simplices, inconsistent_faces and invalid_simplices.
 // The Draco report is read only from a Draco header. The service sets the
-// header's bounds and encoding itself (they describe the bytes sent).
+// header's bounds, encoding and part sizes itself (they describe the bytes sent).
 //
 //   v1::ExtractHeader h;
 //   ToProto(stats, &h);

@@ -76,6 +76,10 @@ absl::StatusOr<ExtractQuery> FromProto(const v1::ExtractRequest& p) {
     if (p.draco_speed() > 10) return absl::InvalidArgumentError("draco_speed must be 0..10");
     q.draco.speed = static_cast<int>(p.draco_speed());
   }
+  if (p.draco_parts() > static_cast<uint32_t>(kMaxDracoParts)) {
+    return absl::InvalidArgumentError(absl::StrCat("draco_parts ", p.draco_parts(), " must be 0..", kMaxDracoParts));
+  }
+  if (p.draco_parts() != 0) q.draco.parts = static_cast<int>(p.draco_parts());
   q.analyze = p.analyze();
   if (p.has_time()) q.time = p.time();
   q.interval_isovalues.assign(p.interval_isovalues().begin(), p.interval_isovalues().end());
@@ -92,6 +96,7 @@ v1::ExtractRequest ToProto(const ExtractQuery& q) {
   p.set_normals(r.normals);
   p.set_draco_position_bits(static_cast<uint32_t>(q.draco.position_bits));
   p.set_draco_speed(static_cast<uint32_t>(q.draco.speed));
+  p.set_draco_parts(static_cast<uint32_t>(q.draco.parts));
   p.set_analyze(q.analyze);
   if (q.time) p.set_time(*q.time);
   for (double v : q.interval_isovalues) p.add_interval_isovalues(v);

@@ -56,7 +56,7 @@ std::string SurfaceKey<D>::Encode() const {
 template <int D>
 std::string MeshKey<D>::Encode() const {
   std::string key = absl::StrCat(surface.Encode(), "|analyze ", analyze);
-  if (draco) absl::StrAppend(&key, "|draco ", draco->position_bits, " ", draco->speed);
+  if (draco) absl::StrAppend(&key, "|draco ", draco->position_bits, " ", draco->speed, " ", draco->parts);
   if (time) absl::StrAppend(&key, "|time ", Bits(*time));
   if (boundary) absl::StrAppend(&key, "|boundary");
   return key;

@@ -54,7 +54,9 @@ absl::StatusOr<EncodedMesh> Encode(Product product, const ExtractQuery& query, S
     DracoOptions draco = query.draco;
     draco.normals = query.request.normals;
     DracoReport report;
-    ARISO_ASSIGN_OR_RETURN(out.bytes, EncodeDraco(product.triangles, draco, /*world=*/true, &report));
+    ARISO_ASSIGN_OR_RETURN(DracoParts parts, EncodeDracoParts(product.triangles, draco, /*world=*/true, &report));
+    out.bytes = std::move(parts.bytes);
+    out.part_bytes = std::move(parts.part_bytes);
     product.stats.draco = report;
     out.encoding = MeshEncoding::kDraco;
   }

@@ -55,8 +55,9 @@ struct EncodedMesh {
   std::vector<double> bounds_min, bounds_max;  // world units; empty for an empty mesh
   MeshEncoding encoding = MeshEncoding::kDraco;
   std::string bytes;
+  std::vector<uint64_t> part_bytes;  // Draco: the sizes of the streams in `bytes`
   size_t memory_bytes() const {
-    return sizeof(*this) + bytes.size() + 8 * (bounds_min.size() + bounds_max.size()) +
+    return sizeof(*this) + bytes.size() + 8 * (bounds_min.size() + bounds_max.size() + part_bytes.size()) +
            (stats.topology ? 8 * stats.topology->euler_per_component.size() : 0);
   }
 };

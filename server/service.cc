@@ -60,10 +60,12 @@ class CallMonitor : public Monitor {
     message.mutable_progress()->set_fraction(std::clamp(fraction, 0.0, 1.0));
     writer_->Write(message);  // a client that went away shows up as cancellation
   }
-  // The status to answer once the pipeline stopped for us.
+  // The status to answer once the pipeline stopped for us, or a write to the
+  // client failed: the deadline, or a cancellation.
   grpc::Status Stopped(const absl::Status& s) const {
     if (!absl::IsCancelled(s)) return ToGrpc(s);
-    if (std::chrono::steady_clock::now() > deadline_) {
+    // gRPC's timer may cancel the call a little before this clock gets there.
+    if (std::chrono::steady_clock::now() > deadline_ - std::chrono::milliseconds(50)) {
       return grpc::Status(grpc::StatusCode::DEADLINE_EXCEEDED, "the deadline passed during the extraction");
     }
     return grpc::Status(grpc::StatusCode::CANCELLED, "the request was cancelled");
@@ -150,6 +152,7 @@ void FillHeader(const ExtractAnswer& a, v1::ExtractHeader* h) {
   ToProto(a.cache, h->mutable_cache());
   for (double v : a.mesh->bounds_min) h->add_bounds_min(v);
   for (double v : a.mesh->bounds_max) h->add_bounds_max(v);
+  for (uint64_t b : a.mesh->part_bytes) h->add_part_bytes(b);
   h->set_encoding(a.mesh->encoding == MeshEncoding::kDraco ? v1::MESH_ENCODING_DRACO : v1::MESH_ENCODING_ARISO_TET);
 }
 
@@ -239,13 +242,13 @@ grpc::Status IsosurfaceServiceImpl::Extract(grpc::ServerContext* context, const 
     return s;
   };
   if (!answer.ok()) return cancelled(monitor.Stopped(answer.status()));
-  const grpc::Status gone(grpc::StatusCode::CANCELLED, "the client went away");
-  if (!writer->Write(header)) return cancelled(gone);
+  const auto gone = [&] { return monitor.Stopped(absl::CancelledError()); };  // a write failed
+  if (!writer->Write(header)) return cancelled(gone());
   const std::string& bytes = answer->mesh->bytes;
   for (size_t at = 0; at < bytes.size(); at += kChunkBytes) {
     v1::ExtractResponse chunk;
     chunk.set_chunk(bytes.substr(at, kChunkBytes));
-    if (!writer->Write(chunk)) return cancelled(gone);
+    if (!writer->Write(chunk)) return cancelled(gone());
   }
   return grpc::Status::OK;
 }

@@ -3,9 +3,12 @@
 //   Mesh<3> torus = testing::TorusMesh(8);   // 64 vertices with normals, 128 triangles
 #pragma once
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <numbers>
+#include <set>
 
 #include "ariso/base/mesh.h"
 
@@ -54,6 +57,19 @@ inline Mesh<4> SimplexBoundary() {
   m.simplices = {{1, 2, 3, 4}, {2, 0, 3, 4}, {0, 1, 3, 4}, {1, 0, 2, 4}, {0, 1, 2, 3}};
   m.grid_dims = {8, 8, 8, 8};
   return m;
+}
+
+// Triangles by their corners' positions, each rotated to start at its
+// smallest corner (keeps orientation): equal for two meshes that differ only
+// in point and triangle order.
+inline std::multiset<std::array<Point<3>, 3>> TrianglesByPosition(const Mesh<3>& m) {
+  std::multiset<std::array<Point<3>, 3>> out;
+  for (const Simplex<3>& t : m.simplices) {
+    std::array<Point<3>, 3> c = {m.positions[t[0]], m.positions[t[1]], m.positions[t[2]]};
+    std::rotate(c.begin(), std::min_element(c.begin(), c.end()), c.end());
+    out.insert(c);
+  }
+  return out;
 }
 
 }  // namespace ariso::testing

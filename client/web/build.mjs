@@ -19,7 +19,7 @@ execFileSync("protoc", [
 
 rmSync("dist", { recursive: true, force: true });
 await esbuild.build({
-  entryPoints: { gateway: "src/gateway_main.ts", isosurface_pb: "gen/ariso/v1/isosurface_pb.ts", view_state: "src/view_state.ts" },
+  entryPoints: { gateway: "src/gateway_main.ts", isosurface_pb: "gen/ariso/v1/isosurface_pb.ts", view_state: "src/view_state.ts", weld: "src/weld.ts" },
   outdir: "dist",
   bundle: true,
   platform: "node",

@@ -2,12 +2,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <random>
 #include <set>
 
 #include <gtest/gtest.h>
 
+#include "absl/strings/str_cat.h"
 #include "ariso/analysis/mesh_check.h"
+#include "ariso/io/file_bytes.h"
 #include "ariso/io/mesh_io.h"
 #include "mesh_fixtures.h"
 #include "test_util.h"
@@ -293,6 +296,111 @@ TEST(Draco, QuantizationKeepsPointsApart) {
   ASSERT_OK(EncodeDraco(crowd, {.position_bits = 10, .speed = 10}, true, &report));
   EXPECT_EQ(report.separated + report.shared, 199);
   EXPECT_GT(report.shared, 0);
+}
+
+// A mesh in parts decodes, welded, to exactly the single stream's points,
+// triangles and normals, and is as closed as the input; every part is a
+// Draco mesh of its own.
+TEST(Draco, PartsWeldBackToTheSingleStream) {
+  struct Case {
+    int n, parts, speed, bits;
+    bool world, normals;
+  };
+  for (const Case c :
+       {Case{130, 2, 5, 14, true, false}, Case{130, 16, 7, 11, false, true}, Case{200, 4, 0, 14, true, true},
+        Case{200, 16, 10, 20, true, false}, Case{150, 3, 5, 8, false, false}}) {
+    SCOPED_TRACE(::testing::Message() << "torus " << c.n << ", " << c.parts << " parts, speed " << c.speed);
+    const Mesh<3> m = ScaledTorus(c.n);
+    const DracoOptions o{.position_bits = c.bits, .speed = c.speed, .normals = c.normals, .parts = c.parts};
+    auto single = EncodeDraco(m, o, c.world);
+    auto split = EncodeDracoParts(m, o, c.world);
+    ASSERT_OK(single);
+    ASSERT_OK(split);
+    const size_t want = std::min<size_t>(c.parts, m.simplices.size() / kMinPartTriangles);
+    ASSERT_EQ(split->part_bytes.size(), want);
+    ASSERT_GT(want, 1u);
+    uint64_t sum = 0, triangles = 0;
+    for (const uint64_t b : split->part_bytes) {
+      auto part = DecodeDraco(std::string_view(split->bytes).substr(sum, b));
+      ASSERT_OK(part);
+      EXPECT_GT(part->simplices.size(), 0u);
+      triangles += part->simplices.size();
+      sum += b;
+    }
+    EXPECT_EQ(sum, split->bytes.size());
+    EXPECT_EQ(triangles, m.simplices.size());
+    auto a = DecodeDraco(*single);
+    auto b = DecodeDracoParts(split->bytes, split->part_bytes);
+    ASSERT_OK(a);
+    ASSERT_OK(b);
+    ASSERT_EQ(b->positions.size(), a->positions.size());
+    EXPECT_EQ(std::set<Point<3>>(b->positions.begin(), b->positions.end()),
+              std::set<Point<3>>(a->positions.begin(), a->positions.end()));
+    EXPECT_EQ(testing::TrianglesByPosition(*b), testing::TrianglesByPosition(*a));
+    if (c.normals) {
+      std::map<Point<3>, Point<3>> normal;
+      for (size_t i = 0; i < a->positions.size(); ++i) normal[a->positions[i]] = a->normals[i];
+      ASSERT_EQ(b->normals.size(), b->positions.size());
+      for (size_t i = 0; i < b->positions.size(); ++i) EXPECT_EQ(b->normals[i], normal[b->positions[i]]);
+    }
+    const MeshTopology t = AnalyzeMesh(*b);
+    EXPECT_EQ(t.components, 1);
+    EXPECT_EQ(t.euler, 0);
+    EXPECT_EQ(t.boundary_faces + t.border_boundary_faces, 0);
+    EXPECT_EQ(t.nonmanifold_faces, 0);
+    EXPECT_TRUE(t.orientation_consistent);
+  }
+}
+
+TEST(Draco, SmallMeshesAndCoarseQuantizationStayOneStream) {
+  const DracoOptions o{.parts = 8};
+  auto small = EncodeDracoParts(ScaledTorus(40), o);  // 3,200 triangles
+  ASSERT_OK(small);
+  EXPECT_EQ(small->part_bytes.size(), 1u);
+  auto coarse = EncodeDracoParts(ScaledTorus(200), {.position_bits = 3, .parts = 8});  // no aligned lattice
+  ASSERT_OK(coarse);
+  EXPECT_EQ(coarse->part_bytes.size(), 1u);
+  auto empty = EncodeDracoParts(Mesh<3>{}, o);
+  ASSERT_OK(empty);
+  EXPECT_TRUE(empty->part_bytes.empty());
+  EXPECT_EQ(EncodeDracoParts(ScaledTorus(8), {.parts = 0}).status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(EncodeDracoParts(ScaledTorus(8), {.parts = kMaxDracoParts + 1}).status().code(),
+            absl::StatusCode::kInvalidArgument);
+}
+
+TEST(Draco, PartSizesThatDoNotAddUpAreRefused) {
+  auto split = EncodeDracoParts(ScaledTorus(130), {.parts = 2});
+  ASSERT_OK(split);
+  ASSERT_EQ(split->part_bytes.size(), 2u);
+  const uint64_t a = split->part_bytes[0], b = split->part_bytes[1];
+  for (const std::vector<uint64_t>& bad :
+       {std::vector<uint64_t>{a, b - 1}, std::vector<uint64_t>{a, b + 1}, std::vector<uint64_t>{0, a + b},
+        std::vector<uint64_t>{a + b, 0}, std::vector<uint64_t>{a - 1, b + 1}, std::vector<uint64_t>{a, b, 1}}) {
+    EXPECT_EQ(DecodeDracoParts(split->bytes, bad).status().code(), absl::StatusCode::kInvalidArgument)
+        << bad[0] << " " << bad[1];
+  }
+}
+
+TEST(Draco, DebianDracoDecoderReadsEveryPart) {
+  ASSERT_EQ(testing::Run("command -v draco_decoder").exit_code, 0)
+      << "draco_decoder missing: deploy/install-deps.sh installs Debian's draco package";
+  const Mesh<3> m = ScaledTorus(200);
+  auto split = EncodeDracoParts(m, {.parts = 4});
+  ASSERT_OK(split);
+  ASSERT_EQ(split->part_bytes.size(), 4u);
+  const std::string dir = TempDir();
+  uint64_t at = 0;
+  size_t triangles = 0;
+  for (size_t k = 0; k < split->part_bytes.size(); at += split->part_bytes[k++]) {
+    const std::string drc = absl::StrCat(dir, "/p", k, ".drc"), ply = absl::StrCat(dir, "/p", k, ".ply");
+    ASSERT_OK(WriteFileBytes(drc, split->bytes.substr(at, split->part_bytes[k])));
+    const auto r = testing::Run("draco_decoder -i " + drc + " -o " + ply);
+    ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+    auto part = ReadPly(ply);
+    ASSERT_OK(part);
+    triangles += part->simplices.size();
+  }
+  EXPECT_EQ(triangles, m.simplices.size());
 }
 
 TEST(Draco, WriteErrorsNameThePath) {

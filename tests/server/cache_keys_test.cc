@@ -93,6 +93,7 @@ const std::map<std::string, Row>& Rows() {
       {"normals", {[](auto& r) { r.set_normals(true); }, "surface mesh"}},
       {"draco_position_bits", {[](auto& r) { r.set_draco_position_bits(11); }, "mesh"}},
       {"draco_speed", {[](auto& r) { r.set_draco_speed(7); }, "mesh"}},
+      {"draco_parts", {[](auto& r) { r.set_draco_parts(4); }, "mesh"}},
       {"analyze", {[](auto& r) { r.set_analyze(true); }, "mesh"}},
       {"time", {[](auto& r) { r.set_time(0.5); }, "mesh"}},
       {"interval_isovalues",

@@ -22,6 +22,7 @@ TEST(HeaderProto, EveryHeaderFieldSurvivesTheStatsRoundTrip) {
   // the Draco report is read from Draco headers.
   header.clear_bounds_min();
   header.clear_bounds_max();
+  header.clear_part_bytes();
   header.set_encoding(v1::MESH_ENCODING_DRACO);
   v1::ExtractHeader back;
   ToProto(FromProto(header), &back);

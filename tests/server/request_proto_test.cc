@@ -19,6 +19,7 @@ TEST(RequestProto, EveryRequestFieldSurvivesTheQueryRoundTrip) {
   int k = 0;
   testing::FillEvery(&request, k);
   request.set_draco_speed(7);  // within 0..10, which FromProto checks
+  request.set_draco_parts(3);  // within 0..16
   request.clear_progress();    // the call's own option, not the query's
   const absl::StatusOr<ExtractQuery> query = FromProto(request);
   ASSERT_TRUE(query.ok()) << query.status();
@@ -48,6 +49,7 @@ TEST(RequestProto, OutOfRangeValuesAreRefused) {
            {"min_component", [](v1::ExtractRequest& r) { r.set_min_component((uint64_t{1} << 40) + 1); }},
            {"draco_position_bits", [](v1::ExtractRequest& r) { r.set_draco_position_bits(31); }},
            {"draco_speed", [](v1::ExtractRequest& r) { r.set_draco_speed(11); }},
+           {"draco_parts", [](v1::ExtractRequest& r) { r.set_draco_parts(17); }},
            {"move_rule", [](v1::ExtractRequest& r) { r.set_move_rule(static_cast<v1::MoveRule>(77)); }},
            {"roi", [](v1::ExtractRequest& r) { r.mutable_roi()->add_lo(1); }},
        }) {

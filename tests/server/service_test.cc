@@ -13,6 +13,7 @@
 #include "ariso/io/draco_codec.h"
 #include "ariso/io/mesh_io.h"
 #include "ariso/io/tet_codec.h"
+#include "mesh_fixtures.h"
 #include "server_process.h"
 #include "test_util.h"
 
@@ -294,6 +295,46 @@ TEST_F(Service, LargeMeshesStreamInChunksOfAtMostOneMiB) {
   EXPECT_EQ(static_cast<int64_t>(decoded->simplices.size()), result.header.triangles());
 }
 
+// A mesh in Draco parts: the header's sizes split the bytes into streams
+// that weld to exactly the one-stream mesh of the same request; ariso-client
+// writes the welded mesh, and refuses to write parts as one .drc.
+TEST_F(Service, DracoPartsWeldToTheOneStreamMesh) {
+  v1::ExtractRequest r = Request("embryo", 60);
+  r.set_full(true);
+  const auto one = server_->Extract(r);
+  r.set_draco_parts(4);
+  const auto four = server_->Extract(r);
+  ASSERT_TRUE(one.status.ok()) << one.status.error_message();
+  ASSERT_TRUE(four.status.ok()) << four.status.error_message();
+  ASSERT_EQ(one.header.part_bytes_size(), 1);
+  EXPECT_EQ(one.header.part_bytes(0), one.bytes.size());
+  ASSERT_EQ(four.header.part_bytes_size(), 4) << four.header.triangles() << " triangles";
+  uint64_t sum = 0;
+  for (uint64_t b : four.header.part_bytes()) sum += b;
+  EXPECT_EQ(sum, four.bytes.size());
+  EXPECT_EQ(four.header.bytes(), four.bytes.size());
+  auto a = DecodeDraco(one.bytes);
+  auto b = DecodeDracoParts(four.bytes, {four.header.part_bytes().begin(), four.header.part_bytes().end()});
+  ASSERT_OK(a);
+  ASSERT_OK(b);
+  // Welding also joins the points Draco split where a triangle fan is not one.
+  const size_t distinct = std::set<Point<3>>(a->positions.begin(), a->positions.end()).size();
+  EXPECT_EQ(b->positions.size(), distinct);
+  EXPECT_EQ(static_cast<int64_t>(b->simplices.size()), four.header.triangles());
+  EXPECT_EQ(testing::TrianglesByPosition(*b), testing::TrianglesByPosition(*a));
+
+  const std::string dir = testing::TempDir();
+  const std::string args = "extract embryo --iso 60 --full --draco-parts 4 --out ";
+  ASSERT_EQ(Client(*server_, args + dir + "/m.ply").exit_code, 0);
+  auto ply = ReadPly(dir + "/m.ply");
+  ASSERT_OK(ply);
+  EXPECT_EQ(ply->positions.size(), distinct);
+  EXPECT_EQ(testing::TrianglesByPosition(*ply), testing::TrianglesByPosition(*a));
+  const auto drc = Client(*server_, args + dir + "/m.drc");
+  EXPECT_NE(drc.exit_code, 0);
+  EXPECT_NE(drc.err.find("a .drc file holds one"), std::string::npos) << drc.err;
+}
+
 TEST_F(Service, BadRequestsGetTheirStatusAndTheServerKeepsServing) {
   auto stub = server_->Stub();
   auto with = [](v1::ExtractRequest r, auto change) {
@@ -361,6 +402,7 @@ TEST_F(Service, BadRequestsGetTheirStatusAndTheServerKeepsServing) {
        grpc::StatusCode::INVALID_ARGUMENT},
       {"draco bits", with(head, [](auto& r) { r.set_draco_position_bits(31); }), grpc::StatusCode::INVALID_ARGUMENT},
       {"draco speed", with(head, [](auto& r) { r.set_draco_speed(11); }), grpc::StatusCode::INVALID_ARGUMENT},
+      {"draco parts", with(head, [](auto& r) { r.set_draco_parts(17); }), grpc::StatusCode::INVALID_ARGUMENT},
       {"band with full",
        with(head,
             [](auto& r) {

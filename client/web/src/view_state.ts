@@ -17,6 +17,7 @@ export interface ViewState {
   flat: boolean;
   normals: boolean;        // vertex normals from the server
   camera?: number[];       // position (3) and target (3)
+  parts: number;           // Draco streams the server may split a mesh into (1..16; weld.ts)
 }
 
 export const DEFAULT_STATE: ViewState = {
@@ -29,6 +30,7 @@ export const DEFAULT_STATE: ViewState = {
   wireframe: false,
   flat: false,
   normals: false,
+  parts: 4,
 };
 
 function numbers(text: string | null, count: number): number[] | undefined {
@@ -68,6 +70,7 @@ export function parseState(query: string): ViewState {
   s.flat = p.get("flat") === "1";
   s.normals = p.get("normals") === "1";
   s.camera = numbers(p.get("cam"), 6);
+  s.parts = Math.min(16, Math.max(1, Math.round(number(p.get("parts")) ?? DEFAULT_STATE.parts)));
   for (const key of Object.keys(s) as (keyof ViewState)[]) if (s[key] === undefined) delete s[key];
   return s;
 }
@@ -92,6 +95,7 @@ export function formatState(s: ViewState): string {
   if (s.interval && s.boundary) p.set("bound", "1");
   if (s.wireframe) p.set("wire", "1");
   if (s.flat) p.set("flat", "1");
+  if (s.parts !== DEFAULT_STATE.parts) p.set("parts", String(s.parts));
   if (s.normals) p.set("normals", "1");
   if (s.camera) p.set("cam", s.camera.map((v) => round(v)).join(","));
   return p.toString();
@@ -103,9 +107,10 @@ export function isovalueOf(s: ViewState, v: { defaultIsovalue?: number; minValue
   return s.iso ?? v.defaultIsovalue ?? (v.minValue + v.maxValue) / 2;
 }
 
-// The ExtractRequest of a view (as a message init object): progress on, a
-// 4D volume sliced at `time` (0 unless set), an interval volume's boundary
-// or its surface at `morph`.
+// The ExtractRequest of a view (as a message init object): progress on, the
+// mesh in up to `parts` Draco streams (encoded at once on the server,
+// decoded at once here and welded: weld.ts), a 4D volume sliced at `time`
+// (0 unless set), an interval volume's boundary or its surface at `morph`.
 export function extractRequestOf(s: ViewState, v: { id: string; dimension: number; defaultIsovalue?: number;
                                                     minValue: number; maxValue: number }) {
   const request: Record<string, unknown> = {
@@ -116,6 +121,7 @@ export function extractRequestOf(s: ViewState, v: { id: string; dimension: numbe
     minComponent: BigInt(s.minComponent),
     normals: s.normals,
     progress: true,
+    dracoParts: s.parts,
   };
   if (s.interval) {
     request.isovalue = 0;

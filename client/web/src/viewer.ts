@@ -16,6 +16,7 @@ import {
   type ExtractHeader,
   type VolumeInfo,
 } from "../gen/ariso/v1/isosurface_pb.js";
+import { weldParts } from "./weld.js";
 import { extractRequestOf, formatState, isovalueOf, parseState, round, type ViewState } from "./view_state.js";
 
 const client = createClient(
@@ -93,11 +94,29 @@ function decodeDraco(bytes: Uint8Array): Promise<THREE.BufferGeometry> {
                 (g) => resolve(g), (e) => reject(e)));
 }
 
+// The Draco parts of an answer decoded at once (DRACOLoader's workers) and
+// welded into one geometry.
+async function decodeParts(bytes: Uint8Array, sizes: number[]): Promise<THREE.BufferGeometry> {
+  if (sizes.length <= 1) return decodeDraco(bytes);
+  let at = 0;
+  const parts = await Promise.all(sizes.map((n) => decodeDraco(bytes.subarray(at, (at += n)))));
+  const mesh = weldParts(parts.map((g) => ({
+    position: g.getAttribute("position").array as Float32Array,
+    normal: g.getAttribute("normal")?.array as Float32Array | undefined,
+    index: g.index!.array,
+  })));
+  for (const g of parts) g.dispose();
+  const geometry = new THREE.BufferGeometry();
+  geometry.setAttribute("position", new THREE.BufferAttribute(mesh.position, 3));
+  if (mesh.normal) geometry.setAttribute("normal", new THREE.BufferAttribute(mesh.normal, 3));
+  geometry.setIndex(new THREE.BufferAttribute(mesh.index, 1));
+  return geometry;
+}
+
 // ---- state, volumes ----
 let state: ViewState = parseState(location.search);
 let volumes: VolumeInfo[] = [];
 let volume: VolumeInfo | undefined;
-let lastBytes: Uint8Array | undefined;
 function saveState() {
   history.replaceState(null, "", `?${formatState(state)}`);
 }
@@ -319,7 +338,7 @@ async function extract(inputTime: number) {
   }
   let geometry = new THREE.BufferGeometry();
   try {
-    if (bytes.length > 0) geometry = await decodeDraco(bytes);
+    if (bytes.length > 0) geometry = await decodeParts(bytes, header.partBytes.map(Number));
   } catch (e) {
     showError(`the mesh did not decode: ${e}`);
     return;
@@ -338,7 +357,6 @@ async function extract(inputTime: number) {
   if (first && !state.camera) aim(v);
   render();
   const drawn = performance.now();
-  lastBytes = bytes;
   bar.hidden = true;
   $("stage").textContent = "";
   showError("");
@@ -380,7 +398,8 @@ const CACHE_NAMES: Record<number, string> = {
 function showHeader(h: ExtractHeader, triangles: number, bytes: number, t: Timing) {
   $("triangles").textContent = String(triangles);
   $("vertices").textContent = String(h.vertices);
-  $("bytes").textContent = `${(bytes / 1024).toFixed(1)} KiB`;
+  const parts = h.partBytes.length;
+  $("bytes").textContent = `${(bytes / 1024).toFixed(1)} KiB` + (parts > 1 ? ` in ${parts} Draco parts` : "");
   $("mode").textContent = h.mode + (h.time !== undefined ? `, t = ${h.time.toFixed(2)}` : "");
   $("latency").textContent = `${t.total.toFixed(0)} ms (request ${t.request.toFixed(0)}, transfer ${t.transfer.toFixed(0)}, ` +
     `decode ${t.decode.toFixed(0)}, draw ${t.upload.toFixed(0)})`;
@@ -502,10 +521,20 @@ $("play").addEventListener("click", () => {
     changed();
   }, 250);
 });
-$("download").addEventListener("click", () => {
-  if (!lastBytes) return;
+// The view's mesh as one Draco stream (a .drc file holds one; the view's
+// came in parts).
+$("download").addEventListener("click", async () => {
+  if (!volume || !mesh) return;
+  const request = create(ExtractRequestSchema, { ...extractRequestOf(state, volume), dracoParts: 1, progress: false } as never);
+  const chunks: Uint8Array[] = [];
+  try {
+    for await (const m of client.extract(request)) if (m.part.case === "chunk") chunks.push(m.part.value);
+  } catch (e) {
+    showError(`the download failed: ${errorText(e)}`);
+    return;
+  }
   const a = document.createElement("a");
-  a.href = URL.createObjectURL(new Blob([lastBytes as BlobPart], { type: "application/octet-stream" }));
+  a.href = URL.createObjectURL(new Blob(chunks as BlobPart[], { type: "application/octet-stream" }));
   a.download = `${state.volume}-${isovalueOf(state, volume!).toPrecision(4)}.drc`;
   a.click();
   URL.revokeObjectURL(a.href);

@@ -98,6 +98,18 @@ test("a 3D volume: the mesh the page shows is the one ariso-client gets, and it 
   await page.close();
 });
 
+test("a mesh in Draco parts is welded into the one ariso-client gets in one stream", async () => {
+  const page = await open("volume=marschner-lobb");
+  const shown = await view(page);
+  const cli = JSON.parse((await client(["--server", server.address, "extract", "marschner-lobb", "--stats", "-"])).stdout);
+  assert.equal(shown.triangles, cli.triangles);
+  assert.match(await page.getByTestId("bytes").textContent(), /in [2-4] Draco parts/);
+  assert.ok((await drawnShare(page)) > 0.03);
+  await page.screenshot({ path: path.join(artefacts, "marschner-lobb-parts.png") });
+  assert.deepEqual(page.errors, []);
+  await page.close();
+});
+
 test("a new isovalue in the band reuses its flags and partition", async () => {
   const page = await open("volume=marschner-lobb");
   await nextMesh(page, () => page.selectOption("[data-testid=band]", "0.2"));

@@ -23,14 +23,16 @@ test("every field survives the URL", () => {
     flat: true,
     normals: true,
     camera: [1, 2, 3, 4, 5, 6],
+    parts: 1,
   };
   assert.deepEqual(parseState(formatState(s)), s);
   assert.deepEqual(parseState(formatState({ ...DEFAULT_STATE, volume: "x" })), { ...DEFAULT_STATE, volume: "x" });
 });
 
 test("malformed parameters are ignored", () => {
-  const s = parseState("volume=v&iso=abc&band=3,1&maxbox=-4&roi=1,2;3&interval=5,5&morph=7&cam=1,2");
+  const s = parseState("volume=v&iso=abc&band=3,1&maxbox=-4&roi=1,2;3&interval=5,5&morph=7&cam=1,2&parts=x");
   assert.deepEqual(s, { ...DEFAULT_STATE, volume: "v", morph: 1 });
+  assert.equal(parseState("volume=v&parts=99").parts, 16);
 });
 
 test("the request of a view", () => {
@@ -38,6 +40,8 @@ test("the request of a view", () => {
   const r = extractRequestOf({ ...DEFAULT_STATE, volume: "g", band: [4, 6], roi: [[0, 0, 0], [5, 5, 5]] }, v3);
   assert.equal(r.isovalue, 5);  // the middle of the range
   assert.deepEqual(r.band, { lo: 4, hi: 6 });
+  assert.equal(r.dracoParts, 4);
+  assert.equal(extractRequestOf({ ...DEFAULT_STATE, volume: "g", parts: 1 }, v3).dracoParts, 1);
   assert.deepEqual(r.roi, { lo: [0n, 0n, 0n], hi: [5n, 5n, 5n] });
   assert.equal(r.progress, true);
   assert.equal(r.time, undefined);

@@ -1,20 +1,23 @@
 #include "ariso/io/draco_codec.h"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <limits>
+#include <numeric>
 #include <optional>
 #include <vector>
 
 #include "absl/container/flat_hash_map.h"
 #include "absl/container/flat_hash_set.h"
-
 #include "absl/strings/str_cat.h"
 #include "ariso/base/mesh_world.h"
 #include "ariso/base/status_macros.h"
 #include "ariso/io/file_bytes.h"
 #include "ariso/io/validate_mesh.h"
+#include "tbb/parallel_for.h"
 
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wconversion"
@@ -188,17 +191,117 @@ int64_t SharedUnderDracoQuantization(const Mesh<3>& mesh, bool world, const std:
 absl::Status ValidateDracoOptions(const DracoOptions& options) {
   ARISO_RETURN_IF_ERROR(CheckRange("position_bits", options.position_bits, 1, 30));
   ARISO_RETURN_IF_ERROR(CheckRange("normal_bits", options.normal_bits, 1, 30));
-  return CheckRange("speed", options.speed, 0, 10);
+  ARISO_RETURN_IF_ERROR(CheckRange("speed", options.speed, 0, 10));
+  return CheckRange("parts", options.parts, 1, kMaxDracoParts);
 }
 
-absl::StatusOr<std::string> EncodeDraco(const Mesh<3>& mesh, const DracoOptions& options, bool world,
-                                        DracoReport* report) {
+namespace {
+
+// The triangles of up to `parts` slabs across the longest axis of `points`'
+// box, of about equal triangle counts (by the centroid's coordinate), each
+// in mesh order; none empty.
+std::vector<std::vector<uint32_t>> Slabs(const Mesh<3>& mesh, const std::vector<Point<3>>& points, size_t parts) {
+  std::array<float, 3> lo, hi;
+  lo.fill(std::numeric_limits<float>::infinity());
+  hi.fill(-std::numeric_limits<float>::infinity());
+  for (const Point<3>& p : points) {
+    for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], p[a]), hi[a] = std::max(hi[a], p[a]);
+  }
+  int axis = 0;
+  for (int a = 1; a < 3; ++a) axis = hi[a] - lo[a] > hi[axis] - lo[axis] ? a : axis;
+  std::vector<float> key(mesh.simplices.size());
+  for (size_t f = 0; f < key.size(); ++f) {
+    const Simplex<3>& t = mesh.simplices[f];
+    key[f] = points[t[0]][axis] + points[t[1]][axis] + points[t[2]][axis];
+  }
+  std::vector<float> sorted = key;
+  std::vector<float> cuts;
+  for (size_t k = 1; k < parts; ++k) {
+    const auto at = sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() * k / parts);
+    std::nth_element(sorted.begin(), at, sorted.end());
+    cuts.push_back(*at);
+  }
+  std::vector<std::vector<uint32_t>> slabs(parts);
+  for (size_t f = 0; f < key.size(); ++f) {
+    slabs[static_cast<size_t>(std::upper_bound(cuts.begin(), cuts.end(), key[f]) - cuts.begin())].push_back(
+        static_cast<uint32_t>(f));
+  }
+  std::erase_if(slabs, [](const auto& slab) { return slab.empty(); });  // ties at a cut
+  return slabs;
+}
+
+// One Draco stream of the triangles `part` (all when null) at the positions
+// `points` (normals from the mesh when asked), quantized as `quantize` sets
+// up the encoder. The whole mesh's stream holds every point in mesh order; a
+// part's, the points its triangles use in first-use order.
+absl::StatusOr<std::string> EncodeStream(const Mesh<3>& mesh, const std::vector<Point<3>>& points,
+                                         const std::vector<uint32_t>* part, const DracoOptions& options, bool world,
+                                         const std::function<void(draco::Encoder&)>& quantize) {
+  const bool whole = part == nullptr;
+  const size_t faces = whole ? mesh.simplices.size() : part->size();
+  const auto face = [&](size_t f) -> const Simplex<3>& { return mesh.simplices[whole ? f : (*part)[f]]; };
+  std::vector<uint32_t> local;  // mesh point -> the stream's point
+  std::vector<uint32_t> used;
+  if (whole) {
+    used.resize(points.size());
+    std::iota(used.begin(), used.end(), 0U);
+  } else {
+    local.assign(points.size(), UINT32_MAX);
+    for (size_t f = 0; f < faces; ++f) {
+      for (const uint32_t v : face(f)) {
+        if (local[v] == UINT32_MAX) {
+          local[v] = static_cast<uint32_t>(used.size());
+          used.push_back(v);
+        }
+      }
+    }
+  }
+  const size_t n = used.size();
+  draco::Mesh dm;
+  dm.set_num_points(static_cast<uint32_t>(n));
+  draco::PointAttribute* pos = dm.attribute(AddFloat3Attribute(dm, draco::GeometryAttribute::POSITION, n));
+  for (size_t i = 0; i < n; ++i)
+    pos->SetAttributeValue(draco::AttributeValueIndex(static_cast<uint32_t>(i)), points[used[i]].data());
+  const bool normals = options.normals && !mesh.normals.empty();
+  if (normals) {
+    draco::PointAttribute* nrm = dm.attribute(AddFloat3Attribute(dm, draco::GeometryAttribute::NORMAL, n));
+    for (size_t i = 0; i < n; ++i) {
+      const Point<3>& m = mesh.normals[used[i]];
+      const Point<3> v = world ? NormalToWorld(mesh, m) : m;
+      nrm->SetAttributeValue(draco::AttributeValueIndex(static_cast<uint32_t>(i)), v.data());
+    }
+  }
+  dm.SetNumFaces(faces);
+  const auto id = [&](uint32_t v) { return draco::PointIndex(whole ? v : local[v]); };
+  for (size_t f = 0; f < faces; ++f) {
+    const Simplex<3>& t = face(f);
+    dm.SetFace(draco::FaceIndex(static_cast<uint32_t>(f)), {id(t[0]), id(t[1]), id(t[2])});
+  }
+
+  draco::Encoder encoder;
+  quantize(encoder);
+  if (normals) encoder.SetAttributeQuantization(draco::GeometryAttribute::NORMAL, options.normal_bits);
+  encoder.SetSpeedOptions(options.speed, options.speed);
+  draco::EncoderBuffer buffer;
+  const draco::Status st = encoder.EncodeMeshToBuffer(dm, &buffer);
+  if (!st.ok()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("Draco cannot encode this mesh (", n, " points, ", faces, " triangles): ", st.error_msg_string()));
+  }
+  return std::string(buffer.data(), buffer.size());
+}
+
+}  // namespace
+
+absl::StatusOr<DracoParts> EncodeDracoParts(const Mesh<3>& mesh, const DracoOptions& options, bool world,
+                                            DracoReport* report) {
   DracoReport unused;
   DracoReport& r = report != nullptr ? *report : unused;
   r = {};
   ARISO_RETURN_IF_ERROR(ValidateDracoOptions(options));
   ARISO_RETURN_IF_ERROR(ValidateMesh(mesh));
-  if (mesh.simplices.empty()) return std::string();
+  DracoParts out;
+  if (mesh.simplices.empty()) return out;
   if (mesh.positions.size() > UINT32_MAX) {
     return absl::InvalidArgumentError(
         absl::StrCat("Draco cannot hold ", mesh.positions.size(), " points (at most 2^32 - 1)"));
@@ -207,44 +310,43 @@ absl::StatusOr<std::string> EncodeDraco(const Mesh<3>& mesh, const DracoOptions&
   const size_t n = mesh.positions.size();
   std::vector<Point<3>> points(n);
   for (size_t i = 0; i < n; ++i) points[i] = world ? ToWorld(mesh, mesh.positions[i]) : mesh.positions[i];
-  draco::Encoder encoder;
+  std::function<void(draco::Encoder&)> quantize;
+  size_t parts = 1;
   if (const std::optional<Lattice> lattice = AlignedLattice(mesh, world, options.position_bits)) {
     points = SnapApart(points, *lattice, r);
-    encoder.SetAttributeExplicitQuantization(draco::GeometryAttribute::POSITION, lattice->bits, 3,
-                                             lattice->origin.data(), lattice->range());
+    quantize = [lattice = *lattice](draco::Encoder& e) {
+      e.SetAttributeExplicitQuantization(draco::GeometryAttribute::POSITION, lattice.bits, 3, lattice.origin.data(),
+                                         lattice.range());
+    };
+    // Only on the shared lattice do seam points decode alike in every part.
+    parts = std::clamp<size_t>(mesh.simplices.size() / kMinPartTriangles, 1, static_cast<size_t>(options.parts));
   } else {
     r.shared = SharedUnderDracoQuantization(mesh, world, points, options.position_bits);
-    encoder.SetAttributeQuantization(draco::GeometryAttribute::POSITION, options.position_bits);
+    quantize = [bits = options.position_bits](draco::Encoder& e) {
+      e.SetAttributeQuantization(draco::GeometryAttribute::POSITION, bits);
+    };
   }
-  draco::Mesh dm;
-  dm.set_num_points(static_cast<uint32_t>(n));
-  draco::PointAttribute* pos = dm.attribute(AddFloat3Attribute(dm, draco::GeometryAttribute::POSITION, n));
-  for (size_t i = 0; i < n; ++i)
-    pos->SetAttributeValue(draco::AttributeValueIndex(static_cast<uint32_t>(i)), points[i].data());
-  const bool normals = options.normals && !mesh.normals.empty();
-  if (normals) {
-    draco::PointAttribute* nrm = dm.attribute(AddFloat3Attribute(dm, draco::GeometryAttribute::NORMAL, n));
-    for (size_t i = 0; i < n; ++i) {
-      const Point<3> v = world ? NormalToWorld(mesh, mesh.normals[i]) : mesh.normals[i];
-      nrm->SetAttributeValue(draco::AttributeValueIndex(static_cast<uint32_t>(i)), v.data());
-    }
+  std::vector<std::vector<uint32_t>> slabs;
+  if (parts > 1) {
+    slabs = Slabs(mesh, points, parts);
+    parts = slabs.size();
   }
-  dm.SetNumFaces(mesh.simplices.size());
-  for (size_t f = 0; f < mesh.simplices.size(); ++f) {
-    const Simplex<3>& t = mesh.simplices[f];
-    dm.SetFace(draco::FaceIndex(static_cast<uint32_t>(f)),
-               {draco::PointIndex(t[0]), draco::PointIndex(t[1]), draco::PointIndex(t[2])});
+  std::vector<absl::StatusOr<std::string>> streams(parts);
+  tbb::parallel_for(size_t{0}, parts, [&](size_t k) {
+    streams[k] = EncodeStream(mesh, points, parts > 1 ? &slabs[k] : nullptr, options, world, quantize);
+  });
+  for (auto& stream : streams) {
+    if (!stream.ok()) return stream.status();
+    out.part_bytes.push_back(stream->size());
+    out.bytes += *stream;
   }
+  return out;
+}
 
-  if (normals) encoder.SetAttributeQuantization(draco::GeometryAttribute::NORMAL, options.normal_bits);
-  encoder.SetSpeedOptions(options.speed, options.speed);
-  draco::EncoderBuffer buffer;
-  const draco::Status st = encoder.EncodeMeshToBuffer(dm, &buffer);
-  if (!st.ok()) {
-    return absl::InvalidArgumentError(absl::StrCat("Draco cannot encode this mesh (", n, " points, ",
-                                                   mesh.simplices.size(), " triangles): ", st.error_msg_string()));
-  }
-  return std::string(buffer.data(), buffer.size());
+absl::StatusOr<std::string> EncodeDraco(const Mesh<3>& mesh, DracoOptions options, bool world, DracoReport* report) {
+  options.parts = 1;
+  ARISO_ASSIGN_OR_RETURN(DracoParts encoded, EncodeDracoParts(mesh, options, world, report));
+  return std::move(encoded.bytes);
 }
 
 absl::StatusOr<Mesh<3>> DecodeDraco(std::string_view bytes) {
@@ -284,6 +386,44 @@ absl::StatusOr<Mesh<3>> DecodeDraco(std::string_view bytes) {
     }
   }
   return mesh;
+}
+
+absl::StatusOr<Mesh<3>> DecodeDracoParts(std::string_view bytes, const std::vector<uint64_t>& part_bytes) {
+  if (part_bytes.size() <= 1) return DecodeDraco(bytes);  // one stream (or a server that does not say)
+  uint64_t total = 0;
+  for (const uint64_t b : part_bytes) {
+    if (b == 0 || b > bytes.size() - total) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("the Draco parts' sizes do not add up to the ", bytes.size(), " bytes received"));
+    }
+    total += b;
+  }
+  if (total != bytes.size()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("the Draco parts hold ", total, " bytes of the ", bytes.size(), " received"));
+  }
+  // Points at one position are one point: a seam's, or one Draco split
+  // where a part's triangles around it do not form one fan.
+  Mesh<3> out;
+  absl::flat_hash_map<Point<3>, uint32_t> welded;
+  uint64_t at = 0;
+  for (size_t k = 0; k < part_bytes.size(); at += part_bytes[k++]) {
+    ARISO_ASSIGN_OR_RETURN(const Mesh<3> part, DecodeDraco(bytes.substr(at, part_bytes[k])));
+    if (k > 0 && part.normals.empty() != out.normals.empty()) {
+      return absl::InvalidArgumentError("some Draco parts have normals and some do not");
+    }
+    std::vector<uint32_t> id(part.positions.size());
+    for (size_t i = 0; i < part.positions.size(); ++i) {
+      const auto [it, fresh] = welded.try_emplace(part.positions[i], static_cast<uint32_t>(out.positions.size()));
+      if (fresh) {
+        out.positions.push_back(part.positions[i]);
+        if (!part.normals.empty()) out.normals.push_back(part.normals[i]);
+      }
+      id[i] = it->second;
+    }
+    for (const Simplex<3>& t : part.simplices) out.simplices.push_back({id[t[0]], id[t[1]], id[t[2]]});
+  }
+  return out;
 }
 
 absl::Status WriteDraco(const Mesh<3>& mesh, const std::string& path, const DracoOptions& options, bool world,

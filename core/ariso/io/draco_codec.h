@@ -33,6 +33,17 @@
 // speed 10 Draco drops triangles that repeat a vertex index, and refuses a
 // mesh made only of them (InvalidArgument).
 //
+// Parts: EncodeDracoParts splits the triangles into up to `parts` runs of
+// consecutive triangles (extraction's order is spatially coherent; at least
+// kMinPartTriangles each) and encodes each as its own Draco stream, all at
+// once on the TBB pool: on two cores a ~290,000-triangle surface encodes in
+// ~80 ms instead of ~165 ms, for ~2 % more bytes. All parts share the
+// lattice, and points are snapped apart before the split, so a point on a
+// seam between parts decodes to the same position in each, and welding the
+// parts by position (DecodeDracoParts) gives the single stream's points and
+// triangles (up to Draco's splits, below). Without the aligned lattice (below 4 or above 23 bits, one
+// point) the mesh stays one stream.
+//
 // DecodeDraco treats its input as untrusted: malformed, truncated or
 // non-triangle-mesh input gives an error Status (InvalidArgument), never a
 // crash. It reads the bytes in place.
@@ -46,9 +57,11 @@
 //   ARISO_ASSIGN_OR_RETURN(Mesh<3> back, DecodeDraco(bytes));
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
@@ -61,6 +74,17 @@ struct DracoOptions {
   int normal_bits = 10;    // 1..30
   int speed = 5;           // 0 slowest/best .. 10 fastest; used for encoding and decoding speed
   bool normals = false;    // encode normals when the mesh has them
+  int parts = 1;           // EncodeDracoParts: at most this many streams, 1..kMaxDracoParts
+};
+
+inline constexpr int kMaxDracoParts = 16;
+inline constexpr size_t kMinPartTriangles = 16384;
+
+// A mesh as consecutive Draco streams: `bytes` holds them one after the
+// other, `part_bytes` their sizes (both empty for an empty mesh).
+struct DracoParts {
+  std::string bytes;
+  std::vector<uint64_t> part_bytes;
 };
 
 // What quantization did to the points of an encoded mesh.
@@ -74,10 +98,22 @@ absl::Status ValidateDracoOptions(const DracoOptions& options);
 
 // InvalidArgument for bad options, out-of-range indices, normals whose count
 // differs from the positions', or non-finite coordinates.
-absl::StatusOr<std::string> EncodeDraco(const Mesh<3>& mesh, const DracoOptions& options, bool world = true,
+// One stream (options.parts is not used).
+absl::StatusOr<std::string> EncodeDraco(const Mesh<3>& mesh, DracoOptions options, bool world = true,
                                         DracoReport* report = nullptr);
+absl::StatusOr<DracoParts> EncodeDracoParts(const Mesh<3>& mesh, const DracoOptions& options, bool world = true,
+                                            DracoReport* report = nullptr);
 
 absl::StatusOr<Mesh<3>> DecodeDraco(std::string_view bytes);
+// The streams of EncodeDracoParts welded into one mesh: points at one
+// position become one point. That joins the seams, and also the points
+// Draco splits where the triangles around a point do not form one fan
+// (which a seam can cause in a part), so with DracoReport::shared == 0 the
+// result is the encoded mesh itself (DecodeDraco of a single stream keeps
+// Draco's splits). No size or one: DecodeDraco(bytes).
+// InvalidArgument when the sizes do not add up to `bytes` (or one is 0), when some parts have normals and others
+// not, or as DecodeDraco.
+absl::StatusOr<Mesh<3>> DecodeDracoParts(std::string_view bytes, const std::vector<uint64_t>& part_bytes);
 
 // EncodeDraco, then writes the bytes to `path` (errors name the path).
 absl::Status WriteDraco(const Mesh<3>& mesh, const std::string& path, const DracoOptions& options, bool world = true,
