@@ -43,4 +43,4 @@ mkdirSync("dist/www/draco");
 for (const f of ["draco_wasm_wrapper.js", "draco_decoder.wasm"]) {
   cpSync(`node_modules/three/examples/jsm/libs/draco/${f}`, `dist/www/draco/${f}`);
 }
-console.log("built dist/gateway.js, dist/isosurface_pb.js (for the tests) and dist/www/");
+console.log("built dist/gateway.js, dist/isosurface_pb.js, dist/view_state.js, dist/weld.js (for the tests) and dist/www/");
