@@ -7,5 +7,8 @@ target_link_libraries(ariso_client_lib PUBLIC ariso_proto ariso_core gRPC::grpc+
 add_executable(ariso-client ariso_client.cc)
 target_link_libraries(ariso-client PRIVATE ariso_client_lib ariso_proto_convert ariso_cli_common ariso_warnings)
 
+add_library(ariso_load STATIC load.cc)
+target_link_libraries(ariso_load PUBLIC ariso_client_lib ariso_proto_convert PRIVATE absl::str_format ariso_warnings)
+
 add_executable(ariso-bench ariso_bench.cc)
-target_link_libraries(ariso-bench PRIVATE ariso_client_lib ariso_proto_convert ariso_cli_common ariso_warnings)
+target_link_libraries(ariso-bench PRIVATE ariso_load ariso_cli_common ariso_warnings)

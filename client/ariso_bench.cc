@@ -8,9 +8,13 @@
 //       and speeds 5 (the default) and 0 (smallest; "first ms" includes the
 //       encoding, and is a cache hit where an earlier row made that mesh),
 //       and the server's RSS against its volumes plus the cache budget.
-//   ariso-bench load ID --band LO:HI [--concurrency C] [--requests N]
-//       C clients ask N random isovalues inside a prepared band; throughput and
-//       latency percentiles.
+//   ariso-bench load ID --band LO:HI [--mix M] [--concurrency C] [--requests N | --duration S] [--json FILE]
+//       C clients send queries of the mix M (repeat, sweep, explore, mixed:
+//       client/load.h) inside a prepared band; throughput, latency p50 / p90 /
+//       p99 / max, errors by status, bytes, cache hit rates, retries; exits 0
+//       when every query completed.
+//   ariso-bench compare A.json B.json
+//       two load reports side by side.
 //   ariso-bench cancel ID --iso V --band LO:HI
 //       cold queries (a new band each) with deadlines from 0.3 to 9 s: how long
 //       after the deadline the server's worker is free again (GetStats
@@ -30,8 +34,10 @@
 #include <CLI/CLI.hpp>
 
 #include "absl/strings/str_cat.h"
+#include "ariso/io/file_bytes.h"
 #include "cli_common.h"
 #include "connection.h"
+#include "load.h"
 #include "request_proto.h"
 
 namespace ariso {
@@ -45,12 +51,6 @@ double Median(std::vector<double> v) {
   if (v.empty()) return 0;
   std::sort(v.begin(), v.end());
   return v.size() % 2 == 1 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
-}
-
-double Percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, static_cast<size_t>(p * static_cast<double>(v.size())))];
 }
 
 struct Timed {
@@ -157,51 +157,37 @@ int Caches(const Client& client, const std::string& id, double iso, double iso2,
   return 0;
 }
 
-int Load(const Client& client, const std::string& id, const Band& band, int concurrency, int requests) {
-  IsosurfaceRequest prepare;
-  prepare.band = band;
-  const v1::PrepareRequest p = PrepareRequestOf(id, prepare);
-  v1::PrepareResponse prepared;
-  const auto t0 = std::chrono::steady_clock::now();
-  if (grpc::Status s = client.stub().Prepare(client.Context(id).get(), p, &prepared); !s.ok()) {
-    std::fprintf(stderr, "ariso-bench: %s\n", client::StatusText(s).c_str());
+int Load(const Client& client, const client::LoadOptions& options, const std::string& json_path) {
+  auto report = client::RunLoad(client, options);
+  if (!report.ok()) {
+    std::fprintf(stderr, "ariso-bench: %s\n", std::string(report.status().message()).c_str());
     return 1;
   }
-  std::printf("## %s: load, %d clients, %d random isovalues in [%g, %g]\n\nprepare %.1f ms\n", id.c_str(), concurrency,
-              requests, band.lo, band.hi,
-              std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-  std::mutex mutex;
-  std::vector<double> latencies;
-  std::map<std::string, int> errors;
-  std::atomic<int> next = 0;
-  const auto start = std::chrono::steady_clock::now();
-  std::vector<std::thread> threads;
-  for (int c = 0; c < concurrency; ++c) {
-    threads.emplace_back([&, c] {
-      std::mt19937_64 rng(static_cast<uint64_t>(c) + 1);
-      std::uniform_real_distribution<double> pick(band.lo, band.hi);
-      while (next.fetch_add(1) < requests) {
-        const v1::ExtractRequest r = BandQuery(id, band, pick(rng));
-        const auto t = std::chrono::steady_clock::now();
-        const Received got = client.Extract(r);
-        const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
-        std::lock_guard lock(mutex);
-        if (got.status.ok()) {
-          latencies.push_back(ms);
-        } else {
-          ++errors[absl::StatusCodeToString(static_cast<absl::StatusCode>(got.status.error_code()))];
-        }
-      }
-    });
+  std::printf("%s\n", client::LoadText(options, *report).c_str());
+  if (!json_path.empty()) {
+    if (absl::Status s = cli::WriteText(json_path, client::LoadJson(options, *report)); !s.ok()) {
+      std::fprintf(stderr, "ariso-bench: %s\n", std::string(s.message()).c_str());
+      return 1;
+    }
   }
-  for (auto& t : threads) t.join();
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::printf("%zu ok in %.2f s: %.1f requests/s; latency p50 %.1f ms, p90 %.1f ms, p99 %.1f ms\n", latencies.size(),
-              seconds, static_cast<double>(latencies.size()) / seconds, Percentile(latencies, 0.5),
-              Percentile(latencies, 0.9), Percentile(latencies, 0.99));
-  for (const auto& [code, n] : errors) std::printf("%d failed with %s\n", n, code.c_str());
-  std::printf("\n");
-  return errors.empty() ? 0 : 1;
+  return report->errors.empty() ? 0 : 1;
+}
+
+int Compare(const std::string& a_path, const std::string& b_path) {
+  std::map<std::string, double> reports[2];
+  for (int k = 0; k < 2; ++k) {
+    const std::string& path = k == 0 ? a_path : b_path;
+    auto text = ReadFileBytes(path);
+    auto numbers = text.ok() ? client::ReadReportNumbers(*text) : text.status();
+    if (!numbers.ok()) {
+      std::fprintf(stderr, "ariso-bench: %s: %s\n", path.c_str(), std::string(numbers.status().message()).c_str());
+      return 2;
+    }
+    reports[k] = std::move(*numbers);
+  }
+  std::printf("A: %s\nB: %s\n\n%s", a_path.c_str(), b_path.c_str(),
+              client::CompareReports(reports[0], reports[1]).c_str());
+  return 0;
 }
 
 int Cancel(const Client& client, const std::string& id, double iso, const Band& band) {
@@ -248,7 +234,9 @@ int Main(int argc, char** argv) {
   app.add_option("--tls-ca", connection.tls_ca, "PEM CA certificate: connect with TLS");
   std::string id, band_text;
   double iso = 0, iso2 = 0;
-  int reps = 3, concurrency = 8, requests = 200;
+  int reps = 3;
+  client::LoadOptions lo;
+  std::string json_path, report_a, report_b;
   CLI::App* caches = app.add_subcommand("caches", "Cold vs new isovalue in a cached band vs identical query");
   caches->add_option("id", id, "Volume id")->required();
   caches->add_option("--iso", iso, "Isovalue of the cold query")->required();
@@ -261,14 +249,30 @@ int Main(int argc, char** argv) {
   cancel->add_option("id", id, "Volume id")->required();
   cancel->add_option("--iso", iso, "Isovalue")->required();
   cancel->add_option("--band", band_text, "Band LO:HI")->required();
-  CLI::App* load = app.add_subcommand("load", "Many clients asking random isovalues inside a prepared band");
-  load->add_option("id", id, "Volume id")->required();
-  load->add_option("--band", band_text, "Band LO:HI")->required();
-  load->add_option("--concurrency", concurrency, "Concurrent clients")
+  CLI::App* load = app.add_subcommand("load", "Many clients sending a mix of queries inside a prepared band");
+  load->add_option("id", lo.volume, "Volume id")->required();
+  load->add_option("--band", band_text, "Band LO:HI (prepared first)")->required();
+  load->add_option("--mix", lo.mix,
+                   "repeat (4 isovalues in turn), sweep (each client walks the band), explore (random sub-bands, "
+                   "ROIs, max boxes: mostly cold), mixed (40/40/20 % of those)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"repeat", "sweep", "explore", "mixed"}));
+  load->add_option("--concurrency", lo.concurrency, "Concurrent clients")
       ->capture_default_str()
       ->check(CLI::Range(1, 1024));
-  load->add_option("--requests", requests, "Requests in all")->capture_default_str()->check(CLI::Range(1, 10000000));
+  auto* requests = load->add_option("--requests", lo.requests, "Queries in all (default 200 without --duration)")
+                       ->check(CLI::Range(int64_t{1}, int64_t{100000000}));
+  load->add_option("--duration", lo.duration, "Run for this many seconds")->check(CLI::Range(0.001, 1e6));
+  load->add_option("--draco-parts", lo.draco_parts, "Draco parts asked per query (ExtractRequest.draco_parts)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, kMaxDracoParts));
+  load->add_option("--seed", lo.seed, "Seed of the random queries")->capture_default_str();
+  load->add_option("--json", json_path, "Write the report as JSON to FILE (- for stdout)");
+  CLI::App* compare = app.add_subcommand("compare", "Two JSON load reports side by side");
+  compare->add_option("a", report_a, "Report A")->required();
+  compare->add_option("b", report_b, "Report B")->required();
   if (const std::optional<int> code = cli::ParseArguments(app, argc, argv, "ariso-bench")) return *code;
+  if (compare->parsed()) return Compare(report_a, report_b);
   auto band = cli::ParseBand(band_text);
   if (!band.ok()) {
     std::fprintf(stderr, "ariso-bench: %s\n", std::string(band.status().message()).c_str());
@@ -281,7 +285,9 @@ int Main(int argc, char** argv) {
   }
   if (caches->parsed()) return Caches(*c, id, iso, iso2, *band, reps);
   if (cancel->parsed()) return Cancel(*c, id, iso, *band);
-  return Load(*c, id, *band, concurrency, requests);
+  lo.band = *band;
+  if (requests->count() == 0 && lo.duration == 0) lo.requests = 200;
+  return Load(*c, lo, json_path);
 }
 
 }  // namespace

@@ -1,6 +1,8 @@
 #include "connection.h"
 
+#include <algorithm>
 #include <chrono>
+#include <thread>
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
@@ -24,28 +26,53 @@ absl::StatusOr<Client> Client::Connect(const Connection& c) {
     client.token_ = std::string(absl::StripAsciiWhitespace(*token));
   }
   client.timeout_ = c.timeout;
-  client.stub_ = ariso::v1::IsosurfaceService::NewStub(grpc::CreateChannel(c.server, credentials));
+  grpc::ChannelArguments arguments;
+  arguments.SetServiceConfigJSON(absl::StrCat(R"({"methodConfig": [{"name": [{"service": "ariso.v1.IsosurfaceService"}],
+      "retryPolicy": {"maxAttempts": )",
+                                              kMaxAttempts, R"(, "initialBackoff": "0.1s", "maxBackoff": "2s",
+                      "backoffMultiplier": 2, "retryableStatusCodes": ["UNAVAILABLE"]}}]})"));
+  client.stub_ = ariso::v1::IsosurfaceService::NewStub(grpc::CreateCustomChannel(c.server, credentials, arguments));
   return client;
 }
 
-std::unique_ptr<grpc::ClientContext> Client::Context(const std::string& volume_id) const {
+std::unique_ptr<grpc::ClientContext> Client::Context(
+    const std::string& volume_id, std::optional<std::chrono::system_clock::time_point> deadline) const {
   auto context = std::make_unique<grpc::ClientContext>();
   if (!token_.empty()) context->AddMetadata("authorization", "Bearer " + token_);
   // Metadata must be plain text: a malformed id is left to the server to refuse.
   if (IsValidVolumeId(volume_id)) context->AddMetadata("x-ariso-volume", volume_id);
-  context->set_deadline(std::chrono::system_clock::now() +
-                        std::chrono::microseconds(static_cast<int64_t>(timeout_ * 1e6)));
+  context->set_deadline(deadline.value_or(std::chrono::system_clock::now() +
+                                          std::chrono::microseconds(static_cast<int64_t>(timeout_ * 1e6))));
   return context;
 }
 
 Received Client::Extract(const ariso::v1::ExtractRequest& request,
                          const std::function<void(const ariso::v1::Progress&)>& on_progress) const {
+  const auto deadline =
+      std::chrono::system_clock::now() + std::chrono::microseconds(static_cast<int64_t>(timeout_ * 1e6));
+  auto backoff = std::chrono::milliseconds(100);
+  for (int attempt = 1;; ++attempt) {
+    Received r = ExtractOnce(request, deadline, on_progress);
+    r.attempts = attempt;
+    // Before the first message gRPC has retried already.
+    if (r.status.error_code() != grpc::StatusCode::UNAVAILABLE || r.messages == 0 || attempt == kMaxAttempts ||
+        std::chrono::system_clock::now() + backoff >= deadline) {
+      return r;
+    }
+    std::this_thread::sleep_for(backoff);
+    backoff = std::min(2 * backoff, std::chrono::milliseconds(2000));
+  }
+}
+
+Received Client::ExtractOnce(const ariso::v1::ExtractRequest& request, std::chrono::system_clock::time_point deadline,
+                             const std::function<void(const ariso::v1::Progress&)>& on_progress) const {
   Received r;
-  auto context = Context(request.volume_id());
+  auto context = Context(request.volume_id(), deadline);
   auto reader = stub_->Extract(context.get(), request);
   ariso::v1::ExtractResponse message;
   bool has_header = false;
   while (reader->Read(&message)) {
+    ++r.messages;
     if (message.has_progress()) {
       if (on_progress) on_progress(message.progress());
     } else if (message.has_header()) {

@@ -42,14 +42,15 @@ if(TARGET ariso-server)
   file(GLOB ARISO_SERVER_TESTS CONFIGURE_DEPENDS server/*.cc)
   add_executable(ariso_server_tests ${ARISO_SERVER_TESTS} test_util.cc)
   target_include_directories(ariso_server_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/server)
-  target_link_libraries(ariso_server_tests PRIVATE ariso_service ariso_client_lib GTest::gtest_main ariso_warnings)
+  target_link_libraries(ariso_server_tests PRIVATE ariso_service ariso_load GTest::gtest_main ariso_warnings)
   target_compile_definitions(ariso_server_tests PRIVATE
     ARISO_SHARED_DIR="${ARISO_SHARED_DIR}"
     ARISO_SERVER="$<TARGET_FILE:ariso-server>"
     ARISO_CLIENT="$<TARGET_FILE:ariso-client>"
+    ARISO_BENCH="$<TARGET_FILE:ariso-bench>"
     ARISO_CLI="$<TARGET_FILE:ariso>"
     ARISO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  add_dependencies(ariso_server_tests ariso-server ariso-client ariso)
+  add_dependencies(ariso_server_tests ariso-server ariso-client ariso-bench ariso)
   gtest_discover_tests(ariso_server_tests PROPERTIES LABELS service DISCOVERY_TIMEOUT 60)
 endif()
 
