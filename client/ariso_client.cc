@@ -342,6 +342,10 @@ int Main(int argc, char** argv) {
     j.Member("cancelled_requests", static_cast<int64_t>(response.cancelled_requests()));
     j.Member("inflight", static_cast<int64_t>(response.inflight()));
     j.Member("max_inflight", static_cast<int64_t>(response.max_inflight()));
+    j.Member("queued", static_cast<int64_t>(response.queued()));
+    j.Member("waited", static_cast<int64_t>(response.waited()));
+    j.Member("work_used_bytes", static_cast<int64_t>(response.work_used_bytes()));
+    j.Member("work_budget_bytes", static_cast<int64_t>(response.work_budget_bytes()));
     j.Member("rss_bytes", static_cast<int64_t>(response.rss_bytes()));
     j.EndObject();
     std::printf("%s\n", j.str().c_str());

@@ -1,6 +1,6 @@
 # The service's library (catalog, caches, engine, gRPC handlers) and the
 # ariso-server executable.
-add_library(ariso_service STATIC auth.cc catalog.cc stage_cache.cc cache_keys.cc engine.cc service.cc)
+add_library(ariso_service STATIC admission.cc auth.cc catalog.cc stage_cache.cc cache_keys.cc engine.cc service.cc)
 target_include_directories(ariso_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(ariso_service
   PUBLIC ariso_core ariso_proto ariso_proto_convert gRPC::grpc++

@@ -66,8 +66,30 @@ absl::StatusOr<EncodedMesh> Encode(Product product, const ExtractQuery& query, S
 }
 
 template <int D>
-absl::StatusOr<ExtractAnswer> ExtractFrom(StageCache& cache, const Grid<D>& grid, const ExtractQuery& query,
-                                          const Monitor* monitor) {
+int64_t VertexCount(const Grid<D>& grid) {
+  int64_t n = 1;
+  for (int a = 0; a < D; ++a) n *= grid.dims[a];
+  return n;
+}
+
+// The working memory a query's computation is admitted with (admission.h).
+template <int D>
+size_t WorkOf(const StageCache& cache, const Grid<D>& grid, const ExtractQuery& q, const MeshKey<D>& key,
+              bool tetrahedra) {
+  const bool lifted = !q.interval_isovalues.empty();
+  const int64_t vertices = VertexCount(grid) * std::max<int64_t>(1, static_cast<int64_t>(q.interval_isovalues.size()));
+  bool warm = q.request.full;
+  if (tetrahedra) {
+    warm = cache.Present(CacheKind::kTets, key.surface.Encode());
+  } else if (const auto* partition = std::get_if<PartitionKey<D>>(&key.surface.source)) {
+    warm = cache.Present(CacheKind::kPartition, partition->Encode());
+  }
+  return WorkBytes(vertices, D, warm ? WorkKind::kExtraction : WorkKind::kCold, lifted);
+}
+
+template <int D>
+absl::StatusOr<ExtractAnswer> ExtractFrom(StageCache& cache, WorkAdmission& admission, const Grid<D>& grid,
+                                          const ExtractQuery& query, const Monitor* monitor) {
   ARISO_ASSIGN_OR_RETURN(const PartitionOptions<D> options, ValidateQuery(grid, query));
   ARISO_RETURN_IF_ERROR(ValidateDracoOptions(query.draco));
   if constexpr (D == 3) {
@@ -84,6 +106,8 @@ absl::StatusOr<ExtractAnswer> ExtractFrom(StageCache& cache, const Grid<D>& grid
   ARISO_ASSIGN_OR_RETURN(
       auto found,
       cache.GetOrCompute<EncodedMesh>(CacheKind::kMesh, key.Encode(), monitor, [&]() -> absl::StatusOr<EncodedMesh> {
+        ARISO_ASSIGN_OR_RETURN(const WorkTicket ticket,
+                               admission.Admit(WorkOf(cache, grid, query, key, tetrahedra), monitor));
         // An adaptive surface's key holds its partition's; full resolution and
         // an interval's lift use no cached stages.
         ProductSeams<D> seams;
@@ -108,8 +132,9 @@ absl::StatusOr<ExtractAnswer> ExtractFrom(StageCache& cache, const Grid<D>& grid
 
 }  // namespace
 
-Engine::Engine(std::vector<std::shared_ptr<const LoadedVolume>> volumes, size_t cache_budget_bytes)
-    : volumes_(std::move(volumes)), cache_(cache_budget_bytes) {}
+Engine::Engine(std::vector<std::shared_ptr<const LoadedVolume>> volumes, size_t cache_budget_bytes,
+               const AdmissionOptions& admission)
+    : volumes_(std::move(volumes)), cache_(cache_budget_bytes), admission_(admission) {}
 
 absl::StatusOr<const LoadedVolume*> Engine::Find(const std::string& id) const {
   if (!IsValidVolumeId(id)) {
@@ -131,7 +156,8 @@ size_t Engine::volume_bytes() const {
 
 absl::StatusOr<ExtractAnswer> Engine::Extract(const ExtractQuery& query, const Monitor* monitor) const {
   ARISO_ASSIGN_OR_RETURN(const LoadedVolume* volume, Find(query.volume_id));
-  return std::visit([&](const auto& grid) { return ExtractFrom(cache_, grid, query, monitor); }, volume->volume);
+  return std::visit([&](const auto& grid) { return ExtractFrom(cache_, admission_, grid, query, monitor); },
+                    volume->volume);
 }
 
 absl::StatusOr<PrepareAnswer> Engine::Prepare(const std::string& volume_id, const IsosurfaceRequest& request,
@@ -143,8 +169,14 @@ absl::StatusOr<PrepareAnswer> Engine::Prepare(const std::string& volume_id, cons
         constexpr int D = std::remove_cvref_t<decltype(grid)>::kDim;
         ARISO_ASSIGN_OR_RETURN(const PartitionOptions<D> options, ValidateRequest(grid, request));
         PrepareAnswer answer;
-        const StageSeams<D> seams =
-            CachedStages(cache_, PartitionKeyOf(volume->entry.id, request, options), monitor, &answer.cache);
+        const PartitionKey<D> key = PartitionKeyOf(volume->entry.id, request, options);
+        std::optional<WorkTicket> ticket;
+        if (!cache_.Present(CacheKind::kPartition, key.Encode())) {
+          ARISO_ASSIGN_OR_RETURN(WorkTicket t,
+                                 admission_.Admit(WorkBytes(VertexCount(grid), D, WorkKind::kCold), monitor));
+          ticket.emplace(std::move(t));
+        }
+        const StageSeams<D> seams = CachedStages(cache_, key, monitor, &answer.cache);
         ARISO_ASSIGN_OR_RETURN(const AdaptiveStages<D> stages,
                                PrepareStages(grid, request, options, seams, &answer.seconds, monitor));
         answer.counts = CountsOf(request, *stages.flags, *stages.partition);

@@ -17,6 +17,11 @@
 // volume lifts the volume for the computation only (k samples per voxel,
 // refused beyond the cache budget) and keeps its tetrahedra.
 //
+// Only a request that computes asks the WorkAdmission for room first (the
+// one that computes a missing mesh, a Prepare whose partition is missing;
+// admission.h), with the estimate of a cold computation unless its partition
+// (4D and interval volumes: its tetrahedra) is cached or being computed.
+//
 //   Engine engine(volumes, 512 << 20);
 //   ExtractQuery q;  q.volume_id = "head";  q.request.isovalue = 1150;
 //   ARISO_ASSIGN_OR_RETURN(ExtractAnswer a, engine.Extract(q, &monitor));
@@ -29,6 +34,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "admission.h"
 #include "ariso/extract/isosurface.h"
 #include "ariso/io/draco_codec.h"
 #include "ariso/product/extract_query.h"
@@ -78,7 +84,8 @@ struct PrepareAnswer {
 
 class Engine {
  public:
-  Engine(std::vector<std::shared_ptr<const LoadedVolume>> volumes, size_t cache_budget_bytes);
+  Engine(std::vector<std::shared_ptr<const LoadedVolume>> volumes, size_t cache_budget_bytes,
+         const AdmissionOptions& admission = {});
 
   const std::vector<std::shared_ptr<const LoadedVolume>>& volumes() const { return volumes_; }
   // NotFound for an unknown id, InvalidArgument for a malformed one (the
@@ -98,10 +105,12 @@ class Engine {
                                         const Monitor* monitor) const;
 
   const StageCache& cache() const { return cache_; }
+  const WorkAdmission& admission() const { return admission_; }
 
  private:
   std::vector<std::shared_ptr<const LoadedVolume>> volumes_;
   mutable StageCache cache_;
+  mutable WorkAdmission admission_;
 };
 
 }  // namespace ariso::server

@@ -49,7 +49,8 @@ int main(int argc, char** argv) {
   std::string listen = "127.0.0.1:50051";
   std::string catalog;
   int64_t cache_mb = 1024;
-  int max_inflight = 4;
+  ariso::server::AdmissionOptions admission;
+  int64_t work_mb = static_cast<int64_t>(admission.budget_bytes >> 20);
   int threads = 0;
   std::string tls_cert, tls_key, token_file;
   bool quiet = false;
@@ -61,10 +62,21 @@ int main(int argc, char** argv) {
   app.add_option("--cache-mb", cache_mb, "Memory budget shared by the flags, partition and mesh caches (MiB)")
       ->capture_default_str()
       ->check(CLI::Range(int64_t{1}, int64_t{1} << 24));
-  app.add_option("--max-inflight", max_inflight,
-                 "Extract/Prepare requests running at once; more are refused with RESOURCE_EXHAUSTED")
+  app.add_option("--max-inflight", admission.slots,
+                 "Computations (cold meshes, partitions) running at once; requests answered by a cache or joining "
+                 "a computation already running do not count. More wait in the queue")
       ->capture_default_str()
       ->check(CLI::Range(1, 4096));
+  app.add_option("--work-mb", work_mb,
+                 "Budget of the computations' estimated working memory (MiB, on top of volumes and caches; "
+                 "docs/reliability.md): a computation waits until its estimate fits")
+      ->capture_default_str()
+      ->check(CLI::Range(int64_t{1}, int64_t{1} << 24));
+  app.add_option("--queue", admission.queue,
+                 "Computations waiting for room at most (each until its call's deadline); more are refused with "
+                 "RESOURCE_EXHAUSTED and a retry hint")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 100000));
   app.add_option("--threads", threads, "Worker threads for the geometry (default: all cores)")
       ->check(CLI::Range(1, 1024));
   app.add_option("--tls-cert", tls_cert, "PEM certificate chain: serve TLS (needs --tls-key)");
@@ -105,7 +117,6 @@ int main(int argc, char** argv) {
                                                   static_cast<size_t>(threads));
   }
   ariso::server::ServiceOptions service_options;
-  service_options.max_inflight = max_inflight;
   service_options.log = !quiet;
   std::string token;
   if (!token_file.empty()) {
@@ -168,9 +179,11 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "ariso-server: no volume loaded; not starting\n");
     return 1;
   }
-  ariso::server::Engine engine(std::move(volumes), static_cast<size_t>(cache_mb) << 20);
-  std::fprintf(stderr, "ariso-server: %zu volume(s), %s of samples; cache budget %s\n", engine.volumes().size(),
-               MiB(engine.volume_bytes()).c_str(), MiB(engine.cache().budget_bytes()).c_str());
+  admission.budget_bytes = static_cast<size_t>(work_mb) << 20;
+  ariso::server::Engine engine(std::move(volumes), static_cast<size_t>(cache_mb) << 20, admission);
+  std::fprintf(stderr, "ariso-server: %zu volume(s), %s of samples; cache budget %s, work budget %s\n",
+               engine.volumes().size(), MiB(engine.volume_bytes()).c_str(), MiB(engine.cache().budget_bytes()).c_str(),
+               MiB(admission.budget_bytes).c_str());
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();

@@ -81,31 +81,6 @@ class CallMonitor : public Monitor {
   mutable std::chrono::steady_clock::time_point last_sent_;
 };
 
-// Extract and Prepare hold one of these while they run; a call beyond the
-// limit is not counted.
-class InflightSlot {
- public:
-  InflightSlot(std::atomic<int>& count, int limit) : count_(count) {
-    int now = count_.load();
-    while (now < limit && !count_.compare_exchange_weak(now, now + 1)) {
-    }
-    admitted_ = now < limit;
-  }
-  ~InflightSlot() {
-    if (admitted_) count_.fetch_sub(1);
-  }
-  bool admitted() const { return admitted_; }
-
- private:
-  std::atomic<int>& count_;
-  bool admitted_ = false;
-};
-
-grpc::Status Busy(int max_inflight) {
-  return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
-                      absl::StrCat("server busy: ", max_inflight, " requests in flight (--max-inflight); retry later"));
-}
-
 v1::CacheResult ToProto(CacheUse use) {
   switch (use) {
     case CacheUse::kNotUsed: return v1::CACHE_RESULT_NOT_USED;
@@ -169,9 +144,9 @@ uint64_t ResidentBytes() {
 // After a computation: hands the pages of its freed temporaries (hundreds
 // of MB on large volumes) back to the system, so the server's RSS stays near
 // its volumes plus its caches instead of its highest peak. Armed during a
-// call, it runs when the call's handler ends: declared before the call's
-// InflightSlot, it runs after the slot is freed, so the trim (up to ~100 ms
-// on a large heap) does not hold a place another call could take.
+// call, it runs when the call's handler ends, after the computation's
+// admission ticket is freed, so the trim (up to ~100 ms on a large heap)
+// does not hold a place another computation could take.
 class MemoryRelease {
  public:
   ~MemoryRelease() {
@@ -216,11 +191,6 @@ grpc::Status IsosurfaceServiceImpl::Extract(grpc::ServerContext* context, const 
   ++extract_requests_;
   const auto start = std::chrono::steady_clock::now();
   MemoryRelease release;
-  InflightSlot slot(inflight_, options_.max_inflight);
-  if (!slot.admitted()) {
-    ++rejected_busy_;
-    return Busy(options_.max_inflight);
-  }
   absl::StatusOr<ExtractQuery> query = FromProto(*request);
   if (!query.ok()) return ToGrpc(query.status());
   // Progress messages end before the header: the pipeline has returned.
@@ -257,11 +227,6 @@ grpc::Status IsosurfaceServiceImpl::Prepare(grpc::ServerContext* context, const 
                                             v1::PrepareResponse* response) {
   ++prepare_requests_;
   MemoryRelease release;
-  InflightSlot slot(inflight_, options_.max_inflight);
-  if (!slot.admitted()) {
-    ++rejected_busy_;
-    return Busy(options_.max_inflight);
-  }
   const absl::StatusOr<IsosurfaceRequest> converted = FromProto(*request);
   if (!converted.ok()) return ToGrpc(converted.status());
   const IsosurfaceRequest& r = *converted;
@@ -304,10 +269,15 @@ grpc::Status IsosurfaceServiceImpl::GetStats(grpc::ServerContext*, const v1::Get
   response->set_volume_bytes(engine_.volume_bytes());
   response->set_extract_requests(extract_requests_);
   response->set_prepare_requests(prepare_requests_);
-  response->set_rejected_busy(rejected_busy_);
+  const AdmissionCounters admission = engine_.admission().counters();
+  response->set_rejected_busy(admission.refused);
   response->set_cancelled_requests(cancelled_requests_);
-  response->set_inflight(static_cast<uint32_t>(inflight_.load()));
-  response->set_max_inflight(static_cast<uint32_t>(options_.max_inflight));
+  response->set_inflight(static_cast<uint32_t>(admission.running));
+  response->set_max_inflight(static_cast<uint32_t>(engine_.admission().options().slots));
+  response->set_queued(static_cast<uint32_t>(admission.queued));
+  response->set_waited(admission.waited);
+  response->set_work_used_bytes(admission.admitted_bytes);
+  response->set_work_budget_bytes(engine_.admission().options().budget_bytes);
   response->set_rss_bytes(ResidentBytes());
   return grpc::Status::OK;
 }

@@ -1,10 +1,11 @@
 // The ariso.v1 gRPC handlers: each converts its request, calls the Engine,
 // and converts the answer back. No geometry here.
 //
-// The bearer token is checked before a call reaches them (auth.h). Extract and
-// Prepare count against `max_inflight`: a request beyond it is refused at
-// once with RESOURCE_EXHAUSTED (clients retry with backoff) rather than
-// queued, so a busy server answers fast and its memory stays bounded.
+// The bearer token is checked before a call reaches them (auth.h). Only
+// computations are admitted, by the engine (admission.h): calls answered by
+// the caches or joining a computation already running pass at once; the
+// others wait in a bounded queue, or get RESOURCE_EXHAUSTED with a retry
+// hint (clients retry with backoff).
 // Cancellation and deadlines reach the pipeline through a Monitor that polls
 // the call.
 #pragma once
@@ -20,8 +21,7 @@
 namespace ariso::server {
 
 struct ServiceOptions {
-  int max_inflight = 4;  // Extract + Prepare running at once
-  bool log = true;       // one line per request on stderr
+  bool log = true;  // one line per request on stderr
 };
 
 class IsosurfaceServiceImpl final : public ariso::v1::IsosurfaceService::Service {
@@ -42,8 +42,7 @@ class IsosurfaceServiceImpl final : public ariso::v1::IsosurfaceService::Service
  private:
   const Engine& engine_;
   const ServiceOptions options_;
-  std::atomic<int> inflight_{0};
-  std::atomic<uint64_t> extract_requests_{0}, prepare_requests_{0}, rejected_busy_{0}, cancelled_requests_{0};
+  std::atomic<uint64_t> extract_requests_{0}, prepare_requests_{0}, cancelled_requests_{0};
 };
 
 // At most this many bytes per chunk message.

@@ -30,10 +30,20 @@ absl::Status StageCache::TooLarge(CacheKind kind, size_t bytes) const {
                                                    " MiB, --cache-mb); retrying will not help"));
 }
 
+std::string StageCache::FullKey(CacheKind kind, const std::string& key) {
+  return absl::StrCat(std::string(1, static_cast<char>('0' + static_cast<int>(kind))), key);
+}
+
+bool StageCache::Present(CacheKind kind, const std::string& key) const {
+  const std::string full_key = FullKey(kind, key);
+  std::lock_guard lock(mutex_);
+  return entries_.contains(full_key) || flights_.contains(full_key);
+}
+
 absl::StatusOr<std::pair<std::shared_ptr<const void>, bool>> StageCache::GetOrComputeErased(
     CacheKind kind, const std::string& key, const Monitor* monitor,
     absl::FunctionRef<absl::StatusOr<Value>()> compute) {
-  const std::string full_key = absl::StrCat(std::string(1, static_cast<char>('0' + static_cast<int>(kind))), key);
+  const std::string full_key = FullKey(kind, key);
   CacheCounters& counters = counters_[static_cast<int>(kind)];
   std::unique_lock lock(mutex_);
   while (true) {

@@ -82,6 +82,10 @@ class StageCache {
     return Found<T>{std::static_pointer_cast<const T>(found->first), found->second};
   }
 
+  // Whether (kind, key) is held or being computed now (it may be gone by the
+  // time the caller asks for it: for estimates only). Counts nothing.
+  bool Present(CacheKind kind, const std::string& key) const;
+
   std::array<CacheCounters, kCacheKinds> counters() const;
   size_t used_bytes() const;
   size_t budget_bytes() const { return budget_; }
@@ -107,6 +111,7 @@ class StageCache {
       absl::FunctionRef<absl::StatusOr<Value>()> compute);
   void EvictToFit();  // mutex_ held
   absl::Status TooLarge(CacheKind kind, size_t bytes) const;
+  static std::string FullKey(CacheKind kind, const std::string& key);
   static constexpr size_t kTooLargeKept = 4096;
 
   const size_t budget_;

@@ -553,7 +553,7 @@ TEST_F(Service, ConcurrentIdenticalColdRequestsComputeOnce) {
 }
 
 TEST(ServiceLimits, CancelledExtractionFreesTheWorkerAndKeepsNoPartialEntry) {
-  ServerProcess server("--catalog " + Catalog() + " --max-inflight 1");
+  ServerProcess server("--catalog " + Catalog() + " --max-inflight 1 --queue 0");
   ASSERT_TRUE(server.ok()) << server.log();
   auto stub = server.Stub();
   // embryo's cold adaptive extraction takes seconds.

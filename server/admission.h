@@ -1,0 +1,106 @@
+// Admission of work, not calls: a request computes something (a mesh, a
+// partition) only after WorkAdmission::Admit lets it, while requests that
+// the caches answer or that join a computation already running (single
+// flight, stage_cache.h) pass without asking. Admit holds a computation
+// back while `slots` others run or while its estimated transient memory
+// would take the admitted estimates above the work budget; it then waits in
+// a FIFO queue of at most `queue` computations, until there is room, its
+// call's deadline passes or the client goes away (the monitor). Refused:
+// a full queue, and an estimate larger than the whole budget (it would
+// never fit: the message says by how much), both ResourceExhausted with
+// what to change. Thread-safe.
+//
+// The estimate (WorkBytes) is of the memory a computation holds on top of
+// the volume and the caches, per grid vertex of the volume:
+//   cold adaptive (flags, partition, conform, extraction): 128 bytes
+//   extraction from a cached partition, or full resolution: 32 bytes
+//   4D volumes and interval lifts: twice those (tetrahedra, the slice index)
+// It is a bound for the busiest surfaces, not a typical figure: measured
+// (peak RSS of `ariso extract` less its volume and a tiny run's baseline;
+// tests/server/admission_test.cc checks all but the MRI), cold: 16 bytes
+// per vertex on embryo (0.05 triangles per vertex), 24 on the CT head band
+// query, 111 on the walnut (0.53 triangles per vertex), 80 on the T1 MRI;
+// full resolution: 11 on the walnut. Smooth volumes are
+// thus admitted up to 5x too cautiously; an estimate from the surface's size
+// (a sampled count of sign changes) would be tighter.
+//
+//   WorkAdmission admission({.slots = 4, .budget_bytes = size_t{4} << 30, .queue = 64});
+//   ARISO_ASSIGN_OR_RETURN(WorkTicket ticket, admission.Admit(bytes, &monitor));
+//   ... compute; the ticket's destructor frees its slot and bytes
+#pragma once
+
+#include <chrono>
+#include <condition_variable>
+#include <cstddef>
+#include <cstdint>
+#include <deque>
+#include <mutex>
+
+#include "absl/status/statusor.h"
+#include "ariso/base/monitor.h"
+
+namespace ariso::server {
+
+enum class WorkKind { kCold, kExtraction };
+
+// Estimated transient bytes of a computation on a grid of `vertices`
+// vertices (all axes; 4D includes time).
+size_t WorkBytes(int64_t vertices, int dimension, WorkKind kind, bool lifted = false);
+
+struct AdmissionOptions {
+  int slots = 4;                          // computations at once (--max-inflight)
+  size_t budget_bytes = size_t{4} << 30;  // sum of admitted estimates (--work-mb)
+  int queue = 64;                         // computations waiting at most (--queue)
+};
+
+struct AdmissionCounters {
+  int running = 0;
+  int queued = 0;
+  size_t admitted_bytes = 0;
+  uint64_t admitted = 0;  // computations let through, ever
+  uint64_t waited = 0;    // of those, how many waited in the queue
+  uint64_t refused = 0;   // queue full or larger than the budget
+};
+
+class WorkAdmission;
+
+// A running computation's place; moves, frees it once.
+class WorkTicket {
+ public:
+  WorkTicket(WorkTicket&& other) noexcept : owner_(other.owner_), bytes_(other.bytes_) { other.owner_ = nullptr; }
+  WorkTicket& operator=(WorkTicket&&) = delete;
+  ~WorkTicket();
+
+ private:
+  friend class WorkAdmission;
+  WorkTicket(WorkAdmission* owner, size_t bytes) : owner_(owner), bytes_(bytes) {}
+  WorkAdmission* owner_;
+  size_t bytes_;
+};
+
+class WorkAdmission {
+ public:
+  explicit WorkAdmission(const AdmissionOptions& options) : options_(options) {}
+
+  // Waits for room for a computation of `bytes`. ResourceExhausted: the
+  // queue is full, or `bytes` exceed the budget; Cancelled: the monitor
+  // stopped the call while it waited.
+  absl::StatusOr<WorkTicket> Admit(size_t bytes, const Monitor* monitor);
+
+  AdmissionCounters counters() const;
+  const AdmissionOptions& options() const { return options_; }
+
+ private:
+  friend class WorkTicket;
+  void Release(size_t bytes);
+  bool Fits(size_t bytes) const;  // under mutex_
+
+  const AdmissionOptions options_;
+  mutable std::mutex mutex_;
+  std::condition_variable changed_;
+  std::deque<uint64_t> waiting_;  // tickets in arrival order
+  uint64_t next_ticket_ = 0;
+  AdmissionCounters counters_;
+};
+
+}  // namespace ariso::server
