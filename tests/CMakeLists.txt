@@ -52,6 +52,10 @@ if(TARGET ariso-server)
     ARISO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(ariso_server_tests ariso-server ariso-client ariso-bench ariso)
   gtest_discover_tests(ariso_server_tests PROPERTIES LABELS service DISCOVERY_TIMEOUT 60)
+  # deploy/ (systemd, container, Kubernetes, nginx) against the real server's flags.
+  add_test(NAME Deploy.FilesAgreeWithTheServer
+           COMMAND python3 ${PROJECT_SOURCE_DIR}/tools/check_deploy.py ${PROJECT_SOURCE_DIR} $<TARGET_FILE:ariso-server>)
+  set_tests_properties(Deploy.FilesAgreeWithTheServer PROPERTIES LABELS service)
 endif()
 
 # The sources are as clang-format writes them (.clang-format, tools/check_format.sh --fix).
