@@ -1,4 +1,6 @@
 // ariso-server: serves isosurfaces of preloaded volumes over gRPC (ariso.v1).
+#include <malloc.h>
+
 #include <atomic>
 #include <csignal>
 #include <cstdio>
@@ -42,6 +44,10 @@ std::string DimsText(const ariso::Volume& v) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Fewer malloc arenas than glibc's 8 per core: the memory freed by one
+  // computation's threads is reused by the next instead of staying resident
+  // in arenas of its own (docs/reliability.md).
+  mallopt(M_ARENA_MAX, 2);
   CLI::App app{
       "ariso-server: isosurfaces of preloaded 3D and 4D volumes over gRPC (ariso.v1), adaptive by default,\n"
       "with per-band caches of flags and partitions and Draco-compressed meshes streamed in 1 MiB chunks.\n"
