@@ -13,6 +13,7 @@ option(ARISO_SANITIZE "Developer build with AddressSanitizer + UndefinedBehavior
 option(ARISO_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(ARISO_BUILD_SERVICE "Build the gRPC service (proto, ariso-server, ariso-client)" ON)
 option(ARISO_BUILD_BENCH "Build the benchmarks (the VTK comparison needs libvtk9-dev)" ON)
+option(ARISO_FUZZ "Link the fuzz targets with libFuzzer (clang; the fuzz preset)" OFF)
 # Extraction counts sign bits with popcount; without x86-64-v2 (POPCNT,
 # SSE4.2: every x86-64 server CPU since 2009) it becomes a libgcc call.
 option(ARISO_X86_64_V2 "Target x86-64-v2 on x86_64 (POPCNT, SSE4.2)" ON)
@@ -60,6 +61,9 @@ endif()
 if(ARISO_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(ARISO_BUILD_TESTS OR ARISO_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 if(ARISO_BUILD_BENCH)
   add_subdirectory(bench)

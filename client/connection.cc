@@ -10,6 +10,17 @@
 #include "volume_id.h"
 
 namespace ariso::client {
+namespace {
+
+// gRPC's retries of UNAVAILABLE, for every method, until an answer starts.
+std::string RetryConfig() {
+  return absl::StrCat(R"({"methodConfig": [{"name": [{"service": "ariso.v1.IsosurfaceService"}], "retryPolicy": {)",
+                      R"("maxAttempts": )", kMaxAttempts, R"(, "initialBackoff": "0.1s", "maxBackoff": "2s", )",
+                      R"("backoffMultiplier": 2, "retryableStatusCodes": ["UNAVAILABLE"]}}]})");
+}
+
+}  // namespace
+
 absl::StatusOr<Client> Client::Connect(const Connection& c) {
   Client client;
   std::shared_ptr<grpc::ChannelCredentials> credentials = grpc::InsecureChannelCredentials();
@@ -27,10 +38,7 @@ absl::StatusOr<Client> Client::Connect(const Connection& c) {
   }
   client.timeout_ = c.timeout;
   grpc::ChannelArguments arguments;
-  arguments.SetServiceConfigJSON(absl::StrCat(R"({"methodConfig": [{"name": [{"service": "ariso.v1.IsosurfaceService"}],
-      "retryPolicy": {"maxAttempts": )",
-                                              kMaxAttempts, R"(, "initialBackoff": "0.1s", "maxBackoff": "2s",
-                      "backoffMultiplier": 2, "retryableStatusCodes": ["UNAVAILABLE"]}}]})"));
+  arguments.SetServiceConfigJSON(RetryConfig());
   client.stub_ = ariso::v1::IsosurfaceService::NewStub(grpc::CreateCustomChannel(c.server, credentials, arguments));
   return client;
 }

@@ -15,7 +15,7 @@ if [[ "$version" != 14 ]]; then
   echo "the format is defined by Debian 12's clang-format 14; this is clang-format $version"
   exit 1
 fi
-mapfile -t files < <(find core server client proto tests bench -name build -prune -o \( -name '*.h' -o -name '*.cc' \) -print | sort)
+mapfile -t files < <(find core server client proto tests bench fuzz -name build -prune -o \( -name '*.h' -o -name '*.cc' \) -print | sort)
 if [[ $fix == 1 ]]; then
   clang-format -i "${files[@]}"
   exit 0

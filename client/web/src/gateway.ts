@@ -8,6 +8,12 @@
 // The forwarding is one function for every method of the service, taken
 // from its descriptor: a method added to proto/ is forwarded without a
 // change here.
+//
+// Retries: every ariso.v1 call is idempotent, so an upstream UNAVAILABLE (a
+// replica that died or restarts) is tried again with exponential backoff,
+// 0.1 s doubling to 2 s, at most 5 attempts, within the call's deadline and
+// while the browser waits; a stream only until its first message went to
+// the browser.
 import * as fs from "node:fs";
 import * as http from "node:http";
 import * as path from "node:path";
@@ -31,17 +37,32 @@ export const FORWARDED_HEADERS = ["authorization", "x-ariso-volume"];
 
 type Client = ReturnType<typeof createClient<typeof IsosurfaceService>>;
 
-// The upstream call's options: the browser's deadline (else the default),
-// its abort signal and the forwarded headers. `x-ariso-volume`, the key the
-// load balancer hashes on, is set from the request when the browser did not.
-function callOptions(request: { volumeId?: string }, context: HandlerContext, options: GatewayOptions) {
+// The upstream call's options: the time left before the deadline, the
+// browser's abort signal and the forwarded headers. `x-ariso-volume`, the
+// key the load balancer hashes on, is set from the request when the browser
+// did not.
+function callOptions(request: { volumeId?: string }, context: HandlerContext, deadline: number) {
   const headers = new Headers();
   for (const name of FORWARDED_HEADERS) {
     const value = context.requestHeader.get(name);
     if (value !== null) headers.set(name, value);
   }
   if (!headers.has("x-ariso-volume") && request.volumeId) headers.set("x-ariso-volume", request.volumeId);
-  return { headers, signal: context.signal, timeoutMs: context.timeoutMs() ?? options.defaultTimeoutMs };
+  return { headers, signal: context.signal, timeoutMs: Math.max(1, Math.round(deadline - performance.now())) };
+}
+
+export const MAX_ATTEMPTS = 5;
+
+// After failed attempt `attempt`: waits and says true when another is worth
+// making (UNAVAILABLE, attempts and time left, the browser still there).
+async function retryAfter(e: unknown, attempt: number, context: HandlerContext, deadline: number) {
+  const wait = Math.min(100 * 2 ** (attempt - 1), 2000);
+  if (ConnectError.from(e).code !== Code.Unavailable || attempt >= MAX_ATTEMPTS || context.signal.aborted ||
+      performance.now() + wait >= deadline) {
+    return false;
+  }
+  await new Promise((resolve) => setTimeout(resolve, wait));
+  return !context.signal.aborted;
 }
 
 // An upstream failure as the browser sees it: the upstream's code and
@@ -65,25 +86,34 @@ function forwarder(client: Client, method: DescMethod, options: GatewayOptions) 
     log(request, start, Code[error.code]);
     return error;
   };
+  const deadlineOf = (context: HandlerContext) => performance.now() + (context.timeoutMs() ?? options.defaultTimeoutMs);
   if (method.methodKind === "server_streaming") {
     return async function* (request: { volumeId?: string }, context: HandlerContext) {
-      const start = performance.now();
-      try {
-        for await (const message of call(request, callOptions(request, context, options))) yield message;
-        log(request, start, "ok");
-      } catch (e) {
-        throw failed(e, request, start);
+      const start = performance.now(), deadline = deadlineOf(context);
+      for (let attempt = 1, sent = false; ; ++attempt) {
+        try {
+          for await (const message of call(request, callOptions(request, context, deadline))) {
+            sent = true;
+            yield message;
+          }
+          log(request, start, "ok");
+          return;
+        } catch (e) {
+          if (sent || !(await retryAfter(e, attempt, context, deadline))) throw failed(e, request, start);
+        }
       }
     };
   }
   return async function (request: { volumeId?: string }, context: HandlerContext) {
-    const start = performance.now();
-    try {
-      const response = await call(request, callOptions(request, context, options));
-      log(request, start, "ok");
-      return response;
-    } catch (e) {
-      throw failed(e, request, start);
+    const start = performance.now(), deadline = deadlineOf(context);
+    for (let attempt = 1; ; ++attempt) {
+      try {
+        const response = await call(request, callOptions(request, context, deadline));
+        log(request, start, "ok");
+        return response;
+      } catch (e) {
+        if (!(await retryAfter(e, attempt, context, deadline))) throw failed(e, request, start);
+      }
     }
   };
 }

@@ -3,7 +3,7 @@
 // silent, and the Connect protocol's JSON as curl sends it.
 import { test, before, after } from "node:test";
 import assert from "node:assert/strict";
-import { execFileSync } from "node:child_process";
+import { execFileSync, spawn } from "node:child_process";
 import * as fs from "node:fs";
 import * as http2 from "node:http2";
 import * as net from "node:net";
@@ -14,7 +14,7 @@ import { Code, ConnectError, createClient } from "@connectrpc/connect";
 import { createConnectTransport, createGrpcTransport, createGrpcWebTransport } from "@connectrpc/connect-node";
 
 import { IsosurfaceService } from "../dist/isosurface_pb.js";
-import { SHARED, startGateway, startServer } from "./processes.mjs";
+import { SERVER, SHARED, startGateway, startServer } from "./processes.mjs";
 
 const tmp = fs.mkdtempSync(path.join(os.tmpdir(), "ariso-gateway-test-"));
 const catalog = path.join(tmp, "catalog.toml");
@@ -196,7 +196,7 @@ test("x-ariso-volume and the deadline go upstream; other headers do not", async 
   }
 });
 
-test("an upstream that is down gives UNAVAILABLE at once, naming it", async () => {
+test("an upstream that stays down gives UNAVAILABLE after the retries, naming it", async () => {
   const closed = net.createServer();
   await new Promise((r) => closed.listen(0, "127.0.0.1", r));
   const port = closed.address().port;
@@ -211,6 +211,26 @@ test("an upstream that is down gives UNAVAILABLE at once, naming it", async () =
     });
     assert.ok(performance.now() - start < 5000);
   } finally {
+    await g.stop();
+  }
+});
+
+test("an upstream that comes up during the retries answers", async () => {
+  const free = net.createServer();
+  await new Promise((r) => free.listen(0, "127.0.0.1", r));
+  const port = free.address().port;
+  await new Promise((r) => free.close(r));
+  const g = await startGateway(`127.0.0.1:${port}`, ["--quiet"]);
+  let server;
+  try {
+    const c = createClient(IsosurfaceService, createConnectTransport({ baseUrl: g.url, httpVersion: "1.1" }));
+    const answer = c.listVolumes({});
+    await new Promise((r) => setTimeout(r, 200));  // the first attempts fail
+    server = spawn(SERVER, ["--listen", `127.0.0.1:${port}`, "--quiet"], { stdio: "ignore" });
+    const volumes = (await answer).volumes.map((v) => v.id);
+    assert.ok(volumes.includes("genus2"), volumes.join(" "));
+  } finally {
+    server?.kill("SIGTERM");
     await g.stop();
   }
 });

@@ -15,6 +15,7 @@
 #include <array>
 #include <charconv>
 #include <climits>
+#include <cstring>
 #include <exception>
 #include <new>
 #include <vector>
@@ -142,18 +143,79 @@ std::string JoinNumbers(const double* values, int count) {
   return absl::StrJoin(parts, " ");
 }
 
+// OpenEXR allocates what a header's attribute claims before it finds the
+// file too short (a fuzzed 4 KB file whose string attribute claimed 1.9 GB
+// made it take 1.9 GB), so the headers are walked here first: every
+// attribute must fit in the file. The headers are at the start; at most the
+// first 16 MiB are read.
+absl::Status CheckHeaders(io_internal::InputFile& file) {
+  std::string head(static_cast<size_t>(std::min<int64_t>(file.size(), int64_t{16} << 20)), '\0');
+  ARISO_ASSIGN_OR_RETURN(const int64_t got, file.Read(head.data(), static_cast<int64_t>(head.size())));
+  head.resize(static_cast<size_t>(got));
+  if (head.size() < 8 || head.compare(0, 4, "\x76\x2f\x31\x01") != 0) {
+    return absl::InvalidArgumentError("not an OpenEXR file (no EXR magic number)");
+  }
+  const bool multipart = (static_cast<unsigned char>(head[5]) & 0x10) != 0;
+  // OpenEXR reads names of at most 31 characters (255 with the long-names
+  // flag) and would read a longer one's rest as its type and size.
+  const size_t longest = (static_cast<unsigned char>(head[5]) & 0x04) != 0 ? 255 : 31;
+  size_t at = 8;
+  // A null-terminated string at `at` (false when the window ends first).
+  const auto text = [&](std::string& out) {
+    const size_t end = head.find('\0', at);
+    if (end == std::string::npos) return false;
+    out = head.substr(at, end - at);
+    at = end + 1;
+    return true;
+  };
+  for (int part = 0;; ++part) {
+    if (multipart && part > 0 && at < head.size() && head[at] == '\0')
+      return absl::OkStatus();  // the end of the headers
+    for (std::string name, type;;) {
+      if (!text(name)) return absl::OkStatus();  // beyond the window: OpenEXR checks the rest
+      if (name.empty()) break;                   // the end of this header
+      if (!text(type) || at + 4 > head.size()) return absl::OkStatus();
+      if (name.size() > longest || type.size() > longest) {
+        return absl::InvalidArgumentError(
+            absl::StrCat("corrupt OpenEXR header: an attribute name or type longer than ", longest, " characters"));
+      }
+      int32_t size = 0;
+      std::memcpy(&size, head.data() + at, 4);  // little-endian, as the machines we run on
+      at += 4;
+      if (size < 0 || static_cast<int64_t>(at) + size > file.size()) {
+        return absl::InvalidArgumentError(absl::StrCat("corrupt OpenEXR header: attribute '", name, "' claims ", size,
+                                                       " bytes, more than the file holds"));
+      }
+      // Each chunk has an 8-byte offset in the file: OpenEXR sizes its
+      // offset table by this count.
+      if (name == "chunkCount" && type == "int" && size == 4) {
+        int32_t chunks = 0;
+        std::memcpy(&chunks, head.data() + at, 4);
+        if (chunks < 0 || int64_t{8} * chunks > file.size()) {
+          return absl::InvalidArgumentError(
+              absl::StrCat("corrupt OpenEXR header: ", chunks, " chunks do not fit in the file"));
+        }
+      }
+      at += static_cast<size_t>(size);
+    }
+    if (!multipart) return absl::OkStatus();
+  }
+}
+
 }  // namespace
 
 absl::StatusOr<Volume> ReadExrVolume(const std::string& path, const ReadOptions& options) {
   {
     ARISO_ASSIGN_OR_RETURN(io_internal::InputFile probe, io_internal::InputFile::Open(path));
-    std::array<unsigned char, 4> magic{};
-    ARISO_ASSIGN_OR_RETURN(const int64_t got, probe.Read(reinterpret_cast<char*>(magic.data()), 4));
-    if (got < 4 || magic != std::array<unsigned char, 4>{0x76, 0x2f, 0x31, 0x01}) {
-      return absl::InvalidArgumentError(absl::StrCat(path, ": not an OpenEXR file (no EXR magic number)"));
-    }
+    if (absl::Status s = CheckHeaders(probe); !s.ok())
+      return absl::InvalidArgumentError(absl::StrCat(path, ": ", s.message()));
   }
   try {
+    // Nor may a part claim any image size (offset tables, line buffers). No
+    // part of a volume is wider or higher than this (each is one nx x ny
+    // slice).
+    Imf::Header::setMaxImageSize(kMaxExrSide, kMaxExrSide);
+    Imf::Header::setMaxTileSize(kMaxExrSide, kMaxExrSide);
     Imf::MultiPartInputFile in(path.c_str());
     auto volume = ReadParts(in, options);
     if (!volume.ok()) return WithPath(path, volume.status());

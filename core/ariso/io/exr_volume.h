@@ -15,7 +15,9 @@
 // all parts agree in size and have one FLOAT or HALF channel. A missing file
 // is NotFound; a file that is not a volume (several channels, mismatched
 // parts, bad ariso.* attributes, deep data) is InvalidArgument; a corrupt or
-// truncated file is DataLoss. OpenEXR's exceptions never escape.
+// truncated file is DataLoss. OpenEXR's exceptions never escape. Parts
+// wider or higher than kMaxExrSide are refused before OpenEXR allocates for
+// them (Imf::Header::setMaxImageSize, which applies to the whole process).
 // WriteExrVolume converts any sample type to float (or half) and writes
 // ZIP-compressed parts.
 //
@@ -31,6 +33,8 @@
 #include "ariso/io/io_common.h"
 
 namespace ariso {
+
+inline constexpr int kMaxExrSide = 1 << 16;
 
 absl::StatusOr<Volume> ReadExrVolume(const std::string& path, const ReadOptions& options = {});
 

@@ -1,0 +1,34 @@
+# Fuzz targets, one LLVMFuzzerTestOneInput per reader of untrusted bytes.
+# With ARISO_FUZZ (the `fuzz` preset: clang, ASan + UBSan) they link
+# libFuzzer for long runs; otherwise each is a program that replays its seed
+# corpus (corpus/NAME/, made by make_corpus.sh) and mutations of it for a
+# few seconds, run by the tests in the release and the sanitizer builds.
+set(targets nrrd raw exr tet draco)
+if(TARGET ariso_service)
+  list(APPEND targets request catalog)
+endif()
+# OpenEXR itself allocates what some mutated headers claim (up to ~2 GB,
+# docs/reliability.md): its test replays the corpus only.
+set(seconds_exr 0)
+foreach(name ${targets})
+  if(DEFINED seconds_${name})
+    set(seconds ${seconds_${name}})
+  else()
+    set(seconds 5)
+  endif()
+  if(ARISO_FUZZ)
+    add_executable(fuzz_${name} ${name}_fuzz.cc)
+    target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
+  else()
+    add_executable(fuzz_${name} ${name}_fuzz.cc replay_main.cc)
+    add_test(NAME Fuzz.${name}CorpusAndMutations
+             COMMAND fuzz_${name} --seconds ${seconds} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
+    set_tests_properties(Fuzz.${name}CorpusAndMutations PROPERTIES LABELS core)
+  endif()
+  target_include_directories(fuzz_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(fuzz_${name} PRIVATE ariso_core ariso_warnings)
+endforeach()
+if(TARGET ariso_service)
+  target_link_libraries(fuzz_request PRIVATE ariso_proto_convert)
+  target_link_libraries(fuzz_catalog PRIVATE ariso_service)
+endif()

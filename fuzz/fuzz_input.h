@@ -1,0 +1,25 @@
+// What the fuzz targets share: the input as a file (the volume readers take
+// paths), in a tmpfs folder, one file per process.
+#pragma once
+
+#include <unistd.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <cstdio>
+#include <string>
+
+namespace ariso::fuzz {
+
+// Writes `data` to this process's scratch file and returns its path.
+inline std::string AsFile(const uint8_t* data, size_t size, const char* extension) {
+  static const std::string dir = access("/dev/shm", W_OK) == 0 ? "/dev/shm" : "/tmp";
+  const std::string path = dir + "/ariso-fuzz-" + std::to_string(getpid()) + extension;
+  if (FILE* f = std::fopen(path.c_str(), "wb")) {
+    if (size > 0) std::fwrite(data, 1, size, f);
+    std::fclose(f);
+  }
+  return path;
+}
+
+}  // namespace ariso::fuzz

@@ -1,0 +1,54 @@
+#!/usr/bin/env bash
+# Writes the seed corpora of the fuzz targets (corpus/NAME/) with ariso's
+# own writers: small valid inputs for every reader. Run from anywhere after
+# a release build; the files are committed.
+#   fuzz/make_corpus.sh [ARISO_CLI]
+set -euo pipefail
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+cli=${1:-$here/../build/release/core/ariso}
+out=$here/corpus
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+rm -rf "$out"
+mkdir -p "$out"/{nrrd,raw,exr,tet,draco,catalog,request}
+
+"$cli" synth torus --dims 6 --out "$out/nrrd/torus-gzip.nrrd"
+"$cli" synth moving-spheres --dims 4,4,4,3 --out "$out/nrrd/spheres-4d.nrrd"
+printf 'NRRD0004\ntype: uint8\ndimension: 3\nsizes: 2 2 2\nspacings: 1 1 2\nencoding: raw\n\n\x00\x10\x20\x30\x40\x50\x60\x70' \
+  > "$out/nrrd/raw-2x2x2.nrrd"
+printf 'NRRD0004\ntype: int16\ndimension: 3\nsizes: 2 2 1\nendian: big\nencoding: raw\n\n\x00\x01\x00\x02\x00\x03\x00\x04' \
+  > "$out/nrrd/int16-big.nrrd"
+# raw: 6 layout bytes (dims 2,2,2; uint8; little endian; no header), then samples.
+printf '\x01\x01\x01\x00\x00\x00\x00\x10\x20\x30\x40\x50\x60\x70' > "$out/raw/uint8-2x2x2"
+printf '\x01\x01\x00\x06\x01\x02HH\x00\x00\x80\x3f\x00\x00\x00\x40\x00\x00\x40\x40\x00\x00\x80\x40' > "$out/raw/float32-big"
+"$cli" convert "$out/nrrd/torus-gzip.nrrd" "$out/exr/torus.exr"
+"$cli" convert "$out/nrrd/spheres-4d.nrrd" "$out/exr/spheres-4d.exr"
+"$cli" extract synth:moving-spheres:6,6,6,4 --full --out "$out/tet/spheres.tet"
+"$cli" extract synth:moving-spheres:6,6,6,4 --out "$out/tet/spheres-adaptive.tet"
+"$cli" extract synth:torus:12 --out "$tmp/torus.drc"
+"$cli" extract synth:torus:12 --normals --out "$tmp/torus-normals.drc"
+for f in torus torus-normals; do
+  { printf '\x00'; cat "$tmp/$f.drc"; } > "$out/draco/$f-one"
+  { printf '\x01'; cat "$tmp/$f.drc"; } > "$out/draco/$f-two"
+done
+cp "$here/../deploy/catalog.example.toml" "$out/catalog/example.toml"
+cat > "$out/catalog/raw.toml" <<'TOML'
+[[volume]]
+id = "ct.raw"
+path = "ct.raw"
+dims = [64, 64, 93]
+type = "int16"
+big_endian = true
+header_bytes = 0
+spacing = [1.0, 1.0, 2.0]
+isovalue = 1150.5
+description = "a raw volume"
+TOML
+proto=$here/../proto
+encode() { protoc -I"$proto" --encode="ariso.v1.$1" ariso/v1/isosurface.proto > "$out/request/$2"; }
+encode ExtractRequest extract-band <<< 'volume_id: "head" isovalue: 1150 band { lo: 1100 hi: 1200 } roi { lo: [1, 2, 3] hi: [5, 6, 7] } max_box: 16 draco_parts: 4'
+encode ExtractRequest extract-4d <<< 'volume_id: "s" isovalue: 0.5 time: 1.5 draco_speed: 10 draco_position_bits: 11 normals: true analyze: true'
+encode ExtractRequest extract-interval <<< 'volume_id: "head" interval_isovalues: [0.1, 0.4, 0.6] interval_boundary: true progress: true'
+encode PrepareRequest prepare <<< 'volume_id: "head" isovalue: 1150 band { lo: 1100 hi: 1200 } min_component: 40 move_rule: MOVE_RULE_PAPER max_error: 0.5'
+ls -R "$out" | grep -c . > /dev/null
+echo "corpus: $(find "$out" -type f | wc -l) files in $out"
