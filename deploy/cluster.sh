@@ -15,7 +15,8 @@
 #       stops every process `up` and `restart` started (by the pids recorded
 #       in DIR, checked to be those programs still), nginx first.
 #
-# The server binary is $ARISO_SERVER when set, otherwise the release build's.
+# The server binary is $ARISO_SERVER when set, otherwise the release build's
+# (`up` records it in DIR for `restart` and `down`).
 set -euo pipefail
 
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -82,6 +83,7 @@ case "$command" in
     mkdir -p "$dir/tmp"
     dir=$(readlink -f "$dir")
     [[ -s "$dir/replicas" ]] && die "$dir already holds a cluster: cluster.sh down --dir $dir first"
+    readlink -f "$server" > "$dir/server"
     printf '%s\n' "${server_args[@]}" > "$dir/server-args"
     [[ ${#server_args[@]} -eq 0 ]] && : > "$dir/server-args"
     echo "$catalog" > "$dir/catalog"
@@ -106,6 +108,7 @@ case "$command" in
     dir=$(readlink -f "$dir")
     line=$(awk -v k="$replica" '$1 == k' "$dir/replicas")
     [[ -n "$line" ]] || die "no replica $replica in $dir/replicas"
+    server=$(cat "$dir/server")
     read -r _ address pid <<< "$line"
     ! ours "$pid" || die "replica $replica (pid $pid) is still running"
     catalog=$(cat "$dir/catalog")
@@ -113,6 +116,7 @@ case "$command" in
     ;;
   down)
     [[ -d "$dir" ]] || die "no directory $dir"
+    [[ -f "$dir/server" ]] && server=$(cat "$dir/server")
     if [[ -f "$dir/nginx.pid" ]]; then
       pid=$(cat "$dir/nginx.pid")
       if ours "$pid"; then

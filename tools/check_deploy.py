@@ -97,7 +97,8 @@ for lib in re.findall(r"=> (/\S+)", ldd):
 found = subprocess.run(["dpkg", "-S", *paths], capture_output=True, text=True).stdout
 owners = {line.split(":")[0] for line in found.splitlines() if ": /" in line}
 base = {"libc6", "libgcc-s1", "zlib1g"}
-for owner in sorted(owners - set(packages) - base):
+sanitizers = {o for o in owners if re.match(r"lib(a|ub|t|l)san\d", o)}  # a sanitizer build's runtime
+for owner in sorted(owners - set(packages) - base - sanitizers):
     problem(f"Containerfile: the server links a library of {owner}, which it does not install")
 
 # --- Kubernetes

@@ -147,7 +147,9 @@ TEST(Hostile, AThousandStreamsCancelledAtOnce) {
   EXPECT_EQ(after.work_used_bytes(), 0u);
   std::printf("RSS %.1f MiB before, %.1f MiB after the cancelled streams\n", static_cast<double>(baseline) / 1048576,
               static_cast<double>(after.rss_bytes()) / 1048576);
+#if !defined(__SANITIZE_ADDRESS__)  // ASan's quarantine keeps freed memory resident
   EXPECT_LT(after.rss_bytes(), baseline + (96u << 20));
+#endif
   ExpectStillServing(server);
   queue.Shutdown();
   while (queue.Next(&tag, &ok)) {
