@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <set>
+#include <type_traits>
 
 #include <tbb/parallel_for.h>
 #include <toml++/toml.h>
@@ -17,16 +18,31 @@
 namespace ariso::server {
 namespace {
 
+// A TOML integer (not a float: toml++ converts 6e84 to an integer with
+// undefined behaviour, found by fuzz/catalog_fuzz.cc).
+std::optional<int64_t> WholeNumber(const toml::node& n) {
+  if (const toml::value<int64_t>* v = n.as_integer()) return v->get();
+  return std::nullopt;
+}
+
 template <class T>
 absl::StatusOr<std::vector<T>> NumberArray(const toml::table& t, std::string_view key, const std::string& where) {
+  static_assert(std::is_same_v<T, int64_t> || std::is_floating_point_v<T>);
   std::vector<T> out;
   const toml::array* a = t[key].as_array();
   if (a == nullptr)
     return absl::InvalidArgumentError(absl::StrCat(where, ": '", std::string(key), "' must be an array of numbers"));
   for (const toml::node& n : *a) {
-    std::optional<T> v = n.value<T>();
-    if (!v)
-      return absl::InvalidArgumentError(absl::StrCat(where, ": '", std::string(key), "' must be an array of numbers"));
+    std::optional<T> v;
+    if constexpr (std::is_integral_v<T>) {
+      v = WholeNumber(n);
+    } else {
+      v = n.value<T>();
+    }
+    if (!v) {
+      return absl::InvalidArgumentError(absl::StrCat(where, ": '", std::string(key), "' must be an array of ",
+                                                     std::is_integral_v<T> ? "whole numbers" : "numbers"));
+    }
     out.push_back(*v);
   }
   return out;
@@ -88,7 +104,7 @@ absl::StatusOr<CatalogEntry> ParseEntry(const toml::table& t, const std::string&
     f.big_endian = *b;
   }
   if (t.contains("header_bytes")) {
-    std::optional<int64_t> h = t["header_bytes"].value<int64_t>();
+    std::optional<int64_t> h = WholeNumber(*t.get("header_bytes"));
     if (!h || *h < 0) return absl::InvalidArgumentError(absl::StrCat(at, ": header_bytes must be a count >= 0"));
     f.header_bytes = *h;
   }

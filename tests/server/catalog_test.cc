@@ -63,6 +63,12 @@ TEST(Catalog, ErrorsNameTheProblem) {
       {"[[volume]]\nid = \"a\"\npath = \"x\"\nisovalue = \"high\"\n", "isovalue must be a finite number"},
       {"[[volume]]\nid = \"a\"\npath = \"x\"\nisovalue = nan\n", "isovalue must be a finite number"},
       {"[[volume]\nid = 1\n", "cat.toml:1:"},
+      // Floats where whole numbers belong (6e84 was undefined behaviour in
+      // toml++'s conversion; found by fuzzing).
+      {"[[volume]]\nid = \"a\"\npath = \"x\"\ndims = [2E9, 6e84, 93]\ntype = \"uint8\"\n",
+       "'dims' must be an array of whole numbers"},
+      {"[[volume]]\nid = \"a\"\npath = \"x\"\ndims = [2, 2, 2]\ntype = \"uint8\"\nheader_bytes = 1e300\n",
+       "header_bytes must be a count"},
   };
   for (const auto& [text, needle] : cases) {
     auto entries = ParseCatalog(text, "/d", "cat.toml");
