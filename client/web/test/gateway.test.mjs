@@ -196,11 +196,17 @@ test("x-ariso-volume and the deadline go upstream; other headers do not", async 
   }
 });
 
+// A loopback port nothing listens on (now).
+async function freePort() {
+  const probe = net.createServer();
+  await new Promise((r) => probe.listen(0, "127.0.0.1", r));
+  const port = probe.address().port;
+  await new Promise((r) => probe.close(r));
+  return port;
+}
+
 test("an upstream that stays down gives UNAVAILABLE after the retries, naming it", async () => {
-  const closed = net.createServer();
-  await new Promise((r) => closed.listen(0, "127.0.0.1", r));
-  const port = closed.address().port;
-  await new Promise((r) => closed.close(r));
+  const port = await freePort();
   const g = await startGateway(`127.0.0.1:${port}`, ["--quiet"]);
   try {
     const c = createClient(IsosurfaceService, createConnectTransport({ baseUrl: g.url, httpVersion: "1.1" }));
@@ -216,10 +222,7 @@ test("an upstream that stays down gives UNAVAILABLE after the retries, naming it
 });
 
 test("an upstream that comes up during the retries answers", async () => {
-  const free = net.createServer();
-  await new Promise((r) => free.listen(0, "127.0.0.1", r));
-  const port = free.address().port;
-  await new Promise((r) => free.close(r));
+  const port = await freePort();
   const g = await startGateway(`127.0.0.1:${port}`, ["--quiet"]);
   let server;
   try {
