@@ -54,6 +54,10 @@ ExtractQuery QueryOf(const LoadOptions& o, const v1::VolumeInfo& info, const std
   return q;
 }
 
+std::string Rate(const HitCount& n) {
+  return n.hits + n.misses > 0 ? absl::StrFormat("%.2f", n.rate()) : std::string("-");
+}
+
 void Count(v1::CacheResult c, HitCount& n) {
   if (c == v1::CACHE_RESULT_HIT) ++n.hits;
   if (c == v1::CACHE_RESULT_MISS) ++n.misses;
@@ -183,8 +187,8 @@ std::string LoadText(const LoadOptions& o, const LoadReport& r) {
       absl::StrFormat("%.2f s: %.1f requests/s; latency p50 %.1f ms, p90 %.1f ms, p99 %.1f ms, max %.1f ms\n",
                       r.seconds, r.seconds > 0 ? completed / r.seconds : 0.0, Percentile(r.latency_ms, 0.5),
                       Percentile(r.latency_ms, 0.9), Percentile(r.latency_ms, 0.99), Percentile(r.latency_ms, 1.0)),
-      absl::StrFormat("cache hit rates: flags %.2f, partition %.2f, mesh %.2f; %.1f KiB per query; %d retries\n",
-                      r.flags.rate(), r.partition.rate(), r.mesh.rate(),
+      absl::StrFormat("cache hit rates: flags %s, partition %s, mesh %s; %.1f KiB per query; %d retries\n",
+                      Rate(r.flags), Rate(r.partition), Rate(r.mesh),
                       completed > 0 ? static_cast<double>(r.bytes) / completed / 1024 : 0.0,
                       static_cast<int>(r.retries)));
   for (const auto& [code, n] : r.errors) absl::StrAppend(&out, n, " failed with ", code, "\n");

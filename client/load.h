@@ -19,6 +19,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <string>
 #include <vector>
@@ -41,10 +42,15 @@ struct LoadOptions {
 };
 
 // Cache results of the headers of successful queries: hits and misses (a
-// cache the query did not use counts in neither).
+// cache the query did not use counts in neither: a mesh cache hit uses no
+// flags or partition).
 struct HitCount {
   int64_t hits = 0, misses = 0;
-  double rate() const { return hits + misses > 0 ? static_cast<double>(hits) / static_cast<double>(hits + misses) : 0; }
+  // NaN (null in JSON, "-" in text) when no query used the cache.
+  double rate() const {
+    return hits + misses > 0 ? static_cast<double>(hits) / static_cast<double>(hits + misses)
+                             : std::numeric_limits<double>::quiet_NaN();
+  }
 };
 
 struct LoadReport {
@@ -68,7 +74,8 @@ double Percentile(std::vector<double> values, double p);
 // The report as JSON: volume, mix, concurrency, band, requests, completed,
 // seconds, throughput_rps, latency_ms {p50, p90, p99, max, mean}, errors
 // {STATUS_NAME: count}, bytes {total, per_query}, cache {flags, partition,
-// mesh} (hit rates 0..1), retries, prepare_ms.
+// mesh} (hit rates 0..1, null for a cache no query used), retries,
+// prepare_ms.
 std::string LoadJson(const LoadOptions& options, const LoadReport& report);
 // The same as a few lines of text.
 std::string LoadText(const LoadOptions& options, const LoadReport& report);

@@ -2,12 +2,14 @@
 # ariso-server replicas behind nginx on loopback ports, for trying and
 # testing the scale-out set-up of deploy/nginx/ariso.conf on one machine.
 #
-#   deploy/cluster.sh up --replicas N --dir DIR [--catalog FILE] [--port P] [-- SERVER_ARGS...]
+#   deploy/cluster.sh up --replicas N --dir DIR [--catalog FILE] [--port P] [--balance hash|round-robin]
+#                        [-- SERVER_ARGS...]
 #       starts N replicas (ports picked free) and nginx in front of them on
 #       127.0.0.1:P (default: a free port), everything under DIR (logs,
 #       nginx's config, pid and temp files); prints one line
 #       `replica HOST:PORT PID` per replica and one `balancer HOST:PORT`.
 #       Without --catalog the replicas serve the built-in volumes.
+#       --balance round-robin drops the consistent hash (for comparing).
 #   deploy/cluster.sh restart --dir DIR --replica K
 #       starts replica K (1..N) again on its port (after it died or was
 #       killed); prints its `replica` line.
@@ -25,7 +27,7 @@ die() { echo "cluster.sh: $*" >&2; exit 2; }
 
 command=${1:-}
 [[ -n "$command" ]] && shift
-replicas=3 dir="" catalog="" port="" replica=""
+replicas=3 dir="" catalog="" port="" replica="" balance=hash
 server_args=()
 while [[ $# -gt 0 ]]; do
   case "$1" in
@@ -34,6 +36,7 @@ while [[ $# -gt 0 ]]; do
     --catalog) catalog=$2; shift 2 ;;
     --port) port=$2; shift 2 ;;
     --replica) replica=$2; shift 2 ;;
+    --balance) balance=$2; shift 2 ;;
     --) shift; server_args=("$@"); break ;;
     *) die "unknown argument $1 (see the top of $0)" ;;
   esac
@@ -91,10 +94,12 @@ case "$command" in
     [[ -n "$port" ]] || port=$(free_port)
     # deploy/nginx/ariso.conf with these replicas and this address.
     upstreams=$(awk '{printf "%s    server %s max_fails=1 fail_timeout=5s;", (NR > 1 ? "\\n" : ""), $2}' "$dir/replicas")
+    [[ "$balance" == hash || "$balance" == round-robin ]] || die "--balance is hash or round-robin"
     sed -e "/# cluster.sh: replicas/d" \
         -e "s|^\(\s*\)listen .*# cluster.sh: listen|\1listen 127.0.0.1:$port http2;|" \
         -e "s|^\(\s*hash \$http_x_ariso_volume consistent;\)|\1\n$upstreams|" \
         "$root/deploy/nginx/ariso.conf" > "$dir/nginx.conf"
+    [[ "$balance" == round-robin ]] && sed -i '/hash \$http_x_ariso_volume consistent;/d' "$dir/nginx.conf"
     nginx -p "$dir" -c "$dir/nginx.conf" -e "$dir/error.log" || die "nginx did not start (log: $dir/error.log)"
     for _ in $(seq 1 100); do
       (exec 3<> "/dev/tcp/127.0.0.1/$port") 2> /dev/null && break
