@@ -65,7 +65,8 @@ struct LoadReport {
 
 bool IsLoadMix(const std::string& mix);
 
-// Errors: the volume's description or the band's preparation failed.
+// Errors: neither requests nor duration, an unknown mix (InvalidArgument);
+// the volume's description or the band's preparation failed.
 absl::StatusOr<LoadReport> RunLoad(const Client& client, const LoadOptions& options);
 
 // p in [0, 1] of `values` (nearest rank); 0 for none.
