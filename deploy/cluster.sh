@@ -101,10 +101,12 @@ case "$command" in
         "$root/deploy/nginx/ariso.conf" > "$dir/nginx.conf"
     [[ "$balance" == round-robin ]] && sed -i '/hash \$http_x_ariso_volume consistent;/d' "$dir/nginx.conf"
     nginx -p "$dir" -c "$dir/nginx.conf" -e "$dir/error.log" || die "nginx did not start (log: $dir/error.log)"
-    for _ in $(seq 1 100); do
-      (exec 3<> "/dev/tcp/127.0.0.1/$port") 2> /dev/null && break
+    up=""
+    for _ in $(seq 1 600); do  # up to 30 s on a busy machine
+      (exec 3<> "/dev/tcp/127.0.0.1/$port") 2> /dev/null && up=1 && break
       sleep 0.05
     done
+    [[ -n "$up" ]] || die "nginx does not accept connections on 127.0.0.1:$port (log: $dir/error.log)"
     echo "127.0.0.1:$port" > "$dir/balancer"
     echo "balancer 127.0.0.1:$port"
     ;;
