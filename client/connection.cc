@@ -5,6 +5,7 @@
 #include <thread>
 
 #include "absl/strings/ascii.h"
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "ariso/io/file_bytes.h"
 #include "volume_id.h"
@@ -17,6 +18,17 @@ std::string RetryConfig() {
   return absl::StrCat(R"({"methodConfig": [{"name": [{"service": "ariso.v1.IsosurfaceService"}], "retryPolicy": {)",
                       R"("maxAttempts": )", kMaxAttempts, R"(, "initialBackoff": "0.1s", "maxBackoff": "2s", )",
                       R"("backoffMultiplier": 2, "retryableStatusCodes": ["UNAVAILABLE"]}}]})");
+}
+
+// An Extract stream that broke and is worth asking again: UNAVAILABLE after
+// its first message (before it, gRPC has retried), or the stream reset under
+// it (a balancer whose replica died mid-answer resets the stream: INTERNAL
+// "Received RST_STREAM ...", seen with nginx in Cluster.AReplicaKilled...).
+bool Broken(const Received& r) {
+  if (r.status.error_code() == grpc::StatusCode::UNAVAILABLE) return r.messages > 0;
+  return r.status.error_code() == grpc::StatusCode::INTERNAL &&
+         (absl::StrContains(r.status.error_message(), "RST_STREAM") ||
+          absl::StrContains(r.status.error_message(), "Stream removed"));
 }
 
 }  // namespace
@@ -62,9 +74,7 @@ Received Client::Extract(const ariso::v1::ExtractRequest& request,
   for (int attempt = 1;; ++attempt) {
     Received r = ExtractOnce(request, deadline, on_progress);
     r.attempts = attempt;
-    // Before the first message gRPC has retried already.
-    if (r.status.error_code() != grpc::StatusCode::UNAVAILABLE || r.messages == 0 || attempt == kMaxAttempts ||
-        std::chrono::system_clock::now() + backoff >= deadline) {
+    if (!Broken(r) || attempt == kMaxAttempts || std::chrono::system_clock::now() + backoff >= deadline) {
       return r;
     }
     std::this_thread::sleep_for(backoff);

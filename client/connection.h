@@ -7,7 +7,8 @@
 // exponential backoff (0.1 s doubling to 2 s, at most 5 attempts, within the
 // call's deadline): by gRPC's service config while no answer has come, and
 // by Extract itself when a stream breaks after its first message (progress
-// or header), which gRPC cannot retry. A replica dying mid-run costs latency,
+// or header), which gRPC cannot retry, or is reset under it (INTERNAL
+// "Received RST_STREAM", what nginx does when the replica dies mid-answer). A replica dying mid-run costs latency,
 // not failed queries.
 //
 //   Connection connection;  connection.server = "127.0.0.1:50051";

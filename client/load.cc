@@ -119,7 +119,9 @@ absl::StatusOr<LoadReport> RunLoad(const Client& client, const LoadOptions& o) {
         std::lock_guard lock(mutex);
         report.retries += got.attempts - 1;
         if (!got.status.ok()) {
-          ++report.errors[absl::StatusCodeToString(static_cast<absl::StatusCode>(got.status.error_code()))];
+          const std::string code = absl::StatusCodeToString(static_cast<absl::StatusCode>(got.status.error_code()));
+          ++report.errors[code];
+          report.error_example.try_emplace(code, got.status.error_message());
           continue;
         }
         report.latency_ms.push_back(ms);
@@ -193,7 +195,9 @@ std::string LoadText(const LoadOptions& o, const LoadReport& r) {
                       Rate(r.flags), Rate(r.partition), Rate(r.mesh),
                       completed > 0 ? static_cast<double>(r.bytes) / completed / 1024 : 0.0,
                       static_cast<int>(r.retries)));
-  for (const auto& [code, n] : r.errors) absl::StrAppend(&out, n, " failed with ", code, "\n");
+  for (const auto& [code, n] : r.errors) {
+    absl::StrAppend(&out, n, " failed with ", code, " (the first: ", r.error_example.at(code), ")\n");
+  }
   return out;
 }
 
