@@ -256,7 +256,7 @@ int Main(int argc, char** argv) {
                    "repeat (4 isovalues in turn), sweep (each client walks the band), explore (random sub-bands, "
                    "ROIs, max boxes: mostly cold), mixed (40/40/20 % of those)")
       ->capture_default_str()
-      ->check(CLI::IsMember({"repeat", "sweep", "explore", "mixed"}));
+      ->check(CLI::IsMember(std::vector<std::string>(client::kLoadMixes.begin(), client::kLoadMixes.end())));
   load->add_option("--concurrency", lo.concurrency, "Concurrent clients")
       ->capture_default_str()
       ->check(CLI::Range(1, 1024));

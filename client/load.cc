@@ -66,7 +66,7 @@ void Count(v1::CacheResult c, HitCount& n) {
 }  // namespace
 
 bool IsLoadMix(const std::string& mix) {
-  return mix == "repeat" || mix == "sweep" || mix == "explore" || mix == "mixed";
+  return std::find(kLoadMixes.begin(), kLoadMixes.end(), mix) != kLoadMixes.end();
 }
 
 double Percentile(std::vector<double> v, double p) {

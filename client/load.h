@@ -18,10 +18,12 @@
 //   std::string json = LoadJson(o, r);
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <limits>
 #include <map>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "absl/status/statusor.h"
@@ -64,6 +66,7 @@ struct LoadReport {
   double prepare_ms = 0;
 };
 
+inline constexpr std::array<std::string_view, 4> kLoadMixes = {"repeat", "sweep", "explore", "mixed"};
 bool IsLoadMix(const std::string& mix);
 
 // Errors: neither requests nor duration, an unknown mix (InvalidArgument);

@@ -65,19 +65,13 @@ absl::StatusOr<EncodedMesh> Encode(Product product, const ExtractQuery& query, S
   return out;
 }
 
-template <int D>
-int64_t VertexCount(const Grid<D>& grid) {
-  int64_t n = 1;
-  for (int a = 0; a < D; ++a) n *= grid.dims[a];
-  return n;
-}
-
 // The working memory a query's computation is admitted with (admission.h).
 template <int D>
 size_t WorkOf(const StageCache& cache, const Grid<D>& grid, const ExtractQuery& q, const MeshKey<D>& key,
               bool tetrahedra) {
   const bool lifted = !q.interval_isovalues.empty();
-  const int64_t vertices = VertexCount(grid) * std::max<int64_t>(1, static_cast<int64_t>(q.interval_isovalues.size()));
+  const int64_t vertices =
+      grid.num_vertices() * std::max<int64_t>(1, static_cast<int64_t>(q.interval_isovalues.size()));
   bool warm = q.request.full;
   if (tetrahedra) {
     warm = cache.Present(CacheKind::kTets, key.surface.Encode());
@@ -173,7 +167,7 @@ absl::StatusOr<PrepareAnswer> Engine::Prepare(const std::string& volume_id, cons
         std::optional<WorkTicket> ticket;
         if (!cache_.Present(CacheKind::kPartition, key.Encode())) {
           ARISO_ASSIGN_OR_RETURN(WorkTicket t,
-                                 admission_.Admit(WorkBytes(VertexCount(grid), D, WorkKind::kCold), monitor));
+                                 admission_.Admit(WorkBytes(grid.num_vertices(), D, WorkKind::kCold), monitor));
           ticket.emplace(std::move(t));
         }
         const StageSeams<D> seams = CachedStages(cache_, key, monitor, &answer.cache);
