@@ -54,6 +54,7 @@ start_replica() {
   local args=(--listen "127.0.0.1:$want")
   [[ -n "$catalog" ]] && args+=(--catalog "$catalog")
   [[ -f "$dir/server-args" ]] && mapfile -t saved < "$dir/server-args" && args+=("${saved[@]}")
+  : > "$log"  # before the start: the redirection below happens in the background
   setsid "$server" "${args[@]}" > "$log" 2>&1 < /dev/null &
   local pid=$!
   local address=""
