@@ -5,6 +5,7 @@
 #include <csignal>
 #include <cstdio>
 #include <future>
+#include <optional>
 #include <thread>
 
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
@@ -24,6 +25,8 @@
 #include "service.h"
 
 namespace {
+
+constexpr char kServiceName[] = "ariso.v1.IsosurfaceService";  // its health status
 
 std::string MiB(size_t bytes) {
   char text[32];
@@ -166,8 +169,35 @@ int main(int argc, char** argv) {
     }
     entries = std::move(*read);
   }
-  std::fprintf(stderr, "ariso-server: loading %zu volume(s)%s\n", entries.size(),
-               catalog.empty() ? " (built-in)" : absl::StrCat(" from ", catalog).c_str());
+
+  // Listen before loading: health checks (grpc.health.v1, the probes of
+  // deploy/k8s) see NOT_SERVING and the methods UNAVAILABLE until the volumes
+  // are loaded. (The default health service starts SERVING; it is set to
+  // NOT_SERVING right after the start.)
+  grpc::EnableDefaultHealthCheckService(true);
+  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+  std::optional<ariso::server::Engine> engine;  // outlives the server's calls
+  ariso::server::IsosurfaceServiceImpl service(service_options);
+  grpc::ServerBuilder builder;
+  int port = 0;
+  builder.AddListeningPort(listen, *credentials, &port);
+  builder.RegisterService(&service);
+  builder.SetMaxReceiveMessageSize(1 << 20);  // requests are small
+  std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
+  if (server == nullptr || port == 0) {
+    std::fprintf(stderr, "ariso-server: cannot listen on %s\n", listen.c_str());
+    return 1;
+  }
+  grpc::HealthCheckServiceInterface* health = server->GetHealthCheckService();
+  health->SetServingStatus(false);
+  health->SetServingStatus(kServiceName, false);
+  const std::string where = absl::StartsWith(listen, "unix")
+                                ? listen
+                                : absl::StrCat(listen.substr(0, listen.rfind(':')), ":", port);  // port 0 resolved
+  const std::string how = absl::StrCat(tls_cert.empty() ? "" : " (TLS)", token.empty() ? "" : " (bearer token)");
+  std::fprintf(stderr, "ariso-server: bound to %s%s, NOT_SERVING while loading %zu volume(s)%s\n", where.c_str(),
+               how.c_str(), entries.size(), catalog.empty() ? " (built-in)" : absl::StrCat(" from ", catalog).c_str());
+
   std::vector<std::shared_ptr<const ariso::server::LoadedVolume>> volumes;
   for (auto& result : ariso::server::LoadCatalog(entries)) {
     if (!result.volume.ok()) {
@@ -186,30 +216,14 @@ int main(int argc, char** argv) {
     return 1;
   }
   admission.budget_bytes = static_cast<size_t>(work_mb) << 20;
-  ariso::server::Engine engine(std::move(volumes), static_cast<size_t>(cache_mb) << 20, admission);
+  engine.emplace(std::move(volumes), static_cast<size_t>(cache_mb) << 20, admission);
   std::fprintf(stderr, "ariso-server: %zu volume(s), %s of samples; cache budget %s, work budget %s\n",
-               engine.volumes().size(), MiB(engine.volume_bytes()).c_str(), MiB(engine.cache().budget_bytes()).c_str(),
-               MiB(admission.budget_bytes).c_str());
-
-  grpc::EnableDefaultHealthCheckService(true);
-  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
-  ariso::server::IsosurfaceServiceImpl service(engine, service_options);
-  grpc::ServerBuilder builder;
-  int port = 0;
-  builder.AddListeningPort(listen, *credentials, &port);
-  builder.RegisterService(&service);
-  builder.SetMaxReceiveMessageSize(1 << 20);  // requests are small
-  std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
-  if (server == nullptr || port == 0) {
-    std::fprintf(stderr, "ariso-server: cannot listen on %s\n", listen.c_str());
-    return 1;
-  }
-  server->GetHealthCheckService()->SetServingStatus("ariso.v1.IsosurfaceService", true);
-  const std::string where = absl::StartsWith(listen, "unix")
-                                ? listen
-                                : absl::StrCat(listen.substr(0, listen.rfind(':')), ":", port);  // port 0 resolved
-  std::fprintf(stderr, "ariso-server: listening on %s%s%s\n", where.c_str(), tls_cert.empty() ? "" : " (TLS)",
-               token.empty() ? "" : " (bearer token)");
+               engine->volumes().size(), MiB(engine->volume_bytes()).c_str(),
+               MiB(engine->cache().budget_bytes()).c_str(), MiB(admission.budget_bytes).c_str());
+  service.Serve(*engine);
+  health->SetServingStatus(true);
+  // Scripts and tests wait for this line: from here on the server answers.
+  std::fprintf(stderr, "ariso-server: listening on %s%s\n", where.c_str(), how.c_str());
 
   serving = server.get();
   server->Wait();  // until the signal thread shuts it down

@@ -172,15 +172,25 @@ double SecondsSince(std::chrono::steady_clock::time_point t) {
 
 }  // namespace
 
+absl::StatusOr<const Engine*> IsosurfaceServiceImpl::Loaded() const {
+  const Engine* engine = engine_.load(std::memory_order_acquire);
+  if (engine == nullptr) return absl::UnavailableError("ariso-server is loading its volumes; retry shortly");
+  return engine;
+}
+
 grpc::Status IsosurfaceServiceImpl::ListVolumes(grpc::ServerContext*, const v1::ListVolumesRequest*,
                                                 v1::ListVolumesResponse* response) {
-  for (const auto& v : engine_.volumes()) FillVolumeInfo(*v, response->add_volumes());
+  const absl::StatusOr<const Engine*> engine = Loaded();
+  if (!engine.ok()) return ToGrpc(engine.status());
+  for (const auto& v : (*engine)->volumes()) FillVolumeInfo(*v, response->add_volumes());
   return grpc::Status::OK;
 }
 
 grpc::Status IsosurfaceServiceImpl::GetVolume(grpc::ServerContext*, const v1::GetVolumeRequest* request,
                                               v1::VolumeInfo* response) {
-  absl::StatusOr<const LoadedVolume*> v = engine_.Find(request->volume_id());
+  const absl::StatusOr<const Engine*> engine = Loaded();
+  if (!engine.ok()) return ToGrpc(engine.status());
+  absl::StatusOr<const LoadedVolume*> v = (*engine)->Find(request->volume_id());
   if (!v.ok()) return ToGrpc(v.status());
   FillVolumeInfo(**v, response);
   return grpc::Status::OK;
@@ -188,6 +198,8 @@ grpc::Status IsosurfaceServiceImpl::GetVolume(grpc::ServerContext*, const v1::Ge
 
 grpc::Status IsosurfaceServiceImpl::Extract(grpc::ServerContext* context, const v1::ExtractRequest* request,
                                             grpc::ServerWriter<v1::ExtractResponse>* writer) {
+  const absl::StatusOr<const Engine*> engine = Loaded();
+  if (!engine.ok()) return ToGrpc(engine.status());
   ++extract_requests_;
   const auto start = std::chrono::steady_clock::now();
   MemoryRelease release;
@@ -195,7 +207,7 @@ grpc::Status IsosurfaceServiceImpl::Extract(grpc::ServerContext* context, const 
   if (!query.ok()) return ToGrpc(query.status());
   // Progress messages end before the header: the pipeline has returned.
   const CallMonitor monitor(context, request->progress() ? writer : nullptr);
-  absl::StatusOr<ExtractAnswer> answer = engine_.Extract(*query, &monitor);
+  absl::StatusOr<ExtractAnswer> answer = (*engine)->Extract(*query, &monitor);
   v1::ExtractResponse header;
   if (answer.ok()) FillHeader(*answer, header.mutable_header());
   if (options_.log) {
@@ -225,13 +237,15 @@ grpc::Status IsosurfaceServiceImpl::Extract(grpc::ServerContext* context, const 
 
 grpc::Status IsosurfaceServiceImpl::Prepare(grpc::ServerContext* context, const v1::PrepareRequest* request,
                                             v1::PrepareResponse* response) {
+  const absl::StatusOr<const Engine*> engine = Loaded();
+  if (!engine.ok()) return ToGrpc(engine.status());
   ++prepare_requests_;
   MemoryRelease release;
   const absl::StatusOr<IsosurfaceRequest> converted = FromProto(*request);
   if (!converted.ok()) return ToGrpc(converted.status());
   const IsosurfaceRequest& r = *converted;
   const CallMonitor monitor(context);
-  absl::StatusOr<PrepareAnswer> answer = engine_.Prepare(request->volume_id(), r, &monitor);
+  absl::StatusOr<PrepareAnswer> answer = (*engine)->Prepare(request->volume_id(), r, &monitor);
   if (answer.ok()) ToProto(answer->cache, response->mutable_cache());
   if (options_.log) {
     const v1::CacheUse& c = response->cache();
@@ -252,7 +266,10 @@ grpc::Status IsosurfaceServiceImpl::Prepare(grpc::ServerContext* context, const 
 
 grpc::Status IsosurfaceServiceImpl::GetStats(grpc::ServerContext*, const v1::GetStatsRequest*,
                                              v1::ServerStats* response) {
-  const auto counters = engine_.cache().counters();
+  const absl::StatusOr<const Engine*> loaded = Loaded();
+  if (!loaded.ok()) return ToGrpc(loaded.status());
+  const Engine& engine = **loaded;
+  const auto counters = engine.cache().counters();
   for (int k = 0; k < kCacheKinds; ++k) {
     const CacheCounters& c = counters[k];
     v1::CacheStats* out = response->add_caches();
@@ -264,20 +281,20 @@ grpc::Status IsosurfaceServiceImpl::GetStats(grpc::ServerContext*, const v1::Get
     out->set_entries(c.entries);
     out->set_bytes(c.bytes);
   }
-  response->set_cache_budget_bytes(engine_.cache().budget_bytes());
-  response->set_cache_used_bytes(engine_.cache().used_bytes());
-  response->set_volume_bytes(engine_.volume_bytes());
+  response->set_cache_budget_bytes(engine.cache().budget_bytes());
+  response->set_cache_used_bytes(engine.cache().used_bytes());
+  response->set_volume_bytes(engine.volume_bytes());
   response->set_extract_requests(extract_requests_);
   response->set_prepare_requests(prepare_requests_);
-  const AdmissionCounters admission = engine_.admission().counters();
+  const AdmissionCounters admission = engine.admission().counters();
   response->set_rejected_busy(admission.refused);
   response->set_cancelled_requests(cancelled_requests_);
   response->set_inflight(static_cast<uint32_t>(admission.running));
-  response->set_max_inflight(static_cast<uint32_t>(engine_.admission().options().slots));
+  response->set_max_inflight(static_cast<uint32_t>(engine.admission().options().slots));
   response->set_queued(static_cast<uint32_t>(admission.queued));
   response->set_waited(admission.waited);
   response->set_work_used_bytes(admission.admitted_bytes);
-  response->set_work_budget_bytes(engine_.admission().options().budget_bytes);
+  response->set_work_budget_bytes(engine.admission().options().budget_bytes);
   response->set_rss_bytes(ResidentBytes());
   return grpc::Status::OK;
 }

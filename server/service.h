@@ -8,6 +8,10 @@
 // hint (clients retry with backoff).
 // Cancellation and deadlines reach the pipeline through a Monitor that polls
 // the call.
+//
+// The service is registered before the volumes load, so that health checks
+// see NOT_SERVING meanwhile: until Serve() hands it the engine, every method
+// answers UNAVAILABLE ("loading volumes"), which clients retry.
 #pragma once
 
 #include <atomic>
@@ -26,7 +30,11 @@ struct ServiceOptions {
 
 class IsosurfaceServiceImpl final : public ariso::v1::IsosurfaceService::Service {
  public:
-  IsosurfaceServiceImpl(const Engine& engine, ServiceOptions options) : engine_(engine), options_(std::move(options)) {}
+  explicit IsosurfaceServiceImpl(ServiceOptions options) : options_(std::move(options)) {}
+
+  // From now on the methods answer from `engine`, which must outlive the
+  // server's calls.
+  void Serve(const Engine& engine) { engine_.store(&engine, std::memory_order_release); }
 
   grpc::Status ListVolumes(grpc::ServerContext* context, const v1::ListVolumesRequest* request,
                            v1::ListVolumesResponse* response) override;
@@ -40,7 +48,10 @@ class IsosurfaceServiceImpl final : public ariso::v1::IsosurfaceService::Service
                         v1::ServerStats* response) override;
 
  private:
-  const Engine& engine_;
+  // The engine once the volumes are loaded (Serve), or a status to answer.
+  absl::StatusOr<const Engine*> Loaded() const;
+
+  std::atomic<const Engine*> engine_{nullptr};
   const ServiceOptions options_;
   std::atomic<uint64_t> extract_requests_{0}, prepare_requests_{0}, cancelled_requests_{0};
 };

@@ -73,8 +73,8 @@ spec:
           ports:
             - name: grpc
               containerPort: 50051
-          # The server listens once its volumes are loaded: until then the
-          # probes fail, so the startup probe allows 10 minutes of loading.
+          # While the server loads its volumes, health answers NOT_SERVING
+          # and the probes fail; the startup probe allows 10 minutes of it.
           startupProbe:
             grpc: {port: 50051}
             periodSeconds: 5

@@ -14,7 +14,7 @@
 
 namespace ariso::testing {
 
-ServerProcess::ServerProcess(const std::string& args) {
+ServerProcess::ServerProcess(const std::string& args, const std::string& ready) {
   log_path_ = TempDir() + "/server.log";
   const std::string command =
       std::string("exec ") + ARISO_SERVER + " --listen 127.0.0.1:0 " + args + " 2>" + log_path_ + " >/dev/null";
@@ -23,12 +23,11 @@ ServerProcess::ServerProcess(const std::string& args) {
     execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
-  const std::string listening = "listening on 127.0.0.1:";
   const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(60);
   while (std::chrono::steady_clock::now() < until) {
     const std::string text = log();
-    if (const size_t at = text.find(listening); at != std::string::npos && text.find('\n', at) != std::string::npos) {
-      port_ = std::atoi(text.c_str() + at + listening.size());
+    if (const size_t at = text.find(ready); at != std::string::npos && text.find('\n', at) != std::string::npos) {
+      port_ = std::atoi(text.c_str() + at + ready.size());
       return;
     }
     int status = 0;

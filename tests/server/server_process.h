@@ -16,9 +16,11 @@ namespace ariso::testing {
 class ServerProcess {
  public:
   // Starts ARISO_SERVER with `args` plus --listen 127.0.0.1:0 and waits (up
-  // to 60 s) until it prints the port it listens on. ok() is false when it
-  // exited instead; log() then says why.
-  explicit ServerProcess(const std::string& args);
+  // to 60 s) until it prints `ready` followed by its port: by default the
+  // line saying it serves, "bound to 127.0.0.1:" for the port it listens on
+  // while it still loads. ok() is false when it exited instead; log() then
+  // says why.
+  explicit ServerProcess(const std::string& args, const std::string& ready = "listening on 127.0.0.1:");
   ~ServerProcess();  // SIGTERM, then waits for the exit
   ServerProcess(const ServerProcess&) = delete;
   ServerProcess& operator=(const ServerProcess&) = delete;

@@ -679,14 +679,16 @@ TEST(ServiceStart, TheExampleCatalogServes) {
             "[0] {'flags': 'miss', 'partition': 'miss', 'mesh': 'miss', 'tetrahedra': 'unused'}");
 }
 
-// grpc.health.v1.Health/Check for the whole server, by hand: an empty
-// HealthCheckRequest, and SERVING is field 1 = 1 (bytes 08 01).
-grpc::Status HealthCheck(const std::shared_ptr<grpc::Channel>& channel, std::string* reply) {
+// grpc.health.v1.Health/Check by hand: a HealthCheckRequest naming
+// `service` (field 1; empty: the whole server), and the reply's status is
+// field 1: SERVING = 1 (bytes 08 01), NOT_SERVING = 2 (08 02).
+grpc::Status HealthCheck(const std::shared_ptr<grpc::Channel>& channel, std::string* reply,
+                         const std::string& service = "") {
   grpc::GenericStub stub(channel);
   grpc::ClientContext context;
   context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
-  grpc::Slice empty("");
-  grpc::ByteBuffer request(&empty, 1), response;
+  grpc::Slice message(service.empty() ? "" : "\x0a" + std::string(1, static_cast<char>(service.size())) + service);
+  grpc::ByteBuffer request(&message, 1), response;
   std::promise<grpc::Status> status;
   stub.UnaryCall(&context, "/grpc.health.v1.Health/Check", grpc::StubOptions(), &request, &response,
                  [&](grpc::Status s) { status.set_value(s); });
@@ -696,6 +698,55 @@ grpc::Status HealthCheck(const std::shared_ptr<grpc::Channel>& channel, std::str
     for (const auto& slice : slices) reply->append(reinterpret_cast<const char*>(slice.begin()), slice.size());
   }
   return s;
+}
+
+// The server listens while it loads its volumes: health says NOT_SERVING
+// (for the whole server and for the service, as Kubernetes' probes ask) and
+// the methods UNAVAILABLE, which clients retry; then SERVING. The volume,
+// 512 MiB of zeros gzip-compressed into 2 MB, takes ~1 s to load.
+TEST(ServiceHealth, NotServingUntilTheVolumesAreLoaded) {
+  const std::string dir = testing::TempDir();
+  const std::string volume = dir + "/zeros.nrrd";
+  testing::WriteFile(volume, "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 1024 1024 512\nencoding: gzip\n\n");
+  const auto made = testing::Run("sh -c 'head -c 536870912 /dev/zero | gzip -1 >> " + volume + "'");
+  ASSERT_EQ(made.exit_code, 0) << made.err;
+  testing::WriteFile(dir + "/catalog.toml", "[[volume]]\nid = \"zeros\"\npath = \"zeros.nrrd\"\n");
+  ServerProcess server("--catalog " + dir + "/catalog.toml", "bound to 127.0.0.1:");
+  ASSERT_TRUE(server.ok()) << server.log();
+  const auto channel = grpc::CreateChannel(server.address(), grpc::InsecureChannelCredentials());
+  const auto health = [&](const std::string& service) {
+    std::string reply;
+    const grpc::Status s = HealthCheck(channel, &reply, service);
+    EXPECT_TRUE(s.ok()) << s.error_message();
+    return reply;
+  };
+  const std::string serving("\x08\x01", 2), not_serving("\x08\x02", 2);
+  ASSERT_EQ(server.log().find("listening on"), std::string::npos) << "loaded too fast to test: " << server.log();
+  EXPECT_EQ(health(""), not_serving);
+  EXPECT_EQ(health("ariso.v1.IsosurfaceService"), not_serving);
+  {
+    grpc::ClientContext context;
+    v1::ListVolumesResponse volumes;
+    const grpc::Status s = server.Stub()->ListVolumes(&context, v1::ListVolumesRequest(), &volumes);
+    EXPECT_EQ(s.error_code(), grpc::StatusCode::UNAVAILABLE);
+    EXPECT_NE(s.error_message().find("loading its volumes"), std::string::npos) << s.error_message();
+  }
+  const bool loaded = [&] {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    while (std::chrono::steady_clock::now() < until) {
+      if (server.log().find("listening on") != std::string::npos) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    return false;
+  }();
+  ASSERT_TRUE(loaded) << server.log();
+  EXPECT_EQ(health(""), serving);
+  EXPECT_EQ(health("ariso.v1.IsosurfaceService"), serving);
+  grpc::ClientContext context;
+  v1::ListVolumesResponse volumes;
+  ASSERT_TRUE(server.Stub()->ListVolumes(&context, v1::ListVolumesRequest(), &volumes).ok());
+  ASSERT_EQ(volumes.volumes_size(), 1);
+  EXPECT_EQ(volumes.volumes(0).id(), "zeros");
 }
 
 // The token checks of a server with `--token-file DIR/token` reached with
