@@ -10,6 +10,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(ARISO_SANITIZE "Developer build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(ARISO_TSAN "Developer build with ThreadSanitizer (the tsan preset; docs/reliability.md)" OFF)
 option(ARISO_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(ARISO_BUILD_SERVICE "Build the gRPC service (proto, ariso-server, ariso-client)" ON)
 option(ARISO_BUILD_BENCH "Build the benchmarks (the VTK comparison needs libvtk9-dev)" ON)
@@ -34,6 +35,8 @@ find_package(draco CONFIG REQUIRED)
 find_package(OpenEXR CONFIG REQUIRED)
 find_package(Imath CONFIG REQUIRED)
 find_package(ZLIB REQUIRED)
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+find_package(NiftiClib REQUIRED)  # cmake/FindNiftiClib.cmake
 find_package(CLI11 CONFIG REQUIRED)
 
 # Warnings for our own code only (not for generated tables or dependencies).
@@ -46,6 +49,9 @@ add_library(ariso_sanitize INTERFACE)
 if(ARISO_SANITIZE)
   target_compile_options(ariso_sanitize INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   target_link_options(ariso_sanitize INTERFACE -fsanitize=address,undefined)
+elseif(ARISO_TSAN)
+  target_compile_options(ariso_sanitize INTERFACE -fsanitize=thread -fno-omit-frame-pointer)
+  target_link_options(ariso_sanitize INTERFACE -fsanitize=thread)
 endif()
 
 add_subdirectory(core)

@@ -10,12 +10,15 @@
 // when the server (or the connection) fails; 2 for bad arguments.
 #include <unistd.h>
 
+#include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstdio>
 
 #include <grpcpp/grpcpp.h>
 #include <CLI/CLI.hpp>
 
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "ariso/io/draco_codec.h"
 #include "ariso/io/json.h"
@@ -90,11 +93,14 @@ struct ExtractArgs {
   double max_error = 0;
   std::optional<double> time;
   std::string isovalues;
-  bool boundary = false;
+  bool boundary = false, glb_plain = false;
   uint32_t draco_bits = 14, draco_speed = 5, draco_parts = 1;
 };
 
-absl::Status WriteOutput(const v1::ExtractHeader& h, const std::string& bytes, const std::string& path) {
+// `to_world`: the map from the mesh's positions (world units of the grid
+// frame) to the volume's index_to_world frame, for .glb outputs.
+absl::Status WriteOutput(const v1::ExtractHeader& h, const std::string& bytes, const std::string& path,
+                         const std::optional<std::array<double, 12>>& to_world, const ExtractArgs& a) {
   const bool raw = path.ends_with(h.encoding() == v1::MESH_ENCODING_DRACO ? ".drc" : ".tet");
   if (raw) {
     if (h.part_bytes_size() > 1) {
@@ -107,7 +113,15 @@ absl::Status WriteOutput(const v1::ExtractHeader& h, const std::string& bytes, c
   if (h.encoding() == v1::MESH_ENCODING_DRACO) {
     auto mesh = DecodeDracoParts(bytes, {h.part_bytes().begin(), h.part_bytes().end()});
     if (!mesh.ok()) return mesh.status();
-    return WriteMesh(*mesh, path, MeshWriteOptions{.world = true, .normals = !mesh->normals.empty()});
+    DracoOptions draco;  // for .glb: the quantization the server used
+    draco.position_bits = static_cast<int>(a.draco_bits);
+    draco.speed = static_cast<int>(a.draco_speed);
+    draco.normals = !mesh->normals.empty();
+    return WriteMesh(
+        *mesh, path,
+        MeshWriteOptions{
+            .world = true, .normals = draco.normals, .index_to_world = to_world, .glb_draco = !a.glb_plain},
+        draco);
   }
   auto mesh = DecodeTet(bytes);
   if (!mesh.ok()) return mesh.status();
@@ -157,7 +171,20 @@ int RunExtract(const Client& client, const ExtractArgs& a) {
   const v1::ExtractHeader* header = &received.header;
   const std::string& bytes = received.bytes;
   if (!a.out.empty()) {
-    if (absl::Status s = WriteOutput(*header, bytes, a.out); !s.ok()) return Fail(s);
+    std::optional<std::array<double, 12>> to_world;
+    if (absl::EndsWithIgnoreCase(a.out, ".glb")) {  // the volume's affine, if it has one, for the node
+      v1::GetVolumeRequest q;
+      q.set_volume_id(a.id);
+      v1::VolumeInfo info;
+      if (grpc::Status s = client.stub().GetVolume(client.Context(a.id).get(), q, &info); !s.ok()) return Fail(s);
+      if (info.index_to_world_size() == 12 && info.spacing_size() >= 3 && info.origin_size() >= 3) {
+        std::array<double, 12> m;
+        std::copy(info.index_to_world().begin(), info.index_to_world().end(), m.begin());
+        to_world = GridFrameToWorld({info.spacing(0), info.spacing(1), info.spacing(2)},
+                                    {info.origin(0), info.origin(1), info.origin(2)}, m);
+      }
+    }
+    if (absl::Status s = WriteOutput(*header, bytes, a.out, to_world, a); !s.ok()) return Fail(s);
   }
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (!a.stats.empty()) {
@@ -228,8 +255,12 @@ int Main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::Range(1, kMaxDracoParts));
   extract->add_option("--out", ea.out,
-                      "Mesh file: .drc (the bytes as received), .ply, .obj, .vtk; tetrahedra: .tet (the bytes as "
-                      "received) or .vtk");
+                      "Mesh file: .drc (the bytes as received), .ply, .obj, .vtk, .glb (glTF 2.0 with Draco; its node "
+                      "matrix from the volume's affine when it has one); tetrahedra: .tet (the bytes as received) or "
+                      ".vtk");
+  extract->add_flag("--glb-plain", ea.glb_plain,
+                    ".glb without Draco: float32 positions and uint32 indices, for readers without "
+                    "KHR_draco_mesh_compression");
   extract->add_option("--stats", ea.stats,
                       "Write the response header as JSON (the keys of `ariso extract --stats`, plus cache and "
                       "bytes) to FILE, or - for stdout");

@@ -16,7 +16,8 @@ packages=(
   libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler
   libdraco-dev draco libopenexr-dev libimath-dev python3-imath
   libgtest-dev libgmock-dev libbenchmark-dev libqhull-dev libtbb-dev libcli11-dev
-  libtomlplusplus-dev zlib1g-dev clang-format python3 python3-yaml curl nginx time
+  libtomlplusplus-dev zlib1g-dev libnifti2-dev libniftiio-dev libgdcm-dev libgdcm-tools
+  clang-format python3 python3-yaml python3-nibabel python3-pydicom curl nginx time
 )
 for flag in "$@"; do
   case "$flag" in

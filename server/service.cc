@@ -115,6 +115,9 @@ void FillVolumeInfo(const LoadedVolume& v, v1::VolumeInfo* out) {
         out->set_max_value(g.range.max);
         out->set_non_finite(g.range.non_finite);
         out->set_sample_bytes(g.sample_bytes());
+        if (g.index_to_world) {
+          for (double m : *g.index_to_world) out->add_index_to_world(m);
+        }
       },
       v.volume);
 }

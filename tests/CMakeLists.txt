@@ -31,6 +31,14 @@ if(TARGET ariso)
   add_dependencies(ariso_cli_tests ariso)
 endif()
 
+# NIfTI against an independent writer (Debian's python3-nibabel, hence its
+# /usr/bin/python3): real volumes round-trip, bad files are refused.
+if(TARGET ariso)
+  add_test(NAME Nifti.NibabelRoundTripsAndBadFiles
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/io/nifti_test.py $<TARGET_FILE:ariso> ${ARISO_SHARED_DIR})
+  set_tests_properties(Nifti.NibabelRoundTripsAndBadFiles PROPERTIES LABELS core)
+endif()
+
 # Includes point one way only (core/CMakeLists.txt, docs/architecture.md).
 find_package(Python3 COMPONENTS Interpreter REQUIRED)
 add_test(NAME Layers.IncludesPointOneWay

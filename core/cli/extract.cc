@@ -50,6 +50,9 @@ struct ExtractArgs {
   // ariso interval
   std::vector<double> isovalues;  // empty for ariso extract
   std::string boundary;
+  bool glb_plain = false;
+  // The loaded volume's Grid::index_to_world, for .glb outputs.
+  std::optional<std::array<double, 12>> index_to_world;
 };
 
 double Seconds(std::chrono::steady_clock::time_point since) {
@@ -60,7 +63,8 @@ double Seconds(std::chrono::steady_clock::time_point since) {
 // for Draco, adds what quantization did to `stats`.
 template <int D>
 absl::Status Write(const Mesh<D>& mesh, const std::string& path, const ExtractArgs& args, ExtractStats& stats) {
-  const MeshWriteOptions options{.world = true, .normals = args.normals};
+  const MeshWriteOptions options{
+      .world = true, .normals = args.normals, .index_to_world = args.index_to_world, .glb_draco = !args.glb_plain};
   if constexpr (D == 3) {
     DracoOptions draco;
     draco.position_bits = args.draco_bits;
@@ -293,12 +297,15 @@ void AddPipelineOptions(CLI::App* sub, ExtractArgs* args) {
   sub->add_option("--stats", args->stats,
                   "Write the stats JSON (counts, topology checks, timings) to FILE, or - for stdout");
   sub->add_option("--threads", args->threads, "Worker threads (default: all cores)")->check(CLI::Range(1, 1024));
-  sub->add_option("--draco-bits", args->draco_bits, "Draco position quantization bits (.drc)")
+  sub->add_option("--draco-bits", args->draco_bits, "Draco position quantization bits (.drc, .glb)")
       ->capture_default_str()
       ->check(CLI::Range(1, 30));
-  sub->add_option("--draco-speed", args->draco_speed, "Draco speed 0 (smallest) .. 10 (fastest) (.drc)")
+  sub->add_option("--draco-speed", args->draco_speed, "Draco speed 0 (smallest) .. 10 (fastest) (.drc, .glb)")
       ->capture_default_str()
       ->check(CLI::Range(0, 10));
+  sub->add_flag("--glb-plain", args->glb_plain,
+                ".glb outputs without Draco: float32 positions and uint32 indices, for readers without "
+                "KHR_draco_mesh_compression (several times larger)");
   AddRawOptions(sub, &args->raw);
 }
 
@@ -312,7 +319,7 @@ Command AddExtract(CLI::App& app) {
       "a 4D one's slices at given times.\n"
       "Example: ariso extract synth:torus --full --out torus.ply --stats -\n"
       "         ariso extract synth:moving-spheres --times 0:23:0.5 --out frame.drc");
-  sub->add_option("input", args->input, "Volume file (NRRD, OpenEXR, raw) or synth:NAME[:DIMS[:NOISE[:SEED]]]")
+  sub->add_option("input", args->input, "Volume file (NRRD, NIfTI, OpenEXR, raw) or synth:NAME[:DIMS[:NOISE[:SEED]]]")
       ->required();
   sub->add_option("--iso", args->iso,
                   "Isovalue: vertices with larger values are inside (+). Required for files; synthetic volumes "
@@ -328,7 +335,8 @@ Command AddExtract(CLI::App& app) {
                   "Region of interest X0,Y0,Z0[,T0]:X1,Y1,Z1[,T1] in grid vertex coordinates, kept at full "
                   "resolution");
   sub->add_option("--out", args->out,
-                  "Mesh file: .ply .obj .drc .vtk for 3D and 4D slices; for the 4D tetrahedra .vtk (4th coordinate "
+                  "Mesh file: .ply .obj .drc .glb .vtk for 3D and 4D slices (.glb: glTF 2.0 with Draco, its node "
+                  "matrix from a NIfTI affine); for the 4D tetrahedra .vtk (4th coordinate "
                   "as point scalar w) or .tet (compact, docs/tet-format.md)");
   auto* time =
       sub->add_option("--time", args->time,
@@ -354,6 +362,7 @@ Command AddExtract(CLI::App& app) {
     auto volume = LoadVolume(args->input, args->raw, &progress);
     if (!volume.ok()) return Fail(volume.status());
     const double load_seconds = Seconds(start);
+    args->index_to_world = std::visit([](const auto& g) { return g.index_to_world; }, *volume);
     return std::visit([&](const auto& g) { return Run(g, *args, isovalue, load_seconds, start, progress); }, *volume);
   };
 }
@@ -368,7 +377,8 @@ Command AddInterval(CLI::App& app) {
       "outputs its tetrahedra projected to 3D (the point scalar w is the layer coordinate), the boundary "
       "surface, or with --time the surface that morphs between consecutive isovalues.\n"
       "Example: ariso interval synth:sphere --isovalues 0,0.25 --out shell.vtk --boundary shell.ply --stats -");
-  sub->add_option("input", args->input, "3D volume file (NRRD, OpenEXR, raw) or synth:NAME[:DIMS[:NOISE[:SEED]]]")
+  sub->add_option("input", args->input,
+                  "3D volume file (NRRD, NIfTI, OpenEXR, raw) or synth:NAME[:DIMS[:NOISE[:SEED]]]")
       ->required();
   sub->add_option("--isovalues", *isovalues, "Two or more increasing isovalues S1,S2[,S3...]")->required();
   sub->add_option("--band", args->band,
@@ -379,7 +389,7 @@ Command AddInterval(CLI::App& app) {
                   "resolution");
   sub->add_option("--out", args->out,
                   "Tetrahedra: .vtk (ParaView; point scalar w = layer coordinate) or .tet (docs/tet-format.md); "
-                  "with --time the morphing surface: .ply .obj .drc .vtk");
+                  "with --time the morphing surface: .ply .obj .drc .glb .vtk");
   auto* time =
       sub->add_option("--time", args->time,
                       "Output the surface at layer coordinate T in [0, k-1] instead of the tetrahedra: the isosurface "
@@ -388,7 +398,7 @@ Command AddInterval(CLI::App& app) {
                   "Morphing surfaces at T0, T0+STEP, ... up to T1 (T0:T1:STEP), written to --out with a number")
       ->excludes(time);
   sub->add_option("--boundary", args->boundary,
-                  "Also write the boundary surface of the interval volume (.ply .obj .drc .vtk), closed by caps "
+                  "Also write the boundary surface of the interval volume (.ply .obj .drc .glb .vtk), closed by caps "
                   "where it meets the grid border, normals pointing out");
   AddPipelineOptions(sub, args.get());
   return [args, isovalues] {
@@ -403,6 +413,7 @@ Command AddInterval(CLI::App& app) {
     const Grid<3>* grid = std::get_if<Grid<3>>(&*volume);
     if (grid == nullptr) return Fail(std::string("interval volumes are made from 3D volumes; this one is 4D"));
     const double load_seconds = Seconds(start);
+    args->index_to_world = grid->index_to_world;
     return Run(*grid, *args, 0.0, load_seconds, start, progress);
   };
 }

@@ -27,6 +27,7 @@ std::string Describe(const Grid<D>& g, const std::string& input, bool json) {
     j.Member("type", ScalarName(g.type()));
     j.ArrayMember("spacing", g.spacing);
     j.ArrayMember("origin", g.origin);
+    if (g.index_to_world) j.ArrayMember("index_to_world", *g.index_to_world);
     j.Member("min", g.range.min);
     j.Member("max", g.range.max);
     j.Member("non_finite", g.range.non_finite);
@@ -39,6 +40,12 @@ std::string Describe(const Grid<D>& g, const std::string& input, bool json) {
                    absl::StrJoin(g.dims, " x "), " vertices\n  type        ", std::string(ScalarName(g.type())),
                    "\n  spacing     ", absl::StrJoin(g.spacing, " x "), "\n  origin      ",
                    absl::StrJoin(g.origin, ", "), "\n  values      ", g.range.min, " .. ", g.range.max, "\n");
+  if (const auto& m = g.index_to_world) {
+    const auto row = [&](int r) { return absl::StrJoin(m->begin() + 4 * r, m->begin() + 4 * r + 4, " "); };
+    absl::StrAppend(
+        &s, "  world       the file's affine, (x y z) = M (i j k 1), rows of M: ", row(0), " | ", row(1), " | ", row(2),
+        "\n              (meshes are in origin + index * spacing; .glb outputs carry the map to this frame)\n");
+  }
   if (g.range.non_finite > 0) {
     absl::StrAppend(&s, "  non-finite  ", g.range.non_finite,
                     " samples (NaN or inf; they count as below any isovalue)\n");
@@ -52,7 +59,7 @@ std::string Describe(const Grid<D>& g, const std::string& input, bool json) {
 Command AddInfo(CLI::App& app) {
   auto args = std::make_shared<InfoArgs>();
   CLI::App* sub = app.add_subcommand("info", "Print a volume's grid size, sample type, spacing and value range");
-  sub->add_option("input", args->input, "Volume file (NRRD, OpenEXR, raw) or synth:NAME[:DIMS[:NOISE[:SEED]]]")
+  sub->add_option("input", args->input, "Volume file (NRRD, NIfTI, OpenEXR, raw) or synth:NAME[:DIMS[:NOISE[:SEED]]]")
       ->required();
   sub->add_flag("--json", args->json, "Print one JSON object instead of text");
   AddRawOptions(sub, &args->raw);

@@ -11,7 +11,7 @@
 
 int main(int argc, char** argv) {
   CLI::App app{
-      "ariso: isosurfaces of 3D and 4D scalar volumes (NRRD, OpenEXR, raw, or built-in synth:NAME volumes).\n"
+      "ariso: isosurfaces of 3D and 4D scalar volumes (NRRD, NIfTI, OpenEXR, raw, or built-in synth:NAME volumes).\n"
       "Run 'ariso COMMAND --help' for the options of a command."};
   app.require_subcommand(1);
   std::map<CLI::App*, ariso::cli::Command> commands;

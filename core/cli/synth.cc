@@ -53,7 +53,7 @@ Command AddConvert(CLI::App& app) {
   };
   auto args = std::make_shared<Args>();
   CLI::App* sub = app.add_subcommand("convert",
-                                     "Convert a volume between NRRD, OpenEXR and raw inputs "
+                                     "Convert a volume (NRRD, NIfTI, OpenEXR, raw inputs) "
                                      "(writes .nrrd or .exr)");
   sub->add_option("input", args->input, "Volume file or synth:NAME...")->required();
   sub->add_option("output", args->output, "Output .nrrd or .exr")->required();

@@ -8,7 +8,6 @@
 
 #include <atomic>
 #include <future>
-#include <mutex>
 #include <thread>
 #include <vector>
 
@@ -33,28 +32,19 @@ TEST(WorkAdmission, SlotsAndBudgetHoldComputationsBackInArrivalOrder) {
   auto a = admission.Admit(60, nullptr);
   ASSERT_TRUE(a.ok());
   // 60 + 50 > 100: waits although a slot is free.
-  std::mutex mutex;
-  std::vector<int> order;
-  auto b = std::async(std::launch::async, [&] {
-    auto t = admission.Admit(50, nullptr);
-    std::lock_guard lock(mutex);
-    order.push_back(1);
-    return t.ok();
-  });
+  auto b = std::async(std::launch::async, [&] { return admission.Admit(50, nullptr).ok(); });
   while (admission.counters().queued < 1) std::this_thread::sleep_for(1ms);
-  // A small one behind it waits too (first come, first served).
-  auto c = std::async(std::launch::async, [&] {
-    auto t = admission.Admit(10, nullptr);
-    std::lock_guard lock(mutex);
-    order.push_back(2);
-    return t.ok();
-  });
+  // A small one behind it waits too, although 60 + 10 fits: first come,
+  // first served. (Once 60 is freed both run; which thread returns first
+  // is up to the scheduler.)
+  auto c = std::async(std::launch::async, [&] { return admission.Admit(10, nullptr).ok(); });
   while (admission.counters().queued < 2) std::this_thread::sleep_for(1ms);
+  std::this_thread::sleep_for(20ms);
+  EXPECT_EQ(admission.counters().queued, 2);
   EXPECT_EQ(admission.counters().running, 1);
   { auto drop = std::move(*a); }  // frees 60
   EXPECT_TRUE(b.get());
   EXPECT_TRUE(c.get());
-  EXPECT_EQ(order, (std::vector<int>{1, 2}));
   const AdmissionCounters n = admission.counters();
   EXPECT_EQ(n.running, 0);
   EXPECT_EQ(n.admitted_bytes, 0u);

@@ -156,7 +156,7 @@ TEST(Hostile, AThousandStreamsCancelledAtOnce) {
   }
 }
 
-// 32 clients, 640 mixed queries (repeat, sweep, explore): none fails, and
+// 32 clients, 2,000 mixed queries (repeat, sweep, explore): none fails, and
 // the resident memory, sampled throughout, stays within what the server
 // held once its volumes were loaded (volumes, code, gRPC, thread pools)
 // plus the cache and work budgets plus 10 % of them.
@@ -174,14 +174,14 @@ TEST(Hostile, ThirtyTwoClientsOfMixedQueriesWithinTheMemoryBound) {
   });
   const std::string json = testing::TempDir() + "/load.json";
   const auto run = testing::Run(absl::StrCat(ARISO_BENCH, " --server ", server.address(),
-                                             " load head --band 600:1400 --mix mixed --concurrency 32 --requests 640 "
+                                             " load head --band 600:1400 --mix mixed --concurrency 32 --requests 2000 "
                                              "--json ",
                                              json));
   running = false;
   sampler.join();
   std::printf("%s", run.out.c_str());
   EXPECT_EQ(run.exit_code, 0) << run.out << run.err;
-  EXPECT_EQ(testing::JsonQuery(json, "d['errors'], d['completed']"), "{} 640");
+  EXPECT_EQ(testing::JsonQuery(json, "d['errors'], d['completed']"), "{} 2000");
   const v1::ServerStats stats = Stats(server);
   const uint64_t bound = start + (stats.cache_budget_bytes() + stats.work_budget_bytes()) * 11 / 10;
   std::printf("peak RSS %.1f MiB; at start %.1f MiB (volumes %.1f MiB), bound %.1f MiB\n",

@@ -48,7 +48,7 @@ ServerProcess::~ServerProcess() {
   // leaks of the server here.
   const std::string text = log();
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "ariso-server ended with " << status << "\n" << text;
-  for (const char* bad : {"AddressSanitizer", "LeakSanitizer", "runtime error:"}) {
+  for (const char* bad : {"AddressSanitizer", "LeakSanitizer", "ThreadSanitizer", "runtime error:"}) {
     EXPECT_EQ(text.find(bad), std::string::npos) << text;
   }
 }

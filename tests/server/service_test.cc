@@ -687,7 +687,9 @@ grpc::Status HealthCheck(const std::shared_ptr<grpc::Channel>& channel, std::str
   grpc::GenericStub stub(channel);
   grpc::ClientContext context;
   context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
-  grpc::Slice message(service.empty() ? "" : "\x0a" + std::string(1, static_cast<char>(service.size())) + service);
+  std::string field;  // tag 0x0a, length, name
+  if (!service.empty()) absl::StrAppend(&field, "\x0a", std::string(1, static_cast<char>(service.size())), service);
+  grpc::Slice message(field);
   grpc::ByteBuffer request(&message, 1), response;
   std::promise<grpc::Status> status;
   stub.UnaryCall(&context, "/grpc.health.v1.Health/Check", grpc::StubOptions(), &request, &response,

@@ -16,6 +16,7 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <variant>
 #include <vector>
 
@@ -59,6 +60,13 @@ struct Grid {
   std::array<double, D> origin{};   // world position of vertex 0
   Samples samples;                  // prod(dims) samples, x fastest
   ValueRange range;                 // of `samples`, kept up to date by MakeGrid
+  // World position of voxel index (i, j, k) when the file gives a full
+  // affine (NIfTI's sform or qform, with rotations, flips, shears): row-major
+  // 3x4, world_r = m[4r] i + m[4r+1] j + m[4r+2] k + m[4r+3]. Meshes are built
+  // in the grid's own frame (origin + index * spacing); writers that hold a
+  // transform (glTF) map that frame to this one. nullopt: the grid frame is
+  // the world. 104 bytes per grid, nothing per voxel.
+  std::optional<std::array<double, 12>> index_to_world;
 
   ScalarType type() const { return SamplesType(samples); }
   int64_t num_vertices() const {

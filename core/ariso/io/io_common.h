@@ -149,6 +149,17 @@ class SampleBuffer {
 // bytes of samples, got M" when the file ends first.
 absl::Status ReadSampleBytes(InputFile& file, int64_t bytes, SampleBuffer& buffer, ReadProgress& progress);
 
+// DataLoss "PATH: truncated: expected N bytes of samples, got M".
+absl::Status TruncatedError(const InputFile& file, int64_t expected, int64_t got);
+
+// Inflates one gzip (or zlib) stream from the file's position: drops the
+// first `skip` bytes, appends the next `bytes` to `buffer` and requires the
+// stream to end there. Several concatenated gzip members are fine; bytes
+// after the member that completes the samples are ignored. The buffer grows
+// with the data that really arrive (as the compression ratio so far
+// predicts), never to what a header merely claims.
+absl::Status InflateSamples(InputFile& file, int64_t skip, int64_t bytes, SampleBuffer& buffer, ReadProgress& progress);
+
 // A Grid<3> or Grid<4> from per-axis sizes (3 or 4 of them). Empty spacing
 // or origin means unit spacing or zero origin.
 absl::StatusOr<Volume> MakeVolume(std::span<const int64_t> dims, Samples samples, std::span<const double> spacing,

@@ -51,6 +51,11 @@ void JsonWriter::Double(double v) {
   out_.append(buf, end);
 }
 
+void JsonWriter::Raw(std::string_view json) {
+  Separate();
+  out_ += json;
+}
+
 void JsonWriter::Bool(bool v) {
   Separate();
   out_ += v ? "true" : "false";

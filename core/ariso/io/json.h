@@ -29,6 +29,8 @@ class JsonWriter {
   void Bool(bool v);
   void String(std::string_view v);
   void Null();
+  // A value that is already JSON text (another writer's str()), as is.
+  void Raw(std::string_view json);
   // A value written as bool, integer, floating point or string according to
   // its type.
   template <class T>

@@ -382,8 +382,15 @@ absl::Status WriteMesh(const Mesh<3>& mesh, const std::string& path, const MeshW
   if (ext == ".obj") return WriteObj(mesh, path, options);
   if (ext == ".vtk") return WriteVtk(mesh, path, options);
   if (ext == ".drc") return WriteDraco(mesh, path, draco, options.world);
+  if (ext == ".glb") {
+    GltfOptions gltf{
+        .draco = options.glb_draco, .draco_options = draco, .normals = options.normals, .world = options.world};
+    if (const auto& m = options.index_to_world)
+      gltf.to_world = options.world ? GridFrameToWorld(mesh.spacing, mesh.origin, *m) : *m;
+    return WriteGlb(mesh, path, gltf);
+  }
   return absl::InvalidArgumentError(absl::StrCat("cannot write a triangle mesh to '", path, "': unknown extension '",
-                                                 ext, "' (use .ply, .obj, .drc or .vtk)"));
+                                                 ext, "' (use .ply, .obj, .drc, .glb or .vtk)"));
 }
 
 absl::Status WriteMesh(const Mesh<4>& mesh, const std::string& path, const MeshWriteOptions& options,

@@ -17,6 +17,10 @@
 //          with normals, POINT_DATA NORMALS. Legacy cells use 32-bit ints, so
 //          5 * tetrahedra (4 * triangles) must stay below 2^31.
 //  - .drc  Draco (see draco_codec.h; DracoOptions decides normals and bits).
+//  - .glb  glTF 2.0 binary (gltf.h), with KHR_draco_mesh_compression (the
+//          DracoOptions' bits and speed, normals by options.normals) unless
+//          options.glb_draco is false; its node matrix from
+//          options.index_to_world when set.
 //  - .tet  Mesh<4> in the compact encoding of tet_codec.h.
 // Tests check that Debian's draco_encoder reads our .ply and .obj, and (when
 // python3-vtk9 is installed) that VTK 9's readers read .ply, .obj and .vtk and
@@ -47,6 +51,8 @@
 //   ARISO_ASSIGN_OR_RETURN(Mesh<3> back, ReadPly("out/surface.ply"));
 #pragma once
 
+#include <array>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -56,6 +62,7 @@
 #include "ariso/base/mesh_world.h"
 #include "ariso/io/draco_codec.h"
 #include "ariso/io/file_bytes.h"
+#include "ariso/io/gltf.h"
 #include "ariso/io/tet_codec.h"
 #include "ariso/io/validate_mesh.h"
 
@@ -63,7 +70,11 @@ namespace ariso {
 
 struct MeshWriteOptions {
   bool world = true;    // origin + spacing * position; else grid index units
-  bool normals = true;  // write normals when the mesh has them (PLY, OBJ, VTK)
+  bool normals = true;  // write normals when the mesh has them (PLY, OBJ, VTK, glb)
+  // The volume's Grid::index_to_world, for formats that hold a transform
+  // (.glb: the node's matrix maps the written frame to that one).
+  std::optional<std::array<double, 12>> index_to_world{};
+  bool glb_draco = true;  // .glb: KHR_draco_mesh_compression; else plain float32/uint32 buffers
 };
 
 absl::Status WritePly(const Mesh<3>& mesh, const std::string& path, const MeshWriteOptions& options = {});
@@ -71,7 +82,7 @@ absl::Status WriteObj(const Mesh<3>& mesh, const std::string& path, const MeshWr
 absl::Status WriteVtk(const Mesh<3>& mesh, const std::string& path, const MeshWriteOptions& options = {});
 absl::Status WriteVtk(const Mesh<4>& mesh, const std::string& path, const MeshWriteOptions& options = {});
 
-// Dispatches on the extension (case-insensitive): .ply, .obj, .drc, .vtk for
+// Dispatches on the extension (case-insensitive): .ply, .obj, .drc, .glb, .vtk for
 // Mesh<3>; .vtk and .tet (tet_codec.h; `options` do not apply) for Mesh<4>. Other extensions: InvalidArgument naming
 // the path and the accepted extensions.
 absl::Status WriteMesh(const Mesh<3>& mesh, const std::string& path, const MeshWriteOptions& options = {},

@@ -24,18 +24,18 @@
 namespace ariso {
 namespace {
 
+using io_internal::InflateSamples;
 using io_internal::InputFile;
 using io_internal::OutputFile;
 using io_internal::Quote;
 using io_internal::ReadProgress;
 using io_internal::SampleBuffer;
+using io_internal::TruncatedError;
 using io_internal::WithPath;
 
 constexpr size_t kMaxLineBytes = size_t{16} << 20;
 constexpr int64_t kMaxHeaderBytes = int64_t{64} << 20;
 constexpr int64_t kMaxDataFiles = int64_t{1} << 20;
-constexpr size_t kInflateInputBytes = size_t{256} << 10;
-constexpr int64_t kInflateMinRoom = int64_t{64} << 10;
 
 enum class Encoding { kRaw, kGzip };
 
@@ -477,94 +477,6 @@ absl::Status SkipLines(InputFile& file, int64_t line_skip) {
     }
   }
   return absl::OkStatus();
-}
-
-absl::Status TruncatedError(const InputFile& file, int64_t expected, int64_t got) {
-  return absl::DataLossError(
-      absl::StrCat(file.path(), ": truncated: expected ", expected, " bytes of samples, got ", got));
-}
-
-// Inflates one gzip (or zlib) stream from the file's position: drops the
-// first `skip` bytes, appends the next `bytes` to `buffer` and requires the
-// stream to end there. Several concatenated gzip members are fine; bytes
-// after the member that completes the samples are ignored.
-absl::Status InflateSamples(InputFile& file, int64_t skip, int64_t bytes, SampleBuffer& buffer,
-                            ReadProgress& progress) {
-  const double compressed = static_cast<double>(std::max<int64_t>(1, file.size() - file.position()));
-  z_stream zs{};
-  if (inflateInit2(&zs, 15 + 32) != Z_OK) return absl::ResourceExhaustedError("cannot initialize zlib");
-  struct InflateEnd {
-    z_stream* z;
-    ~InflateEnd() { inflateEnd(z); }
-  } end{&zs};
-  std::vector<unsigned char> input(kInflateInputBytes);
-  std::array<unsigned char, 16384> scratch{};
-  const int64_t start = buffer.filled_bytes();
-  int64_t produced = 0, read = 0;
-  bool eof = false;
-  while (true) {
-    if (zs.avail_in == 0 && !eof) {
-      ARISO_ASSIGN_OR_RETURN(const int64_t n,
-                             file.Read(reinterpret_cast<char*>(input.data()), static_cast<int64_t>(input.size())));
-      zs.next_in = input.data();
-      zs.avail_in = static_cast<uInt>(n);
-      read += n;
-      eof = n == 0;
-    }
-    const bool into_samples = skip == 0 && produced < bytes;
-    int64_t room = 0;
-    if (into_samples) {
-      // Grow towards the size the compression ratio so far predicts: data
-      // that really arrives, never what the header merely claims.
-      const double consumed = static_cast<double>(std::max<int64_t>(1, read - zs.avail_in));
-      const double predicted = static_cast<double>(produced) * compressed / consumed * 1.125;
-      const int64_t hint = start + static_cast<int64_t>(std::min(predicted, static_cast<double>(bytes)));
-      zs.next_out = reinterpret_cast<unsigned char*>(buffer.Reserve(kInflateMinRoom, hint));
-      room = std::min(buffer.available(), bytes - produced);
-    } else {
-      zs.next_out = scratch.data();
-      room = skip > 0 ? std::min<int64_t>(skip, static_cast<int64_t>(scratch.size()))
-                      : static_cast<int64_t>(scratch.size());
-    }
-    const auto room_u = static_cast<uInt>(std::min<int64_t>(room, int64_t{1} << 30));
-    zs.avail_out = room_u;
-    const int ret = inflate(&zs, Z_NO_FLUSH);
-    const int64_t wrote = room_u - zs.avail_out;
-    if (into_samples) {
-      buffer.Commit(wrote);
-      produced += wrote;
-      ARISO_RETURN_IF_ERROR(progress.Update(buffer.filled_bytes()));
-    } else if (skip > 0) {
-      skip -= wrote;
-    } else if (wrote > 0) {
-      return absl::InvalidArgumentError(
-          absl::StrCat(file.path(), ": the gzip data hold more than the ", bytes,
-                       " bytes of samples the header declares; check 'sizes' and 'type'"));
-    }
-    switch (ret) {
-      case Z_OK: break;
-      case Z_STREAM_END:
-        if (skip == 0 && produced == bytes) return absl::OkStatus();
-        if (zs.avail_in == 0 && eof) return TruncatedError(file, bytes, produced);
-        if (inflateReset(&zs) != Z_OK) return absl::InternalError("zlib inflateReset failed");
-        break;
-      case Z_BUF_ERROR:
-        if (eof && zs.avail_in == 0) {
-          if (produced == bytes) {
-            return absl::DataLossError(absl::StrCat(file.path(),
-                                                    ": truncated: the gzip stream ends before its trailer"
-                                                    " (all ",
-                                                    bytes, " bytes of samples arrived)"));
-          }
-          return TruncatedError(file, bytes, produced);
-        }
-        break;
-      case Z_MEM_ERROR: return absl::ResourceExhaustedError(absl::StrCat(file.path(), ": zlib is out of memory"));
-      default:
-        return absl::DataLossError(absl::StrCat(file.path(), ": corrupt gzip data after ", produced, " of ", bytes,
-                                                " bytes of samples: ", zs.msg != nullptr ? zs.msg : "unknown error"));
-    }
-  }
 }
 
 // Where the samples of one data file begin (after line and byte skips).

@@ -7,11 +7,28 @@
 #include "absl/strings/string_view.h"
 #include "ariso/base/status_macros.h"
 #include "ariso/io/exr_volume.h"
+#include "ariso/io/nifti.h"
 #include "ariso/io/nrrd.h"
 
 namespace ariso {
+namespace {
+
+// A NIfTI-1 (348) or NIfTI-2 (540) sizeof_hdr in either byte order.
+bool IsNiftiSizeofHdr(absl::string_view start) {
+  if (start.size() < 4) return false;
+  for (const uint32_t size : {348u, 540u}) {
+    const char le[4] = {static_cast<char>(size & 0xff), static_cast<char>(size >> 8), 0, 0};
+    const char be[4] = {0, 0, static_cast<char>(size >> 8), static_cast<char>(size & 0xff)};
+    if (start.substr(0, 4) == absl::string_view(le, 4) || start.substr(0, 4) == absl::string_view(be, 4)) return true;
+  }
+  return false;
+}
+
+}  // namespace
 
 absl::StatusOr<Volume> ReadVolume(const std::string& path, const ReadOptions& options) {
+  // A NIfTI image file (.img) has no header of its own: its name says it.
+  if (HasNiftiExtension(path)) return ReadNifti(path, options);
   std::array<char, 8> magic{};
   int64_t got = 0;
   {
@@ -21,11 +38,13 @@ absl::StatusOr<Volume> ReadVolume(const std::string& path, const ReadOptions& op
   const absl::string_view start(magic.data(), static_cast<size_t>(got));
   if (absl::StartsWith(start, "NRRD000")) return ReadNrrd(path, options);
   if (absl::StartsWith(start, absl::string_view("\x76\x2f\x31\x01", 4))) return ReadExrVolume(path, options);
+  if (IsNiftiSizeofHdr(start)) return ReadNifti(path, options);
   if (got == 0) return absl::InvalidArgumentError(absl::StrCat(path, ": file is empty, not a volume"));
-  return absl::InvalidArgumentError(absl::StrCat(
-      path, ": unknown volume format (the file starts with ", io_internal::Quote(start),
-      "); supported: NRRD (.nrrd, .nhdr) and OpenEXR volumes (.exr); headerless raw samples need their dims and type "
-      "(ReadRaw; with the ariso command, --raw-dims and --raw-type)"));
+  return absl::InvalidArgumentError(
+      absl::StrCat(path, ": unknown volume format (the file starts with ", io_internal::Quote(start),
+                   "); supported: NRRD (.nrrd, .nhdr), NIfTI-1/2 (.nii, .nii.gz, .hdr/.img) and OpenEXR volumes "
+                   "(.exr); headerless raw samples need their dims and type "
+                   "(ReadRaw; with the ariso command, --raw-dims and --raw-type)"));
 }
 
 template <int D>
