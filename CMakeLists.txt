@@ -37,6 +37,7 @@ find_package(Imath CONFIG REQUIRED)
 find_package(ZLIB REQUIRED)
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 find_package(NiftiClib REQUIRED)  # cmake/FindNiftiClib.cmake
+find_package(GDCM CONFIG REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 
 # Warnings for our own code only (not for generated tables or dependencies).

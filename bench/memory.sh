@@ -56,6 +56,7 @@ for run in "ml512 0.3:0.7" "embryo 40:120" "cranium -400:600" "moving-spheres 0.
   echo 5 > "/proc/$pid/clear_refs"  # resets VmHWM to the current RSS
   "$bench" --server "$address" load "$volume" --band "$band" --mix explore --concurrency 32 --requests 32 \
     --seed 7 --json "$tmp/r.json" > "$tmp/r.txt" 2>&1 || true
+  [ -s "$tmp/r.json" ] || { echo "ariso-bench failed on $volume:"; cat "$tmp/r.txt"; exit 1; }
   peak=$(kib VmHWM)
   within=yes
   [ "$peak" -le "$bound" ] || { within=NO; failed_any=1; }

@@ -38,7 +38,7 @@ ariso_layer(base EXTRA_SOURCES ${ARISO_TABLE_SOURCE}
   DEPS absl::status absl::statusor absl::strings TBB::tbb ariso_sanitize)
 target_include_directories(ariso_base PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 ariso_layer(io DEPS ariso_base
-  PRIVATE_DEPS absl::flat_hash_map absl::flat_hash_set draco::draco OpenEXR::OpenEXR Imath::Imath ZLIB::ZLIB NiftiClib::nifti2)
+  PRIVATE_DEPS absl::flat_hash_map absl::flat_hash_set draco::draco OpenEXR::OpenEXR Imath::Imath ZLIB::ZLIB NiftiClib::nifti2 gdcmMSFF)
 ariso_layer(analysis DEPS ariso_base PRIVATE_DEPS absl::flat_hash_map absl::flat_hash_set)
 ariso_layer(adaptive DEPS ariso_base PRIVATE_DEPS absl::flat_hash_map absl::flat_hash_set)
 ariso_layer(extract DEPS ariso_adaptive ariso_analysis PRIVATE_DEPS absl::flat_hash_map absl::flat_hash_set)

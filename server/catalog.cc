@@ -72,6 +72,11 @@ absl::StatusOr<CatalogEntry> ParseEntry(const toml::table& t, const std::string&
       return absl::InvalidArgumentError(absl::StrCat(at, ": isovalue must be a finite number"));
     }
   }
+  if (t.contains("series")) {
+    std::optional<std::string> s = t["series"].value<std::string>();
+    if (!s || s->empty()) return absl::InvalidArgumentError(absl::StrCat(at, ": series must be a Series Instance UID"));
+    e.dicom_series = *s;
+  }
   if (t.contains("description")) {
     std::optional<std::string> d = t["description"].value<std::string>();
     if (!d) return absl::InvalidArgumentError(absl::StrCat(at, ": description must be a string"));
@@ -145,8 +150,8 @@ absl::StatusOr<std::vector<CatalogEntry>> ParseCatalog(std::string_view text, co
     const toml::table* t = (*volumes)[i].as_table();
     if (t == nullptr) return absl::InvalidArgumentError(absl::StrCat(where, " is not a table"));
     for (const auto& [key, node] : *t) {
-      static const std::set<std::string, std::less<>> kKeys = {
-          "id", "path", "isovalue", "description", "dims", "type", "big_endian", "header_bytes", "spacing"};
+      static const std::set<std::string, std::less<>> kKeys = {"id",   "path", "isovalue",   "description",  "series",
+                                                               "dims", "type", "big_endian", "header_bytes", "spacing"};
       if (!kKeys.contains(key.str())) {
         return absl::InvalidArgumentError(absl::StrCat(where, ": unknown key '", std::string(key.str()), "'"));
       }
@@ -199,7 +204,7 @@ std::vector<LoadResult> LoadCatalog(const std::vector<CatalogEntry>& entries) {
     const auto start = std::chrono::steady_clock::now();
     absl::StatusOr<Volume> volume = IsSyntheticSpec(e.path) ? ParseSyntheticSpec(e.path)
                                     : e.raw                 ? ReadRaw(e.path, *e.raw)
-                                                            : ReadVolume(e.path);
+                                                            : ReadVolume(e.path, {.dicom_series = e.dicom_series});
     results[i].id = e.id;
     if (!volume.ok()) {
       results[i].volume = volume.status();

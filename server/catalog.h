@@ -5,10 +5,13 @@
 //
 //   [[volume]]
 //   id = "head"                       # [A-Za-z0-9_.-]{1,64}, unique
-//   path = "volumes/head.nrrd"        # NRRD or OpenEXR (found by content), or
+//   path = "volumes/head.nrrd"        # NRRD, NIfTI or OpenEXR (found by content
+//                                     # or extension), a DICOM series' folder, or
 //                                     # synth:NAME[:DIMS[:NOISE[:SEED]]]
 //   isovalue = 1150                   # optional: the suggested isovalue
 //   description = "CT head, quarter"  # optional
+//   series = "1.2.840..."             # optional: the Series Instance UID, for a
+//                                     # DICOM folder holding several series
 //
 //   [[volume]]                        # a headerless raw file
 //   id = "scan"
@@ -44,6 +47,7 @@ struct CatalogEntry {
   std::optional<RawFormat> raw;
   std::optional<double> isovalue;
   std::string description;
+  std::string dicom_series{};  // `series`: which DICOM series of a folder
 };
 
 // Errors (InvalidArgument, naming the file and the volume): unreadable or

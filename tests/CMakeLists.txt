@@ -37,6 +37,15 @@ if(TARGET ariso)
   add_test(NAME Nifti.NibabelRoundTripsAndBadFiles
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/io/nifti_test.py $<TARGET_FILE:ariso> ${ARISO_SHARED_DIR})
   set_tests_properties(Nifti.NibabelRoundTripsAndBadFiles PROPERTIES LABELS core)
+  # DICOM series written by pydicom (python3-pydicom), recompressed by gdcmconv.
+  set(ARISO_DICOM_SERVICE "")
+  if(TARGET ariso-server)
+    set(ARISO_DICOM_SERVICE $<TARGET_FILE:ariso-server> $<TARGET_FILE:ariso-client>)
+  endif()
+  add_test(NAME Dicom.PydicomSeriesAndBadSeries
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/io/dicom_test.py $<TARGET_FILE:ariso> ${ARISO_SHARED_DIR}
+                   ${ARISO_DICOM_SERVICE})
+  set_tests_properties(Dicom.PydicomSeriesAndBadSeries PROPERTIES LABELS core)
 endif()
 
 # Includes point one way only (core/CMakeLists.txt, docs/architecture.md).

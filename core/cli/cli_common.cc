@@ -57,12 +57,16 @@ void AddRawOptions(CLI::App* app, RawArgs* raw) {
   app->add_option("--raw-spacing", raw->spacing, "Raw voxel spacing per axis, e.g. 1,1,1.5")
       ->delimiter(',')
       ->group("Raw input");
+  app->add_option("--series", raw->dicom_series,
+                  "Series Instance UID to read when the input folder holds several DICOM series")
+      ->group("DICOM input");
 }
 
 absl::StatusOr<Volume> LoadVolume(const std::string& spec, const RawArgs& raw, const Monitor* monitor) {
   if (IsSyntheticSpec(spec)) return ParseSyntheticSpec(spec);
   ReadOptions options;
   options.monitor = monitor;
+  options.dicom_series = raw.dicom_series;
   if (!raw.dims.empty() || !raw.type.empty()) {
     if (raw.dims.empty() || raw.type.empty()) {
       return absl::InvalidArgumentError("a raw file needs both --raw-dims and --raw-type");

@@ -59,13 +59,15 @@ struct RawArgs {
   bool big_endian = false;
   int64_t header_bytes = 0;
   std::vector<double> spacing;
+  std::string dicom_series;  // --series: which series of a DICOM folder
 };
+// The raw layout options, and --series for DICOM folders.
 void AddRawOptions(CLI::App* app, RawArgs* raw);
 
 // --move-rule checked|strict|paper (move_rule.h), for `ariso` and `ariso-client`.
 CLI::Option* AddMoveRuleOption(CLI::App* app, MoveRule* rule);
 
-// A volume argument: a file (NRRD, OpenEXR, or raw with --raw-dims/--raw-type)
+// A volume argument: a file (NRRD, NIfTI, OpenEXR, or raw with --raw-dims/--raw-type), a DICOM series' folder
 // or a built-in synthetic volume "synth:NAME[:DIMS[:NOISE[:SEED]]]".
 absl::StatusOr<Volume> LoadVolume(const std::string& spec, const RawArgs& raw, const Monitor* monitor);
 

@@ -37,6 +37,8 @@ struct ReadOptions {
   int64_t max_bytes = int64_t{32} << 30;
   // Optional progress sink and cancellation source (stage "read").
   const Monitor* monitor = nullptr;
+  // A DICOM folder with several series: the Series Instance UID to read.
+  std::string dicom_series{};
 };
 
 namespace io_internal {

@@ -1,11 +1,13 @@
 #include "ariso/io/volume_io.h"
 
 #include <array>
+#include <filesystem>
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/string_view.h"
 #include "ariso/base/status_macros.h"
+#include "ariso/io/dicom_series.h"
 #include "ariso/io/exr_volume.h"
 #include "ariso/io/nifti.h"
 #include "ariso/io/nrrd.h"
@@ -27,6 +29,8 @@ bool IsNiftiSizeofHdr(absl::string_view start) {
 }  // namespace
 
 absl::StatusOr<Volume> ReadVolume(const std::string& path, const ReadOptions& options) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) return ReadDicomSeries(path, options);
   // A NIfTI image file (.img) has no header of its own: its name says it.
   if (HasNiftiExtension(path)) return ReadNifti(path, options);
   std::array<char, 8> magic{};
@@ -42,8 +46,8 @@ absl::StatusOr<Volume> ReadVolume(const std::string& path, const ReadOptions& op
   if (got == 0) return absl::InvalidArgumentError(absl::StrCat(path, ": file is empty, not a volume"));
   return absl::InvalidArgumentError(
       absl::StrCat(path, ": unknown volume format (the file starts with ", io_internal::Quote(start),
-                   "); supported: NRRD (.nrrd, .nhdr), NIfTI-1/2 (.nii, .nii.gz, .hdr/.img) and OpenEXR volumes "
-                   "(.exr); headerless raw samples need their dims and type "
+                   "); supported: NRRD (.nrrd, .nhdr), NIfTI-1/2 (.nii, .nii.gz, .hdr/.img), OpenEXR volumes "
+                   "(.exr) and DICOM series (give their folder); headerless raw samples need their dims and type "
                    "(ReadRaw; with the ariso command, --raw-dims and --raw-type)"));
 }
 

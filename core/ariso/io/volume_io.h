@@ -4,7 +4,7 @@
 // attached or detached header: ReadNrrd), the OpenEXR magic 76 2f 31 01
 // (ReadExrVolume) or a NIfTI sizeof_hdr (348 or 540, either byte order),
 // or by a NIfTI extension (.nii, .nii.gz, .hdr, .img, also gzipped:
-// ReadNifti). Anything else is InvalidArgument naming the file;
+// ReadNifti). A folder is a DICOM series (ReadDicomSeries). Anything else is InvalidArgument naming the file;
 // headerless raw files carry no signature and need ReadRaw with a RawFormat.
 // WriteVolume picks the writer by extension: ".nrrd" (gzip NRRD), ".nhdr"
 // (detached header + ".raw.gz" data), ".exr" (float OpenEXR volume).
