@@ -10,7 +10,7 @@ out=$here/corpus
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 rm -rf "$out"
-mkdir -p "$out"/{nrrd,raw,exr,tet,draco,catalog,request}
+mkdir -p "$out"/{nrrd,raw,exr,tet,draco,catalog,request,nifti}
 
 "$cli" synth torus --dims 6 --out "$out/nrrd/torus-gzip.nrrd"
 "$cli" synth moving-spheres --dims 4,4,4,3 --out "$out/nrrd/spheres-4d.nrrd"
@@ -31,6 +31,25 @@ for f in torus torus-normals; do
   { printf '\x00'; cat "$tmp/$f.drc"; } > "$out/draco/$f-one"
   { printf '\x01'; cat "$tmp/$f.drc"; } > "$out/draco/$f-two"
 done
+# nifti: written by nibabel (ariso has no NIfTI writer); byte 0 picks .nii (0) or .nii.gz (1).
+/usr/bin/python3 - "$out/nifti" <<'PY'
+import gzip, sys
+import nibabel as nib, numpy as np
+def save(name, image, gz):
+    raw = image.to_bytes()
+    with open(f"{sys.argv[1]}/{name}", "wb") as f:
+        f.write(bytes([1 if gz else 0]) + (gzip.compress(raw, mtime=0) if gz else raw))
+a = np.arange(24, dtype=np.int16).reshape((2, 3, 4), order="F")
+affine = np.array([[-2.0, 0, 0, 10], [0, 3, 0, -20], [0, 0, 1.5, 5], [0, 0, 0, 1]])
+save("int16-3d.nii", nib.Nifti1Image(a, affine), False)
+scaled = nib.Nifti1Image(a.astype(np.uint8), affine)
+scaled.header.set_slope_inter(0.5, -3)
+save("uint8-scaled.nii.gz", scaled, True)
+save("float32-4d-nifti2.nii", nib.Nifti2Image(np.linspace(0, 1, 48, dtype=np.float32).reshape((2, 3, 4, 2)), affine), False)
+big = nib.Nifti1Header(endianness=">")
+big.set_data_dtype(np.float64)
+save("float64-big-endian.nii", nib.Nifti1Image(a.astype(np.float64), affine, big), False)
+PY
 cp "$here/../deploy/catalog.example.toml" "$out/catalog/example.toml"
 cat > "$out/catalog/raw.toml" <<'TOML'
 [[volume]]

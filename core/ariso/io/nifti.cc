@@ -69,6 +69,17 @@ absl::StatusOr<Image> ReadHeader(const std::string& path) {
     return absl::InvalidArgumentError(absl::StrCat(
         header_path, ": not a NIfTI-1 or NIfTI-2 header (too short, or sizeof_hdr is neither 348 nor 540)"));
   }
+  if (version == 2) {
+    // nifti_convert_n2hdr2nim (nifti_clib 3.0.1) loops over dim[1..dim[0]]
+    // unchecked: a hostile dim[0] writes past the array (found by fuzz_nifti).
+    const auto* h2 = static_cast<const nifti_2_header*>(header.get());
+    int64_t dim0 = h2->dim[0];
+    if (h2->sizeof_hdr != 540) dim0 = static_cast<int64_t>(__builtin_bswap64(static_cast<uint64_t>(dim0)));
+    if (dim0 < 1 || dim0 > 7) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(header_path, ": malformed NIfTI-2 header (dim[0] = ", dim0, ", outside 1..7)"));
+    }
+  }
   Image image(version == 2 ? nifti_convert_n2hdr2nim(*static_cast<nifti_2_header*>(header.get()), header_path.c_str())
                            : nifti_convert_n1hdr2nim(*static_cast<nifti_1_header*>(header.get()), header_path.c_str()));
   if (image == nullptr || image->iname == nullptr) {
