@@ -10,8 +10,6 @@
 // when the server (or the connection) fails; 2 for bad arguments.
 #include <unistd.h>
 
-#include <algorithm>
-#include <array>
 #include <chrono>
 #include <cstdio>
 
@@ -93,14 +91,12 @@ struct ExtractArgs {
   double max_error = 0;
   std::optional<double> time;
   std::string isovalues;
-  bool boundary = false, glb_plain = false;
+  bool boundary = false;
   uint32_t draco_bits = 14, draco_speed = 5, draco_parts = 1;
 };
 
-// `to_world`: the map from the mesh's positions (world units of the grid
-// frame) to the volume's index_to_world frame, for .glb outputs.
-absl::Status WriteOutput(const v1::ExtractHeader& h, const std::string& bytes, const std::string& path,
-                         const std::optional<std::array<double, 12>>& to_world, const ExtractArgs& a) {
+absl::Status WriteOutput(const v1::ExtractHeader& h, const std::string& bytes, const std::string& path) {
+  if (h.encoding() == v1::MESH_ENCODING_GLB) return WriteFileBytes(path, bytes);  // asked for by a .glb path
   const bool raw = path.ends_with(h.encoding() == v1::MESH_ENCODING_DRACO ? ".drc" : ".tet");
   if (raw) {
     if (h.part_bytes_size() > 1) {
@@ -113,15 +109,7 @@ absl::Status WriteOutput(const v1::ExtractHeader& h, const std::string& bytes, c
   if (h.encoding() == v1::MESH_ENCODING_DRACO) {
     auto mesh = DecodeDracoParts(bytes, {h.part_bytes().begin(), h.part_bytes().end()});
     if (!mesh.ok()) return mesh.status();
-    DracoOptions draco;  // for .glb: the quantization the server used
-    draco.position_bits = static_cast<int>(a.draco_bits);
-    draco.speed = static_cast<int>(a.draco_speed);
-    draco.normals = !mesh->normals.empty();
-    return WriteMesh(
-        *mesh, path,
-        MeshWriteOptions{
-            .world = true, .normals = draco.normals, .index_to_world = to_world, .glb_draco = !a.glb_plain},
-        draco);
+    return WriteMesh(*mesh, path, MeshWriteOptions{.world = true, .normals = !mesh->normals.empty()});
   }
   auto mesh = DecodeTet(bytes);
   if (!mesh.ok()) return mesh.status();
@@ -159,6 +147,7 @@ int RunExtract(const Client& client, const ExtractArgs& a) {
   query.draco.position_bits = a.draco_bits;
   query.draco.speed = a.draco_speed;
   query.draco.parts = static_cast<int>(a.draco_parts);
+  query.glb = absl::EndsWithIgnoreCase(a.out, ".glb");  // the server writes the file
   query.analyze = !a.stats.empty();
   v1::ExtractRequest request = ToProto(query);
 
@@ -171,20 +160,7 @@ int RunExtract(const Client& client, const ExtractArgs& a) {
   const v1::ExtractHeader* header = &received.header;
   const std::string& bytes = received.bytes;
   if (!a.out.empty()) {
-    std::optional<std::array<double, 12>> to_world;
-    if (absl::EndsWithIgnoreCase(a.out, ".glb")) {  // the volume's affine, if it has one, for the node
-      v1::GetVolumeRequest q;
-      q.set_volume_id(a.id);
-      v1::VolumeInfo info;
-      if (grpc::Status s = client.stub().GetVolume(client.Context(a.id).get(), q, &info); !s.ok()) return Fail(s);
-      if (info.index_to_world_size() == 12 && info.spacing_size() >= 3 && info.origin_size() >= 3) {
-        std::array<double, 12> m;
-        std::copy(info.index_to_world().begin(), info.index_to_world().end(), m.begin());
-        to_world = GridFrameToWorld({info.spacing(0), info.spacing(1), info.spacing(2)},
-                                    {info.origin(0), info.origin(1), info.origin(2)}, m);
-      }
-    }
-    if (absl::Status s = WriteOutput(*header, bytes, a.out, to_world, a); !s.ok()) return Fail(s);
+    if (absl::Status s = WriteOutput(*header, bytes, a.out); !s.ok()) return Fail(s);
   }
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (!a.stats.empty()) {
@@ -255,12 +231,10 @@ int Main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::Range(1, kMaxDracoParts));
   extract->add_option("--out", ea.out,
-                      "Mesh file: .drc (the bytes as received), .ply, .obj, .vtk, .glb (glTF 2.0 with Draco; its node "
-                      "matrix from the volume's affine when it has one); tetrahedra: .tet (the bytes as received) or "
+                      "Mesh file: .drc (the bytes as received), .ply, .obj, .vtk, .glb (glTF 2.0 with Draco, written "
+                      "by the server; its node matrix from the volume's affine when it has one); tetrahedra: .tet (the "
+                      "bytes as received) or "
                       ".vtk");
-  extract->add_flag("--glb-plain", ea.glb_plain,
-                    ".glb without Draco: float32 positions and uint32 indices, for readers without "
-                    "KHR_draco_mesh_compression");
   extract->add_option("--stats", ea.stats,
                       "Write the response header as JSON (the keys of `ariso extract --stats`, plus cache and "
                       "bytes) to FILE, or - for stdout");

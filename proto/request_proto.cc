@@ -84,6 +84,10 @@ absl::StatusOr<ExtractQuery> FromProto(const v1::ExtractRequest& p) {
   if (p.has_time()) q.time = p.time();
   q.interval_isovalues.assign(p.interval_isovalues().begin(), p.interval_isovalues().end());
   q.boundary = p.interval_boundary();
+  q.glb = p.glb();
+  if (q.glb && q.draco.parts > 1) {
+    return absl::InvalidArgumentError("glb sends one file: draco_parts must be 0 or 1 with it");
+  }
   return q;
 }
 
@@ -101,6 +105,7 @@ v1::ExtractRequest ToProto(const ExtractQuery& q) {
   if (q.time) p.set_time(*q.time);
   for (double v : q.interval_isovalues) p.add_interval_isovalues(v);
   p.set_interval_boundary(q.boundary);
+  p.set_glb(q.glb);
   return p;
 }
 

@@ -57,6 +57,7 @@ template <int D>
 std::string MeshKey<D>::Encode() const {
   std::string key = absl::StrCat(surface.Encode(), "|analyze ", analyze);
   if (draco) absl::StrAppend(&key, "|draco ", draco->position_bits, " ", draco->speed, " ", draco->parts);
+  if (glb) absl::StrAppend(&key, "|glb");
   if (time) absl::StrAppend(&key, "|time ", Bits(*time));
   if (boundary) absl::StrAppend(&key, "|boundary");
   return key;
@@ -112,7 +113,10 @@ MeshKey<D> MeshKeyOf(const ExtractQuery& q, const PartitionOptions<D>& options) 
   key.time = q.time;
   key.boundary = q.boundary;
   const bool tetrahedra = D == 4 || !q.interval_isovalues.empty();  // sent as .tet unless sliced or bounded
-  if (!tetrahedra || q.time || q.boundary) key.draco = q.draco;
+  if (!tetrahedra || q.time || q.boundary) {
+    key.draco = q.draco;
+    key.glb = q.glb;
+  }
   return key;
 }
 

@@ -84,6 +84,7 @@ struct MeshKey {
   SurfaceKey<D> surface;
   bool analyze = false;
   std::optional<DracoOptions> draco;  // when the mesh is sent as Draco
+  bool glb = false;                   // ... inside a glTF binary
   std::optional<double> time;
   bool boundary = false;  // an interval volume's boundary surface
   std::string Encode() const;

@@ -7,6 +7,7 @@
 #include "ariso/base/mesh_world.h"
 #include "ariso/base/status_macros.h"
 #include "ariso/fourd/interval_volume.h"
+#include "ariso/io/gltf.h"
 #include "ariso/io/tet_codec.h"
 #include "cache_keys.h"
 
@@ -41,8 +42,10 @@ void Bounds(const Mesh<D>& mesh, EncodedMesh* out) {
   out->bounds_max.assign(hi.begin(), hi.end());
 }
 
-// The encoded product of a query: the mesh cache's entry.
-absl::StatusOr<EncodedMesh> Encode(Product product, const ExtractQuery& query, StageSeconds& seconds) {
+// The encoded product of a query: the mesh cache's entry. `to_world`: the
+// volume's affine as a map from the mesh's world positions (glb only).
+absl::StatusOr<EncodedMesh> Encode(Product product, const ExtractQuery& query,
+                                   const std::optional<std::array<double, 12>>& to_world, StageSeconds& seconds) {
   EncodedMesh out;
   Stopwatch watch;
   if (product.is_tetrahedra()) {
@@ -53,12 +56,19 @@ absl::StatusOr<EncodedMesh> Encode(Product product, const ExtractQuery& query, S
     Bounds(product.triangles, &out);
     DracoOptions draco = query.draco;
     draco.normals = query.request.normals;
-    DracoReport report;
-    ARISO_ASSIGN_OR_RETURN(DracoParts parts, EncodeDracoParts(product.triangles, draco, /*world=*/true, &report));
-    out.bytes = std::move(parts.bytes);
-    out.part_bytes = std::move(parts.part_bytes);
-    product.stats.draco = report;
-    out.encoding = MeshEncoding::kDraco;
+    if (query.glb) {
+      GltfOptions gltf{.draco = true, .draco_options = draco, .normals = draco.normals, .world = true};
+      gltf.to_world = to_world;
+      ARISO_ASSIGN_OR_RETURN(out.bytes, EncodeGlb(product.triangles, gltf));
+      out.encoding = MeshEncoding::kGlb;
+    } else {
+      DracoReport report;
+      ARISO_ASSIGN_OR_RETURN(DracoParts parts, EncodeDracoParts(product.triangles, draco, /*world=*/true, &report));
+      out.bytes = std::move(parts.bytes);
+      out.part_bytes = std::move(parts.part_bytes);
+      product.stats.draco = report;
+      out.encoding = MeshEncoding::kDraco;
+    }
   }
   seconds.emplace_back("encode", watch.Lap());
   out.stats = std::move(product.stats);
@@ -117,7 +127,12 @@ absl::StatusOr<ExtractAnswer> ExtractFrom(StageCache& cache, WorkAdmission& admi
         product.stats.seconds.clear();
         // Encoding does not poll: do not start it for a call that is gone.
         if (IsCancelled(monitor)) return absl::CancelledError("extraction cancelled");
-        return Encode(std::move(product), query, answer.seconds);
+        std::optional<std::array<double, 12>> to_world;
+        if (grid.index_to_world) {
+          to_world = GridFrameToWorld({grid.spacing[0], grid.spacing[1], grid.spacing[2]},
+                                      {grid.origin[0], grid.origin[1], grid.origin[2]}, *grid.index_to_world);
+        }
+        return Encode(std::move(product), query, to_world, answer.seconds);
       }));
   answer.cache.mesh = found.hit ? CacheUse::kHit : CacheUse::kMiss;
   answer.mesh = found.value;

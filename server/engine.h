@@ -53,7 +53,7 @@ struct CacheReport {
   CacheUse tets = CacheUse::kNotUsed;
 };
 
-enum class MeshEncoding { kDraco, kArisoTet };
+enum class MeshEncoding { kDraco, kArisoTet, kGlb };
 
 // The mesh cache's entry: what a response sends.
 struct EncodedMesh {

@@ -131,7 +131,9 @@ void FillHeader(const ExtractAnswer& a, v1::ExtractHeader* h) {
   for (double v : a.mesh->bounds_min) h->add_bounds_min(v);
   for (double v : a.mesh->bounds_max) h->add_bounds_max(v);
   for (uint64_t b : a.mesh->part_bytes) h->add_part_bytes(b);
-  h->set_encoding(a.mesh->encoding == MeshEncoding::kDraco ? v1::MESH_ENCODING_DRACO : v1::MESH_ENCODING_ARISO_TET);
+  h->set_encoding(a.mesh->encoding == MeshEncoding::kDraco ? v1::MESH_ENCODING_DRACO
+                  : a.mesh->encoding == MeshEncoding::kGlb ? v1::MESH_ENCODING_GLB
+                                                           : v1::MESH_ENCODING_ARISO_TET);
 }
 
 // Resident set size of this process, from /proc/self/statm (0 if unknown).

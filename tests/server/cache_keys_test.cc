@@ -107,6 +107,7 @@ const std::map<std::string, Row>& Rows() {
       {"move_rule", {[](auto& r) { r.set_move_rule(v1::MOVE_RULE_STRICT); }, "partition surface mesh"}},
       {"max_error", {[](auto& r) { r.set_max_error(1); }, "partition surface mesh"}},
       {"interval_boundary", {[](auto& r) { r.set_interval_boundary(true); }, "mesh"}},
+      {"glb", {[](auto& r) { r.set_glb(true); }, "mesh"}},
   };
   return *rows;
 }

@@ -19,7 +19,7 @@ TEST(RequestProto, EveryRequestFieldSurvivesTheQueryRoundTrip) {
   int k = 0;
   testing::FillEvery(&request, k);
   request.set_draco_speed(7);  // within 0..10, which FromProto checks
-  request.set_draco_parts(3);  // within 0..16
+  request.set_draco_parts(1);  // within 0..16, and one with glb
   request.clear_progress();    // the call's own option, not the query's
   const absl::StatusOr<ExtractQuery> query = FromProto(request);
   ASSERT_TRUE(query.ok()) << query.status();

@@ -403,6 +403,13 @@ TEST_F(Service, BadRequestsGetTheirStatusAndTheServerKeepsServing) {
       {"draco bits", with(head, [](auto& r) { r.set_draco_position_bits(31); }), grpc::StatusCode::INVALID_ARGUMENT},
       {"draco speed", with(head, [](auto& r) { r.set_draco_speed(11); }), grpc::StatusCode::INVALID_ARGUMENT},
       {"draco parts", with(head, [](auto& r) { r.set_draco_parts(17); }), grpc::StatusCode::INVALID_ARGUMENT},
+      {"glb in parts",
+       with(head,
+            [](auto& r) {
+              r.set_glb(true);
+              r.set_draco_parts(2);
+            }),
+       grpc::StatusCode::INVALID_ARGUMENT},
       {"band with full",
        with(head,
             [](auto& r) {

@@ -522,10 +522,11 @@ $("play").addEventListener("click", () => {
   }, 250);
 });
 // The view's mesh as one Draco stream (a .drc file holds one; the view's
-// came in parts).
-$("download").addEventListener("click", async () => {
+// came in parts), or as a glTF binary the server writes (Draco inside, the
+// volume's affine as its node matrix).
+async function download(glb: boolean) {
   if (!volume || !mesh) return;
-  const request = create(ExtractRequestSchema, { ...extractRequestOf(state, volume), dracoParts: 1, progress: false } as never);
+  const request = create(ExtractRequestSchema, { ...extractRequestOf(state, volume), dracoParts: 1, progress: false, glb } as never);
   const chunks: Uint8Array[] = [];
   try {
     for await (const m of client.extract(request)) if (m.part.case === "chunk") chunks.push(m.part.value);
@@ -535,10 +536,12 @@ $("download").addEventListener("click", async () => {
   }
   const a = document.createElement("a");
   a.href = URL.createObjectURL(new Blob(chunks as BlobPart[], { type: "application/octet-stream" }));
-  a.download = `${state.volume}-${isovalueOf(state, volume!).toPrecision(4)}.drc`;
+  a.download = `${state.volume}-${isovalueOf(state, volume!).toPrecision(4)}.${glb ? "glb" : "drc"}`;
   a.click();
   URL.revokeObjectURL(a.href);
-});
+}
+$("download").addEventListener("click", () => download(false));
+$("download-glb").addEventListener("click", () => download(true));
 
 async function start() {
   try {

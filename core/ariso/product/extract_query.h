@@ -25,6 +25,7 @@ struct ExtractQuery {
   std::optional<double> time;              // 4D or interval slice (world time, or layer coordinate)
   std::vector<double> interval_isovalues;  // 3D interval volume
   bool boundary = false;                   // interval volume, no time: its boundary surface (triangles)
+  bool glb = false;                        // triangles as one glTF binary (gltf.h) instead of Draco streams
 };
 
 }  // namespace ariso
