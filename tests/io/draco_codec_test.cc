@@ -200,6 +200,41 @@ TEST(Draco, BadBytesGiveErrors) {
   }
 }
 
+// A varint as Draco writes it (7 bits a byte, low first).
+std::string Varint(uint64_t v) {
+  std::string s;
+  do {
+    s += static_cast<char>((v & 0x7f) | (v > 0x7f ? 0x80 : 0));
+    v >>= 7;
+  } while (v != 0);
+  return s;
+}
+
+// A stream whose header claims more faces than its bytes can hold is
+// refused before Draco sizes its tables by the claim (fuzz_draco found 3 KB
+// asking for 10 GB); so are the bitstreams whose header ariso does not read.
+TEST(Draco, CountsBeyondTheStreamAreRefusedBeforeDecoding) {
+  for (int speed : {5, 10}) {  // Edgebreaker, sequential
+    auto bytes = EncodeDraco(ScaledTorus(8), {.speed = speed});
+    ASSERT_OK(bytes);
+    ASSERT_OK(DecodeDraco(*bytes));
+    // Header (11 bytes), Edgebreaker's traversal type, then the counts.
+    const size_t counts = speed == 10 ? 11 : 12;
+    const std::string head = bytes->substr(0, counts), tail(3000, '\x01');
+    const std::string huge = speed == 10 ? head + Varint(320'000'000) + Varint(1000) + tail
+                                         : head + Varint(1000) + Varint(320'000'000) + tail;
+    const auto r = DecodeDraco(huge);
+    EXPECT_EQ(r.status().code(), absl::StatusCode::kInvalidArgument);
+    EXPECT_NE(r.status().message().find("claims 320000000 faces"), std::string::npos) << r.status();
+    std::string old = *bytes;
+    old[6] = 1;  // bitstream 2.1
+    EXPECT_NE(DecodeDraco(old).status().message().find("ariso reads 2.2"), std::string_view::npos);
+    std::string metadata = *bytes;
+    metadata[10] = static_cast<char>(metadata[10] | 0x80);  // flags (little-endian u16): METADATA_FLAG_MASK
+    EXPECT_NE(DecodeDraco(metadata).status().message().find("with metadata"), std::string_view::npos);
+  }
+}
+
 TEST(Draco, TruncatedStreamsNeverCrash) {
   for (int speed : {0, 10}) {
     auto bytes = EncodeDraco(ScaledTorus(8), {.speed = speed, .normals = true});

@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <functional>
 #include <limits>
 #include <numeric>
@@ -24,8 +25,10 @@
 #pragma GCC diagnostic ignored "-Wshadow"
 #pragma GCC diagnostic ignored "-Wpedantic"
 #pragma GCC diagnostic ignored "-Wunused-parameter"
+#include "draco/compression/config/compression_shared.h"
 #include "draco/compression/decode.h"
 #include "draco/compression/encode.h"
+#include "draco/compression/point_cloud/point_cloud_decoder.h"
 #include "draco/mesh/mesh.h"
 #pragma GCC diagnostic pop
 
@@ -47,16 +50,19 @@ int AddFloat3Attribute(draco::Mesh& dm, draco::GeometryAttribute::Type type, siz
 // Reads a 3-component attribute of every point, or fails on inconsistent data.
 absl::Status ReadFloat3(const draco::PointCloud& pc, const draco::PointAttribute& attr, const char* what,
                         std::vector<Point<3>>& out) {
-  if (attr.num_components() != 3) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("Draco ", what, " attribute has ", attr.num_components(), " components, expected 3"));
+  if (attr.num_components() != 3 || attr.data_type() != draco::DT_FLOAT32 || attr.byte_stride() < 12) {
+    return absl::InvalidArgumentError(absl::StrCat("Draco ", what, " attribute is not 3 float32 components"));
   }
+  // The floats as decoded, copied (Draco's ConvertValue would read the
+  // attribute's `normalized` flag, which a hostile stream sets to a byte
+  // that is no bool: undefined behaviour found by fuzz_draco).
   out.resize(pc.num_points());
   for (uint32_t i = 0; i < pc.num_points(); ++i) {
     const draco::AttributeValueIndex vi = attr.mapped_index(draco::PointIndex(i));
-    if (vi.value() >= attr.size() || !attr.ConvertValue<float>(vi, 3, out[i].data())) {
+    if (vi.value() >= attr.size()) {
       return absl::InvalidArgumentError(absl::StrCat("Draco ", what, " of point ", i, " is unreadable"));
     }
+    std::memcpy(out[i].data(), attr.GetAddress(vi), sizeof(Point<3>));
   }
   return absl::OkStatus();
 }
@@ -349,6 +355,59 @@ absl::StatusOr<std::string> EncodeDraco(const Mesh<3>& mesh, DracoOptions option
   return std::move(encoded.bytes);
 }
 
+namespace {
+
+// Draco 1.5.5's Edgebreaker decoder trusts the counts in the stream: 3 KB
+// can make it allocate 10 GB (fuzz_draco). So the connectivity header's
+// counts are read first and must fit the stream: at most kMaxFacesPerByte
+// faces (and points) per byte. ariso's meshes take ~1.2 bytes per triangle,
+// Draco's best a few bits. Only bitstream 2.2 without metadata (what Draco
+// 1.4-1.5 and so ariso's servers write) has its header read here.
+constexpr uint64_t kMaxFacesPerByte = 1024;
+
+bool ReadVarint(draco::DecoderBuffer& buffer, uint64_t& value) {
+  value = 0;
+  for (int shift = 0; shift < 35; shift += 7) {
+    uint8_t byte = 0;
+    if (!buffer.Decode(&byte)) return false;
+    value |= static_cast<uint64_t>(byte & 0x7f) << shift;
+    if ((byte & 0x80) == 0) return true;
+  }
+  return false;
+}
+
+absl::Status CheckCounts(std::string_view bytes) {
+  draco::DecoderBuffer buffer;
+  buffer.Init(bytes.data(), bytes.size());
+  draco::DracoHeader header;
+  if (!draco::PointCloudDecoder::DecodeHeader(&buffer, &header).ok()) {
+    return absl::InvalidArgumentError("not a Draco stream: no Draco header");
+  }
+  if (header.version_major != draco::kDracoMeshBitstreamVersionMajor ||
+      header.version_minor != draco::kDracoMeshBitstreamVersionMinor || (header.flags & METADATA_FLAG_MASK) != 0) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "a Draco stream of bitstream version ", header.version_major, ".", header.version_minor,
+        (header.flags & METADATA_FLAG_MASK) != 0 ? " with metadata" : "", ": ariso reads 2.2 without metadata"));
+  }
+  uint64_t faces = 0, points = 0;
+  bool read = false;
+  if (header.encoder_method == draco::MESH_EDGEBREAKER_ENCODING) {
+    uint8_t traversal = 0;
+    read = buffer.Decode(&traversal) && ReadVarint(buffer, points) && ReadVarint(buffer, faces);
+  } else if (header.encoder_method == draco::MESH_SEQUENTIAL_ENCODING) {
+    read = ReadVarint(buffer, faces) && ReadVarint(buffer, points);
+  }
+  if (!read) return absl::InvalidArgumentError("cannot decode the Draco mesh: its connectivity header is cut short");
+  const uint64_t most = kMaxFacesPerByte * bytes.size();
+  if (faces > most || points > most) {
+    return absl::InvalidArgumentError(absl::StrCat("the Draco stream claims ", faces, " faces and ", points,
+                                                   " points in ", bytes.size(), " bytes: not a real mesh"));
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace
+
 absl::StatusOr<Mesh<3>> DecodeDraco(std::string_view bytes) {
   Mesh<3> mesh;
   if (bytes.empty()) return mesh;
@@ -361,6 +420,7 @@ absl::StatusOr<Mesh<3>> DecodeDraco(std::string_view bytes) {
   if (type.value() != draco::TRIANGULAR_MESH) {
     return absl::InvalidArgumentError("the Draco stream holds a point cloud, not a triangle mesh");
   }
+  ARISO_RETURN_IF_ERROR(CheckCounts(bytes));
   draco::Decoder decoder;
   auto decoded = decoder.DecodeMeshFromBuffer(&buffer);
   if (!decoded.ok()) {

@@ -46,7 +46,11 @@
 //
 // DecodeDraco treats its input as untrusted: malformed, truncated or
 // non-triangle-mesh input gives an error Status (InvalidArgument), never a
-// crash. It reads the bytes in place.
+// crash. It reads the bytes in place. Before Draco decodes, the stream's
+// connectivity header must claim at most 1024 faces and points per byte of
+// the stream (Draco 1.5.5 sizes its tables by the claim: 3 KB could ask for
+// 10 GB), and be bitstream 2.2 without metadata (what Draco 1.4-1.5, and so
+// every ariso server, writes); others are refused.
 //
 // Cost: encoding holds a Draco copy of the mesh (~12 bytes per point per
 // attribute + 12 bytes per triangle) plus the output; speeds and bytes per
