@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Writes the seed corpora of the fuzz targets (corpus/NAME/) with ariso's
-# own writers: small valid inputs for every reader. Run from anywhere after
+# own writers: small valid inputs for every reader (nifti: nibabel's), next
+# to the committed inputs that once found a bug (regression-*). Run from anywhere after
 # a release build; the files are committed.
 #   fuzz/make_corpus.sh [ARISO_CLI]
 set -euo pipefail
@@ -9,7 +10,9 @@ cli=${1:-$here/../build/release/core/ariso}
 out=$here/corpus
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-rm -rf "$out"
+# Inputs that found bugs (regression-*) stay; the rest is made again.
+mkdir -p "$out"
+find "$out" -type f ! -name 'regression-*' -delete
 mkdir -p "$out"/{nrrd,raw,exr,tet,draco,catalog,request,nifti}
 
 "$cli" synth torus --dims 6 --out "$out/nrrd/torus-gzip.nrrd"
