@@ -13,7 +13,8 @@
 //   - pixel data are decoded by GDCM in any transfer syntax it decodes
 //     (uncompressed, RLE, JPEG, JPEG-LS, JPEG 2000); one sample per pixel of
 //     8, 16 or 32 bits (BitsStored below BitsAllocated is masked, and sign
-//     extended when signed); color is refused;
+//     extended when signed); color and multi-frame images are refused;
+//     MONOCHROME1 (white is low) is read as stored, not inverted;
 //   - Rescale Slope / Intercept (to Hounsfield units for CT): samples stay
 //     as stored when every slice has (1, 0); become int16 when every slope
 //     is 1, every intercept a whole number and the results fit (the usual
