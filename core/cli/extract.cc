@@ -51,20 +51,19 @@ struct ExtractArgs {
   std::vector<double> isovalues;  // empty for ariso extract
   std::string boundary;
   bool glb_plain = false;
-  // The loaded volume's Grid::index_to_world, for .glb outputs.
-  std::optional<std::array<double, 12>> index_to_world;
 };
 
 double Seconds(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
 }
 
-// Writes a mesh to `path` by its extension with the options of the command;
-// for Draco, adds what quantization did to `stats`.
-template <int D>
-absl::Status Write(const Mesh<D>& mesh, const std::string& path, const ExtractArgs& args, ExtractStats& stats) {
+// Writes a mesh of `grid` to `path` by its extension with the options of the
+// command; for Draco, adds what quantization did to `stats`.
+template <int D, int G>
+absl::Status Write(const Mesh<D>& mesh, const Grid<G>& grid, const std::string& path, const ExtractArgs& args,
+                   ExtractStats& stats) {
   const MeshWriteOptions options{
-      .world = true, .normals = args.normals, .index_to_world = args.index_to_world, .glb_draco = !args.glb_plain};
+      .world = true, .normals = args.normals, .index_to_world = grid.index_to_world, .glb_draco = !args.glb_plain};
   if constexpr (D == 3) {
     DracoOptions draco;
     draco.position_bits = args.draco_bits;
@@ -153,7 +152,7 @@ absl::Status RunSlices(const Grid<D>& grid, ExtractQuery query, const ProductSea
     }
     slicing += s.seconds;
     const auto w = std::chrono::steady_clock::now();
-    ARISO_RETURN_IF_ERROR(Write(slice.triangles, s.file, args, stats));
+    ARISO_RETURN_IF_ERROR(Write(slice.triangles, grid, s.file, args, stats));
     writing += Seconds(w);
     stats.slices.push_back(std::move(s));
   }
@@ -193,7 +192,7 @@ int Run(const Grid<D>& grid, const ExtractArgs& args, double isovalue, double lo
     const auto t = std::chrono::steady_clock::now();
     const Mesh<3> boundary = BoundarySurface(product->tets->mesh);
     if (!args.boundary.empty()) {
-      if (auto status = Write(boundary, args.boundary, args, stats); !status.ok()) return Fail(status);
+      if (auto status = Write(boundary, grid, args.boundary, args, stats); !status.ok()) return Fail(status);
     }
     if (!args.time) {
       stats.triangles = static_cast<int64_t>(boundary.simplices.size());
@@ -207,8 +206,8 @@ int Run(const Grid<D>& grid, const ExtractArgs& args, double isovalue, double lo
   } else if (!args.out.empty()) {
     const auto t = std::chrono::steady_clock::now();
     progress.Progress("write", 0.0);  // no finer progress inside the writers
-    const absl::Status written = product->is_tetrahedra() ? Write(product->tets->mesh, args.out, args, stats)
-                                                          : Write(product->triangles, args.out, args, stats);
+    const absl::Status written = product->is_tetrahedra() ? Write(product->tets->mesh, grid, args.out, args, stats)
+                                                          : Write(product->triangles, grid, args.out, args, stats);
     if (!written.ok()) return Fail(written);
     stats.seconds.emplace_back("write", Seconds(t));
   }
@@ -362,7 +361,6 @@ Command AddExtract(CLI::App& app) {
     auto volume = LoadVolume(args->input, args->raw, &progress);
     if (!volume.ok()) return Fail(volume.status());
     const double load_seconds = Seconds(start);
-    args->index_to_world = std::visit([](const auto& g) { return g.index_to_world; }, *volume);
     return std::visit([&](const auto& g) { return Run(g, *args, isovalue, load_seconds, start, progress); }, *volume);
   };
 }
@@ -413,7 +411,6 @@ Command AddInterval(CLI::App& app) {
     const Grid<3>* grid = std::get_if<Grid<3>>(&*volume);
     if (grid == nullptr) return Fail(std::string("interval volumes are made from 3D volumes; this one is 4D"));
     const double load_seconds = Seconds(start);
-    args->index_to_world = grid->index_to_world;
     return Run(*grid, *args, 0.0, load_seconds, start, progress);
   };
 }
