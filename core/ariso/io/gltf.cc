@@ -43,24 +43,15 @@ struct BufferViews {
 
 // One accessor; `view` < 0 for none (Draco). min/max for positions.
 void Accessor(JsonWriter& j, int view, int component, int64_t count, const char* type,
-              const std::vector<Point<3>>* bounds_of = nullptr) {
+              const PositionBox<3>* bounds = nullptr) {
   j.BeginObject();
   if (view >= 0) j.Member("bufferView", view);
   j.Member("componentType", component);
   j.Member("count", count);
   j.Member("type", type);
-  if (bounds_of != nullptr) {
-    std::array<float, 3> lo, hi;
-    lo.fill(std::numeric_limits<float>::infinity());
-    hi.fill(-std::numeric_limits<float>::infinity());
-    for (const Point<3>& p : *bounds_of) {
-      for (int a = 0; a < 3; ++a) {
-        lo[a] = std::min(lo[a], p[a]);
-        hi[a] = std::max(hi[a], p[a]);
-      }
-    }
-    j.ArrayMember("min", lo);
-    j.ArrayMember("max", hi);
+  if (bounds != nullptr) {
+    j.ArrayMember("min", bounds->lo);
+    j.ArrayMember("max", bounds->hi);
   }
   j.EndObject();
 }
@@ -112,7 +103,8 @@ absl::StatusOr<std::string> EncodeGlb(const Mesh<3>& mesh, const GltfOptions& op
       ARISO_ASSIGN_OR_RETURN(const Mesh<3> decoded, DecodeDraco(bytes));
       const int view = views.Add(bytes.data(), bytes.size(), 0);
       const auto points = static_cast<int64_t>(decoded.positions.size());
-      Accessor(accessors, -1, kFloat, points, "VEC3", &decoded.positions);
+      const PositionBox<3> bounds = PositionBounds(decoded, /*world=*/false);
+      Accessor(accessors, -1, kFloat, points, "VEC3", &bounds);
       if (normals) Accessor(accessors, -1, kFloat, points, "VEC3");
       Accessor(accessors, -1, kUnsignedInt, 3 * static_cast<int64_t>(decoded.simplices.size()), "SCALAR");
       primitive.Key("extensions");
@@ -133,8 +125,9 @@ absl::StatusOr<std::string> EncodeGlb(const Mesh<3>& mesh, const GltfOptions& op
         for (Point<3>& p : positions) p = ToWorld(mesh, p);
       }
       const auto points = static_cast<int64_t>(positions.size());
+      const PositionBox<3> bounds = PositionBounds(mesh, options.world);  // of the floats written
       Accessor(accessors, views.Add(positions.data(), positions.size() * sizeof(Point<3>), kArrayBuffer), kFloat,
-               points, "VEC3", &positions);
+               points, "VEC3", &bounds);
       if (normals) {
         std::vector<Point<3>> n(mesh.normals);
         if (options.world) {
