@@ -113,25 +113,33 @@ absl::StatusOr<Samples> Rescaled(Samples stored, const std::vector<std::pair<dou
   }
   return std::visit(
       [&](const auto& v) -> Samples {
-        const auto value = [&](size_t i) {
-          const auto& [slope, intercept] = rescale[i / static_cast<size_t>(slice_samples)];
-          return slope * static_cast<double>(v[i]) + intercept;
+        // slope * stored + intercept into `out`, slice by slice; false as
+        // soon as a value does not fit Out.
+        const auto fill = [&](auto& out) {
+          using Out = typename std::decay_t<decltype(out)>::value_type;
+          out.resize(v.size());
+          const auto n = static_cast<size_t>(slice_samples);
+          for (size_t s = 0; s < rescale.size(); ++s) {
+            const auto [slope, intercept] = rescale[s];
+            for (size_t i = s * n; i < (s + 1) * n; ++i) {
+              const double x = slope * static_cast<double>(v[i]) + intercept;
+              if constexpr (std::is_integral_v<Out>) {
+                if (x < std::numeric_limits<Out>::min() || x > std::numeric_limits<Out>::max()) return false;
+              }
+              out[i] = static_cast<Out>(x);
+            }
+          }
+          return true;
         };
-        bool fits_int16 = std::all_of(rescale.begin(), rescale.end(),
-                                      [](auto r) { return r.first == 1 && r.second == std::round(r.second); });
         using T = typename std::decay_t<decltype(v)>::value_type;
-        fits_int16 = fits_int16 && std::is_integral_v<T>;
-        for (size_t i = 0; fits_int16 && i < v.size(); ++i) {
-          const double x = value(i);
-          fits_int16 = x >= std::numeric_limits<int16_t>::min() && x <= std::numeric_limits<int16_t>::max();
+        if (std::is_integral_v<T> && std::all_of(rescale.begin(), rescale.end(), [](auto r) {
+              return r.first == 1 && r.second == std::round(r.second);
+            })) {
+          std::vector<int16_t> hu;
+          if (fill(hu)) return hu;
         }
-        if (fits_int16) {
-          std::vector<int16_t> out(v.size());
-          for (size_t i = 0; i < v.size(); ++i) out[i] = static_cast<int16_t>(value(i));
-          return out;
-        }
-        std::vector<float> out(v.size());
-        for (size_t i = 0; i < v.size(); ++i) out[i] = static_cast<float>(value(i));
+        std::vector<float> out;
+        fill(out);
         return out;
       },
       stored);
