@@ -128,7 +128,7 @@ absl::StatusOr<ExtractAnswer> ExtractFrom(StageCache& cache, WorkAdmission& admi
         // Encoding does not poll: do not start it for a call that is gone.
         if (IsCancelled(monitor)) return absl::CancelledError("extraction cancelled");
         std::optional<std::array<double, 12>> to_world;
-        if (grid.index_to_world) {
+        if (query.glb && grid.index_to_world) {  // only a .glb carries it
           to_world = GridFrameToWorld({grid.spacing[0], grid.spacing[1], grid.spacing[2]},
                                       {grid.origin[0], grid.origin[1], grid.origin[2]}, *grid.index_to_world);
         }
