@@ -2,7 +2,11 @@
 
 #include <bit>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <tuple>
+#include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -272,6 +276,42 @@ TEST(ExrBad, CorruptChunks) {
   const absl::Status status = ReadExrVolume(WriteTemp("c.exr", bytes)).status();
   EXPECT_FALSE(status.ok());
   EXPECT_EQ(status.code(), absl::StatusCode::kDataLoss) << status;
+}
+
+// OpenEXR reads most attribute types by their own layout, not by the size
+// the file gives (a fuzzed channel list one byte short made it read on and
+// allocate 1.7 GB): a size other than the type's is refused before OpenEXR
+// reads the file.
+TEST(ExrBad, AnAttributeSizeOtherThanItsTypesIsRefused) {
+  const std::string good = SmallWrittenExr();
+  for (const auto& [name, type] : std::vector<std::pair<std::string, std::string>>{
+           {"channels", "chlist"}, {"dataWindow", "box2i"}, {"compression", "compression"}, {"chunkCount", "int"}}) {
+    const std::string attribute = name + '\0' + type + '\0';
+    const size_t at = good.find(attribute) + attribute.size();
+    ASSERT_NE(at, std::string::npos + attribute.size()) << name;
+    for (const int change : {-1, 1}) {
+      std::string bytes = good;
+      int32_t size = 0;
+      std::memcpy(&size, bytes.data() + at, 4);
+      size += change;
+      std::memcpy(bytes.data() + at, &size, 4);
+      ExpectError(ReadExrVolume(WriteTemp("s.exr", bytes)).status(), absl::StatusCode::kInvalidArgument,
+                  absl::StrCat("of type ", type, " does not hold ", size, " bytes"));
+    }
+  }
+}
+
+// OpenEXR 3.1 releases disagree on how many bytes an idmanifest takes (a
+// fuzzed one made OpenEXR read its next attribute's size from a string and
+// allocate 540 MB).
+TEST(ExrBad, AnIdManifestIsRefused) {
+  std::string bytes = SmallWrittenExr();
+  const std::string dims = std::string("ariso.dims") + '\0' + "string";
+  const size_t at = bytes.find(dims);
+  ASSERT_NE(at, std::string::npos);
+  bytes.replace(at, dims.size(), std::string("ariso.dims") + '\0' + "idmanifest");
+  ExpectError(ReadExrVolume(WriteTemp("m.exr", bytes)).status(), absl::StatusCode::kInvalidArgument,
+              "'ariso.dims' of type idmanifest is not supported");
 }
 
 void ExpectEveryPrefixFails(const std::string& bytes) {

@@ -18,6 +18,8 @@
 #include <cstring>
 #include <exception>
 #include <new>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
@@ -143,11 +145,68 @@ std::string JoinNumbers(const double* values, int count) {
   return absl::StrJoin(parts, " ");
 }
 
+// The size in bytes of a value of each OpenEXR 3.1 attribute type that
+// OpenEXR reads with a fixed layout, whatever size the file gives it.
+constexpr std::pair<std::string_view, int32_t> kFixedSizes[] = {
+    {"box2i", 16},  {"box2f", 16},  {"chromaticities", 32}, {"compression", 1}, {"deepImageState", 1},
+    {"double", 8},  {"envmap", 1},  {"float", 4},           {"int", 4},         {"keycode", 28},
+    {"lineOrder", 1}, {"m33f", 36}, {"m33d", 72},           {"m44f", 64},       {"m44d", 128},
+    {"rational", 8}, {"tiledesc", 9}, {"timecode", 8},      {"v2i", 8},         {"v2f", 8},
+    {"v2d", 16},    {"v3i", 12},    {"v3f", 12},            {"v3d", 24},
+};
+
+int32_t LittleInt32(std::string_view bytes, size_t at) {
+  int32_t v = 0;
+  std::memcpy(&v, bytes.data() + at, 4);  // little-endian, as the machines we run on
+  return v;
+}
+
+// Whether OpenEXR's reader of an attribute of `type` reads exactly `value`
+// (the `size` bytes the file gives it). Most types are read by their own
+// layout, not by the size: a size that disagrees would make OpenEXR read
+// its next attributes from other bytes than our walk, and allocate what
+// those claim.
+bool ValueMatchesType(std::string_view type, std::string_view value, size_t longest) {
+  for (const auto& [name, size] : kFixedSizes) {
+    if (type == name) return value.size() == static_cast<size_t>(size);
+  }
+  if (type == "chlist") {  // {name, int type, uchar linear, 3 reserved, int xs, int ys}..., "\0"
+    size_t at = 0;
+    while (at < value.size() && value[at] != '\0') {
+      const size_t end = value.find('\0', at);
+      if (end == std::string_view::npos || end - at > longest) return false;
+      at = end + 1 + 16;
+    }
+    return at + 1 == value.size();
+  }
+  if (type == "stringvector") {  // {int length, length bytes}... up to the size
+    size_t at = 0;
+    while (at < value.size()) {
+      if (at + 4 > value.size()) return false;
+      const int32_t length = LittleInt32(value, at);
+      if (length < 0 || static_cast<size_t>(length) > value.size() - at - 4) return false;
+      at += 4 + static_cast<size_t>(length);
+    }
+    return true;
+  }
+  if (type == "preview") {  // uint width, uint height, width x height RGBA bytes
+    if (value.size() < 8) return false;
+    uint32_t wh[2];
+    std::memcpy(wh, value.data(), 8);
+    const uint64_t pixels = uint64_t{wh[0]} * wh[1];
+    return pixels <= value.size() && 4 * pixels == value.size() - 8;
+  }
+  if (type == "floatvector") return value.size() % 4 == 0;
+  return true;  // string, or a type OpenEXR keeps as opaque bytes: read by the size
+}
+
 // OpenEXR allocates what a header's attribute claims before it finds the
 // file too short (a fuzzed 4 KB file whose string attribute claimed 1.9 GB
 // made it take 1.9 GB), so the headers are walked here first: every
-// attribute must fit in the file. The headers are at the start; at most the
-// first 16 MiB are read.
+// attribute must fit in the file, and be the size that OpenEXR reads for
+// its type (a channel list whose size cut its last entry made OpenEXR read
+// on and allocate 1.7 GB). The headers are at the start; at most the first
+// 16 MiB are read.
 absl::Status CheckHeaders(io_internal::InputFile& file) {
   std::string head(static_cast<size_t>(std::min<int64_t>(file.size(), int64_t{16} << 20)), '\0');
   ARISO_ASSIGN_OR_RETURN(const int64_t got, file.Read(head.data(), static_cast<int64_t>(head.size())));
@@ -179,18 +238,27 @@ absl::Status CheckHeaders(io_internal::InputFile& file) {
         return absl::InvalidArgumentError(
             absl::StrCat("corrupt OpenEXR header: an attribute name or type longer than ", longest, " characters"));
       }
-      int32_t size = 0;
-      std::memcpy(&size, head.data() + at, 4);  // little-endian, as the machines we run on
+      const int32_t size = LittleInt32(head, at);
       at += 4;
       if (size < 0 || static_cast<int64_t>(at) + size > file.size()) {
         return absl::InvalidArgumentError(absl::StrCat("corrupt OpenEXR header: attribute '", name, "' claims ", size,
                                                        " bytes, more than the file holds"));
       }
+      if (at + static_cast<size_t>(size) > head.size()) return absl::OkStatus();  // beyond the window
+      // OpenEXR 3.1 releases read an idmanifest as 8 + (size - 4) bytes or
+      // as size bytes, so no walk can follow them all.
+      if (type == "idmanifest") {
+        return absl::InvalidArgumentError(
+            absl::StrCat("OpenEXR attribute '", name, "' of type idmanifest is not supported (volumes do not use it)"));
+      }
+      if (!ValueMatchesType(type, std::string_view(head).substr(at, static_cast<size_t>(size)), longest)) {
+        return absl::InvalidArgumentError(absl::StrCat("corrupt OpenEXR header: attribute '", name, "' of type ", type,
+                                                       " does not hold ", size, " bytes"));
+      }
       // Each chunk has an 8-byte offset in the file: OpenEXR sizes its
       // offset table by this count.
-      if (name == "chunkCount" && type == "int" && size == 4) {
-        int32_t chunks = 0;
-        std::memcpy(&chunks, head.data() + at, 4);
+      if (name == "chunkCount" && type == "int") {
+        const int32_t chunks = LittleInt32(head, at);
         if (chunks < 0 || int64_t{8} * chunks > file.size()) {
           return absl::InvalidArgumentError(
               absl::StrCat("corrupt OpenEXR header: ", chunks, " chunks do not fit in the file"));
