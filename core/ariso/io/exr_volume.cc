@@ -147,6 +147,7 @@ std::string JoinNumbers(const double* values, int count) {
 
 // The size in bytes of a value of each OpenEXR 3.1 attribute type that
 // OpenEXR reads with a fixed layout, whatever size the file gives it.
+// clang-format off
 constexpr std::pair<std::string_view, int32_t> kFixedSizes[] = {
     {"box2i", 16},  {"box2f", 16},  {"chromaticities", 32}, {"compression", 1}, {"deepImageState", 1},
     {"double", 8},  {"envmap", 1},  {"float", 4},           {"int", 4},         {"keycode", 28},
@@ -154,6 +155,7 @@ constexpr std::pair<std::string_view, int32_t> kFixedSizes[] = {
     {"rational", 8}, {"tiledesc", 9}, {"timecode", 8},      {"v2i", 8},         {"v2f", 8},
     {"v2d", 16},    {"v3i", 12},    {"v3f", 12},            {"v3d", 24},
 };
+// clang-format on
 
 int32_t LittleInt32(std::string_view bytes, size_t at) {
   int32_t v = 0;
