@@ -92,7 +92,7 @@ struct ExtractArgs {
   std::optional<double> time;
   std::string isovalues;
   bool boundary = false;
-  uint32_t draco_bits = 14, draco_speed = 5, draco_parts = 1;
+  uint32_t draco_bits = 14, draco_speed = static_cast<uint32_t>(DracoOptions{}.speed), draco_parts = 1;
 };
 
 absl::Status WriteOutput(const v1::ExtractHeader& h, const std::string& bytes, const std::string& path) {
@@ -221,7 +221,7 @@ int Main(int argc, char** argv) {
   extract->add_option("--draco-bits", ea.draco_bits, "Draco position quantization bits")
       ->capture_default_str()
       ->check(CLI::Range(1, 30));
-  extract->add_option("--draco-speed", ea.draco_speed, "Draco speed 0 (smallest) .. 10 (fastest)")
+  extract->add_option("--draco-speed", ea.draco_speed, "Draco speed 0 (smallest) .. 10 (fastest to encode, ~6x the bytes); 8 is smaller than 5 and faster to decode")
       ->capture_default_str()
       ->check(CLI::Range(0, 10));
   extract

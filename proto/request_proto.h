@@ -1,6 +1,6 @@
 // The service's requests and the queries they carry (extract_query.h), for
 // the server and ariso-client alike. FromProto fills in the defaults
-// (max_box 8, ratio 4, Draco 14 bits, speed 5) and bounds the proto's
+// (max_box 8, ratio 4, Draco 14 bits, speed 8) and bounds the proto's
 // unsigned fields before they become ints: InvalidArgument for a value out
 // of range or an unknown move rule; the rest is checked by the engine
 // (ValidateRequest and its own checks). ToProto writes every field of the

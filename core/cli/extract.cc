@@ -44,7 +44,7 @@ struct ExtractArgs {
   std::string stats;
   int threads = 0;
   int draco_bits = 14;
-  int draco_speed = 5;
+  int draco_speed = DracoOptions{}.speed;
   std::optional<double> time;
   std::string times;
   // ariso interval
@@ -299,7 +299,7 @@ void AddPipelineOptions(CLI::App* sub, ExtractArgs* args) {
   sub->add_option("--draco-bits", args->draco_bits, "Draco position quantization bits (.drc, .glb)")
       ->capture_default_str()
       ->check(CLI::Range(1, 30));
-  sub->add_option("--draco-speed", args->draco_speed, "Draco speed 0 (smallest) .. 10 (fastest) (.drc, .glb)")
+  sub->add_option("--draco-speed", args->draco_speed, "Draco speed 0 (smallest) .. 10 (fastest to encode, ~6x the bytes); 8 is smaller than 5 and faster to decode (.drc, .glb)")
       ->capture_default_str()
       ->check(CLI::Range(0, 10));
   sub->add_flag("--glb-plain", args->glb_plain,

@@ -37,7 +37,7 @@ TEST(RequestProto, UnsetFieldsTakeTheDocumentedDefaults) {
   EXPECT_EQ(q->request.max_box, 8);
   EXPECT_EQ(q->request.ratio, 4);
   EXPECT_EQ(q->draco.position_bits, 14);
-  EXPECT_EQ(q->draco.speed, 5);
+  EXPECT_EQ(q->draco.speed, 8);
   EXPECT_FALSE(q->request.band.has_value());
   EXPECT_FALSE(q->time.has_value());
 }

@@ -76,7 +76,12 @@ namespace ariso {
 struct DracoOptions {
   int position_bits = 14;  // 1..30
   int normal_bits = 10;    // 1..30
-  int speed = 5;           // 0 slowest/best .. 10 fastest; used for encoding and decoding speed
+  // 0..10, Draco's speed: 0-4 valence Edgebreaker, 5-7 Edgebreaker with
+  // multi-parallelogram prediction, 8-9 with parallelogram prediction, 10
+  // sequential. On ariso's meshes 8 is 5-12 % smaller than 5, as fast to
+  // encode and 1.5x as fast to decode (docs/service.md); 10 encodes in a
+  // third of the time and sends ~6x the bytes; 0 is the smallest.
+  int speed = 8;
   bool normals = false;    // encode normals when the mesh has them
   int parts = 1;           // EncodeDracoParts: at most this many streams, 1..kMaxDracoParts
 };
