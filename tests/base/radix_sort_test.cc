@@ -9,11 +9,12 @@ namespace ariso {
 namespace {
 
 // Against std::stable_sort of the pairs by key, on keys spread over few and
-// many bits (packed grid ids have long runs of zero bits), with repeats.
+// many bits (packed grid ids have long runs of zero bits), with repeats; a
+// few trials large enough for several blocks (64 Ki pairs or more each).
 TEST(RadixSort, SortsPairsByKeyStablyLikeStableSort) {
   std::mt19937_64 rng(11);
   for (int trial = 0; trial < 60; ++trial) {
-    const size_t n = rng() % 5000;
+    const size_t n = trial % 10 == 9 ? 300000 + rng() % 300000 : rng() % 5000;
     const int bits = 1 + static_cast<int>(rng() % 64);
     std::vector<uint64_t> keys(n);
     std::vector<uint32_t> values(n);
