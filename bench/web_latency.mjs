@@ -47,7 +47,7 @@ const quantile = (xs, q) => {
 };
 const row = (name, ts, triangles) => {
   const parts = ["total", "request", "transfer", "decode", "upload"];
-  console.log(`${name.padEnd(34)} ${String(triangles).padStart(8)} tris  ` +
+  console.log(`${name.padEnd(48)} ${String(triangles).padStart(8)} tris  ` +
     parts.map((p) => `${p} ${quantile(ts.map((t) => t[p]), 0.5).toFixed(0)}/${quantile(ts.map((t) => t[p]), 0.95).toFixed(0)}`).join("  ") +
     "  ms p50/p95");
 };
@@ -69,7 +69,7 @@ try {
     await page.waitForFunction((n) => window.arisoTimings.length > n, n, { timeout: 300000 });
     return page.evaluate(() => ({ t: window.arisoTimings.at(-1), triangles: Number(document.querySelector("[data-testid=triangles]").textContent) }));
   };
-  let page = await open(`volume=v&iso=${iso}`);
+  const page = await open(`volume=v&iso=${iso}`);
   console.log(`${file} at ${iso}, band [${bandLo}, ${bandHi}], ${reps} each, Chromium (software WebGL) through the gateway`);
   const step = (bandHi - bandLo) / (4 * reps + 4);
   // Cold: a new isovalue each time, no band (flags, partition and mesh computed).
@@ -78,23 +78,24 @@ try {
   for (let i = 1; i <= Math.min(reps, 5); ++i) ({ t: cold[cold.length], triangles } = await mesh(page, iso + i * 0.37));
   row("cold (no band)", cold, triangles);
   // A prepared band: new isovalues inside it reuse flags and partition. The
-  // viewer's mesh in 4 Draco parts (its default) and in one stream, turn
-  // about, the same isovalues.
+  // viewer as it is (4 Draco parts at the server's default speed 8), at
+  // speed 5 (the default until 2026-12-18), and in one stream, turn about,
+  // the same isovalues.
   await page.close();
-  const pages = { 4: await open(`volume=v&iso=${iso}&band=${bandLo},${bandHi}`),
-                  1: await open(`volume=v&iso=${iso}&band=${bandLo},${bandHi}&parts=1`) };
-  const band = { 1: [], 4: [] }, same = { 1: [], 4: [] };
+  const variants = [["4 parts", ""], ["4 parts, Draco speed 5", "&speed=5"], ["1 part", "&parts=1"]];
+  const pages = [];
+  for (const [, extra] of variants) pages.push(await open(`volume=v&iso=${iso}&band=${bandLo},${bandHi}${extra}`));
+  const band = variants.map(() => []), same = variants.map(() => []);
   for (let i = 1; i <= reps; ++i) {
-    for (const parts of [4, 1]) {
-      ({ t: band[parts][i - 1], triangles } = await mesh(pages[parts], iso + (i % 2 ? 1 : -1) * i * step));
+    for (let k = 0; k < variants.length; ++k) {
+      ({ t: band[k][i - 1], triangles } = await mesh(pages[k], iso + (i % 2 ? 1 : -1) * i * step));
     }
   }
-  for (const parts of [4, 1]) row(`new isovalue in the band, ${parts} part${parts > 1 ? "s" : ""}`, band[parts], triangles);
+  variants.forEach(([name], k) => row(`new isovalue in the band, ${name}`, band[k], triangles));
   for (let i = 1; i <= reps; ++i) {
-    for (const parts of [4, 1]) ({ t: same[parts][i - 1], triangles } = await mesh(pages[parts], iso + ((i % 2) ? 0 : 1e-9)));
+    for (let k = 0; k < variants.length; ++k) ({ t: same[k][i - 1], triangles } = await mesh(pages[k], iso + ((i % 2) ? 0 : 1e-9)));
   }
-  for (const parts of [4, 1]) row(`identical query, ${parts} part${parts > 1 ? "s" : ""}`, same[parts].slice(2), triangles);
-  page = pages[4];
+  variants.forEach(([name], k) => row(`identical query, ${name}`, same[k].slice(2), triangles));
 
   // The gateway's share, from Node: identical queries (the mesh cache), and
   // new isovalues in the band.

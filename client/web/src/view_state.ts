@@ -18,6 +18,7 @@ export interface ViewState {
   normals: boolean;        // vertex normals from the server
   camera?: number[];       // position (3) and target (3)
   parts: number;           // Draco streams the server may split a mesh into (1..16; weld.ts)
+  speed?: number;          // Draco speed 0..10 (absent: the server's default, 8)
 }
 
 export const DEFAULT_STATE: ViewState = {
@@ -71,6 +72,8 @@ export function parseState(query: string): ViewState {
   s.normals = p.get("normals") === "1";
   s.camera = numbers(p.get("cam"), 6);
   s.parts = Math.min(16, Math.max(1, Math.round(number(p.get("parts")) ?? DEFAULT_STATE.parts)));
+  const speed = number(p.get("speed"));
+  if (speed !== undefined) s.speed = Math.min(10, Math.max(0, Math.round(speed)));
   for (const key of Object.keys(s) as (keyof ViewState)[]) if (s[key] === undefined) delete s[key];
   return s;
 }
@@ -96,6 +99,7 @@ export function formatState(s: ViewState): string {
   if (s.wireframe) p.set("wire", "1");
   if (s.flat) p.set("flat", "1");
   if (s.parts !== DEFAULT_STATE.parts) p.set("parts", String(s.parts));
+  if (s.speed !== undefined) p.set("speed", String(s.speed));
   if (s.normals) p.set("normals", "1");
   if (s.camera) p.set("cam", s.camera.map((v) => round(v)).join(","));
   return p.toString();
@@ -123,6 +127,7 @@ export function extractRequestOf(s: ViewState, v: { id: string; dimension: numbe
     progress: true,
     dracoParts: s.parts,
   };
+  if (s.speed !== undefined) request.dracoSpeed = s.speed;
   if (s.interval) {
     request.isovalue = 0;
     request.intervalIsovalues = [...s.interval];

@@ -16,6 +16,7 @@ import {
   type ExtractHeader,
   type VolumeInfo,
 } from "../gen/ariso/v1/isosurface_pb.js";
+import { vertexNormals } from "./normals.js";
 import { weldParts } from "./weld.js";
 import { extractRequestOf, formatState, isovalueOf, parseState, round, type ViewState } from "./view_state.js";
 
@@ -287,6 +288,13 @@ function updateRoiFromHandles(request: boolean) {
   if (request) changed();
 }
 
+// Smooth shading's normals, when the server sent none.
+function addNormals(geometry: THREE.BufferGeometry) {
+  if (geometry.getAttribute("normal") || !geometry.index) return;
+  const position = geometry.getAttribute("position").array as Float32Array;
+  geometry.setAttribute("normal", new THREE.BufferAttribute(vertexNormals(position, geometry.index.array), 3));
+}
+
 // ---- requests ----
 let inflight: AbortController | undefined;
 let requestNumber = 0;
@@ -345,7 +353,7 @@ async function extract(inputTime: number) {
   }
   if (number !== requestNumber) return;
   const decoded = performance.now();
-  if (!geometry.getAttribute("normal") && !state.flat && bytes.length > 0) geometry.computeVertexNormals();
+  if (!state.flat && bytes.length > 0) addNormals(geometry);
   const first = mesh === undefined;
   if (mesh) {
     mesh.geometry.dispose();
@@ -497,7 +505,7 @@ onInput("boundary", () => (state.boundary = $<HTMLInputElement>("boundary").chec
 for (const [id, key] of [["wireframe", "wireframe"], ["flat", "flat"]] as const) {
   $(id).addEventListener("change", () => {
     state[key] = $<HTMLInputElement>(id).checked;
-    if (mesh && key === "flat" && !state.flat && !mesh.geometry.getAttribute("normal")) mesh.geometry.computeVertexNormals();
+    if (mesh && key === "flat" && !state.flat) addNormals(mesh.geometry);
     saveState();
     syncControls();
     render();

@@ -24,6 +24,7 @@ test("every field survives the URL", () => {
     normals: true,
     camera: [1, 2, 3, 4, 5, 6],
     parts: 1,
+    speed: 0,
   };
   assert.deepEqual(parseState(formatState(s)), s);
   assert.deepEqual(parseState(formatState({ ...DEFAULT_STATE, volume: "x" })), { ...DEFAULT_STATE, volume: "x" });
@@ -33,6 +34,8 @@ test("malformed parameters are ignored", () => {
   const s = parseState("volume=v&iso=abc&band=3,1&maxbox=-4&roi=1,2;3&interval=5,5&morph=7&cam=1,2&parts=x");
   assert.deepEqual(s, { ...DEFAULT_STATE, volume: "v", morph: 1 });
   assert.equal(parseState("volume=v&parts=99").parts, 16);
+  assert.equal(parseState("volume=v&speed=12").speed, 10);
+  assert.equal(parseState("volume=v&speed=x").speed, undefined);
 });
 
 test("the request of a view", () => {
@@ -42,6 +45,8 @@ test("the request of a view", () => {
   assert.deepEqual(r.band, { lo: 4, hi: 6 });
   assert.equal(r.dracoParts, 4);
   assert.equal(extractRequestOf({ ...DEFAULT_STATE, volume: "g", parts: 1 }, v3).dracoParts, 1);
+  assert.equal(r.dracoSpeed, undefined);  // the server's default
+  assert.equal(extractRequestOf({ ...DEFAULT_STATE, volume: "g", speed: 5 }, v3).dracoSpeed, 5);
   assert.deepEqual(r.roi, { lo: [0n, 0n, 0n], hi: [5n, 5n, 5n] });
   assert.equal(r.progress, true);
   assert.equal(r.time, undefined);
