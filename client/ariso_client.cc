@@ -221,7 +221,10 @@ int Main(int argc, char** argv) {
   extract->add_option("--draco-bits", ea.draco_bits, "Draco position quantization bits")
       ->capture_default_str()
       ->check(CLI::Range(1, 30));
-  extract->add_option("--draco-speed", ea.draco_speed, "Draco speed 0 (smallest) .. 10 (fastest to encode, ~6x the bytes); 8 is smaller than 5 and faster to decode")
+  extract
+      ->add_option(
+          "--draco-speed", ea.draco_speed,
+          "Draco speed 0 (smallest) .. 10 (fastest to encode, ~6x the bytes); 8 is smaller than 5 and faster to decode")
       ->capture_default_str()
       ->check(CLI::Range(0, 10));
   extract

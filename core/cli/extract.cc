@@ -299,7 +299,9 @@ void AddPipelineOptions(CLI::App* sub, ExtractArgs* args) {
   sub->add_option("--draco-bits", args->draco_bits, "Draco position quantization bits (.drc, .glb)")
       ->capture_default_str()
       ->check(CLI::Range(1, 30));
-  sub->add_option("--draco-speed", args->draco_speed, "Draco speed 0 (smallest) .. 10 (fastest to encode, ~6x the bytes); 8 is smaller than 5 and faster to decode (.drc, .glb)")
+  sub->add_option("--draco-speed", args->draco_speed,
+                  "Draco speed 0 (smallest) .. 10 (fastest to encode, ~6x the bytes); 8 is smaller than 5 and faster "
+                  "to decode (.drc, .glb)")
       ->capture_default_str()
       ->check(CLI::Range(0, 10));
   sub->add_flag("--glb-plain", args->glb_plain,

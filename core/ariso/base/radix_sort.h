@@ -37,9 +37,12 @@ bool RadixSortByKey(std::vector<uint64_t>& keys, std::vector<uint32_t>& values, 
   const size_t n = keys.size();
   if (n == 0) return true;
   // Blocks of at least 64 Ki pairs, a few per thread.
-  const size_t blocks = std::clamp<size_t>(n >> 16, 1, 4 * static_cast<size_t>(tbb::this_task_arena::max_concurrency()));
+  const size_t blocks =
+      std::clamp<size_t>(n >> 16, 1, 4 * static_cast<size_t>(tbb::this_task_arena::max_concurrency()));
   const auto block_begin = [&](size_t b) { return n * b / blocks; };
-  const auto digit = [](uint64_t key, int pass) { return static_cast<size_t>((key >> (pass * kBits)) & (kBuckets - 1)); };
+  const auto digit = [](uint64_t key, int pass) {
+    return static_cast<size_t>((key >> (pass * kBits)) & (kBuckets - 1));
+  };
   // Which passes move anything: a digit that is not the first key's somewhere.
   const uint64_t varying = tbb::parallel_reduce(
       tbb::blocked_range<size_t>(0, n), uint64_t{0},

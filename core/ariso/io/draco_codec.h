@@ -82,8 +82,8 @@ struct DracoOptions {
   // encode and 1.5x as fast to decode (docs/service.md); 10 encodes in a
   // third of the time and sends ~6x the bytes; 0 is the smallest.
   int speed = 8;
-  bool normals = false;    // encode normals when the mesh has them
-  int parts = 1;           // EncodeDracoParts: at most this many streams, 1..kMaxDracoParts
+  bool normals = false;  // encode normals when the mesh has them
+  int parts = 1;         // EncodeDracoParts: at most this many streams, 1..kMaxDracoParts
 };
 
 inline constexpr int kMaxDracoParts = 16;
