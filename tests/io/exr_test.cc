@@ -296,7 +296,7 @@ TEST(ExrBad, AnAttributeSizeOtherThanItsTypesIsRefused) {
       size += change;
       std::memcpy(bytes.data() + at, &size, 4);
       ExpectError(ReadExrVolume(WriteTemp("s.exr", bytes)).status(), absl::StatusCode::kInvalidArgument,
-                  absl::StrCat("of type ", type, " does not hold ", size, " bytes"));
+                  absl::StrCat("of type ", type, " is not the ", size, " bytes its size says"));
     }
   }
 }

@@ -255,7 +255,7 @@ absl::Status CheckHeaders(io_internal::InputFile& file) {
       }
       if (!ValueMatchesType(type, std::string_view(head).substr(at, static_cast<size_t>(size)), longest)) {
         return absl::InvalidArgumentError(absl::StrCat("corrupt OpenEXR header: attribute '", name, "' of type ", type,
-                                                       " does not hold ", size, " bytes"));
+                                                       " is not the ", size, " bytes its size says"));
       }
       // Each chunk has an 8-byte offset in the file: OpenEXR sizes its
       // offset table by this count.
