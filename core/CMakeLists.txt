@@ -3,11 +3,19 @@
 add_executable(ariso_tablegen tablegen/tablegen_main.cc tablegen/convex_hull_table.cc)
 target_include_directories(ariso_tablegen PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(ariso_tablegen PRIVATE Qhull::qhull_r TBB::tbb ariso_warnings)
+# The tsan preset's TBB is built with TSan (tools/tsan.sh) and needs TSan's
+# runtime in the program; the generator's own code is not instrumented (it
+# is a build step, not under test), so TSan would misread its hand-overs.
+set(ARISO_TABLEGEN_ENV)
+if(ARISO_TSAN)
+  target_link_options(ariso_tablegen PRIVATE -fsanitize=thread)
+  set(ARISO_TABLEGEN_ENV ${CMAKE_COMMAND} -E env TSAN_OPTIONS=report_bugs=0)
+endif()
 
 set(ARISO_TABLE_SOURCE ${CMAKE_CURRENT_BINARY_DIR}/iso_table_data.cc)
 add_custom_command(
   OUTPUT ${ARISO_TABLE_SOURCE}
-  COMMAND ariso_tablegen ${ARISO_TABLE_SOURCE}
+  COMMAND ${ARISO_TABLEGEN_ENV} $<TARGET_FILE:ariso_tablegen> ${ARISO_TABLE_SOURCE}
   DEPENDS ariso_tablegen
   COMMENT "Generating the 3D and 4D convex-hull isosurface tables")
 set_source_files_properties(${ARISO_TABLE_SOURCE} PROPERTIES COMPILE_OPTIONS "-w")

@@ -5,6 +5,7 @@
 #include <csignal>
 #include <cstdio>
 #include <future>
+#include <memory>
 #include <optional>
 #include <thread>
 
@@ -99,21 +100,27 @@ int main(int argc, char** argv) {
   // SIGINT / SIGTERM go to one thread (blocked here, before any other thread
   // starts, so that all inherit the mask): while loading it exits at once,
   // once serving it shuts the server down (5 s grace for calls in flight).
-  sigset_t signals;
-  sigemptyset(&signals);
-  sigaddset(&signals, SIGINT);
-  sigaddset(&signals, SIGTERM);
-  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
-  std::atomic<grpc::Server*> serving{nullptr};
-  std::promise<void> stopped;
-  std::thread([&signals, &serving, &stopped] {
+  // Its state is shared, not on main's stack: main may return (a refused
+  // configuration, no volume loaded) while the thread still waits, and
+  // ThreadSanitizer saw the exit handlers reuse the stack its sigwait read.
+  struct SignalState {
+    sigset_t signals;
+    std::atomic<grpc::Server*> serving{nullptr};
+    std::promise<void> stopped;
+  };
+  const auto signal_state = std::make_shared<SignalState>();
+  sigemptyset(&signal_state->signals);
+  sigaddset(&signal_state->signals, SIGINT);
+  sigaddset(&signal_state->signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &signal_state->signals, nullptr);
+  std::thread([state = signal_state] {
     int sig = 0;
-    sigwait(&signals, &sig);
+    sigwait(&state->signals, &sig);
     std::fprintf(stderr, "ariso-server: signal %d, shutting down\n", sig);
-    grpc::Server* server = serving.load();
+    grpc::Server* server = state->serving.load();
     if (server == nullptr) std::_Exit(0);
     server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(5));
-    stopped.set_value();
+    state->stopped.set_value();
   }).detach();
 
   if (tls_cert.empty() != tls_key.empty()) {
@@ -225,8 +232,8 @@ int main(int argc, char** argv) {
   // Scripts and tests wait for this line: from here on the server answers.
   std::fprintf(stderr, "ariso-server: listening on %s%s\n", where.c_str(), how.c_str());
 
-  serving = server.get();
+  signal_state->serving = server.get();
   server->Wait();  // until the signal thread shuts it down
-  stopped.get_future().wait();
+  signal_state->stopped.get_future().wait();
   return 0;
 }

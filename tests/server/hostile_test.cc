@@ -34,7 +34,9 @@ std::string HeadCatalog() {
 v1::ServerStats Stats(const ServerProcess& server) {
   v1::ServerStats stats;
   grpc::ClientContext context;
-  context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
+  // 30 s: under ThreadSanitizer a server busy with 1,000 cancellations
+  // took more than 10.
+  context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
   EXPECT_TRUE(server.Stub()->GetStats(&context, {}, &stats).ok());
   return stats;
 }
@@ -147,7 +149,8 @@ TEST(Hostile, AThousandStreamsCancelledAtOnce) {
   EXPECT_EQ(after.work_used_bytes(), 0u);
   std::printf("RSS %.1f MiB before, %.1f MiB after the cancelled streams\n", static_cast<double>(baseline) / 1048576,
               static_cast<double>(after.rss_bytes()) / 1048576);
-#if !defined(__SANITIZE_ADDRESS__)  // ASan's quarantine keeps freed memory resident
+// ASan's quarantine and TSan's shadow and history keep memory resident.
+#if !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
   EXPECT_LT(after.rss_bytes(), baseline + (96u << 20));
 #endif
   ExpectStillServing(server);
