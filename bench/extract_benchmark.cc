@@ -1,6 +1,10 @@
 // Google Benchmark micro-benchmarks of the full-resolution stages on
 // synthetic fields: sign labelling, extraction, and the mesh checks
-// (3D: Marschner-Lobb 256x256x129; 4D: moving spheres 64^3 x 32).
+// (3D: Marschner-Lobb 256x256x129; 4D: moving spheres 64^3 x 32); and of a
+// new isovalue in a prepared band, the viewer's slider query (docs/web.md):
+// extraction from the cached partition, then Draco in 4 parts as the server
+// encodes it, on the cranium CT (ARISO_SHARED_DIR, default ../shared; iso
+// 300, band 200:400, ~290,000 triangles).
 //
 //   build/release/bench/ariso_extract_benchmark [--benchmark_filter=...]
 #include <benchmark/benchmark.h>
@@ -8,7 +12,11 @@
 #include "ariso/analysis/mesh_check.h"
 #include "ariso/base/sign_labels.h"
 #include "ariso/base/synthetic.h"
+#include "ariso/extract/adaptive.h"
 #include "ariso/extract/extract_full.h"
+#include "ariso/io/draco_codec.h"
+#include "ariso/io/volume_io.h"
+#include "bench_util.h"
 
 namespace {
 
@@ -49,6 +57,61 @@ void BM_AnalyzeMesh(benchmark::State& state, const ariso::Grid<D>& (*field)(), d
   for (auto _ : state) benchmark::DoNotOptimize(ariso::AnalyzeMesh(mesh));
   state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(mesh.simplices.size()));
 }
+
+// The cranium CT with its band [200, 400] prepared (flags and partition, as
+// the server caches them).
+struct PreparedBand {
+  ariso::Grid<3> grid;
+  ariso::BandFlags<3> flags;
+  ariso::AdaptiveMesh<3> elements;
+};
+const PreparedBand& Band() {
+  static const PreparedBand band = [] {
+    const char* shared = std::getenv("ARISO_SHARED_DIR");
+    const std::string path = std::string(shared != nullptr ? shared : "../shared") + "/data/ct_head_cranium0051.nrrd";
+    PreparedBand b{std::get<ariso::Grid<3>>(bench::Ok(ariso::ReadVolume(path), path)), {}, {}};
+    ariso::StageSeconds seconds;
+    b.flags = bench::Ok(ariso::PrepareBand(b.grid, {200, 400}, 0, &seconds), "band");
+    b.elements = bench::Ok(ariso::PreparePartition(b.grid, b.flags, {.max_box = 8}, &seconds), "partition");
+    return b;
+  }();
+  return band;
+}
+// A new isovalue each iteration, all in the band and about 300.
+double NextIsovalue() {
+  static int i = 0;
+  return 300 + 0.37 * (++i % 50);
+}
+ariso::Mesh<3> BandMesh(double iso) {
+  const PreparedBand& b = Band();
+  ariso::StageSeconds seconds;
+  return bench::Ok(ariso::ExtractAdaptive(b.grid, b.flags, b.elements, iso, {}, &seconds), "extract");
+}
+std::string Encode4(const ariso::Mesh<3>& mesh) {
+  return bench::Ok(ariso::EncodeDracoParts(mesh, {.parts = 4}), "draco").bytes;
+}
+void BM_BandExtract(benchmark::State& state) {
+  Band();
+  size_t triangles = 0;
+  for (auto _ : state) triangles = BandMesh(NextIsovalue()).simplices.size();
+  const PreparedBand& b = Band();
+  state.counters["triangles"] = static_cast<double>(triangles);
+  state.counters["active"] = static_cast<double>(b.elements.edges.active.size());
+  state.counters["edges"] = static_cast<double>(b.elements.edges.edges());
+  state.counters["elements_MB"] = static_cast<double>(b.elements.mesh.memory_bytes()) / 1e6;
+  state.counters["edges_MB"] = static_cast<double>(b.elements.edges.memory_bytes()) / 1e6;
+}
+void BM_BandEncode(benchmark::State& state) {
+  const ariso::Mesh<3> mesh = BandMesh(300);
+  for (auto _ : state) benchmark::DoNotOptimize(Encode4(mesh));
+}
+void BM_BandQuery(benchmark::State& state) {
+  Band();
+  for (auto _ : state) benchmark::DoNotOptimize(Encode4(BandMesh(NextIsovalue())));
+}
+BENCHMARK(BM_BandExtract)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_BandEncode)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_BandQuery)->Unit(benchmark::kMillisecond);
 
 // One registration per (stage, field); Arg: 1 computes normals.
 void BM_SignLabels3D(benchmark::State& s) { BM_SignLabels<3>(s, Field3, 0.5); }

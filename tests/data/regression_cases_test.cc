@@ -37,7 +37,8 @@ TEST(Regression, TopologyCase1KeepsFullResolutionTopology) {
   auto conformed = Conform(g, p, flags);
   ASSERT_OK(conformed);
   EXPECT_GT(conformed->refinements, 0);  // the fix had to act
-  auto mesh = ExtractElements(g, {}, conformed->elements, iso);
+  auto mesh =
+      ExtractElements(g, {}, conformed->elements, *IndexElementEdges(g, {}, conformed->elements, Band::Of(iso)), iso);
   ASSERT_OK(mesh);
   const MeshTopology a = AnalyzeMesh(*mesh), f = FullTopology(g, iso);
   ExpectCrackFree(a);

@@ -17,12 +17,12 @@ TEST(ExtractElements, CollapsedElementsCarryNoSurface) {
   Elements<3> e;
   e.dims = g.dims;
   e.corners.push_back({0, 1, 2, 3, 0, 1, 2, 3});
-  auto mesh = ExtractElements(g, {}, e, 0.0);
+  auto mesh = ExtractElements(g, {}, e, *IndexElementEdges(g, {}, e, Band::Of(0.0)), 0.0);
   ASSERT_OK(mesh);
   EXPECT_TRUE(mesh->simplices.empty());
   // The same cube uncontracted has a patch.
   e.corners[0] = {0, 1, 2, 3, 4, 5, 6, 7};
-  mesh = ExtractElements(g, {}, e, 0.0);
+  mesh = ExtractElements(g, {}, e, *IndexElementEdges(g, {}, e, Band::Of(0.0)), 0.0);
   ASSERT_OK(mesh);
   EXPECT_FALSE(mesh->simplices.empty());
 }

@@ -81,11 +81,11 @@ TEST(Engine, ConcurrentQueriesGetTheAnswersOfOneThread) {
     entries = Sum(alone, &CacheCounters::computed);
   }
   for (const std::string& bytes : expected) ASSERT_FALSE(bytes.empty());
-  // A budget that holds everything (2.8 MB), and one of 1 MiB, about one
-  // partition (0.6 MB each) and some meshes: entries are evicted and
+  // A budget that holds everything (4.5 MB), and one of 2 MiB, about one
+  // partition (up to 1.7 MB each, with its edge index) and some meshes: entries are evicted and
   // computed again while others use them. Two slots, so that computations
   // also wait for admission.
-  for (const size_t budget : {size_t{1} << 30, size_t{1} << 20}) {
+  for (const size_t budget : {size_t{1} << 30, size_t{2} << 20}) {
     SCOPED_TRACE(absl::StrCat("cache budget ", budget));
     const Engine engine(volumes, budget, {.slots = 2});
     std::vector<std::thread> threads;

@@ -44,8 +44,10 @@ absl::StatusOr<AdaptiveMesh<D>> PreparePartition(const Grid<D>& grid, const Band
       ARISO_ASSIGN_OR_RETURN(full, FullResolutionSurface::Make(grid, flags.lo, flags.band.lo, monitor));
       far = [&](const Elements<3>& elements,
                 absl::FunctionRef<bool(const Point<3>&)> where) -> absl::StatusOr<std::vector<Point<3>>> {
+        ARISO_ASSIGN_OR_RETURN(const ElementEdges<3> edges,
+                               IndexElementEdges(grid, flags.overlay, elements, Band::Of(flags.band.lo), monitor));
         ARISO_ASSIGN_OR_RETURN(const Mesh<3> mesh,
-                               ExtractElements(grid, flags.overlay, elements, flags.band.lo, {}, monitor));
+                               ExtractElements(grid, flags.overlay, elements, edges, flags.band.lo, {}, monitor));
         return full->FarPoints(mesh, options.max_error, where);
       };
     }
@@ -53,6 +55,8 @@ absl::StatusOr<AdaptiveMesh<D>> PreparePartition(const Grid<D>& grid, const Band
   ARISO_ASSIGN_OR_RETURN(out.mesh,
                          Conform(grid, partition, flags, options.move_rule, estimated.max_error, monitor, far));
   seconds->emplace_back("conform", watch.Lap());
+  ARISO_ASSIGN_OR_RETURN(out.edges, IndexElementEdges(grid, flags.overlay, out.mesh.elements, flags.band, monitor));
+  seconds->emplace_back("edges", watch.Lap());
   return out;
 }
 
@@ -62,8 +66,8 @@ absl::StatusOr<Mesh<D>> ExtractAdaptive(const Grid<D>& grid, const BandFlags<D>&
                                         const Monitor* monitor) {
   ARISO_RETURN_IF_ERROR(CheckIsovalueInBand(flags.band, isovalue));
   Stopwatch watch;
-  ARISO_ASSIGN_OR_RETURN(Mesh<D> mesh,
-                         ExtractElements(grid, flags.overlay, elements.mesh.elements, isovalue, options, monitor));
+  ARISO_ASSIGN_OR_RETURN(Mesh<D> mesh, ExtractElements(grid, flags.overlay, elements.mesh.elements, elements.edges,
+                                                       isovalue, options, monitor));
   seconds->emplace_back("extract", watch.Lap());
   return mesh;
 }

@@ -5,7 +5,7 @@
 //
 //   BandFlags      (volume, band, cleanup)       cleanup + labels      (band_flags.h)
 //   AdaptiveMesh   (+ max_box, ratio, ROI,       partition + conform   (conform.h)
-//                   move rule, max error)
+//                   move rule, max error)        + edge index          (element_edges.h)
 //   Mesh           (+ isovalue, normals)         extraction            (extract_elements.h)
 //
 // Every stage appends its wall-clock seconds per step to `seconds`.
@@ -23,6 +23,7 @@
 #include "ariso/base/grid.h"
 #include "ariso/base/mesh.h"
 #include "ariso/base/monitor.h"
+#include "ariso/extract/element_edges.h"
 #include "ariso/extract/extract_elements.h"
 
 namespace ariso {
@@ -32,7 +33,8 @@ struct AdaptiveMesh {
   PartitionOptions<D> options;
   int64_t boxes = 0;      // boxes of the initial partition
   ConformedMesh<D> mesh;  // the elements, and what conforming did
-  size_t memory_bytes() const { return mesh.memory_bytes(); }
+  ElementEdges<D> edges;  // their edges the band can cut (element_edges.h)
+  size_t memory_bytes() const { return mesh.memory_bytes() + edges.memory_bytes(); }
 };
 
 // Steps 1-2 of the paper: topological cleanup (when min_component > 1) and
@@ -42,7 +44,7 @@ absl::StatusOr<BandFlags<D>> PrepareBand(const Grid<D>& grid, const Band& band, 
                                          StageSeconds* seconds, const Monitor* monitor = nullptr);
 
 // Steps 2-5: the partition into MP boxes, balance, preprocessing split and
-// hanging-vertex contraction. Errors: InvalidArgument for bad options;
+// hanging-vertex contraction; then the index of the elements' edges. Errors: InvalidArgument for bad options;
 // Cancelled.
 template <int D>
 absl::StatusOr<AdaptiveMesh<D>> PreparePartition(const Grid<D>& grid, const BandFlags<D>& flags,

@@ -2,9 +2,10 @@
 //
 // Each element's corner signs (value > isovalue, through the cleanup
 // overlay) index the lookup table of iso_table.h, exactly as a grid cube's
-// would. A patch vertex on element edge (u, w) is keyed by the unordered pair
-// of grid vertices {u, w}, so elements sharing an edge weld, and its position
-// depends on the key alone:
+// would. A patch vertex on element edge (u, w) is that edge of the band's
+// edge index (element_edges.h: the unordered pair of grid vertices {u, w},
+// numbered by key), so elements sharing an edge weld, and its position
+// depends on the edge alone:
 //   - u, w on one grid line (axis-parallel edge): the first sign change of
 //     the fine grid edges from the lower end (in an MP box without band the
 //     only one), interpolated on that fine edge;
@@ -16,11 +17,14 @@
 // docs/adaptive.md). Orientation is the table's (normals from `+` to `-`,
 // mesh.h).
 //
-// Parallel over elements (TBB); vertices are numbered in key order, so the
-// mesh is the same for any thread count. Extra memory while it runs: 16
-// bytes per simplex corner (32 on grids of more than 2^32 vertices).
+// Only the index's active elements are visited, and nothing is sorted: a new
+// isovalue of a cached band costs a pass over the elements the band cuts and
+// one over its edges. Parallel (TBB); vertices are numbered in edge order
+// (so in key order), and the mesh is the same for any thread count. Extra
+// memory while it runs: 4 bytes per indexed edge, 12 per simplex.
 //
-//   ARISO_ASSIGN_OR_RETURN(Mesh<3> mesh, ExtractElements(grid, overlay, elements, 0.5, {}));
+//   ARISO_ASSIGN_OR_RETURN(ElementEdges<3> edges, IndexElementEdges(grid, overlay, elements, Band::Of(0.5)));
+//   ARISO_ASSIGN_OR_RETURN(Mesh<3> mesh, ExtractElements(grid, overlay, elements, edges, 0.5, {}));
 #pragma once
 
 #include "absl/status/statusor.h"
@@ -29,6 +33,7 @@
 #include "ariso/base/mesh.h"
 #include "ariso/base/monitor.h"
 #include "ariso/base/value_overlay.h"
+#include "ariso/extract/element_edges.h"
 
 namespace ariso {
 
@@ -36,11 +41,12 @@ struct ElementExtractOptions {
   bool normals = false;  // vertex normals from the gradient of the (overlaid) field
 };
 
-// Errors: InvalidArgument for a non-finite isovalue or elements of another
-// grid; ResourceExhausted past 2^32 - 1 vertices; Cancelled.
+// `edges` indexes `elements` for a band that holds `isovalue`.
+// Errors: InvalidArgument for a non-finite isovalue, one outside the edges'
+// band, elements of another grid or an index of other elements; Cancelled.
 template <int D>
 absl::StatusOr<Mesh<D>> ExtractElements(const Grid<D>& grid, const ValueOverlay& overlay, const Elements<D>& elements,
-                                        double isovalue, const ElementExtractOptions& options = {},
-                                        const Monitor* monitor = nullptr);
+                                        const ElementEdges<D>& edges, double isovalue,
+                                        const ElementExtractOptions& options = {}, const Monitor* monitor = nullptr);
 
 }  // namespace ariso

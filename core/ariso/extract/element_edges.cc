@@ -1,0 +1,220 @@
+#include "ariso/extract/element_edges.h"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <limits>
+
+#include <tbb/parallel_for.h>
+
+#include "absl/strings/str_cat.h"
+#include "ariso/base/radix_sort.h"
+#include "ariso/base/status_macros.h"
+
+namespace ariso {
+namespace {
+
+// The key of an edge: its grid vertices u < w. Grids of up to 2^32 vertices
+// pack both into 8 bytes (sorting them is about twice as fast as sorting
+// pairs); larger grids use the pair.
+struct PackedKeys {
+  using Key = uint64_t;
+  static Key Make(int64_t a, int64_t b) {
+    return static_cast<uint64_t>(std::min(a, b)) << 32 | static_cast<uint64_t>(std::max(a, b));
+  }
+};
+struct PairKeys {
+  struct Key {
+    int64_t u, w;
+    bool operator==(const Key&) const = default;
+    bool operator<(const Key& o) const { return u != o.u ? u < o.u : w < o.w; }
+  };
+  static Key Make(int64_t a, int64_t b) { return {std::min(a, b), std::max(a, b)}; }
+};
+
+// Sorts `keys` in slices sorted in parallel, then merged pairwise, looking
+// at the monitor between steps (tbb::parallel_sort cannot be stopped).
+// False when cancelled.
+template <class Key>
+bool SortCancellably(std::vector<Key>& keys, const StageProgress& progress) {
+  constexpr size_t kSlice = size_t{1} << 16;
+  const size_t n = keys.size();
+  const size_t slices = (n + kSlice - 1) / kSlice;
+  tbb::parallel_for(size_t{0}, slices, [&](size_t i) {
+    if (progress.Cancelled()) return;
+    std::sort(keys.begin() + static_cast<std::ptrdiff_t>(i * kSlice),
+              keys.begin() + static_cast<std::ptrdiff_t>(std::min(n, (i + 1) * kSlice)));
+  });
+  for (size_t width = kSlice; width < n; width *= 2) {
+    if (progress.Cancelled()) return false;
+    const size_t pairs = (n + 2 * width - 1) / (2 * width);
+    tbb::parallel_for(size_t{0}, pairs, [&](size_t p) {
+      const size_t lo = p * 2 * width, mid = std::min(n, lo + width), hi = std::min(n, lo + 2 * width);
+      std::inplace_merge(keys.begin() + static_cast<std::ptrdiff_t>(lo),
+                         keys.begin() + static_cast<std::ptrdiff_t>(mid),
+                         keys.begin() + static_cast<std::ptrdiff_t>(hi));
+    });
+  }
+  return !progress.Cancelled();
+}
+
+// Sorts `keys` by key, carrying `places` along (equal keys in place order);
+// false when cancelled. Packed keys go through the radix sort, pairs (grids
+// past 2^32 vertices) through SortCancellably.
+bool SortWithPlaces(std::vector<uint64_t>& keys, std::vector<uint32_t>& places, const StageProgress& progress) {
+  return RadixSortByKey(keys, places, [&] { return progress.Cancelled(); });
+}
+bool SortWithPlaces(std::vector<PairKeys::Key>& keys, std::vector<uint32_t>& places, const StageProgress& progress) {
+  std::vector<std::pair<PairKeys::Key, uint32_t>> pairs(keys.size());
+  for (size_t i = 0; i < keys.size(); ++i) pairs[i] = {keys[i], places[i]};
+  if (!SortCancellably(pairs, progress)) return false;
+  for (size_t i = 0; i < pairs.size(); ++i) std::tie(keys[i], places[i]) = pairs[i];
+  return true;
+}
+
+// A value as the labels see it: NaN is never above an isovalue.
+double Labelled(double v) { return std::isnan(v) ? -std::numeric_limits<double>::infinity() : v; }
+
+// Whether some isovalue t of the band has min <= t < max, i.e. gives values
+// in [min, max] different labels.
+bool Cut(const Band& band, double min, double max) { return min < max && min <= band.hi && max > band.lo; }
+
+template <class T>
+void Concatenate(std::vector<std::vector<T>>& parts, std::vector<T>& out) {
+  size_t total = 0;
+  for (const auto& p : parts) total += p.size();
+  out.reserve(total);
+  for (auto& p : parts) {
+    out.insert(out.end(), p.begin(), p.end());
+    std::vector<T>().swap(p);
+  }
+}
+
+}  // namespace
+
+template <int D>
+absl::StatusOr<ElementEdges<D>> IndexElementEdges(const Grid<D>& grid, const ValueOverlay& overlay,
+                                                  const Elements<D>& elements, const Band& band,
+                                                  const Monitor* monitor) {
+  ARISO_RETURN_IF_ERROR(CheckBand(band));
+  if (elements.dims != grid.dims) return absl::InvalidArgumentError("the elements do not belong to this grid");
+  constexpr int kEdges = kCubeEdges<D>;
+  constexpr size_t kChunk = 4096;
+  ElementEdges<D> out;
+  out.band = band;
+  const size_t n = elements.corners.size();
+  const size_t chunks = (n + kChunk - 1) / kChunk;
+  StageProgress progress(monitor, "edges", static_cast<int64_t>(2 * chunks + 2));
+  bool too_many = false;
+
+  const auto index = [&](const auto& samples, auto keys_of) {
+    using Key = typename decltype(keys_of)::Key;
+    const auto value = [&](int64_t i) { return Labelled(overlay.Value(samples, i)); };
+
+    // 1. The active elements.
+    std::vector<std::vector<uint32_t>> active(chunks);
+    tbb::parallel_for(size_t{0}, chunks, [&](size_t chunk) {
+      if (progress.Cancelled()) return;
+      for (size_t k = chunk * kChunk; k < std::min(n, (chunk + 1) * kChunk); ++k) {
+        double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+        for (const int64_t c : elements.corners[k]) {
+          const double v = value(c);
+          lo = std::min(lo, v);
+          hi = std::max(hi, v);
+        }
+        if (Cut(band, lo, hi)) active[chunk].push_back(static_cast<uint32_t>(k));
+      }
+      progress.Add(1);
+    });
+    if (progress.Cancelled()) return;
+    Concatenate(active, out.active);
+    const size_t slots = out.active.size() * kEdges;
+    if (n > std::numeric_limits<uint32_t>::max() || slots > std::numeric_limits<uint32_t>::max()) {
+      too_many = true;
+      return;
+    }
+
+    // 2. Their cuttable edges: masks, then (key, entry of `numbers`) and
+    // each entry's slot.
+    const size_t m = out.active.size();
+    const size_t active_chunks = (m + kChunk - 1) / kChunk;
+    out.cuttable.resize(m);
+    out.first.resize(m);
+    std::vector<uint32_t> counts(active_chunks + 1, 0);
+    const auto edge_of = [&](size_t k, int j) {
+      const CubeEdge& edge = CubeEdges<D>()[static_cast<size_t>(j)];
+      const ElementCorners<D>& e = elements.corners[out.active[k]];
+      return std::pair<int64_t, int64_t>{e[edge.lo], e[edge.hi]};
+    };
+    tbb::parallel_for(size_t{0}, active_chunks, [&](size_t chunk) {
+      if (progress.Cancelled()) return;
+      for (size_t k = chunk * kChunk; k < std::min(m, (chunk + 1) * kChunk); ++k) {
+        typename ElementEdges<D>::EdgeMask mask = 0;
+        for (int j = 0; j < kEdges; ++j) {
+          const auto [a, b] = edge_of(k, j);
+          const double va = value(a), vb = value(b);
+          if (a != b && Cut(band, std::min(va, vb), std::max(va, vb))) mask |= decltype(mask){1} << j;
+        }
+        out.cuttable[k] = mask;
+        counts[chunk + 1] += static_cast<uint32_t>(std::popcount(static_cast<uint32_t>(mask)));
+      }
+      progress.Add(1);
+    });
+    if (progress.Cancelled()) return;
+    size_t entries = 0;
+    for (size_t c = 1; c <= active_chunks; ++c) {
+      entries += counts[c];
+      if (entries > std::numeric_limits<uint32_t>::max()) {
+        too_many = true;
+        return;
+      }
+      counts[c] = static_cast<uint32_t>(entries);
+    }
+    std::vector<Key> keys(entries);
+    std::vector<uint32_t> places(entries), slot_of(entries);
+    tbb::parallel_for(size_t{0}, active_chunks, [&](size_t chunk) {
+      uint32_t at = counts[chunk];
+      for (size_t k = chunk * kChunk; k < std::min(m, (chunk + 1) * kChunk); ++k) {
+        out.first[k] = at;
+        for (int j = 0; j < kEdges; ++j) {
+          if ((out.cuttable[k] >> j & 1) == 0) continue;
+          const auto [a, b] = edge_of(k, j);
+          keys[at] = keys_of.Make(a, b);
+          places[at] = at;
+          slot_of[at] = static_cast<uint32_t>(k * kEdges + static_cast<size_t>(j));
+          ++at;
+        }
+      }
+    });
+
+    // 3. Numbers by key rank.
+    if (!SortWithPlaces(keys, places, progress)) return;
+    progress.Add(1);
+    out.numbers.resize(entries);
+    for (size_t i = 0; i < keys.size(); ++i) {
+      if (i == 0 || !(keys[i] == keys[i - 1])) out.slots.push_back(slot_of[places[i]]);
+      out.numbers[places[i]] = static_cast<uint32_t>(out.slots.size() - 1);
+    }
+    progress.Add(1);
+  };
+  grid.Visit([&](const auto& samples) {
+    if (grid.num_vertices() <= (int64_t{1} << 32)) {
+      index(samples, PackedKeys{});
+    } else {
+      index(samples, PairKeys{});
+    }
+  });
+  if (progress.Cancelled()) return absl::CancelledError("extraction cancelled");
+  if (too_many) {
+    return absl::ResourceExhaustedError(absl::StrCat("the band cuts more elements than 2^32 / ", kEdges,
+                                                     " or edge slots than 2^32: their edges cannot be numbered"));
+  }
+  return out;
+}
+
+template absl::StatusOr<ElementEdges<3>> IndexElementEdges<3>(const Grid<3>&, const ValueOverlay&, const Elements<3>&,
+                                                              const Band&, const Monitor*);
+template absl::StatusOr<ElementEdges<4>> IndexElementEdges<4>(const Grid<4>&, const ValueOverlay&, const Elements<4>&,
+                                                              const Band&, const Monitor*);
+
+}  // namespace ariso

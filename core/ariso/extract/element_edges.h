@@ -1,0 +1,72 @@
+// The element edges that a band's isovalues can cut, numbered once per
+// partition (DESIGN.md §2.4, §3), so that extracting at a new isovalue of a
+// cached band needs no sort: a patch vertex is an element edge, and its
+// number here is its key's rank.
+//
+// An element is *active* when some isovalue t of the band cuts it: the
+// minimum and maximum of its corner values (through the cleanup overlay; NaN
+// counts as below every isovalue) have min <= t < max. An edge {u, w}, u != w,
+// of an active element is *cuttable* when some t has that for the values of
+// u and w, and then it gets the rank of its key (the grid vertices u < w, as
+// extract_elements.h keys patch vertices) among all cuttable edges. Elements sharing an edge share its number. At any
+// isovalue of the band, an element that is not active gives no patch and a patch vertex lies on a cuttable edge, so the
+// index holds all that extraction needs.
+//
+// Parallel (TBB); the numbering is the same for any thread count. Memory:
+// per active element 10 bytes in 3D (12 in 4D), per cuttable edge slot 4,
+// per cuttable edge 4 (about 6 MB, half the elements' own 12 MB, for the
+// cranium CT's band [200, 400]: 186,000 elements, 260,000 edges); while it
+// runs, 12 bytes per cuttable edge slot (24 on grids of more than 2^32
+// vertices).
+//
+//   ARISO_ASSIGN_OR_RETURN(ElementEdges<3> edges, IndexElementEdges(grid, overlay, elements, {200, 400}));
+#pragma once
+
+#include <bit>
+#include <cstdint>
+#include <type_traits>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "ariso/base/band.h"
+#include "ariso/base/cube.h"
+#include "ariso/base/elements.h"
+#include "ariso/base/grid.h"
+#include "ariso/base/monitor.h"
+#include "ariso/base/value_overlay.h"
+
+namespace ariso {
+
+template <int D>
+struct ElementEdges {
+  // Bit e: cube edge e (cube.h).
+  using EdgeMask = std::conditional_t<(kCubeEdges<D> <= 16), uint16_t, uint32_t>;
+  Band band;
+  std::vector<uint32_t> active;    // indices of the active elements, increasing
+  std::vector<EdgeMask> cuttable;  // per active element: its cuttable cube edges
+  std::vector<uint32_t> first;     // per active element: where its entries of `numbers` start
+  std::vector<uint32_t> numbers;   // per cuttable edge slot, element by element, by cube edge: its number
+  // Per edge number, in key order: where it first appears, as
+  // position in `active` * kCubeEdges<D> + cube edge.
+  std::vector<uint32_t> slots;
+
+  size_t edges() const { return slots.size(); }
+  // The number of cube edge `e` of active element `k`, which must be cuttable.
+  uint32_t Number(size_t k, int e) const {
+    return numbers[first[k] +
+                   static_cast<uint32_t>(std::popcount(static_cast<uint32_t>(cuttable[k]) & ((1u << e) - 1)))];
+  }
+  size_t memory_bytes() const {
+    return (active.size() + first.size() + numbers.size() + slots.size()) * sizeof(uint32_t) +
+           cuttable.size() * sizeof(EdgeMask);
+  }
+};
+
+// Errors: InvalidArgument for a bad band or elements of another grid;
+// ResourceExhausted past 2^32 - 1 edges or edge slots; Cancelled.
+template <int D>
+absl::StatusOr<ElementEdges<D>> IndexElementEdges(const Grid<D>& grid, const ValueOverlay& overlay,
+                                                  const Elements<D>& elements, const Band& band,
+                                                  const Monitor* monitor = nullptr);
+
+}  // namespace ariso
