@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -9,6 +10,7 @@
 #include <limits>
 #include <numeric>
 #include <optional>
+#include <queue>
 #include <vector>
 
 #include "absl/container/flat_hash_map.h"
@@ -113,14 +115,89 @@ std::optional<Lattice> AlignedLattice(const Mesh<3>& mesh, bool world, int bits)
 // vertices near a sample (edge parameter near 0 or 1) lie closer than a step
 // to each other, and a client that welds by position (three.js
 // mergeVertices, vtkCleanPolyData) would then join them and pinch the
-// surface. So points are snapped to the lattice here, in index order; one
-// that finds its lattice point taken moves to the nearest free one within
-// two steps per axis (nearest to its exact position), which keeps every
-// point distinct and the error per axis below 2.5 steps. Returns the
-// snapped points.
+// surface. So points are snapped to the lattice here, as if in index order:
+// one that finds its lattice point taken by an earlier point moves to the
+// nearest free one within two steps per axis (nearest to its exact
+// position), which keeps every point distinct and the error per axis below
+// 2.5 steps. Returns the snapped points.
+//
+// Only the few points that meet a taken cell need that order. A cell is
+// taken before point i exactly when a point k < i has it as its own cell
+// (k kept it, or k moved because it was taken already) or moved into it;
+// so the least point of each own cell is found in parallel (CellTable), and
+// only the points that share their cell with a lesser one, or whose cell a
+// lesser one moved into, are visited in index order.
+using Cell = std::array<int32_t, 3>;
+
+// Open addressing over point indices, holding the least point of each cell;
+// filled in parallel (compare-and-swap on the slots). 8 bytes per point.
+class CellTable {
+ public:
+  static constexpr uint32_t kEmpty = UINT32_MAX;
+  explicit CellTable(const std::vector<Cell>& cells) : cells_(cells) {
+    size_t size = 2;
+    while (size < 2 * cells.size()) size *= 2;
+    slots_.assign(size, kEmpty);
+    mask_ = size - 1;
+    tbb::parallel_for(size_t{0}, cells.size(), [&](size_t i) { Insert(static_cast<uint32_t>(i)); });
+  }
+  // The least point whose own cell is `c`, or kEmpty.
+  uint32_t Least(const Cell& c) const {
+    for (size_t p = Hash(c);; p = (p + 1) & mask_) {
+      const uint32_t at = slots_[p];
+      if (at == kEmpty || cells_[at] == c) return at;
+    }
+  }
+
+ private:
+  size_t Hash(const Cell& c) const {
+    uint64_t h = static_cast<uint32_t>(c[0]) * 0x9E3779B97F4A7C15ULL ^
+                 static_cast<uint32_t>(c[1]) * 0xC2B2AE3D27D4EB4FULL ^
+                 static_cast<uint32_t>(c[2]) * 0x165667B19E3779F9ULL;
+    h ^= h >> 29;
+    return static_cast<size_t>(h * 0xBF58476D1CE4E5B9ULL >> 20) & mask_;
+  }
+  void Insert(uint32_t i) {
+    for (size_t p = Hash(cells_[i]);; p = (p + 1) & mask_) {
+      std::atomic_ref<uint32_t> slot(slots_[p]);
+      uint32_t at = slot.load(std::memory_order_relaxed);
+      while (at == kEmpty) {
+        if (slot.compare_exchange_weak(at, i, std::memory_order_relaxed)) return;
+      }
+      if (cells_[at] != cells_[i]) continue;
+      // A slot, once filled, only ever holds points of its cell.
+      while (i < at && !slot.compare_exchange_weak(at, i, std::memory_order_relaxed)) {
+      }
+      return;
+    }
+  }
+  const std::vector<Cell>& cells_;
+  std::vector<uint32_t> slots_;
+  size_t mask_ = 0;
+};
+
 std::vector<Point<3>> SnapApart(const std::vector<Point<3>>& points, const Lattice& lattice, DracoReport& report) {
-  using Cell = std::array<int32_t, 3>;
   const int32_t top = (int32_t{1} << lattice.bits) - 1;
+  const size_t n = points.size();
+  const auto exact = [&](size_t i, int a) {
+    return (static_cast<double>(points[i][a]) - lattice.origin[a]) / lattice.step;
+  };
+  std::vector<Cell> cells(n);
+  tbb::parallel_for(size_t{0}, n, [&](size_t i) {
+    for (int a = 0; a < 3; ++a) cells[i][a] = std::clamp(static_cast<int32_t>(std::lround(exact(i, a))), 0, top);
+  });
+  const CellTable least(cells);
+  // The points that share their cell with a lesser one, in index order.
+  std::priority_queue<uint32_t, std::vector<uint32_t>, std::greater<>> visit;
+  {
+    std::vector<uint8_t> shares(n);
+    tbb::parallel_for(size_t{0}, n, [&](size_t i) { shares[i] = least.Least(cells[i]) != i; });
+    std::vector<uint32_t> later;
+    for (size_t i = 0; i < n; ++i) {
+      if (shares[i]) later.push_back(static_cast<uint32_t>(i));
+    }
+    visit = decltype(visit)(std::greater<>(), std::move(later));
+  }
   // Offsets within two steps, nearest first (ties in a fixed order).
   std::vector<Cell> offsets;
   for (int32_t z = -2; z <= 2; ++z) {
@@ -130,46 +207,53 @@ std::vector<Point<3>> SnapApart(const std::vector<Point<3>>& points, const Latti
       }
     }
   }
-  absl::flat_hash_map<Cell, uint32_t> taken;
-  taken.reserve(points.size());
-  std::vector<Point<3>> out(points.size());
+  absl::flat_hash_map<Cell, uint32_t> moved;  // cell -> the point that moved into it
+  std::vector<std::pair<uint32_t, Cell>> moves;
   std::vector<std::pair<double, Cell>> candidates;
-  for (size_t i = 0; i < points.size(); ++i) {
-    std::array<double, 3> exact{};
-    Cell cell{};
-    for (int a = 0; a < 3; ++a) {
-      exact[a] = (static_cast<double>(points[i][a]) - lattice.origin[a]) / lattice.step;
-      cell[a] = std::clamp(static_cast<int32_t>(std::lround(exact[a])), 0, top);
-    }
-    if (!taken.emplace(cell, static_cast<uint32_t>(i)).second) {
-      candidates.clear();
-      for (const Cell& o : offsets) {
-        Cell c{};
-        double d2 = 0;
-        bool inside = true;
-        for (int a = 0; a < 3; ++a) {
-          c[a] = cell[a] + o[a];
-          inside &= c[a] >= 0 && c[a] <= top;
-          d2 += (c[a] - exact[a]) * (c[a] - exact[a]);
-        }
-        if (inside) candidates.emplace_back(d2, c);
+  uint32_t last = CellTable::kEmpty;
+  while (!visit.empty()) {
+    const uint32_t i = visit.top();
+    visit.pop();
+    if (i == last) continue;  // queued twice
+    last = i;
+    // Taken before i: some k < i has it as its own cell, or moved into it.
+    const auto taken = [&](const Cell& c) {
+      const uint32_t k = least.Least(c);
+      return (k != CellTable::kEmpty && k < i) || moved.contains(c);
+    };
+    candidates.clear();
+    for (const Cell& o : offsets) {
+      Cell c{};
+      double d2 = 0;
+      bool inside = true;
+      for (int a = 0; a < 3; ++a) {
+        c[a] = cells[i][a] + o[a];
+        inside &= c[a] >= 0 && c[a] <= top;
+        d2 += (c[a] - exact(i, a)) * (c[a] - exact(i, a));
       }
-      std::stable_sort(candidates.begin(), candidates.end(),
-                       [](const auto& x, const auto& y) { return x.first < y.first; });
-      bool moved = false;
-      for (const auto& [d2, c] : candidates) {
-        if (taken.emplace(c, static_cast<uint32_t>(i)).second) {
-          cell = c;
-          moved = true;
-          break;
-        }
-      }
-      ++(moved ? report.separated : report.shared);
+      if (inside) candidates.emplace_back(d2, c);
     }
-    for (int a = 0; a < 3; ++a) {
-      out[i][a] = static_cast<float>(lattice.origin[a] + static_cast<double>(cell[a]) * lattice.step);
+    std::stable_sort(candidates.begin(), candidates.end(),
+                     [](const auto& x, const auto& y) { return x.first < y.first; });
+    bool found = false;
+    for (const auto& [d2, c] : candidates) {
+      if (taken(c)) continue;
+      moved.emplace(c, i);
+      // The point whose own cell this is comes later, and now finds it taken.
+      if (const uint32_t k = least.Least(c); k != CellTable::kEmpty) visit.push(k);
+      moves.emplace_back(i, c);
+      found = true;
+      break;
     }
+    ++(found ? report.separated : report.shared);
   }
+  for (const auto& [i, c] : moves) cells[i] = c;
+  std::vector<Point<3>> out(n);
+  tbb::parallel_for(size_t{0}, n, [&](size_t i) {
+    for (int a = 0; a < 3; ++a) {
+      out[i][a] = static_cast<float>(lattice.origin[a] + static_cast<double>(cells[i][a]) * lattice.step);
+    }
+  });
   return out;
 }
 
