@@ -101,6 +101,7 @@ Received Client::ExtractOnce(const ariso::v1::ExtractRequest& request, std::chro
       r.bytes += message.chunk();
       ++r.chunks;
       r.largest_chunk = std::max(r.largest_chunk, message.chunk().size());
+      r.chunk_ends.push_back(r.bytes.size());
     }
   }
   r.status = reader->Finish();

@@ -22,6 +22,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <grpcpp/grpcpp.h>
 
@@ -45,8 +46,9 @@ struct Received {
   std::string bytes;
   int chunks = 0;
   size_t largest_chunk = 0;
-  int messages = 0;  // of the last attempt
-  int attempts = 1;  // Extract calls made (retries after a broken stream + 1)
+  std::vector<size_t> chunk_ends;  // where each chunk ends in `bytes`
+  int messages = 0;                // of the last attempt
+  int attempts = 1;                // Extract calls made (retries after a broken stream + 1)
 };
 
 inline constexpr int kMaxAttempts = 5;

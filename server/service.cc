@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <mutex>
+#include <vector>
 
 #include <malloc.h>
 #include <unistd.h>
@@ -163,6 +164,14 @@ class MemoryRelease {
   bool armed_ = false;
 };
 
+// A mesh extracted from cached stages (a new isovalue of a prepared band, a
+// slice of cached tetrahedra): its temporaries, tens of MB, are what the
+// next such query needs again, so they stay with the allocator rather than
+// be trimmed and faulted back in (docs/service.md, "Memory").
+bool FromCachedStages(const CacheReport& cache) {
+  return cache.partition == CacheUse::kHit || cache.tets == CacheUse::kHit;
+}
+
 // Failures that come after some computation (not a refused request).
 bool WorkWasDone(const absl::Status& s) {
   return absl::IsCancelled(s) || absl::IsDeadlineExceeded(s) || absl::IsResourceExhausted(s) || absl::IsInternal(s);
@@ -223,7 +232,10 @@ grpc::Status IsosurfaceServiceImpl::Extract(grpc::ServerContext* context, const 
     std::fprintf(stderr, "ariso-server: extract %s iso %g %s: %s, %.1f ms\n", LoggedId(request->volume_id()).c_str(),
                  request->isovalue(), request->full() ? "full" : "adaptive", what.c_str(), 1e3 * SecondsSince(start));
   }
-  if (answer.ok() ? answer->cache.mesh == CacheUse::kMiss : WorkWasDone(answer.status())) release.Arm();
+  if (answer.ok() ? answer->cache.mesh == CacheUse::kMiss && !FromCachedStages(answer->cache)
+                  : WorkWasDone(answer.status())) {
+    release.Arm();
+  }
   const auto cancelled = [&](grpc::Status s) {
     if (s.error_code() == grpc::StatusCode::CANCELLED) ++cancelled_requests_;
     return s;
@@ -232,10 +244,16 @@ grpc::Status IsosurfaceServiceImpl::Extract(grpc::ServerContext* context, const 
   const auto gone = [&] { return monitor.Stopped(absl::CancelledError()); };  // a write failed
   if (!writer->Write(header)) return cancelled(gone());
   const std::string& bytes = answer->mesh->bytes;
-  for (size_t at = 0; at < bytes.size(); at += kChunkBytes) {
-    v1::ExtractResponse chunk;
-    chunk.set_chunk(bytes.substr(at, kChunkBytes));
-    if (!writer->Write(chunk)) return cancelled(gone());
+  std::vector<uint64_t> ends;  // of the parts
+  for (const uint64_t size : answer->mesh->part_bytes) ends.push_back((ends.empty() ? 0 : ends.back()) + size);
+  if (ends.empty() || ends.back() < bytes.size()) ends.push_back(bytes.size());
+  size_t at = 0;
+  for (const uint64_t end : ends) {
+    for (; at < end; at = std::min<size_t>(end, at + kChunkBytes)) {
+      v1::ExtractResponse chunk;
+      chunk.set_chunk(bytes.substr(at, std::min<size_t>(end - at, kChunkBytes)));
+      if (!writer->Write(chunk)) return cancelled(gone());
+    }
   }
   return grpc::Status::OK;
 }

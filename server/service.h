@@ -56,7 +56,9 @@ class IsosurfaceServiceImpl final : public ariso::v1::IsosurfaceService::Service
   std::atomic<uint64_t> extract_requests_{0}, prepare_requests_{0}, cancelled_requests_{0};
 };
 
-// At most this many bytes per chunk message.
+// At most this many bytes per chunk message. A mesh in several Draco parts
+// goes out in chunks that end where its parts end, so that a client can
+// decode each part while the later ones arrive.
 inline constexpr size_t kChunkBytes = size_t{1} << 20;
 
 }  // namespace ariso::server

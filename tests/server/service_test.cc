@@ -2,6 +2,7 @@
 // errors, caches, single flight, cancellation, limits, TLS and tokens.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <future>
 #include <set>
@@ -296,7 +297,8 @@ TEST_F(Service, LargeMeshesStreamInChunksOfAtMostOneMiB) {
 }
 
 // A mesh in Draco parts: the header's sizes split the bytes into streams
-// that weld to exactly the one-stream mesh of the same request; ariso-client
+// that weld to exactly the one-stream mesh of the same request, and every
+// part ends with a chunk (a client can decode it at once); ariso-client
 // writes the welded mesh, and refuses to write parts as one .drc.
 TEST_F(Service, DracoPartsWeldToTheOneStreamMesh) {
   v1::ExtractRequest r = Request("embryo", 60);
@@ -310,7 +312,11 @@ TEST_F(Service, DracoPartsWeldToTheOneStreamMesh) {
   EXPECT_EQ(one.header.part_bytes(0), one.bytes.size());
   ASSERT_EQ(four.header.part_bytes_size(), 4) << four.header.triangles() << " triangles";
   uint64_t sum = 0;
-  for (uint64_t b : four.header.part_bytes()) sum += b;
+  for (uint64_t b : four.header.part_bytes()) {
+    sum += b;
+    EXPECT_TRUE(std::find(four.chunk_ends.begin(), four.chunk_ends.end(), sum) != four.chunk_ends.end())
+        << "no chunk ends with the part that ends at " << sum;
+  }
   EXPECT_EQ(sum, four.bytes.size());
   EXPECT_EQ(four.header.bytes(), four.bytes.size());
   auto a = DecodeDraco(one.bytes);
