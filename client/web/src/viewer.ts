@@ -95,23 +95,49 @@ function decodeDraco(bytes: Uint8Array): Promise<THREE.BufferGeometry> {
                 (g) => resolve(g), (e) => reject(e)));
 }
 
-// The Draco parts of an answer decoded at once (DRACOLoader's workers) and
-// welded into one geometry.
-async function decodeParts(bytes: Uint8Array, sizes: number[]): Promise<THREE.BufferGeometry> {
-  if (sizes.length <= 1) return decodeDraco(bytes);
-  let at = 0;
-  const parts = await Promise.all(sizes.map((n) => decodeDraco(bytes.subarray(at, (at += n)))));
-  const mesh = weldParts(parts.map((g) => ({
-    position: g.getAttribute("position").array as Float32Array,
-    normal: g.getAttribute("normal")?.array as Float32Array | undefined,
-    index: g.index!.array,
-  })));
-  for (const g of parts) g.dispose();
-  const geometry = new THREE.BufferGeometry();
-  geometry.setAttribute("position", new THREE.BufferAttribute(mesh.position, 3));
-  if (mesh.normal) geometry.setAttribute("normal", new THREE.BufferAttribute(mesh.normal, 3));
-  geometry.setIndex(new THREE.BufferAttribute(mesh.index, 1));
-  return geometry;
+// The Draco parts of an answer, each decoded (in DRACOLoader's workers) as
+// soon as its bytes are in, while the later parts still arrive; then welded
+// into one geometry.
+class PartDecoder {
+  private readonly bytes: Uint8Array;
+  private readonly ends: number[];
+  private readonly parts: Promise<THREE.BufferGeometry>[] = [];
+  private have = 0;
+  constructor(total: number, sizes: number[]) {
+    this.bytes = new Uint8Array(total);
+    let at = 0;
+    this.ends = sizes.length > 0 ? sizes.map((n) => (at += n)) : [total];
+  }
+  add(chunk: Uint8Array) {
+    if (this.have + chunk.length > this.bytes.length) throw new Error("more bytes than the header announced");
+    this.bytes.set(chunk, this.have);
+    this.have += chunk.length;
+    while (this.parts.length < this.ends.length && this.ends[this.parts.length] <= this.have) {
+      const k = this.parts.length;
+      const part = decodeDraco(this.bytes.subarray(k === 0 ? 0 : this.ends[k - 1], this.ends[k]));
+      part.catch(() => {});  // awaited in geometry(); an early failure is not unhandled
+      this.parts.push(part);
+    }
+  }
+  get received() { return this.have; }
+  async geometry(): Promise<THREE.BufferGeometry> {
+    if (this.have !== this.bytes.length) {
+      throw new Error(`${this.have} of the ${this.bytes.length} bytes the header announced came`);
+    }
+    if (this.parts.length === 1) return this.parts[0];
+    const parts = await Promise.all(this.parts);
+    const mesh = weldParts(parts.map((g) => ({
+      position: g.getAttribute("position").array as Float32Array,
+      normal: g.getAttribute("normal")?.array as Float32Array | undefined,
+      index: g.index!.array,
+    })));
+    for (const g of parts) g.dispose();
+    const geometry = new THREE.BufferGeometry();
+    geometry.setAttribute("position", new THREE.BufferAttribute(mesh.position, 3));
+    if (mesh.normal) geometry.setAttribute("normal", new THREE.BufferAttribute(mesh.normal, 3));
+    geometry.setIndex(new THREE.BufferAttribute(mesh.index, 1));
+    return geometry;
+  }
 }
 
 // ---- state, volumes ----
@@ -313,8 +339,8 @@ async function extract(inputTime: number) {
   bar.hidden = false;
   bar.removeAttribute("value");
   $("stage").textContent = "waiting";
-  const chunks: Uint8Array[] = [];
   let header: ExtractHeader | undefined;
+  let parts: PartDecoder | undefined;
   let firstByte = 0;
   try {
     for await (const m of client.extract(request, { signal: abort.signal })) {
@@ -323,9 +349,11 @@ async function extract(inputTime: number) {
         $("stage").textContent = m.part.value.stage;
       } else if (m.part.case === "header") {
         header = m.part.value;
+        parts = new PartDecoder(Number(header.bytes), header.partBytes.map(Number));
         firstByte = performance.now();
       } else if (m.part.case === "chunk") {
-        chunks.push(m.part.value);
+        if (!parts) throw new Error("the server sent mesh bytes before the header");
+        parts.add(m.part.value);
       }
     }
   } catch (e) {
@@ -336,24 +364,19 @@ async function extract(inputTime: number) {
     $("status").textContent = "error";
     return;
   }
-  if (number !== requestNumber || !header) return;
+  if (number !== requestNumber || !header || !parts) return;
   const received = performance.now();
-  const bytes = new Uint8Array(chunks.reduce((n, c) => n + c.length, 0));
-  let at = 0;
-  for (const c of chunks) {
-    bytes.set(c, at);
-    at += c.length;
-  }
+  const bytes = parts.received;
   let geometry = new THREE.BufferGeometry();
   try {
-    if (bytes.length > 0) geometry = await decodeParts(bytes, header.partBytes.map(Number));
+    if (bytes > 0) geometry = await parts.geometry();
   } catch (e) {
     showError(`the mesh did not decode: ${e}`);
     return;
   }
   if (number !== requestNumber) return;
   const decoded = performance.now();
-  if (!state.flat && bytes.length > 0) addNormals(geometry);
+  if (!state.flat && bytes > 0) addNormals(geometry);
   const first = mesh === undefined;
   if (mesh) {
     mesh.geometry.dispose();
@@ -377,7 +400,7 @@ async function extract(inputTime: number) {
     total: drawn - inputTime,
   };
   (window as unknown as { arisoTimings: Timing[] }).arisoTimings.push(timing);
-  showHeader(header, triangles, bytes.length, timing);
+  showHeader(header, triangles, bytes, timing);
 }
 
 // Points the camera from `position` at `target` (the volume's centre and a
