@@ -1,6 +1,7 @@
 // The viewer's latency in a browser, through the gateway: from the
 // isovalue's input event to the mesh on screen, split into request (until
-// the header), transfer (the chunks), Draco decode and upload + draw, for
+// the header; of it, `server` is the server's own stage times), transfer
+// (the chunks), Draco decode and upload + draw, for
 // a cold query (a new isovalue, no band), a new isovalue in a prepared band
 // and an identical query; p50 / p95 over REPS of each. Then the gateway's
 // share: the same calls from Node, straight to ariso-server over gRPC and
@@ -46,7 +47,7 @@ const quantile = (xs, q) => {
   return s[Math.min(s.length - 1, Math.floor(q * s.length))];
 };
 const row = (name, ts, triangles) => {
-  const parts = ["total", "request", "transfer", "decode", "upload"];
+  const parts = ["total", "request", "server", "transfer", "decode", "upload"];
   console.log(`${name.padEnd(48)} ${String(triangles).padStart(8)} tris  ` +
     parts.map((p) => `${p} ${quantile(ts.map((t) => t[p]), 0.5).toFixed(0)}/${quantile(ts.map((t) => t[p]), 0.95).toFixed(0)}`).join("  ") +
     "  ms p50/p95");

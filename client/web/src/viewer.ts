@@ -325,7 +325,9 @@ function addNormals(geometry: THREE.BufferGeometry) {
 let inflight: AbortController | undefined;
 let requestNumber = 0;
 
-interface Timing { request: number; transfer: number; decode: number; upload: number; total: number }
+// Milliseconds from the input event: until the header (of which `server`:
+// the server's own stage times), then the chunks, the decode, upload + draw.
+interface Timing { request: number; server: number; transfer: number; decode: number; upload: number; total: number }
 (window as unknown as { arisoTimings: Timing[] }).arisoTimings = [];
 
 async function extract(inputTime: number) {
@@ -394,6 +396,7 @@ async function extract(inputTime: number) {
   const triangles = geometry.index ? geometry.index.count / 3 : 0;
   const timing: Timing = {
     request: firstByte - inputTime,
+    server: 1e3 * header.seconds.reduce((sum, s) => sum + s.seconds, 0),
     transfer: received - firstByte,
     decode: decoded - received,
     upload: drawn - decoded,
@@ -445,8 +448,12 @@ function showHeader(h: ExtractHeader, triangles: number, bytes: number, t: Timin
   $("status").textContent = "ready";
 }
 
-// Coalesces bursts of input (a dragged slider) into one request per frame.
+// Coalesces bursts of input (a dragged slider) into one request per frame:
+// an input after a quiet frame asks at once, the later ones of a burst at
+// the next frame (waiting for a frame cost up to 17 ms a query).
+const FRAME_MS = 1000 / 60;
 let pending = 0;
+let lastAsked = -Infinity;
 function changed() {
   placeBand();
   saveState();
@@ -454,7 +461,15 @@ function changed() {
   const inputTime = performance.now();
   cancelAnimationFrame(pending);
   $("status").textContent = "loading";
-  pending = requestAnimationFrame(() => extract(inputTime));
+  const ask = () => {
+    lastAsked = performance.now();
+    void extract(inputTime);
+  };
+  if (inputTime - lastAsked >= FRAME_MS) {
+    ask();
+  } else {
+    pending = requestAnimationFrame(ask);
+  }
 }
 
 async function selectVolume(id: string, fresh: boolean) {
