@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 #include "ariso/base/scalar_type.h"
 #include "extract_text.h"
 #include "header_proto.h"
@@ -229,8 +230,14 @@ grpc::Status IsosurfaceServiceImpl::Extract(grpc::ServerContext* context, const 
     const std::string what =
         answer.ok() ? absl::StrCat(MeshSummary(h), ", ", h.bytes(), " bytes, cache ", CacheSummary(h.cache()))
                     : answer.status().ToString();
-    std::fprintf(stderr, "ariso-server: extract %s iso %g %s: %s, %.1f ms\n", LoggedId(request->volume_id()).c_str(),
-                 request->isovalue(), request->full() ? "full" : "adaptive", what.c_str(), 1e3 * SecondsSince(start));
+    std::string stages;  // those that ran
+    if (answer.ok()) {
+      for (const auto& [stage, seconds] : answer->seconds) absl::StrAppendFormat(&stages, " %s %.1f", stage, 1e3 * seconds);
+    }
+    std::fprintf(stderr, "ariso-server: extract %s iso %g %s: %s, %.1f ms%s%s%s\n",
+                 LoggedId(request->volume_id()).c_str(), request->isovalue(), request->full() ? "full" : "adaptive",
+                 what.c_str(), 1e3 * SecondsSince(start), stages.empty() ? "" : " (", stages.empty() ? "" : stages.c_str() + 1,
+                 stages.empty() ? "" : ")");
   }
   if (answer.ok() ? answer->cache.mesh == CacheUse::kMiss && !FromCachedStages(answer->cache)
                   : WorkWasDone(answer.status())) {
