@@ -82,13 +82,14 @@ double NextIsovalue() {
   static int i = 0;
   return 300 + 0.37 * (++i % 50);
 }
-ariso::Mesh<3> BandMesh(double iso) {
+ariso::Mesh<3> BandMesh(double iso, bool normals = false) {
   const PreparedBand& b = Band();
   ariso::StageSeconds seconds;
-  return bench::Ok(ariso::ExtractAdaptive(b.grid, b.flags, b.elements, iso, {}, &seconds), "extract");
+  return bench::Ok(ariso::ExtractAdaptive(b.grid, b.flags, b.elements, iso, {.normals = normals}, &seconds), "extract");
 }
-std::string Encode4(const ariso::Mesh<3>& mesh) {
-  return bench::Ok(ariso::EncodeDracoParts(mesh, {.parts = 4}), "draco").bytes;
+std::string Encode4(const ariso::Mesh<3>& mesh, int speed = 8) {
+  return bench::Ok(ariso::EncodeDracoParts(mesh, {.speed = speed, .normals = !mesh.normals.empty(), .parts = 4}), "draco")
+      .bytes;
 }
 void BM_BandExtract(benchmark::State& state) {
   Band();
@@ -103,15 +104,19 @@ void BM_BandExtract(benchmark::State& state) {
 }
 void BM_BandEncode(benchmark::State& state) {
   const ariso::Mesh<3> mesh = BandMesh(300);
-  for (auto _ : state) benchmark::DoNotOptimize(Encode4(mesh));
+  size_t bytes = 0;
+  for (auto _ : state) bytes = Encode4(mesh, static_cast<int>(state.range(0))).size();
+  state.counters["bytes"] = static_cast<double>(bytes);
 }
 void BM_BandQuery(benchmark::State& state) {
   Band();
-  for (auto _ : state) benchmark::DoNotOptimize(Encode4(BandMesh(NextIsovalue())));
+  size_t bytes = 0;
+  for (auto _ : state) bytes = Encode4(BandMesh(NextIsovalue(), state.range(0) != 0)).size();
+  state.counters["bytes"] = static_cast<double>(bytes);
 }
 BENCHMARK(BM_BandExtract)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_BandEncode)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_BandQuery)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_BandEncode)->Arg(8)->Arg(5)->Arg(9)->Arg(10)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_BandQuery)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 // One registration per (stage, field); Arg: 1 computes normals.
 void BM_SignLabels3D(benchmark::State& s) { BM_SignLabels<3>(s, Field3, 0.5); }
