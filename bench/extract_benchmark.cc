@@ -88,7 +88,8 @@ ariso::Mesh<3> BandMesh(double iso, bool normals = false) {
   return bench::Ok(ariso::ExtractAdaptive(b.grid, b.flags, b.elements, iso, {.normals = normals}, &seconds), "extract");
 }
 std::string Encode4(const ariso::Mesh<3>& mesh, int speed = 8) {
-  return bench::Ok(ariso::EncodeDracoParts(mesh, {.speed = speed, .normals = !mesh.normals.empty(), .parts = 4}), "draco")
+  return bench::Ok(ariso::EncodeDracoParts(mesh, {.speed = speed, .normals = !mesh.normals.empty(), .parts = 4}),
+                   "draco")
       .bytes;
 }
 void BM_BandExtract(benchmark::State& state) {

@@ -232,12 +232,13 @@ grpc::Status IsosurfaceServiceImpl::Extract(grpc::ServerContext* context, const 
                     : answer.status().ToString();
     std::string stages;  // those that ran
     if (answer.ok()) {
-      for (const auto& [stage, seconds] : answer->seconds) absl::StrAppendFormat(&stages, " %s %.1f", stage, 1e3 * seconds);
+      for (const auto& [stage, seconds] : answer->seconds)
+        absl::StrAppendFormat(&stages, " %s %.1f", stage, 1e3 * seconds);
     }
     std::fprintf(stderr, "ariso-server: extract %s iso %g %s: %s, %.1f ms%s%s%s\n",
                  LoggedId(request->volume_id()).c_str(), request->isovalue(), request->full() ? "full" : "adaptive",
-                 what.c_str(), 1e3 * SecondsSince(start), stages.empty() ? "" : " (", stages.empty() ? "" : stages.c_str() + 1,
-                 stages.empty() ? "" : ")");
+                 what.c_str(), 1e3 * SecondsSince(start), stages.empty() ? "" : " (",
+                 stages.empty() ? "" : stages.c_str() + 1, stages.empty() ? "" : ")");
   }
   if (answer.ok() ? answer->cache.mesh == CacheUse::kMiss && !FromCachedStages(answer->cache)
                   : WorkWasDone(answer.status())) {
