@@ -1,6 +1,7 @@
 #include "ariso/extract/element_edges.h"
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
 #include <limits>
@@ -111,81 +112,72 @@ absl::StatusOr<ElementEdges<D>> IndexElementEdges(const Grid<D>& grid, const Val
     using Key = typename decltype(keys_of)::Key;
     const auto value = [&](int64_t i) { return Labelled(overlay.Value(samples, i)); };
 
-    // 1. The active elements.
+    // 1. The active elements and their cuttable edges. An element is active
+    // exactly when one of its edges is cuttable: an isovalue that gives its
+    // corners two labels gives them to the two ends of some edge.
+    using EdgeMask = typename ElementEdges<D>::EdgeMask;
     std::vector<std::vector<uint32_t>> active(chunks);
+    std::vector<std::vector<EdgeMask>> masks(chunks);
+    std::vector<size_t> entries_before(chunks + 1, 0);  // cuttable slots of the chunks before
     tbb::parallel_for(size_t{0}, chunks, [&](size_t chunk) {
       if (progress.Cancelled()) return;
       for (size_t k = chunk * kChunk; k < std::min(n, (chunk + 1) * kChunk); ++k) {
-        double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-        for (const int64_t c : elements.corners[k]) {
-          const double v = value(c);
-          lo = std::min(lo, v);
-          hi = std::max(hi, v);
+        const ElementCorners<D>& e = elements.corners[k];
+        std::array<double, (1 << D)> v;
+        for (size_t c = 0; c < v.size(); ++c) v[c] = value(e[c]);
+        EdgeMask mask = 0;
+        for (int j = 0; j < kEdges; ++j) {
+          const CubeEdge& edge = CubeEdges<D>()[static_cast<size_t>(j)];
+          if (e[edge.lo] != e[edge.hi] &&
+              Cut(band, std::min(v[edge.lo], v[edge.hi]), std::max(v[edge.lo], v[edge.hi]))) {
+            mask |= EdgeMask{1} << j;
+          }
         }
-        if (Cut(band, lo, hi)) active[chunk].push_back(static_cast<uint32_t>(k));
+        if (mask == 0) continue;
+        active[chunk].push_back(static_cast<uint32_t>(k));
+        masks[chunk].push_back(mask);
+        entries_before[chunk + 1] += static_cast<size_t>(std::popcount(static_cast<uint32_t>(mask)));
       }
       progress.Add(1);
     });
     if (progress.Cancelled()) return;
-    Concatenate(active, out.active);
-    const size_t slots = out.active.size() * kEdges;
-    if (n > std::numeric_limits<uint32_t>::max() || slots > std::numeric_limits<uint32_t>::max()) {
+    std::vector<size_t> active_before(chunks + 1, 0);
+    for (size_t c = 0; c < chunks; ++c) {
+      active_before[c + 1] = active_before[c] + active[c].size();
+      entries_before[c + 1] += entries_before[c];
+    }
+    const size_t entries = entries_before[chunks];
+    if (n > std::numeric_limits<uint32_t>::max() ||
+        active_before[chunks] * kEdges > std::numeric_limits<uint32_t>::max() ||
+        entries > std::numeric_limits<uint32_t>::max()) {
       too_many = true;
       return;
     }
+    Concatenate(active, out.active);
+    Concatenate(masks, out.cuttable);
 
-    // 2. Their cuttable edges: masks, then (key, entry of `numbers`) and
-    // each entry's slot.
-    const size_t m = out.active.size();
-    const size_t active_chunks = (m + kChunk - 1) / kChunk;
-    out.cuttable.resize(m);
-    out.first.resize(m);
-    std::vector<uint32_t> counts(active_chunks + 1, 0);
-    const auto edge_of = [&](size_t k, int j) {
-      const CubeEdge& edge = CubeEdges<D>()[static_cast<size_t>(j)];
-      const ElementCorners<D>& e = elements.corners[out.active[k]];
-      return std::pair<int64_t, int64_t>{e[edge.lo], e[edge.hi]};
-    };
-    tbb::parallel_for(size_t{0}, active_chunks, [&](size_t chunk) {
-      if (progress.Cancelled()) return;
-      for (size_t k = chunk * kChunk; k < std::min(m, (chunk + 1) * kChunk); ++k) {
-        typename ElementEdges<D>::EdgeMask mask = 0;
-        for (int j = 0; j < kEdges; ++j) {
-          const auto [a, b] = edge_of(k, j);
-          const double va = value(a), vb = value(b);
-          if (a != b && Cut(band, std::min(va, vb), std::max(va, vb))) mask |= decltype(mask){1} << j;
-        }
-        out.cuttable[k] = mask;
-        counts[chunk + 1] += static_cast<uint32_t>(std::popcount(static_cast<uint32_t>(mask)));
-      }
-      progress.Add(1);
-    });
-    if (progress.Cancelled()) return;
-    size_t entries = 0;
-    for (size_t c = 1; c <= active_chunks; ++c) {
-      entries += counts[c];
-      if (entries > std::numeric_limits<uint32_t>::max()) {
-        too_many = true;
-        return;
-      }
-      counts[c] = static_cast<uint32_t>(entries);
-    }
+    // 2. The (key, entry of `numbers`) of every cuttable edge slot, and each
+    // entry's slot.
+    out.first.resize(out.active.size());
     std::vector<Key> keys(entries);
     std::vector<uint32_t> places(entries), slot_of(entries);
-    tbb::parallel_for(size_t{0}, active_chunks, [&](size_t chunk) {
-      uint32_t at = counts[chunk];
-      for (size_t k = chunk * kChunk; k < std::min(m, (chunk + 1) * kChunk); ++k) {
+    tbb::parallel_for(size_t{0}, chunks, [&](size_t chunk) {
+      auto at = static_cast<uint32_t>(entries_before[chunk]);
+      for (size_t k = active_before[chunk]; k < active_before[chunk + 1]; ++k) {
+        const ElementCorners<D>& e = elements.corners[out.active[k]];
         out.first[k] = at;
         for (int j = 0; j < kEdges; ++j) {
           if ((out.cuttable[k] >> j & 1) == 0) continue;
-          const auto [a, b] = edge_of(k, j);
-          keys[at] = keys_of.Make(a, b);
+          const CubeEdge& edge = CubeEdges<D>()[static_cast<size_t>(j)];
+          keys[at] = keys_of.Make(e[edge.lo], e[edge.hi]);
           places[at] = at;
           slot_of[at] = static_cast<uint32_t>(k * kEdges + static_cast<size_t>(j));
           ++at;
         }
       }
+      progress.Add(1);
     });
+    if (progress.Cancelled()) return;
 
     // 3. Numbers by key rank.
     if (!SortWithPlaces(keys, places, progress)) return;
