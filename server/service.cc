@@ -230,15 +230,16 @@ grpc::Status IsosurfaceServiceImpl::Extract(grpc::ServerContext* context, const 
     const std::string what =
         answer.ok() ? absl::StrCat(MeshSummary(h), ", ", h.bytes(), " bytes, cache ", CacheSummary(h.cache()))
                     : answer.status().ToString();
-    std::string stages;  // those that ran
-    if (answer.ok()) {
-      for (const auto& [stage, seconds] : answer->seconds)
-        absl::StrAppendFormat(&stages, " %s %.1f", stage, 1e3 * seconds);
+    std::string stages;  // " (extract 21.8 encode 64.2)": those that ran
+    if (answer.ok() && !answer->seconds.empty()) {
+      for (const auto& [stage, seconds] : answer->seconds) {
+        absl::StrAppendFormat(&stages, "%s%s %.1f", stages.empty() ? " (" : " ", stage, 1e3 * seconds);
+      }
+      stages += ")";
     }
-    std::fprintf(stderr, "ariso-server: extract %s iso %g %s: %s, %.1f ms%s%s%s\n",
-                 LoggedId(request->volume_id()).c_str(), request->isovalue(), request->full() ? "full" : "adaptive",
-                 what.c_str(), 1e3 * SecondsSince(start), stages.empty() ? "" : " (",
-                 stages.empty() ? "" : stages.c_str() + 1, stages.empty() ? "" : ")");
+    std::fprintf(stderr, "ariso-server: extract %s iso %g %s: %s, %.1f ms%s\n", LoggedId(request->volume_id()).c_str(),
+                 request->isovalue(), request->full() ? "full" : "adaptive", what.c_str(), 1e3 * SecondsSince(start),
+                 stages.c_str());
   }
   if (answer.ok() ? answer->cache.mesh == CacheUse::kMiss && !FromCachedStages(answer->cache)
                   : WorkWasDone(answer.status())) {

@@ -1,8 +1,10 @@
 #include "ariso/extract/extract_elements.h"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
+#include <vector>
 
 #include <tbb/parallel_for.h>
 

@@ -233,17 +233,21 @@ std::vector<Point<3>> SnapApart(const std::vector<Point<3>>& points, const Latti
       }
       if (inside) candidates.emplace_back(d2, c);
     }
-    std::stable_sort(candidates.begin(), candidates.end(),
-                     [](const auto& x, const auto& y) { return x.first < y.first; });
+    // Nearest first, ties in offset order: the least of those not tried
+    // (a sort would cost the ~124 candidates each time; the first or second
+    // is nearly always free).
     bool found = false;
-    for (const auto& [d2, c] : candidates) {
+    for (size_t tried = 0; tried < candidates.size() && !found; ++tried) {
+      size_t best = 0;
+      for (size_t k = 1; k < candidates.size(); ++k) best = candidates[k].first < candidates[best].first ? k : best;
+      const Cell c = candidates[best].second;
+      candidates[best].first = std::numeric_limits<double>::infinity();
       if (taken(c)) continue;
       moved.emplace(c, i);
       // The point whose own cell this is comes later, and now finds it taken.
       if (const uint32_t k = least.Least(c); k != CellTable::kEmpty) visit.push(k);
       moves.emplace_back(i, c);
       found = true;
-      break;
     }
     ++(found ? report.separated : report.shared);
   }
