@@ -25,24 +25,29 @@ export interface PartArrays {
 
 // Per part: min x, y, z, max x, y, z.
 function boxOf(position: Float32Array): Float64Array {
-  const b = new Float64Array([Infinity, Infinity, Infinity, -Infinity, -Infinity, -Infinity]);
+  let x0 = Infinity, y0 = Infinity, z0 = Infinity, x1 = -Infinity, y1 = -Infinity, z1 = -Infinity;
   for (let i = 0; i < position.length; i += 3) {
-    for (let a = 0; a < 3; ++a) {
-      const v = position[i + a];
-      if (v < b[a]) b[a] = v;
-      if (v > b[3 + a]) b[3 + a] = v;
-    }
+    const x = position[i], y = position[i + 1], z = position[i + 2];
+    if (x < x0) x0 = x;
+    if (x > x1) x1 = x;
+    if (y < y0) y0 = y;
+    if (y > y1) y1 = y;
+    if (z < z0) z0 = z;
+    if (z > z1) z1 = z;
   }
-  return b;
+  return new Float64Array([x0, y0, z0, x1, y1, z1]);
 }
 
 // 1 for each point of `position` inside one of `boxes`.
 function insideAny(position: Float32Array, boxes: Float64Array[]): Uint8Array {
   const out = new Uint8Array(position.length / 3);
   for (const b of boxes) {
-    for (let i = 0; i < out.length; ++i) {
-      const x = position[3 * i], y = position[3 * i + 1], z = position[3 * i + 2];
-      if (x >= b[0] && x <= b[3] && y >= b[1] && y <= b[4] && z >= b[2] && z <= b[5]) out[i] = 1;
+    const x0 = b[0], y0 = b[1], z0 = b[2], x1 = b[3], y1 = b[4], z1 = b[5];
+    for (let i = 0, p = 0; i < out.length; ++i, p += 3) {
+      const x = position[p];
+      if (x < x0 || x > x1) continue;
+      const y = position[p + 1], z = position[p + 2];
+      if (y >= y0 && y <= y1 && z >= z0 && z <= z1) out[i] = 1;
     }
   }
   return out;
