@@ -130,7 +130,7 @@ absl::StatusOr<ElementEdges<D>> IndexElementEdges(const Grid<D>& grid, const Val
           const CubeEdge& edge = CubeEdges<D>()[static_cast<size_t>(j)];
           if (e[edge.lo] != e[edge.hi] &&
               Cut(band, std::min(v[edge.lo], v[edge.hi]), std::max(v[edge.lo], v[edge.hi]))) {
-            mask |= EdgeMask{1} << j;
+            mask = static_cast<EdgeMask>(mask | EdgeMask{1} << j);
           }
         }
         if (mask == 0) continue;
