@@ -8,6 +8,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_sort.h>
 
+#include "ariso/base/concatenate.h"
 #include "ariso/base/cube.h"
 #include "ariso/base/grid_index.h"
 #include "ariso/base/iso_table.h"
@@ -327,11 +328,7 @@ std::vector<int32_t> FailingElementsAt(const Grid<D>& grid, const ValueOverlay& 
     });
   });
   if (IsCancelled(monitor)) return {};
-  std::vector<Simplex> simplices;
-  for (auto& p : parts) {
-    simplices.insert(simplices.end(), p.begin(), p.end());
-    std::vector<Simplex>().swap(p);
-  }
+  std::vector<Simplex> simplices = Concatenate(parts);
   tbb::parallel_sort(simplices.begin(), simplices.end(), [](const Simplex& a, const Simplex& b) {
     return a.sorted != b.sorted ? a.sorted < b.sorted : a.element < b.element;
   });

@@ -9,6 +9,7 @@
 #include <tbb/parallel_for.h>
 
 #include "absl/strings/str_cat.h"
+#include "ariso/base/concatenate.h"
 #include "ariso/base/radix_sort.h"
 #include "ariso/base/status_macros.h"
 
@@ -80,17 +81,6 @@ double Labelled(double v) { return std::isnan(v) ? -std::numeric_limits<double>:
 // in [min, max] different labels.
 bool Cut(const Band& band, double min, double max) { return min < max && min <= band.hi && max > band.lo; }
 
-template <class T>
-void Concatenate(std::vector<std::vector<T>>& parts, std::vector<T>& out) {
-  size_t total = 0;
-  for (const auto& p : parts) total += p.size();
-  out.reserve(total);
-  for (auto& p : parts) {
-    out.insert(out.end(), p.begin(), p.end());
-    std::vector<T>().swap(p);
-  }
-}
-
 }  // namespace
 
 template <int D>
@@ -153,8 +143,8 @@ absl::StatusOr<ElementEdges<D>> IndexElementEdges(const Grid<D>& grid, const Val
       too_many = true;
       return;
     }
-    Concatenate(active, out.active);
-    Concatenate(masks, out.cuttable);
+    out.active = Concatenate(active);
+    out.cuttable = Concatenate(masks);
 
     // 2. The (key, entry of `numbers`) of every cuttable edge slot, and each
     // entry's slot.

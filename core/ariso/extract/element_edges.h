@@ -14,7 +14,7 @@
 //
 // Parallel (TBB); the numbering is the same for any thread count. Memory:
 // per active element 10 bytes in 3D (12 in 4D), per cuttable edge slot 4,
-// per cuttable edge 4 (about 6 MB, half the elements' own 12 MB, for the
+// per cuttable edge 4 (7.2 MB beside the elements' own 11.9 MB for the
 // cranium CT's band [200, 400]: 186,000 elements, 260,000 edges); while it
 // runs, 12 bytes per cuttable edge slot (24 on grids of more than 2^32
 // vertices).

@@ -9,6 +9,7 @@
 #include <tbb/parallel_for.h>
 
 #include "absl/strings/str_cat.h"
+#include "ariso/base/concatenate.h"
 #include "ariso/base/cube.h"
 #include "ariso/base/grid_index.h"
 #include "ariso/base/iso_table.h"
@@ -162,13 +163,7 @@ absl::StatusOr<Mesh<D>> ExtractElements(const Grid<D>& grid, const ValueOverlay&
       progress.Add(1);
     });
     if (progress.Cancelled()) return;
-    size_t total = 0;
-    for (const auto& p : parts) total += p.size();
-    mesh.simplices.reserve(total);
-    for (auto& p : parts) {
-      mesh.simplices.insert(mesh.simplices.end(), p.begin(), p.end());
-      std::vector<Simplex<D>>().swap(p);
-    }
+    mesh.simplices = Concatenate(parts);
 
     // 2. One vertex per edge in use, in edge order.
     std::vector<uint32_t> vertex(edges.edges(), 0);

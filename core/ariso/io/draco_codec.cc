@@ -208,7 +208,6 @@ std::vector<Point<3>> SnapApart(const std::vector<Point<3>>& points, const Latti
     }
   }
   absl::flat_hash_map<Cell, uint32_t> moved;  // cell -> the point that moved into it
-  std::vector<std::pair<uint32_t, Cell>> moves;
   std::vector<std::pair<double, Cell>> candidates;
   uint32_t last = CellTable::kEmpty;
   while (!visit.empty()) {
@@ -246,12 +245,11 @@ std::vector<Point<3>> SnapApart(const std::vector<Point<3>>& points, const Latti
       moved.emplace(c, i);
       // The point whose own cell this is comes later, and now finds it taken.
       if (const uint32_t k = least.Least(c); k != CellTable::kEmpty) visit.push(k);
-      moves.emplace_back(i, c);
       found = true;
     }
     ++(found ? report.separated : report.shared);
   }
-  for (const auto& [i, c] : moves) cells[i] = c;
+  for (const auto& [c, i] : moved) cells[i] = c;
   std::vector<Point<3>> out(n);
   tbb::parallel_for(size_t{0}, n, [&](size_t i) {
     for (int a = 0; a < 3; ++a) {
