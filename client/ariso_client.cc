@@ -92,6 +92,7 @@ struct ExtractArgs {
   std::optional<double> time;
   std::string isovalues;
   bool boundary = false;
+  bool no_topology = false;
   uint32_t draco_bits = 14, draco_speed = static_cast<uint32_t>(DracoOptions{}.speed), draco_parts = 1;
 };
 
@@ -148,7 +149,7 @@ int RunExtract(const Client& client, const ExtractArgs& a) {
   query.draco.speed = a.draco_speed;
   query.draco.parts = static_cast<int>(a.draco_parts);
   query.glb = absl::EndsWithIgnoreCase(a.out, ".glb");  // the server writes the file
-  query.analyze = !a.stats.empty();
+  query.analyze = !a.stats.empty() && !a.no_topology;
   v1::ExtractRequest request = ToProto(query);
 
   // Progress of long computations on stderr, when it is a terminal.
@@ -241,6 +242,9 @@ int Main(int argc, char** argv) {
   extract->add_option("--stats", ea.stats,
                       "Write the response header as JSON (the keys of `ariso extract --stats`, plus cache and "
                       "bytes) to FILE, or - for stdout");
+  extract->add_flag("--no-topology", ea.no_topology,
+                    "With --stats: leave the topology check out (components, Euler characteristics: it costs the "
+                    "server time and memory)");
 
   std::string prepare_id, prepare_band, prepare_roi;
   std::optional<double> prepare_iso;

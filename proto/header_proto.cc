@@ -1,5 +1,8 @@
 #include "header_proto.h"
 
+#include <algorithm>
+#include <cstdint>
+
 #include "extract_text.h"
 
 namespace ariso {
@@ -34,6 +37,50 @@ void ToProto(const StageSeconds& seconds, google::protobuf::RepeatedPtrField<v1:
     t->set_stage(stage);
     t->set_seconds(s);
   }
+}
+
+void ToProto(const WorkEstimate& w, v1::WorkEstimate* out) {
+  const WorkTerms& t = w.terms;
+  const auto u = [](int64_t v) { return static_cast<uint64_t>(std::max<int64_t>(v, 0)); };
+  out->set_bytes(u(w.bytes));
+  out->set_kind(w.kind);
+  out->set_vertices(u(t.vertices));
+  out->set_active_cubes(u(t.active_cubes));
+  out->set_rough_cubes_4(u(t.rough_cubes_4));
+  out->set_rough_cubes_8(u(t.rough_cubes_8));
+  out->set_iso_vertices(u(t.iso_vertices));
+  out->set_iso_simplices(u(t.iso_simplices));
+  out->set_roi_cubes(u(t.roi_cubes));
+  out->set_cleanup_vertices(u(t.cleanup_vertices));
+  out->set_elements(u(t.elements));
+  out->set_cut_elements(u(t.cut_elements));
+  out->set_edges(u(t.edges));
+  out->set_tets(u(t.tets));
+  out->set_slice_tets(u(t.slice_tets));
+  out->set_lift_bytes(u(t.lift_bytes));
+}
+
+WorkEstimate FromProto(const v1::WorkEstimate& w) {
+  const auto i = [](uint64_t v) { return static_cast<int64_t>(std::min<uint64_t>(v, INT64_MAX)); };
+  WorkEstimate out;
+  out.bytes = i(w.bytes());
+  out.kind = w.kind();
+  WorkTerms& t = out.terms;
+  t.vertices = i(w.vertices());
+  t.active_cubes = i(w.active_cubes());
+  t.rough_cubes_4 = i(w.rough_cubes_4());
+  t.rough_cubes_8 = i(w.rough_cubes_8());
+  t.iso_vertices = i(w.iso_vertices());
+  t.iso_simplices = i(w.iso_simplices());
+  t.roi_cubes = i(w.roi_cubes());
+  t.cleanup_vertices = i(w.cleanup_vertices());
+  t.elements = i(w.elements());
+  t.cut_elements = i(w.cut_elements());
+  t.edges = i(w.edges());
+  t.tets = i(w.tets());
+  t.slice_tets = i(w.slice_tets());
+  t.lift_bytes = i(w.lift_bytes());
+  return out;
 }
 
 void ToProto(const ExtractStats& s, v1::ExtractHeader* h) {
@@ -74,6 +121,7 @@ void ToProto(const ExtractStats& s, v1::ExtractHeader* h) {
     h->set_draco_separated_points(static_cast<uint64_t>(s.draco->separated));
     h->set_draco_shared_points(static_cast<uint64_t>(s.draco->shared));
   }
+  if (s.work) ToProto(*s.work, h->mutable_work());
 }
 
 ExtractStats FromProto(const v1::ExtractHeader& h) {
@@ -123,6 +171,7 @@ ExtractStats FromProto(const v1::ExtractHeader& h) {
     m.degenerate_simplices = t.degenerate_simplices();
   }
   for (const v1::StageTime& t : h.seconds()) s.seconds.emplace_back(t.stage(), t.seconds());
+  if (h.has_work()) s.work = FromProto(h.work());
   s.cache = {{"flags", std::string(CacheResultName(h.cache().flags()))},
              {"partition", std::string(CacheResultName(h.cache().partition()))},
              {"mesh", std::string(CacheResultName(h.cache().mesh()))},

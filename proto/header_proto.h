@@ -25,5 +25,7 @@ ExtractStats FromProto(const v1::ExtractHeader& header);
 // The parts the Prepare response shares with the header.
 void ToProto(const AdaptiveCounts& counts, v1::AdaptiveCounts* out);
 void ToProto(const StageSeconds& seconds, google::protobuf::RepeatedPtrField<v1::StageTime>* out);
+void ToProto(const WorkEstimate& work, v1::WorkEstimate* out);
+WorkEstimate FromProto(const v1::WorkEstimate& work);
 
 }  // namespace ariso

@@ -6,11 +6,6 @@
 
 namespace ariso::server {
 
-size_t WorkBytes(int64_t vertices, int dimension, WorkKind kind, bool lifted) {
-  const double per_vertex = (kind == WorkKind::kCold ? 128.0 : 32.0) * (dimension == 4 || lifted ? 2.0 : 1.0);
-  return static_cast<size_t>(per_vertex * static_cast<double>(std::max<int64_t>(vertices, 0)));
-}
-
 WorkTicket::~WorkTicket() {
   if (owner_ != nullptr) owner_->Release(bytes_);
 }
@@ -19,16 +14,14 @@ bool WorkAdmission::Fits(size_t bytes) const {
   return counters_.running < options_.slots && counters_.admitted_bytes + bytes <= options_.budget_bytes;
 }
 
-absl::StatusOr<WorkTicket> WorkAdmission::Admit(size_t bytes, const Monitor* monitor) {
+absl::StatusOr<WorkTicket> WorkAdmission::Admit(size_t bytes, const Monitor* monitor, const std::string& advice) {
   std::unique_lock lock(mutex_);
   if (bytes > options_.budget_bytes) {
     ++counters_.refused;
-    return absl::ResourceExhaustedError(absl::StrCat("this computation needs about ", bytes >> 20,
-                                                     " MiB of working memory, more than the server's whole work "
-                                                     "budget of ",
-                                                     options_.budget_bytes >> 20,
-                                                     " MiB (--work-mb): retrying will not help; ask for an ROI or a "
-                                                     "smaller volume, or raise --work-mb"));
+    return absl::ResourceExhaustedError(absl::StrCat(
+        "this computation needs about ", (bytes + (1 << 20) - 1) >> 20,
+        " MiB of working memory, more than the server's whole work budget of ", options_.budget_bytes >> 20,
+        " MiB (--work-mb): retrying will not help", advice.empty() ? "" : "; ", advice));
   }
   // First come, first served: the head of the queue goes when it fits.
   const uint64_t ticket = next_ticket_++;
@@ -42,6 +35,12 @@ absl::StatusOr<WorkTicket> WorkAdmission::Admit(size_t bytes, const Monitor* mon
     waiting_.push_back(ticket);
     ++counters_.waited;
     while (waiting_.front() != ticket || !Fits(bytes)) {
+      if (monitor != nullptr) {
+        lock.unlock();  // a client's monitor may write to the network
+        monitor->Progress("queued", 0.0);
+        lock.lock();
+        if (waiting_.front() == ticket && Fits(bytes)) break;
+      }
       if (IsCancelled(monitor)) {
         waiting_.erase(std::find(waiting_.begin(), waiting_.end(), ticket));
         changed_.notify_all();

@@ -10,22 +10,12 @@
 // never fit: the message says by how much), both ResourceExhausted with
 // what to change. Thread-safe.
 //
-// The estimate (WorkBytes) is of the memory a computation holds on top of
-// the volume and the caches, per grid vertex of the volume:
-//   cold adaptive (flags, partition, conform, extraction): 128 bytes
-//   extraction from a cached partition, or full resolution: 32 bytes
-//   4D volumes and interval lifts: twice those (tetrahedra, the slice index)
-// It is a bound for the busiest surfaces, not a typical figure: measured
-// (peak RSS of `ariso extract` less its volume and a tiny run's baseline;
-// tests/server/admission_test.cc checks all but the MRI), cold: 16 bytes
-// per vertex on embryo (0.05 triangles per vertex), 24 on the CT head band
-// query, 111 on the walnut (0.53 triangles per vertex), 80 on the T1 MRI;
-// full resolution: 11 on the walnut. Smooth volumes are
-// thus admitted up to 5x too cautiously; an estimate from the surface's size
-// (a sampled count of sign changes) would be tighter.
+// The estimate is the computation's working memory on top of the volume
+// and the caches (ariso/product/work_estimate.h), made before it runs.
+// While a computation waits its monitor hears the stage "queued".
 //
 //   WorkAdmission admission({.slots = 4, .budget_bytes = size_t{4} << 30, .queue = 64});
-//   ARISO_ASSIGN_OR_RETURN(WorkTicket ticket, admission.Admit(bytes, &monitor));
+//   ARISO_ASSIGN_OR_RETURN(WorkTicket ticket, admission.Admit(estimate.bytes, &monitor));
 //   ... compute; the ticket's destructor frees its slot and bytes
 #pragma once
 
@@ -35,17 +25,12 @@
 #include <cstdint>
 #include <deque>
 #include <mutex>
+#include <string>
 
 #include "absl/status/statusor.h"
 #include "ariso/base/monitor.h"
 
 namespace ariso::server {
-
-enum class WorkKind { kCold, kExtraction };
-
-// Estimated transient bytes of a computation on a grid of `vertices`
-// vertices (all axes; 4D includes time).
-size_t WorkBytes(int64_t vertices, int dimension, WorkKind kind, bool lifted = false);
 
 struct AdmissionOptions {
   int slots = 4;                          // computations at once (--max-inflight)
@@ -83,9 +68,10 @@ class WorkAdmission {
   explicit WorkAdmission(const AdmissionOptions& options) : options_(options) {}
 
   // Waits for room for a computation of `bytes`. ResourceExhausted: the
-  // queue is full, or `bytes` exceed the budget; Cancelled: the monitor
-  // stopped the call while it waited.
-  absl::StatusOr<WorkTicket> Admit(size_t bytes, const Monitor* monitor);
+  // queue is full, or `bytes` exceed the budget (the message ends with
+  // `advice`, what would fit); Cancelled: the monitor stopped the call
+  // while it waited.
+  absl::StatusOr<WorkTicket> Admit(size_t bytes, const Monitor* monitor, const std::string& advice = {});
 
   AdmissionCounters counters() const;
   const AdmissionOptions& options() const { return options_; }

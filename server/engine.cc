@@ -9,6 +9,7 @@
 #include "ariso/fourd/interval_volume.h"
 #include "ariso/io/gltf.h"
 #include "ariso/io/tet_codec.h"
+#include "ariso/product/work_estimate.h"
 #include "cache_keys.h"
 
 namespace ariso::server {
@@ -75,20 +76,45 @@ absl::StatusOr<EncodedMesh> Encode(Product product, const ExtractQuery& query,
   return out;
 }
 
-// The working memory a query's computation is admitted with (admission.h).
+// The working memory a query's computation is admitted with
+// (work_estimate.h), from the stages the caches hold for it.
 template <int D>
-size_t WorkOf(const StageCache& cache, const Grid<D>& grid, const ExtractQuery& q, const MeshKey<D>& key,
-              bool tetrahedra) {
-  const bool lifted = !q.interval_isovalues.empty();
-  const int64_t vertices =
-      grid.num_vertices() * std::max<int64_t>(1, static_cast<int64_t>(q.interval_isovalues.size()));
-  bool warm = q.request.full;
-  if (tetrahedra) {
-    warm = cache.Present(CacheKind::kTets, key.surface.Encode());
-  } else if (const auto* partition = std::get_if<PartitionKey<D>>(&key.surface.source)) {
-    warm = cache.Present(CacheKind::kPartition, partition->Encode());
+absl::StatusOr<WorkEstimate> EstimateOf(const StageCache& cache, const Grid<D>& grid, const ExtractQuery& q,
+                                        const MeshKey<D>& key, bool tetrahedra, const Monitor* monitor) {
+  std::shared_ptr<const TetSurface> tets;
+  std::shared_ptr<const AdaptiveMesh<D>> partition;
+  if (tetrahedra) tets = cache.Peek<TetSurface>(CacheKind::kTets, key.surface.Encode(), monitor);
+  if (const auto* p = std::get_if<PartitionKey<D>>(&key.surface.source); p != nullptr && tets == nullptr) {
+    partition = cache.Peek<AdaptiveMesh<D>>(CacheKind::kPartition, p->Encode(), monitor);
   }
-  return WorkBytes(vertices, D, warm ? WorkKind::kExtraction : WorkKind::kCold, lifted);
+  return EstimateWork(grid, q, HeldStages<D>{.partition = partition.get(), .tets = tets.get()}, monitor);
+}
+
+// What would fit the budget instead of `work`, for its refusal.
+std::string WhatWouldFit(const WorkEstimate& work, const ExtractQuery& q, const AdmissionOptions& options) {
+  const auto mib = [](int64_t bytes) { return (bytes + (1 << 20) - 1) >> 20; };
+  std::string advice = absl::StrCat("it would fit with --work-mb ", mib(work.bytes));
+  const bool adaptive = !q.request.full && (work.kind == "cold" || work.kind == "from partition");
+  if (adaptive && work.full_resolution_bytes > 0 &&
+      static_cast<size_t>(work.full_resolution_bytes) <= options.budget_bytes) {
+    absl::StrAppend(&advice, ", or at full resolution (about ", mib(work.full_resolution_bytes), " MiB)");
+  }
+  if (adaptive && q.request.band) {
+    absl::StrAppend(&advice, ", or with a narrower band (this one crosses ", work.terms.active_cubes, " cubes)");
+  }
+  if (!q.interval_isovalues.empty()) absl::StrAppend(&advice, ", or with fewer isovalues");
+  if (work.terms.roi_cubes > 0) {
+    absl::StrAppend(&advice, ", or with a smaller region of interest (its ", work.terms.roi_cubes,
+                    " cubes stay at full resolution)");
+  }
+  return advice;
+}
+
+// Room for `work`; refused at once, saying what would fit, when it exceeds
+// the whole budget.
+absl::StatusOr<WorkTicket> AdmitWork(WorkAdmission& admission, const WorkEstimate& work, const ExtractQuery& q,
+                                     const Monitor* monitor) {
+  return admission.Admit(static_cast<size_t>(work.bytes), monitor, WhatWouldFit(work, q, admission.options()));
 }
 
 template <int D>
@@ -110,8 +136,8 @@ absl::StatusOr<ExtractAnswer> ExtractFrom(StageCache& cache, WorkAdmission& admi
   ARISO_ASSIGN_OR_RETURN(
       auto found,
       cache.GetOrCompute<EncodedMesh>(CacheKind::kMesh, key.Encode(), monitor, [&]() -> absl::StatusOr<EncodedMesh> {
-        ARISO_ASSIGN_OR_RETURN(const WorkTicket ticket,
-                               admission.Admit(WorkOf(cache, grid, query, key, tetrahedra), monitor));
+        ARISO_ASSIGN_OR_RETURN(answer.work, EstimateOf(cache, grid, query, key, tetrahedra, monitor));
+        ARISO_ASSIGN_OR_RETURN(const WorkTicket ticket, AdmitWork(admission, *answer.work, query, monitor));
         // An adaptive surface's key holds its partition's; full resolution and
         // an interval's lift use no cached stages.
         ProductSeams<D> seams;
@@ -180,9 +206,11 @@ absl::StatusOr<PrepareAnswer> Engine::Prepare(const std::string& volume_id, cons
         PrepareAnswer answer;
         const PartitionKey<D> key = PartitionKeyOf(volume->entry.id, request, options);
         std::optional<WorkTicket> ticket;
-        if (!cache_.Present(CacheKind::kPartition, key.Encode())) {
-          ARISO_ASSIGN_OR_RETURN(WorkTicket t,
-                                 admission_.Admit(WorkBytes(grid.num_vertices(), D, WorkKind::kCold), monitor));
+        if (cache_.Peek<AdaptiveMesh<D>>(CacheKind::kPartition, key.Encode(), monitor) == nullptr) {
+          ExtractQuery q;
+          q.request = request;
+          ARISO_ASSIGN_OR_RETURN(answer.work, EstimateWork(grid, q, HeldStages<D>{}, monitor));
+          ARISO_ASSIGN_OR_RETURN(WorkTicket t, AdmitWork(admission_, *answer.work, q, monitor));
           ticket.emplace(std::move(t));
         }
         const StageSeams<D> seams = CachedStages(cache_, key, monitor, &answer.cache);

@@ -19,8 +19,10 @@
 //
 // Only a request that computes asks the WorkAdmission for room first (the
 // one that computes a missing mesh, a Prepare whose partition is missing;
-// admission.h), with the estimate of a cold computation unless its partition
-// (4D and interval volumes: its tetrahedra) is cached or being computed.
+// admission.h), with the estimate of work_estimate.h: from the survey of the
+// samples for what must be computed from them, or from the sizes of the
+// partition (4D and interval volumes: the tetrahedra) when it is cached or
+// being computed (the estimate waits for it).
 //
 //   Engine engine(volumes, 512 << 20);
 //   ExtractQuery q;  q.volume_id = "head";  q.request.isovalue = 1150;
@@ -40,6 +42,7 @@
 #include "ariso/product/extract_query.h"
 #include "ariso/product/extract_stats.h"
 #include "ariso/product/product.h"
+#include "ariso/product/work_memory.h"
 #include "catalog.h"
 #include "stage_cache.h"
 
@@ -71,7 +74,8 @@ struct EncodedMesh {
 struct ExtractAnswer {
   std::shared_ptr<const EncodedMesh> mesh;
   CacheReport cache;
-  StageSeconds seconds;  // the stages this request ran (none on a mesh hit)
+  StageSeconds seconds;              // the stages this request ran (none on a mesh hit)
+  std::optional<WorkEstimate> work;  // the computation it ran, as admitted (none on a mesh hit)
 };
 
 struct PrepareAnswer {
@@ -80,6 +84,7 @@ struct PrepareAnswer {
   size_t flags_bytes = 0;
   size_t partition_bytes = 0;
   StageSeconds seconds;
+  std::optional<WorkEstimate> work;  // none when the partition was cached
 };
 
 class Engine {

@@ -1,6 +1,4 @@
 // ariso-server: serves isosurfaces of preloaded volumes over gRPC (ariso.v1).
-#include <malloc.h>
-
 #include <atomic>
 #include <csignal>
 #include <cstdio>
@@ -18,6 +16,7 @@
 #include "absl/strings/ascii.h"
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "ariso/base/resident_memory.h"
 #include "ariso/io/file_bytes.h"
 #include "auth.h"
 #include "catalog.h"
@@ -50,8 +49,10 @@ std::string DimsText(const ariso::Volume& v) {
 int main(int argc, char** argv) {
   // Fewer malloc arenas than glibc's 8 per core: the memory freed by one
   // computation's threads is reused by the next instead of staying resident
-  // in arenas of its own (docs/reliability.md).
-  mallopt(M_ARENA_MAX, 2);
+  // in arenas of its own (docs/reliability.md); large blocks straight from the
+  // system, so that resident memory follows the admitted estimates
+  // (resident_memory.h).
+  ariso::ConfigureAllocator(2);
   CLI::App app{
       "ariso-server: isosurfaces of preloaded 3D and 4D volumes over gRPC (ariso.v1), adaptive by default,\n"
       "with per-band caches of flags and partitions and Draco-compressed meshes streamed in 1 MiB chunks.\n"

@@ -8,11 +8,9 @@
 #include <mutex>
 #include <vector>
 
-#include <malloc.h>
-#include <unistd.h>
-
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "ariso/base/resident_memory.h"
 #include "ariso/base/scalar_type.h"
 #include "extract_text.h"
 #include "header_proto.h"
@@ -127,6 +125,7 @@ void FillVolumeInfo(const LoadedVolume& v, v1::VolumeInfo* out) {
 void FillHeader(const ExtractAnswer& a, v1::ExtractHeader* h) {
   ExtractStats s = a.mesh->stats;
   s.seconds = a.seconds;
+  s.work = a.work;
   s.bytes = static_cast<int64_t>(a.mesh->bytes.size());
   ToProto(s, h);
   ToProto(a.cache, h->mutable_cache());
@@ -138,16 +137,6 @@ void FillHeader(const ExtractAnswer& a, v1::ExtractHeader* h) {
                                                            : v1::MESH_ENCODING_ARISO_TET);
 }
 
-// Resident set size of this process, from /proc/self/statm (0 if unknown).
-uint64_t ResidentBytes() {
-  FILE* f = std::fopen("/proc/self/statm", "r");
-  if (f == nullptr) return 0;
-  unsigned long long pages = 0, resident = 0;
-  const int n = std::fscanf(f, "%llu %llu", &pages, &resident);
-  std::fclose(f);
-  return n == 2 ? resident * static_cast<uint64_t>(sysconf(_SC_PAGESIZE)) : 0;
-}
-
 // After a computation: hands the pages of its freed temporaries (hundreds
 // of MB on large volumes) back to the system, so the server's RSS stays near
 // its volumes plus its caches instead of its highest peak. Armed during a
@@ -157,7 +146,7 @@ uint64_t ResidentBytes() {
 class MemoryRelease {
  public:
   ~MemoryRelease() {
-    if (armed_) malloc_trim(0);
+    if (armed_) ReleaseFreeMemory();
   }
   void Arm() { armed_ = true; }
 
@@ -230,10 +219,14 @@ grpc::Status IsosurfaceServiceImpl::Extract(grpc::ServerContext* context, const 
     const std::string what =
         answer.ok() ? absl::StrCat(MeshSummary(h), ", ", h.bytes(), " bytes, cache ", CacheSummary(h.cache()))
                     : answer.status().ToString();
-    std::string stages;  // " (extract 21.8 encode 64.2)": those that ran
+    std::string stages;  // " (extract 21.8 encode 64.2; work 12 MiB cold)": those that ran, what was admitted
     if (answer.ok() && !answer->seconds.empty()) {
       for (const auto& [stage, seconds] : answer->seconds) {
         absl::StrAppendFormat(&stages, "%s%s %.1f", stages.empty() ? " (" : " ", stage, 1e3 * seconds);
+      }
+      if (answer->work) {
+        absl::StrAppendFormat(&stages, "; work %.0f MiB %s", static_cast<double>(answer->work->bytes) / (1 << 20),
+                              answer->work->kind);
       }
       stages += ")";
     }
@@ -292,6 +285,7 @@ grpc::Status IsosurfaceServiceImpl::Prepare(grpc::ServerContext* context, const 
   ToProto(answer->counts, response->mutable_adaptive());
   response->set_flags_bytes(answer->flags_bytes);
   response->set_partition_bytes(answer->partition_bytes);
+  if (answer->work) ToProto(*answer->work, response->mutable_work());
   ariso::ToProto(answer->seconds, response->mutable_seconds());
   return grpc::Status::OK;
 }
@@ -327,7 +321,7 @@ grpc::Status IsosurfaceServiceImpl::GetStats(grpc::ServerContext*, const v1::Get
   response->set_waited(admission.waited);
   response->set_work_used_bytes(admission.admitted_bytes);
   response->set_work_budget_bytes(engine.admission().options().budget_bytes);
-  response->set_rss_bytes(ResidentBytes());
+  response->set_rss_bytes(static_cast<uint64_t>(std::max<int64_t>(ResidentBytes(), 0)));
   return grpc::Status::OK;
 }
 

@@ -34,10 +34,23 @@ std::string StageCache::FullKey(CacheKind kind, const std::string& key) {
   return absl::StrCat(std::string(1, static_cast<char>('0' + static_cast<int>(kind))), key);
 }
 
-bool StageCache::Present(CacheKind kind, const std::string& key) const {
+std::shared_ptr<const void> StageCache::PeekErased(CacheKind kind, const std::string& key,
+                                                   const Monitor* monitor) const {
   const std::string full_key = FullKey(kind, key);
-  std::lock_guard lock(mutex_);
-  return entries_.contains(full_key) || flights_.contains(full_key);
+  std::unique_lock lock(mutex_);
+  if (auto it = entries_.find(full_key); it != entries_.end()) return it->second.value.data;
+  auto flight = flights_.find(full_key);
+  if (flight == flights_.end()) return nullptr;
+  const std::shared_ptr<Flight> f = flight->second;
+  while (!f->done) {
+    flight_done_.wait_for(lock, std::chrono::milliseconds(20));
+    if (f->done || monitor == nullptr) continue;
+    lock.unlock();
+    const bool cancelled = monitor->Cancelled();
+    lock.lock();
+    if (cancelled && !f->done) return nullptr;
+  }
+  return f->status.ok() ? f->data : nullptr;
 }
 
 absl::StatusOr<std::pair<std::shared_ptr<const void>, bool>> StageCache::GetOrComputeErased(

@@ -82,9 +82,14 @@ class StageCache {
     return Found<T>{std::static_pointer_cast<const T>(found->first), found->second};
   }
 
-  // Whether (kind, key) is held or being computed now (it may be gone by the
-  // time the caller asks for it: for estimates only). Counts nothing.
-  bool Present(CacheKind kind, const std::string& key) const;
+  // The value under (kind, key) if it is held, or once the computation of it
+  // that runs now ends well; nullptr otherwise (also when `monitor` cancels
+  // while it waits). For estimates: it may be evicted the moment after.
+  // Counts nothing.
+  template <class T>
+  std::shared_ptr<const T> Peek(CacheKind kind, const std::string& key, const Monitor* monitor) const {
+    return std::static_pointer_cast<const T>(PeekErased(kind, key, monitor));
+  }
 
   std::array<CacheCounters, kCacheKinds> counters() const;
   size_t used_bytes() const;
@@ -109,6 +114,7 @@ class StageCache {
   absl::StatusOr<std::pair<std::shared_ptr<const void>, bool>> GetOrComputeErased(
       CacheKind kind, const std::string& key, const Monitor* monitor,
       absl::FunctionRef<absl::StatusOr<Value>()> compute);
+  std::shared_ptr<const void> PeekErased(CacheKind kind, const std::string& key, const Monitor* monitor) const;
   void EvictToFit();  // mutex_ held
   absl::Status TooLarge(CacheKind kind, size_t bytes) const;
   static std::string FullKey(CacheKind kind, const std::string& key);
@@ -116,7 +122,7 @@ class StageCache {
 
   const size_t budget_;
   mutable std::mutex mutex_;
-  std::condition_variable flight_done_;
+  mutable std::condition_variable flight_done_;
   std::unordered_map<std::string, Entry> entries_;  // key: kind byte + key
   std::list<std::string> lru_;                      // most recent first
   std::unordered_map<std::string, std::shared_ptr<Flight>> flights_;

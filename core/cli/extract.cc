@@ -10,6 +10,7 @@
 #include "absl/strings/str_split.h"
 #include "ariso/adaptive/cleanup.h"
 #include "ariso/analysis/mesh_check.h"
+#include "ariso/base/resident_memory.h"
 #include "ariso/base/status_macros.h"
 #include "ariso/base/synthetic.h"
 #include "ariso/extract/isosurface.h"
@@ -19,6 +20,7 @@
 #include "ariso/io/mesh_io.h"
 #include "ariso/product/extract_stats.h"
 #include "ariso/product/product.h"
+#include "ariso/product/work_estimate.h"
 #include "cli_common.h"
 #include "commands.h"
 #include "stats_json.h"
@@ -182,9 +184,18 @@ int Run(const Grid<D>& grid, const ExtractArgs& args, double isovalue, double lo
     }
     return kept;
   };
+  if (auto valid = ValidateQuery(grid, *query); !valid.ok()) return Fail(valid.status());
+  // The working memory: estimated as the server admits it, and measured
+  // (the peak resident memory above what the loaded volume left).
+  auto estimate = EstimateWork(grid, *query, HeldStages<D>{}, &progress);
+  if (!estimate.ok()) return Fail(estimate.status());
+  ReleaseFreeMemory();
+  const int64_t resident = ResidentBytes();
+  const bool peak_known = resident >= 0 && ResetPeakResident();
   auto product = MakeProduct(grid, *query, seams, &progress);
   if (!product.ok()) return Fail(product.status());
   ExtractStats& stats = product->stats;
+  stats.work = std::move(*estimate);
   double extract_seconds = 0;
   for (const auto& stage : stats.seconds) extract_seconds += stage.second;
   stats.seconds.insert(stats.seconds.begin(), {"load", load_seconds});
@@ -211,6 +222,7 @@ int Run(const Grid<D>& grid, const ExtractArgs& args, double isovalue, double lo
     if (!written.ok()) return Fail(written);
     stats.seconds.emplace_back("write", Seconds(t));
   }
+  if (const int64_t peak = PeakResidentBytes(); peak_known && peak >= 0) stats.work_peak_bytes = peak - resident;
   if constexpr (D == 3) {
     if (args.error) {
       const auto t = std::chrono::steady_clock::now();

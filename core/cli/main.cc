@@ -6,10 +6,14 @@
 #include <optional>
 #include <string>
 
+#include "ariso/base/resident_memory.h"
 #include "cli_common.h"
 #include "commands.h"
 
 int main(int argc, char** argv) {
+  // As the server does: the peak `extract --stats` measures is the one its
+  // working-memory estimate is made for.
+  ariso::ConfigureAllocator(2);
   CLI::App app{
       "ariso: isosurfaces of 3D and 4D scalar volumes (NRRD, NIfTI, OpenEXR, raw, or built-in synth:NAME volumes).\n"
       "Run 'ariso COMMAND --help' for the options of a command."};

@@ -102,6 +102,36 @@ std::string ExtractStatsJson(const ExtractStats& s) {
     j.Member("shared", s.draco->shared);
     j.EndObject();
   }
+  if (s.work) {
+    const WorkTerms& t = s.work->terms;
+    j.Key("work");
+    j.BeginObject();
+    j.Member("estimate_bytes", s.work->bytes);
+    if (s.work_peak_bytes) j.Member("peak_bytes", *s.work_peak_bytes);
+    if (!s.work->kind.empty()) {
+      j.Member("kind", s.work->kind);
+      j.Key("terms");
+      j.BeginObject();
+      for (const auto& [name, value] : {std::pair{"vertices", t.vertices},
+                                        {"active_cubes", t.active_cubes},
+                                        {"rough_cubes_4", t.rough_cubes_4},
+                                        {"rough_cubes_8", t.rough_cubes_8},
+                                        {"iso_vertices", t.iso_vertices},
+                                        {"iso_simplices", t.iso_simplices},
+                                        {"roi_cubes", t.roi_cubes},
+                                        {"cleanup_vertices", t.cleanup_vertices},
+                                        {"elements", t.elements},
+                                        {"cut_elements", t.cut_elements},
+                                        {"edges", t.edges},
+                                        {"tets", t.tets},
+                                        {"slice_tets", t.slice_tets},
+                                        {"lift_bytes", t.lift_bytes}}) {
+        if (value != 0) j.Member(name, value);
+      }
+      j.EndObject();
+    }
+    j.EndObject();
+  }
   if (s.band_sides) {
     j.Key("band_sides");
     j.BeginObject();

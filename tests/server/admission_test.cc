@@ -6,12 +6,15 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <future>
 #include <thread>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
 #include "request_proto.h"
 #include "server_process.h"
 #include "test_util.h"
@@ -73,42 +76,6 @@ TEST(WorkAdmission, RefusesAFullQueueAndWhatNeverFits) {
   EXPECT_EQ(admission.counters().running, 1);
 }
 
-// Peak RSS (KiB) of an `ariso extract` run, from /usr/bin/time.
-int64_t PeakKiB(const std::string& args) {
-  const std::string out = testing::TempDir();
-  const auto r = testing::Run(absl::StrCat("/usr/bin/time -f 'peak %M' ", ARISO_CLI, " extract ", args, " --out ", out,
-                                           "/m.ply 2>&1 >/dev/null | tail -n 1"));
-  const size_t at = r.out.find("peak ");
-  return at == std::string::npos ? -1 : std::stoll(r.out.substr(at + 5));
-}
-
-// The estimate bounds the measured working memory of the pipeline, and not
-// by absurd margins where surfaces are busy.
-TEST(WorkAdmission, TheEstimateBoundsMeasuredPeaks) {
-  ASSERT_EQ(testing::Run("test -x /usr/bin/time").exit_code, 0) << "/usr/bin/time missing (Debian package time)";
-  const int64_t baseline = PeakKiB(testing::SharedData("nucleon.nrrd") + " --iso 100");
-  ASSERT_GT(baseline, 0);
-  struct Case {
-    std::string file, args;
-    int64_t vertices, sample_bytes;
-    WorkKind kind;
-  };
-  for (const Case& c :
-       {Case{"ct_head_cranium0051.nrrd", "--iso 300 --band 200:400", 256 * 256 * 108, 2 * 256 * 256 * 108,
-             WorkKind::kCold},
-        Case{"walnut_ct.nrrd", "--iso 100", 128 * 96 * 114, 2 * 128 * 96 * 114, WorkKind::kCold},
-        Case{"embryo.nrrd", "--iso 60", 256 * 256 * 256, 256 * 256 * 256, WorkKind::kCold},
-        Case{"walnut_ct.nrrd", "--iso 100 --full", 128 * 96 * 114, 2 * 128 * 96 * 114, WorkKind::kExtraction}}) {
-    const int64_t peak = PeakKiB(testing::SharedData(c.file) + " " + c.args);
-    ASSERT_GT(peak, 0) << c.file;
-    const double measured = static_cast<double>((peak - baseline) * 1024 - c.sample_bytes);
-    const double estimate = static_cast<double>(WorkBytes(c.vertices, 3, c.kind));
-    std::printf("%s %s: %.0f bytes per vertex measured, %.0f estimated\n", c.file.c_str(), c.args.c_str(),
-                measured / static_cast<double>(c.vertices), estimate / static_cast<double>(c.vertices));
-    EXPECT_LE(measured, estimate) << c.file << " " << c.args;
-  }
-}
-
 v1::ExtractRequest Cold(const std::string& id, double iso, double lo, double hi) {
   ExtractQuery q;
   q.volume_id = id;
@@ -145,6 +112,67 @@ TEST(WorkAdmission, CountsComputationsNotCalls) {
   EXPECT_EQ(stats.inflight(), 0u);
   EXPECT_GE(stats.waited(), 1u);  // the distinct ones queued behind each other
   EXPECT_EQ(stats.work_used_bytes(), 0u);
+}
+
+// A computation queued behind another tells its client so ("queued"
+// progress messages) before its own stages start.
+TEST(WorkAdmission, AQueuedComputationSaysSo) {
+  const std::string dir = testing::TempDir();
+  testing::WriteFile(dir + "/catalog.toml", absl::StrCat("[[volume]]\nid = \"ct\"\npath = \"",
+                                                         testing::SharedData("ct_head_cranium0051.nrrd"), "\"\n"));
+  testing::ServerProcess server("--catalog " + dir + "/catalog.toml --max-inflight 1 --quiet");
+  ASSERT_TRUE(server.ok()) << server.log();
+  client::Connection connection;
+  connection.server = server.address();
+  auto c = client::Client::Connect(connection);
+  ASSERT_TRUE(c.ok());
+  auto first = std::async(std::launch::async, [&] { return c->Extract(Cold("ct", 300, 200, 400)); });
+  // The first is running once its own progress would show; wait for its slot to be taken.
+  auto stub = server.Stub();
+  for (int i = 0; i < 500; ++i) {
+    v1::ServerStats stats;
+    grpc::ClientContext context;
+    ASSERT_TRUE(stub->GetStats(&context, {}, &stats).ok());
+    if (stats.inflight() == 1) break;
+    std::this_thread::sleep_for(10ms);
+  }
+  v1::ExtractRequest second = Cold("ct", 300, 250, 350);
+  second.set_progress(true);
+  std::vector<std::string> stages;
+  const client::Received got = c->Extract(second, [&](const v1::Progress& p) {
+    if (stages.empty() || stages.back() != p.stage()) stages.push_back(p.stage());
+  });
+  ASSERT_TRUE(got.status.ok()) << got.status.error_message();
+  ASSERT_TRUE(first.get().status.ok());
+  ASSERT_FALSE(stages.empty());
+  EXPECT_EQ(stages.front(), "queued") << absl::StrJoin(stages, " ");
+  EXPECT_NE(std::find(stages.begin(), stages.end(), "conform"), stages.end()) << absl::StrJoin(stages, " ");
+}
+
+// Work larger than the whole budget is refused at once, and the message
+// says what would fit; the server serves on.
+TEST(WorkAdmission, TooLargeIsRefusedAtOnceSayingWhatWouldFit) {
+  const std::string dir = testing::TempDir();
+  testing::WriteFile(dir + "/catalog.toml", absl::StrCat("[[volume]]\nid = \"ct\"\npath = \"",
+                                                         testing::SharedData("ct_head_cranium0051.nrrd"), "\"\n"));
+  testing::ServerProcess server("--catalog " + dir + "/catalog.toml --work-mb 100 --quiet");
+  ASSERT_TRUE(server.ok()) << server.log();
+  const auto start = std::chrono::steady_clock::now();
+  const client::Received refused = server.Extract(Cold("ct", 300, 100, 500));
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_EQ(refused.status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  const std::string& message = refused.status.error_message();
+  EXPECT_NE(message.find("retrying will not help"), std::string::npos) << message;
+  EXPECT_NE(message.find("--work-mb"), std::string::npos) << message;
+  EXPECT_NE(message.find("full resolution"), std::string::npos) << message;
+  EXPECT_NE(message.find("narrower band"), std::string::npos) << message;
+  EXPECT_LT(seconds, 1.0) << "the survey only, no computation";  // a cold run of this band takes ~2 s
+  // What it named fits: full resolution is served.
+  ExtractQuery full;
+  full.volume_id = "ct";
+  full.request.isovalue = 300;
+  full.request.full = true;
+  EXPECT_TRUE(server.Extract(ToProto(full)).status.ok());
 }
 
 }  // namespace

@@ -24,6 +24,9 @@
 //    writing or sending Draco: "draco": {"separated", "shared"} (points quantization
 //                                        moved apart, points still sharing a position;
 //                                        draco_codec.h)
+//    "work": {"estimate_bytes", "kind", "terms": {...}} (work_estimate.h; the service's
+//            header has only the bytes), and from ariso extract "peak_bytes": resident
+//            memory measured above what the loaded volume held
 //    "seconds": {"load", <pipeline stages>, "total", ...},
 //    from the service (ariso-client): "cache": {"flags", "partition", "mesh": "hit" | "miss" | "unused"},
 //                                     "bytes": encoded mesh bytes}
@@ -52,6 +55,7 @@
 #include "ariso/base/monitor.h"  // StageSeconds
 #include "ariso/extract/isosurface.h"
 #include "ariso/io/draco_codec.h"
+#include "ariso/product/work_memory.h"
 
 namespace ariso {
 
@@ -76,11 +80,13 @@ struct ExtractStats {
     std::optional<MeshTopology> topology;
     double seconds = 0;
   };
-  std::vector<Slice> slices;            // a slice sequence
-  std::optional<MeshDistance> error;    // against full resolution (extract --error)
-  std::optional<BandSides> band_sides;  // with --error and a band
-  std::optional<DracoReport> draco;     // a Draco mesh was written or sent
-  StageSeconds seconds;                 // written in order
+  std::vector<Slice> slices;               // a slice sequence
+  std::optional<MeshDistance> error;       // against full resolution (extract --error)
+  std::optional<BandSides> band_sides;     // with --error and a band
+  std::optional<DracoReport> draco;        // a Draco mesh was written or sent
+  std::optional<WorkEstimate> work;        // the computation's estimated working memory (work_estimate.h)
+  std::optional<int64_t> work_peak_bytes;  // ariso extract: the peak measured (resident memory above the load's)
+  StageSeconds seconds;                    // written in order
   // The service's response header only.
   std::vector<std::pair<std::string, std::string>> cache;  // cache name, "hit" | "miss" | "unused"
   std::optional<int64_t> bytes;

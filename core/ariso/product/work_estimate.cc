@@ -1,0 +1,216 @@
+#include "ariso/product/work_estimate.h"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_reduce.h>
+
+#include "ariso/analysis/band_survey.h"
+#include "ariso/base/status_macros.h"
+#include "ariso/fourd/interval_volume.h"
+
+namespace ariso {
+namespace {
+
+// Bytes per unit of each term, and per computation. With a band the
+// band_* costs replace those of the active and rough cubes (a band's active
+// cubes include the monotonic layer between its thresholds, which merges).
+struct Costs {
+  double fixed = 0, vertex = 0, iso_vertex = 0, iso_simplex = 0;
+  double active = 0, rough4 = 0, rough8 = 0, band_active = 0, band_rough4 = 0, band_rough8 = 0;
+  double roi_cube = 0, cleanup_vertex = 0, element = 0, cut_element = 0, edge = 0, slice_tet = 0, tet = 0;
+  double normal_vertex = 0;
+};
+
+double Apply(const Costs& c, const WorkTerms& t, bool band, bool normals) {
+  const auto d = [](int64_t v) { return static_cast<double>(v); };
+  double bytes = c.fixed + c.vertex * d(t.vertices) + c.iso_vertex * d(t.iso_vertices) +
+                 c.iso_simplex * d(t.iso_simplices) + c.roi_cube * d(t.roi_cubes) +
+                 c.cleanup_vertex * d(t.cleanup_vertices) + c.element * d(t.elements) +
+                 c.cut_element * d(t.cut_elements) + c.edge * d(t.edges) + c.slice_tet * d(t.slice_tets) +
+                 c.tet * d(t.tets) + d(t.lift_bytes);
+  bytes +=
+      band ? c.band_active * d(t.active_cubes) + c.band_rough4 * d(t.rough_cubes_4) + c.band_rough8 * d(t.rough_cubes_8)
+           : c.active * d(t.active_cubes) + c.rough4 * d(t.rough_cubes_4) + c.rough8 * d(t.rough_cubes_8);
+  if (normals) bytes += c.normal_vertex * d(t.iso_vertices + t.edges);
+  return bytes;
+}
+
+// Measured: the peak resident memory of ariso-server (allocator as
+// ConfigureAllocator sets it; 2 worker threads, and 1 or 8 gave the same
+// peaks) above what it held before, for 480 computations of 29 volumes
+// (the shared scans, the built-in fields at several sizes and noises;
+// tests/server/work_estimate_test.cc keeps checking a sample), fitted per
+// row by a linear program to the least worst ratio that is never below a
+// peak, plus 5 %.
+enum Model {
+  kFull3,
+  kFull4,
+  kFullLift,  // full resolution: a 3D volume, a 4D one, a 3D one's lift
+  kCold3,
+  kColdChecked3,
+  kCold4,
+  kColdLift,  // adaptive from the samples (kColdChecked3: --max-error checked exactly)
+  kPartition3,
+  kPartition4,  // adaptive from a cached partition
+  kTets4,
+  kTetsLift,  // from cached tetrahedra
+  kModels
+};
+// Bytes; in the comments, how many computations each row was fitted to and
+// the worst ratio of estimate to peak among them (peaks below 16 MiB taken
+// as 16 MiB: there the fixed costs of a call are the noise).
+constexpr Costs kCosts[kModels] = {
+    // kFull3 (46, 1.12): the labels, the mesh, its Draco copy and the stream.
+    {.fixed = 2078650, .iso_simplex = 114, .normal_vertex = 29.2},
+    // kFull4 (4, 1.05): the tetrahedra and their slice index.
+    {.vertex = 0.327, .iso_vertex = 40.2, .iso_simplex = 33.7},
+    // kFullLift (23, 2.03), on top of the lift's samples.
+    {.fixed = 1158484, .iso_vertex = 29.8, .iso_simplex = 36},
+    // kCold3 (207, 2.18): conforming dominates (the pieces and moves around
+    // rough cubes, the move check's simplices), then the extraction.
+    {.fixed = 15212646, .iso_simplex = 65.9, .rough4 = 508, .band_active = 38.1, .band_rough8 = 528, .roi_cube = 190},
+    // kColdChecked3 (23, 2.37): plus the full-resolution surface and its cells.
+    {.fixed = 14537173, .iso_simplex = 161, .rough8 = 811},
+    // kCold4 (19, 1.90).
+    {.fixed = 16244197, .vertex = 6.03, .iso_simplex = 9.57, .rough4 = 652, .rough8 = 1370},
+    // kColdLift (69, 7.44), on top of the lift's samples: the lift's rough
+    // cubes are estimated from its layers' 3D bands, which misjudges smooth
+    // surfaces by up to 7x.
+    {.fixed = 23682546, .active = 1090, .rough4 = 1410},
+    // kPartition3 (46, 1.63): the mesh of the cut elements and its encoding.
+    {.fixed = 4112977, .cut_element = 189, .edge = 23.4},
+    // kPartition4 (6, 1.05).
+    {.fixed = 2255656, .cut_element = 60.2, .edge = 68.5},
+    // kTets4 (17, 1.05): the slice of the tetrahedra of its time interval.
+    {.fixed = 3163233, .slice_tet = 123},
+    // kTetsLift (23, 4.68): a lift's tetrahedra span whole layers, so the
+    // slice's interval holds all of a layer's, of which it cuts only some.
+    {.fixed = 2691468, .tet = 138},
+};
+
+WorkTerms FromSurvey(const BandSurvey& s) {
+  WorkTerms t;
+  t.vertices = s.vertices;
+  t.active_cubes = s.active_cubes;
+  t.rough_cubes_4 = s.rough_cubes_4;
+  t.rough_cubes_8 = s.rough_cubes_8;
+  t.iso_vertices = s.iso_edges;
+  t.iso_simplices = s.iso_simplices;
+  return t;
+}
+
+template <int D>
+int64_t RoiCubes(const IsosurfaceRequest& r) {
+  if (r.roi_lo.size() != D || r.roi_hi.size() != D) return 0;
+  int64_t cubes = 1;
+  for (size_t a = 0; a < D; ++a) cubes *= std::max<int64_t>(r.roi_hi[a] - r.roi_lo[a], 0);
+  return cubes;
+}
+
+// The tetrahedra of `tets` in the unit interval of w (grid units) that
+// holds `w`.
+int64_t SliceTets(const TetSurface& tets, double w) {
+  const SliceIndex& index = tets.index;
+  if (index.offsets.size() < 2) return static_cast<int64_t>(tets.mesh.simplices.size());
+  const auto k = std::clamp<int64_t>(static_cast<int64_t>(std::floor(w)) - index.first, 0,
+                                     static_cast<int64_t>(index.offsets.size()) - 2);
+  return static_cast<int64_t>(index.offsets[static_cast<size_t>(k) + 1] - index.offsets[static_cast<size_t>(k)]);
+}
+
+// The active elements of `partition` whose corners lie on both sides of
+// `isovalue` (the samples without a cleanup's overlay: an estimate), one
+// pass over their corners.
+template <int D>
+int64_t CutElements(const Grid<D>& grid, const AdaptiveMesh<D>& partition, double isovalue) {
+  const auto& corners = partition.mesh.elements.corners;
+  return grid.Visit([&](const auto& samples) {
+    return tbb::parallel_reduce(
+        tbb::blocked_range<size_t>(0, partition.edges.active.size(), 4096), int64_t{0},
+        [&](const tbb::blocked_range<size_t>& range, int64_t n) {
+          for (size_t k = range.begin(); k != range.end(); ++k) {
+            bool above = false, below = false;
+            for (const int64_t v : corners[partition.edges.active[k]]) {
+              (static_cast<double>(samples[static_cast<size_t>(v)]) > isovalue ? above : below) = true;
+            }
+            n += above && below;
+          }
+          return n;
+        },
+        std::plus<>());
+  });
+}
+
+}  // namespace
+
+template <int D>
+absl::StatusOr<WorkEstimate> EstimateWork(const Grid<D>& grid, const ExtractQuery& query, const HeldStages<D>& cached,
+                                          const Monitor* monitor) {
+  const IsosurfaceRequest& r = query.request;
+  const bool interval = D == 3 && !query.interval_isovalues.empty();
+  const bool four = D == 4 || interval;  // the computation is the 4D isosurface of the volume or of its lift
+  WorkEstimate out;
+  WorkTerms& t = out.terms;
+  Model model = kModels;
+  if (four && cached.tets != nullptr) {
+    out.kind = "from tetrahedra";
+    t.tets = static_cast<int64_t>(cached.tets->mesh.simplices.size());
+    // A lift's 4th axis is the layer coordinate itself.
+    if (query.time)
+      t.slice_tets = SliceTets(*cached.tets, interval ? *query.time : (*query.time - grid.origin[3]) / grid.spacing[3]);
+    model = interval ? kTetsLift : kTets4;
+  } else if (!interval && !r.full && cached.partition != nullptr) {
+    out.kind = "from partition";
+    t.elements = static_cast<int64_t>(cached.partition->edges.active.size());
+    t.cut_elements = CutElements(grid, *cached.partition, r.isovalue);
+    t.edges = static_cast<int64_t>(cached.partition->edges.edges());
+    model = D == 4 ? kPartition4 : kPartition3;
+  } else {
+    out.kind = r.full ? "full" : "cold";
+    const Band band = r.full ? Band::Of(r.isovalue) : r.band.value_or(Band::Of(r.isovalue));
+    BandSurvey survey;
+    if constexpr (D == 3) {
+      if (interval) {
+        ARISO_ASSIGN_OR_RETURN(survey,
+                               SurveyInterval(grid, query.interval_isovalues, r.full ? Band::Of(0) : band, monitor));
+        t.lift_bytes = static_cast<int64_t>(LiftBytes(grid, query.interval_isovalues.size()));
+      }
+    }
+    if (!interval) {
+      ARISO_ASSIGN_OR_RETURN(survey, SurveyBand(grid, band, r.isovalue, monitor));
+    }
+    const int64_t lift_bytes = t.lift_bytes;
+    t = FromSurvey(survey);
+    t.lift_bytes = lift_bytes;
+    const Model full = interval ? kFullLift : D == 4 ? kFull4 : kFull3;
+    out.full_resolution_bytes = static_cast<int64_t>(std::ceil(Apply(kCosts[full], t, false, r.normals)));
+    if (r.full) {
+      model = full;
+    } else {
+      t.roi_cubes = interval ? RoiCubes<3>(r) * static_cast<int64_t>(query.interval_isovalues.size()) : RoiCubes<D>(r);
+      t.cleanup_vertices = r.min_component > 1 ? t.vertices : 0;
+      // The exact error check (box_error.h: 3D, no band; taken here also with a cleanup, which may change nothing).
+      const bool checked = D == 3 && !interval && r.max_error > 0 && band.single();
+      model = interval ? kColdLift : D == 4 ? kCold4 : checked ? kColdChecked3 : kCold3;
+    }
+  }
+  // Only the 3D cold row tells a band's active cubes from others'.
+  const bool band = model == kCold3 && r.band && !r.band->single();
+  double bytes = Apply(kCosts[model], t, band, r.normals);
+  // The topology check of the product (mesh_check.h: 16 bytes per vertex, 24 per simplex), at most
+  // full resolution's or the index's size.
+  if (query.analyze)
+    bytes += 16.0 * static_cast<double>(t.iso_vertices + t.edges) +
+             24.0 * static_cast<double>(t.iso_simplices + 4 * t.elements + 2 * t.slice_tets);
+  out.bytes = static_cast<int64_t>(std::ceil(bytes));
+  return out;
+}
+
+template absl::StatusOr<WorkEstimate> EstimateWork<3>(const Grid<3>&, const ExtractQuery&, const HeldStages<3>&,
+                                                      const Monitor*);
+template absl::StatusOr<WorkEstimate> EstimateWork<4>(const Grid<4>&, const ExtractQuery&, const HeldStages<4>&,
+                                                      const Monitor*);
+
+}  // namespace ariso
