@@ -51,8 +51,6 @@ void ToProto(const WorkEstimate& w, v1::WorkEstimate* out) {
   out->set_iso_vertices(u(t.iso_vertices));
   out->set_iso_simplices(u(t.iso_simplices));
   out->set_roi_cubes(u(t.roi_cubes));
-  out->set_cleanup_vertices(u(t.cleanup_vertices));
-  out->set_elements(u(t.elements));
   out->set_cut_elements(u(t.cut_elements));
   out->set_edges(u(t.edges));
   out->set_tets(u(t.tets));
@@ -73,8 +71,6 @@ WorkEstimate FromProto(const v1::WorkEstimate& w) {
   t.iso_vertices = i(w.iso_vertices());
   t.iso_simplices = i(w.iso_simplices());
   t.roi_cubes = i(w.roi_cubes());
-  t.cleanup_vertices = i(w.cleanup_vertices());
-  t.elements = i(w.elements());
   t.cut_elements = i(w.cut_elements());
   t.edges = i(w.edges());
   t.tets = i(w.tets());

@@ -119,8 +119,6 @@ std::string ExtractStatsJson(const ExtractStats& s) {
                                         {"iso_vertices", t.iso_vertices},
                                         {"iso_simplices", t.iso_simplices},
                                         {"roi_cubes", t.roi_cubes},
-                                        {"cleanup_vertices", t.cleanup_vertices},
-                                        {"elements", t.elements},
                                         {"cut_elements", t.cut_elements},
                                         {"edges", t.edges},
                                         {"tets", t.tets},

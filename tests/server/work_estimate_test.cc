@@ -37,8 +37,8 @@ int64_t StatusBytes(int pid, const std::string& key) {
 
 // How far above the peak the estimate may lie: the worst ratio of its row's
 // fit (work_estimate.cc) and 10 % for what a machine adds.
-constexpr double kCold3 = 2.4, kColdChecked3 = 2.6, kCold4 = 2.1, kColdLift = 8.2, kFull = 1.25, kFullLift = 2.25,
-                 kPartition = 1.8, kTets = 1.2, kTetsLift = 5.2;
+constexpr double kCold3 = 2.35, kColdBand3 = 2.55, kColdChecked3 = 2.6, kCold4 = 2.1, kColdLift = 8.2, kFull = 1.25,
+                 kFullLift = 2.25, kPartition = 1.8, kTets = 1.2, kTetsLift = 5.2;
 
 struct Case {
   std::string label, volume;
@@ -75,7 +75,7 @@ std::vector<Case> Cases() {
   add("nucleon cold", "nucleon", Query(128), kCold3);
   add("nucleon full", "nucleon", Full(180), kFull);
   add("nucleon interval", "nucleon", Interval(Query(0), {100, 128, 180}), kColdLift);
-  add("neghip band", "neghip", Query(64, Band{40, 90}), kCold3);
+  add("neghip band", "neghip", Query(64, Band{40, 90}), kColdBand3);
   add("neghip from partition", "neghip", Query(70, Band{40, 90}), kPartition);
   ExtractQuery clean = Query(0.05);
   clean.request.min_component = 100;
@@ -91,14 +91,14 @@ std::vector<Case> Cases() {
   error.request.max_error = 0.5;
   add("carotid max error", "carotid", error, kColdChecked3);
   add("headsq cold", "headsq", Query(1150), kCold3);
-  add("headsq band", "headsq", Query(1150, Band{1050, 1250}), kCold3);
+  add("headsq band", "headsq", Query(1150, Band{1050, 1250}), kColdBand3);
   ExtractQuery parts = Query(1100, Band{1050, 1250});
   parts.draco.parts = 4;
   parts.request.normals = true;
   add("headsq from partition, 4 parts, normals", "headsq", parts, kPartition);
   add("headsq interval full", "headsq", Interval(Full(0), {500, 1150}), kFullLift);
   add("headsq interval slice", "headsq", At(Interval(Full(0), {500, 1150}), 0.5), kTetsLift);
-  add("cranium band", "cranium", Query(300, Band{200, 400}), kCold3);
+  add("cranium band", "cranium", Query(300, Band{200, 400}), kColdBand3);
   add("cranium from partition", "cranium", Query(250, Band{200, 400}), kPartition);
   add("cranium full", "cranium", Full(-400), kFull);
   add("walnut cold", "walnut", Query(4000), kCold3);
@@ -112,9 +112,9 @@ std::vector<Case> Cases() {
   add("spheres cold", "spheres", Query(0.5), kCold4);
   add("spheres slice of cached tets", "spheres", At(Query(0.5), 7), kTets);
   // The regression case and the built-in 3D volumes.
-  add("noisy sphere band", "noisy-sphere", Query(30, Band{20, 40}), kCold3);
+  add("noisy sphere band", "noisy-sphere", Query(30, Band{20, 40}), kColdBand3);
   add("genus2 cold", "genus2", Query(0), kCold3);
-  add("marschner-lobb band", "ml", Query(0.5, Band{0.4, 0.6}), kCold3);
+  add("marschner-lobb band", "ml", Query(0.5, Band{0.4, 0.6}), kColdBand3);
   add("sphere full", "sphere", Full(0), kFull);
   add("torus cold", "torus", Query(0.05), kCold3);
   add("gyroid cold", "gyroid", Query(0), kCold3);

@@ -14,64 +14,61 @@
 namespace ariso {
 namespace {
 
-// Bytes per unit of each term, and per computation. With a band the
-// band_* costs replace those of the active and rough cubes (a band's active
-// cubes include the monotonic layer between its thresholds, which merges).
+// Bytes per unit of each term, and per computation.
 struct Costs {
-  double fixed = 0, vertex = 0, iso_vertex = 0, iso_simplex = 0;
-  double active = 0, rough4 = 0, rough8 = 0, band_active = 0, band_rough4 = 0, band_rough8 = 0;
-  double roi_cube = 0, cleanup_vertex = 0, element = 0, cut_element = 0, edge = 0, slice_tet = 0, tet = 0;
-  double normal_vertex = 0;
+  double fixed = 0, vertex = 0, iso_vertex = 0, iso_simplex = 0, active = 0, rough4 = 0, rough8 = 0;
+  double roi_cube = 0, cut_element = 0, edge = 0, slice_tet = 0, tet = 0, normal_vertex = 0;
 };
 
-double Apply(const Costs& c, const WorkTerms& t, bool band, bool normals) {
+double Apply(const Costs& c, const WorkTerms& t, bool normals) {
   const auto d = [](int64_t v) { return static_cast<double>(v); };
-  double bytes = c.fixed + c.vertex * d(t.vertices) + c.iso_vertex * d(t.iso_vertices) +
-                 c.iso_simplex * d(t.iso_simplices) + c.roi_cube * d(t.roi_cubes) +
-                 c.cleanup_vertex * d(t.cleanup_vertices) + c.element * d(t.elements) +
-                 c.cut_element * d(t.cut_elements) + c.edge * d(t.edges) + c.slice_tet * d(t.slice_tets) +
-                 c.tet * d(t.tets) + d(t.lift_bytes);
-  bytes +=
-      band ? c.band_active * d(t.active_cubes) + c.band_rough4 * d(t.rough_cubes_4) + c.band_rough8 * d(t.rough_cubes_8)
-           : c.active * d(t.active_cubes) + c.rough4 * d(t.rough_cubes_4) + c.rough8 * d(t.rough_cubes_8);
-  if (normals) bytes += c.normal_vertex * d(t.iso_vertices + t.edges);
-  return bytes;
+  return c.fixed + c.vertex * d(t.vertices) + c.iso_vertex * d(t.iso_vertices) + c.iso_simplex * d(t.iso_simplices) +
+         c.active * d(t.active_cubes) + c.rough4 * d(t.rough_cubes_4) + c.rough8 * d(t.rough_cubes_8) +
+         c.roi_cube * d(t.roi_cubes) + c.cut_element * d(t.cut_elements) + c.edge * d(t.edges) +
+         c.slice_tet * d(t.slice_tets) + c.tet * d(t.tets) + d(t.lift_bytes) +
+         (normals ? c.normal_vertex * d(t.iso_vertices + t.edges) : 0);
 }
+
+// The computations, by what they compute and from what.
+enum Model {
+  kFull3,         // full resolution of a 3D volume,
+  kFull4,         //   of a 4D one,
+  kFullLift,      //   of a 3D one's lift (interval volumes)
+  kCold3,         // adaptive from the samples, 3D, no band,
+  kColdBand3,     //   with a band,
+  kColdChecked3,  //   with the error bound checked exactly (box_error.h),
+  kCold4,         //   4D,
+  kColdLift,      //   a lift
+  kPartition3,    // adaptive from a cached partition, 3D,
+  kPartition4,    //   4D
+  kTets4,         // from cached tetrahedra of a 4D volume,
+  kTetsLift,      //   of a lift
+  kModels
+};
 
 // Measured: the peak resident memory of ariso-server (allocator as
 // ConfigureAllocator sets it; 2 worker threads, and 1 or 8 gave the same
-// peaks) above what it held before, for 480 computations of 29 volumes
-// (the shared scans, the built-in fields at several sizes and noises;
-// tests/server/work_estimate_test.cc keeps checking a sample), fitted per
-// row by a linear program to the least worst ratio that is never below a
-// peak, plus 5 %.
-enum Model {
-  kFull3,
-  kFull4,
-  kFullLift,  // full resolution: a 3D volume, a 4D one, a 3D one's lift
-  kCold3,
-  kColdChecked3,
-  kCold4,
-  kColdLift,  // adaptive from the samples (kColdChecked3: --max-error checked exactly)
-  kPartition3,
-  kPartition4,  // adaptive from a cached partition
-  kTets4,
-  kTetsLift,  // from cached tetrahedra
-  kModels
-};
+// peaks) above what it held before, for 530 computations of 32 volumes
+// (the shared scans, two volumes made from them of 35M and 112M voxels, the
+// built-in fields at several sizes and noises; tests/server/
+// work_estimate_test.cc keeps checking a sample), fitted per row by a linear
+// program to the least worst ratio that is never below a peak, plus 5 %.
 // Bytes; in the comments, how many computations each row was fitted to and
 // the worst ratio of estimate to peak among them (peaks below 16 MiB taken
 // as 16 MiB: there the fixed costs of a call are the noise).
 constexpr Costs kCosts[kModels] = {
-    // kFull3 (46, 1.12): the labels, the mesh, its Draco copy and the stream.
+    // kFull3 (47, 1.12): the labels, the mesh, its Draco copy and the stream.
     {.fixed = 2078650, .iso_simplex = 114, .normal_vertex = 29.2},
     // kFull4 (4, 1.05): the tetrahedra and their slice index.
     {.vertex = 0.327, .iso_vertex = 40.2, .iso_simplex = 33.7},
     // kFullLift (23, 2.03), on top of the lift's samples.
     {.fixed = 1158484, .iso_vertex = 29.8, .iso_simplex = 36},
-    // kCold3 (207, 2.18): conforming dominates (the pieces and moves around
+    // kCold3 (118, 2.13): conforming dominates (the pieces and moves around
     // rough cubes, the move check's simplices), then the extraction.
-    {.fixed = 15212646, .iso_simplex = 65.9, .rough4 = 508, .band_active = 38.1, .band_rough8 = 528, .roi_cube = 190},
+    {.fixed = 13422648, .vertex = 0.142, .active = 136, .rough4 = 559, .roi_cube = 194},
+    // kColdBand3 (54, 2.31): a band's active cubes between its thresholds
+    // are monotonic and merge, so what counts is the surface and roughness.
+    {.fixed = 16588833, .iso_simplex = 142, .rough4 = 214, .rough8 = 124},
     // kColdChecked3 (23, 2.37): plus the full-resolution surface and its cells.
     {.fixed = 14537173, .iso_simplex = 161, .rough8 = 811},
     // kCold4 (19, 1.90).
@@ -80,7 +77,7 @@ constexpr Costs kCosts[kModels] = {
     // cubes are estimated from its layers' 3D bands, which misjudges smooth
     // surfaces by up to 7x.
     {.fixed = 23682546, .active = 1090, .rough4 = 1410},
-    // kPartition3 (46, 1.63): the mesh of the cut elements and its encoding.
+    // kPartition3 (92, 1.63): the mesh of the cut elements and its encoding.
     {.fixed = 4112977, .cut_element = 189, .edge = 23.4},
     // kPartition4 (6, 1.05).
     {.fixed = 2255656, .cut_element = 60.2, .edge = 68.5},
@@ -163,7 +160,6 @@ absl::StatusOr<WorkEstimate> EstimateWork(const Grid<D>& grid, const ExtractQuer
     model = interval ? kTetsLift : kTets4;
   } else if (!interval && !r.full && cached.partition != nullptr) {
     out.kind = "from partition";
-    t.elements = static_cast<int64_t>(cached.partition->edges.active.size());
     t.cut_elements = CutElements(grid, *cached.partition, r.isovalue);
     t.edges = static_cast<int64_t>(cached.partition->edges.edges());
     model = D == 4 ? kPartition4 : kPartition3;
@@ -185,25 +181,22 @@ absl::StatusOr<WorkEstimate> EstimateWork(const Grid<D>& grid, const ExtractQuer
     t = FromSurvey(survey);
     t.lift_bytes = lift_bytes;
     const Model full = interval ? kFullLift : D == 4 ? kFull4 : kFull3;
-    out.full_resolution_bytes = static_cast<int64_t>(std::ceil(Apply(kCosts[full], t, false, r.normals)));
+    out.full_resolution_bytes = static_cast<int64_t>(std::ceil(Apply(kCosts[full], t, r.normals)));
     if (r.full) {
       model = full;
     } else {
       t.roi_cubes = interval ? RoiCubes<3>(r) * static_cast<int64_t>(query.interval_isovalues.size()) : RoiCubes<D>(r);
-      t.cleanup_vertices = r.min_component > 1 ? t.vertices : 0;
       // The exact error check (box_error.h: 3D, no band; taken here also with a cleanup, which may change nothing).
       const bool checked = D == 3 && !interval && r.max_error > 0 && band.single();
-      model = interval ? kColdLift : D == 4 ? kCold4 : checked ? kColdChecked3 : kCold3;
+      model = interval ? kColdLift : D == 4 ? kCold4 : checked ? kColdChecked3 : band.single() ? kCold3 : kColdBand3;
     }
   }
-  // Only the 3D cold row tells a band's active cubes from others'.
-  const bool band = model == kCold3 && r.band && !r.band->single();
-  double bytes = Apply(kCosts[model], t, band, r.normals);
+  double bytes = Apply(kCosts[model], t, r.normals);
   // The topology check of the product (mesh_check.h: 16 bytes per vertex, 24 per simplex), at most
   // full resolution's or the index's size.
   if (query.analyze)
     bytes += 16.0 * static_cast<double>(t.iso_vertices + t.edges) +
-             24.0 * static_cast<double>(t.iso_simplices + 4 * t.elements + 2 * t.slice_tets);
+             24.0 * static_cast<double>(t.iso_simplices + 4 * t.cut_elements + 2 * t.slice_tets);
   out.bytes = static_cast<int64_t>(std::ceil(bytes));
   return out;
 }
