@@ -184,18 +184,23 @@ int Run(const Grid<D>& grid, const ExtractArgs& args, double isovalue, double lo
     }
     return kept;
   };
-  if (auto valid = ValidateQuery(grid, *query); !valid.ok()) return Fail(valid.status());
-  // The working memory: estimated as the server admits it, and measured
-  // (the peak resident memory above what the loaded volume left).
-  auto estimate = EstimateWork(grid, *query, HeldStages<D>{}, &progress);
-  if (!estimate.ok()) return Fail(estimate.status());
-  ReleaseFreeMemory();
-  const int64_t resident = ResidentBytes();
-  const bool peak_known = resident >= 0 && ResetPeakResident();
+  // With --stats, the working memory: estimated as the server admits it, and
+  // measured (the peak resident memory above what the loaded volume left).
+  std::optional<WorkEstimate> estimate;
+  int64_t resident = -1;
+  if (!args.stats.empty()) {
+    if (auto valid = ValidateQuery(grid, *query); !valid.ok()) return Fail(valid.status());
+    auto e = EstimateWork(grid, *query, HeldStages<D>{}, &progress);
+    if (!e.ok()) return Fail(e.status());
+    estimate = std::move(*e);
+    ReleaseFreeMemory();
+    resident = ResidentBytes();
+    if (!ResetPeakResident()) resident = -1;
+  }
   auto product = MakeProduct(grid, *query, seams, &progress);
   if (!product.ok()) return Fail(product.status());
   ExtractStats& stats = product->stats;
-  stats.work = std::move(*estimate);
+  stats.work = std::move(estimate);
   double extract_seconds = 0;
   for (const auto& stage : stats.seconds) extract_seconds += stage.second;
   stats.seconds.insert(stats.seconds.begin(), {"load", load_seconds});
@@ -222,7 +227,7 @@ int Run(const Grid<D>& grid, const ExtractArgs& args, double isovalue, double lo
     if (!written.ok()) return Fail(written);
     stats.seconds.emplace_back("write", Seconds(t));
   }
-  if (const int64_t peak = PeakResidentBytes(); peak_known && peak >= 0) stats.work_peak_bytes = peak - resident;
+  if (const int64_t peak = PeakResidentBytes(); resident >= 0 && peak >= 0) stats.work_peak_bytes = peak - resident;
   if constexpr (D == 3) {
     if (args.error) {
       const auto t = std::chrono::steady_clock::now();

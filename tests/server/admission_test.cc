@@ -87,11 +87,7 @@ v1::ExtractRequest Cold(const std::string& id, double iso, double lo, double hi)
 // Eight identical cold requests are one computation: all answered, with
 // one slot; eight different ones wait their turn instead of being refused.
 TEST(WorkAdmission, CountsComputationsNotCalls) {
-  const std::string dir = testing::TempDir();
-  testing::WriteFile(dir + "/catalog.toml",
-                     absl::StrCat("[[volume]]\nid = \"head\"\npath = \"", testing::SharedData("ct_head_headsq.nrrd"),
-                                  "\"\nisovalue = 1000\n"));
-  testing::ServerProcess server("--catalog " + dir + "/catalog.toml --max-inflight 1 --quiet");
+  testing::ServerProcess server("--catalog " + testing::HeadCatalog() + " --max-inflight 1 --quiet");
   ASSERT_TRUE(server.ok()) << server.log();
   for (const bool identical : {true, false}) {
     std::vector<std::future<client::Received>> calls;
@@ -117,16 +113,13 @@ TEST(WorkAdmission, CountsComputationsNotCalls) {
 // A computation queued behind another tells its client so ("queued"
 // progress messages) before its own stages start.
 TEST(WorkAdmission, AQueuedComputationSaysSo) {
-  const std::string dir = testing::TempDir();
-  testing::WriteFile(dir + "/catalog.toml", absl::StrCat("[[volume]]\nid = \"ct\"\npath = \"",
-                                                         testing::SharedData("ct_head_cranium0051.nrrd"), "\"\n"));
-  testing::ServerProcess server("--catalog " + dir + "/catalog.toml --max-inflight 1 --quiet");
+  testing::ServerProcess server("--catalog " + testing::HeadCatalog() + " --max-inflight 1 --quiet");
   ASSERT_TRUE(server.ok()) << server.log();
   client::Connection connection;
   connection.server = server.address();
   auto c = client::Client::Connect(connection);
   ASSERT_TRUE(c.ok());
-  auto first = std::async(std::launch::async, [&] { return c->Extract(Cold("ct", 300, 200, 400)); });
+  auto first = std::async(std::launch::async, [&] { return c->Extract(Cold("head", 1150, 1050, 1250)); });
   // The first is running once its own progress would show; wait for its slot to be taken.
   auto stub = server.Stub();
   for (int i = 0; i < 500; ++i) {
@@ -136,7 +129,7 @@ TEST(WorkAdmission, AQueuedComputationSaysSo) {
     if (stats.inflight() == 1) break;
     std::this_thread::sleep_for(10ms);
   }
-  v1::ExtractRequest second = Cold("ct", 300, 250, 350);
+  v1::ExtractRequest second = Cold("head", 1150, 1100, 1200);
   second.set_progress(true);
   std::vector<std::string> stages;
   const client::Received got = c->Extract(second, [&](const v1::Progress& p) {
@@ -152,13 +145,10 @@ TEST(WorkAdmission, AQueuedComputationSaysSo) {
 // Work larger than the whole budget is refused at once, and the message
 // says what would fit; the server serves on.
 TEST(WorkAdmission, TooLargeIsRefusedAtOnceSayingWhatWouldFit) {
-  const std::string dir = testing::TempDir();
-  testing::WriteFile(dir + "/catalog.toml", absl::StrCat("[[volume]]\nid = \"ct\"\npath = \"",
-                                                         testing::SharedData("ct_head_cranium0051.nrrd"), "\"\n"));
-  testing::ServerProcess server("--catalog " + dir + "/catalog.toml --work-mb 100 --quiet");
+  testing::ServerProcess server("--catalog " + testing::HeadCatalog() + " --work-mb 25 --quiet");
   ASSERT_TRUE(server.ok()) << server.log();
   const auto start = std::chrono::steady_clock::now();
-  const client::Received refused = server.Extract(Cold("ct", 300, 100, 500));
+  const client::Received refused = server.Extract(Cold("head", 1150, 1000, 1300));
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   EXPECT_EQ(refused.status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
   const std::string& message = refused.status.error_message();
@@ -166,11 +156,11 @@ TEST(WorkAdmission, TooLargeIsRefusedAtOnceSayingWhatWouldFit) {
   EXPECT_NE(message.find("--work-mb"), std::string::npos) << message;
   EXPECT_NE(message.find("full resolution"), std::string::npos) << message;
   EXPECT_NE(message.find("narrower band"), std::string::npos) << message;
-  EXPECT_LT(seconds, 1.0) << "the survey only, no computation";  // a cold run of this band takes ~2 s
+  EXPECT_LT(seconds, 0.5) << "the survey only, no computation";  // a cold run of this band takes ~1.5 s
   // What it named fits: full resolution is served.
   ExtractQuery full;
-  full.volume_id = "ct";
-  full.request.isovalue = 300;
+  full.volume_id = "head";
+  full.request.isovalue = 1150;
   full.request.full = true;
   EXPECT_TRUE(server.Extract(ToProto(full)).status.ok());
 }

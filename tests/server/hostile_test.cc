@@ -23,13 +23,7 @@ namespace {
 namespace v1 = ariso::v1;
 using testing::ServerProcess;
 
-std::string HeadCatalog() {
-  const std::string dir = testing::TempDir();
-  testing::WriteFile(dir + "/catalog.toml",
-                     absl::StrCat("[[volume]]\nid = \"head\"\npath = \"", testing::SharedData("ct_head_headsq.nrrd"),
-                                  "\"\nisovalue = 1000\n"));
-  return dir + "/catalog.toml";
-}
+using testing::HeadCatalog;
 
 v1::ServerStats Stats(const ServerProcess& server) {
   v1::ServerStats stats;

@@ -14,6 +14,12 @@
 
 namespace ariso::testing {
 
+std::string HeadCatalog() {
+  const std::string path = TempDir() + "/head.toml";
+  WriteFile(path, "[[volume]]\nid = \"head\"\npath = \"" + SharedData("ct_head_headsq.nrrd") + "\"\nisovalue = 1000\n");
+  return path;
+}
+
 ServerProcess::ServerProcess(const std::string& args, const std::string& ready) {
   log_path_ = TempDir() + "/server.log";
   const std::string command =

@@ -13,6 +13,10 @@
 
 namespace ariso::testing {
 
+// A catalog of VTK's head CT (ct_head_headsq.nrrd) as volume "head",
+// default isovalue 1000; returns its path.
+std::string HeadCatalog();
+
 class ServerProcess {
  public:
   // Starts ARISO_SERVER with `args` plus --listen 127.0.0.1:0 and waits (up

@@ -101,7 +101,7 @@ std::vector<Case> Cases() {
   add("cranium band", "cranium", Query(300, Band{200, 400}), kColdBand3);
   add("cranium from partition", "cranium", Query(250, Band{200, 400}), kPartition);
   add("cranium full", "cranium", Full(-400), kFull);
-  add("walnut cold", "walnut", Query(4000), kCold3);
+  add("walnut full", "walnut", Full(8000), kFull);
   add("embryo full", "embryo", Full(60), kFull);
   add("chris full", "chris", Full(55), kFull);
   // 4D.
@@ -156,6 +156,9 @@ std::string Catalog() {
 constexpr int64_t kFloor = int64_t{16} << 20;
 
 TEST(WorkEstimate, NeverBelowTheMeasuredPeakNorFarAbove) {
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+  GTEST_SKIP() << "the sanitizers' shadow memory is resident too: peaks are measured in the release build";
+#endif
   const std::string dir = testing::TempDir();
   testing::WriteFile(dir + "/catalog.toml", Catalog());
   // The caches keep everything: no eviction frees memory while one runs.

@@ -18,7 +18,7 @@ struct WorkTerms {
   int64_t rough_cubes_8 = 0;
   int64_t iso_vertices = 0;  // full resolution's vertices and simplices at the isovalue
   int64_t iso_simplices = 0;
-  int64_t roi_cubes = 0;         // cubes of the region of interest (unit cubes, every one)
+  int64_t roi_cubes = 0;     // cubes of the region of interest (unit cubes, every one)
   int64_t cut_elements = 0;  // a cached partition: its active elements the isovalue cuts, its cuttable edges
   int64_t edges = 0;
   int64_t tets = 0;  // cached tetrahedra: all, and those the slice's time interval holds
