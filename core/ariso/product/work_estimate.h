@@ -9,21 +9,16 @@
 // cut around them (the rough cubes), and what full resolution makes at the
 // isovalue (its vertices and simplices), counted in one pass over the
 // samples; or, when the partition or the 4D isosurface is cached, that
-// stage's own sizes. The bytes per unit of each are measured (the peak RSS of
-// real runs, tests/server/work_estimate_test.cc and bench/memory.sh) and set
-// so that the estimate is never below a measured peak:
-//
-//   computation                       bytes
-//   full resolution                   per vertex, per full-resolution vertex and simplex
-//   adaptive, cold (flags, partition, per vertex, per active cube, per rough cube
-//     conforming, extraction)          (+ per cube of the ROI, per vertex with a cleanup)
-//   adaptive, partition cached        per active element, per cuttable edge of its index
-//   4D slice of cached tetrahedra     per tetrahedron that the slice's time interval holds
-//   interval volume                   the lift's samples + its 4D isosurface as above
-//   + the encoding                    per vertex and simplex of the product (Draco, .tet, glTF)
-//   + a fixed part per computation and per worker thread
-//
-// The tables and their measured ratios are in docs/service.md ("Memory").
+// stage's own sizes (the elements the isovalue cuts and the cuttable edges;
+// the tetrahedra of the slice's time interval). Each kind of computation
+// (full resolution; adaptive from the samples without and with a band, with
+// the error bound checked exactly, in 4D, of a lift; from a cached partition;
+// from cached tetrahedra) has its bytes per counted unit and a fixed part,
+// measured as the peak resident memory of real runs and set so that the
+// estimate is never below a measured peak (work_estimate.cc has the table;
+// docs/service.md, "Memory", what it means for a volume and how close it
+// comes). An interval volume adds its lift's samples; a topology check
+// (query.analyze) its mesh_check.h cost.
 //
 //   ARISO_ASSIGN_OR_RETURN(WorkEstimate w, EstimateWork(grid, query, HeldStages<3>{}));
 //   // w.bytes; w.terms.active_cubes
