@@ -4,7 +4,8 @@
 #
 #   deploy/install-deps.sh             build + test dependencies
 #   deploy/install-deps.sh --bench     also VTK and OpenVDB, the references the benchmarks measure
-#                                      against and the tests read our files with
+#                                      against and the tests read our files with, and numpy and scipy
+#                                      (bench/make_volumes.py, tools/fit_work_costs.py)
 #   deploy/install-deps.sh --browser   also Debian's Chromium, for the viewer's browser tests
 #
 # The web gateway and viewer need Node.js 20 or newer with npm (Debian 12's
@@ -21,7 +22,7 @@ packages=(
 )
 for flag in "$@"; do
   case "$flag" in
-    --bench) packages+=(libvtk9-dev python3-vtk9 libopenvdb-dev) ;;
+    --bench) packages+=(libvtk9-dev python3-vtk9 libopenvdb-dev python3-numpy python3-scipy) ;;
     --browser) packages+=(chromium) ;;
     *) echo "install-deps: unknown flag $flag (--bench, --browser)" >&2; exit 2 ;;
   esac

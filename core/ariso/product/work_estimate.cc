@@ -52,7 +52,9 @@ enum Model {
 // (the shared scans, two volumes made from them of 35M and 112M voxels, the
 // built-in fields at several sizes and noises; tests/server/
 // work_estimate_test.cc keeps checking a sample), fitted per row by a linear
-// program to the least worst ratio that is never below a peak, plus 5 %.
+// program to the least worst ratio that is never below a peak, plus 5 %:
+// tools/fit_work_costs.py measures and fits them again (do, when the
+// pipeline's memory changes).
 // Bytes; in the comments, how many computations each row was fitted to and
 // the worst ratio of estimate to peak among them (peaks below 16 MiB taken
 // as 16 MiB: there the fixed costs of a call are the noise).
