@@ -103,7 +103,7 @@ std::vector<Case> Cases() {
   add("cranium full", "cranium", Full(-400), kFull);
   add("walnut full", "walnut", Full(8000), kFull);
   add("embryo full", "embryo", Full(60), kFull);
-  add("chris full", "chris", Full(55), kFull);
+  add("chris full", "chris", Full(160), kFull);
   // 4D.
   add("asl full", "asl", Full(615), kFull);
   add("asl slice of cached tets", "asl", At(Full(615), 12), kTets);
