@@ -79,8 +79,9 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::Range(1, 4096));
   app.add_option("--work-mb", work_mb,
-                 "Budget of the computations' estimated working memory (MiB, on top of volumes and caches; "
-                 "docs/reliability.md): a computation waits until its estimate fits")
+                 "Budget of the computations' estimated working memory (MiB, on top of volumes and caches; how it "
+                 "is estimated and what a volume needs: docs/service.md, \"Memory\"): a computation waits until "
+                 "its estimate fits; one larger than the whole budget is refused at once")
       ->capture_default_str()
       ->check(CLI::Range(int64_t{1}, int64_t{1} << 24));
   app.add_option("--queue", admission.queue,

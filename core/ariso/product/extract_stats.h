@@ -24,9 +24,9 @@
 //    writing or sending Draco: "draco": {"separated", "shared"} (points quantization
 //                                        moved apart, points still sharing a position;
 //                                        draco_codec.h)
-//    "work": {"estimate_bytes", "kind", "terms": {...}} (work_estimate.h; the service's
-//            header has only the bytes), and from ariso extract "peak_bytes": resident
-//            memory measured above what the loaded volume held
+//    "work": {"estimate_bytes", "kind", "terms": {...}} (work_estimate.h: what the
+//            computation was, or would be, admitted with), and from ariso extract
+//            "peak_bytes": resident memory measured above what the loaded volume held
 //    "seconds": {"load", <pipeline stages>, "total", ...},
 //    from the service (ariso-client): "cache": {"flags", "partition", "mesh": "hit" | "miss" | "unused"},
 //                                     "bytes": encoded mesh bytes}
