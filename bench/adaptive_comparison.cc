@@ -1,5 +1,5 @@
 // Adaptive resolution against the alternatives, side by side in one run on
-// the same volume and isovalue (DESIGN.md §2, issue 3's benchmark):
+// the same volume and isovalue (docs/design.md §2, issue 3's benchmark):
 //
 //   full      ariso at full resolution (the reference surface)
 //   adaptive  ariso adaptive without band, cold: nothing cached

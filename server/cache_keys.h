@@ -1,4 +1,4 @@
-// The keys of the engine's caches (engine.h, DESIGN.md §3): one struct per
+// The keys of the engine's caches (engine.h, docs/design.md §3): one struct per
 // stage, holding every request field that changes that stage's value, and
 // one encoder each (the string the StageCache files the value under).
 //

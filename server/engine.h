@@ -1,5 +1,5 @@
 // The service's work without gRPC: the product path (product.h) run through
-// the caches of DESIGN.md §3, which fill its seams.
+// the caches of docs/design.md §3, which fill its seams.
 //
 //   Volume ─ BandFlags  key (volume, lo, hi, cleanup)
 //              └─ Partition  key (+ roi, max_box, ratio, move rule, max error)

@@ -1,4 +1,4 @@
-// The server's caches (DESIGN.md §3): band flags, partitions and encoded
+// The server's caches (docs/design.md §3): band flags, partitions and encoded
 // meshes, plus 4D isosurfaces (tetrahedra) to slice, under one memory budget.
 //
 // Each entry is an immutable value held by shared_ptr, under a string key

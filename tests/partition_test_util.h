@@ -1,5 +1,5 @@
 // Partitions built by hand and independent checks of their conditions
-// (DESIGN.md §2.3), for the adaptive steps' tests and the regression cases.
+// (docs/design.md §2.3), for the adaptive steps' tests and the regression cases.
 #pragma once
 
 #include <algorithm>
@@ -30,7 +30,7 @@ Partition<D> WithUnitCubes(const std::array<int64_t, D>& dims, std::vector<Box<D
   return p;
 }
 
-// Independent checks of the conditions of DESIGN.md §2.3, pair by pair.
+// Independent checks of the conditions of docs/design.md §2.3, pair by pair.
 template <int D>
 bool Touch(const Box<D>& p, const Box<D>& q) {
   for (int a = 0; a < D; ++a) {

@@ -283,7 +283,7 @@ int Run(const Grid<D>& grid, const ExtractArgs& args, double isovalue, double lo
 // The options `extract` and `interval` share.
 void AddPipelineOptions(CLI::App* sub, ExtractArgs* args) {
   sub->add_flag("--full", args->full,
-                "Full resolution: one patch per grid cube. Default: adaptive resolution (DESIGN.md §2): merged "
+                "Full resolution: one patch per grid cube. Default: adaptive resolution (docs/design.md §2): merged "
                 "monotonic boxes, crack-free, and without --band/--min-component the same topology");
   sub->add_option("--max-box", args->max_box, "Largest box side in voxels, a power of two up to 32")
       ->capture_default_str();

@@ -1,4 +1,4 @@
-// The topological cleanup (cleanup.h, DESIGN.md §2.5).
+// The topological cleanup (cleanup.h, docs/design.md §2.5).
 #include "ariso/adaptive/cleanup.h"
 
 #include <gtest/gtest.h>

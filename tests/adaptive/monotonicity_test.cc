@@ -1,4 +1,4 @@
-// Monotonicity (monotonicity.h, DESIGN.md §2.1) against its definition, in 3D and 4D.
+// Monotonicity (monotonicity.h, docs/design.md §2.1) against its definition, in 3D and 4D.
 #include "ariso/adaptive/monotonicity.h"
 
 #include <random>
@@ -109,7 +109,7 @@ TEST(Monotonicity, FlippedLabelsAgreeWithTheDefinition) {
 }
 
 TEST(Monotonicity, MPBoxWithUniformCornersIsUniformInside) {
-  // DESIGN.md §2.1: the fact that lets extraction skip such boxes.
+  // docs/design.md §2.1: the fact that lets extraction skip such boxes.
   std::mt19937_64 rng(13);
   int checked = 0;
   for (int trial = 0; trial < 60; ++trial) {

@@ -1,4 +1,4 @@
-// Checks of the generated convex-hull tables (DESIGN.md §2.4), exhaustively
+// Checks of the generated convex-hull tables (docs/design.md §2.4), exhaustively
 // for both dimensions:
 //  (a) every entry is a manifold patch whose boundary lies on the cube
 //      boundary, using exactly the bipolar edges;

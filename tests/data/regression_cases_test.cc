@@ -1,4 +1,4 @@
-// The regression cases of ../shared/cases/ named in DESIGN.md.
+// The regression cases of ../shared/cases/ named in docs/design.md.
 #include <variant>
 
 #include <gtest/gtest.h>
@@ -22,7 +22,7 @@ using testing::FullTopology;
 using testing::WithUnitCubes;
 
 TEST(Regression, TopologyCase1KeepsFullResolutionTopology) {
-  // DESIGN.md §2.3.1: the literal paper §5 gives Euler -25 for the big
+  // docs/design.md §2.3.1: the literal paper §5 gives Euler -25 for the big
   // component here instead of -23.
   auto volume = ReadVolume(testing::SharedDir() + "/cases/topology-case-1.nrrd");
   ASSERT_OK(volume);

@@ -1,4 +1,4 @@
-// DESIGN.md §2.7 on many random fields: the adaptive isosurface is crack-free,
+// docs/design.md §2.7 on many random fields: the adaptive isosurface is crack-free,
 // manifold and oriented, and without band or cleanup it has the topology of
 // the full-resolution one (components and Euler characteristic per
 // component). Every trial has its own seed, printed on failure; set

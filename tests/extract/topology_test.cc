@@ -1,4 +1,4 @@
-// Full-resolution isosurfaces have the topology DESIGN.md §2.7 requires:
+// Full-resolution isosurfaces have the topology docs/design.md §2.7 requires:
 // closed where they do not meet the border, every face in exactly two
 // simplices, consistently oriented, with the Euler characteristic of the
 // shape.

@@ -1,4 +1,4 @@
-// Balancing a box partition (DESIGN.md §2.3 steps 1-2, the paper's §5):
+// Balancing a box partition (docs/design.md §2.3 steps 1-2, the paper's §5):
 // split boxes in halves until
 //   1. no partial overlaps: where two boxes touch, their contact is a face
 //      of at least one of them (anisotropic dyadic boxes can break this:

@@ -1,4 +1,4 @@
-// Band flags (DESIGN.md §2.1): what the monotonicity tests of a band read.
+// Band flags (docs/design.md §2.1): what the monotonicity tests of a band read.
 //
 // For the band's two thresholds the sign labels of every vertex (after the
 // cleanup overlay), bit-packed as in sign_labels.h. An edge (v, v + e_a) is

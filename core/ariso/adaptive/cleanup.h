@@ -1,4 +1,4 @@
-// Topological cleanup (DESIGN.md §2.5, the paper's first step): small
+// Topological cleanup (docs/design.md §2.5, the paper's first step): small
 // connected components of `+` and of `-` vertices change sign.
 //
 // For a band [lo, hi] (lo = hi = the isovalue without a band):

@@ -1,6 +1,6 @@
-// From a box partition to a crack-free mesh of elements (DESIGN.md §2.3 and
+// From a box partition to a crack-free mesh of elements (docs/design.md §2.3 and
 // §2.3.1): balance (balance.h), preprocessing split (preprocess_split.h),
-// hanging-vertex contraction (contract.h), with the fix of DESIGN.md §2.3.1:
+// hanging-vertex contraction (contract.h), with the fix of docs/design.md §2.3.1:
 //
 //   A move is sign-changing when its two ends have different signs for
 //   some isovalue of the band; it gives the elements around it a labelling

@@ -1,11 +1,11 @@
-// Hanging-vertex contraction (DESIGN.md §2.3 step 4 and §2.3.1, the paper's
+// Hanging-vertex contraction (docs/design.md §2.3 step 4 and §2.3.1, the paper's
 // §5) of a split partition (preprocess_split.h).
 //
 // A vertex hangs when it lies in the interior of a face (of any dimension
 // >= 1) of some box that does not have it as a vertex. It moves to the
 // lowest-coordinate corner of the largest such face (most dimensions, then
 // most cubes; ties: the lower box index). The paper says a target never
-// hangs itself; it can (DESIGN.md §2.3.1), so moves are followed
+// hangs itself; it can (docs/design.md §2.3.1), so moves are followed
 // transitively until the target does not hang (every coordinate only
 // decreases, so this ends). Each box becomes an element whose corner slots
 // name the final targets.

@@ -1,4 +1,4 @@
-// The monotonicity property (MP) of boxes (DESIGN.md §2.1, the paper's §3).
+// The monotonicity property (MP) of boxes (docs/design.md §2.1, the paper's §3).
 //
 // A k-dimensional box face G has MP when k = 0, or G is monotonic along one
 // of its axes a (band_flags.h) and both facets of G perpendicular to a have

@@ -1,4 +1,4 @@
-// The initial partition into boxes (DESIGN.md §2.2, the paper's §6).
+// The initial partition into boxes (docs/design.md §2.2, the paper's §6).
 //
 // The grid is cut into aligned top-level blocks of side `max_box`. Inside
 // each, bottom up: an aligned 2^i-block takes the first candidate that

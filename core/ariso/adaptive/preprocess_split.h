@@ -1,4 +1,4 @@
-// The preprocessing split (DESIGN.md §2.3 step 3, the paper's §5): every box
+// The preprocessing split (docs/design.md §2.3 step 3, the paper's §5): every box
 // edge whose interior holds a vertex of a neighbour is split by the
 // hyperplane through that vertex perpendicular to the edge. In a balanced
 // partition (balance.h) such a vertex is the edge's midpoint, so a box is

@@ -1,5 +1,5 @@
 // Combinatorial checks of a Mesh<D>: components, Euler characteristic, cracks,
-// non-manifold faces, orientation, degenerate simplices (DESIGN.md §2.7).
+// non-manifold faces, orientation, degenerate simplices (docs/design.md §2.7).
 //
 // The analysis treats the mesh as the simplicial complex spanned by the
 // vertex sets of its simplices:

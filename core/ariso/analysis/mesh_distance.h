@@ -1,4 +1,4 @@
-// Geometric error between two triangle meshes (DESIGN.md §2.7): for every
+// Geometric error between two triangle meshes (docs/design.md §2.7): for every
 // vertex of one mesh, the distance to the nearest point of the other's
 // surface; both directions, summarized as mean, 99th percentile and max.
 // Distances are in the meshes' position units (grid index units for meshes

@@ -1,4 +1,4 @@
-// A monotonicity band [lo, hi] (DESIGN.md §2.1, the paper's §4). Without a
+// A monotonicity band [lo, hi] (docs/design.md §2.1, the paper's §4). Without a
 // band, lo = hi = the isovalue. The partition built for a band serves every
 // isovalue inside it.
 #pragma once

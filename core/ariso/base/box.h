@@ -1,4 +1,4 @@
-// Boxes and box partitions of a grid (DESIGN.md §2.2-2.3), shared by the
+// Boxes and box partitions of a grid (docs/design.md §2.2-2.3), shared by the
 // partition, the conforming steps and their tests.
 //
 // A Box<D> is an axis-parallel union of grid cubes given by the integer

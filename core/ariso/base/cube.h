@@ -4,7 +4,7 @@
 // Corner c (0 <= c < 2^D) sits at coordinates (bit 0 of c, bit 1 of c, ...):
 // bit a of c is the corner's coordinate along axis a.
 //
-// Edges are numbered in the global *pulling order* of DESIGN.md §2.4: sorted
+// Edges are numbered in the global *pulling order* of docs/design.md §2.4: sorted
 // by their lower corner's coordinates, lexicographically with axis 0 first,
 // then by axis. The order is translation invariant, so two cubes sharing a
 // facet order the facet's edges alike; triangulating every patch polygon from

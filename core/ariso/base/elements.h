@@ -1,4 +1,4 @@
-// Mesh elements after hanging-vertex contraction (DESIGN.md §2.3 step 4):
+// Mesh elements after hanging-vertex contraction (docs/design.md §2.3 step 4):
 // degenerate boxes with 2^D corner slots, each naming a grid vertex by its
 // linear index (x fastest, as Grid::Index). Slot c is the box corner c of
 // box.h (bit a of c: high side along axis a), so an element reads like a

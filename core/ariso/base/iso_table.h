@@ -6,7 +6,7 @@
 // triangles (D = 3) or tetrahedra (D = 4), each given by D edge indices of
 // cube.h; the patch vertex on an edge is where the isosurface crosses it.
 // Every simplex is oriented so that its normal points from `+` to `-` (see
-// mesh.h). The patch is the convex-hull patch of DESIGN.md §2.4,
+// mesh.h). The patch is the convex-hull patch of docs/design.md §2.4,
 // triangulated by pulling in the edge order of cube.h, which makes patches of
 // neighbouring cubes agree on their shared facet.
 //

@@ -1,4 +1,4 @@
-// The adaptive pipeline in its three cacheable stages (DESIGN.md §3). Each
+// The adaptive pipeline in its three cacheable stages (docs/design.md §3). Each
 // stage is a function of the previous stage's value and its own parameters,
 // so a server keeps each result under its key and a new isovalue inside a
 // cached band costs only the last stage:

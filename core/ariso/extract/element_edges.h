@@ -1,5 +1,5 @@
 // The element edges that a band's isovalues can cut, numbered once per
-// partition (DESIGN.md §2.4, §3), so that extracting at a new isovalue of a
+// partition (docs/design.md §2.4, §3), so that extracting at a new isovalue of a
 // cached band needs no sort: a patch vertex is an element edge, and its
 // number here is its key's rank.
 //

@@ -1,4 +1,4 @@
-// Isosurface extraction from contracted elements (DESIGN.md §2.4).
+// Isosurface extraction from contracted elements (docs/design.md §2.4).
 //
 // Each element's corner signs (value > isovalue, through the cleanup
 // overlay) index the lookup table of iso_table.h, exactly as a grid cube's

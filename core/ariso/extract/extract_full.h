@@ -34,7 +34,7 @@ struct FullExtractOptions {
 };
 
 // `labels` must be ComputeSignLabels(grid, isovalue). Vertex positions follow
-// the rule of DESIGN.md: t = (isovalue - f0) / (f1 - f0) from the `-` end; a
+// the rule of docs/design.md §2.4: t = (isovalue - f0) / (f1 - f0) from the `-` end; a
 // non-finite sample on the edge puts the vertex at the edge midpoint.
 // Errors: InvalidArgument for a non-finite isovalue or mismatched labels,
 // ResourceExhausted past 2^32 - 1 vertices, Cancelled when the monitor asks.

@@ -8,7 +8,7 @@
 //     3. balance                    Balance                (balance.h)
 //     4. preprocessing split        PreprocessSplit        (preprocess_split.h)
 //     5. hanging-vertex contraction ContractHangingVertices (contract.h)
-//        (3-5 with the topology fix of DESIGN.md §2.3.1: Conform, conform.h)
+//        (3-5 with the topology fix of docs/design.md §2.3.1: Conform, conform.h)
 //     6. extraction                 ExtractElements        (extract_elements.h)
 //   full resolution (`full = true`)
 //        sign labels + ExtractFull (extract_full.h), one stage "extract".

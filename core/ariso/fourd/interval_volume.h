@@ -1,5 +1,5 @@
 // Interval volumes {s_1 <= f <= s_k} of a 3D field through the 4D isosurface
-// of its lift (DESIGN.md §2.6).
+// of its lift (docs/design.md §2.6).
 //
 // LiftToLayers stacks one layer per isovalue, h(x, j) = f(x) - s_j, a 4D grid
 // whose 4th axis is the layer index (spacing 1, origin 0). Since the s_j

@@ -1,4 +1,4 @@
-// Time slices of a tetrahedral isosurface in R^4 (DESIGN.md §2.6): the cut of
+// Time slices of a tetrahedral isosurface in R^4 (docs/design.md §2.6): the cut of
 // a Mesh<4> by the hyperplane w = t, a 3D triangle mesh.
 //
 // Each tetrahedron with vertices on both sides of the hyperplane is cut in a

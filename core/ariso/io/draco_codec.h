@@ -54,7 +54,7 @@
 //
 // Cost: encoding holds a Draco copy of the mesh (~12 bytes per point per
 // attribute + 12 bytes per triangle) plus the output; speeds and bytes per
-// triangle are in /work/shared/STACK.md (≈1.2 B/triangle at 14 bits, speed 7).
+// triangle are in docs/service.md, "Measured" (≈1.1–1.6 B/triangle at 14 bits).
 //
 //   DracoOptions opt;  opt.position_bits = 11;
 //   ARISO_ASSIGN_OR_RETURN(std::string bytes, EncodeDraco(mesh, opt));
