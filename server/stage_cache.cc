@@ -34,6 +34,18 @@ std::string StageCache::FullKey(CacheKind kind, const std::string& key) {
   return absl::StrCat(std::string(1, static_cast<char>('0' + static_cast<int>(kind))), key);
 }
 
+bool StageCache::WaitFor(const Flight& f, std::unique_lock<std::mutex>& lock, const Monitor* monitor) const {
+  while (!f.done) {
+    flight_done_.wait_for(lock, std::chrono::milliseconds(20));
+    if (f.done || monitor == nullptr) continue;
+    lock.unlock();  // asking the call may take a while: not under the cache's lock
+    const bool cancelled = monitor->Cancelled();
+    lock.lock();
+    if (cancelled && !f.done) return false;
+  }
+  return true;
+}
+
 std::shared_ptr<const void> StageCache::PeekErased(CacheKind kind, const std::string& key,
                                                    const Monitor* monitor) const {
   const std::string full_key = FullKey(kind, key);
@@ -42,14 +54,7 @@ std::shared_ptr<const void> StageCache::PeekErased(CacheKind kind, const std::st
   auto flight = flights_.find(full_key);
   if (flight == flights_.end()) return nullptr;
   const std::shared_ptr<Flight> f = flight->second;
-  while (!f->done) {
-    flight_done_.wait_for(lock, std::chrono::milliseconds(20));
-    if (f->done || monitor == nullptr) continue;
-    lock.unlock();
-    const bool cancelled = monitor->Cancelled();
-    lock.lock();
-    if (cancelled && !f->done) return nullptr;
-  }
+  if (!WaitFor(*f, lock, monitor)) return nullptr;
   return f->status.ok() ? f->data : nullptr;
 }
 
@@ -69,14 +74,7 @@ absl::StatusOr<std::pair<std::shared_ptr<const void>, bool>> StageCache::GetOrCo
     if (flight == flights_.end()) break;
     // Another request computes it: wait, watching our own cancellation.
     const std::shared_ptr<Flight> f = flight->second;
-    while (!f->done) {
-      flight_done_.wait_for(lock, std::chrono::milliseconds(20));
-      if (f->done || monitor == nullptr) continue;
-      lock.unlock();  // asking the call may take a while: not under the cache's lock
-      const bool cancelled = monitor->Cancelled();
-      lock.lock();
-      if (cancelled && !f->done) return absl::CancelledError("request cancelled");
-    }
+    if (!WaitFor(*f, lock, monitor)) return absl::CancelledError("request cancelled");
     if (f->status.ok()) {
       ++counters.hits;
       return std::pair{f->data, true};

@@ -115,6 +115,9 @@ class StageCache {
       CacheKind kind, const std::string& key, const Monitor* monitor,
       absl::FunctionRef<absl::StatusOr<Value>()> compute);
   std::shared_ptr<const void> PeekErased(CacheKind kind, const std::string& key, const Monitor* monitor) const;
+  // Waits, under `lock` on mutex_, until `f` is done (true) or `monitor`
+  // cancels first (false).
+  bool WaitFor(const Flight& f, std::unique_lock<std::mutex>& lock, const Monitor* monitor) const;
   void EvictToFit();  // mutex_ held
   absl::Status TooLarge(CacheKind kind, size_t bytes) const;
   static std::string FullKey(CacheKind kind, const std::string& key);
