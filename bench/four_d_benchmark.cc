@@ -21,12 +21,12 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
 #include <string>
 #include <vector>
 
 #include <tbb/global_control.h>
 
+#include "ariso/base/resident_memory.h"
 #include "ariso/base/synthetic.h"
 #include "ariso/extract/isosurface.h"
 #include "ariso/fourd/interval_volume.h"
@@ -45,18 +45,8 @@ ariso::Volume Load(const std::string& spec) {
   return Ok(ariso::IsSyntheticSpec(spec) ? ariso::ParseSyntheticSpec(spec) : ariso::ReadVolume(spec), spec);
 }
 
-// Resets the peak RSS to the current RSS (Linux >= 4.0).
-void ResetPeak() { std::ofstream("/proc/self/clear_refs") << "5"; }
-
-// Peak RSS since ResetPeak, MiB.
-double PeakMiB() {
-  std::ifstream status("/proc/self/status");
-  std::string line;
-  while (std::getline(status, line)) {
-    if (line.rfind("VmHWM:", 0) == 0) return std::atof(line.c_str() + 6) / 1024.0;
-  }
-  return 0;
-}
+// Peak RSS since the last ResetPeakResident, MiB.
+double PeakMiB() { return static_cast<double>(std::max<int64_t>(ariso::PeakResidentBytes(), 0)) / (1 << 20); }
 
 double Median(std::vector<double> v) {
   if (v.empty()) return 0;
@@ -86,7 +76,7 @@ struct Extracted {
 };
 
 Extracted Extract(const ariso::Grid<4>& g, const ariso::IsosurfaceRequest& request, const std::string& what) {
-  ResetPeak();
+  ariso::ResetPeakResident();
   Extracted e{Ok(ariso::ExtractIsosurface(g, request), what), 0};
   e.peak_mib = PeakMiB();
   return e;
@@ -193,7 +183,7 @@ void Interval(const std::string& spec, double lo, double hi, int k) {
   std::vector<double> isovalues;
   for (int i = 0; i < k; ++i) isovalues.push_back(lo + (hi - lo) * i / (k - 1));
   auto t = Clock::now();
-  ResetPeak();
+  ariso::ResetPeakResident();
   const ariso::Grid<4> lift = Ok(ariso::LiftToLayers(g, isovalues), spec);
   const double lift_seconds = Since(t);
   std::printf("\ninterval volume of %s (%lldx%lldx%lld), %d isovalues %g .. %g (lift %.2f s, %.0f MiB)\n\n",

@@ -12,28 +12,18 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <fstream>
 #include <string>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "ariso/base/resident_memory.h"
 #include "request_proto.h"
 #include "server_process.h"
 #include "test_util.h"
 
 namespace ariso::server {
 namespace {
-
-// A line "Key:   N kB" of /proc/PID/status, in bytes.
-int64_t StatusBytes(int pid, const std::string& key) {
-  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.rfind(key, 0) == 0) return std::stoll(line.substr(key.size())) * 1024;
-  }
-  return -1;
-}
 
 // How far above the peak the estimate may lie: the worst ratio of its row's
 // fit (work_estimate.cc) and 10 % for what a machine adds.
@@ -174,12 +164,12 @@ TEST(WorkEstimate, NeverBelowTheMeasuredPeakNorFarAbove) {
     ASSERT_TRUE(server.Extract(ToProto(tiny)).status.ok());
     ExtractQuery q = c.query;
     q.volume_id = c.volume;
-    const int64_t before = StatusBytes(server.pid(), "VmRSS:");
-    std::ofstream(absl::StrCat("/proc/", server.pid(), "/clear_refs")) << "5";
+    const int64_t before = ResidentBytes(server.pid());
+    ASSERT_TRUE(ResetPeakResident(server.pid()));
     const auto start = std::chrono::steady_clock::now();
     const client::Received got = server.Extract(ToProto(q));
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    const int64_t peak = StatusBytes(server.pid(), "VmHWM:") - before;
+    const int64_t peak = PeakResidentBytes(server.pid()) - before;
     ASSERT_TRUE(got.status.ok()) << c.label << ": " << got.status.error_message();
     ASSERT_TRUE(got.header.has_work()) << c.label;
     const auto estimate = static_cast<int64_t>(got.header.work().bytes());

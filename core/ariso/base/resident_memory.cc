@@ -4,13 +4,19 @@
 
 #include <cstdio>
 #include <cstring>
+#include <string>
 
 namespace ariso {
 namespace {
 
-// A "Key:   N kB" line of /proc/self/status, in bytes.
-int64_t StatusBytes(const char* key) {
-  FILE* f = std::fopen("/proc/self/status", "r");
+// /proc/PID/NAME, or /proc/self/NAME for pid 0.
+std::string ProcPath(int pid, const char* name) {
+  return (pid == 0 ? std::string("/proc/self/") : "/proc/" + std::to_string(pid) + "/") + name;
+}
+
+// A "Key:   N kB" line of /proc/PID/status, in bytes.
+int64_t StatusBytes(int pid, const char* key) {
+  FILE* f = std::fopen(ProcPath(pid, "status").c_str(), "r");
   if (f == nullptr) return -1;
   char line[256];
   int64_t bytes = -1;
@@ -28,11 +34,11 @@ int64_t StatusBytes(const char* key) {
 
 }  // namespace
 
-int64_t ResidentBytes() { return StatusBytes("VmRSS:"); }
-int64_t PeakResidentBytes() { return StatusBytes("VmHWM:"); }
+int64_t ResidentBytes(int pid) { return StatusBytes(pid, "VmRSS:"); }
+int64_t PeakResidentBytes(int pid) { return StatusBytes(pid, "VmHWM:"); }
 
-bool ResetPeakResident() {
-  FILE* f = std::fopen("/proc/self/clear_refs", "w");
+bool ResetPeakResident(int pid) {
+  FILE* f = std::fopen(ProcPath(pid, "clear_refs").c_str(), "w");
   if (f == nullptr) return false;
   const bool ok = std::fputs("5", f) >= 0;
   return std::fclose(f) == 0 && ok;

@@ -7,16 +7,18 @@
 //   ... compute ...
 //   const int64_t work = PeakResidentBytes() - before;
 //
-// Each returns -1 (or false) where /proc does not tell.
+// `pid` 0 is this process; another's needs the rights to read (and, to
+// reset, write) its /proc entries. Each returns -1 (or false) where /proc
+// does not tell.
 #pragma once
 
 #include <cstdint>
 
 namespace ariso {
 
-int64_t ResidentBytes();      // VmRSS
-int64_t PeakResidentBytes();  // VmHWM: the highest VmRSS since start or the last reset
-bool ResetPeakResident();     // writes 5 to /proc/self/clear_refs
+int64_t ResidentBytes(int pid = 0);      // VmRSS
+int64_t PeakResidentBytes(int pid = 0);  // VmHWM: the highest VmRSS since start or the last reset
+bool ResetPeakResident(int pid = 0);     // writes 5 to /proc/PID/clear_refs
 // Hands the pages of freed allocations back to the system (malloc_trim).
 void ReleaseFreeMemory();
 
