@@ -173,15 +173,15 @@ absl::StatusOr<WorkEstimate> EstimateWork(const Grid<D>& grid, const ExtractQuer
       if (interval) {
         ARISO_ASSIGN_OR_RETURN(survey,
                                SurveyInterval(grid, query.interval_isovalues, r.full ? Band::Of(0) : band, monitor));
-        t.lift_bytes = static_cast<int64_t>(LiftBytes(grid, query.interval_isovalues.size()));
       }
     }
     if (!interval) {
       ARISO_ASSIGN_OR_RETURN(survey, SurveyBand(grid, band, r.isovalue, monitor));
     }
-    const int64_t lift_bytes = t.lift_bytes;
     t = FromSurvey(survey);
-    t.lift_bytes = lift_bytes;
+    if constexpr (D == 3) {
+      if (interval) t.lift_bytes = static_cast<int64_t>(LiftBytes(grid, query.interval_isovalues.size()));
+    }
     const Model full = interval ? kFullLift : D == 4 ? kFull4 : kFull3;
     out.full_resolution_bytes = static_cast<int64_t>(std::ceil(Apply(kCosts[full], t, r.normals)));
     if (r.full) {
