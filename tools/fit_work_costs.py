@@ -11,6 +11,7 @@ whenever the pipeline's memory changes.
 
   tools/fit_work_costs.py cases > cases.txt            computations on the shared data and built-in volumes
   tools/fit_work_costs.py measure cases.txt out.jsonl  run them (build/release binaries; appends)
+      [--volumes FILE] [--server-args "ARGS"]             (default "--cache-mb 60000 --work-mb 1000000")
   tools/fit_work_costs.py fit out.jsonl...             the table rows of work_estimate.cc, with 5 % added
 
 A cases line is `LABEL VOLUME-ID CLIENT-ARGS...`; VOLUME-ID is one of VOLUMES
@@ -108,7 +109,7 @@ def cases():
             print(f"{v}-{label} {rest}")
 
 
-def measure(cases_file, out_file, volumes_file=None):
+def measure(cases_file, out_file, volumes_file=None, server_args="--cache-mb 60000 --work-mb 1000000"):
     volumes = {v: (p if p.startswith("synth:") else os.path.join(SHARED, p)) for v, (p, *_) in VOLUMES.items()}
     if volumes_file:
         volumes.update(line.split() for line in open(volumes_file) if line.strip())
@@ -121,7 +122,7 @@ def measure(cases_file, out_file, volumes_file=None):
             f.write(f'[[volume]]\nid = "{v}"\npath = "{volumes[v]}"\n\n')
     log = open(f"{tmp}/server.log", "w")
     server = subprocess.Popen([f"{BIN}/server/ariso-server", "--listen", "127.0.0.1:0", "--catalog",
-                               f"{tmp}/catalog.toml", "--cache-mb", "60000", "--work-mb", "1000000"], stderr=log)
+                               f"{tmp}/catalog.toml"] + server_args.split(), stderr=log)
     address = None
     while address is None:
         time.sleep(0.1)
@@ -138,27 +139,32 @@ def measure(cases_file, out_file, volumes_file=None):
             if line.startswith(key):
                 return int(line.split()[1]) * 1024
 
+    failed = False
     with open(out_file, "a") as out:
         for n, (label, volume, *args) in enumerate(lines):
             subprocess.run(client + ["extract", "tiny", "--full", "--iso", f"0.{1000 + n}", "--out", f"{tmp}/t.drc"],
                            capture_output=True)
             before = status("VmRSS:")
             open(f"/proc/{server.pid}/clear_refs", "w").write("5")
+            start = time.monotonic()
             r = subprocess.run(client + ["extract", volume, *args, "--stats", f"{tmp}/h.json", "--no-topology",
                                          "--out", f"{tmp}/m.drc"], capture_output=True, text=True)
             peak = status("VmHWM:") - before
             if r.returncode != 0:
                 print(label, "failed:", r.stderr.strip()[:300], file=sys.stderr)
+                failed = True
                 continue
             work = json.load(open(f"{tmp}/h.json")).get("work", {})
-            record = dict(label=label, args=args, dimension=dims[volume], kind=work.get("kind"),
-                          estimate=work.get("estimate_bytes"), terms=work.get("terms", {}), peak=peak)
+            record = dict(label=label, volume=volume, args=args, dimension=dims[volume], kind=work.get("kind"),
+                          estimate=work.get("estimate_bytes"), terms=work.get("terms", {}), peak=peak,
+                          seconds=round(time.monotonic() - start, 2))
             out.write(json.dumps(record) + "\n")
             out.flush()
             print(f"{label:34s} {record['kind']!s:16s} peak {peak / 2**20:8.1f} MiB  estimate "
-                  f"{(record['estimate'] or 0) / 2**20:8.1f}", flush=True)
+                  f"{(record['estimate'] or 0) / 2**20:8.1f}", file=sys.stderr, flush=True)
     server.terminate()
     server.wait()
+    return not failed
 
 
 def row(r):
@@ -220,13 +226,13 @@ def main():
     if sys.argv[1] == "cases":
         cases()
     elif sys.argv[1] == "measure":
-        args = sys.argv[2:]
-        volumes = None
-        if "--volumes" in args:
-            i = args.index("--volumes")
-            volumes = args[i + 1]
-            del args[i:i + 2]
-        measure(args[0], args[1], volumes)
+        args, options = sys.argv[2:], {}
+        for flag, name in (("--volumes", "volumes_file"), ("--server-args", "server_args")):
+            if flag in args:
+                i = args.index(flag)
+                options[name] = args[i + 1]
+                del args[i:i + 2]
+        sys.exit(0 if measure(args[0], args[1], **options) else 1)
     else:
         fit(sys.argv[2:])
 
