@@ -11,11 +11,15 @@
 // what to change. Thread-safe.
 //
 // The estimate is the computation's working memory on top of the volume
-// and the caches (ariso/product/work_estimate.h), made before it runs.
-// While a computation waits its monitor hears the stage "queued".
+// and the caches (ariso/product/work_estimate.h). It is made when the
+// computation reaches the head of the queue, one at a time: estimating
+// reads the samples, and a thousand calls arriving at once must not read
+// them a thousand times at once. While a computation waits its monitor
+// hears the stage "queued", once on arrival and whenever it moves up
+// (fraction: the share of the queue ahead of it on arrival that has gone).
 //
 //   WorkAdmission admission({.slots = 4, .budget_bytes = size_t{4} << 30, .queue = 64});
-//   ARISO_ASSIGN_OR_RETURN(WorkTicket ticket, admission.Admit(estimate.bytes, &monitor));
+//   ARISO_ASSIGN_OR_RETURN(WorkTicket ticket, admission.Admit([&] { return NeedOf(...); }, &monitor));
 //   ... compute; the ticket's destructor frees its slot and bytes
 #pragma once
 
@@ -27,6 +31,7 @@
 #include <mutex>
 #include <string>
 
+#include "absl/functional/function_ref.h"
 #include "absl/status/statusor.h"
 #include "ariso/base/monitor.h"
 
@@ -45,6 +50,13 @@ struct AdmissionCounters {
   uint64_t admitted = 0;  // computations let through, ever
   uint64_t waited = 0;    // of those, how many waited in the queue
   uint64_t refused = 0;   // queue full or larger than the budget
+};
+
+// What a computation needs: its estimate, and what would fit instead (the
+// end of its refusal when it exceeds the whole budget).
+struct WorkNeed {
+  size_t bytes = 0;
+  std::string advice;
 };
 
 class WorkAdmission;
@@ -67,11 +79,15 @@ class WorkAdmission {
  public:
   explicit WorkAdmission(const AdmissionOptions& options) : options_(options) {}
 
-  // Waits for room for a computation of `bytes`. ResourceExhausted: the
-  // queue is full, or `bytes` exceed the budget (the message ends with
-  // `advice`, what would fit); Cancelled: the monitor stopped the call
-  // while it waited.
-  absl::StatusOr<WorkTicket> Admit(size_t bytes, const Monitor* monitor, const std::string& advice = {});
+  // Waits for its turn, calls `estimate` (its errors are returned), then
+  // waits for room for what it needs. ResourceExhausted: the queue is
+  // full, or the need exceeds the budget (the message ends with its
+  // advice); Cancelled: the monitor stopped the call while it waited.
+  absl::StatusOr<WorkTicket> Admit(absl::FunctionRef<absl::StatusOr<WorkNeed>()> estimate, const Monitor* monitor);
+  // A need known in advance.
+  absl::StatusOr<WorkTicket> Admit(size_t bytes, const Monitor* monitor) {
+    return Admit([bytes]() -> absl::StatusOr<WorkNeed> { return WorkNeed{.bytes = bytes, .advice = {}}; }, monitor);
+  }
 
   AdmissionCounters counters() const;
   const AdmissionOptions& options() const { return options_; }
@@ -80,6 +96,11 @@ class WorkAdmission {
   friend class WorkTicket;
   void Release(size_t bytes);
   bool Fits(size_t bytes) const;  // under mutex_
+  absl::Status Busy() const;      // under mutex_: the refusal of a full queue
+  // Waits under `lock` until `ready()`, telling `monitor` its place in the
+  // queue; Cancelled (and out of the queue) when the monitor stops the call.
+  absl::Status WaitInQueue(std::unique_lock<std::mutex>& lock, uint64_t ticket, const Monitor* monitor,
+                           absl::FunctionRef<bool()> ready);
 
   const AdmissionOptions options_;
   mutable std::mutex mutex_;

@@ -76,18 +76,23 @@ absl::StatusOr<EncodedMesh> Encode(Product product, const ExtractQuery& query,
   return out;
 }
 
-// The working memory a query's computation is admitted with
-// (work_estimate.h), from the stages the caches hold for it.
+// The stages the caches hold for a query's computation, held so that its
+// estimate can count them (a partition being computed is waited for).
 template <int D>
-absl::StatusOr<WorkEstimate> EstimateOf(const StageCache& cache, const Grid<D>& grid, const ExtractQuery& q,
-                                        const MeshKey<D>& key, bool tetrahedra, const Monitor* monitor) {
+struct Held {
   std::shared_ptr<const TetSurface> tets;
   std::shared_ptr<const AdaptiveMesh<D>> partition;
-  if (tetrahedra) tets = cache.Peek<TetSurface>(CacheKind::kTets, key.surface.Encode(), monitor);
-  if (const auto* p = std::get_if<PartitionKey<D>>(&key.surface.source); p != nullptr && tets == nullptr) {
-    partition = cache.Peek<AdaptiveMesh<D>>(CacheKind::kPartition, p->Encode(), monitor);
+  HeldStages<D> stages() const { return {.partition = partition.get(), .tets = tets.get()}; }
+};
+
+template <int D>
+Held<D> HeldFor(const StageCache& cache, const MeshKey<D>& key, bool tetrahedra, const Monitor* monitor) {
+  Held<D> held;
+  if (tetrahedra) held.tets = cache.Peek<TetSurface>(CacheKind::kTets, key.surface.Encode(), monitor);
+  if (const auto* p = std::get_if<PartitionKey<D>>(&key.surface.source); p != nullptr && held.tets == nullptr) {
+    held.partition = cache.Peek<AdaptiveMesh<D>>(CacheKind::kPartition, p->Encode(), monitor);
   }
-  return EstimateWork(grid, q, HeldStages<D>{.partition = partition.get(), .tets = tets.get()}, monitor);
+  return held;
 }
 
 // What would fit the budget instead of `work`, for its refusal.
@@ -110,11 +115,20 @@ std::string WhatWouldFit(const WorkEstimate& work, const ExtractQuery& q, const 
   return advice;
 }
 
-// Room for `work`; refused at once, saying what would fit, when it exceeds
-// the whole budget.
-absl::StatusOr<WorkTicket> AdmitWork(WorkAdmission& admission, const WorkEstimate& work, const ExtractQuery& q,
-                                     const Monitor* monitor) {
-  return admission.Admit(static_cast<size_t>(work.bytes), monitor, WhatWouldFit(work, q, admission.options()));
+// Room for the query's computation, estimated (into `*work`) when its turn
+// in the queue comes; refused at once, saying what would fit, when it
+// exceeds the whole budget.
+template <int D>
+absl::StatusOr<WorkTicket> AdmitWork(WorkAdmission& admission, const Grid<D>& grid, const ExtractQuery& q,
+                                     const HeldStages<D>& held, const Monitor* monitor,
+                                     std::optional<WorkEstimate>* work) {
+  return admission.Admit(
+      [&]() -> absl::StatusOr<WorkNeed> {
+        ARISO_ASSIGN_OR_RETURN(*work, EstimateWork(grid, q, held, monitor));
+        return WorkNeed{.bytes = static_cast<size_t>((*work)->bytes),
+                        .advice = WhatWouldFit(**work, q, admission.options())};
+      },
+      monitor);
 }
 
 template <int D>
@@ -136,8 +150,9 @@ absl::StatusOr<ExtractAnswer> ExtractFrom(StageCache& cache, WorkAdmission& admi
   ARISO_ASSIGN_OR_RETURN(
       auto found,
       cache.GetOrCompute<EncodedMesh>(CacheKind::kMesh, key.Encode(), monitor, [&]() -> absl::StatusOr<EncodedMesh> {
-        ARISO_ASSIGN_OR_RETURN(answer.work, EstimateOf(cache, grid, query, key, tetrahedra, monitor));
-        ARISO_ASSIGN_OR_RETURN(const WorkTicket ticket, AdmitWork(admission, *answer.work, query, monitor));
+        const Held<D> held = HeldFor(cache, key, tetrahedra, monitor);
+        ARISO_ASSIGN_OR_RETURN(const WorkTicket ticket,
+                               AdmitWork(admission, grid, query, held.stages(), monitor, &answer.work));
         // An adaptive surface's key holds its partition's; full resolution and
         // an interval's lift use no cached stages.
         ProductSeams<D> seams;
@@ -209,8 +224,7 @@ absl::StatusOr<PrepareAnswer> Engine::Prepare(const std::string& volume_id, cons
         if (cache_.Peek<AdaptiveMesh<D>>(CacheKind::kPartition, key.Encode(), monitor) == nullptr) {
           ExtractQuery q;
           q.request = request;
-          ARISO_ASSIGN_OR_RETURN(answer.work, EstimateWork(grid, q, HeldStages<D>{}, monitor));
-          ARISO_ASSIGN_OR_RETURN(WorkTicket t, AdmitWork(admission_, *answer.work, q, monitor));
+          ARISO_ASSIGN_OR_RETURN(WorkTicket t, AdmitWork(admission_, grid, q, HeldStages<D>{}, monitor, &answer.work));
           ticket.emplace(std::move(t));
         }
         const StageSeams<D> seams = CachedStages(cache_, key, monitor, &answer.cache);

@@ -10,6 +10,7 @@
 #include <atomic>
 #include <chrono>
 #include <future>
+#include <optional>
 #include <thread>
 #include <vector>
 
@@ -65,15 +66,51 @@ TEST(WorkAdmission, RefusesAFullQueueAndWhatNeverFits) {
   const auto full = admission.Admit(10, nullptr);
   EXPECT_EQ(full.status().code(), absl::StatusCode::kResourceExhausted);
   EXPECT_NE(full.status().message().find("retry"), std::string::npos) << full.status();
-  const auto huge = admission.Admit(101, nullptr);
-  EXPECT_EQ(huge.status().code(), absl::StatusCode::kResourceExhausted);
-  EXPECT_NE(huge.status().message().find("--work-mb"), std::string::npos) << huge.status();
   // Cancelled while waiting: out of the queue, nothing held.
   waiting.cancelled = true;
   EXPECT_EQ(b.get().code(), absl::StatusCode::kCancelled);
   EXPECT_EQ(admission.counters().queued, 0);
+  // At the head of the queue, larger than the whole budget: refused
+  // without waiting for the running one.
+  const auto huge = admission.Admit(101, nullptr);
+  EXPECT_EQ(huge.status().code(), absl::StatusCode::kResourceExhausted);
+  EXPECT_NE(huge.status().message().find("--work-mb"), std::string::npos) << huge.status();
   EXPECT_EQ(admission.counters().refused, 2u);
   EXPECT_EQ(admission.counters().running, 1);
+}
+
+// Estimates read the samples: they are made at the head of the queue, one
+// at a time, and not at all for a call cancelled before its turn.
+TEST(WorkAdmission, EstimatesAreMadeOneAtATimeAtTheHeadOfTheQueue) {
+  WorkAdmission admission({.slots = 1, .budget_bytes = 100, .queue = 16});
+  std::optional<WorkTicket> running(*admission.Admit(10, nullptr));
+  std::atomic<int> estimating = 0, most = 0, made = 0;
+  const auto estimate = [&]() -> absl::StatusOr<WorkNeed> {
+    most = std::max(most.load(), ++estimating);
+    std::this_thread::sleep_for(2ms);
+    --estimating;
+    ++made;
+    return WorkNeed{.bytes = 10, .advice = {}};
+  };
+  FlagMonitor cancelled;
+  std::vector<std::future<absl::Status>> calls;
+  for (int i = 0; i < 8; ++i) {
+    calls.push_back(std::async(std::launch::async,
+                               [&, i] { return admission.Admit(estimate, i == 7 ? &cancelled : nullptr).status(); }));
+    while (admission.counters().queued < i + 1) std::this_thread::sleep_for(1ms);
+  }
+  // While one runs only the head has been estimated: the others wait for
+  // their turn.
+  std::this_thread::sleep_for(20ms);
+  EXPECT_EQ(made, 1);
+  cancelled.cancelled = true;
+  EXPECT_EQ(calls[7].get().code(), absl::StatusCode::kCancelled);
+  running.reset();
+  // Each runs (and frees its slot at once) in turn.
+  for (int i = 0; i < 7; ++i) EXPECT_TRUE(calls[static_cast<size_t>(i)].get().ok());
+  EXPECT_EQ(made, 7);
+  EXPECT_EQ(most, 1);
+  EXPECT_EQ(admission.counters().running, 0);
 }
 
 v1::ExtractRequest Cold(const std::string& id, double iso, double lo, double hi) {
