@@ -3,7 +3,7 @@
 # libFuzzer for long runs; otherwise each is a program that replays its seed
 # corpus (corpus/NAME/, made by make_corpus.sh) and mutations of it for a
 # few seconds, run by the tests in the release and the sanitizer builds.
-set(targets nrrd raw exr tet draco nifti)
+set(targets nrrd raw exr tet draco nifti dicom)
 if(TARGET ariso_service)
   list(APPEND targets request catalog)
 endif()

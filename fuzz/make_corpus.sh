@@ -13,7 +13,7 @@ trap 'rm -rf "$tmp"' EXIT
 # Inputs that found bugs (regression-*) stay; the rest is made again.
 mkdir -p "$out"
 find "$out" -type f ! -name 'regression-*' -delete
-mkdir -p "$out"/{nrrd,raw,exr,tet,draco,catalog,request,nifti}
+mkdir -p "$out"/{nrrd,raw,exr,tet,draco,catalog,request,nifti,dicom}
 
 "$cli" synth torus --dims 6 --out "$out/nrrd/torus-gzip.nrrd"
 "$cli" synth moving-spheres --dims 4,4,4,3 --out "$out/nrrd/spheres-4d.nrrd"
@@ -53,6 +53,46 @@ big = nib.Nifti1Header(endianness=">")
 big.set_data_dtype(np.float64)
 save("float64-big-endian.nii", nib.Nifti1Image(a.astype(np.float64), affine, big), False)
 PY
+# dicom: two consecutive slices of a 16x16x2 series written by pydicom, in
+# each transfer syntax GDCM's gdcmconv writes; 4 bytes (little endian) give
+# the first slice's length.
+/usr/bin/python3 - "$tmp" <<'PY'
+import sys
+import numpy as np
+from pydicom.dataset import FileDataset, FileMetaDataset
+from pydicom.uid import ExplicitVRLittleEndian, ImplicitVRLittleEndian
+series = "1.2.826.0.1.3680043.8.498.1"
+for k in range(2):
+    meta = FileMetaDataset()
+    meta.MediaStorageSOPClassUID = "1.2.840.10008.5.1.4.1.1.2"
+    meta.MediaStorageSOPInstanceUID = f"1.2.826.0.1.3680043.8.498.2.{k}"
+    meta.TransferSyntaxUID = ExplicitVRLittleEndian
+    ds = FileDataset(None, {}, file_meta=meta, preamble=b"\0" * 128)
+    ds.SOPClassUID, ds.SOPInstanceUID = meta.MediaStorageSOPClassUID, meta.MediaStorageSOPInstanceUID
+    ds.SeriesInstanceUID, ds.SeriesDescription, ds.Modality = series, "fuzz", "CT"
+    ds.ImagePositionPatient, ds.ImageOrientationPatient = [0, 0, 2.5 * k], [1, 0, 0, 0, 1, 0]
+    ds.PixelSpacing, ds.Rows, ds.Columns = [0.5, 0.5], 16, 16
+    ds.SamplesPerPixel, ds.PhotometricInterpretation = 1, "MONOCHROME2"
+    ds.BitsAllocated, ds.BitsStored, ds.HighBit, ds.PixelRepresentation = 16, 12, 11, 0
+    ds.RescaleIntercept, ds.RescaleSlope = "-1024", "1"
+    ds.PixelData = (np.arange(256, dtype="<u2").reshape(16, 16) * (k + 3)).tobytes()
+    ds.is_little_endian, ds.is_implicit_VR = True, False
+    ds.save_as(f"{sys.argv[1]}/explicit-{k}.dcm", write_like_original=False)
+    ds.file_meta.TransferSyntaxUID = ImplicitVRLittleEndian
+    ds.is_implicit_VR = True
+    ds.save_as(f"{sys.argv[1]}/implicit-{k}.dcm", write_like_original=False)
+PY
+pair() {  # pair NAME FIRST SECOND
+  { /usr/bin/python3 -c 'import os, struct, sys; sys.stdout.buffer.write(struct.pack("<I", os.path.getsize(sys.argv[1])))' "$2"
+    cat "$2" "$3"; } > "$out/dicom/$1"
+}
+pair explicit "$tmp/explicit-0.dcm" "$tmp/explicit-1.dcm"
+pair implicit "$tmp/implicit-0.dcm" "$tmp/implicit-1.dcm"
+for flag in rle jpeg jpegls j2k; do
+  for k in 0 1; do gdcmconv "--$flag" "$tmp/explicit-$k.dcm" "$tmp/$flag-$k.dcm"; done
+  pair "$flag" "$tmp/$flag-0.dcm" "$tmp/$flag-1.dcm"
+done
+
 cp "$here/../deploy/catalog.example.toml" "$out/catalog/example.toml"
 cat > "$out/catalog/raw.toml" <<'TOML'
 [[volume]]

@@ -13,6 +13,7 @@
 #include "ariso/analysis/value_histogram.h"
 #include "ariso/base/synthetic.h"
 #include "ariso/io/file_bytes.h"
+#include "ariso/io/isolated_read.h"
 #include "ariso/io/volume_io.h"
 
 namespace ariso::server {
@@ -202,9 +203,15 @@ std::vector<LoadResult> LoadCatalog(const std::vector<CatalogEntry>& entries) {
   tbb::parallel_for(size_t{0}, entries.size(), [&](size_t i) {
     const CatalogEntry& e = entries[i];
     const auto start = std::chrono::steady_clock::now();
-    absl::StatusOr<Volume> volume = IsSyntheticSpec(e.path) ? ParseSyntheticSpec(e.path)
-                                    : e.raw                 ? ReadRaw(e.path, *e.raw)
-                                                            : ReadVolume(e.path, {.dicom_series = e.dicom_series});
+    // Files are read in a child process: a reader library that crashes on
+    // one fails that volume, not the server.
+    absl::StatusOr<Volume> volume =
+        IsSyntheticSpec(e.path) ? ParseSyntheticSpec(e.path)
+                                : ReadIsolated(e.path,
+                                               [&](const ReadOptions& o) {
+                                                 return e.raw ? ReadRaw(e.path, *e.raw, o) : ReadVolume(e.path, o);
+                                               },
+                                               {.dicom_series = e.dicom_series});
     results[i].id = e.id;
     if (!volume.ok()) {
       results[i].volume = volume.status();

@@ -75,8 +75,11 @@ struct LoadResult {
   absl::StatusOr<std::shared_ptr<const LoadedVolume>> volume;
 };
 
-// Loads every entry, several at a time (TBB), in catalog order. Each
-// failure is kept with its id; the others still load.
+// Loads every entry, several at a time (TBB), in catalog order, each file
+// in a child process (ariso/io/isolated_read.h: the volume's bytes pass
+// through a pipe, so a volume briefly takes twice its size on the machine
+// while it loads). Each failure is kept with its id, a reader that crashed
+// included; the others still load.
 std::vector<LoadResult> LoadCatalog(const std::vector<CatalogEntry>& entries);
 
 }  // namespace ariso::server

@@ -4,7 +4,9 @@ writes synthetic CT series from the real volumes of ../shared/data, file
 names shuffled; GDCM's own gdcmconv (libgdcm-tools) recompresses them. ariso
 reads the folder (`ariso info --json`, `ariso convert` to NRRD): the same
 Hounsfield samples, spacing, origin and patient-space affine. Bad series get
-an error naming the folder or file and the problem.
+an error naming the folder or file and the problem; a slice on which GDCM
+asserts (junk in a JPEG stream) ends GDCM's child process, not ariso, and a
+server serves the other volumes of its catalog.
 
   dicom_test.py ARISO SHARED_DIR [ARISO_SERVER ARISO_CLIENT]
 """
@@ -204,19 +206,33 @@ class Series(unittest.TestCase):
         uid_b, names = write_series(self.folder("b"), self.hu[:, :, :12], self.spacing, self.origin)
         for n in names:
             shutil.move(os.path.join(self.folder("b"), n), os.path.join(self.folder("two"), "B" + n))
+        # A series that makes GDCM abort, and one whose slice is malformed:
+        # each fails alone, the others are served.
+        junk, damaged = self.jpeg_series_with_junk("junk")
+        malformed = self.folder("malformed")
+        _, names = write_series(malformed, self.hu[:, :, :3], self.spacing, self.origin, shuffle=False)
+        with open(os.path.join(malformed, names[2]), "r+b") as f:
+            f.seek(140)
+            f.write(b"\xff" * 8)
         catalog = os.path.join(self.tmp, "catalog.toml")
         with open(catalog, "w") as f:
             f.write(f'[[volume]]\nid = "ct"\npath = "two"\nseries = "{uid_a}"\n'
-                    f'[[volume]]\nid = "scout"\npath = "two"\nseries = "{uid_b}"\n')
+                    f'[[volume]]\nid = "scout"\npath = "two"\nseries = "{uid_b}"\n'
+                    f'[[volume]]\nid = "junk"\npath = "junk"\n'
+                    f'[[volume]]\nid = "malformed"\npath = "malformed"\n')
         server = subprocess.Popen([SERVER, "--listen", "127.0.0.1:0", "--catalog", catalog, "--quiet"],
                                   stderr=subprocess.PIPE, text=True)
         try:
-            address = None
+            address, log = None, []
             for line in server.stderr:
+                log.append(line)
                 if "listening on " in line:
                     address = line.split("listening on ")[1].split()[0]
                     break
-            self.assertIsNotNone(address, "the server did not start")
+            self.assertIsNotNone(address, "the server did not start: " + "".join(log))
+            log = "".join(log)
+            self.assertRegex(log, r"volume 'junk' failed to load: .*died of SIGABRT.*" + damaged)
+            self.assertRegex(log, r"volume 'malformed' failed to load: .*" + names[2] + ": malformed DICOM")
             listed = subprocess.run([CLIENT, "--server", address, "list"], capture_output=True, text=True)
             self.assertEqual(listed.returncode, 0, listed.stderr)
             self.assertRegex(listed.stdout, r"ct\b.*64x64x93")
@@ -224,6 +240,31 @@ class Series(unittest.TestCase):
         finally:
             server.terminate()
             server.wait()
+
+    def jpeg_series_with_junk(self, name):
+        """A JPEG series whose slice 1 has junk before its scan: libjpeg warns, and
+        GDCM asserts on the warning (gdcmJPEGBITSCodec.hxx:386)."""
+        from pydicom import dcmread
+        from pydicom.encaps import encapsulate, generate_pixel_data_frame
+        plain, folder = self.folder(name + "-plain"), self.folder(name)
+        _, names = write_series(plain, self.hu[:, :, :3], self.spacing, self.origin, shuffle=False)
+        os.makedirs(folder)
+        for n in names:
+            subprocess.run(["gdcmconv", "--jpeg", os.path.join(plain, n), os.path.join(folder, n)], check=True)
+        path = os.path.join(folder, names[1])
+        ds = dcmread(path)
+        frame = next(generate_pixel_data_frame(ds.PixelData))
+        scan = frame.find(b"\xff\xda")
+        ds.PixelData = encapsulate([frame[:scan] + bytes(24) + frame[scan:]])
+        ds.save_as(path, write_like_original=True)
+        return folder, names[1]
+
+    def test_a_reader_library_that_aborts_is_an_error(self):
+        folder, damaged = self.jpeg_series_with_junk("junk")
+        r = ariso("info", folder)
+        self.assertEqual(r.returncode, 1, r.stderr)  # not 134: GDCM died in the reader's child
+        for needle in ("the reader process died of SIGABRT", damaged, "Assertion"):
+            self.assertIn(needle, r.stderr)
 
     def test_unsupported_transfer_syntax(self):
         folder = self.folder("mpeg")

@@ -25,6 +25,9 @@
 #include "absl/strings/str_split.h"
 #include "absl/strings/strip.h"
 #include "ariso/base/status_macros.h"
+#include "ariso/io/dicom_structure.h"
+#include "ariso/io/file_bytes.h"
+#include "ariso/io/isolated_read.h"
 
 namespace ariso {
 namespace {
@@ -145,9 +148,58 @@ absl::StatusOr<Samples> Rescaled(Samples stored, const std::vector<std::pair<dou
       stored);
 }
 
-}  // namespace
+// What GDCM's scanner reads of the tags above, file by file (so that a
+// file it dies on is named): the files it takes for DICOM and their values.
+struct ScannedHeaders {
+  std::map<std::string, std::map<gdcm::Tag, std::string>> values;
+  // The tag's value, or nullptr when the file does not have it.
+  const char* Get(const std::string& file, const gdcm::Tag& tag) const {
+    const auto& v = values.at(file);
+    const auto it = v.find(tag);
+    return it == v.end() ? nullptr : it->second.c_str();
+  }
+};
 
-absl::StatusOr<Volume> ReadDicomSeries(const std::string& folder, const ReadOptions& options) {
+absl::StatusOr<ScannedHeaders> ScanHeaders(const std::vector<std::string>& files) {
+  ScannedHeaders out;
+  for (const std::string& file : files) {
+    io_internal::NoteReading(file);
+    gdcm::Scanner scanner;
+    for (const gdcm::Tag& t :
+         {kSeriesUid, kSeriesDescription, kPosition, kOrientation, kRows, kColumns, kPixelSpacing}) {
+      scanner.AddTag(t);
+    }
+    if (!scanner.Scan({file})) return absl::InvalidArgumentError(absl::StrCat(file, ": GDCM could not scan it"));
+    if (!scanner.IsKey(file.c_str())) continue;  // not a DICOM file to GDCM
+    auto& values = out.values[file];
+    for (const gdcm::Tag& t :
+         {kSeriesUid, kSeriesDescription, kPosition, kOrientation, kRows, kColumns, kPixelSpacing}) {
+      if (const char* v = scanner.GetValue(file.c_str(), t)) values[t] = v;
+    }
+  }
+  return out;
+}
+
+// The folder's DICOM Part 10 files; files without "DICM" after their
+// preamble are not DICOM and are left out. A file that claims to be one
+// but is malformed is an error that names it.
+absl::StatusOr<std::vector<std::string>> WellFormedDicomFiles(const std::vector<std::string>& files) {
+  std::vector<std::string> dicom;
+  std::string head(132, '\0');
+  for (const std::string& file : files) {
+    ARISO_ASSIGN_OR_RETURN(io_internal::InputFile in, io_internal::InputFile::Open(file));
+    ARISO_ASSIGN_OR_RETURN(const int64_t n, in.Read(head.data(), static_cast<int64_t>(head.size())));
+    if (!IsDicomPart10(absl::string_view(head).substr(0, static_cast<size_t>(n)))) continue;
+    ARISO_ASSIGN_OR_RETURN(const std::string bytes, ReadFileBytes(file));
+    const absl::Status structure = CheckDicomStructure(bytes);
+    if (!structure.ok()) return io_internal::WithPath(file, structure);
+    dicom.push_back(file);
+  }
+  return dicom;
+}
+
+// The series read here, GDCM included (ReadDicomSeries runs it in a child).
+absl::StatusOr<Volume> ReadDicomSeriesHere(const std::string& folder, const ReadOptions& options) {
   static std::once_flag quiet;  // GDCM's warnings and errors on stderr: ours say it
   std::call_once(quiet, [] {
     gdcm::Trace::WarningOff();
@@ -160,25 +212,23 @@ absl::StatusOr<Volume> ReadDicomSeries(const std::string& folder, const ReadOpti
   }
   gdcm::Directory directory;
   directory.Load(folder, /*recursive=*/false);
-  const gdcm::Directory::FilenamesType& files = directory.GetFilenames();
-  gdcm::Scanner scanner;
-  for (const gdcm::Tag& t : {kSeriesUid, kSeriesDescription, kPosition, kOrientation, kRows, kColumns, kPixelSpacing}) {
-    scanner.AddTag(t);
-  }
-  if (!scanner.Scan(files)) return absl::InvalidArgumentError(absl::StrCat(folder, ": GDCM could not scan the folder"));
+  const gdcm::Directory::FilenamesType& all_files = directory.GetFilenames();
+  // GDCM sees only files that pass our walk of their structure
+  // (dicom_structure.h): its assertions abort on some malformed ones.
+  ARISO_ASSIGN_OR_RETURN(const std::vector<std::string> files, WellFormedDicomFiles(all_files));
+  ARISO_ASSIGN_OR_RETURN(const ScannedHeaders scanned, ScanHeaders(files));
 
   // The series in the folder, by UID.
   std::map<std::string, std::vector<std::string>> series;
   std::map<std::string, std::string> descriptions;
-  for (const std::string& file : files) {
-    if (!scanner.IsKey(file.c_str())) continue;  // not a DICOM file
-    const std::string uid = Text(scanner.GetValue(file.c_str(), kSeriesUid));
+  for (const auto& [file, values] : scanned.values) {
+    const std::string uid = Text(scanned.Get(file, kSeriesUid));
     series[uid].push_back(file);
-    descriptions[uid] = Text(scanner.GetValue(file.c_str(), kSeriesDescription));
+    descriptions[uid] = Text(scanned.Get(file, kSeriesDescription));
   }
   if (series.empty()) {
-    return absl::InvalidArgumentError(
-        absl::StrCat(folder, ": no DICOM file among its ", files.size(), " files (a series is read from its folder)"));
+    return absl::InvalidArgumentError(absl::StrCat(folder, ": no DICOM file among its ", all_files.size(),
+                                                   " files (a series is read from its folder)"));
   }
   const auto list = [&] {
     std::vector<std::string> lines;
@@ -207,14 +257,13 @@ absl::StatusOr<Volume> ReadDicomSeries(const std::string& folder, const ReadOpti
   std::vector<double> orientation;
   std::string rows, columns;
   for (const std::string& file : series[uid]) {
-    const std::vector<double> position = Numbers(scanner.GetValue(file.c_str(), kPosition));
-    const std::vector<double> o = Numbers(scanner.GetValue(file.c_str(), kOrientation));
+    const std::vector<double> position = Numbers(scanned.Get(file, kPosition));
+    const std::vector<double> o = Numbers(scanned.Get(file, kOrientation));
     if (position.size() != 3 || o.size() != 6) {
       return absl::InvalidArgumentError(
           absl::StrCat(file, ": no valid Image Position / Orientation (Patient), so its place is unknown"));
     }
-    const std::string r = Text(scanner.GetValue(file.c_str(), kRows)),
-                      c = Text(scanner.GetValue(file.c_str(), kColumns));
+    const std::string r = Text(scanned.Get(file, kRows)), c = Text(scanned.Get(file, kColumns));
     if (slices.empty()) {
       orientation = o;
       rows = r;
@@ -270,7 +319,7 @@ absl::StatusOr<Volume> ReadDicomSeries(const std::string& folder, const ReadOpti
           absl::StrCat(b.file, ": the stack is not perpendicular to its slices (gantry ", "tilt?): not supported"));
     }
   }
-  const std::vector<double> pixel_spacing = Numbers(scanner.GetValue(slices[0].file.c_str(), kPixelSpacing));
+  const std::vector<double> pixel_spacing = Numbers(scanned.Get(slices[0].file, kPixelSpacing));
   const double dy = pixel_spacing.size() == 2 && pixel_spacing[0] > 0 ? pixel_spacing[0] : 1.0;
   const double dx = pixel_spacing.size() == 2 && pixel_spacing[1] > 0 ? pixel_spacing[1] : 1.0;
 
@@ -283,6 +332,7 @@ absl::StatusOr<Volume> ReadDicomSeries(const std::string& folder, const ReadOpti
   int bits_stored = 0;
   int64_t slice_bytes = 0;
   for (const Slice& s : slices) {
+    io_internal::NoteReading(s.file);
     gdcm::ImageReader reader;
     reader.SetFileName(s.file.c_str());
     if (!reader.Read()) return absl::DataLossError(absl::StrCat(s.file, ": GDCM cannot read it as an image"));
@@ -349,6 +399,13 @@ absl::StatusOr<Volume> ReadDicomSeries(const std::string& folder, const ReadOpti
   }
   std::get<Grid<3>>(*volume).index_to_world = m;
   return volume;
+}
+
+}  // namespace
+
+absl::StatusOr<Volume> ReadDicomSeries(const std::string& folder, const ReadOptions& options) {
+  return ReadIsolated(
+      folder, [&](const ReadOptions& o) { return ReadDicomSeriesHere(folder, o); }, options);
 }
 
 }  // namespace ariso

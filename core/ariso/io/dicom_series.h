@@ -2,7 +2,14 @@
 // PACS export), read through Debian's GDCM (libgdcm-dev).
 //
 // ReadDicomSeries(folder):
-//   - the folder's DICOM files (others are skipped) are grouped by Series
+//   - the folder's DICOM Part 10 files ("DICM" after a 128-byte preamble;
+//     other files are skipped) must each pass ariso's walk of their
+//     structure (dicom_structure.h) before GDCM reads any: a malformed one
+//     is an error that names it and the byte where it goes wrong; GDCM then
+//     runs in a child process (isolated_read.h), so that its assertions
+//     on damaged compressed data end the child, not the caller, with an
+//     error that names the file it was reading;
+//   - the files are grouped by Series
 //     Instance UID; several series are an error that lists them (UID, slice
 //     count, description) unless ReadOptions::dicom_series picks one;
 //   - slices are sorted by Image Position (Patient) along the slice normal
