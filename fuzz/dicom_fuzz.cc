@@ -2,9 +2,11 @@
 // reads them (ReadVolume on the folder): the input is two slice files, the
 // first 4 bytes (little endian) the length of the first; both are written
 // to this process's scratch folder, which is then read as a series with a
-// 1 MiB sample cap. Aborts count as crashes: GDCM asserts on malformed
-// files that dicom_structure.h does not refuse first.
+// 1 MiB sample cap. GDCM runs in the reader's child process: its
+// assertions there are errors, counted (printed at exit); any other end of
+// the child, and an abort or crash of this process, count as crashes.
 #include <algorithm>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <string>
@@ -25,6 +27,24 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const uint8_t* bytes = data + (size - rest);
   ariso::fuzz::WriteFile(folder + "/a.dcm", bytes, a);
   ariso::fuzz::WriteFile(folder + "/b.dcm", bytes + a, rest - a);
-  (void)ariso::ReadVolume(folder, {.max_bytes = int64_t{1} << 20});
+  const auto read = ariso::ReadVolume(folder, {.max_bytes = int64_t{1} << 20});
+  // GDCM's assertions in the reader's child are contained: counted, and
+  // printed at exit. The child ending any other way (a crash, a sanitizer's
+  // report, an exit without an answer) is a crash of this target.
+  static struct Tally {
+    int64_t runs = 0, aborted = 0;
+    ~Tally() {
+      std::fprintf(stderr, "dicom: %lld reads, GDCM asserted in the reader's child in %lld\n",
+                   static_cast<long long>(runs), static_cast<long long>(aborted));
+    }
+  } tally;
+  ++tally.runs;
+  const std::string message(read.ok() ? "" : read.status().message());
+  if (message.find("the reader process died of SIGABRT") != std::string::npos) {
+    ++tally.aborted;
+  } else if (message.find("the reader process") != std::string::npos) {
+    std::fprintf(stderr, "%s\n", message.c_str());
+    std::abort();
+  }
   return 0;
 }

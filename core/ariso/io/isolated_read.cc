@@ -67,6 +67,7 @@ class PipeMonitor : public Monitor {
                            const ReadOptions& options) {
   note_fd = fd;
   prctl(PR_SET_PDEATHSIG, SIGKILL);  // ends with its parent
+  signal(SIGABRT, SIG_DFL);          // an assertion ends the child, whatever the parent catches
   signal(SIGPIPE, SIG_IGN);          // a parent that went away: writes fail, the child ends
   // A fresh stderr: another of the parent's threads may have held the old
   // one's lock when it forked, and an assertion's message would wait on it.
