@@ -1,9 +1,13 @@
 // ariso-server and ariso-client as real processes on loopback: meshes,
 // errors, caches, single flight, cancellation, limits, TLS and tokens.
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/stat.h>
 
 #include <algorithm>
 #include <atomic>
+#include <filesystem>
+#include <fstream>
 #include <future>
 #include <set>
 #include <thread>
@@ -675,6 +679,42 @@ TEST(ServiceStart, ServesTheVolumesThatLoadAndRefusesWhenNoneDo) {
       testing::Run(std::string(ARISO_SERVER) + " --listen 127.0.0.1:0 --catalog " + dir + "/broken.toml");
   EXPECT_EQ(broken.exit_code, 2);
   EXPECT_NE(broken.err.find("broken.toml:1:"), std::string::npos) << broken.err;
+}
+
+// A volume whose reader process dies (here: killed with SIGSEGV while it
+// waits to open a FIFO, as a reader library's crash would end it) fails to
+// load, said in the log with the signal; the server serves the others.
+TEST(ServiceStart, AVolumeWhoseReaderCrashesFailsAloneAndTheOthersAreServed) {
+  const std::string dir = testing::TempDir();
+  const std::string fifo = dir + "/stuck.raw";
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  testing::WriteFile(dir + "/crash.toml",
+                     "[[volume]]\nid = \"stuck\"\npath = \"stuck.raw\"\ndims = [4, 4, 4]\ntype = \"uint8\"\n"
+                     "[[volume]]\nid = \"torus\"\npath = \"synth:torus:24\"\n");
+  ServerProcess server("--catalog " + dir + "/crash.toml", "bound to 127.0.0.1:");
+  ASSERT_TRUE(server.ok()) << server.log();
+  // The reader: a child of the server, blocked opening the FIFO.
+  pid_t reader = -1;
+  for (int i = 0; i < 600 && reader < 0; ++i) {
+    for (const auto& entry : std::filesystem::directory_iterator("/proc")) {
+      std::ifstream stat(entry.path() / "stat");
+      std::string pid, name, state;
+      pid_t parent = 0;
+      if (stat >> pid >> name >> state >> parent && parent == server.pid()) reader = std::stoi(pid);
+    }
+    if (reader < 0) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  ASSERT_GT(reader, 0) << "no reader process under the server: " << server.log();
+  ASSERT_EQ(kill(reader, SIGSEGV), 0);
+  for (int i = 0; i < 600 && server.log().find("listening on") == std::string::npos; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  const std::string log = server.log();
+  EXPECT_NE(log.find("volume 'stuck' failed to load: " + fifo + ": the reader process died of SIGSEGV"),
+            std::string::npos)
+      << log;
+  EXPECT_TRUE(server.Extract(Request("torus", 0)).status.ok()) << log;
+  EXPECT_EQ(server.Extract(Request("stuck", 0)).status.error_code(), grpc::StatusCode::NOT_FOUND);
 }
 
 TEST(ServiceStart, TheExampleCatalogServes) {
