@@ -198,24 +198,17 @@ absl::StatusOr<std::vector<std::string>> WellFormedDicomFiles(const std::vector<
   return dicom;
 }
 
-// The series read here, GDCM included (ReadDicomSeries runs it in a child).
-absl::StatusOr<Volume> ReadDicomSeriesHere(const std::string& folder, const ReadOptions& options) {
+// The series of `files` (the well-formed DICOM files of `folder`, which
+// holds `folder_files` files), read here by GDCM (ReadDicomSeries runs
+// this in a child).
+absl::StatusOr<Volume> ReadSeries(const std::string& folder, const std::vector<std::string>& files,
+                                  size_t folder_files, const ReadOptions& options) {
   static std::once_flag quiet;  // GDCM's warnings and errors on stderr: ours say it
   std::call_once(quiet, [] {
     gdcm::Trace::WarningOff();
     gdcm::Trace::ErrorOff();
     gdcm::Trace::DebugOff();
   });
-  std::error_code ec;
-  if (!std::filesystem::is_directory(folder, ec)) {
-    return absl::NotFoundError(absl::StrCat(folder, ": not a folder (a DICOM series is read from its folder)"));
-  }
-  gdcm::Directory directory;
-  directory.Load(folder, /*recursive=*/false);
-  const gdcm::Directory::FilenamesType& all_files = directory.GetFilenames();
-  // GDCM sees only files that pass our walk of their structure
-  // (dicom_structure.h): its assertions abort on some malformed ones.
-  ARISO_ASSIGN_OR_RETURN(const std::vector<std::string> files, WellFormedDicomFiles(all_files));
   ARISO_ASSIGN_OR_RETURN(const ScannedHeaders scanned, ScanHeaders(files));
 
   // The series in the folder, by UID.
@@ -227,7 +220,7 @@ absl::StatusOr<Volume> ReadDicomSeriesHere(const std::string& folder, const Read
     descriptions[uid] = Text(scanned.Get(file, kSeriesDescription));
   }
   if (series.empty()) {
-    return absl::InvalidArgumentError(absl::StrCat(folder, ": no DICOM file among its ", all_files.size(),
+    return absl::InvalidArgumentError(absl::StrCat(folder, ": no DICOM file among its ", folder_files,
                                                    " files (a series is read from its folder)"));
   }
   const auto list = [&] {
@@ -344,6 +337,7 @@ absl::StatusOr<Volume> ReadDicomSeriesHere(const std::string& folder, const Read
         file.GetHeader().GetFullLength() + (file.GetHeader().GetDataSetTransferSyntax().IsImplicit()
                                                 ? static_cast<uint64_t>(data.GetLength<gdcm::ImplicitDataElement>())
                                                 : static_cast<uint64_t>(data.GetLength<gdcm::ExplicitDataElement>()));
+    std::error_code ec;
     const uintmax_t size = std::filesystem::file_size(s.file, ec);
     if (ec || size < needed) {
       return absl::DataLossError(
@@ -404,8 +398,19 @@ absl::StatusOr<Volume> ReadDicomSeriesHere(const std::string& folder, const Read
 }  // namespace
 
 absl::StatusOr<Volume> ReadDicomSeries(const std::string& folder, const ReadOptions& options) {
+  std::error_code ec;
+  if (!std::filesystem::is_directory(folder, ec)) {
+    return absl::NotFoundError(absl::StrCat(folder, ": not a folder (a DICOM series is read from its folder)"));
+  }
+  gdcm::Directory directory;
+  directory.Load(folder, /*recursive=*/false);
+  const gdcm::Directory::FilenamesType& all_files = directory.GetFilenames();
+  // GDCM sees only files that pass our walk of their structure
+  // (dicom_structure.h), and only in a child: its assertions abort on some
+  // malformed files, and on damaged compressed data.
+  ARISO_ASSIGN_OR_RETURN(const std::vector<std::string> files, WellFormedDicomFiles(all_files));
   return ReadIsolated(
-      folder, [&](const ReadOptions& o) { return ReadDicomSeriesHere(folder, o); }, options);
+      folder, [&](const ReadOptions& o) { return ReadSeries(folder, files, all_files.size(), o); }, options);
 }
 
 }  // namespace ariso
