@@ -201,8 +201,8 @@ absl::StatusOr<std::vector<std::string>> WellFormedDicomFiles(const std::vector<
 // The series of `files` (the well-formed DICOM files of `folder`, which
 // holds `folder_files` files), read here by GDCM (ReadDicomSeries runs
 // this in a child).
-absl::StatusOr<Volume> ReadSeries(const std::string& folder, const std::vector<std::string>& files,
-                                  size_t folder_files, const ReadOptions& options) {
+absl::StatusOr<Volume> ReadSeries(const std::string& folder, const std::vector<std::string>& files, size_t folder_files,
+                                  const ReadOptions& options) {
   static std::once_flag quiet;  // GDCM's warnings and errors on stderr: ours say it
   std::call_once(quiet, [] {
     gdcm::Trace::WarningOff();
@@ -220,8 +220,8 @@ absl::StatusOr<Volume> ReadSeries(const std::string& folder, const std::vector<s
     descriptions[uid] = Text(scanned.Get(file, kSeriesDescription));
   }
   if (series.empty()) {
-    return absl::InvalidArgumentError(absl::StrCat(folder, ": no DICOM file among its ", folder_files,
-                                                   " files (a series is read from its folder)"));
+    return absl::InvalidArgumentError(
+        absl::StrCat(folder, ": no DICOM file among its ", folder_files, " files (a series is read from its folder)"));
   }
   const auto list = [&] {
     std::vector<std::string> lines;

@@ -36,6 +36,7 @@ struct VolumeHeader {
 };
 
 int note_fd = -1;  // the child's message pipe; -1 outside a child
+constexpr int kChildMessages = 3;
 
 bool WriteAll(int fd, const char* data, size_t n) {
   while (n > 0) {
@@ -301,11 +302,15 @@ absl::StatusOr<Volume> ReadIsolated(const std::string& what,
   }
   const pid_t pid = fork();
   if (pid == 0) {
-    close(messages[0]);
-    close(errors[0]);
+    // stdout too: the caller's stdout may be its answer (--json). Every
+    // other descriptor closes: another thread's read may have made its pipes
+    // and not yet closed their write ends when this fork copied them, and
+    // kept open here they would hide that read's child's end from it.
     dup2(errors[1], STDERR_FILENO);
-    dup2(errors[1], STDOUT_FILENO);  // the caller's stdout may be its answer (--json)
-    RunChild(messages[1], read, options);
+    dup2(errors[1], STDOUT_FILENO);
+    dup2(messages[1], kChildMessages);
+    close_range(kChildMessages + 1, ~0U, 0);
+    RunChild(kChildMessages, read, options);
   }
   close(messages[1]);
   close(errors[1]);

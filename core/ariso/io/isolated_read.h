@@ -20,7 +20,7 @@
 // (read straight into the grid's vector); the child's copy ends with it.
 //
 //   ARISO_ASSIGN_OR_RETURN(Volume v, ReadIsolated(folder, [&](const ReadOptions& o) {
-//     return ReadDicomSeriesHere(folder, o); }, options));
+//     return ReadSeries(folder, files, o); }, options));
 #pragma once
 
 #include <string>
