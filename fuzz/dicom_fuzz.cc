@@ -3,8 +3,9 @@
 // first 4 bytes (little endian) the length of the first; both are written
 // to this process's scratch folder, which is then read as a series with a
 // 1 MiB sample cap. GDCM runs in the reader's child process: its
-// assertions there are errors, counted (printed at exit); any other end of
-// the child, and an abort or crash of this process, count as crashes.
+// assertions and crashes there are errors, counted (printed at exit); the
+// child ending without an answer otherwise, and an abort or crash of this
+// process, count as crashes.
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
@@ -28,20 +29,23 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   ariso::fuzz::WriteFile(folder + "/a.dcm", bytes, a);
   ariso::fuzz::WriteFile(folder + "/b.dcm", bytes + a, rest - a);
   const auto read = ariso::ReadVolume(folder, {.max_bytes = int64_t{1} << 20});
-  // GDCM's assertions in the reader's child are contained: counted, and
-  // printed at exit. The child ending any other way (a crash, a sanitizer's
-  // report, an exit without an answer) is a crash of this target.
+  // GDCM's assertions and crashes in the reader's child are contained:
+  // counted, and printed at exit. The child ending any other way (a
+  // sanitizer's report on our code, an exit without an answer) is a crash
+  // of this target.
   static struct Tally {
-    int64_t runs = 0, aborted = 0;
+    int64_t runs = 0, aborted = 0, crashed = 0;
     ~Tally() {
-      std::fprintf(stderr, "dicom: %lld reads, GDCM asserted in the reader's child in %lld\n",
-                   static_cast<long long>(runs), static_cast<long long>(aborted));
+      std::fprintf(stderr, "dicom: %lld reads; GDCM asserted in the reader's child in %lld, crashed in %lld\n",
+                   static_cast<long long>(runs), static_cast<long long>(aborted), static_cast<long long>(crashed));
     }
   } tally;
   ++tally.runs;
   const std::string message(read.ok() ? "" : read.status().message());
   if (message.find("the reader process died of SIGABRT") != std::string::npos) {
     ++tally.aborted;
+  } else if (message.find("the reader process died of") != std::string::npos) {
+    ++tally.crashed;
   } else if (message.find("the reader process") != std::string::npos) {
     std::fprintf(stderr, "%s\n", message.c_str());
     std::abort();

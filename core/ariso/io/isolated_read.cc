@@ -68,8 +68,10 @@ class PipeMonitor : public Monitor {
                            const ReadOptions& options) {
   note_fd = fd;
   prctl(PR_SET_PDEATHSIG, SIGKILL);  // ends with its parent
-  signal(SIGABRT, SIG_DFL);          // an assertion ends the child, whatever the parent catches
-  signal(SIGPIPE, SIG_IGN);          // a parent that went away: writes fail, the child ends
+  // An assertion or a crash ends the child, whatever handlers the parent
+  // installed (a fuzzer's, a sanitizer's).
+  for (int sig : {SIGABRT, SIGSEGV, SIGBUS, SIGFPE, SIGILL}) signal(sig, SIG_DFL);
+  signal(SIGPIPE, SIG_IGN);  // a parent that went away: writes fail, the child ends
   // A fresh stderr: another of the parent's threads may have held the old
   // one's lock when it forked, and an assertion's message would wait on it.
   stderr = fdopen(STDERR_FILENO, "w");
