@@ -194,12 +194,13 @@ TEST(DicomStructure, TheImageIsOneArisoReads) {
   EXPECT_REFUSED(File(Join(e), "1.2.840.10008.1.2.5"), "without a fragment");
 }
 
-// The fuzz corpus: pairs of slices (4 bytes give the first's length).
-std::vector<std::pair<std::string, std::string>> CorpusSlices(bool regressions) {
+// The fuzz corpus' pairs of slices (4 bytes give the first's length): the
+// seeds, or the inputs whose names start with `prefix`.
+std::vector<std::pair<std::string, std::string>> CorpusSlices(const std::string& prefix) {
   std::vector<std::pair<std::string, std::string>> out;
   for (const auto& entry : std::filesystem::directory_iterator(std::string(ARISO_SOURCE_DIR) + "/fuzz/corpus/dicom")) {
     const std::string name = entry.path().filename();
-    if (name.starts_with("regression-") != regressions) continue;
+    if (prefix.empty() ? name.starts_with("regression-") : !name.starts_with(prefix)) continue;
     const std::string pair = *ReadFileBytes(entry.path());
     uint32_t first = 0;
     std::memcpy(&first, pair.data(), 4);
@@ -210,7 +211,7 @@ std::vector<std::pair<std::string, std::string>> CorpusSlices(bool regressions) 
 }
 
 TEST(DicomStructure, SlicesOfEveryTransferSyntaxPass) {
-  const auto slices = CorpusSlices(false);
+  const auto slices = CorpusSlices("");
   EXPECT_EQ(slices.size(), 12u);  // explicit, implicit, RLE, JPEG, JPEG-LS, JPEG 2000
   for (const auto& [name, bytes] : slices) EXPECT_EQ(Walk(bytes), "OK") << name;
 }
@@ -218,7 +219,7 @@ TEST(DicomStructure, SlicesOfEveryTransferSyntaxPass) {
 // The files that made GDCM assert (and `ariso info`, the server, abort):
 // refused first, with an error that names the file.
 TEST(DicomStructure, TheFilesThatAbortedGdcmAreRefusedNamingThem) {
-  const auto slices = CorpusSlices(true);
+  const auto slices = CorpusSlices("regression-gdcm-assert-");
   ASSERT_EQ(slices.size(), 6u);
   for (size_t i = 0; i < slices.size(); i += 2) {
     EXPECT_REFUSED(slices[i].second, "malformed DICOM at byte");
@@ -229,6 +230,24 @@ TEST(DicomStructure, TheFilesThatAbortedGdcmAreRefusedNamingThem) {
     EXPECT_EQ(read.status().code(), absl::StatusCode::kInvalidArgument) << read.status();
     EXPECT_NE(read.status().message().find(folder + "/slice.dcm: malformed DICOM"), std::string::npos) << read.status();
   }
+}
+
+// An input the fuzzer found that passes the walk and makes GDCM segfault
+// ("Must downscale data from 17 bits to 16"): GDCM's child dies, the read
+// is an error naming the slice.
+TEST(DicomStructure, ACrashInGdcmIsAnErrorNamingTheSlice) {
+  const auto slices = CorpusSlices("regression-gdcm-segfault-");
+  ASSERT_EQ(slices.size(), 2u);
+  const std::string folder = testing::TempDir() + "/segfault";
+  std::filesystem::create_directories(folder);
+  testing::WriteFile(folder + "/a.dcm", slices[0].second);
+  testing::WriteFile(folder + "/b.dcm", slices[1].second);
+  const auto read = ReadVolume(folder);
+  EXPECT_EQ(read.status().code(), absl::StatusCode::kInvalidArgument) << read.status();
+  EXPECT_NE(
+      read.status().message().find("the reader process died of SIGSEGV (a crash) while reading " + folder + "/b.dcm"),
+      std::string::npos)
+      << read.status();
 }
 
 }  // namespace
