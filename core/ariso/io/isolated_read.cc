@@ -302,6 +302,7 @@ absl::StatusOr<Volume> ReadIsolated(const std::string& what,
     close(messages[1]);
     return io_internal::ErrnoStatus(what, "make a pipe for", errno);
   }
+  fcntl(messages[1], F_SETPIPE_SZ, 1 << 20);  // fewer switches for the samples (best effort)
   const pid_t pid = fork();
   if (pid == 0) {
     // stdout too: the caller's stdout may be its answer (--json). Every
