@@ -243,7 +243,8 @@ class Child {
       ARISO_RETURN_IF_ERROR(Wait(options.monitor));
       if (fds_[1] >= 0 && Readable(1)) DrainErrors();
       if (!Readable(0)) continue;
-      char* dst = buffer.Reserve(std::min<int64_t>(bytes - buffer.filled_bytes(), int64_t{1} << 20));
+      // The size is our child's, checked above: one allocation.
+      char* dst = buffer.Reserve(std::min<int64_t>(bytes - buffer.filled_bytes(), int64_t{1} << 20), bytes);
       const ssize_t r = read(fds_[0], dst, static_cast<size_t>(std::min<int64_t>(buffer.available(), 1 << 20)));
       if (r < 0 && errno == EINTR) continue;
       if (r <= 0) return Died(what, End());
