@@ -34,6 +34,7 @@ namespace {
 
 const gdcm::Tag kSeriesUid(0x0020, 0x000e), kSeriesDescription(0x0008, 0x103e), kPosition(0x0020, 0x0032),
     kOrientation(0x0020, 0x0037), kRows(0x0028, 0x0010), kColumns(0x0028, 0x0011), kPixelSpacing(0x0028, 0x0030);
+const gdcm::Tag kScanned[] = {kSeriesUid, kSeriesDescription, kPosition, kOrientation, kRows, kColumns, kPixelSpacing};
 
 using Vec3 = std::array<double, 3>;
 
@@ -165,15 +166,11 @@ absl::StatusOr<ScannedHeaders> ScanHeaders(const std::vector<std::string>& files
   for (const std::string& file : files) {
     io_internal::NoteReading(file);
     gdcm::Scanner scanner;
-    for (const gdcm::Tag& t :
-         {kSeriesUid, kSeriesDescription, kPosition, kOrientation, kRows, kColumns, kPixelSpacing}) {
-      scanner.AddTag(t);
-    }
+    for (const gdcm::Tag& t : kScanned) scanner.AddTag(t);
     if (!scanner.Scan({file})) return absl::InvalidArgumentError(absl::StrCat(file, ": GDCM could not scan it"));
     if (!scanner.IsKey(file.c_str())) continue;  // not a DICOM file to GDCM
     auto& values = out.values[file];
-    for (const gdcm::Tag& t :
-         {kSeriesUid, kSeriesDescription, kPosition, kOrientation, kRows, kColumns, kPixelSpacing}) {
+    for (const gdcm::Tag& t : kScanned) {
       if (const char* v = scanner.GetValue(file.c_str(), t)) values[t] = v;
     }
   }
