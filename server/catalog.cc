@@ -2,8 +2,10 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <set>
+#include <sstream>
 #include <type_traits>
 
 #include <tbb/parallel_for.h>
@@ -198,20 +200,44 @@ std::vector<CatalogEntry> BuiltinCatalog() {
   };
 }
 
-std::vector<LoadResult> LoadCatalog(const std::vector<CatalogEntry>& entries) {
+namespace {
+
+// An entry as the catalog TOML that ParseCatalog reads back.
+std::string EntryToml(const CatalogEntry& e) {
+  toml::table v{{"id", e.id}, {"path", e.path}};
+  if (!e.dicom_series.empty()) v.insert("series", e.dicom_series);
+  if (e.raw) {
+    toml::array dims, spacing;
+    for (int64_t d : e.raw->dims) dims.push_back(d);
+    for (double d : e.raw->spacing) spacing.push_back(d);
+    v.insert("dims", dims);
+    v.insert("type", std::string(ScalarName(e.raw->type)));
+    v.insert("big_endian", e.raw->big_endian);
+    v.insert("header_bytes", e.raw->header_bytes);
+    if (!e.raw->spacing.empty()) v.insert("spacing", spacing);
+  }
+  std::ostringstream out;
+  out << toml::table{{"volume", toml::array{v}}};
+  return out.str();
+}
+
+absl::StatusOr<Volume> ReadEntryFile(const CatalogEntry& e, const ReadOptions& options) {
+  return e.raw ? ReadRaw(e.path, *e.raw, options) : ReadVolume(e.path, options);
+}
+
+}  // namespace
+
+std::vector<LoadResult> LoadCatalog(const std::vector<CatalogEntry>& entries, const std::string& reader) {
   std::vector<LoadResult> results(entries.size());
   tbb::parallel_for(size_t{0}, entries.size(), [&](size_t i) {
     const CatalogEntry& e = entries[i];
     const auto start = std::chrono::steady_clock::now();
-    // Files are read in a child process: a reader library that crashes on
-    // one fails that volume, not the server.
-    absl::StatusOr<Volume> volume =
-        IsSyntheticSpec(e.path) ? ParseSyntheticSpec(e.path)
-                                : ReadIsolated(e.path,
-                                               [&](const ReadOptions& o) {
-                                                 return e.raw ? ReadRaw(e.path, *e.raw, o) : ReadVolume(e.path, o);
-                                               },
-                                               {.dicom_series = e.dicom_series});
+    // Files are read by a reader process of their own: a reader library
+    // that crashes on one fails that volume, not the server.
+    absl::StatusOr<Volume> volume = IsSyntheticSpec(e.path)
+                                        ? ParseSyntheticSpec(e.path)
+                                        : ReadInNewProcess(e.path, {reader, std::string(kReadEntryFlag), EntryToml(e)},
+                                                           {.dicom_series = e.dicom_series});
     results[i].id = e.id;
     if (!volume.ok()) {
       results[i].volume = volume.status();
@@ -226,6 +252,16 @@ std::vector<LoadResult> LoadCatalog(const std::vector<CatalogEntry>& entries) {
     results[i].volume = std::shared_ptr<const LoadedVolume>(std::move(loaded));
   });
   return results;
+}
+
+int ServeEntryRead(const std::string& toml) {
+  auto entries = ParseCatalog(toml, "", "<entry>");
+  if (!entries.ok() || entries->size() != 1) {
+    std::fprintf(stderr, "ariso-server %s: not one catalog entry\n", std::string(kReadEntryFlag).c_str());
+    return 2;
+  }
+  const CatalogEntry& e = entries->front();
+  ServeIsolatedRead([&](const ReadOptions& o) { return ReadEntryFile(e, o); }, {.dicom_series = e.dicom_series});
 }
 
 }  // namespace ariso::server

@@ -26,7 +26,7 @@
 // that need no data (3D and 4D).
 //
 //   ARISO_ASSIGN_OR_RETURN(std::vector<CatalogEntry> entries, ReadCatalog("catalog.toml"));
-//   std::vector<LoadResult> loaded = LoadCatalog(entries);
+//   std::vector<LoadResult> loaded = LoadCatalog(entries, "/proc/self/exe");
 #pragma once
 
 #include <memory>
@@ -75,11 +75,18 @@ struct LoadResult {
   absl::StatusOr<std::shared_ptr<const LoadedVolume>> volume;
 };
 
-// Loads every entry, several at a time (TBB), in catalog order, each file
-// in a child process (ariso/io/isolated_read.h: the volume's bytes pass
-// through a pipe, so a volume briefly takes twice its size on the machine
-// while it loads). Each failure is kept with its id, a reader that crashed
-// included; the others still load.
-std::vector<LoadResult> LoadCatalog(const std::vector<CatalogEntry>& entries);
+// Loads every entry, several at a time (TBB), in catalog order. Each file
+// is read by a process of its own, `reader kReadEntryFlag TOML` (an
+// ariso-server, whose main hands that to ServeEntryRead; see
+// ariso/io/isolated_read.h: the volume's bytes pass through a pipe, so a
+// volume briefly takes twice its size on the machine while it loads). Each
+// failure is kept with its id, a reader that crashed included; the others
+// still load.
+std::vector<LoadResult> LoadCatalog(const std::vector<CatalogEntry>& entries, const std::string& reader);
+
+// The reader process's side: reads the one entry of `toml`, answers its
+// parent and ends (2: `toml` is not one entry).
+inline constexpr std::string_view kReadEntryFlag = "--read-catalog-entry";
+int ServeEntryRead(const std::string& toml);
 
 }  // namespace ariso::server

@@ -47,6 +47,8 @@ std::string DimsText(const ariso::Volume& v) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // A reader process of LoadCatalog's (catalog.h), not a server.
+  if (argc == 3 && argv[1] == ariso::server::kReadEntryFlag) return ariso::server::ServeEntryRead(argv[2]);
   // Fewer malloc arenas than glibc's 8 per core: the memory freed by one
   // computation's threads is reused by the next instead of staying resident
   // in arenas of its own (docs/reliability.md); large blocks straight from the
@@ -208,7 +210,7 @@ int main(int argc, char** argv) {
                how.c_str(), entries.size(), catalog.empty() ? " (built-in)" : absl::StrCat(" from ", catalog).c_str());
 
   std::vector<std::shared_ptr<const ariso::server::LoadedVolume>> volumes;
-  for (auto& result : ariso::server::LoadCatalog(entries)) {
+  for (auto& result : ariso::server::LoadCatalog(entries, "/proc/self/exe")) {
     if (!result.volume.ok()) {
       std::fprintf(stderr, "ariso-server: volume '%s' failed to load: %s\n", result.id.c_str(),
                    std::string(result.volume.status().message()).c_str());

@@ -103,7 +103,7 @@ TEST(Catalog, LoadingKeepsTheVolumesThatLoad) {
       Entry("missing", dir + "/missing.nrrd"),
       Entry("head", testing::SharedData("ct_head_headsq.nrrd")),
   };
-  const std::vector<LoadResult> loaded = LoadCatalog(entries);
+  const std::vector<LoadResult> loaded = LoadCatalog(entries, ARISO_SERVER);
   ASSERT_EQ(loaded.size(), 4u);
   ASSERT_OK(loaded[0].volume);
   EXPECT_EQ(std::get<Grid<3>>((*loaded[0].volume)->volume).dims, (std::array<int64_t, 3>{16, 16, 16}));
@@ -116,7 +116,7 @@ TEST(Catalog, LoadingKeepsTheVolumesThatLoad) {
 
 TEST(Catalog, BuiltinHasA3DAndA4DVolumeThatLoad) {
   bool has3 = false, has4 = false;
-  for (const LoadResult& r : LoadCatalog(BuiltinCatalog())) {
+  for (const LoadResult& r : LoadCatalog(BuiltinCatalog(), ARISO_SERVER)) {
     ASSERT_OK(r.volume);
     has3 |= std::holds_alternative<Grid<3>>((*r.volume)->volume);
     has4 |= std::holds_alternative<Grid<4>>((*r.volume)->volume);

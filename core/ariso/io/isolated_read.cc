@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
+#include <spawn.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -289,6 +290,37 @@ class Child {
   std::string file_, stderr_;
 };
 
+// The two pipes of a reader process: its messages and its stderr.
+struct Pipes {
+  int messages[2] = {-1, -1}, errors[2] = {-1, -1};
+  absl::Status Open(const std::string& what) {
+    if (pipe2(messages, O_CLOEXEC) != 0 || pipe2(errors, O_CLOEXEC) != 0) {
+      Close();
+      return io_internal::ErrnoStatus(what, "make a pipe for", errno);
+    }
+    fcntl(messages[1], F_SETPIPE_SZ, 1 << 20);  // fewer switches for the samples (best effort)
+    return absl::OkStatus();
+  }
+  void Close() {
+    for (int* fd : {&messages[0], &messages[1], &errors[0], &errors[1]}) {
+      if (*fd >= 0) close(*fd);
+      *fd = -1;
+    }
+  }
+  // The parent's side once the child runs (or `pid` < 0: it did not start).
+  absl::StatusOr<Volume> Answer(pid_t pid, int error, const std::string& what, const ReadOptions& options) {
+    close(messages[1]);
+    close(errors[1]);
+    if (pid < 0) {
+      close(messages[0]);
+      close(errors[0]);
+      return absl::InternalError(absl::StrCat(what, ": cannot start a reader process: ", std::strerror(error)));
+    }
+    Child child(pid, messages[0], errors[0]);
+    return child.Answer(what, options);
+  }
+};
+
 }  // namespace
 
 absl::StatusOr<Volume> ReadIsolated(const std::string& what,
@@ -296,36 +328,44 @@ absl::StatusOr<Volume> ReadIsolated(const std::string& what,
                                     const ReadOptions& options) {
   // Already in a child: read here (its death names the file all the same).
   if (note_fd >= 0) return read(options);
-  int messages[2], errors[2];
-  if (pipe2(messages, O_CLOEXEC) != 0) return io_internal::ErrnoStatus(what, "make a pipe for", errno);
-  if (pipe2(errors, O_CLOEXEC) != 0) {
-    close(messages[0]);
-    close(messages[1]);
-    return io_internal::ErrnoStatus(what, "make a pipe for", errno);
-  }
-  fcntl(messages[1], F_SETPIPE_SZ, 1 << 20);  // fewer switches for the samples (best effort)
+  Pipes pipes;
+  ARISO_RETURN_IF_ERROR(pipes.Open(what));
   const pid_t pid = fork();
   if (pid == 0) {
     // stdout too: the caller's stdout may be its answer (--json). Every
     // other descriptor closes: another thread's read may have made its pipes
     // and not yet closed their write ends when this fork copied them, and
     // kept open here they would hide that read's child's end from it.
-    dup2(errors[1], STDERR_FILENO);
-    dup2(errors[1], STDOUT_FILENO);
-    dup2(messages[1], kChildMessages);
+    dup2(pipes.errors[1], STDERR_FILENO);
+    dup2(pipes.errors[1], STDOUT_FILENO);
+    dup2(pipes.messages[1], kChildMessages);
     close_range(kChildMessages + 1, ~0U, 0);
     RunChild(kChildMessages, read, options);
   }
-  close(messages[1]);
-  close(errors[1]);
-  if (pid < 0) {
-    const int error = errno;
-    close(messages[0]);
-    close(errors[0]);
-    return absl::InternalError(absl::StrCat(what, ": cannot start a reader process: ", std::strerror(error)));
-  }
-  Child child(pid, messages[0], errors[0]);
-  return child.Answer(what, options);
+  return pipes.Answer(pid, errno, what, options);
+}
+
+absl::StatusOr<Volume> ReadInNewProcess(const std::string& what, const std::vector<std::string>& argv,
+                                        const ReadOptions& options) {
+  Pipes pipes;
+  ARISO_RETURN_IF_ERROR(pipes.Open(what));
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_adddup2(&actions, pipes.errors[1], STDERR_FILENO);
+  posix_spawn_file_actions_adddup2(&actions, pipes.errors[1], STDOUT_FILENO);
+  posix_spawn_file_actions_adddup2(&actions, pipes.messages[1], kChildMessages);
+  posix_spawn_file_actions_addclosefrom_np(&actions, kChildMessages + 1);
+  std::vector<char*> args;
+  for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  pid_t pid = -1;
+  const int error = posix_spawn(&pid, args[0], &actions, nullptr, args.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  return pipes.Answer(error == 0 ? pid : -1, error, what, options);
+}
+
+void ServeIsolatedRead(absl::FunctionRef<absl::StatusOr<Volume>(const ReadOptions&)> read, const ReadOptions& options) {
+  RunChild(kChildMessages, read, options);
 }
 
 namespace io_internal {

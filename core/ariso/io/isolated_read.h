@@ -3,7 +3,8 @@
 // server holding other users' volumes, the CLI). Debian builds GDCM with
 // its assertions on, and its codecs assert on damaged compressed pixel
 // data that no check of ours can rule out; the DICOM reader therefore runs
-// GDCM only this way, and ariso-server reads every catalog volume this way.
+// GDCM only this way, and ariso-server reads every catalog volume in a new
+// process (ReadInNewProcess).
 //
 // ReadIsolated(what, read, options) forks; the child calls read(child
 // options) and sends the volume, or its error, back through a pipe, then
@@ -11,6 +12,8 @@
 // "read" progress to options.monitor; cancelling options.monitor kills the
 // child (Cancelled). The child must not use the caller's threads (TBB): the
 // readers of io/ do not. Called in a child, ReadIsolated reads in place.
+// Fork only where no other thread may hold a lock the child needs (the CLI
+// reads before it starts any); elsewhere use ReadInNewProcess.
 //
 // Errors: the read's own, as it returned them; InvalidArgument naming
 // `what` (and, when the read called NoteReading, the file it was reading)
@@ -24,6 +27,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "absl/functional/function_ref.h"
 #include "absl/status/statusor.h"
@@ -34,6 +38,17 @@ namespace ariso {
 
 absl::StatusOr<Volume> ReadIsolated(const std::string& what,
                                     absl::FunctionRef<absl::StatusOr<Volume>(const ReadOptions&)> read,
+                                    const ReadOptions& options);
+
+// The same read done by a program started afresh (posix_spawn of `argv`,
+// argv[0] a path), for callers that run other threads: a fork copies the
+// locks those threads hold, and its child can wait on one forever (under
+// ASan the server's reader children did, on the allocator's). The program
+// must answer with ServeIsolatedRead.
+absl::StatusOr<Volume> ReadInNewProcess(const std::string& what, const std::vector<std::string>& argv,
+                                        const ReadOptions& options);
+// In a program started by ReadInNewProcess: reads, answers, and ends.
+[[noreturn]] void ServeIsolatedRead(absl::FunctionRef<absl::StatusOr<Volume>(const ReadOptions&)> read,
                                     const ReadOptions& options);
 
 namespace io_internal {
