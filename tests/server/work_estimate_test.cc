@@ -26,9 +26,12 @@ namespace ariso::server {
 namespace {
 
 // How far above the peak the estimate may lie: the worst ratio of its row's
-// fit (work_estimate.cc) and 10 % for what a machine adds.
+// fit (work_estimate.cc) and 10 % for what a machine adds, times the peak
+// plus kSlack: a peak of 22 MiB measured 2 MiB lower on a busy machine
+// moves its ratio by a tenth (the headsq slice: 4.68 in the fit, once 5.21).
 constexpr double kCold3 = 2.35, kColdBand3 = 2.55, kColdChecked3 = 2.6, kCold4 = 2.1, kColdLift = 8.2, kFull = 1.25,
                  kFullLift = 2.25, kPartition = 1.8, kTets = 1.2, kTetsLift = 5.2;
+constexpr int64_t kSlack = int64_t{2} << 20;
 
 struct Case {
   std::string label, volume;
@@ -178,7 +181,8 @@ TEST(WorkEstimate, NeverBelowTheMeasuredPeakNorFarAbove) {
     std::printf("| %s | %s | %.1f | %.1f | %.2f | %.2f |\n", c.label.c_str(), kind.c_str(),
                 static_cast<double>(estimate) / (1 << 20), static_cast<double>(peak) / (1 << 20), ratio, seconds);
     EXPECT_GE(estimate, peak) << c.label << " (" << kind << ")";
-    EXPECT_LE(ratio, c.limit) << c.label << " (" << kind << ")";
+    EXPECT_LE(static_cast<double>(estimate), c.limit * static_cast<double>(std::max(peak, kFloor) + kSlack))
+        << c.label << " (" << kind << "): ratio " << ratio;
   }
 }
 
