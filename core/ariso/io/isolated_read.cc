@@ -143,10 +143,8 @@ class Child {
   // Reads the child's answer; polls `monitor` for cancellation.
   absl::StatusOr<Volume> Answer(const std::string& what, const ReadOptions& options) {
     std::optional<absl::Status> error;
-    while (fds_[0] >= 0) {
-      ARISO_RETURN_IF_ERROR(Wait(options.monitor));
-      if (fds_[1] >= 0 && Readable(1)) DrainErrors();
-      if (!Readable(0)) continue;
+    while (true) {
+      ARISO_RETURN_IF_ERROR(WaitForMessages(options.monitor));
       char kind = 0;
       uint64_t n = 0;
       if (!ReadExactly(&kind, 1)) break;  // the end of the pipe: the child ended
@@ -180,28 +178,21 @@ class Child {
   }
 
  private:
-  // Until one of the pipes has something, checking for cancellation.
-  absl::Status Wait(const Monitor* monitor) {
+  // Until the message pipe has something (or its end), keeping what the
+  // child writes to stderr meanwhile and checking for cancellation.
+  absl::Status WaitForMessages(const Monitor* monitor) {
     while (true) {
-      std::array<pollfd, 2> p{};
-      int n = 0;
-      for (int i = 0; i < 2; ++i) {
-        if (fds_[i] >= 0) p[static_cast<size_t>(n++)] = {.fd = fds_[i], .events = POLLIN, .revents = 0};
+      // poll skips a closed stderr (-1).
+      std::array<pollfd, 2> p{
+          {{.fd = fds_[0], .events = POLLIN, .revents = 0}, {.fd = fds_[1], .events = POLLIN, .revents = 0}}};
+      if (poll(p.data(), p.size(), 100) > 0) {
+        if (p[1].revents != 0) DrainErrors();
+        if (p[0].revents != 0) return absl::OkStatus();
+      } else if (IsCancelled(monitor)) {
+        return absl::CancelledError("read cancelled");
       }
-      const int ready = poll(p.data(), static_cast<nfds_t>(n), 100);
-      if (ready > 0) {
-        revents_ = {};
-        for (int i = 0; i < n; ++i) {
-          for (int k = 0; k < 2; ++k) {
-            if (p[static_cast<size_t>(i)].fd == fds_[k]) revents_[k] = p[static_cast<size_t>(i)].revents;
-          }
-        }
-        return absl::OkStatus();
-      }
-      if (IsCancelled(monitor)) return absl::CancelledError("read cancelled");
     }
   }
-  bool Readable(int k) const { return fds_[k] >= 0 && revents_[k] != 0; }
 
   bool ReadExactly(char* dst, size_t n) {
     while (n > 0) {
@@ -241,9 +232,7 @@ class Child {
     }
     io_internal::SampleBuffer buffer(type, bytes);
     while (buffer.filled_bytes() < bytes) {
-      ARISO_RETURN_IF_ERROR(Wait(options.monitor));
-      if (fds_[1] >= 0 && Readable(1)) DrainErrors();
-      if (!Readable(0)) continue;
+      ARISO_RETURN_IF_ERROR(WaitForMessages(options.monitor));
       // The size is our child's, checked above: one allocation.
       char* dst = buffer.Reserve(std::min<int64_t>(bytes - buffer.filled_bytes(), int64_t{1} << 20), bytes);
       const ssize_t r = read(fds_[0], dst, static_cast<size_t>(std::min<int64_t>(buffer.available(), 1 << 20)));
@@ -286,7 +275,6 @@ class Child {
 
   pid_t pid_;
   std::array<int, 2> fds_;  // messages, stderr
-  std::array<short, 2> revents_{};
   std::string file_, stderr_;
 };
 
