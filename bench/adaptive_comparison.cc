@@ -33,6 +33,7 @@
 
 #include "ariso/analysis/mesh_check.h"
 #include "ariso/analysis/mesh_distance.h"
+#include "ariso/base/resident_memory.h"
 #include "ariso/base/synthetic.h"
 #include "ariso/extract/adaptive.h"
 #include "ariso/extract/isosurface.h"
@@ -90,6 +91,7 @@ void Row(const char* name, const ariso::Mesh<3>& mesh, double seconds, const Ref
 }  // namespace
 
 int main(int argc, char** argv) {
+  ariso::ConfigureAllocator(2, argv);  // as ariso and ariso-server run
   int threads = 2, max_box = 8;
   struct Case {
     std::string volume;

@@ -16,6 +16,7 @@
 
 #include <tbb/global_control.h>
 
+#include "ariso/base/resident_memory.h"
 #include "ariso/base/synthetic.h"
 #include "ariso/extract/isosurface.h"
 #include "ariso/io/volume_io.h"
@@ -43,6 +44,7 @@ double Time(int repeat, F&& f) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  ariso::ConfigureAllocator(2, argv);  // as ariso and ariso-server run
   int repeat = 7;
   std::vector<std::pair<std::string, double>> cases;
   for (int i = 1; i < argc; ++i) {

@@ -210,6 +210,7 @@ void Interval(const std::string& spec, double lo, double hi, int k) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  ariso::ConfigureAllocator(2, argv);  // as ariso and ariso-server run
   int threads = 2;
   struct TetCase {
     std::string volume;

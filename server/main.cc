@@ -54,7 +54,7 @@ int main(int argc, char** argv) {
   // in arenas of its own (docs/reliability.md); large blocks straight from the
   // system, so that resident memory follows the admitted estimates
   // (resident_memory.h).
-  ariso::ConfigureAllocator(2);
+  ariso::ConfigureAllocator(2, argv);
   CLI::App app{
       "ariso-server: isosurfaces of preloaded 3D and 4D volumes over gRPC (ariso.v1), adaptive by default,\n"
       "with per-band caches of flags and partitions and Draco-compressed meshes streamed in 1 MiB chunks.\n"

@@ -13,7 +13,7 @@
 int main(int argc, char** argv) {
   // As the server does: the peak `extract --stats` measures is the one its
   // working-memory estimate is made for.
-  ariso::ConfigureAllocator(2);
+  ariso::ConfigureAllocator(2, argv);
   CLI::App app{
       "ariso: isosurfaces of 3D and 4D scalar volumes (NRRD, NIfTI, OpenEXR, raw, or built-in synth:NAME volumes).\n"
       "Run 'ariso COMMAND --help' for the options of a command."};

@@ -1,8 +1,10 @@
 #include "ariso/base/resident_memory.h"
 
 #include <malloc.h>
+#include <unistd.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <string>
 
@@ -46,7 +48,36 @@ bool ResetPeakResident(int pid) {
 
 void ReleaseFreeMemory() { malloc_trim(0); }
 
-void ConfigureAllocator(int arenas) {
+namespace {
+
+// Whether the kernel gives transparent huge pages only where madvise asks.
+bool HugePagesOnRequest() {
+  FILE* f = std::fopen("/sys/kernel/mm/transparent_hugepage/enabled", "r");
+  if (f == nullptr) return false;
+  char line[128] = {};
+  const bool read = std::fgets(line, sizeof line, f) != nullptr;
+  std::fclose(f);
+  return read && std::strstr(line, "[madvise]") != nullptr;
+}
+
+void AskForHugePages(char** argv) {
+  constexpr const char* kTunable = "glibc.malloc.hugetlb";
+  const char* off = std::getenv("ARISO_HUGE_PAGES");
+  if ((off != nullptr && std::strcmp(off, "0") == 0) || !HugePagesOnRequest()) return;
+  const char* tunables = std::getenv("GLIBC_TUNABLES");
+  if (tunables != nullptr && std::strstr(tunables, kTunable) != nullptr) return;  // set: by us, or by the user
+  std::string value = tunables != nullptr && *tunables != '\0' ? std::string(tunables) + ":" : std::string();
+  value += std::string(kTunable) + "=1";
+  if (setenv("GLIBC_TUNABLES", value.c_str(), 1) != 0) return;
+  execv("/proc/self/exe", argv);
+  unsetenv("GLIBC_TUNABLES");  // execv failed: go on with 4 KiB pages
+  if (tunables != nullptr) setenv("GLIBC_TUNABLES", tunables, 1);
+}
+
+}  // namespace
+
+void ConfigureAllocator(int arenas, char** argv) {
+  AskForHugePages(argv);
   mallopt(M_MMAP_THRESHOLD, static_cast<int>(kDirectBytes));
   mallopt(M_ARENA_MAX, arenas);
 }

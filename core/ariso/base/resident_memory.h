@@ -30,7 +30,19 @@ void ReleaseFreeMemory();
 // until it is reused or trimmed: the same computation peaked up to 30 %
 // higher or lower by what ran before it); and at most `arenas` malloc
 // arenas, so that memory one computation's threads freed serves the next.
+//
+// And, where the kernel backs memory with transparent huge pages only on
+// request (/sys/kernel/mm/transparent_hugepage/enabled is "madvise", as on
+// Debian), it asks for them on those blocks: it executes the program again
+// (`argv`, same pid) with glibc's tunable glibc.malloc.hugetlb=1 in
+// GLIBC_TUNABLES, which glibc reads only at start. A 2 MiB page is one page
+// fault where 4 KiB pages are 512; the conforming steps allocate and fill
+// hundreds of MiB in blocks that live for one round, and on a virtual
+// machine, where a fault costs microseconds, 4 KiB faults were a third of a
+// cold adaptive run (docs/adaptive.md). Resident memory grows by less than
+// 2 MiB per live block. ARISO_HUGE_PAGES=0 in the environment turns this off.
+// Returns only if it did not execute again.
 inline constexpr int64_t kDirectBytes = int64_t{1} << 20;
-void ConfigureAllocator(int arenas);
+void ConfigureAllocator(int arenas, char** argv);
 
 }  // namespace ariso
