@@ -66,6 +66,17 @@ std::string ExtractStatsJson(const ExtractStats& s) {
     j.Member("all_elements", a.all_elements);
     j.Member("hanging_moved", a.hanging_moved);
     j.Member("refinements", a.refinements);
+    j.Key("conform_rounds");
+    j.BeginArray();
+    for (const ConformRound& r : a.rounds) {
+      j.BeginObject();
+      j.Member("full", r.full);
+      j.Member("boxes", r.boxes);
+      j.Member("refined", r.refined);
+      j.Member("seconds", r.seconds);
+      j.EndObject();
+    }
+    j.EndArray();
   }
   if (s.topology) {
     j.Key("topology");

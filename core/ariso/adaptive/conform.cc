@@ -1,9 +1,18 @@
 #include "ariso/adaptive/conform.h"
 
 #include <algorithm>
+#include <bit>
+#include <chrono>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <map>
+#include <queue>
+#include <type_traits>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
 
 #include "ariso/adaptive/balance.h"
 #include "ariso/adaptive/box_error.h"
@@ -24,92 +33,507 @@ bool Label(const SignLabels<D>& labels, int64_t i) {
   const int64_t nx = labels.dims[0];
   return labels.Get(i / nx, i % nx);
 }
-template <int D>
-bool Label(const SignLabels<D>& labels, const std::type_identity_t<Coord<D>>& v) {
-  return Label(labels, VertexId<D>(labels.dims, v));
+
+// A hanging vertex's move, by linear vertex ids; Conform keeps them sorted
+// by `from`. 24 bytes.
+struct MoveRecord {
+  int64_t from = 0, to = 0;
+  int32_t host = 0;     // the balanced box whose piece's face held `from`
+  int32_t chained = 0;  // 1: more than one move (its target hung too)
+  bool operator==(const MoveRecord&) const = default;
+};
+
+// What a round may change, around the boxes the last refinement changed
+// (ring 0): the split of the boxes of rings 0-1 (a box's split depends on
+// the boxes touching it); the first move of the vertices the split made on
+// boxes of rings 0-1 (a move depends on the pieces around its vertex and
+// around its target: a vertex on a box of ring 4 or more has both outside
+// rings 0-1); and chains of moves wherever they run (all are followed
+// again). See docs/adaptive.md, "Rounds".
+constexpr int kResplitRing = 1;
+constexpr int kCreatorRing = 2;
+
+// Calls f(v) for every vertex v of `set` in the closure of `box`, in
+// increasing order.
+template <int D, class F>
+void ForEachMarked(const VertexSet& set, const std::array<int64_t, D>& dims, const Box<D>& box, F&& f) {
+  Coord<D> lo = box.lo, end = box.hi;
+  for (int a = 1; a < D; ++a) ++end[a];
+  end[0] = lo[0] + 1;
+  const int width = box.size(0) + 1;  // at most 33
+  ForEachIn(lo, end, [&](const Coord<D>& row) {
+    const int64_t first = VertexId<D>(dims, row);
+    for (uint64_t bits = set.Bits64(first) & ((uint64_t{1} << width) - 1); bits != 0; bits &= bits - 1)
+      f(first + std::countr_zero(bits));
+  });
 }
 
-// Rings of neighbours around the boxes that changed in a round (ring 0).
-// Only boxes of rings 0-1 can be split differently (a box's split depends on
-// the boxes touching it), so only moves of vertices on those boxes can
-// differ from the last round; every box holding such a vertex is within
-// ring 2. (A chain of moves can reach further: the full round that ends the
-// loop catches what this misses.)
-constexpr int kResplit = 1;
+// Times a round, until the end of its loop iteration.
+class RoundClock {
+ public:
+  explicit RoundClock(ConformRound& round) : round_(round) {}
+  ~RoundClock() { round_.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
 
-// The alive boxes within kResplit + 1 rings of `changed`; ring[id] is each
-// one's ring (-1 for the other boxes of `set`).
-// Cancelled returns a partial list.
+ private:
+  ConformRound& round_;
+  const std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+};
+
+// Balance, split and contraction of a box partition that only ever has
+// boxes halved, kept up to date round by round: only what a refinement can
+// change is computed again, so every round's moves and elements are those a
+// computation from scratch would give.
 template <int D>
-std::vector<int32_t> Surroundings(const BoxSet<D>& set, const std::vector<int32_t>& changed, std::vector<int>& ring,
-                                  const Monitor* monitor) {
-  ring.assign(set.boxes.size(), -1);
-  std::vector<int32_t> ids = changed, neighbours;
-  for (int32_t id : changed) ring[static_cast<size_t>(id)] = 0;
+class Conformer {
+ public:
+  Conformer(const Grid<D>& grid, const Partition<D>& partition, const BandFlags<D>& flags, MoveRule rule,
+            double max_error, const Monitor* monitor, const FarPointsCheck<D>& far)
+      : grid_(grid),
+        partition_(partition),
+        flags_(flags),
+        rule_(rule),
+        max_error_(max_error),
+        monitor_(monitor),
+        far_(far),
+        dims_(partition.dims),
+        set_(partition, monitor),
+        error_(grid, flags.overlay, flags.band),
+        moved_(grid.num_vertices()),
+        unsafe_(grid.num_vertices()),
+        queued_(grid.num_vertices()) {}
+
+  absl::StatusOr<ConformedMesh<D>> Run(Partition<D>* balanced);
+
+ private:
+  using Halving = std::map<int32_t, unsigned>;  // boxes to halve, with the axes to halve them along
+
+  bool Cancelled() const { return IsCancelled(monitor_); }
+  absl::Status CheckCancelled() const { return ariso::CheckCancelled(monitor_, "conforming"); }
+  Coord<D> At(int64_t v) const { return VertexCoord<D>(dims_, v); }
+
+  // The alive boxes within `rings` rings of `seeds` (ring 0), each once,
+  // with their rings in ring_.
+  std::vector<int32_t> Surroundings(const std::vector<int32_t>& seeds, int rings);
+  // Steps 3-4 over the boxes `region` (the whole partition when `all`):
+  // split axes, the vertices the split made, their moves; the records that
+  // changed go to `changed` (by `from`, sorted).
+  absl::Status SplitAndContract(const std::vector<int32_t>& region, bool all, std::vector<int64_t>& changed);
+  // Sorts the changed moves into safe, refused (strict rule, error bound:
+  // into `halve`) and unsafe (unsafe_); the vertices whose unsafe status
+  // or move changed are returned.
+  std::vector<int64_t> ClassifyMoves(const std::vector<int64_t>& changed, Halving& halve);
+  // Without a band: the unsafe moves whose flip does not keep the topology
+  // go to `halve` (docs/adaptive.md, move rule 2), tested in vertex order
+  // as if every unsafe flip before each were made; `touched` lists the
+  // unsafe vertices whose premise may have changed (all: every one).
+  void KeepTopology(const std::vector<int64_t>& touched, bool all, Halving& halve);
+  // The elements of boxes `ids` (pieces in PreprocessSplit's order), with
+  // their pieces.
+  void MakeElements(const std::vector<int32_t>& ids, Elements<D>& elements, std::vector<Box<D>>* pieces) const;
+  // The exact local check (move_check.h) of the elements with a moved
+  // corner on boxes within 2 rings of `dirty` (every box when `all`).
+  absl::Status CheckMovedElements(const std::vector<int32_t>& dirty, bool all, Halving& halve);
+  // The error bound checked (far_points.h) around `dirty` (or everywhere).
+  absl::Status CheckError(const std::vector<int32_t>& dirty, bool all, Halving& halve);
+  // Whether a box of rings 0 to kResplitRing (of the last Surroundings) has
+  // vertex v in its closure.
+  bool OnResplitBox(const Coord<D>& v) const {
+    for (int d = 0; d < (1 << D); ++d) {
+      const int32_t id = set_.index.OwnerAround(v, d);
+      if (id >= 0 && ring_[static_cast<size_t>(id)] >= 0 && ring_[static_cast<size_t>(id)] <= kResplitRing) return true;
+    }
+    return false;
+  }
+  // Marks the index blocks (box_index.h) of the boxes of rings 0 to
+  // kResplitRing among `region`, and unmarks the last round's.
+  void MarkResplitBlocks(const std::vector<int32_t>& region) {
+    constexpr int kShift = BoxIndex<D>::kShift;
+    std::array<int64_t, D> blocks{};
+    for (int a = 0; a < D; ++a) blocks[a] = ((dims_[a] - 1) >> kShift) + 1;
+    const auto block_id = [&](const std::array<int64_t, D>& b) { return LinearId(blocks, b); };
+    if (resplit_blocks_.empty()) {
+      int64_t n = 1;
+      for (int a = 0; a < D; ++a) n *= blocks[a];
+      resplit_blocks_.assign(static_cast<size_t>(n), 0);
+    }
+    for (int64_t b : marked_blocks_) resplit_blocks_[static_cast<size_t>(b)] = 0;
+    marked_blocks_.clear();
+    for (int32_t id : region) {
+      if (ring_[static_cast<size_t>(id)] > kResplitRing) continue;
+      const Box<D>& box = set_.boxes[static_cast<size_t>(id)];
+      std::array<int64_t, D> lo{}, end{};
+      for (int a = 0; a < D; ++a) {
+        lo[a] = box.lo[a] >> kShift;
+        end[a] = ((box.hi[a] - 1) >> kShift) + 1;
+      }
+      ForEachIn(lo, end, [&](const std::array<int64_t, D>& b) {
+        uint8_t& mark = resplit_blocks_[static_cast<size_t>(block_id(b))];
+        if (!mark) marked_blocks_.push_back(block_id(b));
+        mark = 1;
+      });
+    }
+  }
+  // Whether such a box owns a cube around a vertex of m's chain.
+  bool ChainTouchesResplit(const MoveRecord& m) const {
+    const Coord<D> from = At(m.from);
+    if (!m.chained) return OnResplitBox(from) || OnResplitBox(At(m.to));
+    Coord<D> lo = At(m.to), hi{};
+    for (int a = 0; a < D; ++a) {
+      lo[a] = std::max(lo[a] - 1, 0);
+      hi[a] = static_cast<int32_t>(std::min<int64_t>(from[a] + 1, dims_[a] - 1));
+    }
+    // First by blocks: most chains lie far from every re-split box.
+    constexpr int kShift = BoxIndex<D>::kShift;
+    std::array<int64_t, D> blocks{}, b_lo{}, b_end{};
+    for (int a = 0; a < D; ++a) {
+      blocks[a] = ((dims_[a] - 1) >> kShift) + 1;
+      b_lo[a] = lo[a] >> kShift;
+      b_end[a] = ((hi[a] - 1) >> kShift) + 1;
+    }
+    bool near = false;
+    ForEachIn(b_lo, b_end, [&](const std::array<int64_t, D>& b) {
+      near = near || resplit_blocks_[static_cast<size_t>(LinearId(blocks, b))] != 0;
+    });
+    if (!near) return false;
+    bool touches = false;
+    ForEachIn(lo, hi, [&](const Coord<D>& c) {
+      if (touches) return;
+      const int32_t id = set_.index.Owner(c);
+      touches = ring_[static_cast<size_t>(id)] >= 0 && ring_[static_cast<size_t>(id)] <= kResplitRing;
+    });
+    return touches;
+  }
+  void Refine(const MoveRecord& m, Halving& halve) const {
+    halve[m.host] |= set_.boxes[static_cast<size_t>(m.host)].InteriorAxes(At(m.from));
+  }
+  const MoveRecord* Find(int64_t v) const {
+    const auto it =
+        std::lower_bound(moves_.begin(), moves_.end(), v, [](const MoveRecord& m, int64_t x) { return m.from < x; });
+    return it != moves_.end() && it->from == v ? &*it : nullptr;
+  }
+  // The unsafe vertices after `v` whose test (KeepTopology) reads v's flip:
+  // those on the partition's boxes around v (their MP) and next to v.
+  void QueueDependents(int64_t v, std::priority_queue<int64_t, std::vector<int64_t>, std::greater<>>& queue);
+
+  const Grid<D>& grid_;
+  const Partition<D>& partition_;
+  const BandFlags<D>& flags_;
+  const MoveRule rule_;
+  const double max_error_;
+  const Monitor* monitor_;
+  const FarPointsCheck<D>& far_;
+  const std::array<int64_t, D> dims_;
+  BoxSet<D> set_;
+  const BoxError<D> error_;
+  std::vector<uint8_t> axes_;            // per box: its split axes (once split)
+  std::vector<uint8_t> split_;           // per box: 1 while axes_ holds its split
+  std::vector<MoveRecord> moves_;        // sorted by from
+  VertexSet moved_;                      // their `from`s
+  VertexSet unsafe_;                     // sign-changing moves' `from`s that stand unless refused
+  VertexSet queued_;                     // KeepTopology's queue
+  std::vector<uint8_t> resplit_blocks_;  // per index block: MarkResplitBlocks
+  std::vector<int64_t> marked_blocks_;
+  std::vector<int8_t> ring_;     // per box: its ring in the last Surroundings, or -1
+  std::vector<int32_t> ringed_;  // the boxes whose ring_ is set
+  SimpleVertexTest<D> simple_;   // its memo serves every round
+  BlockMonotonicity<D> mono_;
+};
+
+template <int D>
+std::vector<int32_t> Conformer<D>::Surroundings(const std::vector<int32_t>& seeds, int rings) {
+  for (int32_t id : ringed_) ring_[static_cast<size_t>(id)] = -1;
+  ring_.resize(set_.boxes.size(), -1);
+  std::vector<int32_t> ids, neighbours;
+  for (int32_t id : seeds) {
+    if (!set_.alive[static_cast<size_t>(id)] || ring_[static_cast<size_t>(id)] >= 0) continue;
+    ring_[static_cast<size_t>(id)] = 0;
+    ids.push_back(id);
+  }
   for (size_t k = 0; k < ids.size(); ++k) {
-    if ((k & 1023) == 0 && IsCancelled(monitor)) break;
+    if ((k & 1023) == 0 && Cancelled()) break;
     const int32_t id = ids[k];
-    if (ring[static_cast<size_t>(id)] > kResplit) continue;
-    set.index.Neighbours(set.boxes[static_cast<size_t>(id)], id, neighbours);
+    if (ring_[static_cast<size_t>(id)] >= rings) continue;
+    set_.index.Neighbours(set_.boxes[static_cast<size_t>(id)], id, neighbours);
     for (int32_t n : neighbours) {
-      if (ring[static_cast<size_t>(n)] >= 0) continue;
-      ring[static_cast<size_t>(n)] = ring[static_cast<size_t>(id)] + 1;
+      if (ring_[static_cast<size_t>(n)] >= 0) continue;
+      ring_[static_cast<size_t>(n)] = static_cast<int8_t>(ring_[static_cast<size_t>(id)] + 1);
       ids.push_back(n);
     }
   }
+  ringed_ = ids;
+  std::sort(ids.begin(), ids.end());
   return ids;
 }
 
-// Whether vertex v lies on a box of rings 0 to kResplit.
 template <int D>
-bool OnResplitBox(const BoxSet<D>& set, const std::vector<int>& ring, const std::type_identity_t<Coord<D>>& v) {
-  for (int d = 0; d < (1 << D); ++d) {
-    const int32_t id = set.index.OwnerAround(v, d);
-    if (id >= 0 && ring[static_cast<size_t>(id)] >= 0 && ring[static_cast<size_t>(id)] <= kResplit) return true;
+absl::Status Conformer<D>::SplitAndContract(const std::vector<int32_t>& region, bool all,
+                                            std::vector<int64_t>& changed) {
+  const auto ring = [&](int32_t id) { return all ? 0 : ring_[static_cast<size_t>(id)]; };
+  // The vertices the old splits of re-split boxes made (their moves may go),
+  // and those of boxes halved since (dead now, covered by ring 0).
+  std::vector<int64_t> stale;
+  for (size_t id = 0; id < split_.size(); ++id) {
+    if (split_[id] && !set_.alive[id]) {
+      AppendCreated(set_.boxes[id], axes_[id], dims_, stale);
+      split_[id] = 0;
+    }
   }
-  return false;
+  for (int32_t id : region) {
+    if (static_cast<size_t>(id) < split_.size() && split_[static_cast<size_t>(id)] && ring(id) <= kResplitRing)
+      AppendCreated(set_.boxes[static_cast<size_t>(id)], axes_[static_cast<size_t>(id)], dims_, stale);
+  }
+  axes_.resize(set_.boxes.size(), 0);
+  split_.resize(set_.boxes.size(), 0);
+  std::vector<int32_t> resplit;
+  for (int32_t id : region) {
+    if (ring(id) <= kResplitRing || !split_[static_cast<size_t>(id)]) resplit.push_back(id);
+  }
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, resplit.size(), 4096), [&](const tbb::blocked_range<size_t>& r) {
+    if (Cancelled()) return;
+    for (size_t k = r.begin(); k < r.end(); ++k) {
+      const auto id = static_cast<size_t>(resplit[k]);
+      axes_[id] = static_cast<uint8_t>(SplitAxes(set_.index, set_.boxes, set_.boxes[id]));
+      split_[id] = 1;
+    }
+  });
+  ARISO_RETURN_IF_ERROR(CheckCancelled());
+  // The vertices the new splits made where pieces changed (on boxes of
+  // rings 0-1: a vertex elsewhere that did not hang still does not).
+  std::vector<int64_t> created;
+  for (int32_t id : region) {
+    if (ring(id) <= kCreatorRing)
+      AppendCreated(set_.boxes[static_cast<size_t>(id)], axes_[static_cast<size_t>(id)], dims_, created);
+  }
+  if (!all) std::erase_if(created, [&](int64_t v) { return !OnResplitBox(At(v)); });
+  tbb::parallel_sort(created.begin(), created.end());
+  created.erase(std::unique(created.begin(), created.end()), created.end());
+  std::vector<int64_t> follow = created;
+  std::sort(stale.begin(), stale.end());
+  std::vector<uint8_t> live(follow.size(), 1);
+  if (!all) {
+    // And the moves whose chain (inside the box from `to` to `from`: every
+    // move lowers coordinates only) touches a re-split box.
+    // A move that is not chained has `from` on a box touching the re-split
+    // one its vertex or target is on.
+    for (int32_t id : region) {
+      ForEachMarked<D>(moved_, dims_, set_.boxes[static_cast<size_t>(id)], [&](int64_t v) {
+        const MoveRecord& m = *Find(v);
+        if (!m.chained && ChainTouchesResplit(m)) follow.push_back(v);
+      });
+    }
+    MarkResplitBlocks(region);
+    for (const MoveRecord& m : moves_) {
+      if (m.chained && ChainTouchesResplit(m)) follow.push_back(m.from);
+    }
+    std::sort(follow.begin(), follow.end());
+    follow.erase(std::unique(follow.begin(), follow.end()), follow.end());
+    // A vertex that no split makes any more does not move.
+    live.assign(follow.size(), 1);
+    for (size_t k = 0; k < follow.size(); ++k) {
+      live[k] = std::binary_search(created.begin(), created.end(), follow[k]) ||
+                !std::binary_search(stale.begin(), stale.end(), follow[k]);
+    }
+  }
+  const SplitPieces<D> pieces(set_.boxes, set_.index, axes_);
+  std::vector<MoveRecord> found(follow.size());
+  std::vector<uint8_t> moves(follow.size(), 0);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, follow.size(), 4096), [&](const tbb::blocked_range<size_t>& r) {
+    if (Cancelled()) return;
+    for (size_t k = r.begin(); k < r.end(); ++k) {
+      if (!live[k]) continue;
+      Coord<D> to{};
+      int steps = 0;
+      const int64_t host = FollowMoves<D>(pieces, At(follow[k]), to, steps);
+      if (host < 0) continue;
+      found[k] = {follow[k], VertexId<D>(dims_, to), SplitPieces<D>::BoxOf(host), steps > 1 ? 1 : 0};
+      moves[k] = 1;
+    }
+  });
+  ARISO_RETURN_IF_ERROR(CheckCancelled());
+  // Merge: the old records of vertices neither followed nor stale stay.
+  std::vector<MoveRecord> merged;
+  merged.reserve(moves_.size() + follow.size() / 4);
+  size_t i = 0, k = 0, s = 0;
+  while (i < moves_.size() || k < follow.size()) {
+    const int64_t old_v = i < moves_.size() ? moves_[i].from : std::numeric_limits<int64_t>::max();
+    const int64_t new_v = k < follow.size() ? follow[k] : std::numeric_limits<int64_t>::max();
+    if (old_v < new_v) {  // not followed: gone if stale
+      while (s < stale.size() && stale[s] < old_v) ++s;
+      if (s < stale.size() && stale[s] == old_v) {
+        changed.push_back(old_v);
+        moved_.Erase(old_v);
+      } else {
+        merged.push_back(moves_[i]);
+      }
+      ++i;
+      continue;
+    }
+    const bool had = old_v == new_v;
+    if (moves[k]) {
+      merged.push_back(found[k]);
+      moved_.Insert(new_v);
+      if (!had || !(moves_[i] == found[k])) changed.push_back(new_v);
+    } else if (had) {
+      moved_.Erase(new_v);
+      changed.push_back(new_v);
+    }
+    i += had;
+    ++k;
+  }
+  moves_ = std::move(merged);
+  return absl::OkStatus();
 }
 
-// Without a band a sign-changing move must keep the topology. The
-// contraction gives the moved vertex its target's sign (the vertex is gone
-// from the mesh), so: that flip, after the ones accepted before it, must be
-// a simple vertex (simple_vertex.h), and every box of the partition around
-// it must keep the monotonicity property with the flip, so that the
-// partition is as good for the flipped labels as for the real ones. The
-// moves that pass are returned (and their vertices put in `flipped`); the
-// others go to `refine`.
-template <int D, class Refine>
-std::vector<const Move<D>*> KeepTopology(const BoxSet<D>& set, const Partition<D>& partition,
-                                         const SignLabels<D>& labels, const std::vector<const Move<D>*>& moves,
-                                         VertexSet& flipped, SimpleVertexTest<D>& simple, Refine&& refine) {
-  const auto plus = [&](int64_t i) { return Label(labels, i) != flipped.Contains(i); };
-  std::vector<const Move<D>*> kept;
-  BlockMonotonicity<D> mono;
-  for (const Move<D>* m : moves) {
-    const int64_t v = VertexId<D>(partition.dims, m->from);
-    bool ok = simple(partition.dims, v, plus);
-    if (ok) {
-      flipped.Insert(v);
-      std::array<int32_t, (1 << D)> around{};
-      const int n = set.index.BoxesAt(m->from, around);
-      // Their roots, each once.
-      std::array<int32_t, (1 << D)> roots;
-      roots.fill(std::numeric_limits<int32_t>::max());
-      for (int k = 0; k < n; ++k) roots[k] = set.root[static_cast<size_t>(around[k])];
-      std::sort(roots.begin(), roots.end());
-      for (int k = 0; k < n && ok; ++k) {
-        if (k > 0 && roots[k] == roots[k - 1]) continue;
-        ok = mono.HasMPFlipped(labels, flipped, partition.boxes[static_cast<size_t>(roots[k])]);
+template <int D>
+std::vector<int64_t> Conformer<D>::ClassifyMoves(const std::vector<int64_t>& changed, Halving& halve) {
+  const SignLabels<D>& lo = flags_.lo;
+  const SignLabels<D>& hi = flags_.labels_hi();
+  std::vector<int64_t> touched;
+  for (int64_t v : changed) {
+    const bool was = unsafe_.Contains(v);
+    unsafe_.Erase(v);
+    const MoveRecord* m = Find(v);
+    if (m != nullptr && rule_ != MoveRule::kPaper) {
+      // Safe: both ends on the same side of every threshold in the band.
+      const bool below = !Label(lo, m->from) && !Label(lo, m->to), above = Label(hi, m->from) && Label(hi, m->to);
+      if (!below && !above) {
+        if (rule_ == MoveRule::kStrict || (max_error_ > 0 && error_.MoveError(At(m->from), At(m->to)) > max_error_)) {
+          Refine(*m, halve);
+        } else {
+          unsafe_.Insert(v);
+        }
       }
-      if (!ok) flipped.Erase(v);
     }
+    if (was || unsafe_.Contains(v)) touched.push_back(v);
+  }
+  return touched;
+}
+
+template <int D>
+void Conformer<D>::QueueDependents(int64_t v,
+                                   std::priority_queue<int64_t, std::vector<int64_t>, std::greater<>>& queue) {
+  std::array<int32_t, (1 << D)> around{};
+  const int n = set_.index.BoxesAt(At(v), around);
+  std::array<int32_t, (1 << D)> roots;
+  for (int k = 0; k < n; ++k) roots[static_cast<size_t>(k)] = set_.root[static_cast<size_t>(around[k])];
+  std::sort(roots.begin(), roots.begin() + n);
+  for (int k = 0; k < n; ++k) {
+    if (k > 0 && roots[static_cast<size_t>(k)] == roots[static_cast<size_t>(k - 1)]) continue;
+    ForEachMarked<D>(unsafe_, dims_, partition_.boxes[static_cast<size_t>(roots[static_cast<size_t>(k)])],
+                     [&](int64_t w) {
+                       if (w > v && !queued_.Contains(w)) {
+                         queued_.Insert(w);
+                         queue.push(w);
+                       }
+                     });
+  }
+}
+
+template <int D>
+void Conformer<D>::KeepTopology(const std::vector<int64_t>& touched, bool all, Halving& halve) {
+  const SignLabels<D>& labels = flags_.lo;
+  std::priority_queue<int64_t, std::vector<int64_t>, std::greater<>> queue;
+  for (int64_t v : touched) {
+    if (unsafe_.Contains(v) && !queued_.Contains(v)) {
+      queued_.Insert(v);
+      queue.push(v);
+    }
+    if (!all) QueueDependents(v, queue);
+  }
+  while (!queue.empty()) {
+    const int64_t v = queue.top();
+    queue.pop();
+    queued_.Erase(v);
+    if (!unsafe_.Contains(v)) continue;
+    // v's flip after every unsafe flip before it: v simple, and the
+    // partition's boxes around v keeping MP.
+    const auto plus = [&](int64_t i) { return Label(labels, i) != (i < v && unsafe_.Contains(i)); };
+    bool ok = simple_(dims_, v, plus);
     if (ok) {
-      kept.push_back(m);
-    } else {
-      refine(*m);
+      std::array<int32_t, (1 << D)> around{};
+      const int n = set_.index.BoxesAt(At(v), around);
+      std::array<int32_t, (1 << D)> roots;
+      for (int k = 0; k < n; ++k) roots[static_cast<size_t>(k)] = set_.root[static_cast<size_t>(around[k])];
+      std::sort(roots.begin(), roots.begin() + n);
+      for (int k = 0; k < n && ok; ++k) {
+        if (k > 0 && roots[static_cast<size_t>(k)] == roots[static_cast<size_t>(k - 1)]) continue;
+        ok = mono_.HasMPFlipped(labels, unsafe_, partition_.boxes[static_cast<size_t>(roots[static_cast<size_t>(k)])],
+                                v);
+      }
+    }
+    if (ok) continue;
+    Refine(*Find(v), halve);
+    unsafe_.Erase(v);
+    if (!all) QueueDependents(v, queue);
+  }
+}
+
+template <int D>
+void Conformer<D>::MakeElements(const std::vector<int32_t>& ids, Elements<D>& elements,
+                                std::vector<Box<D>>* pieces) const {
+  std::vector<size_t> first(ids.size() + 1, 0);
+  for (size_t k = 0; k < ids.size(); ++k)
+    first[k + 1] = first[k] + (size_t{1} << std::popcount(axes_[static_cast<size_t>(ids[k])]));
+  elements.dims = dims_;
+  elements.corners.resize(first.back());
+  if (pieces != nullptr) pieces->resize(first.back());
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, ids.size(), 1024), [&](const tbb::blocked_range<size_t>& r) {
+    std::vector<Box<D>> own;
+    for (size_t k = r.begin(); k < r.end(); ++k) {
+      const auto id = static_cast<size_t>(ids[k]);
+      own.clear();
+      AppendPieces(set_.boxes[id], axes_[id], own);
+      for (size_t p = 0; p < own.size(); ++p) {
+        ElementCorners<D>& e = elements.corners[first[k] + p];
+        for (int c = 0; c < (1 << D); ++c) {
+          int64_t v = VertexId<D>(dims_, own[p].corner(c));
+          if (moved_.Contains(v)) v = Find(v)->to;
+          e[static_cast<size_t>(c)] = v;
+        }
+        if (pieces != nullptr) (*pieces)[first[k] + p] = own[p];
+      }
+    }
+  });
+}
+
+template <int D>
+absl::Status Conformer<D>::CheckMovedElements(const std::vector<int32_t>& dirty, bool all, Halving& halve) {
+  // An element's check reads the elements sharing D corners with it, which
+  // lie on boxes within two rings of its own.
+  const std::vector<int32_t> ids = all ? set_.AliveIds() : Surroundings(dirty, 4);
+  ARISO_RETURN_IF_ERROR(CheckCancelled());
+  Elements<D> elements;
+  std::vector<Box<D>> pieces;
+  MakeElements(ids, elements, &pieces);
+  std::vector<int32_t> suspects;
+  for (size_t k = 0, e = 0; k < ids.size(); ++k) {
+    const size_t count = size_t{1} << std::popcount(axes_[static_cast<size_t>(ids[k])]);
+    const bool inner = all || ring_[static_cast<size_t>(ids[k])] <= 2;
+    for (size_t p = 0; p < count; ++p, ++e) {
+      if (!inner) continue;
+      for (int c = 0; c < (1 << D); ++c) {
+        if (moved_.Contains(VertexId<D>(dims_, pieces[e].corner(c)))) {
+          suspects.push_back(static_cast<int32_t>(e));
+          break;
+        }
+      }
     }
   }
-  return kept;
+  ARISO_ASSIGN_OR_RETURN(const std::vector<int32_t> failing,
+                         FailingElements(grid_, flags_.overlay, flags_.band, elements, suspects, monitor_));
+  // Refine where the element's corners moved across a threshold, or if none
+  // did, where any of them moved.
+  for (int32_t k : failing) {
+    const Box<D>& piece = pieces[static_cast<size_t>(k)];
+    std::vector<int64_t> corners, crossing;
+    for (int c = 0; c < (1 << D); ++c) {
+      const int64_t v = VertexId<D>(dims_, piece.corner(c));
+      if (moved_.Contains(v)) corners.push_back(v);
+      if (unsafe_.Contains(v)) crossing.push_back(v);
+    }
+    for (int64_t v : crossing.empty() ? corners : crossing) Refine(*Find(v), halve);
+  }
+  return absl::OkStatus();
 }
 
 // The grid cube holding point p (clamped into the grid).
@@ -122,180 +546,117 @@ Coord<D> CubeAt(const std::array<int64_t, D>& dims, const std::type_identity_t<P
   return c;
 }
 
-// Where the surface lies farther than the error bound from the
-// full-resolution one (far_points.h), the elements near there are too
-// coarse: around each far point, every box of the nearest ring of cubes
-// that holds any box larger than a cube goes to `halve` with its axes
-// longer than a cube. (At unit cubes nothing hangs or moves, and the two
-// surfaces agree.)
-template <int D, class Halve>
-void RefineAround(const BoxSet<D>& set, const std::vector<std::type_identity_t<Point<D>>>& points, Halve&& halve) {
-  const std::array<int64_t, D>& dims = set.index.dims();
-  const int64_t widest = *std::max_element(dims.begin(), dims.end());
+template <int D>
+absl::Status Conformer<D>::CheckError(const std::vector<int32_t>& dirty, bool all, Halving& halve) {
+  // The surface near a point comes from the elements of the boxes around it.
+  const std::vector<int32_t> ids = all ? set_.AliveIds() : Surroundings(dirty, 3);
+  ARISO_RETURN_IF_ERROR(CheckCancelled());
+  Elements<D> elements;
+  MakeElements(ids, elements, nullptr);
+  const auto where = [&](const Point<D>& p) {
+    if (all) return true;
+    const int r = ring_[static_cast<size_t>(set_.index.Owner(CubeAt<D>(dims_, p)))];
+    return r >= 0 && r <= 1;
+  };
+  ARISO_ASSIGN_OR_RETURN(const std::vector<Point<D>> points, far_(elements, where));
+  // Around each far point, the boxes of the nearest ring of cubes that holds
+  // any box larger than a cube are halved along their axes longer than a
+  // cube. (At unit cubes nothing hangs or moves, and the surfaces agree.)
+  const int64_t widest = *std::max_element(dims_.begin(), dims_.end());
   for (const auto& p : points) {
-    const Coord<D> c = CubeAt<D>(dims, p);
+    const Coord<D> c = CubeAt<D>(dims_, p);
     bool found = false;
     for (int32_t r = 1; !found && r <= widest; ++r) {
       Box<D> ring;
       for (int a = 0; a < D; ++a) {
         ring.lo[a] = std::max(c[a] - r, 0);
-        ring.hi[a] = static_cast<int32_t>(std::min<int64_t>(c[a] + r + 1, dims[a] - 1));
+        ring.hi[a] = static_cast<int32_t>(std::min<int64_t>(c[a] + r + 1, dims_[a] - 1));
       }
       ForEachCube(ring, [&](const Coord<D>& cube) {
-        const int32_t id = set.index.Owner(cube);
-        const Box<D>& box = set.boxes[static_cast<size_t>(id)];
+        const int32_t id = set_.index.Owner(cube);
+        const Box<D>& box = set_.boxes[static_cast<size_t>(id)];
         unsigned axes = 0;
         for (int a = 0; a < D; ++a) axes |= box.size(a) > 1 ? 1u << a : 0u;
         if (axes == 0) return;
-        halve(id, axes);
+        halve[id] |= axes;
         found = true;
       });
     }
   }
+  return absl::OkStatus();
 }
 
-}  // namespace
-
 template <int D>
-absl::StatusOr<ConformedMesh<D>> Conform(const Grid<D>& grid, const Partition<D>& partition, const BandFlags<D>& flags,
-                                         MoveRule rule, double max_error, const Monitor* monitor,
-                                         const std::type_identity_t<FarPointsCheck<D>>& far) {
+absl::StatusOr<ConformedMesh<D>> Conformer<D>::Run(Partition<D>* balanced) {
   ConformedMesh<D> out;
-  if (monitor != nullptr) monitor->Progress("conform", 0.0);  // rounds: no known total
-  const SignLabels<D>& lo = flags.lo;
-  const SignLabels<D>& hi = flags.labels_hi();
-  BoxSet<D> set(partition, monitor);
-  if (IsCancelled(monitor)) return absl::CancelledError("conforming cancelled");
-  ARISO_RETURN_IF_ERROR(Rebalance(set, monitor));
-  const BoxError<D> error(grid, flags.overlay, flags.band);
-  const bool exact = static_cast<bool>(far);
-  Contraction<D> contraction;
-  // A full round splits and contracts the whole partition. After a
-  // refinement, rounds look only around the boxes that changed, until one
-  // finds nothing to refine (and, with the exact error check, a round around
-  // every box changed since the last check finds nothing); then a full round
-  // confirms it (or goes on).
-  bool full = true;
-  std::vector<int32_t> changed;
-  std::vector<int32_t> unchecked;  // boxes changed since the last error check
-  bool next_covers = false;        // the next round surrounds them all
-  std::vector<int> ring;
-  SimpleVertexTest<D> simple;  // its memo serves every round
-  while (true) {
-    ++out.rounds;
-    const bool covers = next_covers;
-    next_covers = false;
-    if (IsCancelled(monitor)) return absl::CancelledError("conforming cancelled");
-    const std::vector<int32_t> ids = full ? set.AliveIds() : Surroundings(set, changed, ring, monitor);
-    if (IsCancelled(monitor)) return absl::CancelledError("conforming cancelled");  // Surroundings stops early
-    ARISO_ASSIGN_OR_RETURN(const SplitPartition<D> split, PreprocessSplit(set.boxes, set.index, ids, monitor));
-    contraction = {};  // the last round's, freed before the new one is made
-    ARISO_ASSIGN_OR_RETURN(contraction, ContractHangingVertices(split, set.index, monitor));
-    // Boxes to halve, with the axes to halve them along.
-    std::map<int32_t, unsigned> halve;
-    const auto refine = [&](const Move<D>& m) {
-      const int32_t host = split.parent[static_cast<size_t>(m.host)];
-      halve[host] |= set.boxes[static_cast<size_t>(host)].InteriorAxes(m.from);
-    };
-    std::vector<const Move<D>*> unsafe;
-    for (const Move<D>& m : contraction.moves) {
-      // Safe: both ends on the same side of every threshold in the band.
-      const bool below = !Label(lo, m.from) && !Label(lo, m.to), above = Label(hi, m.from) && Label(hi, m.to);
-      if (below || above || rule == MoveRule::kPaper) continue;
-      if (!full && !OnResplitBox(set, ring, m.from)) continue;
-      if (rule == MoveRule::kStrict || (max_error > 0 && error.MoveError(m.from, m.to) > max_error)) {
-        refine(m);
-      } else {
-        unsafe.push_back(&m);
+  ARISO_RETURN_IF_ERROR(CheckCancelled());  // the box set stops early
+  ARISO_RETURN_IF_ERROR(Rebalance(set_, monitor_));
+  const bool checked = rule_ == MoveRule::kChecked;
+  const bool exact = static_cast<bool>(far_);
+  // Boxes changed by the last refinement; the boxes whose elements changed
+  // since the last move check and error check (all at first).
+  std::vector<int32_t> changed, unchecked_moves, unchecked_error;
+  bool all_moves = true, all_error = true;
+  for (bool all = true;; all = false) {
+    ConformRound& round = out.rounds.emplace_back();
+    round.full = all;
+    const RoundClock clock(round);
+    const std::vector<int32_t> region = all ? set_.AliveIds() : Surroundings(changed, kCreatorRing);
+    ARISO_RETURN_IF_ERROR(CheckCancelled());
+    round.boxes = static_cast<int64_t>(region.size());
+    std::vector<int64_t> moved;
+    ARISO_RETURN_IF_ERROR(SplitAndContract(region, all, moved));
+    if (!all) {
+      // The elements that changed: the pieces of re-split boxes, and those
+      // with a corner whose move changed.
+      for (int32_t id : region) {
+        if (ring_[static_cast<size_t>(id)] <= kResplitRing) unchecked_moves.push_back(id);
       }
-    }
-    if (rule == MoveRule::kChecked) {
-      VertexSet flipped(grid.num_vertices());
-      if (flags.band.single()) {
-        unsafe = KeepTopology(set, partition, lo, unsafe, flipped, simple, refine);
-      } else {
-        for (const Move<D>* m : unsafe) flipped.Insert(VertexId<D>(partition.dims, m->from));
+      std::array<int32_t, (1 << D)> around{};
+      for (int64_t v : moved) {
+        const int n = set_.index.BoxesAt(At(v), around);
+        unchecked_moves.insert(unchecked_moves.end(), around.begin(), around.begin() + n);
       }
-      // Only a full round contracts every element right (a local round
-      // misses moves onto boxes outside its rings), so only a full round
-      // checks: every element with a moved corner. A full round that
-      // refines already is not the last one; the check waits for it.
-      if (full && halve.empty()) {
-        VertexSet moved(grid.num_vertices());
-        for (const Move<D>& m : contraction.moves) moved.Insert(VertexId<D>(partition.dims, m.from));
-        std::vector<int32_t> degenerate;
-        for (size_t k = 0; k < split.pieces.boxes.size(); ++k) {
-          for (int c = 0; c < (1 << D); ++c) {
-            if (moved.Contains(VertexId<D>(partition.dims, split.pieces.boxes[k].corner(c)))) {
-              degenerate.push_back(static_cast<int32_t>(k));
-              break;
-            }
-          }
-        }
-        ARISO_ASSIGN_OR_RETURN(
-            const std::vector<int32_t> failing,
-            FailingElements(grid, flags.overlay, flags.band, contraction.elements, degenerate, monitor));
-        // Refine where the element's corners moved across a threshold, or
-        // if none did, where any of them moved.
-        for (int32_t k : failing) {
-          const Box<D>& piece = split.pieces.boxes[static_cast<size_t>(k)];
-          std::vector<int64_t> corners, crossing;
-          for (int c = 0; c < (1 << D); ++c) {
-            const int64_t v = VertexId<D>(partition.dims, piece.corner(c));
-            if (moved.Contains(v)) corners.push_back(v);
-            if (flipped.Contains(v)) crossing.push_back(v);
-          }
-          for (int64_t v : crossing.empty() ? corners : crossing) {
-            refine(*std::lower_bound(
-                contraction.moves.begin(), contraction.moves.end(), v,
-                [&](const Move<D>& m, int64_t x) { return VertexId<D>(partition.dims, m.from) < x; }));
-          }
-        }
-      }
+      if (exact) unchecked_error.insert(unchecked_error.end(), unchecked_moves.begin(), unchecked_moves.end());
     }
-    // With the bound checked exactly, the surface of every box changed since
-    // the last check (every box in a full round) must stay within it. A local
-    // round surrounds only the boxes of the last refinement, so once those
-    // rounds end the check takes a round around all of them.
-    if (exact && (full || covers)) {
-      const auto resplit = [&](const Point<D>& p) {
-        if (full) return true;
-        const int r = ring[static_cast<size_t>(set.index.Owner(CubeAt<D>(set.index.dims(), p)))];
-        return r >= 0 && r <= kResplit;
-      };
-      ARISO_ASSIGN_OR_RETURN(const std::vector<Point<D>> points, far(contraction.elements, resplit));
-      RefineAround(set, points, [&](int32_t id, unsigned axes) { halve[id] |= axes; });
-      unchecked.clear();
+    Halving halve;
+    const std::vector<int64_t> touched = ClassifyMoves(moved, halve);
+    if (checked && flags_.band.single()) KeepTopology(touched, all, halve);
+    // The checks wait for a round that refines nothing before them.
+    if (checked && halve.empty()) {
+      ARISO_RETURN_IF_ERROR(CheckMovedElements(unchecked_moves, all_moves, halve));
+      unchecked_moves.clear();
+      all_moves = false;
     }
-    if (halve.empty() && !full && !unchecked.empty()) {
-      changed.clear();
-      for (int32_t id : unchecked) {
-        if (set.alive[static_cast<size_t>(id)]) changed.push_back(id);
-      }
-      std::sort(changed.begin(), changed.end());
-      changed.erase(std::unique(changed.begin(), changed.end()), changed.end());
-      next_covers = true;
-      continue;
+    if (exact && halve.empty()) {
+      ARISO_RETURN_IF_ERROR(CheckError(unchecked_error, all_error, halve));
+      unchecked_error.clear();
+      all_error = false;
     }
-    if (halve.empty()) {
-      if (full) {
-        out.balanced_boxes = static_cast<int64_t>(ids.size());
-        out.pieces = static_cast<int64_t>(split.pieces.boxes.size());
-        break;
-      }
-      full = true;
-      continue;
-    }
-    full = false;
+    round.refined = static_cast<int64_t>(halve.size());
+    if (halve.empty()) break;
     out.refinements += static_cast<int64_t>(halve.size());
     std::vector<int32_t> seeds;
-    for (const auto& [id, axes] : halve) set.Halve(id, axes, seeds);
-    ARISO_RETURN_IF_ERROR(Rebalance(set, monitor, &seeds, &changed));
-    if (exact) unchecked.insert(unchecked.end(), changed.begin(), changed.end());
+    for (const auto& [id, axes] : halve) set_.Halve(id, axes, seeds);
+    ARISO_RETURN_IF_ERROR(Rebalance(set_, monitor_, &seeds, &changed));
   }
-  out.hanging_moved = static_cast<int64_t>(contraction.moves.size());
-  out.elements.dims = contraction.elements.dims;
-  for (const ElementCorners<D>& e : contraction.elements.corners) {
+  const std::vector<int32_t> ids = set_.AliveIds();
+  Elements<D> elements;
+  MakeElements(ids, elements, nullptr);
+  out.balanced_boxes = static_cast<int64_t>(ids.size());
+  out.pieces = static_cast<int64_t>(elements.corners.size());
+  out.hanging_moved = static_cast<int64_t>(moves_.size());
+  if (balanced != nullptr) {
+    balanced->dims = dims_;
+    balanced->boxes.clear();
+    for (int32_t id : ids) balanced->boxes.push_back(set_.boxes[static_cast<size_t>(id)]);
+  }
+  // Elements whose corners are all above the band or all at or below it
+  // carry no surface for any of its isovalues.
+  const SignLabels<D>& lo = flags_.lo;
+  const SignLabels<D>& hi = flags_.labels_hi();
+  out.elements.dims = elements.dims;
+  for (const ElementCorners<D>& e : elements.corners) {
     bool all_above = true, all_below = true;
     for (int64_t v : e) {
       all_above &= Label(hi, v);
@@ -306,9 +667,20 @@ absl::StatusOr<ConformedMesh<D>> Conform(const Grid<D>& grid, const Partition<D>
   return out;
 }
 
+}  // namespace
+
+template <int D>
+absl::StatusOr<ConformedMesh<D>> Conform(const Grid<D>& grid, const Partition<D>& partition, const BandFlags<D>& flags,
+                                         MoveRule rule, double max_error, const Monitor* monitor,
+                                         const std::type_identity_t<FarPointsCheck<D>>& far, Partition<D>* balanced) {
+  if (monitor != nullptr) monitor->Progress("conform", 0.0);  // rounds: no known total
+  Conformer<D> conformer(grid, partition, flags, rule, max_error, monitor, far);
+  return conformer.Run(balanced);
+}
+
 template absl::StatusOr<ConformedMesh<3>> Conform<3>(const Grid<3>&, const Partition<3>&, const BandFlags<3>&, MoveRule,
-                                                     double, const Monitor*, const FarPointsCheck<3>&);
+                                                     double, const Monitor*, const FarPointsCheck<3>&, Partition<3>*);
 template absl::StatusOr<ConformedMesh<4>> Conform<4>(const Grid<4>&, const Partition<4>&, const BandFlags<4>&, MoveRule,
-                                                     double, const Monitor*, const FarPointsCheck<4>&);
+                                                     double, const Monitor*, const FarPointsCheck<4>&, Partition<4>*);
 
 }  // namespace ariso

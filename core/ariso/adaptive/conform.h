@@ -26,24 +26,31 @@
 // bound from the other, the boxes of the nearest ring of cubes that holds
 // boxes larger than a cube are halved, until no vertex is farther.
 //
-// The rounds after a refinement are local: they rebalance the kept box set
-// in place and split and contract only the boxes within two rings of the
-// boxes that changed (a box's split depends on the boxes touching it, a
-// move on the pieces around its vertex). When a local round finds nothing,
-// a full round over every box confirms it, or goes on refining. The move
-// check runs in full rounds only (a local round's edge lacks neighbours).
-// The error check runs in full rounds and, once local rounds find nothing,
-// in a round around every box changed since the last check (of which it
-// checks the vertices on boxes of rings 0 to 1).
+// Rounds: the first splits and contracts the whole partition; after a
+// refinement, a round computes again only what the halvings can have
+// changed (docs/adaptive.md, "Rounds"): the split of the boxes within one
+// ring of the changed ones, the moves of the vertices on those boxes and of
+// the moves whose chain touches them. Split axes and moves are kept between
+// rounds (pieces are never stored: preprocess_split.h's SplitPieces), so
+// every round's partition, moves and elements are those a computation from
+// scratch would give, and no round after the first passes over the whole
+// partition. The topology test (without a band) is taken again for the
+// moves whose premise changed: the moved vertex, or an unsafe flip before it
+// next to it or on a partition box around it. The move check and the error
+// check wait for a round in which nothing was refused before them, and then
+// check the elements that changed since they last ran (all, the first time),
+// with the elements around them.
 //
 // Then the elements whose corners are all above the band's hi threshold or
 // all at or below its lo threshold are dropped: they carry no surface for
 // any isovalue in the band (the patch depends only on the corner signs).
 //
-// Memory: the kept elements (elements.h); while it runs, a BoxIndex of the
-// balanced boxes (box_index.h; the contraction finds pieces through
-// it), the box lists, two bits per grid vertex (moved, flipped) and the
-// check's (move_check.h), and what `far` keeps.
+// Memory: the kept elements (elements.h); while it runs, the BoxSet of the
+// balanced boxes (balance.h: 29 bytes per box ever made and a BoxIndex),
+// 2 more bytes per box (split axes), 24 bytes per moved vertex, three bits
+// per grid vertex (moved, unsafe, queued), the elements of the region
+// checked (all of them the first time) and the check's (move_check.h), and
+// what `far` keeps.
 //
 //   ARISO_ASSIGN_OR_RETURN(ConformedMesh<3> mesh, Conform(grid, partition, flags));
 #pragma once
@@ -65,6 +72,15 @@
 
 namespace ariso {
 
+// One balance-split-contract round of Conform: over every box (full) or
+// around the boxes the last refinement changed (local).
+struct ConformRound {
+  bool full = false;
+  int64_t boxes = 0;    // balanced boxes split and contracted
+  int64_t refined = 0;  // boxes it had halved
+  double seconds = 0;   // split, contraction, checks and the rebalance after
+};
+
 template <int D>
 struct ConformedMesh {
   Elements<D> elements;        // the elements that can carry surface
@@ -72,7 +88,7 @@ struct ConformedMesh {
   int64_t pieces = 0;          // boxes after the preprocessing split (all elements)
   int64_t hanging_moved = 0;   // distinct vertices moved by the contraction
   int64_t refinements = 0;     // boxes halved because a move changed a sign
-  int rounds = 0;              // balance-split-contract rounds
+  std::vector<ConformRound> rounds;
   size_t memory_bytes() const { return elements.memory_bytes(); }
 };
 
@@ -85,11 +101,14 @@ using FarPointsCheck = std::function<absl::StatusOr<std::vector<Point<D>>>(
 
 // The error bound is either estimated, `max_error` (voxels, 0: none), or
 // checked, `far` (empty: none); the pipeline (adaptive.h) gives one or the
-// other. Errors: those of `far`; Cancelled.
+// other. `balanced`, when given, receives the balanced partition the
+// elements were split from (its boxes in the order of the elements'
+// pieces). Errors: those of `far`; Cancelled.
 template <int D>
 absl::StatusOr<ConformedMesh<D>> Conform(const Grid<D>& grid, const Partition<D>& partition, const BandFlags<D>& flags,
                                          MoveRule rule = MoveRule::kChecked, double max_error = 0,
                                          const Monitor* monitor = nullptr,
-                                         const std::type_identity_t<FarPointsCheck<D>>& far = {});
+                                         const std::type_identity_t<FarPointsCheck<D>>& far = {},
+                                         Partition<D>* balanced = nullptr);
 
 }  // namespace ariso

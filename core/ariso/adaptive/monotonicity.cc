@@ -234,7 +234,8 @@ bool BlockMonotonicity<D>::HasMP(const Box<D>& box) {
 }
 
 template <int D>
-bool BlockMonotonicity<D>::HasMPFlipped(const SignLabels<D>& labels, const VertexSet& flips, const Box<D>& box) {
+bool BlockMonotonicity<D>::HasMPFlipped(const SignLabels<D>& labels, const VertexSet& flips, const Box<D>& box,
+                                        int64_t through) {
   origin_ = box.lo;
   table_ = Table::kRows;
   int rows = 1;
@@ -248,8 +249,10 @@ bool BlockMonotonicity<D>::HasMPFlipped(const SignLabels<D>& labels, const Verte
   words_[0].resize(static_cast<size_t>(rows));
   for (int r = 0; r < rows; ++r) {
     const int64_t row = labels.RowIndex(RowCoords(r));
-    words_[0][static_cast<size_t>(r)] =
-        Window(labels, row, origin_[0]) ^ flips.Bits64(row * labels.dims[0] + origin_[0]);
+    const int64_t first = row * labels.dims[0] + origin_[0];
+    uint64_t flipped = first > through ? 0 : flips.Bits64(first);
+    if (first <= through && through - first < 63) flipped &= (uint64_t{2} << (through - first)) - 1;
+    words_[0][static_cast<size_t>(r)] = Window(labels, row, origin_[0]) ^ flipped;
   }
   words_[1] = words_[0];
   return HasMP(box);

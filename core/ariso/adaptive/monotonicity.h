@@ -31,6 +31,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "absl/functional/function_ref.h"
@@ -60,8 +61,10 @@ class BlockMonotonicity {
   // threshold's `labels` with the vertices of `flips` flipped, from the
   // box's own rows (no block is loaded; the next HasMP needs a Load). For
   // the moves conform.h lets change a sign. O(rows of its faces) word
-  // operations.
-  bool HasMPFlipped(const SignLabels<D>& labels, const VertexSet& flips, const Box<D>& box);
+  // operations. Flips of vertices with linear ids above `through` are left
+  // out.
+  bool HasMPFlipped(const SignLabels<D>& labels, const VertexSet& flips, const Box<D>& box,
+                    int64_t through = std::numeric_limits<int64_t>::max());
 
  private:
   // The grid coordinates (axes 1..D-1) of local row r of the loaded rows.

@@ -1,21 +1,17 @@
 #include "ariso/adaptive/preprocess_split.h"
 
 #include <algorithm>
-#include <numeric>
 #include <type_traits>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_sort.h>
 
-#include "ariso/base/status_macros.h"
-
 namespace ariso {
-namespace {
 
 // Axes along which some edge of `box` has a neighbour's vertex at its midpoint.
 template <int D>
-unsigned AxesToSplit(const BoxIndex<D>& index, const std::vector<Box<D>>& boxes, const Box<D>& box) {
+unsigned SplitAxes(const BoxIndex<D>& index, const std::vector<Box<D>>& boxes, const Box<D>& box) {
   unsigned axes = 0;
   std::array<int32_t, (1 << D)> around{};
   for (int a = 0; a < D; ++a) {
@@ -36,9 +32,8 @@ unsigned AxesToSplit(const BoxIndex<D>& index, const std::vector<Box<D>>& boxes,
   return axes;
 }
 
-// Appends the vertices that halving `box` along `axes` makes on its
-// boundary: a lattice point with a midpoint coordinate on some split axis
-// and an end coordinate on some axis.
+// A lattice point with a midpoint coordinate on some split axis and an end
+// coordinate on some axis.
 template <int D>
 void AppendCreated(const Box<D>& box, unsigned axes, const std::type_identity_t<std::array<int64_t, D>>& dims,
                    std::vector<int64_t>& out) {
@@ -59,44 +54,29 @@ void AppendCreated(const Box<D>& box, unsigned axes, const std::type_identity_t<
   }
 }
 
-}  // namespace
-
 template <int D>
-absl::StatusOr<SplitPartition<D>> PreprocessSplit(const std::vector<Box<D>>& boxes, const BoxIndex<D>& index,
-                                                  const std::vector<int32_t>& which, const Monitor* monitor) {
+SplitPartition<D> PreprocessSplit(const Partition<D>& balanced) {
+  const BoxIndex<D> index(balanced);
   SplitPartition<D> out;
-  out.pieces.dims = index.dims();
-  std::vector<unsigned> axes(which.size());
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, which.size(), 4096), [&](const tbb::blocked_range<size_t>& r) {
-    if (IsCancelled(monitor)) return;
-    for (size_t k = r.begin(); k < r.end(); ++k)
-      axes[k] = AxesToSplit(index, boxes, boxes[static_cast<size_t>(which[k])]);
-  });
-  ARISO_RETURN_IF_ERROR(CheckCancelled(monitor, "the preprocessing split"));
-  for (size_t k = 0; k < which.size(); ++k) {
-    const Box<D>& box = boxes[static_cast<size_t>(which[k])];
-    AppendPieces(box, axes[k], out.pieces.boxes);
-    out.parent.resize(out.pieces.boxes.size(), which[k]);
-    AppendCreated(box, axes[k], out.pieces.dims, out.created);
+  out.pieces.dims = balanced.dims;
+  std::vector<unsigned> axes(balanced.boxes.size());
+  tbb::parallel_for(size_t{0}, axes.size(),
+                    [&](size_t k) { axes[k] = SplitAxes(index, balanced.boxes, balanced.boxes[k]); });
+  for (size_t k = 0; k < axes.size(); ++k) {
+    AppendPieces(balanced.boxes[k], axes[k], out.pieces.boxes);
+    out.parent.resize(out.pieces.boxes.size(), static_cast<int32_t>(k));
+    AppendCreated(balanced.boxes[k], axes[k], balanced.dims, out.created);
   }
   tbb::parallel_sort(out.created.begin(), out.created.end());
   out.created.erase(std::unique(out.created.begin(), out.created.end()), out.created.end());
   return out;
 }
 
-template <int D>
-SplitPartition<D> PreprocessSplit(const Partition<D>& balanced) {
-  const BoxIndex<D> index(balanced);
-  std::vector<int32_t> all(balanced.boxes.size());
-  std::iota(all.begin(), all.end(), 0);
-  return *PreprocessSplit(balanced.boxes, index, all);  // no monitor: never cancelled
-}
-
 template SplitPartition<3> PreprocessSplit<3>(const Partition<3>&);
 template SplitPartition<4> PreprocessSplit<4>(const Partition<4>&);
-template absl::StatusOr<SplitPartition<3>> PreprocessSplit<3>(const std::vector<Box<3>>&, const BoxIndex<3>&,
-                                                              const std::vector<int32_t>&, const Monitor*);
-template absl::StatusOr<SplitPartition<4>> PreprocessSplit<4>(const std::vector<Box<4>>&, const BoxIndex<4>&,
-                                                              const std::vector<int32_t>&, const Monitor*);
+template unsigned SplitAxes<3>(const BoxIndex<3>&, const std::vector<Box<3>>&, const Box<3>&);
+template unsigned SplitAxes<4>(const BoxIndex<4>&, const std::vector<Box<4>>&, const Box<4>&);
+template void AppendCreated<3>(const Box<3>&, unsigned, const std::array<int64_t, 3>&, std::vector<int64_t>&);
+template void AppendCreated<4>(const Box<4>&, unsigned, const std::array<int64_t, 4>&, std::vector<int64_t>&);
 
 }  // namespace ariso

@@ -60,6 +60,7 @@ AdaptiveCounts CountsOf(const IsosurfaceRequest& request, const BandFlags<D>& fl
   counts.all_elements = elements.mesh.pieces;
   counts.hanging_moved = elements.mesh.hanging_moved;
   counts.refinements = elements.mesh.refinements;
+  counts.rounds = elements.mesh.rounds;
   return counts;
 }
 

@@ -64,6 +64,7 @@ struct AdaptiveCounts {
   int64_t all_elements = 0;  // after the preprocessing split
   int64_t hanging_moved = 0;
   int64_t refinements = 0;
+  std::vector<ConformRound> rounds;  // Conform's, in order (cached partitions keep theirs)
 };
 
 template <int D>
