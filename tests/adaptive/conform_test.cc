@@ -101,7 +101,9 @@ TYPED_TEST(ConformProperty, RoundsEndWithWhatSplittingAndContractingFromScratchG
   int refined = 0;
   ForEachSeed(D == 3 ? 7000000 : 7100000, trials, [&](uint64_t seed) { CheckRoundsAgainstScratch<D>(seed, refined); });
   // The rounds after a refinement are what this checks: enough trials take them.
-  if (std::getenv("ARISO_ADAPTIVE_SEED") == nullptr) EXPECT_GT(refined, trials / 20);
+  if (std::getenv("ARISO_ADAPTIVE_SEED") == nullptr) {
+    EXPECT_GT(refined, trials / 20);
+  }
 }
 
 }  // namespace

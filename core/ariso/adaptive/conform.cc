@@ -7,7 +7,9 @@
 #include <functional>
 #include <limits>
 #include <map>
+#include <numeric>
 #include <queue>
+#include <span>
 #include <type_traits>
 
 #include <tbb/blocked_range.h>
@@ -21,6 +23,7 @@
 #include "ariso/adaptive/move_check.h"
 #include "ariso/adaptive/preprocess_split.h"
 #include "ariso/adaptive/simple_vertex.h"
+#include "ariso/base/concatenate.h"
 #include "ariso/base/status_macros.h"
 #include "ariso/base/vertex_set.h"
 
@@ -100,7 +103,8 @@ class Conformer {
         error_(grid, flags.overlay, flags.band),
         moved_(grid.num_vertices()),
         unsafe_(grid.num_vertices()),
-        queued_(grid.num_vertices()) {}
+        queued_(grid.num_vertices()),
+        marked_(grid.num_vertices()) {}
 
   absl::StatusOr<ConformedMesh<D>> Run(Partition<D>* balanced);
 
@@ -129,9 +133,45 @@ class Conformer {
   void KeepTopology(const std::vector<int64_t>& touched, bool all, Halving& halve);
   // The elements of boxes `ids` (pieces in PreprocessSplit's order), with
   // their pieces.
-  void MakeElements(const std::vector<int32_t>& ids, Elements<D>& elements, std::vector<Box<D>>* pieces) const;
-  // The exact local check (move_check.h) of the elements with a moved
-  // corner on boxes within 2 rings of `dirty` (every box when `all`).
+  // Calls f(pick, piece) for the pieces of box `id` in SplitPieces' order.
+  template <class F>
+  void ForEachPiece(int32_t id, F&& f) const {
+    const Box<D>& box = set_.boxes[static_cast<size_t>(id)];
+    const unsigned axes = axes_[static_cast<size_t>(id)];
+    for (unsigned pick = 0; pick < (1u << D); ++pick) {
+      if ((pick & ~axes) != 0) continue;
+      Box<D> piece = box;
+      for (int a = 0; a < D; ++a) {
+        if (axes >> a & 1) (pick >> a & 1 ? piece.lo[a] : piece.hi[a]) = box.lo[a] + box.size(a) / 2;
+      }
+      f(pick, piece);
+    }
+  }
+  // The element of a piece: its corners through the moves (`moved`: one
+  // of them moved).
+  ElementCorners<D> ElementOf(const Box<D>& piece, bool& moved) const;
+  // The elements of boxes `ids` that keep(corners) accepts, in piece order.
+  template <class Keep>
+  Elements<D> MakeElements(const std::vector<int32_t>& ids, Keep&& keep) const;
+  // Elements with the pieces they come from and the pieces' ids (SplitPieces).
+  struct CheckedElements {
+    std::vector<ElementCorners<D>> elements;
+    std::vector<Box<D>> pieces;
+    std::vector<int64_t> ids;
+  };
+  // Appends the elements of box `id`'s pieces that keep(corners, whether a
+  // corner moved) accepts, in piece order.
+  template <class Keep>
+  void AppendPieceElements(int32_t id, Keep&& keep, CheckedElements& out) const;
+  // The elements with at least D distinct corners among those of `of`
+  // (those of `of` with D distinct corners among them), in piece order.
+  // Only the boxes `among` (ids) are looked at.
+  CheckedElements Sharing(const CheckedElements& of, std::span<const int32_t> among);
+  // The exact local check (move_check.h) of `suspects` (in piece order),
+  // with the elements of boxes `among`; failures to `halve`.
+  absl::Status CheckElements(const CheckedElements& suspects, std::span<const int32_t> among, Halving& halve);
+  // The check of the elements with a moved corner whose check can have
+  // changed since the boxes `dirty` changed (every one when `all`).
   absl::Status CheckMovedElements(const std::vector<int32_t>& dirty, bool all, Halving& halve);
   // The error bound checked (far_points.h) around `dirty` (or everywhere).
   absl::Status CheckError(const std::vector<int32_t>& dirty, bool all, Halving& halve);
@@ -207,9 +247,7 @@ class Conformer {
     halve[m.host] |= set_.boxes[static_cast<size_t>(m.host)].InteriorAxes(At(m.from));
   }
   const MoveRecord* Find(int64_t v) const {
-    const auto it =
-        std::lower_bound(moves_.begin(), moves_.end(), v, [](const MoveRecord& m, int64_t x) { return m.from < x; });
-    return it != moves_.end() && it->from == v ? &*it : nullptr;
+    return moved_.Contains(v) ? &moves_[static_cast<size_t>(moved_.Rank(v))] : nullptr;
   }
   // The unsafe vertices after `v` whose test (KeepTopology) reads v's flip:
   // those on the partition's boxes around v (their MP) and next to v.
@@ -231,6 +269,8 @@ class Conformer {
   VertexSet moved_;                      // their `from`s
   VertexSet unsafe_;                     // sign-changing moves' `from`s that stand unless refused
   VertexSet queued_;                     // KeepTopology's queue
+  VertexSet marked_;                     // Sharing's
+  Coord<D> reach_{};                     // the longest move along each axis
   std::vector<uint8_t> resplit_blocks_;  // per index block: MarkResplitBlocks
   std::vector<int64_t> marked_blocks_;
   std::vector<int8_t> ring_;     // per box: its ring in the last Surroundings, or -1
@@ -381,6 +421,7 @@ absl::Status Conformer<D>::SplitAndContract(const std::vector<int32_t>& region, 
     ++k;
   }
   moves_ = std::move(merged);
+  moved_.Index();
   return absl::OkStatus();
 }
 
@@ -469,62 +510,144 @@ void Conformer<D>::KeepTopology(const std::vector<int64_t>& touched, bool all, H
 }
 
 template <int D>
-void Conformer<D>::MakeElements(const std::vector<int32_t>& ids, Elements<D>& elements,
-                                std::vector<Box<D>>* pieces) const {
-  std::vector<size_t> first(ids.size() + 1, 0);
-  for (size_t k = 0; k < ids.size(); ++k)
-    first[k + 1] = first[k] + (size_t{1} << std::popcount(axes_[static_cast<size_t>(ids[k])]));
-  elements.dims = dims_;
-  elements.corners.resize(first.back());
-  if (pieces != nullptr) pieces->resize(first.back());
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, ids.size(), 1024), [&](const tbb::blocked_range<size_t>& r) {
-    std::vector<Box<D>> own;
-    for (size_t k = r.begin(); k < r.end(); ++k) {
-      const auto id = static_cast<size_t>(ids[k]);
-      own.clear();
-      AppendPieces(set_.boxes[id], axes_[id], own);
-      for (size_t p = 0; p < own.size(); ++p) {
-        ElementCorners<D>& e = elements.corners[first[k] + p];
-        for (int c = 0; c < (1 << D); ++c) {
-          int64_t v = VertexId<D>(dims_, own[p].corner(c));
-          if (moved_.Contains(v)) v = Find(v)->to;
-          e[static_cast<size_t>(c)] = v;
-        }
-        if (pieces != nullptr) (*pieces)[first[k] + p] = own[p];
-      }
+ElementCorners<D> Conformer<D>::ElementOf(const Box<D>& piece, bool& moved) const {
+  ElementCorners<D> e;
+  moved = false;
+  for (int c = 0; c < (1 << D); ++c) {
+    int64_t v = VertexId<D>(dims_, piece.corner(c));
+    if (moved_.Contains(v)) {
+      v = Find(v)->to;
+      moved = true;
     }
+    e[static_cast<size_t>(c)] = v;
+  }
+  return e;
+}
+
+template <int D>
+template <class Keep>
+Elements<D> Conformer<D>::MakeElements(const std::vector<int32_t>& ids, Keep&& keep) const {
+  constexpr size_t kChunk = 4096;
+  std::vector<std::vector<ElementCorners<D>>> parts((ids.size() + kChunk - 1) / kChunk);
+  tbb::parallel_for(size_t{0}, parts.size(), [&](size_t p) {
+    for (size_t k = p * kChunk; k < std::min(ids.size(), (p + 1) * kChunk); ++k) {
+      ForEachPiece(ids[k], [&](unsigned, const Box<D>& piece) {
+        bool moved = false;
+        const ElementCorners<D> e = ElementOf(piece, moved);
+        if (keep(e)) parts[p].push_back(e);
+      });
+    }
+  });
+  Elements<D> out;
+  out.dims = dims_;
+  out.corners = Concatenate(parts);
+  return out;
+}
+
+template <int D>
+template <class Keep>
+void Conformer<D>::AppendPieceElements(int32_t id, Keep&& keep, CheckedElements& out) const {
+  ForEachPiece(id, [&](unsigned pick, const Box<D>& piece) {
+    bool moved = false;
+    const ElementCorners<D> e = ElementOf(piece, moved);
+    if (!keep(e, moved)) return;
+    out.elements.push_back(e);
+    out.pieces.push_back(piece);
+    out.ids.push_back(int64_t{id} << D | pick);
   });
 }
 
 template <int D>
-absl::Status Conformer<D>::CheckMovedElements(const std::vector<int32_t>& dirty, bool all, Halving& halve) {
-  // An element's check reads the elements sharing D corners with it, which
-  // lie on boxes within two rings of its own.
-  const std::vector<int32_t> ids = all ? set_.AliveIds() : Surroundings(dirty, 4);
-  ARISO_RETURN_IF_ERROR(CheckCancelled());
-  Elements<D> elements;
-  std::vector<Box<D>> pieces;
-  MakeElements(ids, elements, &pieces);
-  std::vector<int32_t> suspects;
-  for (size_t k = 0, e = 0; k < ids.size(); ++k) {
-    const size_t count = size_t{1} << std::popcount(axes_[static_cast<size_t>(ids[k])]);
-    const bool inner = all || ring_[static_cast<size_t>(ids[k])] <= 2;
-    for (size_t p = 0; p < count; ++p, ++e) {
-      if (!inner) continue;
-      for (int c = 0; c < (1 << D); ++c) {
-        if (moved_.Contains(VertexId<D>(dims_, pieces[e].corner(c)))) {
-          suspects.push_back(static_cast<int32_t>(e));
-          break;
-        }
+typename Conformer<D>::CheckedElements Conformer<D>::Sharing(const CheckedElements& of,
+                                                             std::span<const int32_t> among) {
+  CheckedElements out;
+  if (of.elements.empty()) return out;
+  // Their corners, and the boxes that can hold a piece corner moving onto
+  // one: moves only lower coordinates, by at most reach_ along each axis.
+  Coord<D> lo, hi;
+  lo.fill(std::numeric_limits<int32_t>::max());
+  hi.fill(std::numeric_limits<int32_t>::min());
+  for (const ElementCorners<D>& e : of.elements) {
+    for (int64_t v : e) {
+      marked_.Insert(v);
+      const Coord<D> c = At(v);
+      for (int a = 0; a < D; ++a) {
+        lo[a] = std::min(lo[a], c[a]);
+        hi[a] = std::max(hi[a], c[a] + reach_[a]);
       }
     }
   }
+  const auto shares = [&](const ElementCorners<D>& e) {
+    int n = 0;
+    for (size_t i = 0; i < e.size(); ++i) {
+      bool repeat = false;
+      for (size_t j = 0; j < i && !repeat; ++j) repeat = e[j] == e[i];
+      n += !repeat && marked_.Contains(e[i]);
+    }
+    return n >= D;
+  };
+  const std::span<const int32_t> ids = among;
+  constexpr size_t kChunk = 4096;
+  std::vector<CheckedElements> parts((ids.size() + kChunk - 1) / kChunk);
+  tbb::parallel_for(size_t{0}, parts.size(), [&](size_t p) {
+    for (size_t k = p * kChunk; k < std::min(ids.size(), (p + 1) * kChunk); ++k) {
+      const Box<D>& box = set_.boxes[static_cast<size_t>(ids[k])];
+      bool near = true;
+      for (int a = 0; a < D && near; ++a) near = box.hi[a] >= lo[a] && box.lo[a] <= hi[a];
+      if (!near) continue;
+      ForEachPiece(ids[k], [&](unsigned pick, const Box<D>& piece) {
+        // A corner can be marked only if it is, or it moved.
+        int maybe = 0;
+        for (int c = 0; c < (1 << D); ++c) {
+          const int64_t u = VertexId<D>(dims_, piece.corner(c));
+          maybe += marked_.Contains(u) || moved_.Contains(u);
+        }
+        if (maybe < D) return;
+        bool moved = false;
+        const ElementCorners<D> e = ElementOf(piece, moved);
+        if (!shares(e)) return;
+        parts[p].elements.push_back(e);
+        parts[p].pieces.push_back(piece);
+        parts[p].ids.push_back(int64_t{ids[k]} << D | pick);
+      });
+    }
+  });
+  for (const ElementCorners<D>& e : of.elements) {
+    for (int64_t v : e) marked_.Erase(v);
+  }
+  for (CheckedElements& part : parts) {  // in piece order, each part freed once moved
+    out.elements.insert(out.elements.end(), part.elements.begin(), part.elements.end());
+    out.pieces.insert(out.pieces.end(), part.pieces.begin(), part.pieces.end());
+    out.ids.insert(out.ids.end(), part.ids.begin(), part.ids.end());
+    part = {};
+  }
+  return out;
+}
+
+template <int D>
+absl::Status Conformer<D>::CheckElements(const CheckedElements& suspects, std::span<const int32_t> among,
+                                         Halving& halve) {
+  if (suspects.elements.empty()) return absl::OkStatus();
+  // With every element sharing D of their corners: those decide the faces
+  // on their corners (move_check.h).
+  Elements<D> elements;
+  elements.dims = dims_;
+  elements.corners = suspects.elements;
+  {
+    const CheckedElements around = Sharing(suspects, among);
+    for (size_t i = 0; i < around.ids.size(); ++i) {
+      if (!std::binary_search(suspects.ids.begin(), suspects.ids.end(), around.ids[i]))
+        elements.corners.push_back(around.elements[i]);
+    }
+  }
+  std::vector<int32_t> check(suspects.elements.size());
+  std::iota(check.begin(), check.end(), 0);
   ARISO_ASSIGN_OR_RETURN(const std::vector<int32_t> failing,
-                         FailingElements(grid_, flags_.overlay, flags_.band, elements, suspects, monitor_));
+                         FailingElements(grid_, flags_.overlay, flags_.band, elements, check, monitor_));
   // Refine where the element's corners moved across a threshold, or if none
   // did, where any of them moved.
   for (int32_t k : failing) {
-    const Box<D>& piece = pieces[static_cast<size_t>(k)];
+    const Box<D>& piece = suspects.pieces[static_cast<size_t>(k)];
     std::vector<int64_t> corners, crossing;
     for (int c = 0; c < (1 << D); ++c) {
       const int64_t v = VertexId<D>(dims_, piece.corner(c));
@@ -534,6 +657,71 @@ absl::Status Conformer<D>::CheckMovedElements(const std::vector<int32_t>& dirty,
     for (int64_t v : crossing.empty() ? corners : crossing) Refine(*Find(v), halve);
   }
   return absl::OkStatus();
+}
+
+template <int D>
+absl::Status Conformer<D>::CheckMovedElements(const std::vector<int32_t>& dirty, bool all, Halving& halve) {
+  reach_.fill(0);
+  for (const MoveRecord& m : moves_) {
+    const Coord<D> from = At(m.from), to = At(m.to);
+    for (int a = 0; a < D; ++a) reach_[a] = std::max(reach_[a], from[a] - to[a]);
+  }
+  const auto with_moved = [](const ElementCorners<D>&, bool moved) { return moved; };
+  if (all) {
+    // Every element with a moved corner, a slab of boxes across the last
+    // axis at a time: the check's memory follows the slab.
+    std::vector<int32_t> ids = set_.AliveIds();
+    std::stable_sort(ids.begin(), ids.end(), [&](int32_t a, int32_t b) {
+      return set_.boxes[static_cast<size_t>(a)].lo[D - 1] < set_.boxes[static_cast<size_t>(b)].lo[D - 1];
+    });
+    // The boxes that can share a corner with a slab's lie less than the
+    // longest box side below it or the longest move above it.
+    int32_t widest = 1;
+    for (int32_t id : ids) widest = std::max(widest, set_.boxes[static_cast<size_t>(id)].size(D - 1));
+    const auto low = [&](int32_t id) { return set_.boxes[static_cast<size_t>(id)].lo[D - 1]; };
+    constexpr size_t kBatch = size_t{1} << 17;
+    for (size_t first = 0; first < ids.size(); first += kBatch) {
+      ARISO_RETURN_IF_ERROR(CheckCancelled());
+      const size_t last = std::min(ids.size(), first + kBatch);
+      std::vector<int32_t> batch(ids.begin() + static_cast<std::ptrdiff_t>(first),
+                                 ids.begin() + static_cast<std::ptrdiff_t>(last));
+      std::sort(batch.begin(), batch.end());
+      CheckedElements suspects;
+      for (int32_t id : batch) AppendPieceElements(id, with_moved, suspects);
+      const int32_t from = low(ids[first]) - reach_[D - 1] - widest, to = low(ids[last - 1]) + widest + reach_[D - 1];
+      const auto begin = std::partition_point(ids.begin(), ids.end(), [&](int32_t id) { return low(id) < from; });
+      const auto end = std::partition_point(begin, ids.end(), [&](int32_t id) { return low(id) <= to; });
+      ARISO_RETURN_IF_ERROR(
+          CheckElements(suspects, std::span<const int32_t>(&*begin, static_cast<size_t>(end - begin)), halve));
+    }
+    return absl::OkStatus();
+  }
+  // The elements that changed, and those whose check reads one of them (they
+  // share D corners, so Sharing finds them, the changed ones among them);
+  // of those, the ones with a moved corner.
+  std::vector<int32_t> boxes;
+  for (int32_t id : dirty) {
+    if (set_.alive[static_cast<size_t>(id)]) boxes.push_back(id);
+  }
+  std::sort(boxes.begin(), boxes.end());
+  boxes.erase(std::unique(boxes.begin(), boxes.end()), boxes.end());
+  CheckedElements changed;
+  for (int32_t id : boxes)
+    AppendPieceElements(
+        id, [](const ElementCorners<D>&, bool) { return true; }, changed);
+  const std::vector<int32_t> alive = set_.AliveIds();
+  const CheckedElements reading = Sharing(changed, alive);
+  CheckedElements suspects;
+  for (size_t i = 0; i < reading.ids.size(); ++i) {
+    bool moved = false;
+    for (int c = 0; c < (1 << D) && !moved; ++c)
+      moved = moved_.Contains(VertexId<D>(dims_, reading.pieces[i].corner(c)));
+    if (!moved) continue;
+    suspects.elements.push_back(reading.elements[i]);
+    suspects.pieces.push_back(reading.pieces[i]);
+    suspects.ids.push_back(reading.ids[i]);
+  }
+  return CheckElements(suspects, alive, halve);
 }
 
 // The grid cube holding point p (clamped into the grid).
@@ -551,8 +739,7 @@ absl::Status Conformer<D>::CheckError(const std::vector<int32_t>& dirty, bool al
   // The surface near a point comes from the elements of the boxes around it.
   const std::vector<int32_t> ids = all ? set_.AliveIds() : Surroundings(dirty, 3);
   ARISO_RETURN_IF_ERROR(CheckCancelled());
-  Elements<D> elements;
-  MakeElements(ids, elements, nullptr);
+  const Elements<D> elements = MakeElements(ids, [](const ElementCorners<D>&) { return true; });
   const auto where = [&](const Point<D>& p) {
     if (all) return true;
     const int r = ring_[static_cast<size_t>(set_.index.Owner(CubeAt<D>(dims_, p)))];
@@ -641,10 +828,8 @@ absl::StatusOr<ConformedMesh<D>> Conformer<D>::Run(Partition<D>* balanced) {
     ARISO_RETURN_IF_ERROR(Rebalance(set_, monitor_, &seeds, &changed));
   }
   const std::vector<int32_t> ids = set_.AliveIds();
-  Elements<D> elements;
-  MakeElements(ids, elements, nullptr);
   out.balanced_boxes = static_cast<int64_t>(ids.size());
-  out.pieces = static_cast<int64_t>(elements.corners.size());
+  for (int32_t id : ids) out.pieces += int64_t{1} << std::popcount(axes_[static_cast<size_t>(id)]);
   out.hanging_moved = static_cast<int64_t>(moves_.size());
   if (balanced != nullptr) {
     balanced->dims = dims_;
@@ -655,15 +840,14 @@ absl::StatusOr<ConformedMesh<D>> Conformer<D>::Run(Partition<D>* balanced) {
   // carry no surface for any of its isovalues.
   const SignLabels<D>& lo = flags_.lo;
   const SignLabels<D>& hi = flags_.labels_hi();
-  out.elements.dims = elements.dims;
-  for (const ElementCorners<D>& e : elements.corners) {
+  out.elements = MakeElements(ids, [&](const ElementCorners<D>& e) {
     bool all_above = true, all_below = true;
     for (int64_t v : e) {
       all_above &= Label(hi, v);
       all_below &= !Label(lo, v);
     }
-    if (!all_above && !all_below) out.elements.corners.push_back(e);
-  }
+    return !all_above && !all_below;
+  });
   return out;
 }
 
