@@ -47,12 +47,11 @@ struct MoveRecord {
 };
 
 // What a round may change, around the boxes the last refinement changed
-// (ring 0): the split of the boxes of rings 0-1 (a box's split depends on
-// the boxes touching it); the first move of the vertices the split made on
-// boxes of rings 0-1 (a move depends on the pieces around its vertex and
-// around its target: a vertex on a box of ring 4 or more has both outside
-// rings 0-1); and chains of moves wherever they run (all are followed
-// again). See docs/adaptive.md, "Rounds".
+// (ring 0; docs/adaptive.md, "Rounds"): the split of the boxes of rings
+// 0-1 (a box's split depends on the boxes touching it), and so the moves of
+// the vertices on them (made by boxes of rings 0-2), of the moves whose
+// vertex or target is on them (their vertex is on a box of rings 0-2), and
+// of the chains of moves that reach them.
 constexpr int kResplitRing = 1;
 constexpr int kCreatorRing = 2;
 
@@ -104,7 +103,9 @@ class Conformer {
         moved_(grid.num_vertices()),
         unsafe_(grid.num_vertices()),
         queued_(grid.num_vertices()),
-        marked_(grid.num_vertices()) {}
+        marked_(grid.num_vertices()) {
+    for (int a = 0; a < D; ++a) blocks_[a] = (dims_[a] - 1 + BoxIndex<D>::kSide - 1) >> BoxIndex<D>::kShift;
+  }
 
   absl::StatusOr<ConformedMesh<D>> Run(Partition<D>* balanced);
 
@@ -131,20 +132,12 @@ class Conformer {
   // as if every unsafe flip before each were made; `touched` lists the
   // unsafe vertices whose premise may have changed (all: every one).
   void KeepTopology(const std::vector<int64_t>& touched, bool all, Halving& halve);
-  // The elements of boxes `ids` (pieces in PreprocessSplit's order), with
-  // their pieces.
-  // Calls f(pick, piece) for the pieces of box `id` in SplitPieces' order.
+  // Calls f(pick, piece) for the pieces of box `id`, in piece order.
   template <class F>
   void ForEachPiece(int32_t id, F&& f) const {
-    const Box<D>& box = set_.boxes[static_cast<size_t>(id)];
     const unsigned axes = axes_[static_cast<size_t>(id)];
     for (unsigned pick = 0; pick < (1u << D); ++pick) {
-      if ((pick & ~axes) != 0) continue;
-      Box<D> piece = box;
-      for (int a = 0; a < D; ++a) {
-        if (axes >> a & 1) (pick >> a & 1 ? piece.lo[a] : piece.hi[a]) = box.lo[a] + box.size(a) / 2;
-      }
-      f(pick, piece);
+      if ((pick & ~axes) == 0) f(pick, pieces_.Piece(int64_t{id} << D | pick));
     }
   }
   // The element of a piece: its corners through the moves (`moved`: one
@@ -166,10 +159,13 @@ class Conformer {
   // The elements with at least D distinct corners among those of `of`
   // (those of `of` with D distinct corners among them), in piece order.
   // Only the boxes `among` (ids) are looked at.
-  CheckedElements Sharing(const CheckedElements& of, std::span<const int32_t> among);
+  // Pieces `skip` (sorted ids) are left out; without `whole`, only the
+  // elements themselves are given.
+  CheckedElements Sharing(const std::vector<ElementCorners<D>>& of, std::span<const int32_t> among,
+                          std::span<const int64_t> skip, bool whole);
   // The exact local check (move_check.h) of `suspects` (in piece order),
   // with the elements of boxes `among`; failures to `halve`.
-  absl::Status CheckElements(const CheckedElements& suspects, std::span<const int32_t> among, Halving& halve);
+  absl::Status CheckElements(CheckedElements suspects, std::span<const int32_t> among, Halving& halve);
   // The check of the elements with a moved corner whose check can have
   // changed since the boxes `dirty` changed (every one when `all`).
   absl::Status CheckMovedElements(const std::vector<int32_t>& dirty, bool all, Halving& halve);
@@ -188,12 +184,10 @@ class Conformer {
   // kResplitRing among `region`, and unmarks the last round's.
   void MarkResplitBlocks(const std::vector<int32_t>& region) {
     constexpr int kShift = BoxIndex<D>::kShift;
-    std::array<int64_t, D> blocks{};
-    for (int a = 0; a < D; ++a) blocks[a] = ((dims_[a] - 1) >> kShift) + 1;
-    const auto block_id = [&](const std::array<int64_t, D>& b) { return LinearId(blocks, b); };
+    const auto block_id = [&](const std::array<int64_t, D>& b) { return LinearId(blocks_, b); };
     if (resplit_blocks_.empty()) {
       int64_t n = 1;
-      for (int a = 0; a < D; ++a) n *= blocks[a];
+      for (int a = 0; a < D; ++a) n *= blocks_[a];
       resplit_blocks_.assign(static_cast<size_t>(n), 0);
     }
     for (int64_t b : marked_blocks_) resplit_blocks_[static_cast<size_t>(b)] = 0;
@@ -224,15 +218,14 @@ class Conformer {
     }
     // First by blocks: most chains lie far from every re-split box.
     constexpr int kShift = BoxIndex<D>::kShift;
-    std::array<int64_t, D> blocks{}, b_lo{}, b_end{};
+    std::array<int64_t, D> b_lo{}, b_end{};
     for (int a = 0; a < D; ++a) {
-      blocks[a] = ((dims_[a] - 1) >> kShift) + 1;
       b_lo[a] = lo[a] >> kShift;
       b_end[a] = ((hi[a] - 1) >> kShift) + 1;
     }
     bool near = false;
     ForEachIn(b_lo, b_end, [&](const std::array<int64_t, D>& b) {
-      near = near || resplit_blocks_[static_cast<size_t>(LinearId(blocks, b))] != 0;
+      near = near || resplit_blocks_[static_cast<size_t>(LinearId(blocks_, b))] != 0;
     });
     if (!near) return false;
     bool touches = false;
@@ -263,14 +256,16 @@ class Conformer {
   const std::array<int64_t, D> dims_;
   BoxSet<D> set_;
   const BoxError<D> error_;
-  std::vector<uint8_t> axes_;            // per box: its split axes (once split)
-  std::vector<uint8_t> split_;           // per box: 1 while axes_ holds its split
-  std::vector<MoveRecord> moves_;        // sorted by from
-  VertexSet moved_;                      // their `from`s
-  VertexSet unsafe_;                     // sign-changing moves' `from`s that stand unless refused
-  VertexSet queued_;                     // KeepTopology's queue
-  VertexSet marked_;                     // Sharing's
-  Coord<D> reach_{};                     // the longest move along each axis
+  std::vector<uint8_t> axes_;      // per box: its split axes (once split)
+  std::vector<uint8_t> split_;     // per box: 1 while axes_ holds its split
+  std::vector<MoveRecord> moves_;  // sorted by from
+  VertexSet moved_;                // their `from`s
+  VertexSet unsafe_;               // sign-changing moves' `from`s that stand unless refused
+  VertexSet queued_;               // KeepTopology's queue
+  VertexSet marked_;               // Sharing's
+  Coord<D> reach_{};               // the longest move along each axis
+  const SplitPieces<D> pieces_{set_.boxes, set_.index, axes_};
+  std::array<int64_t, D> blocks_{};      // blocks of BoxIndex<D>::kSide cubes per axis
   std::vector<uint8_t> resplit_blocks_;  // per index block: MarkResplitBlocks
   std::vector<int64_t> marked_blocks_;
   std::vector<int8_t> ring_;     // per box: its ring in the last Surroundings, or -1
@@ -374,7 +369,6 @@ absl::Status Conformer<D>::SplitAndContract(const std::vector<int32_t>& region, 
                 !std::binary_search(stale.begin(), stale.end(), follow[k]);
     }
   }
-  const SplitPieces<D> pieces(set_.boxes, set_.index, axes_);
   std::vector<MoveRecord> found(follow.size());
   std::vector<uint8_t> moves(follow.size(), 0);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, follow.size(), 4096), [&](const tbb::blocked_range<size_t>& r) {
@@ -383,7 +377,7 @@ absl::Status Conformer<D>::SplitAndContract(const std::vector<int32_t>& region, 
       if (!live[k]) continue;
       Coord<D> to{};
       int steps = 0;
-      const int64_t host = FollowMoves<D>(pieces, At(follow[k]), to, steps);
+      const int64_t host = FollowMoves<D>(pieces_, At(follow[k]), to, steps);
       if (host < 0) continue;
       found[k] = {follow[k], VertexId<D>(dims_, to), SplitPieces<D>::BoxOf(host), steps > 1 ? 1 : 0};
       moves[k] = 1;
@@ -558,16 +552,17 @@ void Conformer<D>::AppendPieceElements(int32_t id, Keep&& keep, CheckedElements&
 }
 
 template <int D>
-typename Conformer<D>::CheckedElements Conformer<D>::Sharing(const CheckedElements& of,
-                                                             std::span<const int32_t> among) {
+typename Conformer<D>::CheckedElements Conformer<D>::Sharing(const std::vector<ElementCorners<D>>& of,
+                                                             std::span<const int32_t> among,
+                                                             std::span<const int64_t> skip, bool whole) {
   CheckedElements out;
-  if (of.elements.empty()) return out;
+  if (of.empty()) return out;
   // Their corners, and the boxes that can hold a piece corner moving onto
   // one: moves only lower coordinates, by at most reach_ along each axis.
   Coord<D> lo, hi;
   lo.fill(std::numeric_limits<int32_t>::max());
   hi.fill(std::numeric_limits<int32_t>::min());
-  for (const ElementCorners<D>& e : of.elements) {
+  for (const ElementCorners<D>& e : of) {
     for (int64_t v : e) {
       marked_.Insert(v);
       const Coord<D> c = At(v);
@@ -603,16 +598,19 @@ typename Conformer<D>::CheckedElements Conformer<D>::Sharing(const CheckedElemen
           maybe += marked_.Contains(u) || moved_.Contains(u);
         }
         if (maybe < D) return;
+        const int64_t id = int64_t{ids[k]} << D | pick;
+        if (std::binary_search(skip.begin(), skip.end(), id)) return;
         bool moved = false;
         const ElementCorners<D> e = ElementOf(piece, moved);
         if (!shares(e)) return;
         parts[p].elements.push_back(e);
+        if (!whole) return;
         parts[p].pieces.push_back(piece);
-        parts[p].ids.push_back(int64_t{ids[k]} << D | pick);
+        parts[p].ids.push_back(id);
       });
     }
   });
-  for (const ElementCorners<D>& e : of.elements) {
+  for (const ElementCorners<D>& e : of) {
     for (int64_t v : e) marked_.Erase(v);
   }
   for (CheckedElements& part : parts) {  // in piece order, each part freed once moved
@@ -625,23 +623,19 @@ typename Conformer<D>::CheckedElements Conformer<D>::Sharing(const CheckedElemen
 }
 
 template <int D>
-absl::Status Conformer<D>::CheckElements(const CheckedElements& suspects, std::span<const int32_t> among,
-                                         Halving& halve) {
+absl::Status Conformer<D>::CheckElements(CheckedElements suspects, std::span<const int32_t> among, Halving& halve) {
   if (suspects.elements.empty()) return absl::OkStatus();
   // With every element sharing D of their corners: those decide the faces
   // on their corners (move_check.h).
-  Elements<D> elements;
-  elements.dims = dims_;
-  elements.corners = suspects.elements;
-  {
-    const CheckedElements around = Sharing(suspects, among);
-    for (size_t i = 0; i < around.ids.size(); ++i) {
-      if (!std::binary_search(suspects.ids.begin(), suspects.ids.end(), around.ids[i]))
-        elements.corners.push_back(around.elements[i]);
-    }
-  }
   std::vector<int32_t> check(suspects.elements.size());
   std::iota(check.begin(), check.end(), 0);
+  Elements<D> elements;
+  elements.dims = dims_;
+  elements.corners = std::move(suspects.elements);
+  {
+    const CheckedElements around = Sharing(elements.corners, among, suspects.ids, false);
+    elements.corners.insert(elements.corners.end(), around.elements.begin(), around.elements.end());
+  }
   ARISO_ASSIGN_OR_RETURN(const std::vector<int32_t> failing,
                          FailingElements(grid_, flags_.overlay, flags_.band, elements, check, monitor_));
   // Refine where the element's corners moved across a threshold, or if none
@@ -691,8 +685,8 @@ absl::Status Conformer<D>::CheckMovedElements(const std::vector<int32_t>& dirty,
       const int32_t from = low(ids[first]) - reach_[D - 1] - widest, to = low(ids[last - 1]) + widest + reach_[D - 1];
       const auto begin = std::partition_point(ids.begin(), ids.end(), [&](int32_t id) { return low(id) < from; });
       const auto end = std::partition_point(begin, ids.end(), [&](int32_t id) { return low(id) <= to; });
-      ARISO_RETURN_IF_ERROR(
-          CheckElements(suspects, std::span<const int32_t>(&*begin, static_cast<size_t>(end - begin)), halve));
+      ARISO_RETURN_IF_ERROR(CheckElements(std::move(suspects),
+                                          std::span<const int32_t>(&*begin, static_cast<size_t>(end - begin)), halve));
     }
     return absl::OkStatus();
   }
@@ -710,7 +704,7 @@ absl::Status Conformer<D>::CheckMovedElements(const std::vector<int32_t>& dirty,
     AppendPieceElements(
         id, [](const ElementCorners<D>&, bool) { return true; }, changed);
   const std::vector<int32_t> alive = set_.AliveIds();
-  const CheckedElements reading = Sharing(changed, alive);
+  const CheckedElements reading = Sharing(changed.elements, alive, {}, true);
   CheckedElements suspects;
   for (size_t i = 0; i < reading.ids.size(); ++i) {
     bool moved = false;
@@ -721,7 +715,7 @@ absl::Status Conformer<D>::CheckMovedElements(const std::vector<int32_t>& dirty,
     suspects.pieces.push_back(reading.pieces[i]);
     suspects.ids.push_back(reading.ids[i]);
   }
-  return CheckElements(suspects, alive, halve);
+  return CheckElements(std::move(suspects), alive, halve);
 }
 
 // The grid cube holding point p (clamped into the grid).

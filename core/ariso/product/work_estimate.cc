@@ -61,8 +61,10 @@ enum Model {
 constexpr Costs kCosts[kModels] = {
     // kFull3 (47, 1.12): the labels, the mesh, its Draco copy and the stream.
     {.fixed = 2078650, .iso_simplex = 114, .normal_vertex = 29.2},
-    // kFull4 (4, 1.05): the tetrahedra and their slice index.
-    {.vertex = 0.327, .iso_vertex = 40.2, .iso_simplex = 33.7},
+    // kFull4 (4, 1.05): the tetrahedra and their slice index; plus 2 MiB,
+    // a huge page (resident_memory.h), since the asl volume's 47.0 MiB peak
+    // came within 0.1 MiB of its estimate with huge pages.
+    {.fixed = 2 << 20, .vertex = 0.327, .iso_vertex = 40.2, .iso_simplex = 33.7},
     // kFullLift (23, 2.03), on top of the lift's samples.
     {.fixed = 1158484, .iso_vertex = 29.8, .iso_simplex = 36},
     // kCold3 (118, 2.13): conforming dominates (the pieces and moves around
