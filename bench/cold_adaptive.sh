@@ -14,8 +14,8 @@
 #   bench/cold_adaptive.sh 'embryo.nrrd 60.5 --band 55:65'
 #
 # A case is "FILE ISO [extract options]": FILE in ../shared/data (or
-# $ARISO_SHARED_DIR/data), build/bench-volumes (bench/make_volumes.py), or
-# synth:....
+# $ARISO_SHARED_DIR/data), build/bench-volumes (bench/make_volumes.py makes
+# mri35 and ct112 there when the default cases run), or synth:....
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ariso=${ARISO:-build/release/core/ariso}
@@ -32,8 +32,10 @@ if [[ ${#cases[@]} -eq 0 ]]; then
          "synth:marschner-lobb:512,512,257 0.5"
          "synth:marschner-lobb:512,512,257 0.5 --band 0.45:0.55"
          "mri4d_asl_mpld.nrrd 615.5")
-  [[ -f build/bench-volumes/mri35.nrrd ]] && cases+=("mri35.nrrd 70.5")
-  [[ -f build/bench-volumes/ct112.nrrd ]] && cases+=("ct112.nrrd 300.5")
+  # The issue's 35M-voxel MRI and 112M-voxel CT, made from the shared scans
+  # (kept in build/bench-volumes, never committed).
+  ARISO_SHARED_DIR=$shared /usr/bin/python3 bench/make_volumes.py build/bench-volumes ct112 mri35
+  cases+=("mri35.nrrd 70.5" "ct112.nrrd 300.5")
 fi
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT

@@ -9,6 +9,7 @@
 // the count.
 #include "ariso/adaptive/conform.h"
 
+#include <algorithm>
 #include <cstdlib>
 #include <random>
 
@@ -40,12 +41,13 @@ bool Label(const SignLabels<D>& labels, int64_t v) {
   return labels.Get(v / labels.dims[0], v % labels.dims[0]);
 }
 
-// Adds to `refined` when the trial took rounds after the first.
+// Adds to `refined` when the trial took a local round (after a refinement,
+// around the boxes it changed).
 template <int D>
 void CheckRoundsAgainstScratch(uint64_t seed, int& refined) {
   std::mt19937_64 rng(seed);
   // Noisy, so that moves change signs and rounds refine.
-  const int64_t max_size = D == 3 ? 40 : 10;
+  const int64_t max_size = D == 3 ? 40 : 13;
   const Grid<D> g = RandomField<D>(rng, 4, max_size, std::uniform_real_distribution<double>(0.02, 0.25)(rng));
   const double iso = std::uniform_real_distribution<double>(-0.3, 0.3)(rng);
   const bool banded = rng() % 2 == 0;
@@ -69,7 +71,8 @@ void CheckRoundsAgainstScratch(uint64_t seed, int& refined) {
   Partition<D> balanced;
   const auto conformed = Conform(g, *partition, *flags, rule, max_error, nullptr, {}, &balanced);
   ASSERT_OK(conformed);
-  refined += conformed->rounds.size() > 1;
+  refined +=
+      std::any_of(conformed->rounds.begin(), conformed->rounds.end(), [](const ConformRound& r) { return !r.full; });
 
   ASSERT_TRUE(Covers(balanced));
   const auto rebalanced = Balance(balanced);

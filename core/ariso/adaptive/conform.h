@@ -33,8 +33,9 @@
 // the moves whose chain touches them. Split axes and moves are kept between
 // rounds (pieces are never stored: preprocess_split.h's SplitPieces), so
 // every round's partition, moves and elements are those a computation from
-// scratch would give, and no round after the first passes over the whole
-// partition. The topology test (without a band) is taken again for the
+// scratch would give, and no round needs to confirm the others over the
+// whole partition (one whose region holds more than a third of the boxes
+// runs over all of them: there that costs less). The topology test (without a band) is taken again for the
 // moves whose premise changed: the moved vertex, or an unsafe flip before it
 // next to it or on a partition box around it. The move check and the error
 // check wait for a round in which nothing was refused before them, and then

@@ -22,24 +22,20 @@ class Contractor {
   Contractor(const Partition<D>& pieces, const Index& index, const Monitor* monitor)
       : pieces_(pieces), index_(index), monitor_(monitor) {}
 
-  // Resolves each candidate vertex's chain of moves once; box corners are
-  // then mapped through the moves found (a bit per grid vertex marks them).
+  // Resolves each box corner's chain of moves once; box corners are then
+  // mapped through the moves found (a bit per grid vertex marks them).
   // Cancelled: an empty result.
-  Contraction<D> Run(const std::vector<int64_t>* candidates) const {
+  Contraction<D> Run() const {
     constexpr int kCorners = 1 << D;
     if (IsCancelled(monitor_)) return {};
     const auto& boxes = pieces_.boxes;
-    std::vector<int64_t> all;
-    if (candidates == nullptr) {
-      all.reserve(boxes.size() * kCorners);
-      for (const Box<D>& box : boxes) {
-        for (int c = 0; c < kCorners; ++c) all.push_back(VertexId<D>(pieces_.dims, box.corner(c)));
-      }
-      tbb::parallel_sort(all.begin(), all.end());
-      all.erase(std::unique(all.begin(), all.end()), all.end());
-      candidates = &all;
+    std::vector<int64_t> vertices;
+    vertices.reserve(boxes.size() * kCorners);
+    for (const Box<D>& box : boxes) {
+      for (int c = 0; c < kCorners; ++c) vertices.push_back(VertexId<D>(pieces_.dims, box.corner(c)));
     }
-    const std::vector<int64_t>& vertices = *candidates;
+    tbb::parallel_sort(vertices.begin(), vertices.end());
+    vertices.erase(std::unique(vertices.begin(), vertices.end()), vertices.end());
     std::vector<int64_t> target(vertices.size());
     std::vector<int32_t> host(vertices.size());
     std::atomic<bool> stop = false;
@@ -104,7 +100,7 @@ struct IndexedPieces {
 template <int D>
 absl::StatusOr<Contraction<D>> ContractHangingVertices(const Partition<D>& pieces, const Monitor* monitor) {
   const IndexedPieces<D> index{pieces};
-  Contraction<D> out = Contractor<D, IndexedPieces<D>>(pieces, index, monitor).Run(nullptr);
+  Contraction<D> out = Contractor<D, IndexedPieces<D>>(pieces, index, monitor).Run();
   ARISO_RETURN_IF_ERROR(CheckCancelled(monitor, "the contraction"));
   return out;
 }

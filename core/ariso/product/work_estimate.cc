@@ -20,12 +20,18 @@ struct Costs {
   double roi_cube = 0, cut_element = 0, edge = 0, slice_tet = 0, tet = 0, normal_vertex = 0;
 };
 
+// Two huge pages (resident_memory.h: malloc's large blocks get 2 MiB pages
+// where the kernel allows): a block's last page is resident whole, and with
+// huge pages the peaks of computations fitted without them came out up to
+// 0.5 MiB above their estimates (2026-12-23, WorkEstimate).
+constexpr double kHugePages = 4 << 20;
+
 double Apply(const Costs& c, const WorkTerms& t, bool normals) {
   const auto d = [](int64_t v) { return static_cast<double>(v); };
-  return c.fixed + c.vertex * d(t.vertices) + c.iso_vertex * d(t.iso_vertices) + c.iso_simplex * d(t.iso_simplices) +
-         c.active * d(t.active_cubes) + c.rough4 * d(t.rough_cubes_4) + c.rough8 * d(t.rough_cubes_8) +
-         c.roi_cube * d(t.roi_cubes) + c.cut_element * d(t.cut_elements) + c.edge * d(t.edges) +
-         c.slice_tet * d(t.slice_tets) + c.tet * d(t.tets) + d(t.lift_bytes) +
+  return kHugePages + c.fixed + c.vertex * d(t.vertices) + c.iso_vertex * d(t.iso_vertices) +
+         c.iso_simplex * d(t.iso_simplices) + c.active * d(t.active_cubes) + c.rough4 * d(t.rough_cubes_4) +
+         c.rough8 * d(t.rough_cubes_8) + c.roi_cube * d(t.roi_cubes) + c.cut_element * d(t.cut_elements) +
+         c.edge * d(t.edges) + c.slice_tet * d(t.slice_tets) + c.tet * d(t.tets) + d(t.lift_bytes) +
          (normals ? c.normal_vertex * d(t.iso_vertices + t.edges) : 0);
 }
 
@@ -61,10 +67,8 @@ enum Model {
 constexpr Costs kCosts[kModels] = {
     // kFull3 (47, 1.12): the labels, the mesh, its Draco copy and the stream.
     {.fixed = 2078650, .iso_simplex = 114, .normal_vertex = 29.2},
-    // kFull4 (4, 1.05): the tetrahedra and their slice index; plus 2 MiB,
-    // a huge page (resident_memory.h), since the asl volume's 47.0 MiB peak
-    // came within 0.1 MiB of its estimate with huge pages.
-    {.fixed = 2 << 20, .vertex = 0.327, .iso_vertex = 40.2, .iso_simplex = 33.7},
+    // kFull4 (4, 1.05): the tetrahedra and their slice index.
+    {.vertex = 0.327, .iso_vertex = 40.2, .iso_simplex = 33.7},
     // kFullLift (23, 2.03), on top of the lift's samples.
     {.fixed = 1158484, .iso_vertex = 29.8, .iso_simplex = 36},
     // kCold3 (118, 2.13): conforming dominates (the pieces and moves around

@@ -1,0 +1,169 @@
+// Conform's steps 3-4 (the preprocessing split and the contraction) of a
+// round, over the whole partition or around what the last refinement
+// changed (conformer.h; docs/adaptive.md, "Rounds").
+#include <algorithm>
+#include <limits>
+#include <numeric>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
+
+#include "ariso/adaptive/conformer.h"
+#include "ariso/adaptive/contract.h"
+#include "ariso/base/status_macros.h"
+
+namespace ariso::conform_internal {
+
+template <int D>
+std::vector<int32_t> Conformer<D>::Surroundings(const std::vector<int32_t>& seeds, int rings) {
+  for (int32_t id : ringed_) ring_[static_cast<size_t>(id)] = -1;
+  ring_.resize(set_.boxes.size(), -1);
+  std::vector<int32_t> ids, neighbours;
+  for (int32_t id : seeds) {
+    if (!set_.alive[static_cast<size_t>(id)] || ring_[static_cast<size_t>(id)] >= 0) continue;
+    ring_[static_cast<size_t>(id)] = 0;
+    ids.push_back(id);
+  }
+  for (size_t k = 0; k < ids.size(); ++k) {
+    if ((k & 1023) == 0 && Cancelled()) break;
+    const int32_t id = ids[k];
+    if (ring_[static_cast<size_t>(id)] >= rings) continue;
+    set_.index.Neighbours(set_.boxes[static_cast<size_t>(id)], id, neighbours);
+    for (int32_t n : neighbours) {
+      if (ring_[static_cast<size_t>(n)] >= 0) continue;
+      ring_[static_cast<size_t>(n)] = static_cast<int8_t>(ring_[static_cast<size_t>(id)] + 1);
+      ids.push_back(n);
+    }
+  }
+  ringed_ = ids;
+  std::sort(ids.begin(), ids.end());
+  return ids;
+}
+
+template <int D>
+absl::Status Conformer<D>::SplitAndContract(const std::vector<int32_t>& region, bool all,
+                                            std::vector<int64_t>& changed) {
+  const auto ring = [&](int32_t id) { return all ? 0 : ring_[static_cast<size_t>(id)]; };
+  // The vertices the old splits of re-split boxes made (their moves may go),
+  // and those of boxes halved since (dead now, covered by ring 0). When all
+  // is split again, every move not found again goes.
+  std::vector<int64_t> stale;
+  for (size_t id = 0; id < split_.size(); ++id) {
+    if (split_[id] && !set_.alive[id]) {
+      if (!all) AppendCreated(set_.boxes[id], axes_[id], dims_, stale);
+      split_[id] = 0;
+    }
+  }
+  for (int32_t id : region) {
+    if (!all && static_cast<size_t>(id) < split_.size() && split_[static_cast<size_t>(id)] && ring(id) <= kResplitRing)
+      AppendCreated(set_.boxes[static_cast<size_t>(id)], axes_[static_cast<size_t>(id)], dims_, stale);
+  }
+  axes_.resize(set_.boxes.size(), 0);
+  split_.resize(set_.boxes.size(), 0);
+  std::vector<int32_t> resplit;
+  for (int32_t id : region) {
+    if (ring(id) <= kResplitRing || !split_[static_cast<size_t>(id)]) resplit.push_back(id);
+  }
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, resplit.size(), 4096), [&](const tbb::blocked_range<size_t>& r) {
+    if (Cancelled()) return;
+    for (size_t k = r.begin(); k < r.end(); ++k) {
+      const auto id = static_cast<size_t>(resplit[k]);
+      axes_[id] = static_cast<uint8_t>(SplitAxes(set_.index, set_.boxes, set_.boxes[id]));
+      split_[id] = 1;
+    }
+  });
+  ARISO_RETURN_IF_ERROR(CheckCancelled());
+  // The vertices the new splits made where pieces changed (on boxes of
+  // rings 0-1: a vertex elsewhere that did not hang still does not).
+  std::vector<int64_t> created;
+  for (int32_t id : region) {
+    if (ring(id) <= kCreatorRing)
+      AppendCreated(set_.boxes[static_cast<size_t>(id)], axes_[static_cast<size_t>(id)], dims_, created);
+  }
+  if (!all) std::erase_if(created, [&](int64_t v) { return !OnResplitBox(At(v)); });
+  tbb::parallel_sort(created.begin(), created.end());
+  created.erase(std::unique(created.begin(), created.end()), created.end());
+  std::vector<int64_t> follow = created;
+  std::sort(stale.begin(), stale.end());
+  std::vector<uint8_t> live(follow.size(), 1);
+  if (!all) {
+    // And the moves whose chain (inside the box from `to` to `from`: every
+    // move lowers coordinates only) touches a re-split box.
+    // A move that is not chained has `from` on a box touching the re-split
+    // one its vertex or target is on.
+    for (int32_t id : region) {
+      ForEachMarked<D>(moved_, dims_, set_.boxes[static_cast<size_t>(id)], [&](int64_t v) {
+        const MoveRecord& m = *Find(v);
+        if (!m.chained && ChainTouchesResplit(m)) follow.push_back(v);
+      });
+    }
+    MarkResplitBlocks(region);
+    for (const MoveRecord& m : moves_) {
+      if (m.chained && ChainTouchesResplit(m)) follow.push_back(m.from);
+    }
+    std::sort(follow.begin(), follow.end());
+    follow.erase(std::unique(follow.begin(), follow.end()), follow.end());
+    // A vertex that no split makes any more does not move.
+    live.assign(follow.size(), 1);
+    for (size_t k = 0; k < follow.size(); ++k) {
+      live[k] = std::binary_search(created.begin(), created.end(), follow[k]) ||
+                !std::binary_search(stale.begin(), stale.end(), follow[k]);
+    }
+  }
+  std::vector<MoveRecord> found(follow.size());
+  std::vector<uint8_t> moves(follow.size(), 0);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, follow.size(), 4096), [&](const tbb::blocked_range<size_t>& r) {
+    if (Cancelled()) return;
+    for (size_t k = r.begin(); k < r.end(); ++k) {
+      if (!live[k]) continue;
+      Coord<D> to{};
+      int steps = 0;
+      const int64_t host = FollowMoves<D>(pieces_, At(follow[k]), to, steps);
+      if (host < 0) continue;
+      found[k] = {follow[k], VertexId<D>(dims_, to), SplitPieces<D>::BoxOf(host), steps > 1 ? 1 : 0};
+      moves[k] = 1;
+    }
+  });
+  ARISO_RETURN_IF_ERROR(CheckCancelled());
+  // Merge: the old records of vertices neither followed nor stale stay.
+  std::vector<MoveRecord> merged;
+  merged.reserve(moves_.size() + follow.size() / 4);
+  size_t i = 0, k = 0, s = 0;
+  while (i < moves_.size() || k < follow.size()) {
+    const int64_t old_v = i < moves_.size() ? moves_[i].from : std::numeric_limits<int64_t>::max();
+    const int64_t new_v = k < follow.size() ? follow[k] : std::numeric_limits<int64_t>::max();
+    if (old_v < new_v) {  // not followed: gone if stale (every one when all is split again)
+      while (s < stale.size() && stale[s] < old_v) ++s;
+      if (all || (s < stale.size() && stale[s] == old_v)) {
+        changed.push_back(old_v);
+        moved_.Erase(old_v);
+      } else {
+        merged.push_back(moves_[i]);
+      }
+      ++i;
+      continue;
+    }
+    const bool had = old_v == new_v;
+    if (moves[k]) {
+      merged.push_back(found[k]);
+      moved_.Insert(new_v);
+      if (!had || !(moves_[i] == found[k])) changed.push_back(new_v);
+    } else if (had) {
+      moved_.Erase(new_v);
+      changed.push_back(new_v);
+    }
+    i += had;
+    ++k;
+  }
+  moves_ = std::move(merged);
+  moved_.Index();
+  return absl::OkStatus();
+}
+
+template std::vector<int32_t> Conformer<3>::Surroundings(const std::vector<int32_t>&, int);
+template std::vector<int32_t> Conformer<4>::Surroundings(const std::vector<int32_t>&, int);
+template absl::Status Conformer<3>::SplitAndContract(const std::vector<int32_t>&, bool, std::vector<int64_t>&);
+template absl::Status Conformer<4>::SplitAndContract(const std::vector<int32_t>&, bool, std::vector<int64_t>&);
+
+}  // namespace ariso::conform_internal

@@ -1,0 +1,110 @@
+// Which sign-changing moves stand (conformer.h): the move classes of the
+// rule and, without a band, the topology test of each unsafe move, taken
+// again where its premise changed (docs/adaptive.md, move rule 2).
+#include <algorithm>
+#include <limits>
+#include <numeric>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
+
+#include "ariso/adaptive/conformer.h"
+#include "ariso/base/status_macros.h"
+
+namespace ariso::conform_internal {
+
+template <int D>
+std::vector<int64_t> Conformer<D>::ClassifyMoves(const std::vector<int64_t>& changed, Halving& halve) {
+  const SignLabels<D>& lo = flags_.lo;
+  const SignLabels<D>& hi = flags_.labels_hi();
+  std::vector<int64_t> touched;
+  for (int64_t v : changed) {
+    const bool was = unsafe_.Contains(v);
+    unsafe_.Erase(v);
+    const MoveRecord* m = Find(v);
+    if (m != nullptr && rule_ != MoveRule::kPaper) {
+      // Safe: both ends on the same side of every threshold in the band.
+      const bool below = !Label(lo, m->from) && !Label(lo, m->to), above = Label(hi, m->from) && Label(hi, m->to);
+      if (!below && !above) {
+        if (rule_ == MoveRule::kStrict || (max_error_ > 0 && error_.MoveError(At(m->from), At(m->to)) > max_error_)) {
+          Refine(*m, halve);
+        } else {
+          unsafe_.Insert(v);
+        }
+      }
+    }
+    if (was || unsafe_.Contains(v)) touched.push_back(v);
+  }
+  return touched;
+}
+
+template <int D>
+void Conformer<D>::QueueDependents(int64_t v,
+                                   std::priority_queue<int64_t, std::vector<int64_t>, std::greater<>>& queue) {
+  std::array<int32_t, (1 << D)> around{};
+  const int n = set_.index.BoxesAt(At(v), around);
+  std::array<int32_t, (1 << D)> roots;
+  for (int k = 0; k < n; ++k) roots[static_cast<size_t>(k)] = set_.root[static_cast<size_t>(around[k])];
+  std::sort(roots.begin(), roots.begin() + n);
+  for (int k = 0; k < n; ++k) {
+    if (k > 0 && roots[static_cast<size_t>(k)] == roots[static_cast<size_t>(k - 1)]) continue;
+    ForEachMarked<D>(unsafe_, dims_, partition_.boxes[static_cast<size_t>(roots[static_cast<size_t>(k)])],
+                     [&](int64_t w) {
+                       if (w > v && !queued_.Contains(w)) {
+                         queued_.Insert(w);
+                         queue.push(w);
+                       }
+                     });
+  }
+}
+
+template <int D>
+void Conformer<D>::KeepTopology(const std::vector<int64_t>& touched, bool all, Halving& halve) {
+  const SignLabels<D>& labels = flags_.lo;
+  std::priority_queue<int64_t, std::vector<int64_t>, std::greater<>> queue;
+  for (int64_t v : touched) {
+    if (unsafe_.Contains(v) && !queued_.Contains(v)) {
+      queued_.Insert(v);
+      queue.push(v);
+    }
+    if (!all) QueueDependents(v, queue);
+  }
+  while (!queue.empty()) {
+    const int64_t v = queue.top();
+    queue.pop();
+    queued_.Erase(v);
+    if (!unsafe_.Contains(v)) continue;
+    // v's flip after every unsafe flip before it: v simple, and the
+    // partition's boxes around v keeping MP.
+    const auto plus = [&](int64_t i) { return Label(labels, i) != (i < v && unsafe_.Contains(i)); };
+    bool ok = simple_(dims_, v, plus);
+    if (ok) {
+      std::array<int32_t, (1 << D)> around{};
+      const int n = set_.index.BoxesAt(At(v), around);
+      std::array<int32_t, (1 << D)> roots;
+      for (int k = 0; k < n; ++k) roots[static_cast<size_t>(k)] = set_.root[static_cast<size_t>(around[k])];
+      std::sort(roots.begin(), roots.begin() + n);
+      for (int k = 0; k < n && ok; ++k) {
+        if (k > 0 && roots[static_cast<size_t>(k)] == roots[static_cast<size_t>(k - 1)]) continue;
+        ok = mono_.HasMPFlipped(labels, unsafe_, partition_.boxes[static_cast<size_t>(roots[static_cast<size_t>(k)])],
+                                v);
+      }
+    }
+    if (ok) continue;
+    Refine(*Find(v), halve);
+    unsafe_.Erase(v);
+    if (!all) QueueDependents(v, queue);
+  }
+}
+
+template std::vector<int64_t> Conformer<3>::ClassifyMoves(const std::vector<int64_t>&, Halving&);
+template std::vector<int64_t> Conformer<4>::ClassifyMoves(const std::vector<int64_t>&, Halving&);
+template void Conformer<3>::QueueDependents(int64_t,
+                                            std::priority_queue<int64_t, std::vector<int64_t>, std::greater<>>&);
+template void Conformer<4>::QueueDependents(int64_t,
+                                            std::priority_queue<int64_t, std::vector<int64_t>, std::greater<>>&);
+template void Conformer<3>::KeepTopology(const std::vector<int64_t>&, bool, Halving&);
+template void Conformer<4>::KeepTopology(const std::vector<int64_t>&, bool, Halving&);
+
+}  // namespace ariso::conform_internal

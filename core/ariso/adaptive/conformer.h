@@ -1,0 +1,308 @@
+// The state Conform (conform.h) keeps between its rounds, and its stages,
+// each in a file of its own: conform_rounds.cc (steps 3-4 around what
+// changed: split axes and moves), conform_topology.cc (which sign-changing
+// moves stand: the move classes and the topology test), conform_checks.cc
+// (the move check and the error check over what changed) and conform.cc
+// (the rounds in the paper's order). Internal to the adaptive layer: the
+// contract is conform.h's.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <queue>
+#include <span>
+#include <vector>
+
+#include <tbb/parallel_for.h>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "ariso/adaptive/balance.h"
+#include "ariso/adaptive/band_flags.h"
+#include "ariso/adaptive/box_error.h"
+#include "ariso/adaptive/conform.h"
+#include "ariso/adaptive/monotonicity.h"
+#include "ariso/adaptive/preprocess_split.h"
+#include "ariso/adaptive/simple_vertex.h"
+#include "ariso/base/box.h"
+#include "ariso/base/box_index.h"
+#include "ariso/base/concatenate.h"
+#include "ariso/base/elements.h"
+#include "ariso/base/grid.h"
+#include "ariso/base/monitor.h"
+#include "ariso/base/vertex_set.h"
+
+namespace ariso::conform_internal {
+
+// The label of grid vertex `i` (a linear id: rows of x are y-, then z-major).
+template <int D>
+bool Label(const SignLabels<D>& labels, int64_t i) {
+  const int64_t nx = labels.dims[0];
+  return labels.Get(i / nx, i % nx);
+}
+
+// A hanging vertex's move, by linear vertex ids; Conform keeps them sorted
+// by `from`. 24 bytes.
+struct MoveRecord {
+  int64_t from = 0, to = 0;
+  int32_t host = 0;     // the balanced box whose piece's face held `from`
+  int32_t chained = 0;  // 1: more than one move (its target hung too)
+  bool operator==(const MoveRecord&) const = default;
+};
+
+// What a round may change, around the boxes the last refinement changed
+// (ring 0; docs/adaptive.md, "Rounds"): the split of the boxes of rings
+// 0-1 (a box's split depends on the boxes touching it), and so the moves of
+// the vertices on them (made by boxes of rings 0-2), of the moves whose
+// vertex or target is on them (their vertex is on a box of rings 0-2), and
+// of the chains of moves that reach them.
+constexpr int kResplitRing = 1;
+constexpr int kCreatorRing = 2;
+
+// Calls f(v) for every vertex v of `set` in the closure of `box`, in
+// increasing order.
+template <int D, class F>
+void ForEachMarked(const VertexSet& set, const std::array<int64_t, D>& dims, const Box<D>& box, F&& f) {
+  Coord<D> lo = box.lo, end = box.hi;
+  for (int a = 1; a < D; ++a) ++end[a];
+  end[0] = lo[0] + 1;
+  const int width = box.size(0) + 1;  // at most 33
+  ForEachIn(lo, end, [&](const Coord<D>& row) {
+    const int64_t first = VertexId<D>(dims, row);
+    for (uint64_t bits = set.Bits64(first) & ((uint64_t{1} << width) - 1); bits != 0; bits &= bits - 1)
+      f(first + std::countr_zero(bits));
+  });
+}
+
+// Balance, split and contraction of a box partition that only ever has
+// boxes halved, kept up to date round by round: only what a refinement can
+// change is computed again, so every round's moves and elements are those a
+// computation from scratch would give.
+template <int D>
+class Conformer {
+ public:
+  Conformer(const Grid<D>& grid, const Partition<D>& partition, const BandFlags<D>& flags, MoveRule rule,
+            double max_error, const Monitor* monitor, const FarPointsCheck<D>& far)
+      : grid_(grid),
+        partition_(partition),
+        flags_(flags),
+        rule_(rule),
+        max_error_(max_error),
+        monitor_(monitor),
+        far_(far),
+        dims_(partition.dims),
+        set_(partition, monitor),
+        error_(grid, flags.overlay, flags.band),
+        moved_(grid.num_vertices()),
+        unsafe_(grid.num_vertices()),
+        queued_(grid.num_vertices()),
+        marked_(grid.num_vertices()) {
+    for (int a = 0; a < D; ++a) blocks_[a] = (dims_[a] - 1 + BoxIndex<D>::kSide - 1) >> BoxIndex<D>::kShift;
+  }
+
+  absl::StatusOr<ConformedMesh<D>> Run(Partition<D>* balanced);
+
+ private:
+  using Halving = std::map<int32_t, unsigned>;  // boxes to halve, with the axes to halve them along
+
+  bool Cancelled() const { return IsCancelled(monitor_); }
+  absl::Status CheckCancelled() const { return ariso::CheckCancelled(monitor_, "conforming"); }
+  Coord<D> At(int64_t v) const { return VertexCoord<D>(dims_, v); }
+
+  // The alive boxes within `rings` rings of `seeds` (ring 0), each once,
+  // with their rings in ring_.
+  std::vector<int32_t> Surroundings(const std::vector<int32_t>& seeds, int rings);
+  // Steps 3-4 over the boxes `region` (the whole partition when `all`):
+  // split axes, the vertices the split made, their moves; the records that
+  // changed go to `changed` (by `from`, sorted).
+  absl::Status SplitAndContract(const std::vector<int32_t>& region, bool all, std::vector<int64_t>& changed);
+  // Sorts the changed moves into safe, refused (strict rule, error bound:
+  // into `halve`) and unsafe (unsafe_); the vertices whose unsafe status
+  // or move changed are returned.
+  std::vector<int64_t> ClassifyMoves(const std::vector<int64_t>& changed, Halving& halve);
+  // Without a band: the unsafe moves whose flip does not keep the topology
+  // go to `halve` (docs/adaptive.md, move rule 2), tested in vertex order
+  // as if every unsafe flip before each were made; `touched` lists the
+  // unsafe vertices whose premise may have changed (all: every one).
+  void KeepTopology(const std::vector<int64_t>& touched, bool all, Halving& halve);
+  // Calls f(pick, piece) for the pieces of box `id`, in piece order.
+  template <class F>
+  void ForEachPiece(int32_t id, F&& f) const {
+    const unsigned axes = axes_[static_cast<size_t>(id)];
+    for (unsigned pick = 0; pick < (1u << D); ++pick) {
+      if ((pick & ~axes) == 0) f(pick, pieces_.Piece(int64_t{id} << D | pick));
+    }
+  }
+  // The element of a piece: its corners through the moves (`moved`: one
+  // of them moved).
+  ElementCorners<D> ElementOf(const Box<D>& piece, bool& moved) const;
+  // The elements of boxes `ids` that keep(corners) accepts, in piece order.
+  template <class Keep>
+  Elements<D> MakeElements(const std::vector<int32_t>& ids, Keep&& keep) const;
+  // Elements with the pieces they come from and the pieces' ids (SplitPieces).
+  struct CheckedElements {
+    std::vector<ElementCorners<D>> elements;
+    std::vector<Box<D>> pieces;
+    std::vector<int64_t> ids;
+  };
+  // Appends the elements of box `id`'s pieces that keep(corners, whether a
+  // corner moved) accepts, in piece order.
+  template <class Keep>
+  void AppendPieceElements(int32_t id, Keep&& keep, CheckedElements& out) const;
+  // The elements with at least D distinct corners among those of `of`
+  // (those of `of` with D distinct corners among them), in piece order.
+  // Only the boxes `among` (ids) are looked at.
+  // Pieces `skip` (sorted ids) are left out; without `whole`, only the
+  // elements themselves are given.
+  CheckedElements Sharing(const std::vector<ElementCorners<D>>& of, std::span<const int32_t> among,
+                          std::span<const int64_t> skip, bool whole);
+  // The exact local check (move_check.h) of `suspects` (in piece order),
+  // with the elements of boxes `among`; failures to `halve`.
+  absl::Status CheckElements(CheckedElements suspects, std::span<const int32_t> among, Halving& halve);
+  // The check of the elements with a moved corner whose check can have
+  // changed since the boxes `dirty` changed (every one when `all`).
+  absl::Status CheckMovedElements(const std::vector<int32_t>& dirty, bool all, Halving& halve);
+  // The error bound checked (far_points.h) around `dirty` (or everywhere).
+  absl::Status CheckError(const std::vector<int32_t>& dirty, bool all, Halving& halve);
+  // Whether a box of rings 0 to kResplitRing (of the last Surroundings) has
+  // vertex v in its closure.
+  bool OnResplitBox(const Coord<D>& v) const {
+    for (int d = 0; d < (1 << D); ++d) {
+      const int32_t id = set_.index.OwnerAround(v, d);
+      if (id >= 0 && ring_[static_cast<size_t>(id)] >= 0 && ring_[static_cast<size_t>(id)] <= kResplitRing) return true;
+    }
+    return false;
+  }
+  // Marks the index blocks (box_index.h) of the boxes of rings 0 to
+  // kResplitRing among `region`, and unmarks the last round's.
+  void MarkResplitBlocks(const std::vector<int32_t>& region) {
+    constexpr int kShift = BoxIndex<D>::kShift;
+    const auto block_id = [&](const std::array<int64_t, D>& b) { return LinearId(blocks_, b); };
+    if (resplit_blocks_.empty()) {
+      int64_t n = 1;
+      for (int a = 0; a < D; ++a) n *= blocks_[a];
+      resplit_blocks_.assign(static_cast<size_t>(n), 0);
+    }
+    for (int64_t b : marked_blocks_) resplit_blocks_[static_cast<size_t>(b)] = 0;
+    marked_blocks_.clear();
+    for (int32_t id : region) {
+      if (ring_[static_cast<size_t>(id)] > kResplitRing) continue;
+      const Box<D>& box = set_.boxes[static_cast<size_t>(id)];
+      std::array<int64_t, D> lo{}, end{};
+      for (int a = 0; a < D; ++a) {
+        lo[a] = box.lo[a] >> kShift;
+        end[a] = ((box.hi[a] - 1) >> kShift) + 1;
+      }
+      ForEachIn(lo, end, [&](const std::array<int64_t, D>& b) {
+        uint8_t& mark = resplit_blocks_[static_cast<size_t>(block_id(b))];
+        if (!mark) marked_blocks_.push_back(block_id(b));
+        mark = 1;
+      });
+    }
+  }
+  // Whether such a box owns a cube around a vertex of m's chain.
+  bool ChainTouchesResplit(const MoveRecord& m) const {
+    const Coord<D> from = At(m.from);
+    if (!m.chained) return OnResplitBox(from) || OnResplitBox(At(m.to));
+    Coord<D> lo = At(m.to), hi{};
+    for (int a = 0; a < D; ++a) {
+      lo[a] = std::max(lo[a] - 1, 0);
+      hi[a] = static_cast<int32_t>(std::min<int64_t>(from[a] + 1, dims_[a] - 1));
+    }
+    // First by blocks: most chains lie far from every re-split box.
+    constexpr int kShift = BoxIndex<D>::kShift;
+    std::array<int64_t, D> b_lo{}, b_end{};
+    for (int a = 0; a < D; ++a) {
+      b_lo[a] = lo[a] >> kShift;
+      b_end[a] = ((hi[a] - 1) >> kShift) + 1;
+    }
+    bool near = false;
+    ForEachIn(b_lo, b_end, [&](const std::array<int64_t, D>& b) {
+      near = near || resplit_blocks_[static_cast<size_t>(LinearId(blocks_, b))] != 0;
+    });
+    if (!near) return false;
+    bool touches = false;
+    ForEachIn(lo, hi, [&](const Coord<D>& c) {
+      if (touches) return;
+      const int32_t id = set_.index.Owner(c);
+      touches = ring_[static_cast<size_t>(id)] >= 0 && ring_[static_cast<size_t>(id)] <= kResplitRing;
+    });
+    return touches;
+  }
+  void Refine(const MoveRecord& m, Halving& halve) const {
+    halve[m.host] |= set_.boxes[static_cast<size_t>(m.host)].InteriorAxes(At(m.from));
+  }
+  const MoveRecord* Find(int64_t v) const {
+    return moved_.Contains(v) ? &moves_[static_cast<size_t>(moved_.Rank(v))] : nullptr;
+  }
+  // The unsafe vertices after `v` whose test (KeepTopology) reads v's flip:
+  // those on the partition's boxes around v (their MP) and next to v.
+  void QueueDependents(int64_t v, std::priority_queue<int64_t, std::vector<int64_t>, std::greater<>>& queue);
+
+  const Grid<D>& grid_;
+  const Partition<D>& partition_;
+  const BandFlags<D>& flags_;
+  const MoveRule rule_;
+  const double max_error_;
+  const Monitor* monitor_;
+  const FarPointsCheck<D>& far_;
+  const std::array<int64_t, D> dims_;
+  BoxSet<D> set_;
+  const BoxError<D> error_;
+  std::vector<uint8_t> axes_;      // per box: its split axes (once split)
+  std::vector<uint8_t> split_;     // per box: 1 while axes_ holds its split
+  std::vector<MoveRecord> moves_;  // sorted by from
+  VertexSet moved_;                // their `from`s
+  VertexSet unsafe_;               // sign-changing moves' `from`s that stand unless refused
+  VertexSet queued_;               // KeepTopology's queue
+  VertexSet marked_;               // Sharing's
+  Coord<D> reach_{};               // the longest move along each axis
+  const SplitPieces<D> pieces_{set_.boxes, set_.index, axes_};
+  std::array<int64_t, D> blocks_{};      // blocks of BoxIndex<D>::kSide cubes per axis
+  std::vector<uint8_t> resplit_blocks_;  // per index block: MarkResplitBlocks
+  std::vector<int64_t> marked_blocks_;
+  std::vector<int8_t> ring_;     // per box: its ring in the last Surroundings, or -1
+  std::vector<int32_t> ringed_;  // the boxes whose ring_ is set
+  SimpleVertexTest<D> simple_;   // its memo serves every round
+  BlockMonotonicity<D> mono_;
+};
+
+template <int D>
+template <class Keep>
+Elements<D> Conformer<D>::MakeElements(const std::vector<int32_t>& ids, Keep&& keep) const {
+  constexpr size_t kChunk = 4096;
+  std::vector<std::vector<ElementCorners<D>>> parts((ids.size() + kChunk - 1) / kChunk);
+  tbb::parallel_for(size_t{0}, parts.size(), [&](size_t p) {
+    for (size_t k = p * kChunk; k < std::min(ids.size(), (p + 1) * kChunk); ++k) {
+      ForEachPiece(ids[k], [&](unsigned, const Box<D>& piece) {
+        bool moved = false;
+        const ElementCorners<D> e = ElementOf(piece, moved);
+        if (keep(e)) parts[p].push_back(e);
+      });
+    }
+  });
+  Elements<D> out;
+  out.dims = dims_;
+  out.corners = Concatenate(parts);
+  return out;
+}
+
+template <int D>
+template <class Keep>
+void Conformer<D>::AppendPieceElements(int32_t id, Keep&& keep, CheckedElements& out) const {
+  ForEachPiece(id, [&](unsigned pick, const Box<D>& piece) {
+    bool moved = false;
+    const ElementCorners<D> e = ElementOf(piece, moved);
+    if (!keep(e, moved)) return;
+    out.elements.push_back(e);
+    out.pieces.push_back(piece);
+    out.ids.push_back(int64_t{id} << D | pick);
+  });
+}
+
+}  // namespace ariso::conform_internal
