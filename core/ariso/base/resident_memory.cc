@@ -64,14 +64,26 @@ void AskForHugePages(char** argv) {
   constexpr const char* kTunable = "glibc.malloc.hugetlb";
   const char* off = std::getenv("ARISO_HUGE_PAGES");
   if ((off != nullptr && std::strcmp(off, "0") == 0) || !HugePagesOnRequest()) return;
-  const char* tunables = std::getenv("GLIBC_TUNABLES");
-  if (tunables != nullptr && std::strstr(tunables, kTunable) != nullptr) return;  // set: by us, or by the user
-  std::string value = tunables != nullptr && *tunables != '\0' ? std::string(tunables) + ":" : std::string();
+  const char* env = std::getenv("GLIBC_TUNABLES");
+  if (env != nullptr && std::strstr(env, kTunable) != nullptr) return;  // set: by us, or by the user
+  const bool had = env != nullptr;
+  const std::string tunables = had ? env : "";  // setenv may free env's string
+  std::string value = tunables.empty() ? std::string() : tunables + ":";
   value += std::string(kTunable) + "=1";
+  // The program's own path (readlink, not "/proc/self/exe" itself: under
+  // valgrind that names valgrind's tool, its readlink the program).
+  char self[4096];
+  const ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
+  if (n <= 0) return;
+  self[n] = '\0';
   if (setenv("GLIBC_TUNABLES", value.c_str(), 1) != 0) return;
-  execv("/proc/self/exe", argv);
-  unsetenv("GLIBC_TUNABLES");  // execv failed: go on with 4 KiB pages
-  if (tunables != nullptr) setenv("GLIBC_TUNABLES", tunables, 1);
+  execv(self, argv);
+  // execv failed: go on with 4 KiB pages.
+  if (had) {
+    setenv("GLIBC_TUNABLES", tunables.c_str(), 1);
+  } else {
+    unsetenv("GLIBC_TUNABLES");
+  }
 }
 
 }  // namespace

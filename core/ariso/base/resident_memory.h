@@ -39,8 +39,9 @@ void ReleaseFreeMemory();
 // fault where 4 KiB pages are 512; the conforming steps allocate and fill
 // hundreds of MiB in blocks that live for one round, and on a virtual
 // machine, where a fault costs microseconds, 4 KiB faults were a third of a
-// cold adaptive run (docs/adaptive.md). Resident memory grows by less than
-// 2 MiB per live block. ARISO_HUGE_PAGES=0 in the environment turns this off.
+// cold adaptive run (docs/service.md). Resident memory grows by less than
+// 2 MiB per live block (3-7 % on the peaks measured). ARISO_HUGE_PAGES=0 in
+// the environment turns this off.
 // Returns only if it did not execute again.
 inline constexpr int64_t kDirectBytes = int64_t{1} << 20;
 void ConfigureAllocator(int arenas, char** argv);
