@@ -7,7 +7,7 @@
 // can (contract.h moves them).
 //
 // Parallel over boxes (TBB), same result for any thread count. Extra
-// memory: a BoxIndex (box_index.h), and a byte per box.
+// memory: a BoxIndex (box_index.h), and 4 bytes per box.
 //
 //   const SplitPartition<3> split = PreprocessSplit(balanced);
 //   // split.pieces.boxes[k] lies inside balanced.boxes[split.parent[k]]
