@@ -2,16 +2,13 @@
 // of the elements with a moved corner (move_check.h) and the error bound
 // checked against the full-resolution surface (far_points.h).
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <numeric>
-
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-#include <tbb/parallel_sort.h>
-
-#include <cmath>
 #include <span>
 #include <type_traits>
+
+#include <tbb/parallel_for.h>
 
 #include "ariso/adaptive/conformer.h"
 #include "ariso/adaptive/move_check.h"

@@ -3,7 +3,6 @@
 // changed (conformer.h; docs/adaptive.md, "Rounds").
 #include <algorithm>
 #include <limits>
-#include <numeric>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>

@@ -2,15 +2,10 @@
 // rule and, without a band, the topology test of each unsafe move, taken
 // again where its premise changed (docs/adaptive.md, move rule 2).
 #include <algorithm>
-#include <limits>
-#include <numeric>
-
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-#include <tbb/parallel_sort.h>
+#include <functional>
+#include <queue>
 
 #include "ariso/adaptive/conformer.h"
-#include "ariso/base/status_macros.h"
 
 namespace ariso::conform_internal {
 

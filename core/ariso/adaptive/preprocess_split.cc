@@ -12,21 +12,32 @@ namespace ariso {
 // Axes along which some edge of `box` has a neighbour's vertex at its midpoint.
 template <int D>
 unsigned SplitAxes(const BoxIndex<D>& index, const std::vector<Box<D>>& boxes, const Box<D>& box) {
+  // Whether a box owning one of the cubes around p outside `box` has p as a
+  // corner (the cubes inside are box's, whose corner p is not).
+  const auto corner_of_neighbour = [&](const Coord<D>& p) {
+    int32_t last = -1;
+    for (int d = 0; d < (1 << D); ++d) {
+      bool inside = true;
+      for (int a = 0; a < D && inside; ++a) {
+        const int32_t c = p[a] - (d >> a & 1);
+        inside = box.lo[a] <= c && c < box.hi[a];
+      }
+      if (inside) continue;
+      const int32_t id = index.OwnerAround(p, d);
+      if (id < 0 || id == last) continue;  // neighbouring cubes often share a box
+      last = id;
+      if (boxes[static_cast<size_t>(id)].InteriorAxes(p) == 0) return true;
+    }
+    return false;
+  };
   unsigned axes = 0;
-  std::array<int32_t, (1 << D)> around{};
   for (int a = 0; a < D; ++a) {
     if (box.size(a) < 2) continue;
     for (int c = 0; c < (1 << D) && !(axes >> a & 1); ++c) {
       if (c >> a & 1) continue;  // one corner per edge along a: its low end
       Coord<D> mid = box.corner(c);
       mid[a] += box.size(a) / 2;
-      const int n = index.BoxesAt(mid, around);
-      for (int k = 0; k < n; ++k) {
-        if (boxes[static_cast<size_t>(around[k])].InteriorAxes(mid) == 0) {  // mid is one of its corners
-          axes |= 1u << a;
-          break;
-        }
-      }
+      if (corner_of_neighbour(mid)) axes |= 1u << a;
     }
   }
   return axes;

@@ -1,6 +1,7 @@
 #include "ariso/adaptive/simple_vertex.h"
 
 #include <algorithm>
+#include <bit>
 #include <numeric>
 #include <utility>
 #include <vector>
@@ -86,26 +87,21 @@ std::vector<Component> StarComponents(const std::array<int64_t, D>& dims, int64_
     for (int j = 1; j < D; ++j) parent[find(index(simplex[static_cast<size_t>(j)]))] = find(index(simplex[0]));
   }
   // Euler characteristic per component: distinct faces of every size, as
-  // sorted vertex indices (a face of k vertices counts (-1)^(k+1)).
-  struct Face {
-    uint32_t root;
-    uint8_t size;
-    std::array<uint32_t, D> v;
-    auto operator<=>(const Face&) const = default;
-  };
-  std::vector<Face> faces;
+  // sorted vertex indices (a face of k vertices counts (-1)^(k+1)), each
+  // packed into 16 bits per vertex (index + 1; 0: none) of one word: a
+  // star has far fewer than 2^16 vertices.
+  static_assert(D <= 4);
+  std::vector<uint64_t> faces;
   faces.reserve(simplices.size() * ((1u << D) - 1));
   for (const auto& simplex : simplices) {
-    std::array<uint32_t, D> ids{};
-    for (int j = 0; j < D; ++j)
-      ids[static_cast<size_t>(j)] = static_cast<uint32_t>(index(simplex[static_cast<size_t>(j)]));
-    const auto root = static_cast<uint32_t>(find(ids[0]));
+    std::array<uint64_t, D> ids{};
+    for (int j = 0; j < D; ++j) ids[static_cast<size_t>(j)] = index(simplex[static_cast<size_t>(j)]) + 1;
     for (unsigned subset = 1; subset < (1u << D); ++subset) {
-      Face f{root, 0, {}};
+      uint64_t face = 0;  // ids are sorted (keys were): so is the packed face
       for (int j = 0; j < D; ++j) {
-        if (subset >> j & 1) f.v[f.size++] = ids[static_cast<size_t>(j)];  // ids are sorted: keys were
+        if (subset >> j & 1) face = face << 16 | ids[static_cast<size_t>(j)];
       }
-      faces.push_back(f);
+      faces.push_back(face);
     }
   }
   std::sort(faces.begin(), faces.end());
@@ -118,7 +114,10 @@ std::vector<Component> StarComponents(const std::array<int64_t, D>& dims, int64_
   const auto slot = [&](size_t root) {
     return static_cast<size_t>(std::lower_bound(roots.begin(), roots.end(), root) - roots.begin());
   };
-  for (const Face& f : faces) out[slot(f.root)].euler += f.size % 2 == 1 ? 1 : -1;
+  for (const uint64_t f : faces) {
+    const int size = (64 - std::countl_zero(f) + 15) / 16;
+    out[slot(find(static_cast<size_t>((f & 0xFFFF) - 1)))].euler += size % 2 == 1 ? 1 : -1;
+  }
   for (size_t i = 0; i < keys.size(); ++i) {
     if (keys[i].first != v && keys[i].second != v) out[slot(find(i))].boundary.push_back(keys[i]);
   }
