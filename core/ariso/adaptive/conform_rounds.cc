@@ -75,12 +75,19 @@ absl::Status Conformer<D>::SplitAndContract(const std::vector<int32_t>& region, 
   ARISO_RETURN_IF_ERROR(CheckCancelled());
   // The vertices the new splits made where pieces changed (on boxes of
   // rings 0-1: a vertex elsewhere that did not hang still does not).
-  std::vector<int64_t> created;
+  // (Those of re-split boxes are on them; of the others, made by boxes of
+  // ring 2, those on a re-split box are kept.)
+  std::vector<int64_t> created, outer;
   for (int32_t id : region) {
-    if (ring(id) <= kCreatorRing)
-      AppendCreated(set_.boxes[static_cast<size_t>(id)], axes_[static_cast<size_t>(id)], dims_, created);
+    if (ring(id) <= kCreatorRing) {
+      AppendCreated(set_.boxes[static_cast<size_t>(id)], axes_[static_cast<size_t>(id)], dims_,
+                    ring(id) <= kResplitRing ? created : outer);
+    }
   }
-  if (!all) std::erase_if(created, [&](int64_t v) { return !OnResplitBox(At(v)); });
+  for (int64_t v : outer) {
+    if (OnResplitBox(At(v))) created.push_back(v);
+  }
+  outer = {};
   tbb::parallel_sort(created.begin(), created.end());
   created.erase(std::unique(created.begin(), created.end()), created.end());
   std::vector<int64_t> follow = created;
@@ -90,11 +97,13 @@ absl::Status Conformer<D>::SplitAndContract(const std::vector<int32_t>& region, 
     // And the moves whose chain (inside the box from `to` to `from`: every
     // move lowers coordinates only) touches a re-split box.
     // A move that is not chained has `from` on a box touching the re-split
-    // one its vertex or target is on.
+    // one its vertex or target is on: on a re-split box it is followed, on
+    // one of ring 2 if its target is on a re-split box.
     for (int32_t id : region) {
+      const bool resplit_box = ring(id) <= kResplitRing;
       ForEachMarked<D>(moved_, dims_, set_.boxes[static_cast<size_t>(id)], [&](int64_t v) {
         const MoveRecord& m = *Find(v);
-        if (!m.chained && ChainTouchesResplit(m)) follow.push_back(v);
+        if (!m.chained && (resplit_box || OnResplitBox(At(m.to)))) follow.push_back(v);
       });
     }
     MarkResplitBlocks(region);
