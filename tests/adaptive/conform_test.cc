@@ -36,11 +36,6 @@ template <class T>
 class ConformProperty : public ::testing::Test {};
 TYPED_TEST_SUITE(ConformProperty, testing::Dimensions);
 
-template <int D>
-bool Label(const SignLabels<D>& labels, int64_t v) {
-  return labels.Get(v / labels.dims[0], v % labels.dims[0]);
-}
-
 // Adds to `refined` when the trial took a local round (after a refinement,
 // around the boxes it changed).
 template <int D>
@@ -87,8 +82,8 @@ void CheckRoundsAgainstScratch(uint64_t seed, int& refined) {
   for (const ElementCorners<D>& e : scratch->elements.corners) {
     bool all_above = true, all_below = true;
     for (int64_t v : e) {
-      all_above &= Label(flags->labels_hi(), v);
-      all_below &= !Label(flags->lo, v);
+      all_above &= flags->labels_hi().AtVertex(v);
+      all_below &= !flags->lo.AtVertex(v);
     }
     if (!all_above && !all_below) kept.push_back(e);
   }

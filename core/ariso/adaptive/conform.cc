@@ -113,8 +113,8 @@ absl::StatusOr<ConformedMesh<D>> Conformer<D>::Run(Partition<D>* balanced) {
   out.elements = MakeElements(ids, [&](const ElementCorners<D>& e) {
     bool all_above = true, all_below = true;
     for (int64_t v : e) {
-      all_above &= Label(hi, v);
-      all_below &= !Label(lo, v);
+      all_above &= hi.AtVertex(v);
+      all_below &= !lo.AtVertex(v);
     }
     return !all_above && !all_below;
   });

@@ -32,9 +32,18 @@ ElementCorners<D> Conformer<D>::ElementOf(const Box<D>& piece, bool& moved) cons
 }
 
 template <int D>
+void Conformer<D>::AppendMovedElements(int32_t id, CheckedElements& out) const {
+  ForEachPiece(id, [&](unsigned pick, const Box<D>& piece) {
+    bool moved = false;
+    const ElementCorners<D> e = ElementOf(piece, moved);
+    if (moved) out.Add(e, piece, int64_t{id} << D | pick);
+  });
+}
+
+template <int D>
 typename Conformer<D>::CheckedElements Conformer<D>::Sharing(const std::vector<ElementCorners<D>>& of,
                                                              std::span<const int32_t> among,
-                                                             std::span<const int64_t> skip, bool whole) {
+                                                             std::span<const int64_t> skip, bool suspects) {
   CheckedElements out;
   if (of.empty()) return out;
   // Their corners, and the boxes that can hold a piece corner moving onto
@@ -52,15 +61,6 @@ typename Conformer<D>::CheckedElements Conformer<D>::Sharing(const std::vector<E
       }
     }
   }
-  const auto shares = [&](const ElementCorners<D>& e) {
-    int n = 0;
-    for (size_t i = 0; i < e.size(); ++i) {
-      bool repeat = false;
-      for (size_t j = 0; j < i && !repeat; ++j) repeat = e[j] == e[i];
-      n += !repeat && marked_.Contains(e[i]);
-    }
-    return n >= D;
-  };
   const std::span<const int32_t> ids = among;
   constexpr size_t kChunk = 4096;
   std::vector<CheckedElements> parts((ids.size() + kChunk - 1) / kChunk);
@@ -82,11 +82,12 @@ typename Conformer<D>::CheckedElements Conformer<D>::Sharing(const std::vector<E
         if (std::binary_search(skip.begin(), skip.end(), id)) return;
         bool moved = false;
         const ElementCorners<D> e = ElementOf(piece, moved);
-        if (!shares(e)) return;
-        parts[p].elements.push_back(e);
-        if (!whole) return;
-        parts[p].pieces.push_back(piece);
-        parts[p].ids.push_back(id);
+        if ((suspects && !moved) || DistinctCornersIn<D>(e, marked_) < D) return;
+        if (suspects) {
+          parts[p].Add(e, piece, id);
+        } else {
+          parts[p].elements.push_back(e);
+        }
       });
     }
   });
@@ -140,7 +141,6 @@ absl::Status Conformer<D>::CheckMovedElements(const std::vector<int32_t>& dirty,
     const Coord<D> from = At(m.from), to = At(m.to);
     for (int a = 0; a < D; ++a) reach_[a] = std::max(reach_[a], from[a] - to[a]);
   }
-  const auto with_moved = [](const ElementCorners<D>&, bool moved) { return moved; };
   if (all) {
     // Every element with a moved corner, a slab of boxes across the last
     // axis at a time: the check's memory follows the slab.
@@ -161,7 +161,7 @@ absl::Status Conformer<D>::CheckMovedElements(const std::vector<int32_t>& dirty,
                                  ids.begin() + static_cast<std::ptrdiff_t>(last));
       std::sort(batch.begin(), batch.end());
       CheckedElements suspects;
-      for (int32_t id : batch) AppendPieceElements(id, with_moved, suspects);
+      for (int32_t id : batch) AppendMovedElements(id, suspects);
       const int32_t from = low(ids[first]) - reach_[D - 1] - widest, to = low(ids[last - 1]) + widest + reach_[D - 1];
       const auto begin = std::partition_point(ids.begin(), ids.end(), [&](int32_t id) { return low(id) < from; });
       const auto end = std::partition_point(begin, ids.end(), [&](int32_t id) { return low(id) <= to; });
@@ -171,31 +171,17 @@ absl::Status Conformer<D>::CheckMovedElements(const std::vector<int32_t>& dirty,
     return absl::OkStatus();
   }
   // The elements that changed, and those whose check reads one of them (they
-  // share D corners, so Sharing finds them, the changed ones among them);
-  // of those, the ones with a moved corner.
+  // share D corners, so Sharing finds them, the changed ones among them),
+  // with a moved corner.
   std::vector<int32_t> boxes;
   for (int32_t id : dirty) {
     if (set_.alive[static_cast<size_t>(id)]) boxes.push_back(id);
   }
   std::sort(boxes.begin(), boxes.end());
   boxes.erase(std::unique(boxes.begin(), boxes.end()), boxes.end());
-  CheckedElements changed;
-  for (int32_t id : boxes)
-    AppendPieceElements(
-        id, [](const ElementCorners<D>&, bool) { return true; }, changed);
+  const Elements<D> changed = MakeElements(boxes, [](const ElementCorners<D>&) { return true; });
   const std::vector<int32_t> alive = set_.AliveIds();
-  const CheckedElements reading = Sharing(changed.elements, alive, {}, true);
-  CheckedElements suspects;
-  for (size_t i = 0; i < reading.ids.size(); ++i) {
-    bool moved = false;
-    for (int c = 0; c < (1 << D) && !moved; ++c)
-      moved = moved_.Contains(VertexId<D>(dims_, reading.pieces[i].corner(c)));
-    if (!moved) continue;
-    suspects.elements.push_back(reading.elements[i]);
-    suspects.pieces.push_back(reading.pieces[i]);
-    suspects.ids.push_back(reading.ids[i]);
-  }
-  return CheckElements(std::move(suspects), alive, halve);
+  return CheckElements(Sharing(changed.corners, alive, {}, true), alive, halve);
 }
 
 // The grid cube holding point p (clamped into the grid).
@@ -248,6 +234,8 @@ absl::Status Conformer<D>::CheckError(const std::vector<int32_t>& dirty, bool al
 }
 
 template ElementCorners<3> Conformer<3>::ElementOf(const Box<3>&, bool&) const;
+template void Conformer<3>::AppendMovedElements(int32_t, CheckedElements&) const;
+template void Conformer<4>::AppendMovedElements(int32_t, CheckedElements&) const;
 template ElementCorners<4> Conformer<4>::ElementOf(const Box<4>&, bool&) const;
 template Conformer<3>::CheckedElements Conformer<3>::Sharing(const std::vector<ElementCorners<3>>&,
                                                              std::span<const int32_t>, std::span<const int64_t>, bool);

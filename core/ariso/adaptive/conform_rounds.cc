@@ -74,15 +74,13 @@ absl::Status Conformer<D>::SplitAndContract(const std::vector<int32_t>& region, 
   });
   ARISO_RETURN_IF_ERROR(CheckCancelled());
   // The vertices the new splits made where pieces changed (on boxes of
-  // rings 0-1: a vertex elsewhere that did not hang still does not).
-  // (Those of re-split boxes are on them; of the others, made by boxes of
-  // ring 2, those on a re-split box are kept.)
+  // rings 0-1: a vertex elsewhere that did not hang still does not). Those
+  // of re-split boxes are on them; of those the region's ring-2 boxes make,
+  // the ones on a re-split box.
   std::vector<int64_t> created, outer;
   for (int32_t id : region) {
-    if (ring(id) <= kCreatorRing) {
-      AppendCreated(set_.boxes[static_cast<size_t>(id)], axes_[static_cast<size_t>(id)], dims_,
-                    ring(id) <= kResplitRing ? created : outer);
-    }
+    AppendCreated(set_.boxes[static_cast<size_t>(id)], axes_[static_cast<size_t>(id)], dims_,
+                  ring(id) <= kResplitRing ? created : outer);
   }
   for (int64_t v : outer) {
     if (OnResplitBox(At(v))) created.push_back(v);

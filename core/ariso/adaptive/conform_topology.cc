@@ -20,7 +20,8 @@ std::vector<int64_t> Conformer<D>::ClassifyMoves(const std::vector<int64_t>& cha
     const MoveRecord* m = Find(v);
     if (m != nullptr && rule_ != MoveRule::kPaper) {
       // Safe: both ends on the same side of every threshold in the band.
-      const bool below = !Label(lo, m->from) && !Label(lo, m->to), above = Label(hi, m->from) && Label(hi, m->to);
+      const bool below = !lo.AtVertex(m->from) && !lo.AtVertex(m->to),
+                 above = hi.AtVertex(m->from) && hi.AtVertex(m->to);
       if (!below && !above) {
         if (rule_ == MoveRule::kStrict || (max_error_ > 0 && error_.MoveError(At(m->from), At(m->to)) > max_error_)) {
           Refine(*m, halve);
@@ -35,15 +36,20 @@ std::vector<int64_t> Conformer<D>::ClassifyMoves(const std::vector<int64_t>& cha
 }
 
 template <int D>
-void Conformer<D>::QueueDependents(int64_t v,
-                                   std::priority_queue<int64_t, std::vector<int64_t>, std::greater<>>& queue) {
+int Conformer<D>::RootsAround(int64_t v, std::array<int32_t, (1 << D)>& roots) const {
   std::array<int32_t, (1 << D)> around{};
   const int n = set_.index.BoxesAt(At(v), around);
-  std::array<int32_t, (1 << D)> roots;
   for (int k = 0; k < n; ++k) roots[static_cast<size_t>(k)] = set_.root[static_cast<size_t>(around[k])];
   std::sort(roots.begin(), roots.begin() + n);
+  return static_cast<int>(std::unique(roots.begin(), roots.begin() + n) - roots.begin());
+}
+
+template <int D>
+void Conformer<D>::QueueDependents(int64_t v,
+                                   std::priority_queue<int64_t, std::vector<int64_t>, std::greater<>>& queue) {
+  std::array<int32_t, (1 << D)> roots;
+  const int n = RootsAround(v, roots);
   for (int k = 0; k < n; ++k) {
-    if (k > 0 && roots[static_cast<size_t>(k)] == roots[static_cast<size_t>(k - 1)]) continue;
     ForEachMarked<D>(unsafe_, dims_, partition_.boxes[static_cast<size_t>(roots[static_cast<size_t>(k)])],
                      [&](int64_t w) {
                        if (w > v && !queued_.Contains(w)) {
@@ -72,16 +78,12 @@ void Conformer<D>::KeepTopology(const std::vector<int64_t>& touched, bool all, H
     if (!unsafe_.Contains(v)) continue;
     // v's flip after every unsafe flip before it: v simple, and the
     // partition's boxes around v keeping MP.
-    const auto plus = [&](int64_t i) { return Label(labels, i) != (i < v && unsafe_.Contains(i)); };
+    const auto plus = [&](int64_t i) { return labels.AtVertex(i) != (i < v && unsafe_.Contains(i)); };
     bool ok = simple_(dims_, v, plus);
     if (ok) {
-      std::array<int32_t, (1 << D)> around{};
-      const int n = set_.index.BoxesAt(At(v), around);
       std::array<int32_t, (1 << D)> roots;
-      for (int k = 0; k < n; ++k) roots[static_cast<size_t>(k)] = set_.root[static_cast<size_t>(around[k])];
-      std::sort(roots.begin(), roots.begin() + n);
+      const int n = RootsAround(v, roots);
       for (int k = 0; k < n && ok; ++k) {
-        if (k > 0 && roots[static_cast<size_t>(k)] == roots[static_cast<size_t>(k - 1)]) continue;
         ok = mono_.HasMPFlipped(labels, unsafe_, partition_.boxes[static_cast<size_t>(roots[static_cast<size_t>(k)])],
                                 v);
       }
@@ -93,6 +95,8 @@ void Conformer<D>::KeepTopology(const std::vector<int64_t>& touched, bool all, H
   }
 }
 
+template int Conformer<3>::RootsAround(int64_t, std::array<int32_t, 8>&) const;
+template int Conformer<4>::RootsAround(int64_t, std::array<int32_t, 16>&) const;
 template std::vector<int64_t> Conformer<3>::ClassifyMoves(const std::vector<int64_t>&, Halving&);
 template std::vector<int64_t> Conformer<4>::ClassifyMoves(const std::vector<int64_t>&, Halving&);
 template void Conformer<3>::QueueDependents(int64_t,

@@ -39,13 +39,6 @@
 
 namespace ariso::conform_internal {
 
-// The label of grid vertex `i` (a linear id: rows of x are y-, then z-major).
-template <int D>
-bool Label(const SignLabels<D>& labels, int64_t i) {
-  const int64_t nx = labels.dims[0];
-  return labels.Get(i / nx, i % nx);
-}
-
 // A hanging vertex's move, by linear vertex ids; Conform keeps them sorted
 // by `from`. 24 bytes.
 struct MoveRecord {
@@ -149,18 +142,22 @@ class Conformer {
     std::vector<ElementCorners<D>> elements;
     std::vector<Box<D>> pieces;
     std::vector<int64_t> ids;
+    void Add(const ElementCorners<D>& e, const Box<D>& piece, int64_t id) {
+      elements.push_back(e);
+      pieces.push_back(piece);
+      ids.push_back(id);
+    }
   };
-  // Appends the elements of box `id`'s pieces that keep(corners, whether a
-  // corner moved) accepts, in piece order.
-  template <class Keep>
-  void AppendPieceElements(int32_t id, Keep&& keep, CheckedElements& out) const;
+  // Appends the elements of box `id`'s pieces that have a moved corner, in
+  // piece order.
+  void AppendMovedElements(int32_t id, CheckedElements& out) const;
   // The elements with at least D distinct corners among those of `of`
   // (those of `of` with D distinct corners among them), in piece order.
   // Only the boxes `among` (ids) are looked at.
-  // Pieces `skip` (sorted ids) are left out; without `whole`, only the
-  // elements themselves are given.
+  // Pieces `skip` (sorted ids) are left out. As `suspects`: only those with
+  // a moved corner, with their pieces and ids; else the elements alone.
   CheckedElements Sharing(const std::vector<ElementCorners<D>>& of, std::span<const int32_t> among,
-                          std::span<const int64_t> skip, bool whole);
+                          std::span<const int64_t> skip, bool suspects);
   // The exact local check (move_check.h) of `suspects` (in piece order),
   // with the elements of boxes `among`; failures to `halve`.
   absl::Status CheckElements(CheckedElements suspects, std::span<const int32_t> among, Halving& halve);
@@ -205,10 +202,10 @@ class Conformer {
       });
     }
   }
-  // Whether such a box owns a cube around a vertex of m's chain.
+  // Whether such a box owns a cube around a vertex of m's chain (the
+  // cubes around the box from its target to its vertex).
   bool ChainTouchesResplit(const MoveRecord& m) const {
     const Coord<D> from = At(m.from);
-    if (!m.chained) return OnResplitBox(from) || OnResplitBox(At(m.to));
     Coord<D> lo = At(m.to), hi{};
     for (int a = 0; a < D; ++a) {
       lo[a] = std::max(lo[a] - 1, 0);
@@ -240,6 +237,9 @@ class Conformer {
   const MoveRecord* Find(int64_t v) const {
     return moved_.Contains(v) ? &moves_[static_cast<size_t>(moved_.Rank(v))] : nullptr;
   }
+  // The boxes of the initial partition around vertex v, each once, in
+  // increasing order; returns their count.
+  int RootsAround(int64_t v, std::array<int32_t, (1 << D)>& roots) const;
   // The unsafe vertices after `v` whose test (KeepTopology) reads v's flip:
   // those on the partition's boxes around v (their MP) and next to v.
   void QueueDependents(int64_t v, std::priority_queue<int64_t, std::vector<int64_t>, std::greater<>>& queue);
@@ -290,19 +290,6 @@ Elements<D> Conformer<D>::MakeElements(const std::vector<int32_t>& ids, Keep&& k
   out.dims = dims_;
   out.corners = Concatenate(parts);
   return out;
-}
-
-template <int D>
-template <class Keep>
-void Conformer<D>::AppendPieceElements(int32_t id, Keep&& keep, CheckedElements& out) const {
-  ForEachPiece(id, [&](unsigned pick, const Box<D>& piece) {
-    bool moved = false;
-    const ElementCorners<D> e = ElementOf(piece, moved);
-    if (!keep(e, moved)) return;
-    out.elements.push_back(e);
-    out.pieces.push_back(piece);
-    out.ids.push_back(int64_t{id} << D | pick);
-  });
 }
 
 }  // namespace ariso::conform_internal

@@ -145,19 +145,6 @@ VertexSet CornersOf(int64_t vertices, const Elements<D>& elements, const std::ve
   return corners;
 }
 
-// How many distinct corners of `e` are in `set`.
-template <int D>
-int DistinctIn(const ElementCorners<D>& e, const VertexSet& set) {
-  int n = 0;
-  for (size_t i = 0; i < e.size(); ++i) {
-    if (!set.Contains(e[i])) continue;
-    bool repeat = false;
-    for (size_t j = 0; j < i && !repeat; ++j) repeat = e[j] == e[i];
-    n += !repeat;
-  }
-  return n;
-}
-
 template <int D, class Samples>
 class ElementChecker {
  public:
@@ -310,7 +297,7 @@ std::vector<int32_t> FailingElementsAt(const Grid<D>& grid, const ValueOverlay& 
       if (IsCancelled(monitor)) return;
       for (size_t k = p * kChunk; k < std::min(n, (p + 1) * kChunk); ++k) {
         const ElementCorners<D>& e = elements.corners[k];
-        if (DistinctIn<D>(e, marked) < D) continue;
+        if (DistinctCornersIn<D>(e, marked) < D) continue;
         uint32_t labels = 0;
         for (int c = 0; c < (1 << D); ++c) {
           labels |= static_cast<uint32_t>(overlay.Value(samples, e[static_cast<size_t>(c)]) > threshold) << c;

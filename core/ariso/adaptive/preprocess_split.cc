@@ -3,9 +3,7 @@
 #include <algorithm>
 #include <type_traits>
 
-#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
-#include <tbb/parallel_sort.h>
 
 namespace ariso {
 
@@ -76,10 +74,7 @@ SplitPartition<D> PreprocessSplit(const Partition<D>& balanced) {
   for (size_t k = 0; k < axes.size(); ++k) {
     AppendPieces(balanced.boxes[k], axes[k], out.pieces.boxes);
     out.parent.resize(out.pieces.boxes.size(), static_cast<int32_t>(k));
-    AppendCreated(balanced.boxes[k], axes[k], balanced.dims, out.created);
   }
-  tbb::parallel_sort(out.created.begin(), out.created.end());
-  out.created.erase(std::unique(out.created.begin(), out.created.end()), out.created.end());
   return out;
 }
 

@@ -27,11 +27,6 @@ template <int D>
 struct SplitPartition {
   Partition<D> pieces;
   std::vector<int32_t> parent;  // per piece: index of its box in the input
-  // The vertices the split made on the boundary of their box, as linear
-  // grid vertex ids (x fastest), sorted, each once: the only vertices that
-  // can hang (a vertex the split made inside its box is a corner of every
-  // piece around it).
-  std::vector<int64_t> created;
 };
 
 template <int D>
@@ -40,7 +35,9 @@ SplitPartition<D> PreprocessSplit(const Partition<D>& balanced);
 // The same, a box at a time, for a partition that changes (conform.h): the
 // axes along which `box` is halved, where `index` names the box of `boxes`
 // owning each cube; the vertices that halving `box` along `axes` makes on
-// its boundary (linear ids, appended; the only ones that can hang); and the
+// its boundary (linear ids, appended: the only vertices that can hang, for
+// one the split makes inside its box is a corner of every piece around
+// it); and the
 // pieces, never stored: piece `box id * 2^D + pick` is the part of box `id`
 // on the high side along the axes of `pick` (a subset of its split axes)
 // and on the low side along its other split axes. Piece ids grow with box
@@ -74,14 +71,7 @@ class SplitPieces {
   }
   Box<D> Piece(int64_t piece) const {
     const auto id = static_cast<size_t>(BoxOf(piece));
-    Box<D> out = boxes_[id];
-    const unsigned axes = axes_[id];
-    for (int a = 0; a < D; ++a) {
-      if (!(axes >> a & 1)) continue;
-      const int32_t mid = out.lo[a] + out.size(a) / 2;
-      (piece >> a & 1 ? out.lo[a] : out.hi[a]) = mid;
-    }
-    return out;
+    return PieceOf(boxes_[id], axes_[id], static_cast<unsigned>(piece & ((1 << D) - 1)));
   }
 
  private:

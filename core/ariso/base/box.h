@@ -62,17 +62,24 @@ struct Box {
   bool operator==(const Box&) const = default;
 };
 
-// Appends the 2^popcount(axes) pieces of `box` halved along every axis in
-// the bit set `axes` (each of those sides must be even), low pieces first.
+// The piece of `box` halved along every axis in the bit set `axes` (each
+// of those sides must be even) on the high side along the axes of `pick`
+// (a subset of `axes`) and on the low side along the others.
+template <int D>
+Box<D> PieceOf(const Box<D>& box, unsigned axes, unsigned pick) {
+  Box<D> piece = box;
+  for (int a = 0; a < D; ++a) {
+    if (axes >> a & 1) (pick >> a & 1 ? piece.lo[a] : piece.hi[a]) = box.lo[a] + box.size(a) / 2;
+  }
+  return piece;
+}
+
+// Appends the 2^popcount(axes) pieces of `box` halved along `axes`, in
+// increasing `pick` (low pieces first).
 template <int D>
 void AppendPieces(const Box<D>& box, unsigned axes, std::vector<Box<D>>& out) {
   for (unsigned pick = 0; pick < (1u << D); ++pick) {
-    if ((pick & ~axes) != 0) continue;
-    Box<D> piece = box;
-    for (int a = 0; a < D; ++a) {
-      if (axes >> a & 1) (pick >> a & 1 ? piece.lo[a] : piece.hi[a]) = box.lo[a] + box.size(a) / 2;
-    }
-    out.push_back(piece);
+    if ((pick & ~axes) == 0) out.push_back(PieceOf(box, axes, pick));
   }
 }
 

@@ -13,6 +13,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "ariso/base/vertex_set.h"
+
 namespace ariso {
 
 template <int D>
@@ -24,5 +26,18 @@ struct Elements {
   std::vector<ElementCorners<D>> corners;
   size_t memory_bytes() const { return corners.size() * sizeof(ElementCorners<D>); }
 };
+
+// How many distinct corners of `e` are in `set` (slots may repeat a vertex).
+template <int D>
+int DistinctCornersIn(const ElementCorners<D>& e, const VertexSet& set) {
+  int n = 0;
+  for (size_t i = 0; i < e.size(); ++i) {
+    if (!set.Contains(e[i])) continue;
+    bool repeat = false;
+    for (size_t j = 0; j < i && !repeat; ++j) repeat = e[j] == e[i];
+    n += !repeat;
+  }
+  return n;
+}
 
 }  // namespace ariso

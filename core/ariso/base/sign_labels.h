@@ -42,6 +42,8 @@ struct SignLabels {
   }
   const uint64_t* row(int64_t r) const { return bits.data() + r * words_per_row; }
   bool Get(int64_t r, int64_t x) const { return (row(r)[x >> 6] >> (x & 63)) & 1; }
+  // The label of grid vertex v, by linear id (x fastest).
+  bool AtVertex(int64_t v) const { return Get(v / dims[0], v % dims[0]); }
   size_t memory_bytes() const { return bits.size() * sizeof(uint64_t); }
 };
 
