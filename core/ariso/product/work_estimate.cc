@@ -20,11 +20,12 @@ struct Costs {
   double roi_cube = 0, cut_element = 0, edge = 0, slice_tet = 0, tet = 0, normal_vertex = 0;
 };
 
-// Two huge pages (resident_memory.h: malloc's large blocks get 2 MiB pages
+// One huge page (resident_memory.h: malloc's large blocks get 2 MiB pages
 // where the kernel allows): a block's last page is resident whole, and with
 // huge pages the peaks of computations fitted without them came out up to
-// 0.5 MiB above their estimates (2026-12-23, WorkEstimate).
-constexpr double kHugePages = 4 << 20;
+// 0.5 MiB above their estimates (2026-12-23, WorkEstimate). Two pages made
+// the smallest ones' estimates "far above" their peaks (walnut full 1.37).
+constexpr double kHugePages = 2 << 20;
 
 double Apply(const Costs& c, const WorkTerms& t, bool normals) {
   const auto d = [](int64_t v) { return static_cast<double>(v); };
