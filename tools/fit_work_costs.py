@@ -147,8 +147,9 @@ def measure(cases_file, out_file, volumes_file=None, server_args="--cache-mb 600
             before = status("VmRSS:")
             open(f"/proc/{server.pid}/clear_refs", "w").write("5")
             start = time.monotonic()
+            # .vtk takes every mesh a query returns: triangles, Draco parts, tetrahedra.
             r = subprocess.run(client + ["extract", volume, *args, "--stats", f"{tmp}/h.json", "--no-topology",
-                                         "--out", f"{tmp}/m.drc"], capture_output=True, text=True)
+                                         "--out", f"{tmp}/m.vtk"], capture_output=True, text=True)
             peak = status("VmHWM:") - before
             if r.returncode != 0:
                 print(label, "failed:", r.stderr.strip()[:300], file=sys.stderr)

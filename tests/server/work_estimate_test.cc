@@ -28,9 +28,9 @@ namespace {
 // How far above the peak the estimate may lie: the worst ratio of its row's
 // fit (work_estimate.cc) and 10 % for what a machine adds, times the peak
 // plus kSlack: a peak of 22 MiB measured 2 MiB lower on a busy machine
-// moves its ratio by a tenth (the headsq slice: 4.68 in the fit, once 5.21).
-constexpr double kCold3 = 2.35, kColdBand3 = 2.55, kColdChecked3 = 2.6, kCold4 = 2.1, kColdLift = 8.2, kFull = 1.25,
-                 kFullLift = 2.25, kPartition = 1.8, kTets = 1.2, kTetsLift = 5.2;
+// moves its ratio by a tenth.
+constexpr double kCold3 = 2.6, kColdBand3 = 2.35, kColdChecked3 = 2.15, kCold4 = 2.5, kColdLift = 7.4, kFull = 1.25,
+                 kFullLift = 2.2, kPartition = 1.5, kTets = 1.2, kTetsLift = 1.3;
 constexpr int64_t kSlack = int64_t{2} << 20;
 
 struct Case {

@@ -55,46 +55,48 @@ enum Model {
 
 // Measured: the peak resident memory of ariso-server (allocator as
 // ConfigureAllocator sets it; 2 worker threads, and 1 or 8 gave the same
-// peaks) above what it held before, for 530 computations of 32 volumes
+// peaks) above what it held before, for 356 computations of 29 volumes
 // (the shared scans, two volumes made from them of 35M and 112M voxels, the
-// built-in fields at several sizes and noises; tests/server/
-// work_estimate_test.cc keeps checking a sample), fitted per row by a linear
-// program to the least worst ratio that is never below a peak, plus 5 %:
-// tools/fit_work_costs.py measures and fits them again (do, when the
-// pipeline's memory changes).
+// built-in fields at several sizes and noises, 2026-12-24;
+// tests/server/work_estimate_test.cc keeps checking a sample), fitted per
+// row by a linear program to the least worst ratio that is never below a
+// peak, plus 5 %: tools/fit_work_costs.py measures and fits them again (do,
+// when the pipeline's memory changes).
 // Bytes; in the comments, how many computations each row was fitted to and
 // the worst ratio of estimate to peak among them (peaks below 16 MiB taken
 // as 16 MiB: there the fixed costs of a call are the noise).
 constexpr Costs kCosts[kModels] = {
-    // kFull3 (47, 1.12): the labels, the mesh, its Draco copy and the stream.
-    {.fixed = 2078650, .iso_simplex = 114, .normal_vertex = 29.2},
-    // kFull4 (4, 1.05): the tetrahedra and their slice index.
-    {.vertex = 0.327, .iso_vertex = 40.2, .iso_simplex = 33.7},
-    // kFullLift (23, 2.03), on top of the lift's samples.
-    {.fixed = 1158484, .iso_vertex = 29.8, .iso_simplex = 36},
-    // kCold3 (118, 2.13): conforming dominates (the pieces and moves around
-    // rough cubes, the move check's simplices), then the extraction.
-    {.fixed = 13422648, .vertex = 0.142, .active = 136, .rough4 = 559, .roi_cube = 194},
-    // kColdBand3 (54, 2.31): a band's active cubes between its thresholds
+    // kFull3 (37, 1.13): the labels, the mesh, its Draco copy and the stream.
+    {.fixed = 2177145, .iso_simplex = 115, .normal_vertex = 38.1},
+    // kFull4 (6, 1.07): the tetrahedra and their slice index.
+    {.fixed = 2018479, .iso_vertex = 235},
+    // kFullLift (17, 1.99), on top of the lift's samples.
+    {.fixed = 1624618, .iso_vertex = 39.4, .iso_simplex = 33},
+    // kCold3 (97, 2.35): conforming dominates (the pieces and moves around
+    // rough cubes, the move check's simplices), then the extraction. The
+    // same counts can peak 2x apart: the conforming rounds, not a count,
+    // decide (docs/service.md, "Memory").
+    {.fixed = 23211429, .vertex = 1.07, .iso_simplex = 43.1, .rough4 = 82.9, .rough8 = 262, .roi_cube = 13.8},
+    // kColdBand3 (49, 2.13): a band's active cubes between its thresholds
     // are monotonic and merge, so what counts is the surface and roughness.
-    {.fixed = 16588833, .iso_simplex = 142, .rough4 = 214, .rough8 = 124},
-    // kColdChecked3 (23, 2.37): plus the full-resolution surface and its cells.
-    {.fixed = 14537173, .iso_simplex = 161, .rough8 = 811},
-    // kCold4 (19, 1.90).
-    {.fixed = 16244197, .vertex = 6.03, .iso_simplex = 9.57, .rough4 = 652, .rough8 = 1370},
-    // kColdLift (69, 7.44), on top of the lift's samples: the lift's rough
+    {.fixed = 20648097, .iso_simplex = 69.1, .active = 21.7, .rough4 = 271, .rough8 = 77.5},
+    // kColdChecked3 (20, 1.94): plus the full-resolution surface and its cells.
+    {.fixed = 16817338, .vertex = 0.142, .iso_simplex = 137, .rough8 = 497},
+    // kCold4 (22, 2.27).
+    {.fixed = 28651511, .vertex = 1.76, .iso_simplex = 62.4, .rough8 = 1180},
+    // kColdLift (52, 6.69), on top of the lift's samples: the lift's rough
     // cubes are estimated from its layers' 3D bands, which misjudges smooth
     // surfaces by up to 7x.
-    {.fixed = 23682546, .active = 1090, .rough4 = 1410},
-    // kPartition3 (92, 1.63): the mesh of the cut elements and its encoding.
-    {.fixed = 4112977, .cut_element = 189, .edge = 23.4},
-    // kPartition4 (6, 1.05).
-    {.fixed = 2255656, .cut_element = 60.2, .edge = 68.5},
-    // kTets4 (17, 1.05): the slice of the tetrahedra of its time interval.
-    {.fixed = 3163233, .slice_tet = 123},
-    // kTetsLift (23, 4.68): a lift's tetrahedra span whole layers, so the
-    // slice's interval holds all of a layer's, of which it cuts only some.
-    {.fixed = 2691468, .tet = 138},
+    {.fixed = 31442464, .iso_simplex = 181, .rough4 = 1700},
+    // kPartition3 (28, 1.34): the mesh of the cut elements and its encoding.
+    {.fixed = 178850, .cut_element = 259, .edge = 10.8, .normal_vertex = 29.8},
+    // kPartition4 (5, 1.05).
+    {.fixed = 2936231, .edge = 70.3},
+    // kTets4 (6, all peaks below 16 MiB): the slice of the tetrahedra it
+    // cuts; the fixed part of the fit before (3 MiB, 17 computations).
+    {.fixed = 3163233, .slice_tet = 246},
+    // kTetsLift (17, 1.17): the same, and the lift's tetrahedra it looks at.
+    {.fixed = 5333872, .slice_tet = 165, .tet = 5.41},
 };
 
 WorkTerms FromSurvey(const BandSurvey& s) {
@@ -116,14 +118,40 @@ int64_t RoiCubes(const IsosurfaceRequest& r) {
   return cubes;
 }
 
-// The tetrahedra of `tets` in the unit interval of w (grid units) that
-// holds `w`.
+// The tetrahedra of `tets` that the slice at `w` (grid units) can cut:
+// those of the unit interval SliceAtTime looks at (slice.cc: below w's,
+// at the first frame w's own) whose w range holds w, closed (a corner at w
+// may lie on either side of the slice).
+// A lift's tetrahedra all span a whole layer interval, of which a slice
+// cuts only some: the count, not the interval, is what it makes.
 int64_t SliceTets(const TetSurface& tets, double w) {
   const SliceIndex& index = tets.index;
-  if (index.offsets.size() < 2) return static_cast<int64_t>(tets.mesh.simplices.size());
-  const auto k = std::clamp<int64_t>(static_cast<int64_t>(std::floor(w)) - index.first, 0,
-                                     static_cast<int64_t>(index.offsets.size()) - 2);
-  return static_cast<int64_t>(index.offsets[static_cast<size_t>(k) + 1] - index.offsets[static_cast<size_t>(k)]);
+  const Mesh<4>& mesh = tets.mesh;
+  const uint32_t* candidates = nullptr;
+  size_t count = mesh.simplices.size();
+  if (index.offsets.size() >= 2) {
+    const double below = w <= static_cast<double>(index.first) ? std::floor(w) : std::ceil(w) - 1;
+    const auto k = static_cast<size_t>(std::clamp<int64_t>(static_cast<int64_t>(below) - index.first, 0,
+                                                           static_cast<int64_t>(index.offsets.size()) - 2));
+    candidates = index.tets.data() + index.offsets[k];
+    count = index.offsets[k + 1] - index.offsets[k];
+  }
+  return tbb::parallel_reduce(
+      tbb::blocked_range<size_t>(0, count, 4096), int64_t{0},
+      [&](const tbb::blocked_range<size_t>& range, int64_t n) {
+        for (size_t c = range.begin(); c != range.end(); ++c) {
+          const auto& tet = mesh.simplices[candidates != nullptr ? candidates[c] : c];
+          bool below = false, above = false;
+          for (const auto v : tet) {
+            const double tw = mesh.positions[v][3];
+            below |= tw <= w;
+            above |= tw >= w;
+          }
+          n += below && above;
+        }
+        return n;
+      },
+      std::plus<>());
 }
 
 // The active elements of `partition` whose corners lie on both sides of

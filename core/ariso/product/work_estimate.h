@@ -10,7 +10,7 @@
 // isovalue (its vertices and simplices), counted in one pass over the
 // samples; or, when the partition or the 4D isosurface is cached, that
 // stage's own sizes (the elements the isovalue cuts and the cuttable edges;
-// the tetrahedra of the slice's time interval). Each kind of computation
+// the tetrahedra the slice can cut). Each kind of computation
 // (full resolution; adaptive from the samples without and with a band, with
 // the error bound checked exactly, in 4D, of a lift; from a cached partition;
 // from cached tetrahedra) has its bytes per counted unit and a fixed part,

@@ -21,7 +21,7 @@ struct WorkTerms {
   int64_t roi_cubes = 0;     // cubes of the region of interest (unit cubes, every one)
   int64_t cut_elements = 0;  // a cached partition: its active elements the isovalue cuts, its cuttable edges
   int64_t edges = 0;
-  int64_t tets = 0;  // cached tetrahedra: all, and those the slice's time interval holds
+  int64_t tets = 0;  // cached tetrahedra: all, and those the slice can cut (their w range holds its time)
   int64_t slice_tets = 0;
   int64_t lift_bytes = 0;  // an interval volume's lift of the samples
 };
