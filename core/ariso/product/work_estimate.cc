@@ -55,7 +55,7 @@ enum Model {
 
 // Measured: the peak resident memory of ariso-server (allocator as
 // ConfigureAllocator sets it; 2 worker threads, and 1 or 8 gave the same
-// peaks) above what it held before, for 356 computations of 29 volumes
+// peaks) above what it held before, for 373 computations of 29 volumes
 // (the shared scans, two volumes made from them of 35M and 112M voxels, the
 // built-in fields at several sizes and noises, 2026-12-24;
 // tests/server/work_estimate_test.cc keeps checking a sample), fitted per
@@ -95,8 +95,8 @@ constexpr Costs kCosts[kModels] = {
     // kTets4 (6, all peaks below 16 MiB): the slice of the tetrahedra it
     // cuts; the fixed part of the fit before (3 MiB, 17 computations).
     {.fixed = 3163233, .slice_tet = 246},
-    // kTetsLift (17, 1.17): the same, and the lift's tetrahedra it looks at.
-    {.fixed = 5333872, .slice_tet = 165, .tet = 5.41},
+    // kTetsLift (34, 1.33): the same, and the lift's tetrahedra it looks at.
+    {.fixed = 2992346, .slice_tet = 187, .tet = 1.55},
 };
 
 WorkTerms FromSurvey(const BandSurvey& s) {
