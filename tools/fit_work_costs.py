@@ -6,7 +6,8 @@ real ariso-server one at a time (after a tiny one, which makes the server hand
 its freed memory back), take each one's peak resident memory (VmHWM, reset
 through /proc/PID/clear_refs) above VmRSS before it, and fit per kind of
 computation a linear program: the least worst ratio of estimate to peak with
-the estimate never below a peak (peaks under 16 MiB count as 16 MiB). Refit
+the estimate never below a peak (peaks under 16 MiB count as 16 MiB), and
+within 2 % of that worst ratio the least mean ratio. Refit
 whenever the pipeline's memory changes.
 
   tools/fit_work_costs.py cases > cases.txt            computations on the shared data and built-in volumes
@@ -212,8 +213,14 @@ def fit(files):
         # Variables: the costs, then t; minimize t with y <= x c <= t max(y, floor).
         a = [list(-xs[i]) + [0] for i in range(len(y))] + [list(xs[i]) + [-floor[i] / top] for i in range(len(y))]
         b = [-y[i] / top for i in range(len(y))] + [0] * len(y)
-        res = linprog([0] * len(keys) + [1], A_ub=a, b_ub=b, bounds=[(0, None)] * len(keys) + [(1, None)],
-                      method="highs")
+        bounds = [(0, None)] * len(keys) + [(1, None)]
+        res = linprog([0] * len(keys) + [1], A_ub=a, b_ub=b, bounds=bounds, method="highs")
+        # Among the costs within 2 % of that worst ratio, those of the least
+        # mean ratio: the worst case alone leaves the rest free (a fixed part
+        # of 86 MB where 10 MB did as well).
+        bounds[-1] = (1, res.x[-1] * 1.02)
+        mean = list((xs / floor[:, None]).sum(axis=0)) + [0]
+        res = linprog(mean, A_ub=a, b_ub=b, bounds=bounds, method="highs")
         costs = res.x[:len(keys)] * top / scale * MARGIN
         worst = (x @ costs / floor).max()
         fields = ", ".join(f".{FIELD[k]} = {round(c) if k == 'fixed' else float(f'{c:.3g}')}"

@@ -55,48 +55,50 @@ enum Model {
 
 // Measured: the peak resident memory of ariso-server (allocator as
 // ConfigureAllocator sets it; 2 worker threads, and 1 or 8 gave the same
-// peaks) above what it held before, for 373 computations of 29 volumes
+// peaks) above what it held before, for 393 computations of 30 volumes
 // (the shared scans, two volumes made from them of 35M and 112M voxels, the
 // built-in fields at several sizes and noises, 2026-12-24;
 // tests/server/work_estimate_test.cc keeps checking a sample), fitted per
 // row by a linear program to the least worst ratio that is never below a
-// peak, plus 5 %: tools/fit_work_costs.py measures and fits them again (do,
+// peak (within 2 % of it, the least mean ratio), plus 5 %:
+// tools/fit_work_costs.py measures and fits them again (do,
 // when the pipeline's memory changes).
 // Bytes; in the comments, how many computations each row was fitted to and
 // the worst ratio of estimate to peak among them (peaks below 16 MiB taken
 // as 16 MiB: there the fixed costs of a call are the noise).
 constexpr Costs kCosts[kModels] = {
     // kFull3 (37, 1.13): the labels, the mesh, its Draco copy and the stream.
-    {.fixed = 2177145, .iso_simplex = 115, .normal_vertex = 38.1},
-    // kFull4 (6, 1.07): the tetrahedra and their slice index.
-    {.fixed = 2018479, .iso_vertex = 235},
-    // kFullLift (17, 1.99), on top of the lift's samples.
-    {.fixed = 1624618, .iso_vertex = 39.4, .iso_simplex = 33},
-    // kCold3 (97, 2.35): conforming dominates (the pieces and moves around
+    {.fixed = 1864000, .iso_simplex = 115, .normal_vertex = 40.6},
+    // kFull4 (6, 1.08): the tetrahedra and their slice index.
+    {.fixed = 2012495, .iso_vertex = 52.5, .iso_simplex = 31.3},
+    // kFullLift (36, 2.08), on top of the lift's samples.
+    {.fixed = 4528056, .iso_vertex = 64.9, .iso_simplex = 25.8},
+    // kCold3 (97, 2.40): conforming dominates (the pieces and moves around
     // rough cubes, the move check's simplices), then the extraction. The
     // same counts can peak 2x apart: the conforming rounds, not a count,
     // decide (docs/service.md, "Memory").
-    {.fixed = 23211429, .vertex = 1.07, .iso_simplex = 43.1, .rough4 = 82.9, .rough8 = 262, .roi_cube = 13.8},
-    // kColdBand3 (49, 2.13): a band's active cubes between its thresholds
+    {.fixed = 21571071, .vertex = 1.3, .iso_simplex = 42.3, .rough4 = 130, .rough8 = 244, .roi_cube = 56.7},
+    // kColdBand3 (49, 2.17): a band's active cubes between its thresholds
     // are monotonic and merge, so what counts is the surface and roughness.
-    {.fixed = 20648097, .iso_simplex = 69.1, .active = 21.7, .rough4 = 271, .rough8 = 77.5},
-    // kColdChecked3 (20, 1.94): plus the full-resolution surface and its cells.
-    {.fixed = 16817338, .vertex = 0.142, .iso_simplex = 137, .rough8 = 497},
-    // kCold4 (22, 2.27).
-    {.fixed = 28651511, .vertex = 1.76, .iso_simplex = 62.4, .rough8 = 1180},
-    // kColdLift (52, 6.69), on top of the lift's samples: the lift's rough
+    {.fixed = 17913323, .iso_simplex = 79.5, .active = 19.5, .rough4 = 392},
+    // kColdChecked3 (20, 1.98): plus the full-resolution surface and its cells.
+    {.fixed = 17874274, .vertex = 0.342, .iso_simplex = 133, .rough8 = 344},
+    // kCold4 (22, 2.32).
+    {.fixed = 27500336, .vertex = 2.16, .iso_simplex = 52.8, .rough8 = 1240},
+    // kColdLift (53, 7.16), on top of the lift's samples: the lift's rough
     // cubes are estimated from its layers' 3D bands, which misjudges smooth
-    // surfaces by up to 7x.
-    {.fixed = 31442464, .iso_simplex = 181, .rough4 = 1700},
-    // kPartition3 (28, 1.34): the mesh of the cut elements and its encoding.
-    {.fixed = 178850, .cut_element = 259, .edge = 10.8, .normal_vertex = 29.8},
+    // surfaces by up to 7x (a 2-layer lift of a smooth 256^3 sphere peaked
+    // 10 % above the fit without it).
+    {.fixed = 13560072, .vertex = 6.1, .active = 894, .rough8 = 439},
+    // kPartition3 (28, 1.37): the mesh of the cut elements and its encoding.
+    {.fixed = 306963, .cut_element = 246, .edge = 13.4},
     // kPartition4 (5, 1.05).
-    {.fixed = 2936231, .edge = 70.3},
+    {.fixed = 1113260, .cut_element = 256},
     // kTets4 (6, all peaks below 16 MiB): the slice of the tetrahedra it
     // cuts; the fixed part of the fit before (3 MiB, 17 computations).
     {.fixed = 3163233, .slice_tet = 246},
-    // kTetsLift (34, 1.33): the same, and the lift's tetrahedra it looks at.
-    {.fixed = 2992346, .slice_tet = 187, .tet = 1.55},
+    // kTetsLift (34, 1.34): the same, for a lift's tetrahedra.
+    {.fixed = 2493924, .slice_tet = 193},
 };
 
 WorkTerms FromSurvey(const BandSurvey& s) {
