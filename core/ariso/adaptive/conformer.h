@@ -275,7 +275,11 @@ class Conformer {
 template <int D>
 template <class Keep>
 Elements<D> Conformer<D>::MakeElements(const std::vector<int32_t>& ids, Keep&& keep) const {
-  constexpr size_t kChunk = 4096;
+  // Boxes per part: a part of ~1e5 elements (64 bytes each in 3D) is a block
+  // of its own (resident_memory.h: >= kDirectBytes), unmapped as soon as Concatenate
+  // copies it; parts of 4096 boxes stayed resident in the arenas beside the
+  // result (mri_t1_chris cold: peak 299 -> 253 MB, embryo 162 -> 144 MB).
+  constexpr size_t kChunk = 32768;
   std::vector<std::vector<ElementCorners<D>>> parts((ids.size() + kChunk - 1) / kChunk);
   tbb::parallel_for(size_t{0}, parts.size(), [&](size_t p) {
     for (size_t k = p * kChunk; k < std::min(ids.size(), (p + 1) * kChunk); ++k) {
