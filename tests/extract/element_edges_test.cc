@@ -48,6 +48,8 @@ struct BandTrial {
 
 double Labelled(double v) { return std::isnan(v) ? -std::numeric_limits<double>::infinity() : v; }
 
+// The pipeline's index, and indexes sorted in slabs of 1 and 7 slots (many
+// slabs on these small grids, where the default sorts every slot at once).
 TYPED_TEST(ElementEdgesTest, HoldsTheActiveElementsAndCuttableEdgesNumberedByKey) {
   constexpr int D = TypeParam::kDim;
   constexpr int kEdges = kCubeEdges<D>;
@@ -55,45 +57,51 @@ TYPED_TEST(ElementEdgesTest, HoldsTheActiveElementsAndCuttableEdgesNumberedByKey
     SCOPED_TRACE(::testing::Message() << "replay with ARISO_ADAPTIVE_SEED=" << seed);
     const BandTrial<D> t(seed);
     const Elements<D>& elements = t.partition.mesh.elements;
-    const ElementEdges<D>& index = t.partition.edges;
     const auto value = [&](int64_t i) { return Labelled(t.flags.overlay.Value(t.g, i)); };
     // Some isovalue of the band gives values in [lo, hi] two labels.
     const auto cut = [&](double lo, double hi) { return lo < hi && lo <= t.band.hi && hi > t.band.lo; };
-    EXPECT_EQ(index.band, t.band);
     std::vector<uint32_t> active;
     for (size_t k = 0; k < elements.corners.size(); ++k) {
       double lo = INFINITY, hi = -INFINITY;
       for (const int64_t c : elements.corners[k]) lo = std::min(lo, value(c)), hi = std::max(hi, value(c));
       if (cut(lo, hi)) active.push_back(static_cast<uint32_t>(k));
     }
-    ASSERT_EQ(index.active, active);
-    ASSERT_EQ(index.cuttable.size(), active.size());
-    ASSERT_EQ(index.first.size(), active.size());
-    // Every cuttable edge has the number of its key's rank; the others none.
-    std::map<std::pair<int64_t, int64_t>, std::set<uint32_t>> numbers_of_key;
-    size_t cuttable = 0;
-    for (size_t k = 0; k < active.size(); ++k) {
-      for (int j = 0; j < kEdges; ++j) {
-        const CubeEdge& edge = CubeEdges<D>()[static_cast<size_t>(j)];
-        const int64_t a = elements.corners[active[k]][edge.lo], b = elements.corners[active[k]][edge.hi];
-        const bool expected = a != b && cut(std::min(value(a), value(b)), std::max(value(a), value(b)));
-        ASSERT_EQ((index.cuttable[k] >> j & 1) != 0, expected) << "element " << active[k] << ", cube edge " << j;
-        if (expected) {
-          numbers_of_key[{std::min(a, b), std::max(a, b)}].insert(index.Number(k, j));
-          ++cuttable;
+    const auto check = [&](const ElementEdges<D>& index) {
+      EXPECT_EQ(index.band, t.band);
+      ASSERT_EQ(index.active, active);
+      ASSERT_EQ(index.cuttable.size(), active.size());
+      ASSERT_EQ(index.first.size(), active.size());
+      // Every cuttable edge has the number of its key's rank; the others
+      // none; and its slot is where its key first appears.
+      std::map<std::pair<int64_t, int64_t>, std::pair<std::set<uint32_t>, uint32_t>> of_key;
+      size_t cuttable = 0;
+      for (size_t k = 0; k < active.size(); ++k) {
+        for (int j = 0; j < kEdges; ++j) {
+          const CubeEdge& edge = CubeEdges<D>()[static_cast<size_t>(j)];
+          const int64_t a = elements.corners[active[k]][edge.lo], b = elements.corners[active[k]][edge.hi];
+          const bool expected = a != b && cut(std::min(value(a), value(b)), std::max(value(a), value(b)));
+          ASSERT_EQ((index.cuttable[k] >> j & 1) != 0, expected) << "element " << active[k] << ", cube edge " << j;
+          if (expected) {
+            auto [it, fresh] = of_key.try_emplace({std::min(a, b), std::max(a, b)});
+            it->second.first.insert(index.Number(k, j));
+            if (fresh) it->second.second = static_cast<uint32_t>(k * kEdges + static_cast<size_t>(j));
+            ++cuttable;
+          }
         }
       }
-    }
-    EXPECT_EQ(index.numbers.size(), cuttable);
-    ASSERT_EQ(index.edges(), numbers_of_key.size());
-    uint32_t rank = 0;
-    for (const auto& [key, numbers] : numbers_of_key) {
-      EXPECT_EQ(numbers, std::set<uint32_t>{rank});  // one number per key, in key order
-      const uint32_t slot = index.slots[rank];
-      const CubeEdge& edge = CubeEdges<D>()[slot % kEdges];
-      const auto& e = elements.corners[active[slot / kEdges]];
-      EXPECT_EQ(std::make_pair(std::min(e[edge.lo], e[edge.hi]), std::max(e[edge.lo], e[edge.hi])), key);
-      ++rank;
+      EXPECT_EQ(index.numbers.size(), cuttable);
+      ASSERT_EQ(index.edges(), of_key.size());
+      uint32_t rank = 0;
+      for (const auto& [key, numbers_and_slot] : of_key) {
+        EXPECT_EQ(numbers_and_slot.first, std::set<uint32_t>{rank});  // one number per key, in key order
+        EXPECT_EQ(index.slots[rank], numbers_and_slot.second);
+        ++rank;
+      }
+    };
+    check(t.partition.edges);
+    for (const size_t slab : {size_t{1}, size_t{7}}) {
+      SCOPED_TRACE(::testing::Message() << "slabs of " << slab << " slots");
+      check(*IndexElementEdges(t.g, t.flags.overlay, elements, t.band, nullptr, slab));
     }
   });
 }

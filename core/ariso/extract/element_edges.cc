@@ -86,7 +86,7 @@ bool Cut(const Band& band, double min, double max) { return min < max && min <= 
 template <int D>
 absl::StatusOr<ElementEdges<D>> IndexElementEdges(const Grid<D>& grid, const ValueOverlay& overlay,
                                                   const Elements<D>& elements, const Band& band,
-                                                  const Monitor* monitor) {
+                                                  const Monitor* monitor, size_t slab_slots) {
   ARISO_RETURN_IF_ERROR(CheckBand(band));
   if (elements.dims != grid.dims) return absl::InvalidArgumentError("the elements do not belong to this grid");
   constexpr int kEdges = kCubeEdges<D>;
@@ -97,6 +97,12 @@ absl::StatusOr<ElementEdges<D>> IndexElementEdges(const Grid<D>& grid, const Val
   const size_t chunks = (n + kChunk - 1) / kChunk;
   StageProgress progress(monitor, "edges", static_cast<int64_t>(2 * chunks + 2));
   bool too_many = false;
+  // Bins of 2^shift consecutive vertex ids, at most 2^kBinBits of them: a
+  // slab is a run of bins, and an edge's bin is that of its lower vertex.
+  constexpr int kBinBits = 8;
+  const int shift =
+      std::max(0, static_cast<int>(std::bit_width(static_cast<uint64_t>(grid.num_vertices()))) - kBinBits);
+  const size_t bins = static_cast<size_t>(std::max<int64_t>(grid.num_vertices() - 1, 0) >> shift) + 1;
 
   const auto index = [&](const auto& samples, auto keys_of) {
     using Key = typename decltype(keys_of)::Key;
@@ -109,6 +115,7 @@ absl::StatusOr<ElementEdges<D>> IndexElementEdges(const Grid<D>& grid, const Val
     std::vector<std::vector<uint32_t>> active(chunks);
     std::vector<std::vector<EdgeMask>> masks(chunks);
     std::vector<size_t> entries_before(chunks + 1, 0);  // cuttable slots of the chunks before
+    std::vector<uint32_t> chunk_bins(chunks * bins, 0);  // per chunk, its cuttable slots by bin
     tbb::parallel_for(size_t{0}, chunks, [&](size_t chunk) {
       if (progress.Cancelled()) return;
       for (size_t k = chunk * kChunk; k < std::min(n, (chunk + 1) * kChunk); ++k) {
@@ -121,6 +128,7 @@ absl::StatusOr<ElementEdges<D>> IndexElementEdges(const Grid<D>& grid, const Val
           if (e[edge.lo] != e[edge.hi] &&
               Cut(band, std::min(v[edge.lo], v[edge.hi]), std::max(v[edge.lo], v[edge.hi]))) {
             mask = static_cast<EdgeMask>(mask | EdgeMask{1} << j);
+            ++chunk_bins[chunk * bins + static_cast<size_t>(std::min(e[edge.lo], e[edge.hi]) >> shift)];
           }
         }
         if (mask == 0) continue;
@@ -146,38 +154,73 @@ absl::StatusOr<ElementEdges<D>> IndexElementEdges(const Grid<D>& grid, const Val
     out.active = Concatenate(active);
     out.cuttable = Concatenate(masks);
 
-    // 2. The (key, entry of `numbers`) of every cuttable edge slot, and each
-    // entry's slot.
+    // 2. Where each active element's entries of `numbers` start.
     out.first.resize(out.active.size());
-    std::vector<Key> keys(entries);
-    std::vector<uint32_t> places(entries), slot_of(entries);
     tbb::parallel_for(size_t{0}, chunks, [&](size_t chunk) {
       auto at = static_cast<uint32_t>(entries_before[chunk]);
       for (size_t k = active_before[chunk]; k < active_before[chunk + 1]; ++k) {
-        const ElementCorners<D>& e = elements.corners[out.active[k]];
         out.first[k] = at;
-        for (int j = 0; j < kEdges; ++j) {
-          if ((out.cuttable[k] >> j & 1) == 0) continue;
-          const CubeEdge& edge = CubeEdges<D>()[static_cast<size_t>(j)];
-          keys[at] = keys_of.Make(e[edge.lo], e[edge.hi]);
-          places[at] = at;
-          slot_of[at] = static_cast<uint32_t>(k * kEdges + static_cast<size_t>(j));
-          ++at;
-        }
+        at += static_cast<uint32_t>(std::popcount(static_cast<uint32_t>(out.cuttable[k])));
       }
-      progress.Add(1);
     });
-    if (progress.Cancelled()) return;
 
-    // 3. Numbers by key rank.
-    if (!SortWithPlaces(keys, places, progress)) return;
-    progress.Add(1);
-    out.numbers.resize(entries);
-    for (size_t i = 0; i < keys.size(); ++i) {
-      if (i == 0 || !(keys[i] == keys[i - 1])) out.slots.push_back(slot_of[places[i]]);
-      out.numbers[places[i]] = static_cast<uint32_t>(out.slots.size() - 1);
+    // 3. Numbers by key rank, slab by slab: keys order by their lower vertex
+    // first, so a slab of consecutive bins holds every key of its range, and
+    // its ranks follow those of the slabs before. A slab's keys are sorted
+    // with their slots, equal keys in slot order: an edge's slot is where its
+    // key first appears.
+    std::vector<size_t> bin_slots(bins, 0);
+    for (size_t c = 0; c < chunks; ++c) {
+      for (size_t b = 0; b < bins; ++b) bin_slots[b] += chunk_bins[c * bins + b];
     }
-    progress.Add(1);
+    out.numbers.resize(entries);
+    std::vector<Key> keys;
+    std::vector<uint32_t> places, slot_of;
+    std::vector<size_t> start(chunks + 1);
+    int64_t reported = 0;
+    for (size_t b0 = 0, done = 0; b0 < bins;) {
+      size_t b1 = b0, count = 0;
+      while (b1 < bins && (b1 == b0 || count + bin_slots[b1] <= slab_slots)) count += bin_slots[b1++];
+      for (size_t c = 0; c < chunks; ++c) {
+        start[c + 1] = start[c];
+        for (size_t b = b0; b < b1; ++b) start[c + 1] += chunk_bins[c * bins + b];
+      }
+      keys.resize(count);
+      places.resize(count);
+      slot_of.resize(count);
+      tbb::parallel_for(size_t{0}, chunks, [&](size_t chunk) {
+        size_t at = start[chunk];
+        for (size_t k = active_before[chunk]; at < start[chunk + 1] && k < active_before[chunk + 1]; ++k) {
+          const ElementCorners<D>& e = elements.corners[out.active[k]];
+          for (int j = 0; j < kEdges; ++j) {
+            if ((out.cuttable[k] >> j & 1) == 0) continue;
+            const CubeEdge& edge = CubeEdges<D>()[static_cast<size_t>(j)];
+            const auto bin = static_cast<size_t>(std::min(e[edge.lo], e[edge.hi]) >> shift);
+            if (bin < b0 || bin >= b1) continue;
+            keys[at] = keys_of.Make(e[edge.lo], e[edge.hi]);
+            places[at] = static_cast<uint32_t>(at);
+            slot_of[at] = static_cast<uint32_t>(k * kEdges + static_cast<size_t>(j));
+            ++at;
+          }
+        }
+      });
+      if (progress.Cancelled()) return;
+      if (!SortWithPlaces(keys, places, progress)) return;
+      for (size_t i = 0; i < count; ++i) {
+        const uint32_t slot = slot_of[places[i]];
+        if (i == 0 || !(keys[i] == keys[i - 1])) out.slots.push_back(slot);
+        const size_t k = slot / kEdges;
+        const uint32_t below = static_cast<uint32_t>(out.cuttable[k]) & ((uint32_t{1} << (slot % kEdges)) - 1);
+        out.numbers[out.first[k] + static_cast<uint32_t>(std::popcount(below))] =
+            static_cast<uint32_t>(out.slots.size() - 1);
+      }
+      b0 = b1;
+      done += count;
+      const auto now = static_cast<int64_t>(done * chunks / std::max<size_t>(entries, 1));
+      progress.Add(now - reported);
+      reported = now;
+    }
+    progress.Add(2);
   };
   grid.Visit([&](const auto& samples) {
     if (grid.num_vertices() <= (int64_t{1} << 32)) {
@@ -195,8 +238,8 @@ absl::StatusOr<ElementEdges<D>> IndexElementEdges(const Grid<D>& grid, const Val
 }
 
 template absl::StatusOr<ElementEdges<3>> IndexElementEdges<3>(const Grid<3>&, const ValueOverlay&, const Elements<3>&,
-                                                              const Band&, const Monitor*);
+                                                              const Band&, const Monitor*, size_t);
 template absl::StatusOr<ElementEdges<4>> IndexElementEdges<4>(const Grid<4>&, const ValueOverlay&, const Elements<4>&,
-                                                              const Band&, const Monitor*);
+                                                              const Band&, const Monitor*, size_t);
 
 }  // namespace ariso

@@ -16,8 +16,10 @@
 // per active element 10 bytes in 3D (12 in 4D), per cuttable edge slot 4,
 // per cuttable edge 4 (7.2 MB beside the elements' own 11.9 MB for the
 // cranium CT's band [200, 400]: 186,000 elements, 260,000 edges); while it
-// runs, 12 bytes per cuttable edge slot (24 on grids of more than 2^32
-// vertices).
+// runs, 1 KiB per 4096 elements and 28 bytes per edge slot of the slab it
+// sorts (about 48 on grids of more than 2^32 vertices): slabs of up to
+// kEdgeSlabSlots slots, 28 MiB, where sorting every slot at once took 28
+// bytes per slot of the whole band (mri_t1_chris, band [45, 65]: 5M slots).
 //
 //   ARISO_ASSIGN_OR_RETURN(ElementEdges<3> edges, IndexElementEdges(grid, overlay, elements, {200, 400}));
 #pragma once
@@ -62,11 +64,16 @@ struct ElementEdges {
   }
 };
 
+// How many edge slots are sorted at a time, by default.
+inline constexpr size_t kEdgeSlabSlots = size_t{1} << 20;
+
 // Errors: InvalidArgument for a bad band or elements of another grid;
 // ResourceExhausted past 2^32 - 1 edges or edge slots; Cancelled.
+// `slab_slots` (>= 1) changes the memory while it runs, not the index.
 template <int D>
 absl::StatusOr<ElementEdges<D>> IndexElementEdges(const Grid<D>& grid, const ValueOverlay& overlay,
                                                   const Elements<D>& elements, const Band& band,
-                                                  const Monitor* monitor = nullptr);
+                                                  const Monitor* monitor = nullptr,
+                                                  size_t slab_slots = kEdgeSlabSlots);
 
 }  // namespace ariso
