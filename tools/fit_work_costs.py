@@ -217,7 +217,7 @@ def fit(files):
         res = linprog([0] * len(keys) + [1], A_ub=a, b_ub=b, bounds=bounds, method="highs")
         # Among the costs within 2 % of that worst ratio, those of the least
         # mean ratio: the worst case alone leaves the rest free (a fixed part
-        # of 86 MB where 10 MB did as well).
+        # of 86 MB where 14 MB did as well).
         bounds[-1] = (1, res.x[-1] * 1.02)
         mean = list((xs / floor[:, None]).sum(axis=0)) + [0]
         res = linprog(mean, A_ub=a, b_ub=b, bounds=bounds, method="highs")
