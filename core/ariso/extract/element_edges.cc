@@ -85,8 +85,8 @@ bool Cut(const Band& band, double min, double max) { return min < max && min <= 
 
 template <int D>
 absl::StatusOr<ElementEdges<D>> IndexElementEdges(const Grid<D>& grid, const ValueOverlay& overlay,
-                                                  const Elements<D>& elements, const Band& band,
-                                                  const Monitor* monitor, size_t slab_slots) {
+                                                  const Elements<D>& elements, const Band& band, const Monitor* monitor,
+                                                  size_t slab_slots) {
   ARISO_RETURN_IF_ERROR(CheckBand(band));
   if (elements.dims != grid.dims) return absl::InvalidArgumentError("the elements do not belong to this grid");
   constexpr int kEdges = kCubeEdges<D>;
@@ -114,7 +114,7 @@ absl::StatusOr<ElementEdges<D>> IndexElementEdges(const Grid<D>& grid, const Val
     using EdgeMask = typename ElementEdges<D>::EdgeMask;
     std::vector<std::vector<uint32_t>> active(chunks);
     std::vector<std::vector<EdgeMask>> masks(chunks);
-    std::vector<size_t> entries_before(chunks + 1, 0);  // cuttable slots of the chunks before
+    std::vector<size_t> entries_before(chunks + 1, 0);   // cuttable slots of the chunks before
     std::vector<uint32_t> chunk_bins(chunks * bins, 0);  // per chunk, its cuttable slots by bin
     tbb::parallel_for(size_t{0}, chunks, [&](size_t chunk) {
       if (progress.Cancelled()) return;

@@ -73,7 +73,6 @@ inline constexpr size_t kEdgeSlabSlots = size_t{1} << 20;
 template <int D>
 absl::StatusOr<ElementEdges<D>> IndexElementEdges(const Grid<D>& grid, const ValueOverlay& overlay,
                                                   const Elements<D>& elements, const Band& band,
-                                                  const Monitor* monitor = nullptr,
-                                                  size_t slab_slots = kEdgeSlabSlots);
+                                                  const Monitor* monitor = nullptr, size_t slab_slots = kEdgeSlabSlots);
 
 }  // namespace ariso
