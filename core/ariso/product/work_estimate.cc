@@ -55,50 +55,51 @@ enum Model {
 
 // Measured: the peak resident memory of ariso-server (allocator as
 // ConfigureAllocator sets it; 2 worker threads, and 1 or 8 gave the same
-// peaks) above what it held before, for 393 computations of 30 volumes
-// (the shared scans, two volumes made from them of 35M and 112M voxels, the
-// built-in fields at several sizes and noises, 2026-12-24;
-// tests/server/work_estimate_test.cc keeps checking a sample), fitted per
-// row by a linear program to the least worst ratio that is never below a
-// peak (within 2 % of it, the least mean ratio), plus 5 %:
-// tools/fit_work_costs.py measures and fits them again (do,
-// when the pipeline's memory changes).
+// peaks) above what it held before, for 746 computations of 30 volumes (the
+// shared scans, two volumes made from them of 35M and 112M voxels, the
+// built-in fields at several sizes and noises) in two runs on 2026-12-24:
+// 393, then 353 after conform's parts and the edge index in slabs moved
+// some peaks by -45 % to +20 % (tests/server/work_estimate_test.cc keeps
+// checking a sample). Fitted per row by a linear program to the least worst
+// ratio that is never below a peak (within 2 % of it, the least mean
+// ratio), plus 5 %: tools/fit_work_costs.py measures and fits them again
+// (do, when the pipeline's memory changes).
 // Bytes; in the comments, how many computations each row was fitted to and
 // the worst ratio of estimate to peak among them (peaks below 16 MiB taken
 // as 16 MiB: there the fixed costs of a call are the noise).
 constexpr Costs kCosts[kModels] = {
-    // kFull3 (37, 1.13): the labels, the mesh, its Draco copy and the stream.
-    {.fixed = 1864000, .iso_simplex = 115, .normal_vertex = 40.6},
-    // kFull4 (6, 1.08): the tetrahedra and their slice index.
-    {.fixed = 2012495, .iso_vertex = 52.5, .iso_simplex = 31.3},
-    // kFullLift (36, 2.08), on top of the lift's samples.
+    // kFull3 (74, 1.14): the labels, the mesh, its Draco copy and the stream.
+    {.fixed = 2498357, .iso_simplex = 114, .normal_vertex = 35.6},
+    // kFull4 (12, 1.17): the tetrahedra and their slice index.
+    {.fixed = 1993772, .iso_vertex = 47.6, .iso_simplex = 33.3},
+    // kFullLift (55, 2.08), on top of the lift's samples.
     {.fixed = 4528056, .iso_vertex = 64.9, .iso_simplex = 25.8},
-    // kCold3 (97, 2.40): conforming dominates (the pieces and moves around
+    // kCold3 (194, 2.45): conforming dominates (the pieces and moves around
     // rough cubes, the move check's simplices), then the extraction. The
     // same counts can peak 2x apart: the conforming rounds, not a count,
     // decide (docs/service.md, "Memory").
-    {.fixed = 21571071, .vertex = 1.3, .iso_simplex = 42.3, .rough4 = 130, .rough8 = 244, .roi_cube = 56.7},
-    // kColdBand3 (49, 2.17): a band's active cubes between its thresholds
+    {.fixed = 21562764, .vertex = 1.28, .iso_simplex = 44.3, .rough4 = 123, .rough8 = 251, .roi_cube = 104},
+    // kColdBand3 (89, 2.20): a band's active cubes between its thresholds
     // are monotonic and merge, so what counts is the surface and roughness.
-    {.fixed = 17913323, .iso_simplex = 79.5, .active = 19.5, .rough4 = 392},
-    // kColdChecked3 (20, 1.98): plus the full-resolution surface and its cells.
-    {.fixed = 17874274, .vertex = 0.342, .iso_simplex = 133, .rough8 = 344},
-    // kCold4 (22, 2.32).
-    {.fixed = 27500336, .vertex = 2.16, .iso_simplex = 52.8, .rough8 = 1240},
-    // kColdLift (53, 7.16), on top of the lift's samples: the lift's rough
+    {.fixed = 20124869, .iso_simplex = 73.8, .active = 20.4, .rough4 = 324, .rough8 = 41},
+    // kColdChecked3 (40, 2.26): plus the full-resolution surface and its cells.
+    {.fixed = 23376337, .iso_simplex = 137, .rough8 = 317},
+    // kCold4 (38, 2.64).
+    {.fixed = 32008677, .vertex = 2.31, .iso_simplex = 60.4, .rough8 = 1160},
+    // kColdLift (89, 7.26), on top of the lift's samples: the lift's rough
     // cubes are estimated from its layers' 3D bands, which misjudges smooth
     // surfaces by up to 7x (a 2-layer lift of a smooth 256^3 sphere peaked
     // 10 % above the fit without it).
-    {.fixed = 13560072, .vertex = 6.1, .active = 894, .rough8 = 439},
-    // kPartition3 (28, 1.37): the mesh of the cut elements and its encoding.
-    {.fixed = 306963, .cut_element = 246, .edge = 13.4},
-    // kPartition4 (5, 1.05).
-    {.fixed = 1113260, .cut_element = 256},
-    // kTets4 (6, all peaks below 16 MiB): the slice of the tetrahedra it
+    {.fixed = 14220475, .vertex = 6.33, .active = 884, .rough8 = 474},
+    // kPartition3 (65, 1.62): the mesh of the cut elements and its encoding.
+    {.fixed = 411218, .cut_element = 227, .edge = 19.2},
+    // kPartition4 (10, 1.13).
+    {.fixed = 977238, .cut_element = 276},
+    // kTets4 (12, all peaks below 16 MiB): the slice of the tetrahedra it
     // cuts; the fixed part of the fit before (3 MiB, 17 computations).
     {.fixed = 3163233, .slice_tet = 246},
-    // kTetsLift (34, 1.34): the same, for a lift's tetrahedra.
-    {.fixed = 2493924, .slice_tet = 193},
+    // kTetsLift (68, 1.38): the same, for a lift's tetrahedra.
+    {.fixed = 3024664, .slice_tet = 194, .tet = 1.72},
 };
 
 WorkTerms FromSurvey(const BandSurvey& s) {
