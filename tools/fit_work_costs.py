@@ -64,12 +64,12 @@ VOLUMES = {
 ROWS = {
     "kFull3": ["fixed", "iso_vertices", "iso_simplices", "normal_vertices"],
     "kFull4": ["fixed", "vertices", "iso_vertices", "iso_simplices"],
-    "kFullLift": ["fixed", "iso_vertices", "iso_simplices"],
+    "kFullLift": ["fixed", "iso_vertices", "iso_simplices", "lift_bytes"],
     "kCold3": ["fixed", "vertices", "iso_simplices", "active_cubes", "rough_cubes_4", "rough_cubes_8", "roi_cubes"],
     "kColdBand3": ["fixed", "vertices", "iso_simplices", "active_cubes", "rough_cubes_4", "rough_cubes_8"],
     "kColdChecked3": ["fixed", "vertices", "iso_simplices", "rough_cubes_4", "rough_cubes_8"],
     "kCold4": ["fixed", "vertices", "iso_simplices", "active_cubes", "rough_cubes_4", "rough_cubes_8"],
-    "kColdLift": ["fixed", "vertices", "iso_simplices", "active_cubes", "rough_cubes_4", "rough_cubes_8"],
+    "kColdLift": ["fixed", "vertices", "iso_simplices", "active_cubes", "rough_cubes_4", "rough_cubes_8", "lift_bytes"],
     "kPartition3": ["fixed", "cut_elements", "edges", "normal_vertices"],
     "kPartition4": ["fixed", "cut_elements", "edges"],
     "kTets4": ["fixed", "slice_tets", "tets"],
@@ -78,7 +78,7 @@ ROWS = {
 FIELD = {"fixed": "fixed", "vertices": "vertex", "iso_vertices": "iso_vertex", "iso_simplices": "iso_simplex",
          "active_cubes": "active", "rough_cubes_4": "rough4", "rough_cubes_8": "rough8", "roi_cubes": "roi_cube",
          "cut_elements": "cut_element", "edges": "edge", "slice_tets": "slice_tet", "tets": "tet",
-         "normal_vertices": "normal_vertex"}
+         "normal_vertices": "normal_vertex", "lift_bytes": "lift"}
 
 
 def cases():
@@ -206,7 +206,8 @@ def fit(files):
             print(f"    // {name}: no computations measured")
             continue
         x = np.array([[term(r, k) for k in keys] for r in rows])
-        y = np.array([max(float(r["peak"] - r["terms"].get("lift_bytes", 0)), 1.0) for r in rows])
+        # An interval volume's lift is a term of its own (work_estimate.cc, Apply).
+        y = np.array([max(float(r["peak"]), 1.0) for r in rows])
         floor = np.maximum(y, FLOOR)
         scale, top = np.maximum(x.max(axis=0), 1), floor.max()
         xs = x / scale
@@ -222,7 +223,8 @@ def fit(files):
         mean = list((xs / floor[:, None]).sum(axis=0)) + [0]
         res = linprog(mean, A_ub=a, b_ub=b, bounds=bounds, method="highs")
         costs = res.x[:len(keys)] * top / scale * MARGIN
-        worst = (x @ costs / floor).max()
+        lift = np.array([term(r, "lift_bytes") for r in rows])
+        worst = (np.maximum(x @ costs, costs[0] + lift) / floor).max()
         fields = ", ".join(f".{FIELD[k]} = {round(c) if k == 'fixed' else float(f'{c:.3g}')}"
                            for k, c in zip(keys, costs) if c > 1e-6)
         print(f"    // {name} ({len(rows)}, {worst:.2f})\n    {{{fields}}},")

@@ -29,8 +29,8 @@ namespace {
 // fit (work_estimate.cc) and 10 % for what a machine adds, times the peak
 // plus kSlack: a peak of 22 MiB measured 2 MiB lower on a busy machine
 // moves its ratio by a tenth.
-constexpr double kCold3 = 2.7, kColdBand3 = 2.45, kColdChecked3 = 2.5, kCold4 = 2.9, kColdLift = 8.0, kFull = 1.3,
-                 kFullLift = 2.3, kPartition = 1.8, kTets = 1.2, kTetsLift = 1.55;
+constexpr double kCold3 = 2.7, kColdBand3 = 2.45, kColdChecked3 = 2.5, kCold4 = 2.9, kColdLift = 4.6, kFull = 1.3,
+                 kFullLift = 1.55, kPartition = 1.8, kTets = 1.2, kTetsLift = 1.55;
 constexpr int64_t kSlack = int64_t{2} << 20;
 
 struct Case {

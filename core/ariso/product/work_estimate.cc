@@ -17,7 +17,7 @@ namespace {
 // Bytes per unit of each term, and per computation.
 struct Costs {
   double fixed = 0, vertex = 0, iso_vertex = 0, iso_simplex = 0, active = 0, rough4 = 0, rough8 = 0;
-  double roi_cube = 0, cut_element = 0, edge = 0, slice_tet = 0, tet = 0, normal_vertex = 0;
+  double roi_cube = 0, cut_element = 0, edge = 0, slice_tet = 0, tet = 0, normal_vertex = 0, lift = 0;
 };
 
 // One huge page (resident_memory.h: malloc's large blocks get 2 MiB pages
@@ -27,13 +27,18 @@ struct Costs {
 // the smallest ones' estimates "far above" their peaks (walnut full 1.37).
 constexpr double kHugePages = 2 << 20;
 
+// An interval volume's lift counts at its fitted share: it is freed before
+// its tetrahedra are indexed and encoded, where large surfaces peak; but
+// never less than the lift itself, which is resident while it is meshed.
 double Apply(const Costs& c, const WorkTerms& t, bool normals) {
   const auto d = [](int64_t v) { return static_cast<double>(v); };
-  return kHugePages + c.fixed + c.vertex * d(t.vertices) + c.iso_vertex * d(t.iso_vertices) +
-         c.iso_simplex * d(t.iso_simplices) + c.active * d(t.active_cubes) + c.rough4 * d(t.rough_cubes_4) +
-         c.rough8 * d(t.rough_cubes_8) + c.roi_cube * d(t.roi_cubes) + c.cut_element * d(t.cut_elements) +
-         c.edge * d(t.edges) + c.slice_tet * d(t.slice_tets) + c.tet * d(t.tets) + d(t.lift_bytes) +
-         (normals ? c.normal_vertex * d(t.iso_vertices + t.edges) : 0);
+  const double linear = kHugePages + c.fixed + c.vertex * d(t.vertices) + c.iso_vertex * d(t.iso_vertices) +
+                        c.iso_simplex * d(t.iso_simplices) + c.active * d(t.active_cubes) +
+                        c.rough4 * d(t.rough_cubes_4) + c.rough8 * d(t.rough_cubes_8) + c.roi_cube * d(t.roi_cubes) +
+                        c.cut_element * d(t.cut_elements) + c.edge * d(t.edges) + c.slice_tet * d(t.slice_tets) +
+                        c.tet * d(t.tets) + c.lift * d(t.lift_bytes) +
+                        (normals ? c.normal_vertex * d(t.iso_vertices + t.edges) : 0);
+  return std::max(linear, kHugePages + c.fixed + d(t.lift_bytes));
 }
 
 // The computations, by what they compute and from what.
@@ -72,8 +77,8 @@ constexpr Costs kCosts[kModels] = {
     {.fixed = 2498357, .iso_simplex = 114, .normal_vertex = 35.6},
     // kFull4 (12, 1.17): the tetrahedra and their slice index.
     {.fixed = 1993772, .iso_vertex = 47.6, .iso_simplex = 33.3},
-    // kFullLift (55, 2.08), on top of the lift's samples.
-    {.fixed = 4528056, .iso_vertex = 64.9, .iso_simplex = 25.8},
+    // kFullLift (55, 1.38): the lift at its fitted share (Apply).
+    {.fixed = 1370958, .iso_vertex = 15.1, .iso_simplex = 43.7, .lift = 0.599},
     // kCold3 (194, 2.45): conforming dominates (the pieces and moves around
     // rough cubes, the move check's simplices), then the extraction. The
     // same counts can peak 2x apart: the conforming rounds, not a count,
@@ -86,11 +91,11 @@ constexpr Costs kCosts[kModels] = {
     {.fixed = 23376337, .iso_simplex = 137, .rough8 = 317},
     // kCold4 (38, 2.64).
     {.fixed = 32008677, .vertex = 2.31, .iso_simplex = 60.4, .rough8 = 1160},
-    // kColdLift (89, 7.26), on top of the lift's samples: the lift's rough
-    // cubes are estimated from its layers' 3D bands, which misjudges smooth
-    // surfaces by up to 7x (a 2-layer lift of a smooth 256^3 sphere peaked
-    // 10 % above the fit without it).
-    {.fixed = 14220475, .vertex = 6.33, .active = 884, .rough8 = 474},
+    // kColdLift (89, 4.16): the lift's rough cubes are estimated from its
+    // layers' 3D bands, which misjudges smooth surfaces by up to 4x (a
+    // 2-layer lift of a smooth 256^3 sphere peaked 10 % above a fit without
+    // it); its grid vertices (all layers) cover the lift.
+    {.fixed = 11424091, .vertex = 17.8, .active = 620, .rough8 = 718},
     // kPartition3 (65, 1.62): the mesh of the cut elements and its encoding.
     {.fixed = 411218, .cut_element = 227, .edge = 19.2},
     // kPartition4 (10, 1.13).
