@@ -277,24 +277,34 @@ SliceIndex IndexForSlicing(const Mesh<4>& mesh) {
   return index;
 }
 
+namespace {
+
+Side SideOf(const Mesh<4>& mesh, double time) {
+  const TimeRange range = TimeRangeOf(mesh);
+  return {(time - mesh.origin[3]) / mesh.spacing[3], range.first <= range.last && time == range.first};
+}
+
+}  // namespace
+
+SliceCandidates CandidatesForSlice(const Mesh<4>& mesh, double time, const SliceIndex* index) {
+  if (index == nullptr) return {nullptr, mesh.simplices.size()};
+  const Side side = SideOf(mesh, time);
+  const int64_t intervals = static_cast<int64_t>(index->offsets.size()) - 1;
+  int64_t k = static_cast<int64_t>(side.inclusive ? std::floor(side.t) : std::ceil(side.t) - 1) - index->first;
+  k = std::clamp<int64_t>(k, 0, intervals - 1);
+  return {index->tets.data() + index->offsets[static_cast<size_t>(k)],
+          index->offsets[static_cast<size_t>(k) + 1] - index->offsets[static_cast<size_t>(k)]};
+}
+
 absl::StatusOr<Mesh<3>> SliceAtTime(const Mesh<4>& mesh, double time, const SliceIndex* index, const Monitor* monitor) {
   const TimeRange range = TimeRangeOf(mesh);
   if (!std::isfinite(time) || (range.first <= range.last && (time < range.first || time > range.last))) {
     return absl::InvalidArgumentError(
         absl::StrCat("time ", time, " is outside the volume's time range [", range.first, ", ", range.last, "]"));
   }
-  const Side side{(time - mesh.origin[3]) / mesh.spacing[3], range.first <= range.last && time == range.first};
-
-  // The tetrahedra to look at: one interval of the index, or all.
-  const uint32_t* candidates = nullptr;
-  size_t count = mesh.simplices.size();
-  if (index != nullptr) {
-    const int64_t intervals = static_cast<int64_t>(index->offsets.size()) - 1;
-    int64_t k = static_cast<int64_t>(side.inclusive ? std::floor(side.t) : std::ceil(side.t) - 1) - index->first;
-    k = std::clamp<int64_t>(k, 0, intervals - 1);
-    candidates = index->tets.data() + index->offsets[static_cast<size_t>(k)];
-    count = index->offsets[static_cast<size_t>(k) + 1] - index->offsets[static_cast<size_t>(k)];
-  }
+  const Side side = SideOf(mesh, time);
+  const SliceCandidates candidates = CandidatesForSlice(mesh, time, index);
+  const size_t count = candidates.count;
 
   // 1. Cut every tetrahedron that straddles the hyperplane, in fixed-size
   // blocks so that the order (and the mesh) does not depend on the threads.
@@ -305,7 +315,7 @@ absl::StatusOr<Mesh<3>> SliceAtTime(const Mesh<4>& mesh, double time, const Slic
     if (IsCancelled(monitor)) return;
     const size_t end = std::min(count, (block + 1) * kBlock);
     for (size_t c = block * kBlock; c < end; ++c) {
-      const Simplex<4>& tet = mesh.simplices[candidates != nullptr ? candidates[c] : c];
+      const Simplex<4>& tet = mesh.simplices[candidates[c]];
       unsigned below = 0;
       std::array<bool, 4> at_t{};
       for (int i = 0; i < 4; ++i) {

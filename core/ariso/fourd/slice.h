@@ -66,6 +66,17 @@ struct TimeRange {
 };
 TimeRange TimeRangeOf(const Mesh<4>& mesh);
 
+// The tetrahedra SliceAtTime(mesh, time, index) looks at: with an index,
+// those of the unit interval of w just below `time` (at the first frame,
+// the one above it); without, all of them. Tetrahedron i of them is
+// mesh.simplices[(*this)[i]].
+struct SliceCandidates {
+  const uint32_t* tets = nullptr;  // nullptr: the first `count` tetrahedra, in order
+  size_t count = 0;
+  uint32_t operator[](size_t i) const { return tets != nullptr ? tets[i] : static_cast<uint32_t>(i); }
+};
+SliceCandidates CandidatesForSlice(const Mesh<4>& mesh, double time, const SliceIndex* index);
+
 // Errors: InvalidArgument for a non-finite time or one outside the time
 // range; Cancelled when the monitor asks. `index`, when given, must be
 // IndexForSlicing(mesh).

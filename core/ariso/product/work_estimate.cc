@@ -10,6 +10,7 @@
 #include "ariso/analysis/band_survey.h"
 #include "ariso/base/status_macros.h"
 #include "ariso/fourd/interval_volume.h"
+#include "ariso/fourd/slice.h"
 
 namespace ariso {
 namespace {
@@ -126,31 +127,21 @@ int64_t RoiCubes(const IsosurfaceRequest& r) {
   return cubes;
 }
 
-// The tetrahedra of `tets` that the slice at `w` (grid units) can cut:
-// those of the unit interval SliceAtTime looks at (slice.cc: below w's,
-// at the first frame w's own) whose w range holds w, closed (a corner at w
-// may lie on either side of the slice).
-// A lift's tetrahedra all span a whole layer interval, of which a slice
-// cuts only some: the count, not the interval, is what it makes.
-int64_t SliceTets(const TetSurface& tets, double w) {
-  const SliceIndex& index = tets.index;
+// The tetrahedra of `tets` that the slice at `time` can cut: those
+// SliceAtTime looks at whose w range holds the slice's w, closed (a corner
+// there may lie on either side). A lift's tetrahedra all span a whole
+// layer interval, of which a slice cuts only some: the count, not the
+// interval, is what it makes.
+int64_t SliceTets(const TetSurface& tets, double time) {
   const Mesh<4>& mesh = tets.mesh;
-  const uint32_t* candidates = nullptr;
-  size_t count = mesh.simplices.size();
-  if (index.offsets.size() >= 2) {
-    const double below = w <= static_cast<double>(index.first) ? std::floor(w) : std::ceil(w) - 1;
-    const auto k = static_cast<size_t>(std::clamp<int64_t>(static_cast<int64_t>(below) - index.first, 0,
-                                                           static_cast<int64_t>(index.offsets.size()) - 2));
-    candidates = index.tets.data() + index.offsets[k];
-    count = index.offsets[k + 1] - index.offsets[k];
-  }
+  const SliceCandidates candidates = CandidatesForSlice(mesh, time, &tets.index);
+  const double w = (time - mesh.origin[3]) / mesh.spacing[3];
   return tbb::parallel_reduce(
-      tbb::blocked_range<size_t>(0, count, 4096), int64_t{0},
+      tbb::blocked_range<size_t>(0, candidates.count, 4096), int64_t{0},
       [&](const tbb::blocked_range<size_t>& range, int64_t n) {
         for (size_t c = range.begin(); c != range.end(); ++c) {
-          const auto& tet = mesh.simplices[candidates != nullptr ? candidates[c] : c];
           bool below = false, above = false;
-          for (const auto v : tet) {
+          for (const auto v : mesh.simplices[candidates[c]]) {
             const double tw = mesh.positions[v][3];
             below |= tw <= w;
             above |= tw >= w;
@@ -199,9 +190,7 @@ absl::StatusOr<WorkEstimate> EstimateWork(const Grid<D>& grid, const ExtractQuer
   if (four && cached.tets != nullptr) {
     out.kind = "from tetrahedra";
     t.tets = static_cast<int64_t>(cached.tets->mesh.simplices.size());
-    // A lift's 4th axis is the layer coordinate itself.
-    if (query.time)
-      t.slice_tets = SliceTets(*cached.tets, interval ? *query.time : (*query.time - grid.origin[3]) / grid.spacing[3]);
+    if (query.time) t.slice_tets = SliceTets(*cached.tets, *query.time);
     model = interval ? kTetsLift : kTets4;
   } else if (!interval && !r.full && cached.partition != nullptr) {
     out.kind = "from partition";
