@@ -90,7 +90,7 @@ SurfaceKey<D> SurfaceKeyOf(const ExtractQuery& q, const PartitionOptions<D>& opt
                              .isovalues = q.interval_isovalues,
                              .full = r.full,
                              .band = r.band,
-                             .min_component = r.min_component,
+                             .min_component = FlagsKeyOf(q.volume_id, r).cleanup,
                              .max_box = r.max_box,
                              .ratio = r.ratio,
                              .move_rule = r.move_rule,

@@ -60,7 +60,7 @@ struct IntervalKey {
   std::vector<double> isovalues;
   bool full = false;
   std::optional<Band> band;
-  int64_t min_component = 0;
+  int64_t min_component = 0;  // 0 for none (as FlagsKey::cleanup)
   int max_box = 0;
   int ratio = 0;
   MoveRule move_rule = MoveRule::kChecked;

@@ -24,6 +24,9 @@ void ExpectOneLineError(const testing::CommandResult& r, const std::string& need
   EXPECT_NE(r.err.find(needle), std::string::npos) << r.err;
 }
 
+// The stages of a stats JSON (`d`) took no more than the whole command.
+const std::string kStagesInTotal = "sum(v for k, v in d['seconds'].items() if k != 'total') <= d['seconds']['total']";
+
 TEST(Cli, TriangleStatsHaveTheDocumentedKeys) {
   const std::string dir = testing::TempDir();
   const auto r = Ariso("extract synth:torus:40 --full --out " + dir + "/t.ply --stats " + dir + "/s.json");
@@ -35,8 +38,8 @@ TEST(Cli, TriangleStatsHaveTheDocumentedKeys) {
                       "[d['topology'][k] for k in ('components', 'euler', 'euler_per_component', "
                       "'boundary_edges', 'border_boundary_edges', 'nonmanifold_edges', 'orientation_consistent')]"),
             "[1, 0, [0], 0, 0, 0, True]");
-  EXPECT_EQ(JsonQuery(s, "sorted(k for k in ('load', 'extract', 'total') if d['seconds'][k] >= 0)"),
-            "['extract', 'load', 'total']");
+  EXPECT_EQ(JsonQuery(s, "sorted(k for k in ('load', 'extract', 'total') if d['seconds'][k] > 0), " + kStagesInTotal),
+            "['extract', 'load', 'total'] True");
   EXPECT_GT(testing::ReadFile(dir + "/t.ply").size(), 1000u);
 }
 
@@ -64,9 +67,10 @@ TEST(Cli, AdaptiveIsTheDefaultAndReportsItsStages) {
             "adaptive [0, 0] 8 4 0");
   EXPECT_EQ(JsonQuery(s, "d['boxes'] > 100, d['elements'] > 100, d['hanging_moved'] > 0"), "True True True");
   EXPECT_EQ(JsonQuery(s,
-                      "sorted(k for k in ('cleanup', 'flags', 'partition', 'conform', 'extract') "
-                      "if d['seconds'][k] >= 0)"),
-            "['cleanup', 'conform', 'extract', 'flags', 'partition']");
+                      "sorted(k for k in ('flags', 'partition', 'conform', 'extract') if d['seconds'][k] > 0), "
+                      "d['seconds']['cleanup'] >= 0, " +
+                          kStagesInTotal),
+            "['conform', 'extract', 'flags', 'partition'] True True");
   EXPECT_EQ(JsonQuery(s,
                       "[d['topology'][k] for k in ('components', 'euler', 'boundary_edges', 'nonmanifold_edges', "
                       "'orientation_consistent')]"),
@@ -227,8 +231,9 @@ TEST(Cli, TimeSequencesReuseOneExtraction) {
   EXPECT_EQ(JsonQuery(s, "[x['time'] for x in d['slices']]"), "[0, 2.5, 5, 7.5, 10]");
   EXPECT_EQ(JsonQuery(s,
                       "all(x['topology']['boundary_edges'] == 0 and x['topology']['nonmanifold_edges'] == 0 "
-                      "for x in d['slices']), d['seconds']['partition'] >= 0, d['tetrahedra'] > 1000"),
-            "True True True");
+                      "for x in d['slices']), d['seconds']['partition'] > 0, d['tetrahedra'] > 1000, " +
+                          kStagesInTotal),
+            "True True True True");
   for (int i = 0; i < 5; ++i) {
     const std::string file = dir + "/f_000" + std::to_string(i) + ".drc";
     EXPECT_EQ(JsonQuery(s, "d['slices'][" + std::to_string(i) + "]['file']"), file);

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "ariso/analysis/mesh_check.h"
+#include "ariso/base/status_macros.h"
 #include "ariso/base/synthetic.h"
 #include "ariso/extract/isosurface.h"
 #include "ariso/fourd/slice.h"
@@ -17,20 +18,20 @@
 namespace ariso {
 namespace {
 
-Mesh<4> SpheresTets(bool full) {
-  auto volume = MakeSynthetic("moving-spheres", {24, 24, 24, 9});
-  EXPECT_TRUE(volume.ok());
-  Grid<4>& g = std::get<Grid<4>>(*volume);
+absl::StatusOr<Mesh<4>> SpheresTets(bool full) {
+  ARISO_ASSIGN_OR_RETURN(Volume volume, MakeSynthetic("moving-spheres", {24, 24, 24, 9}));
+  Grid<4>& g = std::get<Grid<4>>(volume);
   g.spacing = {0.5, 0.5, 0.75, 2.0};
   g.origin = {-3, 1, 0.25, 10};
-  auto iso = ExtractIsosurface(g, {.isovalue = 0.5, .full = full});
-  EXPECT_TRUE(iso.ok()) << iso.status();
-  return std::move(iso->mesh);
+  ARISO_ASSIGN_OR_RETURN(Isosurface<4> iso, ExtractIsosurface(g, {.isovalue = 0.5, .full = full}));
+  return std::move(iso.mesh);
 }
 
 TEST(TetCodec, RoundTripsWithinTheQuantizationError) {
   for (const bool full : {true, false}) {
-    const Mesh<4> m = SpheresTets(full);
+    const absl::StatusOr<Mesh<4>> spheres = SpheresTets(full);
+    ASSERT_OK(spheres);
+    const Mesh<4>& m = *spheres;
     ASSERT_FALSE(m.simplices.empty());
     for (const int bits : {8, 12, 16, 24}) {
       SCOPED_TRACE(::testing::Message() << (full ? "full" : "adaptive") << ", " << bits << " bits");
@@ -80,7 +81,9 @@ TEST(TetCodec, EmptyMeshRoundTrips) {
 }
 
 TEST(TetCodec, RefusesBadOptionsAndMeshes) {
-  const Mesh<4> m = SpheresTets(true);
+  const absl::StatusOr<Mesh<4>> spheres = SpheresTets(true);
+  ASSERT_OK(spheres);
+  const Mesh<4>& m = *spheres;
   EXPECT_EQ(EncodeTet(m, {.position_bits = 3}).status().code(), absl::StatusCode::kInvalidArgument);
   EXPECT_EQ(EncodeTet(m, {.position_bits = 25}).status().code(), absl::StatusCode::kInvalidArgument);
   Mesh<4> bad = m;
@@ -129,7 +132,9 @@ TEST(TetCodec, DamagedBytesNeverCrash) {
 }
 
 TEST(TetCodec, WrittenFilesSliceLikeTheOriginal) {
-  const Mesh<4> m = SpheresTets(false);
+  const absl::StatusOr<Mesh<4>> spheres = SpheresTets(false);
+  ASSERT_OK(spheres);
+  const Mesh<4>& m = *spheres;
   const std::string path = testing::TempDir() + "/spheres.tet";
   ASSERT_OK(WriteMesh(m, path));
   auto bytes = ReadFileBytes(path);
@@ -148,7 +153,9 @@ TEST(TetCodec, WrittenFilesSliceLikeTheOriginal) {
 // docs/tet-format.md is enough to read a file: a reader written from it in
 // Python (struct, zlib) gets the same counts, indices and positions.
 TEST(TetCodec, TheDocumentedLayoutReadsInPython) {
-  const Mesh<4> m = SpheresTets(false);
+  const absl::StatusOr<Mesh<4>> spheres = SpheresTets(false);
+  ASSERT_OK(spheres);
+  const Mesh<4>& m = *spheres;
   const std::string dir = testing::TempDir();
   ASSERT_OK(WriteMesh(m, dir + "/m.tet", {}, {.position_bits = 12}));
   testing::WriteFile(dir + "/read.py", R"(import struct, sys, zlib

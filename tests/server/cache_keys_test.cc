@@ -75,45 +75,59 @@ v1::ExtractRequest Base() {
   return r;
 }
 
+// The same request asking for the interval volume between 5 and 15 (its
+// surface is keyed by an IntervalKey, with no flags or partition key).
+v1::ExtractRequest IntervalBase() {
+  v1::ExtractRequest r = Base();
+  r.add_interval_isovalues(5);
+  r.add_interval_isovalues(15);
+  return r;
+}
+
 struct Row {
   std::function<void(v1::ExtractRequest&)> change;
-  std::string changes;  // as Changed() prints them
+  std::string changes;           // as Changed() prints them
+  std::string interval_changes;  // the same, changed in IntervalBase()
 };
 
 const std::map<std::string, Row>& Rows() {
   static const auto* rows = new std::map<std::string, Row>{
-      {"volume_id", {[](auto& r) { r.set_volume_id("walnut"); }, "flags partition surface mesh"}},
-      {"isovalue", {[](auto& r) { r.set_isovalue(12.5); }, "surface mesh"}},  // inside the band
-      {"full", {[](auto& r) { r.set_full(true); }, "flags partition surface mesh"}},
-      {"band", {[](auto& r) { r.mutable_band()->set_lo(5); }, "flags partition surface mesh"}},
-      {"roi", {[](auto& r) { r.mutable_roi()->set_hi(0, 6); }, "partition surface mesh"}},
-      {"max_box", {[](auto& r) { r.set_max_box(4); }, "partition surface mesh"}},
-      {"ratio", {[](auto& r) { r.set_ratio(2); }, "partition surface mesh"}},
-      {"min_component", {[](auto& r) { r.set_min_component(7); }, "flags partition surface mesh"}},
-      {"normals", {[](auto& r) { r.set_normals(true); }, "surface mesh"}},
-      {"draco_position_bits", {[](auto& r) { r.set_draco_position_bits(11); }, "mesh"}},
-      {"draco_speed", {[](auto& r) { r.set_draco_speed(7); }, "mesh"}},
-      {"draco_parts", {[](auto& r) { r.set_draco_parts(4); }, "mesh"}},
-      {"analyze", {[](auto& r) { r.set_analyze(true); }, "mesh"}},
-      {"time", {[](auto& r) { r.set_time(0.5); }, "mesh"}},
+      {"volume_id", {[](auto& r) { r.set_volume_id("walnut"); }, "flags partition surface mesh", "surface mesh"}},
+      {"isovalue", {[](auto& r) { r.set_isovalue(12.5); }, "surface mesh", "none"}},  // inside the band
+      {"full", {[](auto& r) { r.set_full(true); }, "flags partition surface mesh", "surface mesh"}},
+      {"band", {[](auto& r) { r.mutable_band()->set_lo(5); }, "flags partition surface mesh", "surface mesh"}},
+      {"roi", {[](auto& r) { r.mutable_roi()->set_hi(0, 6); }, "partition surface mesh", "surface mesh"}},
+      {"max_box", {[](auto& r) { r.set_max_box(4); }, "partition surface mesh", "surface mesh"}},
+      {"ratio", {[](auto& r) { r.set_ratio(2); }, "partition surface mesh", "surface mesh"}},
+      {"min_component", {[](auto& r) { r.set_min_component(7); }, "flags partition surface mesh", "surface mesh"}},
+      {"normals", {[](auto& r) { r.set_normals(true); }, "surface mesh", "surface mesh"}},
+      {"draco_position_bits", {[](auto& r) { r.set_draco_position_bits(11); }, "mesh", "none"}},
+      {"draco_speed", {[](auto& r) { r.set_draco_speed(7); }, "mesh", "none"}},
+      {"draco_parts", {[](auto& r) { r.set_draco_parts(4); }, "mesh", "none"}},
+      {"analyze", {[](auto& r) { r.set_analyze(true); }, "mesh", "mesh"}},
+      {"time", {[](auto& r) { r.set_time(0.5); }, "mesh", "mesh"}},
       {"interval_isovalues",
        {[](auto& r) {
-          r.add_interval_isovalues(5);
-          r.add_interval_isovalues(15);
+          if (r.interval_isovalues_size() == 0) {
+            r.add_interval_isovalues(5);
+            r.add_interval_isovalues(15);
+          } else {
+            r.set_interval_isovalues(1, 16);
+          }
         },
-        "flags partition surface mesh"}},
+        "flags partition surface mesh", "surface mesh"}},
       // Only what is streamed while computing, not the result.
-      {"progress", {[](auto& r) { r.set_progress(true); }, "none"}},
-      {"move_rule", {[](auto& r) { r.set_move_rule(v1::MOVE_RULE_STRICT); }, "partition surface mesh"}},
-      {"max_error", {[](auto& r) { r.set_max_error(1); }, "partition surface mesh"}},
-      {"interval_boundary", {[](auto& r) { r.set_interval_boundary(true); }, "mesh"}},
-      {"glb", {[](auto& r) { r.set_glb(true); }, "mesh"}},
+      {"progress", {[](auto& r) { r.set_progress(true); }, "none", "none"}},
+      {"move_rule", {[](auto& r) { r.set_move_rule(v1::MOVE_RULE_STRICT); }, "partition surface mesh", "surface mesh"}},
+      {"max_error", {[](auto& r) { r.set_max_error(1); }, "partition surface mesh", "surface mesh"}},
+      {"interval_boundary", {[](auto& r) { r.set_interval_boundary(true); }, "mesh", "mesh"}},
+      {"glb", {[](auto& r) { r.set_glb(true); }, "mesh", "none"}},  // tetrahedra go out as .tet
   };
   return *rows;
 }
 
 TEST(CacheKeys, EveryRequestFieldChangesTheKeysOfTheStagesItChanges) {
-  const Keys base = KeysOf<3>(Base());
+  const Keys base = KeysOf<3>(Base()), interval = KeysOf<3>(IntervalBase());
   const google::protobuf::Descriptor* descriptor = v1::ExtractRequest::descriptor();
   for (int i = 0; i < descriptor->field_count(); ++i) {
     const std::string name(descriptor->field(i)->name());
@@ -126,6 +140,9 @@ TEST(CacheKeys, EveryRequestFieldChangesTheKeysOfTheStagesItChanges) {
     v1::ExtractRequest changed = Base();
     row->second.change(changed);
     EXPECT_EQ(Changed(base, KeysOf<3>(changed)), row->second.changes) << name;
+    v1::ExtractRequest changed_interval = IntervalBase();
+    row->second.change(changed_interval);
+    EXPECT_EQ(Changed(interval, KeysOf<3>(changed_interval)), row->second.interval_changes) << name << ", interval";
   }
   EXPECT_EQ(Rows().size(), static_cast<size_t>(descriptor->field_count())) << "rows for fields that are gone";
 }
@@ -135,6 +152,11 @@ TEST(CacheKeys, CleanupBelowTwoVerticesIsNoCleanup) {
   none.set_min_component(0);
   one.set_min_component(1);
   EXPECT_EQ(Changed(KeysOf<3>(none), KeysOf<3>(one)), "none");
+  none = IntervalBase();
+  one = IntervalBase();
+  none.set_min_component(0);
+  one.set_min_component(1);
+  EXPECT_EQ(Changed(KeysOf<3>(none), KeysOf<3>(one)), "none") << "interval";
 }
 
 TEST(CacheKeys, DracoOptionsCountOnlyWhenDracoIsSent) {

@@ -15,21 +15,20 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "ariso/base/status_macros.h"
 #include "ariso/base/synthetic.h"
 
 namespace ariso::server {
 namespace {
 
-std::vector<std::shared_ptr<const LoadedVolume>> Volumes() {
+absl::StatusOr<std::vector<std::shared_ptr<const LoadedVolume>>> Volumes() {
   std::vector<std::shared_ptr<const LoadedVolume>> out;
   for (const auto& [id, spec] : {std::pair<std::string, std::string>{"ml", "synth:marschner-lobb:40,40,40"},
                                  {"spheres", "synth:moving-spheres:20,20,20,10"}}) {
     auto volume = std::make_shared<LoadedVolume>();
     volume->entry.id = id;
     volume->entry.path = spec;
-    absl::StatusOr<Volume> v = ParseSyntheticSpec(spec);
-    EXPECT_TRUE(v.ok()) << v.status();
-    volume->volume = *std::move(v);
+    ARISO_ASSIGN_OR_RETURN(volume->volume, ParseSyntheticSpec(spec));
     out.push_back(std::move(volume));
   }
   return out;
@@ -71,7 +70,9 @@ std::string Bytes(const Engine& engine, const ExtractQuery& q) {
 }
 
 TEST(Engine, ConcurrentQueriesGetTheAnswersOfOneThread) {
-  const auto volumes = Volumes();
+  const absl::StatusOr<std::vector<std::shared_ptr<const LoadedVolume>>> made = Volumes();
+  ASSERT_TRUE(made.ok()) << made.status();
+  const std::vector<std::shared_ptr<const LoadedVolume>>& volumes = *made;
   const std::vector<ExtractQuery> queries = Queries();
   std::vector<std::string> expected;
   uint64_t entries = 0;  // what one thread computes: every stage once

@@ -205,8 +205,9 @@ TEST_F(Service, SlicesAndIntervalVolumesComeFromCachedTetrahedra) {
   ASSERT_EQ(second.exit_code, 0) << second.err;
   EXPECT_EQ(JsonQuery(dir + "/r2.json",
                       "d['cache']['tetrahedra'], d['cache']['mesh'], d['cache']['partition'], "
-                      "'conform' in d['seconds'], d['seconds']['slice'] >= 0"),
-            "hit miss unused False True");
+                      "'conform' in d['seconds'], d['seconds']['slice'] > 0, "
+                      "sum(v for k, v in d['seconds'].items() if k != 'total') <= d['seconds']['total']"),
+            "hit miss unused False True True");
   const auto tets =
       Client(*server_, absl::StrCat("extract fmri --iso 260 --out ", dir, "/m.tet --stats ", dir, "/r3.json"));
   ASSERT_EQ(tets.exit_code, 0) << tets.err;
