@@ -80,20 +80,15 @@ ExtractStats StatsOf(const v1::ExtractHeader& h, double total_seconds) {
   return s;
 }
 
-struct ExtractArgs {
+struct ExtractArgs : cli::PipelineArgs {
   std::string id;
   std::optional<double> iso;
-  std::string band, roi, out, stats;
-  bool full = false, normals = false;
-  uint32_t max_box = 0, ratio = 0;
-  uint64_t min_component = 0;
-  MoveRule move_rule = MoveRule::kChecked;
-  double max_error = 0;
+  std::string out, stats;
   std::optional<double> time;
   std::string isovalues;
   bool boundary = false;
   bool no_topology = false;
-  uint32_t draco_bits = 14, draco_speed = static_cast<uint32_t>(DracoOptions{}.speed), draco_parts = 1;
+  DracoOptions draco;
 };
 
 absl::Status WriteOutput(const v1::ExtractHeader& h, const std::string& bytes, const std::string& path) {
@@ -119,35 +114,28 @@ absl::Status WriteOutput(const v1::ExtractHeader& h, const std::string& bytes, c
 
 int RunExtract(const Client& client, const ExtractArgs& a) {
   const auto start = std::chrono::steady_clock::now();
-  ExtractQuery query;
-  query.volume_id = a.id;
-  IsosurfaceRequest& r = query.request;
+  double isovalue = 0;
   if (!a.iso) {
     v1::GetVolumeRequest q;
     q.set_volume_id(a.id);
     v1::VolumeInfo info;
     if (grpc::Status s = client.stub().GetVolume(client.Context(a.id).get(), q, &info); !s.ok()) return Fail(s);
     if (!info.has_default_isovalue()) return Usage("volume '" + a.id + "' has no default isovalue: give --iso");
-    r.isovalue = info.default_isovalue();
+    isovalue = info.default_isovalue();
   } else {
-    r.isovalue = *a.iso;
+    isovalue = *a.iso;
   }
-  r.full = a.full;
-  r.normals = a.normals;
-  if (absl::Status s = cli::SetBandAndRoi(a.band, a.roi, &r); !s.ok()) return Usage(std::string(s.message()));
-  r.max_box = a.max_box;
-  r.ratio = a.ratio;
-  r.min_component = a.min_component;
-  r.move_rule = a.move_rule;
-  r.max_error = a.max_error;
+  ExtractQuery query;
+  query.volume_id = a.id;
+  absl::StatusOr<IsosurfaceRequest> request_of = cli::RequestOf(a, isovalue);
+  if (!request_of.ok()) return Usage(std::string(request_of.status().message()));
+  query.request = *std::move(request_of);
   query.time = a.time;
   if (!a.isovalues.empty() && !cli::ParseList(a.isovalues, ',', &query.interval_isovalues)) {
     return Usage("--isovalues wants numbers S1,S2[,...]");
   }
   query.boundary = a.boundary;
-  query.draco.position_bits = a.draco_bits;
-  query.draco.speed = a.draco_speed;
-  query.draco.parts = static_cast<int>(a.draco_parts);
+  query.draco = a.draco;
   query.glb = absl::EndsWithIgnoreCase(a.out, ".glb");  // the server writes the file
   query.analyze = !a.stats.empty() && !a.no_topology;
   v1::ExtractRequest request = ToProto(query);
@@ -201,16 +189,8 @@ int Main(int argc, char** argv) {
   extract->add_option("id", ea.id, "Volume id")->required();
   extract->add_option("--iso", ea.iso, "Isovalue (default: the volume's default isovalue)");
   extract->add_option("--band", ea.band, "Monotonicity band LO:HI around the isovalue (coarser; cached per band)");
-  extract->add_flag("--full", ea.full, "Full resolution instead of adaptive");
   extract->add_option("--roi", ea.roi, "Region of interest X0,Y0,Z0[,T0]:X1,Y1,Z1[,T1] kept at full resolution");
-  extract->add_option("--max-box", ea.max_box, "Largest box side, a power of two up to 32 (default 8)");
-  extract->add_option("--ratio", ea.ratio, "Largest side ratio of a box (default 4)");
-  extract->add_option("--min-component", ea.min_component, "Cleanup: components with fewer vertices change sign");
-  cli::AddMoveRuleOption(extract, &ea.move_rule);
-  extract->add_option(
-      "--max-error", ea.max_error,
-      "Error bound in voxels for the adaptive surface: without band and cleanup (3D) checked against the "
-      "full-resolution surface, otherwise estimated (docs/adaptive.md); 0: none");
+  cli::AddSurfaceOptions(extract, &ea);
   extract->add_option("--time", ea.time,
                       "4D: the slice at this time (world units of the 4th axis) instead of the tetrahedra; interval "
                       "volumes: the morphing surface at this layer coordinate");
@@ -218,18 +198,9 @@ int Main(int argc, char** argv) {
                       "3D: the interval volume of these increasing isovalues S1,S2[,...] (its tetrahedra, w = layer "
                       "coordinate; with --time the morphing surface)");
   extract->add_flag("--boundary", ea.boundary, "With --isovalues: the interval volume's boundary surface (Draco)");
-  extract->add_flag("--normals", ea.normals, "Vertex normals in the mesh");
-  extract->add_option("--draco-bits", ea.draco_bits, "Draco position quantization bits")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 30));
+  cli::AddDracoOptions(extract, &ea.draco);
   extract
-      ->add_option(
-          "--draco-speed", ea.draco_speed,
-          "Draco speed 0 (smallest) .. 10 (fastest to encode, ~6x the bytes); 8 is smaller than 5 and faster to decode")
-      ->capture_default_str()
-      ->check(CLI::Range(0, 10));
-  extract
-      ->add_option("--draco-parts", ea.draco_parts,
+      ->add_option("--draco-parts", ea.draco.parts,
                    "Draco streams the server may split the mesh into, encoded in parallel (faster for large "
                    "meshes; .ply/.obj/.vtk output welds them back; .drc output needs 1)")
       ->capture_default_str()
@@ -246,22 +217,15 @@ int Main(int argc, char** argv) {
                     "With --stats: leave the topology check out (components, Euler characteristics: it costs the "
                     "server time and memory)");
 
-  std::string prepare_id, prepare_band, prepare_roi;
+  std::string prepare_id;
   std::optional<double> prepare_iso;
-  uint32_t prepare_max_box = 0, prepare_ratio = 0;
-  uint64_t prepare_min_component = 0;
-  MoveRule prepare_move_rule = MoveRule::kChecked;
-  double prepare_max_error = 0;
+  cli::PipelineArgs pa;
   CLI::App* prepare = app.add_subcommand("prepare", "Warm the flags and partition caches for a band");
   prepare->add_option("id", prepare_id, "Volume id")->required();
-  prepare->add_option("--band", prepare_band, "Band LO:HI");
+  prepare->add_option("--band", pa.band, "Band LO:HI");
   prepare->add_option("--iso", prepare_iso, "Without --band: the single isovalue to prepare");
-  prepare->add_option("--roi", prepare_roi, "Region of interest, as for extract");
-  prepare->add_option("--max-box", prepare_max_box, "As for extract");
-  prepare->add_option("--ratio", prepare_ratio, "As for extract");
-  prepare->add_option("--min-component", prepare_min_component, "As for extract");
-  cli::AddMoveRuleOption(prepare, &prepare_move_rule);
-  prepare->add_option("--max-error", prepare_max_error, "As for extract");
+  prepare->add_option("--roi", pa.roi, "Region of interest, as for extract");
+  cli::AddPartitionOptions(prepare, &pa);
 
   CLI::App* stats = app.add_subcommand("stats", "The server's cache and request counters as JSON");
   if (const std::optional<int> code = cli::ParseArguments(app, argc, argv, "ariso-client")) return *code;
@@ -292,17 +256,10 @@ int Main(int argc, char** argv) {
   }
   if (extract->parsed()) return RunExtract(*client, ea);
   if (prepare->parsed()) {
-    if (prepare_band.empty() && !prepare_iso) return Usage("prepare needs --band LO:HI or --iso V");
-    IsosurfaceRequest r;
-    if (prepare_iso) r.isovalue = *prepare_iso;
-    if (absl::Status s = cli::SetBandAndRoi(prepare_band, prepare_roi, &r); !s.ok())
-      return Usage(std::string(s.message()));
-    r.max_box = prepare_max_box;
-    r.ratio = prepare_ratio;
-    r.min_component = prepare_min_component;
-    r.move_rule = prepare_move_rule;
-    r.max_error = prepare_max_error;
-    const v1::PrepareRequest q = PrepareRequestOf(prepare_id, r);
+    if (pa.band.empty() && !prepare_iso) return Usage("prepare needs --band LO:HI or --iso V");
+    const absl::StatusOr<IsosurfaceRequest> r = cli::RequestOf(pa, prepare_iso.value_or(0));
+    if (!r.ok()) return Usage(std::string(r.status().message()));
+    const v1::PrepareRequest q = PrepareRequestOf(prepare_id, *r);
     v1::PrepareResponse response;
     if (grpc::Status s = client->stub().Prepare(client->Context(prepare_id).get(), q, &response); !s.ok()) {
       return Fail(s);

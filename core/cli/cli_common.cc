@@ -2,9 +2,11 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <mutex>
 
 #include "absl/strings/str_cat.h"
@@ -29,18 +31,49 @@ std::optional<int> ParseArguments(CLI::App& app, int argc, char** argv, const ch
   return std::nullopt;
 }
 
-CLI::Option* AddMoveRuleOption(CLI::App* app, MoveRule* rule) {
-  return app
-      ->add_option("--move-rule", *rule,
-                   "Which hanging-vertex moves that change a vertex's sign (for some isovalue of the band) adaptive "
-                   "extraction accepts: checked (those after which the surface stays manifold for every isovalue of "
-                   "the band and, without a band, keeps the full-resolution topology), strict (none: refine instead) "
-                   "or paper (all; can give non-manifold edges). strict and paper are there for comparison")
+void AddPartitionOptions(CLI::App* app, PipelineArgs* args) {
+  app->add_option("--max-box", args->max_box, "Largest box side in voxels, a power of two up to 32")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 32));
+  app->add_option("--ratio", args->ratio, "Largest ratio between the sides of a box")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1 << 20));
+  app->add_option("--min-component", args->min_component,
+                  "Cleanup: connected + and - regions with fewer vertices change sign (0: none)")
+      ->capture_default_str()
+      ->check(CLI::Range(int64_t{0}, int64_t{1} << 40));
+  app->add_option("--move-rule", args->move_rule,
+                  "Which hanging-vertex moves that change a vertex's sign (for some isovalue of the band) adaptive "
+                  "extraction accepts: checked (those after which the surface stays manifold for every isovalue of "
+                  "the band and, without a band, keeps the full-resolution topology), strict (none: refine instead) "
+                  "or paper (all; can give non-manifold edges). strict and paper are there for comparison")
       ->transform(CLI::CheckedTransformer(
           std::map<std::string, MoveRule>{
               {"checked", MoveRule::kChecked}, {"strict", MoveRule::kStrict}, {"paper", MoveRule::kPaper}},
           CLI::ignore_case))
       ->default_str("checked");
+  app->add_option("--max-error", args->max_error,
+                  "Error bound in voxels: without --band and --min-component (3D), refine until every vertex of "
+                  "the surface lies within this of the full-resolution surface and every vertex of that one "
+                  "within this of the surface, as --error measures; otherwise merge a box only where a "
+                  "first-order estimate from the samples stays within it (docs/adaptive.md); 0: none")
+      ->capture_default_str()
+      ->check(CLI::Validator(
+          [](const std::string& text) {
+            double v = 0;
+            return absl::SimpleAtod(text, &v) && std::isfinite(v) && v >= 0
+                       ? std::string()
+                       : std::string("--max-error wants a finite number of voxels >= 0, got '") + text + "'";
+          },
+          "VOXELS"));
+}
+
+void AddSurfaceOptions(CLI::App* app, PipelineArgs* args) {
+  app->add_flag("--full", args->full,
+                "Full resolution: one patch per grid cube. Default: adaptive resolution (docs/design.md §2): merged "
+                "monotonic boxes, crack-free, and without --band/--min-component the same topology");
+  AddPartitionOptions(app, args);
+  app->add_flag("--normals", args->normals, "Add vertex normals from the field's gradient");
 }
 
 void AddRawOptions(CLI::App* app, RawArgs* raw) {
@@ -151,16 +184,36 @@ absl::StatusOr<std::pair<std::vector<int64_t>, std::vector<int64_t>>> ParseRoi(c
   return roi;
 }
 
-absl::Status SetBandAndRoi(const std::string& band_text, const std::string& roi_text, IsosurfaceRequest* r) {
-  if (!band_text.empty()) {
-    ARISO_ASSIGN_OR_RETURN(r->band, ParseBand(band_text));
+void AddDracoOptions(CLI::App* app, DracoOptions* draco) {
+  app->add_option("--draco-bits", draco->position_bits, "Draco position quantization bits (.drc, .glb)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 30));
+  app->add_option("--draco-speed", draco->speed,
+                  "Draco speed 0 (smallest) .. 10 (fastest to encode, ~6x the bytes); 8 is smaller than 5 and faster "
+                  "to decode (.drc, .glb)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 10));
+}
+
+absl::StatusOr<IsosurfaceRequest> RequestOf(const PipelineArgs& args, double isovalue) {
+  IsosurfaceRequest r;
+  r.isovalue = isovalue;
+  r.normals = args.normals;
+  r.full = args.full;
+  if (!args.band.empty()) {
+    ARISO_ASSIGN_OR_RETURN(r.band, ParseBand(args.band));
   }
-  if (!roi_text.empty()) {
-    ARISO_ASSIGN_OR_RETURN(auto roi, ParseRoi(roi_text));
-    r->roi_lo = std::move(roi.first);
-    r->roi_hi = std::move(roi.second);
+  if (!args.roi.empty()) {
+    ARISO_ASSIGN_OR_RETURN(auto roi, ParseRoi(args.roi));
+    r.roi_lo = std::move(roi.first);
+    r.roi_hi = std::move(roi.second);
   }
-  return absl::OkStatus();
+  r.min_component = args.min_component;
+  r.max_box = args.max_box;
+  r.ratio = args.ratio;
+  r.move_rule = args.move_rule;
+  r.max_error = args.max_error;
+  return r;
 }
 
 }  // namespace ariso::cli

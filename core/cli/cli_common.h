@@ -23,6 +23,7 @@
 #include "ariso/base/monitor.h"
 #include "ariso/base/move_rule.h"
 #include "ariso/extract/isosurface.h"
+#include "ariso/io/draco_codec.h"
 
 namespace ariso::cli {
 
@@ -49,8 +50,31 @@ bool ParseList(absl::string_view text, char sep, std::vector<T>* out) {
 absl::StatusOr<Band> ParseBand(const std::string& text);
 // --roi "X0,Y0,Z0[,T0]:X1,Y1,Z1[,T1]": the two corners.
 absl::StatusOr<std::pair<std::vector<int64_t>, std::vector<int64_t>>> ParseRoi(const std::string& text);
-// --band and --roi into a request's band and ROI (either text may be empty).
-absl::Status SetBandAndRoi(const std::string& band_text, const std::string& roi_text, IsosurfaceRequest* request);
+
+// The pipeline's options as `ariso extract`, `ariso interval` and
+// `ariso-client extract` and `prepare` take them: an IsosurfaceRequest but
+// its isovalue, with the band and the ROI as typed.
+struct PipelineArgs {
+  std::string band, roi;  // "LO:HI", "X0,Y0,Z0[,T0]:X1,Y1,Z1[,T1]"; empty: none
+  bool full = false;
+  bool normals = false;
+  int64_t min_component = 0;
+  int max_box = IsosurfaceRequest{}.max_box;
+  int ratio = IsosurfaceRequest{}.ratio;
+  MoveRule move_rule = MoveRule::kChecked;
+  double max_error = 0;
+};
+// --max-box --ratio --min-component --move-rule --max-error: what the
+// partition depends on beyond the band and the ROI (which each command words
+// for itself: an interval volume's band is in units of f - Sj).
+void AddPartitionOptions(CLI::App* app, PipelineArgs* args);
+// --full, --normals and the partition options.
+void AddSurfaceOptions(CLI::App* app, PipelineArgs* args);
+// --draco-bits and --draco-speed into `draco`.
+void AddDracoOptions(CLI::App* app, DracoOptions* draco);
+// The request of these options at `isovalue`; InvalidArgument for a band or
+// ROI that does not parse.
+absl::StatusOr<IsosurfaceRequest> RequestOf(const PipelineArgs& args, double isovalue);
 
 // Options that say how to read a headerless raw file.
 struct RawArgs {
@@ -63,9 +87,6 @@ struct RawArgs {
 };
 // The raw layout options, and --series for DICOM folders.
 void AddRawOptions(CLI::App* app, RawArgs* raw);
-
-// --move-rule checked|strict|paper (move_rule.h), for `ariso` and `ariso-client`.
-CLI::Option* AddMoveRuleOption(CLI::App* app, MoveRule* rule);
 
 // A volume argument: a file (NRRD, NIfTI, OpenEXR, or raw with --raw-dims/--raw-type), a DICOM series' folder
 // or a built-in synthetic volume "synth:NAME[:DIMS[:NOISE[:SEED]]]".

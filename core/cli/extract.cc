@@ -28,25 +28,15 @@
 namespace ariso::cli {
 namespace {
 
-struct ExtractArgs {
+struct ExtractArgs : PipelineArgs {
   std::string input;
   RawArgs raw;
   std::optional<double> iso;
-  bool full = false;
-  bool normals = false;
   bool error = false;
-  std::string band;
-  std::string roi;
-  int64_t min_component = 0;
-  int max_box = 8;
-  int ratio = 4;
-  MoveRule move_rule = MoveRule::kChecked;
-  double max_error = 0;
   std::string out;
   std::string stats;
   int threads = 0;
-  int draco_bits = 14;
-  int draco_speed = DracoOptions{}.speed;
+  DracoOptions draco;  // its normals follow --normals
   std::optional<double> time;
   std::string times;
   // ariso interval
@@ -67,9 +57,7 @@ absl::Status Write(const Mesh<D>& mesh, const Grid<G>& grid, const std::string& 
   const MeshWriteOptions options{
       .world = true, .normals = args.normals, .index_to_world = grid.index_to_world, .glb_draco = !args.glb_plain};
   if constexpr (D == 3) {
-    DracoOptions draco;
-    draco.position_bits = args.draco_bits;
-    draco.speed = args.draco_speed;
+    DracoOptions draco = args.draco;
     draco.normals = args.normals;
     if (!path.ends_with(".drc")) return WriteMesh(mesh, path, options, draco);
     DracoReport report;
@@ -114,16 +102,7 @@ std::string NumberedPath(const std::string& path, size_t i) {
 // isovalues of `ariso interval`, --time (--times slices in RunSlices).
 absl::StatusOr<ExtractQuery> QueryOf(const ExtractArgs& args, double isovalue) {
   ExtractQuery q;
-  IsosurfaceRequest& r = q.request;
-  r.isovalue = isovalue;
-  r.normals = args.normals;
-  r.full = args.full;
-  r.min_component = args.min_component;
-  r.max_box = args.max_box;
-  r.ratio = args.ratio;
-  r.move_rule = args.move_rule;
-  r.max_error = args.max_error;
-  ARISO_RETURN_IF_ERROR(SetBandAndRoi(args.band, args.roi, &r));
+  ARISO_ASSIGN_OR_RETURN(q.request, RequestOf(args, isovalue));
   q.interval_isovalues = args.isovalues;
   q.time = args.time;
   // An interval volume's stats describe its boundary (see Run), not the tetrahedra.
@@ -282,45 +261,11 @@ int Run(const Grid<D>& grid, const ExtractArgs& args, double isovalue, double lo
 
 // The options `extract` and `interval` share.
 void AddPipelineOptions(CLI::App* sub, ExtractArgs* args) {
-  sub->add_flag("--full", args->full,
-                "Full resolution: one patch per grid cube. Default: adaptive resolution (docs/design.md §2): merged "
-                "monotonic boxes, crack-free, and without --band/--min-component the same topology");
-  sub->add_option("--max-box", args->max_box, "Largest box side in voxels, a power of two up to 32")
-      ->capture_default_str();
-  sub->add_option("--ratio", args->ratio, "Largest ratio between the sides of a box")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 1 << 20));
-  sub->add_option("--min-component", args->min_component,
-                  "Cleanup: connected + and - regions with fewer vertices change sign (0: none)")
-      ->capture_default_str()
-      ->check(CLI::Range(int64_t{0}, int64_t{1} << 40));
-  AddMoveRuleOption(sub, &args->move_rule);
-  sub->add_option("--max-error", args->max_error,
-                  "Error bound in voxels: without --band and --min-component (3D), refine until every vertex of "
-                  "the surface lies within this of the full-resolution surface and every vertex of that one "
-                  "within this of the surface, as --error measures; otherwise merge a box only where a "
-                  "first-order estimate from the samples stays within it (docs/adaptive.md); 0: none")
-      ->capture_default_str()
-      ->check(CLI::Validator(
-          [](const std::string& text) {
-            double v = 0;
-            return absl::SimpleAtod(text, &v) && std::isfinite(v) && v >= 0
-                       ? std::string()
-                       : std::string("--max-error wants a finite number of voxels >= 0, got '") + text + "'";
-          },
-          "VOXELS"));
-  sub->add_flag("--normals", args->normals, "Add vertex normals from the field's gradient");
+  AddSurfaceOptions(sub, args);
   sub->add_option("--stats", args->stats,
                   "Write the stats JSON (counts, topology checks, timings) to FILE, or - for stdout");
   sub->add_option("--threads", args->threads, "Worker threads (default: all cores)")->check(CLI::Range(1, 1024));
-  sub->add_option("--draco-bits", args->draco_bits, "Draco position quantization bits (.drc, .glb)")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 30));
-  sub->add_option("--draco-speed", args->draco_speed,
-                  "Draco speed 0 (smallest) .. 10 (fastest to encode, ~6x the bytes); 8 is smaller than 5 and faster "
-                  "to decode (.drc, .glb)")
-      ->capture_default_str()
-      ->check(CLI::Range(0, 10));
+  AddDracoOptions(sub, &args->draco);
   sub->add_flag("--glb-plain", args->glb_plain,
                 ".glb outputs without Draco: float32 positions and uint32 indices, for readers without "
                 "KHR_draco_mesh_compression (several times larger)");
