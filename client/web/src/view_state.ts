@@ -21,18 +21,37 @@ export interface ViewState {
   speed?: number;          // Draco speed 0..10 (absent: the server's default, 8)
 }
 
-export const DEFAULT_STATE: ViewState = {
+// Every field of the state with its default, the optional ones (absent by
+// default) as undefined: the type makes this list each field of ViewState,
+// so that STATE_KEYS has them all (test/view_state.test.mjs goes over it).
+const FIELD_DEFAULTS: { [K in keyof Required<ViewState>]: ViewState[K] } = {
   volume: "",
+  iso: undefined,
+  band: undefined,
   full: false,
   maxBox: 0,
   minComponent: 0,
+  roi: undefined,
+  time: undefined,
+  interval: undefined,
   morph: 0.5,
   boundary: false,
   wireframe: false,
   flat: false,
   normals: false,
+  camera: undefined,
   parts: 4,
+  speed: undefined,
 };
+export const STATE_KEYS = Object.keys(FIELD_DEFAULTS) as (keyof ViewState)[];
+
+// The state of an empty query: the defaults, no optional field.
+export const DEFAULT_STATE: ViewState = withoutUndefined({ ...FIELD_DEFAULTS });
+
+function withoutUndefined(s: ViewState): ViewState {
+  for (const key of Object.keys(s) as (keyof ViewState)[]) if (s[key] === undefined) delete s[key];
+  return s;
+}
 
 function numbers(text: string | null, count: number): number[] | undefined {
   if (text === null) return undefined;
@@ -74,8 +93,7 @@ export function parseState(query: string): ViewState {
   s.parts = Math.min(16, Math.max(1, Math.round(number(p.get("parts")) ?? DEFAULT_STATE.parts)));
   const speed = number(p.get("speed"));
   if (speed !== undefined) s.speed = Math.min(10, Math.max(0, Math.round(speed)));
-  for (const key of Object.keys(s) as (keyof ViewState)[]) if (s[key] === undefined) delete s[key];
-  return s;
+  return withoutUndefined(s);
 }
 
 // Numbers as the URL holds them (6 significant digits). The viewer rounds

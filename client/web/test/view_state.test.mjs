@@ -3,31 +3,50 @@
 import { test } from "node:test";
 import assert from "node:assert/strict";
 
-import { DEFAULT_STATE, extractRequestOf, formatState, parseState } from "../dist/view_state.js";
+import { DEFAULT_STATE, STATE_KEYS, extractRequestOf, formatState, parseState } from "../dist/view_state.js";
 
-test("every field survives the URL", () => {
-  const s = {
-    ...DEFAULT_STATE,
-    volume: "head",
-    iso: 1150.5,
-    band: [1100, 1200],
-    full: false,
-    maxBox: 16,
-    minComponent: 40,
-    roi: [[1, 2, 3], [40, 50, 60]],
-    time: 3.25,
-    interval: [10, 20],
-    morph: 0.25,
-    boundary: true,
-    wireframe: true,
-    flat: true,
-    normals: true,
-    camera: [1, 2, 3, 4, 5, 6],
-    parts: 1,
-    speed: 0,
-  };
-  assert.deepEqual(parseState(formatState(s)), s);
-  assert.deepEqual(parseState(formatState({ ...DEFAULT_STATE, volume: "x" })), { ...DEFAULT_STATE, volume: "x" });
+// A value other than the default for each field of the state, with the
+// fields it needs to reach the URL (morph and boundary are an interval
+// volume's).
+const VARIED = {
+  volume: { value: "head" },
+  iso: { value: 1150.5 },
+  band: { value: [1100, 1200] },
+  full: { value: true },
+  maxBox: { value: 16 },
+  minComponent: { value: 40 },
+  roi: { value: [[1, 2, 3], [40, 50, 60]] },
+  time: { value: 3.25 },
+  interval: { value: [10, 20] },
+  morph: { value: 0.25, needs: { interval: [10, 20] } },
+  boundary: { value: true, needs: { interval: [10, 20] } },
+  wireframe: { value: true },
+  flat: { value: true },
+  normals: { value: true },
+  camera: { value: [1, 2, 3, 4, 5, 6] },
+  parts: { value: 1 },
+  speed: { value: 0 },
+};
+
+test("every field of the state is varied here", () => {
+  // STATE_KEYS comes from the state's type: a new field fails this until
+  // VARIED has a value for it.
+  assert.deepEqual(Object.keys(VARIED).sort(), [...STATE_KEYS].sort());
+});
+
+test("every field survives the URL, each alone and all together", () => {
+  const plain = { ...DEFAULT_STATE, volume: "x" };
+  assert.deepEqual(parseState(formatState(plain)), plain);
+  const all = { ...DEFAULT_STATE };
+  for (const key of STATE_KEYS) {
+    const { value, needs = {} } = VARIED[key];
+    assert.notDeepEqual(value, DEFAULT_STATE[key], `${key}: the varied value is the default`);
+    const without = { ...plain, ...needs }, s = { ...without, [key]: value };
+    assert.notEqual(formatState(s), formatState(without), `${key} does not reach the URL`);
+    assert.deepEqual(parseState(formatState(s)), s, key);
+    Object.assign(all, needs, { [key]: value });
+  }
+  assert.deepEqual(parseState(formatState(all)), all);
 });
 
 test("malformed parameters are ignored", () => {
