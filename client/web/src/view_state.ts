@@ -1,6 +1,7 @@
 // The viewer's state, and its form in the URL query, so that a view can be
 // shared and reloaded: ?volume=genus2&iso=0.05&band=0.1&... Unknown or
-// malformed parameters are ignored (the defaults stand).
+// malformed parameters are ignored (the defaults stand). Also what a state
+// asks of the server: its isovalue, band and ExtractRequest.
 export interface ViewState {
   volume: string;
   iso?: number;            // unset: the volume's default isovalue
@@ -121,6 +122,18 @@ export function formatState(s: ViewState): string {
   if (s.normals) p.set("normals", "1");
   if (s.camera) p.set("cam", s.camera.map((v) => round(v)).join(","));
   return p.toString();
+}
+
+// The band a request asks for, of `width` (a fraction of the value range;
+// none for 0, full resolution or an interval volume): the state's band while
+// the isovalue stays inside it (so that its flags and partition are reused),
+// else one centred on the isovalue.
+export function bandOf(s: ViewState, v: { defaultIsovalue?: number; minValue: number; maxValue: number },
+                       width: number): [number, number] | undefined {
+  if (!(width > 0) || s.full || s.interval) return undefined;
+  const value = isovalueOf(s, v), w = width * (v.maxValue - v.minValue);
+  if (s.band && value >= s.band[0] && value <= s.band[1] && Math.abs(s.band[1] - s.band[0] - w) <= 1e-4 * w) return s.band;
+  return [round(value - w / 2), round(value + w / 2)];
 }
 
 // The isovalue shown: the state's, else the volume's default, else the

@@ -3,7 +3,7 @@
 import { test } from "node:test";
 import assert from "node:assert/strict";
 
-import { DEFAULT_STATE, STATE_KEYS, extractRequestOf, formatState, parseState } from "../dist/view_state.js";
+import { DEFAULT_STATE, STATE_KEYS, bandOf, extractRequestOf, formatState, parseState } from "../dist/view_state.js";
 
 // A value other than the default for each field of the state, with the
 // fields it needs to reach the URL (morph and boundary are an interval
@@ -47,6 +47,18 @@ test("every field survives the URL, each alone and all together", () => {
     Object.assign(all, needs, { [key]: value });
   }
   assert.deepEqual(parseState(formatState(all)), all);
+});
+
+test("the band follows the isovalue: kept while it is inside, centred on it when it leaves", () => {
+  const v = { minValue: 0, maxValue: 10 };
+  const s = { ...DEFAULT_STATE, volume: "g", iso: 5 };
+  assert.deepEqual(bandOf(s, v, 0.2), [4, 6]);
+  assert.deepEqual(bandOf({ ...s, iso: 5.9, band: [4, 6] }, v, 0.2), [4, 6]);
+  assert.deepEqual(bandOf({ ...s, iso: 6.5, band: [4, 6] }, v, 0.2), [5.5, 7.5]);
+  assert.deepEqual(bandOf({ ...s, band: [4, 6] }, v, 0.1), [4.5, 5.5]);  // a new width
+  assert.equal(bandOf(s, v, 0), undefined);
+  assert.equal(bandOf({ ...s, full: true }, v, 0.2), undefined);
+  assert.equal(bandOf({ ...s, interval: [1, 2] }, v, 0.2), undefined);
 });
 
 test("malformed parameters are ignored", () => {
