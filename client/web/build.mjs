@@ -19,7 +19,8 @@ execFileSync("protoc", [
 
 rmSync("dist", { recursive: true, force: true });
 await esbuild.build({
-  entryPoints: { gateway: "src/gateway_main.ts", isosurface_pb: "gen/ariso/v1/isosurface_pb.ts", view_state: "src/view_state.ts", weld: "src/weld.ts", normals: "src/normals.ts" },
+  entryPoints: { gateway: "src/gateway_main.ts", isosurface_pb: "gen/ariso/v1/isosurface_pb.ts", view_state: "src/view_state.ts", weld: "src/weld.ts", normals: "src/normals.ts",
+                 framing: "src/framing.ts" },
   outdir: "dist",
   bundle: true,
   platform: "node",
@@ -43,4 +44,4 @@ mkdirSync("dist/www/draco");
 for (const f of ["draco_wasm_wrapper.js", "draco_decoder.wasm"]) {
   cpSync(`node_modules/three/examples/jsm/libs/draco/${f}`, `dist/www/draco/${f}`);
 }
-console.log("built dist/gateway.js, dist/isosurface_pb.js, dist/view_state.js, dist/weld.js, dist/normals.js (for the tests) and dist/www/");
+console.log("built dist/gateway.js, dist/isosurface_pb.js, dist/view_state.js, dist/weld.js, dist/normals.js, dist/framing.js (for the tests) and dist/www/");

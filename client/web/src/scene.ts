@@ -1,24 +1,28 @@
 // The three.js scene on the page's canvas: renderer, camera with orbit
 // controls, lights, the mesh and its material (smooth shading's normals
 // computed here when the server sent none), the ROI box with its two corner
-// handles to drag; the camera aimed at the volume.
+// handles to drag; the camera framed on a box (framing.ts) and kept framed
+// through resizes until the user moves it.
 import * as THREE from "three";
 import { OrbitControls } from "three/examples/jsm/controls/OrbitControls.js";
 import { DragControls } from "three/examples/jsm/controls/DragControls.js";
 
+import { boxDiagonal, fitBox, type Box, type Vec3 } from "./framing.js";
 import { vertexNormals } from "./normals.js";
-import { boxDiagonal, type Box, type Vec3 } from "./volume_space.js";
 
+const FOV = 40;                         // vertical, degrees
+const VIEW_DIRECTION: Vec3 = [0.45, -0.7, 0.5];  // from the front-right above, z up
+const MARGIN = 0.06;                    // of each half of the view, kept free around a framed box
 
 export interface SceneEvents {
-  cameraChanged(position: Vec3, target: Vec3): void;
+  userCamera(position: Vec3, target: Vec3): void;  // the user moved the camera (orbit, pan, zoom)
   handleDrag(corners: [Vec3, Vec3], done: boolean): void;  // an ROI handle moved; done: released
 }
 
 export class Scene {
   private readonly renderer: THREE.WebGLRenderer;
   private readonly scene = new THREE.Scene();
-  private readonly camera = new THREE.PerspectiveCamera(40, 1, 0.01, 1e7);
+  private readonly camera = new THREE.PerspectiveCamera(FOV, 1, 0.01, 1e7);
   private readonly controls: OrbitControls;
   private readonly material = new THREE.MeshStandardMaterial({
     color: 0xd9c7a7, roughness: 0.6, metalness: 0.05, side: THREE.DoubleSide,
@@ -26,6 +30,10 @@ export class Scene {
   private mesh: THREE.Mesh | undefined;
   private readonly roiBox = new THREE.Box3Helper(new THREE.Box3(), 0x53b3ff);
   private readonly handles: THREE.Mesh[];
+  // The box the camera is framed on while the user has not moved it (kept
+  // framed on resizes), else undefined.
+  private framed: { box: Box; room: Box } | undefined;
+  private userMoving = false;
 
   constructor(private readonly canvas: HTMLCanvasElement, events: SceneEvents) {
     this.renderer = new THREE.WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: true });
@@ -61,9 +69,16 @@ export class Scene {
       events.handleDrag(corners(), true);
     });
 
+    // A change between the controls' start and end is the user's; the
+    // others are this class's own (framing, placing).
+    this.controls.addEventListener("start", () => (this.userMoving = true));
+    this.controls.addEventListener("end", () => (this.userMoving = false));
     this.controls.addEventListener("change", () => {
+      if (this.userMoving) {
+        this.framed = undefined;
+        events.userCamera(this.camera.position.toArray(), this.controls.target.toArray());
+      }
       this.render();
-      events.cameraChanged(this.camera.position.toArray(), this.controls.target.toArray());
     });
     window.addEventListener("resize", () => this.render());
   }
@@ -73,7 +88,8 @@ export class Scene {
     this.renderer.render(this.scene, this.camera);
   }
 
-  // The drawing buffer and the camera's aspect follow the canvas's size.
+  // The drawing buffer and the camera's aspect follow the canvas's size; a
+  // framed camera is framed again for the new aspect.
   private fitCanvas() {
     const { clientWidth: w, clientHeight: h } = this.canvas;
     const ratio = this.renderer.getPixelRatio();
@@ -81,21 +97,44 @@ export class Scene {
     this.renderer.setSize(w, h, false);
     this.camera.aspect = w / Math.max(1, h);
     this.camera.updateProjectionMatrix();
+    this.aimFramed();
   }
 
-  // Points the camera from `position` at `target` (the room's centre and a
-  // view from the front-right above, by default), z up, its clipping planes
-  // fitted to the room (the volume's box).
-  aim(room: Box, position?: Vec3, target?: Vec3) {
-    const center = new THREE.Vector3().fromArray(room.min).add(new THREE.Vector3().fromArray(room.max)).multiplyScalar(0.5);
-    const size = boxDiagonal(room);
-    this.controls.target.copy(target ? new THREE.Vector3().fromArray(target) : center);
-    this.camera.position.copy(
-      position ? new THREE.Vector3().fromArray(position) : center.add(new THREE.Vector3(0.45, -0.7, 0.5).multiplyScalar(size)),
-    );
+  // Frames `box` (from the default view direction, every corner in view
+  // with a margin) and keeps it framed until the user moves the camera.
+  // `room` (the volume's box, holding everything drawn) sets the clipping
+  // planes.
+  frame(box: Box, room: Box) {
+    this.fitCanvas();
+    this.framed = { box, room };
+    this.aimFramed();
+  }
+
+  private aimFramed() {
+    if (!this.framed) return;
+    const { box, room } = this.framed;
+    const fit = fitBox(box, {
+      fovY: this.camera.fov, aspect: this.camera.aspect, direction: VIEW_DIRECTION, up: [0, 0, 1], margin: MARGIN,
+    });
+    this.aim(fit.position, fit.target, box, room);
+  }
+
+  // Puts the camera at `position` looking at `target` (a view the user chose).
+  place(position: Vec3, target: Vec3, room: Box) {
+    this.framed = undefined;
+    this.aim(position, target, room, room);
+  }
+
+  // The clipping planes fitted to what is looked at (`box`) and to the
+  // room: near enough for the smaller, far enough for the larger seen from
+  // far off (zoomed out), and from the camera.
+  private aim(position: Vec3, target: Vec3, box: Box, room: Box) {
+    const size = Math.max(boxDiagonal(box), boxDiagonal(room)) || 1;
+    this.controls.target.fromArray(target);
+    this.camera.position.fromArray(position);
     this.camera.up.set(0, 0, 1);
-    this.camera.near = size / 1000;
-    this.camera.far = size * 100;
+    this.camera.near = (Math.min(boxDiagonal(box), boxDiagonal(room)) || size) / 1000;
+    this.camera.far = Math.max(size * 100, this.camera.position.distanceTo(this.controls.target) + size);
     this.camera.updateProjectionMatrix();
     this.controls.update();
   }
@@ -122,6 +161,11 @@ export class Scene {
 
   get hasMesh() {
     return this.mesh !== undefined;
+  }
+
+  // Whether the camera is still framed (the user has not moved it).
+  get framing() {
+    return this.framed !== undefined;
   }
 
   setStyle(style: { wireframe: boolean; flat: boolean }) {

@@ -2,15 +2,17 @@
 // (scene.ts) and the gateway's mesh stream (mesh_stream.ts) to the view's
 // state, which lives in the URL (view_state.ts). An input changes the
 // state; the state asks for a mesh (a superseded request is cancelled);
-// the mesh is drawn and its header shown.
+// the mesh is drawn, framed when it is a volume's first, and its header
+// shown.
 import type { BufferGeometry } from "three";
 
 import type { VolumeInfo } from "../gen/ariso/v1/isosurface_pb.js";
+import { boxDiagonal, type Vec3 } from "./framing.js";
 import { client, errorText, fetchMeshFile, streamMesh, type StreamedMesh } from "./mesh_stream.js";
 import * as panel from "./panel.js";
 import { Scene } from "./scene.js";
 import { bandOf, extractRequestOf, formatState, isovalueOf, parseState, type ViewState } from "./view_state.js";
-import { boxDiagonal, roiOfCorners, toWorld, worldBox, type Vec3 } from "./volume_space.js";
+import { roiOfCorners, toWorld, worldBox } from "./volume_space.js";
 
 let state: ViewState = parseState(location.search);
 let volumes: VolumeInfo[] = [];
@@ -19,10 +21,11 @@ function saveState() {
   history.replaceState(null, "", `?${formatState(state)}`);
 }
 
-// The camera goes into the state (and the URL) a moment after it last moved.
+// The camera goes into the state (and the URL) once the user moves it, a
+// moment after the last move.
 let cameraSaveTimer = 0;
 const scene = new Scene(panel.$<HTMLCanvasElement>("view"), {
-  cameraChanged(position, target) {
+  userCamera(position, target) {
     clearTimeout(cameraSaveTimer);
     cameraSaveTimer = window.setTimeout(() => {
       state.camera = [...position, ...target];
@@ -57,6 +60,9 @@ function showState() {
 // ---- requests ----
 let inflight: AbortController | undefined;
 let requestNumber = 0;
+// Whether the camera was framed on a mesh of this volume yet (the first
+// mesh with triangles is framed, unless the user placed the camera).
+let meshFramed = false;
 const timings: panel.Timing[] = [];
 (window as unknown as { arisoTimings: panel.Timing[] }).arisoTimings = timings;
 
@@ -88,14 +94,18 @@ async function extract(inputTime: number) {
   }
   if (number !== requestNumber) return;
   const decoded = performance.now();
-  const first = !scene.hasMesh;
   scene.setGeometry(geometry);
-  if (first && !state.camera) scene.aim(worldBox(v));
+  const triangles = geometry.index ? geometry.index.count / 3 : 0;
+  if (!meshFramed && triangles > 0 && scene.framing) {
+    geometry.computeBoundingBox();
+    const b = geometry.boundingBox!;
+    scene.frame({ min: b.min.toArray(), max: b.max.toArray() }, worldBox(v));
+    meshFramed = true;
+  }
   scene.render();
   const drawn = performance.now();
   panel.showProgress("done");
   panel.showError("");
-  const triangles = geometry.index ? geometry.index.count / 3 : 0;
   const timing: panel.Timing = {
     request: answer.headerTime - inputTime,
     server: 1e3 * answer.header.seconds.reduce((sum, s) => sum + s.seconds, 0),
@@ -133,16 +143,20 @@ function changed() {
 }
 
 // A volume shown, with the state of the URL (fresh: a new state that keeps
-// only the display's style). The camera is the state's, else aimed when the
-// first mesh comes.
+// only the display's style). The camera is the state's, else framed on the
+// volume until its first mesh comes.
 function selectVolume(id: string, fresh: boolean) {
   volume = volumes.find((v) => v.id === id) ?? volumes[0];
   if (!volume) return;
+  clearTimeout(cameraSaveTimer);  // a move of the last volume's camera is not this one's
   if (fresh) state = { ...parseState(""), volume: volume.id, wireframe: state.wireframe, flat: state.flat };
   state.volume = volume.id;
   panel.showVolume(volume);
   scene.setGeometry(undefined);
-  if (state.camera) scene.aim(worldBox(volume), state.camera.slice(0, 3) as Vec3, state.camera.slice(3, 6) as Vec3);
+  meshFramed = false;
+  const room = worldBox(volume);
+  if (state.camera) scene.place(state.camera.slice(0, 3) as Vec3, state.camera.slice(3, 6) as Vec3, room);
+  else scene.frame(room, room);
   panel.showBandWidth(state, volume);
   changed();
 }

@@ -1,9 +1,7 @@
 // A volume's grid in the world: vertex indices to world positions (origin +
 // spacing * index, as the server's meshes are), the grid's world box, and
 // the ROI (a vertex index box) from two corners dragged in the world.
-export type Vec3 = [number, number, number];
-export interface Box { min: Vec3; max: Vec3 }
-export const boxDiagonal = (b: Box) => Math.hypot(...[0, 1, 2].map((a) => b.max[a] - b.min[a]));
+import type { Box, Vec3 } from "./framing.js";
 
 // The part of VolumeInfo this needs.
 export interface Grid { dimension: number; dims: readonly bigint[]; origin: readonly number[]; spacing: readonly number[] }

@@ -4,6 +4,7 @@
 import { test, before, after } from "node:test";
 import assert from "node:assert/strict";
 import * as fs from "node:fs";
+import * as os from "node:os";
 import * as path from "node:path";
 
 import { chromium } from "playwright-core";
@@ -28,12 +29,13 @@ after(async () => {
   await server?.stop();
 });
 
-async function open(query) {
-  const page = await browser.newPage({ viewport: { width: 1100, height: 760 } });
+// A page of the viewer at `query`, once its first mesh is on screen.
+async function open(query, { viewport = { width: 1100, height: 760 }, through = gateway } = {}) {
+  const page = await browser.newPage({ viewport });
   const errors = [];
   page.on("pageerror", (e) => errors.push(e.message));
   page.errors = errors;
-  await page.goto(`${gateway.url}/?${query}`);
+  await page.goto(`${through.url}/?${query}`);
   await page.waitForFunction(() => window.arisoTimings?.length > 0, null, { timeout: 60000 });
   return page;
 }
@@ -57,8 +59,9 @@ async function view(page) {
   }));
 }
 
-// The share of canvas pixels that are not the background.
-async function drawnShare(page) {
+// The canvas pixels that are not the background: their share of the canvas,
+// and their bounding box in canvas pixels (inclusive; null when none are).
+async function drawnPixels(page) {
   return page.evaluate(() => {
     const src = document.querySelector("[data-testid=view]");
     const c = document.createElement("canvas");
@@ -67,12 +70,44 @@ async function drawnShare(page) {
     const g = c.getContext("2d");
     g.drawImage(src, 0, 0);
     const d = g.getImageData(0, 0, c.width, c.height).data;
-    let drawn = 0;
+    let drawn = 0, left = Infinity, top = Infinity, right = -1, bottom = -1;
     for (let i = 0; i < d.length; i += 4) {
-      if (Math.abs(d[i] - 0x20) + Math.abs(d[i + 1] - 0x24) + Math.abs(d[i + 2] - 0x2b) > 24) ++drawn;
+      if (Math.abs(d[i] - 0x20) + Math.abs(d[i + 1] - 0x24) + Math.abs(d[i + 2] - 0x2b) > 24) {
+        ++drawn;
+        const x = (i / 4) % c.width, y = Math.floor(i / 4 / c.width);
+        left = Math.min(left, x);
+        right = Math.max(right, x);
+        top = Math.min(top, y);
+        bottom = Math.max(bottom, y);
+      }
     }
-    return drawn / (d.length / 4);
+    return { share: drawn / (d.length / 4), width: c.width, height: c.height,
+             box: drawn > 0 ? { left, top, right, bottom } : null };
   });
+}
+
+async function drawnShare(page) {
+  return (await drawnPixels(page)).share;
+}
+
+// Why the drawn mesh is not framed ("" when it is): it must lie strictly
+// inside the canvas (no drawn pixel on its border rows and columns) and span
+// at least 60 % of its width or of its height.
+function framingFault({ width, height, box }) {
+  if (!box) return "nothing drawn";
+  const faults = [];
+  if (box.left < 1) faults.push("touches the left edge");
+  if (box.top < 1) faults.push("touches the top edge");
+  if (box.right > width - 2) faults.push("touches the right edge");
+  if (box.bottom > height - 2) faults.push("touches the bottom edge");
+  const span = Math.max((box.right - box.left + 1) / width, (box.bottom - box.top + 1) / height);
+  if (span < 0.6) faults.push(`spans only ${(100 * span).toFixed(0)} %`);
+  return faults.length ? `${faults.join(", ")} (box ${JSON.stringify(box)} in ${width}x${height})` : "";
+}
+
+// Until the page has drawn at its new size.
+async function frames(page) {
+  await page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
 }
 
 async function setValue(page, testid, value, event) {
@@ -213,6 +248,87 @@ test("an interval volume: its morphing surface and its boundary", async () => {
   assert.notEqual(boundary.triangles, morph.triangles);
   await page.screenshot({ path: path.join(artefacts, "genus2-interval-boundary.png") });
   await page.close();
+});
+
+// The framing volumes: gyroids, whose surface reaches every face of their
+// grid (the mesh's box is the volume's), on a flat, a tall and a cubic grid,
+// one on a cubic grid made flat by its spacing (a raw file: a catalog gives
+// spacing to raw files only), and genus2, much smaller than its grid in z.
+const WIDE = { width: 1100, height: 760 }, NARROW = { width: 640, height: 1000 };  // canvases 800x760, 340x1000
+async function withFramingVolumes(f) {
+  const dir = fs.mkdtempSync(path.join(os.tmpdir(), "ariso-framing-"));
+  const n = [48, 48, 48];
+  const values = new Float32Array(n[0] * n[1] * n[2]);
+  const k = 2 * Math.PI, at = (i, a) => -1 + (2 * i) / (n[a] - 1);
+  for (let z = 0, i = 0; z < n[2]; ++z) {
+    for (let y = 0; y < n[1]; ++y) {
+      for (let x = 0; x < n[0]; ++x, ++i) {
+        const [px, py, pz] = [at(x, 0), at(y, 1), at(z, 2)];
+        values[i] = Math.sin(k * px) * Math.cos(k * py) + Math.sin(k * py) * Math.cos(k * pz) + Math.sin(k * pz) * Math.cos(k * px);
+      }
+    }
+  }
+  fs.writeFileSync(path.join(dir, "gyroid-flat-spacing.raw"), new Uint8Array(values.buffer));
+  // (A catalog's synth: volume is given its isovalue: it does not take the field's default.)
+  const synth = { "flat": "synth:gyroid:128,128,16", "tall": "synth:gyroid:16,16,128", "cube": "synth:gyroid:48", "genus2": "synth:genus2" };
+  fs.writeFileSync(path.join(dir, "catalog.toml"),
+    Object.entries(synth).map(([id, spec]) => `[[volume]]\nid = "${id}"\npath = "${spec}"\nisovalue = 0.0\n`).join("\n") +
+    `\n[[volume]]\nid = "flat-spacing"\npath = "gyroid-flat-spacing.raw"\nisovalue = 0.0\ndims = [${n}]\ntype = "float32"\n` +
+    `spacing = [1.0, 1.0, 0.15]\n`);
+  const framingServer = await startServer(["--catalog", path.join(dir, "catalog.toml")]);
+  const framingGateway = await startGateway(framingServer.address, ["--quiet"]);
+  try {
+    await f(framingGateway, [...Object.keys(synth), "flat-spacing"]);
+  } finally {
+    await framingGateway.stop();
+    await framingServer.stop();
+    fs.rmSync(dir, { recursive: true, force: true });
+  }
+}
+
+test("the view frames the mesh: flat, tall and cubic volumes on a wide and a narrow canvas", async () => {
+  await withFramingVolumes(async (through, ids) => {
+    const faults = [];
+    for (const id of ids) {
+      for (const viewport of [WIDE, NARROW]) {
+        const page = await open(`volume=${id}`, { viewport, through });
+        const fault = framingFault(await drawnPixels(page));
+        if (fault) faults.push(`${id} at ${viewport.width}x${viewport.height}: ${fault}`);
+        await page.screenshot({ path: path.join(artefacts, `framing-${id}-${viewport.width}x${viewport.height}.png`) });
+        assert.deepEqual(page.errors, []);
+        await page.close();
+      }
+    }
+    assert.deepEqual(faults, []);
+  });
+});
+
+test("a resize frames the mesh again until the user moves the camera, then keeps the user's view", async () => {
+  await withFramingVolumes(async (through) => {
+    const page = await open("volume=flat", { viewport: WIDE, through });
+    await page.setViewportSize(NARROW);
+    await frames(page);
+    assert.equal(framingFault(await drawnPixels(page)), "", "narrowed");
+    assert.equal(new URL(page.url()).searchParams.get("cam"), null);  // the fitted camera is no choice of the user's
+    // Turn the view with the mouse: the camera goes into the URL, and a
+    // resize there and back leaves it where the user put it.
+    const canvas = await page.getByTestId("view").boundingBox();
+    await page.mouse.move(canvas.x + canvas.width / 2, canvas.y + canvas.height / 2);
+    await page.mouse.down();
+    await page.mouse.move(canvas.x + canvas.width / 2 + 60, canvas.y + canvas.height / 2 + 20, { steps: 6 });
+    await page.mouse.up();
+    await page.waitForFunction(() => new URLSearchParams(location.search).has("cam"));
+    const cam = new URL(page.url()).searchParams.get("cam");
+    const turned = await drawnPixels(page);
+    await page.setViewportSize(WIDE);
+    await frames(page);
+    await page.setViewportSize(NARROW);
+    await frames(page);
+    assert.deepEqual((await drawnPixels(page)).box, turned.box);
+    assert.equal(new URL(page.url()).searchParams.get("cam"), cam);
+    assert.deepEqual(page.errors, []);
+    await page.close();
+  });
 });
 
 test("the upstream stopped: the page says so", async () => {
