@@ -37,6 +37,7 @@
 #include "ariso/io/file_bytes.h"
 #include "cli_common.h"
 #include "connection.h"
+#include "extract_text.h"
 #include "load.h"
 #include "request_proto.h"
 
@@ -78,13 +79,6 @@ Timed TimedExtract(const Client& client, const v1::ExtractRequest& r) {
   return t;
 }
 
-std::string Cache(const v1::ExtractHeader& h) {
-  auto one = [](v1::CacheResult c) {
-    return c == v1::CACHE_RESULT_HIT ? "hit" : c == v1::CACHE_RESULT_MISS ? "miss" : "-";
-  };
-  return absl::StrCat(one(h.cache().flags()), "/", one(h.cache().partition()), "/", one(h.cache().mesh()));
-}
-
 v1::ServerStats Stats(const Client& client) {
   v1::ServerStats s;
   const grpc::Status status = client.stub().GetStats(client.Context().get(), {}, &s);
@@ -118,8 +112,8 @@ int Caches(const Client& client, const std::string& id, double iso, double iso2,
     tri_cold = c.received.header.triangles() + c.received.header.tetrahedra();
     tri_warm = w.received.header.triangles() + w.received.header.tetrahedra();
     std::printf("| %d | [%.9g, %g] | %.1f | %s | %.1f | %s | %.2f | %s |\n", rep + 1, lo, band.hi, c.ms,
-                Cache(c.received.header).c_str(), w.ms, Cache(w.received.header).c_str(), s.ms,
-                Cache(s.received.header).c_str());
+                CacheSummary(c.received.header.cache()).c_str(), w.ms, CacheSummary(w.received.header.cache()).c_str(),
+                s.ms, CacheSummary(s.received.header.cache()).c_str());
   }
   std::printf("\nmedians: cold %.1f ms (%lld simplices at %g), new isovalue %.1f ms (%lld at %g), identical %.2f ms\n",
               Median(cold), static_cast<long long>(tri_cold), iso, Median(warm), static_cast<long long>(tri_warm), iso2,

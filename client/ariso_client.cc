@@ -268,8 +268,9 @@ int Main(int argc, char** argv) {
     j.BeginObject();
     j.Key("cache");
     j.BeginObject();
-    j.Member("flags", CacheResultName(response.cache().flags()));
-    j.Member("partition", CacheResultName(response.cache().partition()));
+    const CacheReport cache = FromProto(response.cache());
+    j.Member("flags", CacheUseName(cache.flags));
+    j.Member("partition", CacheUseName(cache.partition));
     j.EndObject();
     j.Member("boxes", response.adaptive().boxes());
     j.Member("elements", response.adaptive().elements());

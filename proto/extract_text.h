@@ -11,17 +11,10 @@
 #include <string_view>
 
 #include "absl/strings/str_cat.h"
+#include "header_proto.h"
 #include "isosurface.pb.h"
 
 namespace ariso {
-
-inline std::string_view CacheResultName(v1::CacheResult r) {
-  switch (r) {
-    case v1::CACHE_RESULT_HIT: return "hit";
-    case v1::CACHE_RESULT_MISS: return "miss";
-    default: return "unused";
-  }
-}
 
 inline std::string MeshSummary(const v1::ExtractHeader& h) {
   if (h.has_time()) {
@@ -31,13 +24,10 @@ inline std::string MeshSummary(const v1::ExtractHeader& h) {
   return absl::StrCat(h.triangles(), " triangles");
 }
 
-inline std::string CacheSummary(const v1::CacheUse& c) {
-  std::string text =
-      absl::StrCat(std::string(CacheResultName(c.flags())), "/", std::string(CacheResultName(c.partition())), "/",
-                   std::string(CacheResultName(c.mesh())));
-  if (c.tetrahedra() == v1::CACHE_RESULT_HIT || c.tetrahedra() == v1::CACHE_RESULT_MISS) {
-    absl::StrAppend(&text, ", tetrahedra ", std::string(CacheResultName(c.tetrahedra())));
-  }
+inline std::string CacheSummary(const v1::CacheUse& proto) {
+  const CacheReport c = FromProto(proto);
+  std::string text = absl::StrCat(CacheUseName(c.flags), "/", CacheUseName(c.partition), "/", CacheUseName(c.mesh));
+  if (c.tets != CacheUse::kNotUsed) absl::StrAppend(&text, ", tetrahedra ", CacheUseName(c.tets));
   return text;
 }
 

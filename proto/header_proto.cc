@@ -3,18 +3,36 @@
 #include <algorithm>
 #include <cstdint>
 
-#include "extract_text.h"
-
 namespace ariso {
-namespace {
 
-v1::CacheResult CacheResultOf(const std::string& name) {
-  if (name == "hit") return v1::CACHE_RESULT_HIT;
-  if (name == "miss") return v1::CACHE_RESULT_MISS;
-  return v1::CACHE_RESULT_NOT_USED;
+v1::CacheResult ToProto(CacheUse use) {
+  switch (use) {
+    case CacheUse::kNotUsed: return v1::CACHE_RESULT_NOT_USED;
+    case CacheUse::kHit: return v1::CACHE_RESULT_HIT;
+    case CacheUse::kMiss: return v1::CACHE_RESULT_MISS;
+  }
+  return v1::CACHE_RESULT_UNSPECIFIED;
 }
 
-}  // namespace
+CacheUse FromProto(v1::CacheResult result) {
+  return result == v1::CACHE_RESULT_HIT    ? CacheUse::kHit
+         : result == v1::CACHE_RESULT_MISS ? CacheUse::kMiss
+                                           : CacheUse::kNotUsed;
+}
+
+void ToProto(const CacheReport& r, v1::CacheUse* out) {
+  out->set_flags(ToProto(r.flags));
+  out->set_partition(ToProto(r.partition));
+  out->set_mesh(ToProto(r.mesh));
+  out->set_tetrahedra(ToProto(r.tets));
+}
+
+CacheReport FromProto(const v1::CacheUse& c) {
+  return {.flags = FromProto(c.flags()),
+          .partition = FromProto(c.partition()),
+          .mesh = FromProto(c.mesh()),
+          .tets = FromProto(c.tetrahedra())};
+}
 
 void ToProto(const AdaptiveCounts& a, v1::AdaptiveCounts* out) {
   out->mutable_band()->set_lo(a.band.lo);
@@ -101,14 +119,7 @@ void ToProto(const ExtractStats& s, v1::ExtractHeader* h) {
     out->set_degenerate_simplices(t.degenerate_simplices);
   }
   ToProto(s.seconds, h->mutable_seconds());
-  for (const auto& [cache, use] : s.cache) {
-    v1::CacheUse* c = h->mutable_cache();
-    const v1::CacheResult r = CacheResultOf(use);
-    if (cache == "flags") c->set_flags(r);
-    if (cache == "partition") c->set_partition(r);
-    if (cache == "mesh") c->set_mesh(r);
-    if (cache == "tetrahedra") c->set_tetrahedra(r);
-  }
+  if (s.cache) ToProto(*s.cache, h->mutable_cache());
   if (s.bytes) h->set_bytes(static_cast<uint64_t>(*s.bytes));
   if (s.time) h->set_time(*s.time);
   for (double v : s.isovalues) h->add_interval_isovalues(v);
@@ -168,10 +179,7 @@ ExtractStats FromProto(const v1::ExtractHeader& h) {
   }
   for (const v1::StageTime& t : h.seconds()) s.seconds.emplace_back(t.stage(), t.seconds());
   if (h.has_work()) s.work = FromProto(h.work());
-  s.cache = {{"flags", std::string(CacheResultName(h.cache().flags()))},
-             {"partition", std::string(CacheResultName(h.cache().partition()))},
-             {"mesh", std::string(CacheResultName(h.cache().mesh()))},
-             {"tetrahedra", std::string(CacheResultName(h.cache().tetrahedra()))}};
+  s.cache = FromProto(h.cache());
   s.bytes = static_cast<int64_t>(h.bytes());
   return s;
 }

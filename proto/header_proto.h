@@ -22,6 +22,12 @@ namespace ariso {
 void ToProto(const ExtractStats& stats, v1::ExtractHeader* header);
 ExtractStats FromProto(const v1::ExtractHeader& header);
 
+// Cache use, named as in the stats (CacheUseName).
+v1::CacheResult ToProto(CacheUse use);
+CacheUse FromProto(v1::CacheResult result);
+void ToProto(const CacheReport& report, v1::CacheUse* out);
+CacheReport FromProto(const v1::CacheUse& use);
+
 // The parts the Prepare response shares with the header.
 void ToProto(const AdaptiveCounts& counts, v1::AdaptiveCounts* out);
 void ToProto(const StageSeconds& seconds, google::protobuf::RepeatedPtrField<v1::StageTime>* out);

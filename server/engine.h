@@ -48,14 +48,6 @@
 
 namespace ariso::server {
 
-enum class CacheUse { kNotUsed, kHit, kMiss };
-struct CacheReport {
-  CacheUse flags = CacheUse::kNotUsed;
-  CacheUse partition = CacheUse::kNotUsed;
-  CacheUse mesh = CacheUse::kNotUsed;
-  CacheUse tets = CacheUse::kNotUsed;
-};
-
 enum class MeshEncoding { kDraco, kArisoTet, kGlb };
 
 // The mesh cache's entry: what a response sends.

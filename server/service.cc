@@ -81,22 +81,6 @@ class CallMonitor : public Monitor {
   mutable std::chrono::steady_clock::time_point last_sent_;
 };
 
-v1::CacheResult ToProto(CacheUse use) {
-  switch (use) {
-    case CacheUse::kNotUsed: return v1::CACHE_RESULT_NOT_USED;
-    case CacheUse::kHit: return v1::CACHE_RESULT_HIT;
-    case CacheUse::kMiss: return v1::CACHE_RESULT_MISS;
-  }
-  return v1::CACHE_RESULT_UNSPECIFIED;
-}
-
-void ToProto(const CacheReport& r, v1::CacheUse* out) {
-  out->set_flags(ToProto(r.flags));
-  out->set_partition(ToProto(r.partition));
-  out->set_mesh(ToProto(r.mesh));
-  out->set_tetrahedra(ToProto(r.tets));
-}
-
 void FillVolumeInfo(const LoadedVolume& v, v1::VolumeInfo* out) {
   out->set_id(v.entry.id);
   out->set_description(v.entry.description);
@@ -127,8 +111,8 @@ void FillHeader(const ExtractAnswer& a, v1::ExtractHeader* h) {
   s.seconds = a.seconds;
   s.work = a.work;
   s.bytes = static_cast<int64_t>(a.mesh->bytes.size());
+  s.cache = a.cache;
   ToProto(s, h);
-  ToProto(a.cache, h->mutable_cache());
   for (double v : a.mesh->bounds_min) h->add_bounds_min(v);
   for (double v : a.mesh->bounds_max) h->add_bounds_max(v);
   for (uint64_t b : a.mesh->part_bytes) h->add_part_bytes(b);
@@ -273,9 +257,8 @@ grpc::Status IsosurfaceServiceImpl::Prepare(grpc::ServerContext* context, const 
   absl::StatusOr<PrepareAnswer> answer = (*engine)->Prepare(request->volume_id(), r, &monitor);
   if (answer.ok()) ToProto(answer->cache, response->mutable_cache());
   if (options_.log) {
-    const v1::CacheUse& c = response->cache();
-    const std::string what = answer.ok() ? absl::StrCat("flags ", std::string(CacheResultName(c.flags())),
-                                                        ", partition ", std::string(CacheResultName(c.partition())))
+    const std::string what = answer.ok() ? absl::StrCat("flags ", CacheUseName(answer->cache.flags), ", partition ",
+                                                        CacheUseName(answer->cache.partition))
                                          : answer.status().ToString();
     std::fprintf(stderr, "ariso-server: prepare %s band [%g, %g]: %s\n", LoggedId(request->volume_id()).c_str(),
                  r.band ? r.band->lo : r.isovalue, r.band ? r.band->hi : r.isovalue, what.c_str());

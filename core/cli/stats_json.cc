@@ -154,10 +154,13 @@ std::string ExtractStatsJson(const ExtractStats& s) {
   j.BeginObject();
   for (const auto& [stage, seconds] : s.seconds) j.Member(stage, seconds);
   j.EndObject();
-  if (!s.cache.empty()) {
+  if (s.cache) {
     j.Key("cache");
     j.BeginObject();
-    for (const auto& [name, use] : s.cache) j.Member(name, use);
+    j.Member("flags", CacheUseName(s.cache->flags));
+    j.Member("partition", CacheUseName(s.cache->partition));
+    j.Member("mesh", CacheUseName(s.cache->mesh));
+    j.Member("tetrahedra", CacheUseName(s.cache->tets));
     j.EndObject();
   }
   if (s.bytes) j.Member("bytes", *s.bytes);

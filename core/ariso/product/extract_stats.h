@@ -59,6 +59,21 @@
 
 namespace ariso {
 
+// Where a service request's stage came from: one of the server's caches
+// (hit), computed and put there (miss), or no such stage (not used).
+enum class CacheUse { kNotUsed, kHit, kMiss };
+// "unused", "hit", "miss": the names the stats JSON, the client's summary and
+// the server's log use.
+constexpr const char* CacheUseName(CacheUse use) {
+  return use == CacheUse::kHit ? "hit" : use == CacheUse::kMiss ? "miss" : "unused";
+}
+struct CacheReport {
+  CacheUse flags = CacheUse::kNotUsed;
+  CacheUse partition = CacheUse::kNotUsed;
+  CacheUse mesh = CacheUse::kNotUsed;
+  CacheUse tets = CacheUse::kNotUsed;  // "tetrahedra": the 4D isosurface slices are cut from
+};
+
 struct ExtractStats {
   int dimension = 3;
   std::string mode = "full";
@@ -88,7 +103,7 @@ struct ExtractStats {
   std::optional<int64_t> work_peak_bytes;  // ariso extract: the peak measured (resident memory above the load's)
   StageSeconds seconds;                    // written in order
   // The service's response header only.
-  std::vector<std::pair<std::string, std::string>> cache;  // cache name, "hit" | "miss" | "unused"
+  std::optional<CacheReport> cache;
   std::optional<int64_t> bytes;
 };
 
