@@ -55,22 +55,21 @@ int Fail(const absl::Status& s) {
 }
 
 std::string VolumeJson(const v1::VolumeInfo& v) {
-  JsonWriter j;
-  j.BeginObject();
-  j.Member("id", v.id());
-  j.Member("dimension", static_cast<int64_t>(v.dimension()));
-  j.ArrayMember("dims", v.dims());
-  j.ArrayMember("spacing", v.spacing());
-  j.ArrayMember("origin", v.origin());
-  j.Member("scalar_type", v.scalar_type());
-  j.ArrayMember("value_range", std::vector<double>{v.min_value(), v.max_value()});
-  j.Member("non_finite", v.non_finite());
-  j.Member("sample_bytes", static_cast<int64_t>(v.sample_bytes()));
-  if (v.has_default_isovalue()) j.Member("default_isovalue", v.default_isovalue());
-  j.Member("description", v.description());
-  j.ArrayMember("histogram", v.histogram());
-  j.EndObject();
-  return j.str();
+  return VolumeFactsJson(
+      {.id = v.id(),
+       .dimension = static_cast<int>(v.dimension()),
+       .grid = {v.dims().begin(), v.dims().end()},
+       .type = v.scalar_type(),
+       .spacing = {v.spacing().begin(), v.spacing().end()},
+       .origin = {v.origin().begin(), v.origin().end()},
+       .index_to_world = {v.index_to_world().begin(), v.index_to_world().end()},
+       .min = v.min_value(),
+       .max = v.max_value(),
+       .non_finite = v.non_finite(),
+       .bytes = static_cast<int64_t>(v.sample_bytes()),
+       .description = v.description(),
+       .default_isovalue = v.has_default_isovalue() ? std::optional(v.default_isovalue()) : std::nullopt,
+       .histogram = {v.histogram().begin(), v.histogram().end()}});
 }
 
 // The header as `ariso extract --stats` writes it, plus cache and bytes.
@@ -251,7 +250,7 @@ int Main(int argc, char** argv) {
     q.set_volume_id(info_id);
     v1::VolumeInfo v;
     if (grpc::Status s = client->stub().GetVolume(client->Context(info_id).get(), q, &v); !s.ok()) return Fail(s);
-    std::printf("%s\n", VolumeJson(v).c_str());
+    std::fputs(VolumeJson(v).c_str(), stdout);
     return 0;
   }
   if (extract->parsed()) return RunExtract(*client, ea);

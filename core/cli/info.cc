@@ -3,9 +3,9 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
-#include "ariso/io/json.h"
 #include "cli_common.h"
 #include "commands.h"
+#include "stats_json.h"
 
 namespace ariso::cli {
 namespace {
@@ -19,21 +19,18 @@ struct InfoArgs {
 template <int D>
 std::string Describe(const Grid<D>& g, const std::string& input, bool json) {
   if (json) {
-    JsonWriter j;
-    j.BeginObject();
-    j.Member("input", input);
-    j.Member("dimension", D);
-    j.ArrayMember("grid", g.dims);
-    j.Member("type", ScalarName(g.type()));
-    j.ArrayMember("spacing", g.spacing);
-    j.ArrayMember("origin", g.origin);
-    if (g.index_to_world) j.ArrayMember("index_to_world", *g.index_to_world);
-    j.Member("min", g.range.min);
-    j.Member("max", g.range.max);
-    j.Member("non_finite", g.range.non_finite);
-    j.Member("bytes", static_cast<int64_t>(g.sample_bytes()));
-    j.EndObject();
-    return j.str() + "\n";
+    VolumeFacts facts{.input = input,
+                      .dimension = D,
+                      .grid = {g.dims.begin(), g.dims.end()},
+                      .type = std::string(ScalarName(g.type())),
+                      .spacing = {g.spacing.begin(), g.spacing.end()},
+                      .origin = {g.origin.begin(), g.origin.end()},
+                      .min = g.range.min,
+                      .max = g.range.max,
+                      .non_finite = g.range.non_finite,
+                      .bytes = static_cast<int64_t>(g.sample_bytes())};
+    if (g.index_to_world) facts.index_to_world.assign(g.index_to_world->begin(), g.index_to_world->end());
+    return VolumeFactsJson(facts);
   }
   std::string s =
       absl::StrCat(input, "\n  dimension   ", D, D == 4 ? " (last axis is time)" : "", "\n  grid        ",

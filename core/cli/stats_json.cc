@@ -168,4 +168,28 @@ std::string ExtractStatsJson(const ExtractStats& s) {
   return j.str() + "\n";
 }
 
+std::string VolumeFactsJson(const VolumeFacts& v) {
+  JsonWriter j;
+  j.BeginObject();
+  if (!v.input.empty()) j.Member("input", v.input);
+  if (!v.id.empty()) j.Member("id", v.id);
+  j.Member("dimension", v.dimension);
+  j.ArrayMember("grid", v.grid);
+  j.Member("type", v.type);
+  j.ArrayMember("spacing", v.spacing);
+  j.ArrayMember("origin", v.origin);
+  if (!v.index_to_world.empty()) j.ArrayMember("index_to_world", v.index_to_world);
+  j.Member("min", v.min);
+  j.Member("max", v.max);
+  j.Member("non_finite", v.non_finite);
+  j.Member("bytes", v.bytes);
+  if (!v.id.empty()) {
+    j.Member("description", v.description);
+    if (v.default_isovalue) j.Member("default_isovalue", *v.default_isovalue);
+    j.ArrayMember("histogram", v.histogram);
+  }
+  j.EndObject();
+  return j.str() + "\n";
+}
+
 }  // namespace ariso

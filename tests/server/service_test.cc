@@ -110,14 +110,26 @@ TEST_F(Service, ListsAndDescribesItsVolumes) {
   const auto r = Client(*server_, "info fmri");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   testing::WriteFile(info, r.out);
-  EXPECT_EQ(JsonQuery(info, "d['dimension'], d['dims'], d['scalar_type'], d['default_isovalue']"),
-            "4 [128, 96, 24, 2] int16 250");
+  EXPECT_EQ(JsonQuery(info, "d['id'], d['dimension'], d['grid'], d['type'], d['default_isovalue']"),
+            "fmri 4 [128, 96, 24, 2] int16 250");
   // The histogram counts every finite sample; the smallest is in the first
   // bin, the largest in the last.
   EXPECT_EQ(JsonQuery(info,
-                      "len(d['histogram']), sum(d['histogram']) == math.prod(d['dims']) - d['non_finite'], "
+                      "len(d['histogram']), sum(d['histogram']) == math.prod(d['grid']) - d['non_finite'], "
                       "d['histogram'][0] > 0, d['histogram'][-1] > 0"),
             "128 True True True");
+  // ariso info --json describes the same volume with the same keys and values
+  // (but the file's path, and what the catalog adds).
+  const std::string local = testing::TempDir() + "/local_info.json";
+  const auto l =
+      testing::Run(absl::StrCat(ARISO_CLI, " info --json ", testing::SharedData("fmri4d_nibabel_example4d.nrrd")));
+  ASSERT_EQ(l.exit_code, 0) << l.err;
+  testing::WriteFile(local, l.out);
+  const std::string shared =
+      "{k: v for k, v in d.items() if k not in ('input', 'id', 'description', 'default_isovalue', 'histogram')}";
+  EXPECT_EQ(JsonQuery(info, shared), JsonQuery(local, shared));
+  EXPECT_EQ(JsonQuery(info, "sorted(" + shared + ")"),
+            "['bytes', 'dimension', 'grid', 'max', 'min', 'non_finite', 'origin', 'spacing', 'type']");
 }
 
 // The client's mesh equals the header's counts, the independent Draco
