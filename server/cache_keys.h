@@ -24,6 +24,7 @@
 
 #include <optional>
 #include <string>
+#include <type_traits>
 #include <variant>
 #include <vector>
 
@@ -88,6 +89,36 @@ struct MeshKey {
   std::optional<double> time;
   bool boundary = false;  // an interval volume's boundary surface
   std::string Encode() const;
+};
+
+struct EncodedMesh;  // engine.h
+
+// The cache each key files its stage's value in (stage_cache.h).
+template <class T>
+constexpr bool kIsBandFlags = std::is_same_v<T, BandFlags<3>> || std::is_same_v<T, BandFlags<4>>;
+template <>
+struct CacheEntry<FlagsKey> {
+  static constexpr CacheKind kind = CacheKind::kFlags;
+  template <class T>
+  static constexpr bool holds = kIsBandFlags<T>;
+};
+template <int D>
+struct CacheEntry<PartitionKey<D>> {
+  static constexpr CacheKind kind = CacheKind::kPartition;
+  template <class T>
+  static constexpr bool holds = std::is_same_v<T, AdaptiveMesh<D>>;
+};
+template <int D>
+struct CacheEntry<SurfaceKey<D>> {  // only tetrahedral surfaces are kept
+  static constexpr CacheKind kind = CacheKind::kTets;
+  template <class T>
+  static constexpr bool holds = std::is_same_v<T, TetSurface>;
+};
+template <int D>
+struct CacheEntry<MeshKey<D>> {
+  static constexpr CacheKind kind = CacheKind::kMesh;
+  template <class T>
+  static constexpr bool holds = std::is_same_v<T, EncodedMesh>;
 };
 
 // The keys of a query's stages; no flags or partition at full resolution

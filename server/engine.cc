@@ -17,11 +17,11 @@ namespace {
 
 // A seam of the product path filled from a cache, under `key`; records the
 // hit or miss in `use`.
-template <class T>
-Seam<T> CacheSeam(StageCache& cache, CacheKind kind, std::string key, const Monitor* monitor, CacheUse* use) {
-  return [&cache, kind, key = std::move(key), monitor,
+template <class T, class Key>
+Seam<T> CacheSeam(StageCache& cache, Key key, const Monitor* monitor, CacheUse* use) {
+  return [&cache, key = std::move(key), monitor,
           use](const Compute<T>& compute) -> absl::StatusOr<std::shared_ptr<const T>> {
-    ARISO_ASSIGN_OR_RETURN(auto found, cache.GetOrCompute<T>(kind, key, monitor, compute));
+    ARISO_ASSIGN_OR_RETURN(auto found, cache.GetOrCompute<T>(key, monitor, compute));
     *use = found.hit ? CacheUse::kHit : CacheUse::kMiss;
     return found.value;
   };
@@ -30,9 +30,8 @@ Seam<T> CacheSeam(StageCache& cache, CacheKind kind, std::string key, const Moni
 // The flags and the partition of `key` from the caches.
 template <int D>
 StageSeams<D> CachedStages(StageCache& cache, const PartitionKey<D>& key, const Monitor* monitor, CacheReport* report) {
-  return {
-      .flags = CacheSeam<BandFlags<D>>(cache, CacheKind::kFlags, key.flags.Encode(), monitor, &report->flags),
-      .partition = CacheSeam<AdaptiveMesh<D>>(cache, CacheKind::kPartition, key.Encode(), monitor, &report->partition)};
+  return {.flags = CacheSeam<BandFlags<D>>(cache, key.flags, monitor, &report->flags),
+          .partition = CacheSeam<AdaptiveMesh<D>>(cache, key, monitor, &report->partition)};
 }
 
 template <int D>
@@ -88,9 +87,9 @@ struct Held {
 template <int D>
 Held<D> HeldFor(const StageCache& cache, const MeshKey<D>& key, bool tetrahedra, const Monitor* monitor) {
   Held<D> held;
-  if (tetrahedra) held.tets = cache.Peek<TetSurface>(CacheKind::kTets, key.surface.Encode(), monitor);
+  if (tetrahedra) held.tets = cache.Peek<TetSurface>(key.surface, monitor);
   if (const auto* p = std::get_if<PartitionKey<D>>(&key.surface.source); p != nullptr && held.tets == nullptr) {
-    held.partition = cache.Peek<AdaptiveMesh<D>>(CacheKind::kPartition, p->Encode(), monitor);
+    held.partition = cache.Peek<AdaptiveMesh<D>>(*p, monitor);
   }
   return held;
 }
@@ -148,8 +147,7 @@ absl::StatusOr<ExtractAnswer> ExtractFrom(StageCache& cache, WorkAdmission& admi
   const MeshKey<D> key = MeshKeyOf(query, options);
   const bool tetrahedra = D == 4 || !query.interval_isovalues.empty();
   ARISO_ASSIGN_OR_RETURN(
-      auto found,
-      cache.GetOrCompute<EncodedMesh>(CacheKind::kMesh, key.Encode(), monitor, [&]() -> absl::StatusOr<EncodedMesh> {
+      auto found, cache.GetOrCompute<EncodedMesh>(key, monitor, [&]() -> absl::StatusOr<EncodedMesh> {
         const Held<D> held = HeldFor(cache, key, tetrahedra, monitor);
         ARISO_ASSIGN_OR_RETURN(const WorkTicket ticket,
                                AdmitWork(admission, grid, query, held.stages(), monitor, &answer.work));
@@ -160,8 +158,7 @@ absl::StatusOr<ExtractAnswer> ExtractFrom(StageCache& cache, WorkAdmission& admi
           seams.stages = CachedStages(cache, *partition, monitor, &answer.cache);
         }
         if (tetrahedra) {
-          seams.tets =
-              CacheSeam<TetSurface>(cache, CacheKind::kTets, key.surface.Encode(), monitor, &answer.cache.tets);
+          seams.tets = CacheSeam<TetSurface>(cache, key.surface, monitor, &answer.cache.tets);
         }
         ARISO_ASSIGN_OR_RETURN(Product product, MakeProduct(grid, query, seams, monitor));
         answer.seconds = std::move(product.stats.seconds);
@@ -221,7 +218,7 @@ absl::StatusOr<PrepareAnswer> Engine::Prepare(const std::string& volume_id, cons
         PrepareAnswer answer;
         const PartitionKey<D> key = PartitionKeyOf(volume->entry.id, request, options);
         std::optional<WorkTicket> ticket;
-        if (cache_.Peek<AdaptiveMesh<D>>(CacheKind::kPartition, key.Encode(), monitor) == nullptr) {
+        if (cache_.Peek<AdaptiveMesh<D>>(key, monitor) == nullptr) {
           ExtractQuery q;
           q.request = request;
           ARISO_ASSIGN_OR_RETURN(WorkTicket t, AdmitWork(admission_, grid, q, HeldStages<D>{}, monitor, &answer.work));

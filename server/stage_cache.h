@@ -24,11 +24,12 @@
 //
 //   StageCache cache(512 << 20);
 //   ARISO_ASSIGN_OR_RETURN(auto found, cache.GetOrCompute<BandFlags<3>>(
-//       CacheKind::kFlags, key, monitor, [&] { return PrepareBand(grid, band, 0, &seconds); }));
+//       flags_key, monitor, [&] { return PrepareBand(grid, band, 0, &seconds); }));
 //   // found.value: shared_ptr<const BandFlags<3>>; found.hit
 #pragma once
 
 #include <array>
+#include <concepts>
 #include <condition_variable>
 #include <cstdint>
 #include <list>
@@ -47,6 +48,20 @@ namespace ariso::server {
 enum class CacheKind { kFlags = 0, kPartition = 1, kMesh = 2, kTets = 3 };
 inline constexpr int kCacheKinds = 4;
 std::string_view CacheName(CacheKind kind);  // "flags", "partition", "mesh", "tetrahedra"
+
+// Which cache a key type files its values in, and which values it may file:
+// each key type of the caches (cache_keys.h) specializes it, so that a value
+// goes only under its own stage's key and a key only into its own kind.
+//   template <> struct CacheEntry<FlagsKey> {
+//     static constexpr CacheKind kind = CacheKind::kFlags;
+//     template <class T> static constexpr bool holds = IsBandFlags<T>;
+//   };
+template <class Key>
+struct CacheEntry;
+template <class Key, class T>
+concept CacheKeyOf = CacheEntry<Key>::template holds<T>&& requires(const Key& key) {
+  { key.Encode() } -> std::convertible_to<std::string>;
+};
 
 struct CacheCounters {
   uint64_t hits = 0;
@@ -67,12 +82,12 @@ class StageCache {
     bool hit = false;
   };
 
-  // The value under (kind, key), computing it with `compute` (returning
+  // The value under `key`, computing it with `compute` (returning
   // absl::StatusOr<T>, T with memory_bytes()) when missing.
-  template <class T, class Compute>
-  absl::StatusOr<Found<T>> GetOrCompute(CacheKind kind, const std::string& key, const Monitor* monitor,
-                                        Compute&& compute) {
-    auto found = GetOrComputeErased(kind, key, monitor, [&]() -> absl::StatusOr<Value> {
+  template <class T, class Key, class Compute>
+  requires CacheKeyOf<Key, T> absl::StatusOr<Found<T>> GetOrCompute(const Key& key, const Monitor* monitor,
+                                                                    Compute&& compute) {
+    auto found = GetOrComputeErased(CacheEntry<Key>::kind, key.Encode(), monitor, [&]() -> absl::StatusOr<Value> {
       absl::StatusOr<T> v = compute();
       if (!v.ok()) return v.status();
       const size_t bytes = v->memory_bytes();
@@ -82,14 +97,13 @@ class StageCache {
     return Found<T>{std::static_pointer_cast<const T>(found->first), found->second};
   }
 
-  // The value under (kind, key) if it is held, or once the computation of it
-  // that runs now ends well; nullptr otherwise (also when `monitor` cancels
-  // while it waits). For estimates: it may be evicted the moment after.
-  // Counts nothing.
-  template <class T>
-  std::shared_ptr<const T> Peek(CacheKind kind, const std::string& key, const Monitor* monitor) const {
-    return std::static_pointer_cast<const T>(PeekErased(kind, key, monitor));
-  }
+  // The value under `key` if it is held, or once the computation of it that
+  // runs now ends well; nullptr otherwise (also when `monitor` cancels while
+  // it waits). For estimates: it may be evicted the moment after. Counts
+  // nothing.
+  template <class T, class Key>
+  requires CacheKeyOf<Key, T> std::shared_ptr<const T> Peek(const Key& key, const Monitor* monitor)
+  const { return std::static_pointer_cast<const T>(PeekErased(CacheEntry<Key>::kind, key.Encode(), monitor)); }
 
   std::array<CacheCounters, kCacheKinds> counters() const;
   size_t used_bytes() const;

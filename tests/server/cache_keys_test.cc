@@ -147,6 +147,14 @@ TEST(CacheKeys, EveryRequestFieldChangesTheKeysOfTheStagesItChanges) {
   EXPECT_EQ(Rows().size(), static_cast<size_t>(descriptor->field_count())) << "rows for fields that are gone";
 }
 
+// A value goes only under its own stage's key (stage_cache.h's CacheEntry).
+static_assert(CacheKeyOf<FlagsKey, BandFlags<3>> && CacheKeyOf<FlagsKey, BandFlags<4>>);
+static_assert(CacheKeyOf<PartitionKey<3>, AdaptiveMesh<3>> && CacheKeyOf<PartitionKey<4>, AdaptiveMesh<4>>);
+static_assert(CacheKeyOf<SurfaceKey<3>, TetSurface> && CacheKeyOf<MeshKey<4>, EncodedMesh>);
+static_assert(!CacheKeyOf<FlagsKey, AdaptiveMesh<3>> && !CacheKeyOf<PartitionKey<3>, BandFlags<3>>);
+static_assert(!CacheKeyOf<PartitionKey<3>, AdaptiveMesh<4>> && !CacheKeyOf<MeshKey<3>, TetSurface>);
+static_assert(!CacheKeyOf<SurfaceKey<4>, EncodedMesh> && !CacheKeyOf<std::string, EncodedMesh>);
+
 TEST(CacheKeys, CleanupBelowTwoVerticesIsNoCleanup) {
   v1::ExtractRequest none = Base(), one = Base();
   none.set_min_component(0);

@@ -5,19 +5,35 @@
 
 #include <atomic>
 #include <stdexcept>
+#include <string>
 #include <thread>
+#include <type_traits>
 #include <vector>
 
 #include "test_util.h"
 
 namespace ariso::server {
-namespace {
 
 struct Blob {
   size_t bytes = 0;
   int tag = 0;
   size_t memory_bytes() const { return bytes; }
 };
+
+// A key of kind K filing Blobs under its text.
+template <CacheKind K>
+struct TestKey {
+  std::string text;
+  std::string Encode() const { return text; }
+};
+template <CacheKind K>
+struct CacheEntry<TestKey<K>> {
+  static constexpr CacheKind kind = K;
+  template <class T>
+  static constexpr bool holds = std::is_same_v<T, Blob>;
+};
+
+namespace {
 
 auto Make(size_t bytes, int tag, std::atomic<int>* calls = nullptr) {
   return [=]() -> absl::StatusOr<Blob> {
@@ -28,16 +44,16 @@ auto Make(size_t bytes, int tag, std::atomic<int>* calls = nullptr) {
 
 TEST(StageCache, HitAfterMissAndKindsAreSeparate) {
   StageCache cache(1000);
-  auto a = cache.GetOrCompute<Blob>(CacheKind::kFlags, "k", nullptr, Make(10, 1));
+  auto a = cache.GetOrCompute<Blob>(TestKey<CacheKind::kFlags>{"k"}, nullptr, Make(10, 1));
   ASSERT_OK(a);
   EXPECT_FALSE(a->hit);
-  auto b = cache.GetOrCompute<Blob>(CacheKind::kFlags, "k", nullptr, Make(10, 2));
+  auto b = cache.GetOrCompute<Blob>(TestKey<CacheKind::kFlags>{"k"}, nullptr, Make(10, 2));
   ASSERT_OK(b);
   EXPECT_TRUE(b->hit);
   EXPECT_EQ(b->value->tag, 1);
   EXPECT_EQ(b->value.get(), a->value.get());
   // The same key under another kind is another entry.
-  auto c = cache.GetOrCompute<Blob>(CacheKind::kMesh, "k", nullptr, Make(10, 3));
+  auto c = cache.GetOrCompute<Blob>(TestKey<CacheKind::kMesh>{"k"}, nullptr, Make(10, 3));
   ASSERT_OK(c);
   EXPECT_FALSE(c->hit);
   EXPECT_EQ(c->value->tag, 3);
@@ -51,19 +67,19 @@ TEST(StageCache, HitAfterMissAndKindsAreSeparate) {
 
 TEST(StageCache, EvictsLeastRecentlyUsedAcrossKinds) {
   StageCache cache(100);
-  ASSERT_OK(cache.GetOrCompute<Blob>(CacheKind::kFlags, "a", nullptr, Make(40, 1)));
-  ASSERT_OK(cache.GetOrCompute<Blob>(CacheKind::kPartition, "b", nullptr, Make(40, 2)));
+  ASSERT_OK(cache.GetOrCompute<Blob>(TestKey<CacheKind::kFlags>{"a"}, nullptr, Make(40, 1)));
+  ASSERT_OK(cache.GetOrCompute<Blob>(TestKey<CacheKind::kPartition>{"b"}, nullptr, Make(40, 2)));
   // Touch "a": "b" is now the oldest.
-  ASSERT_OK(cache.GetOrCompute<Blob>(CacheKind::kFlags, "a", nullptr, Make(40, 9)));
-  ASSERT_OK(cache.GetOrCompute<Blob>(CacheKind::kMesh, "c", nullptr, Make(40, 3)));
+  ASSERT_OK(cache.GetOrCompute<Blob>(TestKey<CacheKind::kFlags>{"a"}, nullptr, Make(40, 9)));
+  ASSERT_OK(cache.GetOrCompute<Blob>(TestKey<CacheKind::kMesh>{"c"}, nullptr, Make(40, 3)));
   EXPECT_EQ(cache.used_bytes(), 80u);
   const auto counters = cache.counters();
   EXPECT_EQ(counters[1].evictions, 1u);
   EXPECT_EQ(counters[1].entries, 0u);
   EXPECT_EQ(counters[0].entries, 1u);
-  auto a = cache.GetOrCompute<Blob>(CacheKind::kFlags, "a", nullptr, Make(40, 9));
+  auto a = cache.GetOrCompute<Blob>(TestKey<CacheKind::kFlags>{"a"}, nullptr, Make(40, 9));
   EXPECT_TRUE(a->hit);
-  auto b = cache.GetOrCompute<Blob>(CacheKind::kPartition, "b", nullptr, Make(40, 4));
+  auto b = cache.GetOrCompute<Blob>(TestKey<CacheKind::kPartition>{"b"}, nullptr, Make(40, 4));
   EXPECT_FALSE(b->hit);
   EXPECT_EQ(b->value->tag, 4);
   EXPECT_LE(cache.used_bytes(), 100u);
@@ -71,16 +87,16 @@ TEST(StageCache, EvictsLeastRecentlyUsedAcrossKinds) {
 
 TEST(StageCache, EvictedValueStaysAliveForItsHolder) {
   StageCache cache(50);
-  auto a = cache.GetOrCompute<Blob>(CacheKind::kFlags, "a", nullptr, Make(40, 1));
+  auto a = cache.GetOrCompute<Blob>(TestKey<CacheKind::kFlags>{"a"}, nullptr, Make(40, 1));
   ASSERT_OK(a);
-  ASSERT_OK(cache.GetOrCompute<Blob>(CacheKind::kFlags, "b", nullptr, Make(40, 2)));
+  ASSERT_OK(cache.GetOrCompute<Blob>(TestKey<CacheKind::kFlags>{"b"}, nullptr, Make(40, 2)));
   EXPECT_EQ(cache.counters()[0].evictions, 1u);
   EXPECT_EQ(a->value->tag, 1);  // still readable
 }
 
 TEST(StageCache, ValueLargerThanBudgetIsRefusedAndNotKept) {
   StageCache cache(100);
-  auto big = cache.GetOrCompute<Blob>(CacheKind::kPartition, "big", nullptr, Make(101, 1));
+  auto big = cache.GetOrCompute<Blob>(TestKey<CacheKind::kPartition>{"big"}, nullptr, Make(101, 1));
   EXPECT_TRUE(absl::IsResourceExhausted(big.status())) << big.status();
   EXPECT_NE(big.status().message().find("cache budget"), std::string::npos);
   EXPECT_EQ(cache.used_bytes(), 0u);
@@ -91,7 +107,7 @@ TEST(StageCache, AValueLargerThanTheBudgetIsRefusedAtOnceTheNextTime) {
   StageCache cache(100);
   std::atomic<int> calls = 0;
   for (int i = 0; i < 3; ++i) {
-    auto big = cache.GetOrCompute<Blob>(CacheKind::kMesh, "big", nullptr, Make(500, 1, &calls));
+    auto big = cache.GetOrCompute<Blob>(TestKey<CacheKind::kMesh>{"big"}, nullptr, Make(500, 1, &calls));
     EXPECT_TRUE(absl::IsResourceExhausted(big.status()));
   }
   EXPECT_EQ(calls, 1);
@@ -99,14 +115,14 @@ TEST(StageCache, AValueLargerThanTheBudgetIsRefusedAtOnceTheNextTime) {
 
 TEST(StageCache, AThrowingComputationFailsAndDoesNotWedgeItsKey) {
   StageCache cache(100);
-  auto thrown = cache.GetOrCompute<Blob>(CacheKind::kFlags, "k", nullptr,
+  auto thrown = cache.GetOrCompute<Blob>(TestKey<CacheKind::kFlags>{"k"}, nullptr,
                                          []() -> absl::StatusOr<Blob> { throw std::bad_alloc(); });
   EXPECT_TRUE(absl::IsResourceExhausted(thrown.status())) << thrown.status();
-  auto other = cache.GetOrCompute<Blob>(CacheKind::kFlags, "k", nullptr,
+  auto other = cache.GetOrCompute<Blob>(TestKey<CacheKind::kFlags>{"k"}, nullptr,
                                         []() -> absl::StatusOr<Blob> { throw std::runtime_error("boom"); });
   EXPECT_TRUE(absl::IsInternal(other.status())) << other.status();
   EXPECT_NE(other.status().message().find("boom"), std::string::npos);
-  auto after = cache.GetOrCompute<Blob>(CacheKind::kFlags, "k", nullptr, Make(8, 4));
+  auto after = cache.GetOrCompute<Blob>(TestKey<CacheKind::kFlags>{"k"}, nullptr, Make(8, 4));
   ASSERT_OK(after);
   EXPECT_FALSE(after->hit);
   EXPECT_EQ(after->value->tag, 4);
@@ -119,8 +135,10 @@ TEST(StageCache, FailuresAreNotKept) {
     ++calls;
     return absl::InvalidArgumentError("bad");
   };
-  EXPECT_TRUE(absl::IsInvalidArgument(cache.GetOrCompute<Blob>(CacheKind::kFlags, "k", nullptr, fail).status()));
-  EXPECT_TRUE(absl::IsInvalidArgument(cache.GetOrCompute<Blob>(CacheKind::kFlags, "k", nullptr, fail).status()));
+  EXPECT_TRUE(
+      absl::IsInvalidArgument(cache.GetOrCompute<Blob>(TestKey<CacheKind::kFlags>{"k"}, nullptr, fail).status()));
+  EXPECT_TRUE(
+      absl::IsInvalidArgument(cache.GetOrCompute<Blob>(TestKey<CacheKind::kFlags>{"k"}, nullptr, fail).status()));
   EXPECT_EQ(calls, 2);
   EXPECT_EQ(cache.counters()[0].computed, 0u);
 }
@@ -133,11 +151,12 @@ TEST(StageCache, ConcurrentRequestsForOneKeyComputeOnce) {
     std::vector<std::thread> threads;
     for (int i = 0; i < 16; ++i) {
       threads.emplace_back([&] {
-        auto found = cache.GetOrCompute<Blob>(CacheKind::kPartition, "p", nullptr, [&]() -> absl::StatusOr<Blob> {
-          ++calls;
-          std::this_thread::sleep_for(std::chrono::milliseconds(20));
-          return Blob{64, 7};
-        });
+        auto found =
+            cache.GetOrCompute<Blob>(TestKey<CacheKind::kPartition>{"p"}, nullptr, [&]() -> absl::StatusOr<Blob> {
+              ++calls;
+              std::this_thread::sleep_for(std::chrono::milliseconds(20));
+              return Blob{64, 7};
+            });
         ASSERT_OK(found);
         EXPECT_EQ(found->value->tag, 7);
         hits += found->hit ? 1 : 0;
@@ -161,7 +180,7 @@ TEST(StageCache, WaiterRecomputesWhenTheLeaderWasCancelled) {
   std::atomic<bool> leader_started = false;
   std::atomic<bool> release = false;
   std::thread leader([&] {
-    auto r = cache.GetOrCompute<Blob>(CacheKind::kFlags, "k", nullptr, [&]() -> absl::StatusOr<Blob> {
+    auto r = cache.GetOrCompute<Blob>(TestKey<CacheKind::kFlags>{"k"}, nullptr, [&]() -> absl::StatusOr<Blob> {
       leader_started = true;
       while (!release) std::this_thread::sleep_for(std::chrono::milliseconds(1));
       return absl::CancelledError("leader cancelled");
@@ -170,7 +189,7 @@ TEST(StageCache, WaiterRecomputesWhenTheLeaderWasCancelled) {
   });
   while (!leader_started) std::this_thread::sleep_for(std::chrono::milliseconds(1));
   std::thread waiter([&] {
-    auto r = cache.GetOrCompute<Blob>(CacheKind::kFlags, "k", nullptr, Make(8, 5));
+    auto r = cache.GetOrCompute<Blob>(TestKey<CacheKind::kFlags>{"k"}, nullptr, Make(8, 5));
     ASSERT_OK(r);
     EXPECT_FALSE(r->hit);  // computed by the waiter itself
     EXPECT_EQ(r->value->tag, 5);
@@ -186,7 +205,7 @@ TEST(StageCache, CancelledWaiterStopsWaiting) {
   StageCache cache(1 << 20);
   std::atomic<bool> started = false, release = false;
   std::thread leader([&] {
-    ASSERT_OK(cache.GetOrCompute<Blob>(CacheKind::kFlags, "k", nullptr, [&]() -> absl::StatusOr<Blob> {
+    ASSERT_OK(cache.GetOrCompute<Blob>(TestKey<CacheKind::kFlags>{"k"}, nullptr, [&]() -> absl::StatusOr<Blob> {
       started = true;
       while (!release) std::this_thread::sleep_for(std::chrono::milliseconds(1));
       return Blob{8, 1};
@@ -198,12 +217,12 @@ TEST(StageCache, CancelledWaiterStopsWaiting) {
     std::this_thread::sleep_for(std::chrono::milliseconds(30));
     monitor.cancelled = true;
   });
-  auto r = cache.GetOrCompute<Blob>(CacheKind::kFlags, "k", &monitor, Make(8, 2));
+  auto r = cache.GetOrCompute<Blob>(TestKey<CacheKind::kFlags>{"k"}, &monitor, Make(8, 2));
   EXPECT_TRUE(absl::IsCancelled(r.status())) << r.status();
   release = true;
   leader.join();
   canceller.join();
-  auto after = cache.GetOrCompute<Blob>(CacheKind::kFlags, "k", nullptr, Make(8, 3));
+  auto after = cache.GetOrCompute<Blob>(TestKey<CacheKind::kFlags>{"k"}, nullptr, Make(8, 3));
   EXPECT_TRUE(after->hit);
   EXPECT_EQ(after->value->tag, 1);
 }
