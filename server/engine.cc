@@ -118,14 +118,14 @@ std::string WhatWouldFit(const WorkEstimate& work, const ExtractQuery& q, const 
 // in the queue comes; refused at once, saying what would fit, when it
 // exceeds the whole budget.
 template <int D>
-absl::StatusOr<WorkTicket> AdmitWork(WorkAdmission& admission, const Grid<D>& grid, const ExtractQuery& q,
+absl::StatusOr<WorkTicket> AdmitWork(WorkAdmission& admission, const Grid<D>& grid, const ValidQuery<D>& q,
                                      const HeldStages<D>& held, const Monitor* monitor,
                                      std::optional<WorkEstimate>* work) {
   return admission.Admit(
       [&]() -> absl::StatusOr<WorkNeed> {
         ARISO_ASSIGN_OR_RETURN(*work, EstimateWork(grid, q, held, monitor));
         return WorkNeed{.bytes = static_cast<size_t>((*work)->bytes),
-                        .advice = WhatWouldFit(**work, q, admission.options())};
+                        .advice = WhatWouldFit(**work, q.query(), admission.options())};
       },
       monitor);
 }
@@ -133,7 +133,7 @@ absl::StatusOr<WorkTicket> AdmitWork(WorkAdmission& admission, const Grid<D>& gr
 template <int D>
 absl::StatusOr<ExtractAnswer> ExtractFrom(StageCache& cache, WorkAdmission& admission, const Grid<D>& grid,
                                           const ExtractQuery& query, const Monitor* monitor) {
-  ARISO_ASSIGN_OR_RETURN(const PartitionOptions<D> options, ValidateQuery(grid, query));
+  ARISO_ASSIGN_OR_RETURN(const ValidQuery<D> valid, ValidateQuery(grid, query));
   ARISO_RETURN_IF_ERROR(ValidateDracoOptions(query.draco));
   if constexpr (D == 3) {
     const double lift_bytes = LiftBytes(grid, query.interval_isovalues.size());
@@ -144,13 +144,13 @@ absl::StatusOr<ExtractAnswer> ExtractFrom(StageCache& cache, WorkAdmission& admi
     }
   }
   ExtractAnswer answer;
-  const MeshKey<D> key = MeshKeyOf(query, options);
+  const MeshKey<D> key = MeshKeyOf(query, valid.options());
   const bool tetrahedra = D == 4 || !query.interval_isovalues.empty();
   ARISO_ASSIGN_OR_RETURN(
       auto found, cache.GetOrCompute<EncodedMesh>(key, monitor, [&]() -> absl::StatusOr<EncodedMesh> {
         const Held<D> held = HeldFor(cache, key, tetrahedra, monitor);
         ARISO_ASSIGN_OR_RETURN(const WorkTicket ticket,
-                               AdmitWork(admission, grid, query, held.stages(), monitor, &answer.work));
+                               AdmitWork(admission, grid, valid, held.stages(), monitor, &answer.work));
         // An adaptive surface's key holds its partition's; full resolution and
         // an interval's lift use no cached stages.
         ProductSeams<D> seams;
@@ -160,7 +160,7 @@ absl::StatusOr<ExtractAnswer> ExtractFrom(StageCache& cache, WorkAdmission& admi
         if (tetrahedra) {
           seams.tets = CacheSeam<TetSurface>(cache, key.surface, monitor, &answer.cache.tets);
         }
-        ARISO_ASSIGN_OR_RETURN(Product product, MakeProduct(grid, query, seams, monitor));
+        ARISO_ASSIGN_OR_RETURN(Product product, MakeProduct(grid, valid, seams, monitor));
         answer.seconds = std::move(product.stats.seconds);
         product.stats.seconds.clear();
         // Encoding does not poll: do not start it for a call that is gone.
@@ -214,14 +214,16 @@ absl::StatusOr<PrepareAnswer> Engine::Prepare(const std::string& volume_id, cons
   return std::visit(
       [&](const auto& grid) -> absl::StatusOr<PrepareAnswer> {
         constexpr int D = std::remove_cvref_t<decltype(grid)>::kDim;
-        ARISO_ASSIGN_OR_RETURN(const PartitionOptions<D> options, ValidateRequest(grid, request));
+        ExtractQuery query;
+        query.request = request;
+        ARISO_ASSIGN_OR_RETURN(const ValidQuery<D> valid, ValidateQuery(grid, query));
+        const PartitionOptions<D>& options = valid.options();
         PrepareAnswer answer;
         const PartitionKey<D> key = PartitionKeyOf(volume->entry.id, request, options);
         std::optional<WorkTicket> ticket;
         if (cache_.Peek<AdaptiveMesh<D>>(key, monitor) == nullptr) {
-          ExtractQuery q;
-          q.request = request;
-          ARISO_ASSIGN_OR_RETURN(WorkTicket t, AdmitWork(admission_, grid, q, HeldStages<D>{}, monitor, &answer.work));
+          ARISO_ASSIGN_OR_RETURN(WorkTicket t,
+                                 AdmitWork(admission_, grid, valid, HeldStages<D>{}, monitor, &answer.work));
           ticket.emplace(std::move(t));
         }
         const StageSeams<D> seams = CachedStages(cache_, key, monitor, &answer.cache);

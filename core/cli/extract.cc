@@ -9,13 +9,10 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
 #include "ariso/adaptive/cleanup.h"
-#include "ariso/analysis/mesh_check.h"
 #include "ariso/base/resident_memory.h"
 #include "ariso/base/status_macros.h"
 #include "ariso/base/synthetic.h"
 #include "ariso/extract/isosurface.h"
-#include "ariso/fourd/interval_volume.h"
-#include "ariso/fourd/slice.h"
 #include "ariso/io/draco_codec.h"
 #include "ariso/io/mesh_io.h"
 #include "ariso/product/extract_stats.h"
@@ -105,8 +102,10 @@ absl::StatusOr<ExtractQuery> QueryOf(const ExtractArgs& args, double isovalue) {
   ARISO_ASSIGN_OR_RETURN(q.request, RequestOf(args, isovalue));
   q.interval_isovalues = args.isovalues;
   q.time = args.time;
-  // An interval volume's stats describe its boundary (see Run), not the tetrahedra.
-  q.analyze = !args.stats.empty() && (args.isovalues.empty() || args.time);
+  // Without a time, an interval volume's stats describe its boundary, not
+  // the tetrahedra (the product then holds both).
+  q.boundary = !args.isovalues.empty() && !args.time && (!args.boundary.empty() || !args.stats.empty());
+  q.analyze = !args.stats.empty();
   return q;
 }
 
@@ -117,11 +116,13 @@ absl::Status RunSlices(const Grid<D>& grid, ExtractQuery query, const ProductSea
   ARISO_ASSIGN_OR_RETURN(const std::vector<double> times, ParseTimes(args.times));
   if (args.out.empty()) return absl::InvalidArgumentError("--times needs --out FILE (written as FILE_0000.ext, ...)");
   query.analyze = !args.stats.empty();
+  query.boundary = false;
   double slicing = 0, writing = 0, analyzing = 0;
   for (size_t i = 0; i < times.size(); ++i) {
     progress.Progress("slice", static_cast<double>(i) / static_cast<double>(times.size()));
     query.time = times[i];
-    ARISO_ASSIGN_OR_RETURN(Product slice, MakeProduct(grid, query, seams, &progress));
+    ARISO_ASSIGN_OR_RETURN(const ValidQuery<D> valid, ValidateQuery(grid, query));
+    ARISO_ASSIGN_OR_RETURN(Product slice, MakeProduct(grid, valid, seams, &progress));
     ExtractStats::Slice s{.time = times[i],
                           .file = NumberedPath(args.out, i),
                           .vertices = slice.stats.vertices,
@@ -163,46 +164,54 @@ int Run(const Grid<D>& grid, const ExtractArgs& args, double isovalue, double lo
     }
     return kept;
   };
+  const absl::StatusOr<ValidQuery<D>> valid = ValidateQuery(grid, *query);
+  if (!valid.ok()) return Fail(valid.status());
   // With --stats, the working memory: estimated as the server admits it, and
   // measured (the peak resident memory above what the loaded volume left).
   std::optional<WorkEstimate> estimate;
   int64_t resident = -1;
   if (!args.stats.empty()) {
-    if (auto valid = ValidateQuery(grid, *query); !valid.ok()) return Fail(valid.status());
-    auto e = EstimateWork(grid, *query, HeldStages<D>{}, &progress);
+    auto e = EstimateWork(grid, *valid, HeldStages<D>{}, &progress);
     if (!e.ok()) return Fail(e.status());
     estimate = std::move(*e);
     ReleaseFreeMemory();
     resident = ResidentBytes();
     if (!ResetPeakResident()) resident = -1;
   }
-  auto product = MakeProduct(grid, *query, seams, &progress);
+  auto product = MakeProduct(grid, *valid, seams, &progress);
   if (!product.ok()) return Fail(product.status());
   ExtractStats& stats = product->stats;
   stats.work = std::move(estimate);
   double extract_seconds = 0;
   for (const auto& stage : stats.seconds) extract_seconds += stage.second;
   stats.seconds.insert(stats.seconds.begin(), {"load", load_seconds});
-  if (interval && (!args.boundary.empty() || (!args.stats.empty() && !args.time))) {
+  if (!args.boundary.empty()) {
     const auto t = std::chrono::steady_clock::now();
-    const Mesh<3> boundary = BoundarySurface(product->tets->mesh);
-    if (!args.boundary.empty()) {
-      if (auto status = Write(boundary, grid, args.boundary, args, stats); !status.ok()) return Fail(status);
+    absl::Status written;
+    if (query->boundary) {
+      written = Write(product->triangles, grid, args.boundary, args, stats);
+    } else {  // --time: the boundary from the same tetrahedra, for the file alone
+      ExtractQuery boundary = *query;
+      boundary.time.reset();
+      boundary.boundary = true;
+      boundary.analyze = false;
+      absl::StatusOr<ValidQuery<D>> b = ValidateQuery(grid, boundary);
+      absl::StatusOr<Product> surface = b.ok() ? MakeProduct(grid, *b, seams, &progress) : b.status();
+      written = surface.ok() ? Write(surface->triangles, grid, args.boundary, args, stats) : surface.status();
     }
-    if (!args.time) {
-      stats.triangles = static_cast<int64_t>(boundary.simplices.size());
-      if (!args.stats.empty()) stats.topology = AnalyzeMesh(boundary);
-      stats.topology_dimension = 3;
-    }
-    stats.seconds.emplace_back("boundary", Seconds(t));
+    if (!written.ok()) return Fail(written);
+    stats.seconds.emplace_back("write_boundary", Seconds(t));
   }
   if (!args.times.empty()) {
     if (auto status = RunSlices(grid, *query, seams, args, stats, progress); !status.ok()) return Fail(status);
   } else if (!args.out.empty()) {
     const auto t = std::chrono::steady_clock::now();
     progress.Progress("write", 0.0);  // no finer progress inside the writers
-    const absl::Status written = product->is_tetrahedra() ? Write(product->tets->mesh, grid, args.out, args, stats)
-                                                          : Write(product->triangles, grid, args.out, args, stats);
+    // The tetrahedra unless a time asked for their slice (an interval
+    // volume's product also holds its boundary, for --boundary).
+    const absl::Status written = product->tets != nullptr && !query->time
+                                     ? Write(product->tets->mesh, grid, args.out, args, stats)
+                                     : Write(product->triangles, grid, args.out, args, stats);
     if (!written.ok()) return Fail(written);
     stats.seconds.emplace_back("write", Seconds(t));
   }

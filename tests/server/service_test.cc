@@ -257,7 +257,8 @@ TEST_F(Service, SlicesAndIntervalVolumesComeFromCachedTetrahedra) {
   const auto bound = Client(*server_, absl::StrCat("extract head --isovalues 500,1150 --boundary --out ", dir,
                                                    "/b.drc --stats ", dir, "/b.json"));
   ASSERT_EQ(bound.exit_code, 0) << bound.err;
-  const std::string surface = "d['triangles'], d['topology']['euler_per_component'], d['topology']['boundary_edges']";
+  const std::string surface =
+      "d['vertices'], d['triangles'], d['topology']['euler_per_component'], d['topology']['boundary_edges']";
   EXPECT_EQ(JsonQuery(dir + "/b.json", surface), JsonQuery(dir + "/li.json", surface));
   EXPECT_EQ(JsonQuery(dir + "/b.json", "d['cache']['tetrahedra'], d['tetrahedra'] > 0"), "hit True");
   const auto decoded_boundary = testing::Run(absl::StrCat("draco_decoder -i ", dir, "/b.drc -o ", dir, "/b.ply"));

@@ -83,6 +83,13 @@ template <int D>
 absl::StatusOr<Isosurface<D>> ExtractIsosurface(const Grid<D>& grid, const IsosurfaceRequest& request,
                                                 const Monitor* monitor, const StageSeams<D>& seams) {
   ARISO_ASSIGN_OR_RETURN(const PartitionOptions<D> options, ValidateRequest(grid, request));  // before any work
+  return ExtractIsosurface(grid, request, options, monitor, seams);
+}
+
+template <int D>
+absl::StatusOr<Isosurface<D>> ExtractIsosurface(const Grid<D>& grid, const IsosurfaceRequest& request,
+                                                const PartitionOptions<D>& options, const Monitor* monitor,
+                                                const StageSeams<D>& seams) {
   Isosurface<D> result;
   if (request.full) {
     Stopwatch watch;
@@ -103,6 +110,12 @@ absl::StatusOr<Isosurface<D>> ExtractIsosurface(const Grid<D>& grid, const Isosu
 template absl::StatusOr<Isosurface<3>> ExtractIsosurface<3>(const Grid<3>&, const IsosurfaceRequest&, const Monitor*,
                                                             const StageSeams<3>&);
 template absl::StatusOr<Isosurface<4>> ExtractIsosurface<4>(const Grid<4>&, const IsosurfaceRequest&, const Monitor*,
+                                                            const StageSeams<4>&);
+template absl::StatusOr<Isosurface<3>> ExtractIsosurface<3>(const Grid<3>&, const IsosurfaceRequest&,
+                                                            const PartitionOptions<3>&, const Monitor*,
+                                                            const StageSeams<3>&);
+template absl::StatusOr<Isosurface<4>> ExtractIsosurface<4>(const Grid<4>&, const IsosurfaceRequest&,
+                                                            const PartitionOptions<4>&, const Monitor*,
                                                             const StageSeams<4>&);
 template absl::StatusOr<AdaptiveStages<3>> PrepareStages<3>(const Grid<3>&, const IsosurfaceRequest&,
                                                             const PartitionOptions<3>&, const StageSeams<3>&,

@@ -99,6 +99,12 @@ absl::StatusOr<AdaptiveStages<D>> PrepareStages(const Grid<D>& grid, const Isosu
 template <int D>
 absl::StatusOr<Isosurface<D>> ExtractIsosurface(const Grid<D>& grid, const IsosurfaceRequest& request,
                                                 const Monitor* monitor = nullptr, const StageSeams<D>& seams = {});
+// The same for a request already validated: `options` are ValidateRequest's
+// for this grid and request (the product path checks a query once).
+template <int D>
+absl::StatusOr<Isosurface<D>> ExtractIsosurface(const Grid<D>& grid, const IsosurfaceRequest& request,
+                                                const PartitionOptions<D>& options, const Monitor* monitor,
+                                                const StageSeams<D>& seams);
 
 // The partition options of a request (validates the ROI's length).
 template <int D>

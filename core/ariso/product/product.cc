@@ -12,11 +12,12 @@ namespace {
 
 // The 4D isosurface of a 4D volume, or of a 3D volume's lift.
 template <int D>
-absl::StatusOr<TetSurface> ComputeTets(const Grid<D>& grid, const ExtractQuery& q, const StageSeams<D>& seams,
+absl::StatusOr<TetSurface> ComputeTets(const Grid<D>& grid, const ValidQuery<D>& valid, const StageSeams<D>& seams,
                                        StageSeconds& seconds, const Monitor* monitor) {
+  const ExtractQuery& q = valid.query();
   Isosurface<4> iso;
   if constexpr (D == 4) {
-    ARISO_ASSIGN_OR_RETURN(iso, ExtractIsosurface(grid, q.request, monitor, seams));
+    ARISO_ASSIGN_OR_RETURN(iso, ExtractIsosurface(grid, q.request, valid.options(), monitor, seams));
   } else {
     Stopwatch watch;
     ARISO_ASSIGN_OR_RETURN(const Grid<4> lift, LiftToLayers(grid, q.interval_isovalues));
@@ -34,7 +35,7 @@ absl::StatusOr<TetSurface> ComputeTets(const Grid<D>& grid, const ExtractQuery& 
 }  // namespace
 
 template <int D>
-absl::StatusOr<PartitionOptions<D>> ValidateQuery(const Grid<D>& grid, const ExtractQuery& q) {
+absl::StatusOr<ValidQuery<D>> ValidateQuery(const Grid<D>& grid, const ExtractQuery& q) {
   const IsosurfaceRequest& r = q.request;
   if (r.full && (r.band || !r.roi_lo.empty() || !r.roi_hi.empty() || r.min_component != 0)) {
     return absl::InvalidArgumentError("band, roi and min_component apply to adaptive extraction only, not to full");
@@ -60,21 +61,22 @@ absl::StatusOr<PartitionOptions<D>> ValidateQuery(const Grid<D>& grid, const Ext
                        D == 4 ? "volume's time range" : "interval volume's time range (its layers)"));
     }
   }
-  if (interval) return PartitionOptions<D>{};  // the lift's request is checked when it is made
-  return ValidateRequest(grid, r);
+  if (interval) return ValidQuery<D>(q, {});  // the lift's request is checked when it is made
+  ARISO_ASSIGN_OR_RETURN(PartitionOptions<D> options, ValidateRequest(grid, r));
+  return ValidQuery<D>(q, std::move(options));
 }
 
 template <int D>
-absl::StatusOr<Product> MakeProduct(const Grid<D>& grid, const ExtractQuery& q, const ProductSeams<D>& seams,
+absl::StatusOr<Product> MakeProduct(const Grid<D>& grid, const ValidQuery<D>& valid, const ProductSeams<D>& seams,
                                     const Monitor* monitor) {
-  ARISO_RETURN_IF_ERROR(ValidateQuery(grid, q).status());
+  const ExtractQuery& q = valid.query();
   const IsosurfaceRequest& r = q.request;
   const std::string mode = r.full ? "full" : "adaptive";
   Product p;
   StageSeconds seconds;
   if (D == 3 && q.interval_isovalues.empty()) {
     if constexpr (D == 3) {
-      ARISO_ASSIGN_OR_RETURN(Isosurface<3> iso, ExtractIsosurface(grid, r, monitor, seams.stages));
+      ARISO_ASSIGN_OR_RETURN(Isosurface<3> iso, ExtractIsosurface(grid, r, valid.options(), monitor, seams.stages));
       p.stats = MakeExtractStats(iso.mesh, r.isovalue, mode);
       p.stats.adaptive = iso.adaptive;
       seconds = std::move(iso.seconds);
@@ -82,7 +84,7 @@ absl::StatusOr<Product> MakeProduct(const Grid<D>& grid, const ExtractQuery& q, 
     }
   } else {
     ARISO_ASSIGN_OR_RETURN(
-        p.tets, ThroughSeam(seams.tets, [&] { return ComputeTets(grid, q, seams.stages, seconds, monitor); }));
+        p.tets, ThroughSeam(seams.tets, [&] { return ComputeTets(grid, valid, seams.stages, seconds, monitor); }));
     p.stats = MakeExtractStats(p.tets->mesh, r.isovalue, mode);
     p.stats.adaptive = p.tets->counts;
     if (!q.interval_isovalues.empty()) {
@@ -118,11 +120,11 @@ absl::StatusOr<Product> MakeProduct(const Grid<D>& grid, const ExtractQuery& q, 
   return p;
 }
 
-template absl::StatusOr<PartitionOptions<3>> ValidateQuery<3>(const Grid<3>&, const ExtractQuery&);
-template absl::StatusOr<PartitionOptions<4>> ValidateQuery<4>(const Grid<4>&, const ExtractQuery&);
-template absl::StatusOr<Product> MakeProduct<3>(const Grid<3>&, const ExtractQuery&, const ProductSeams<3>&,
+template absl::StatusOr<ValidQuery<3>> ValidateQuery<3>(const Grid<3>&, const ExtractQuery&);
+template absl::StatusOr<ValidQuery<4>> ValidateQuery<4>(const Grid<4>&, const ExtractQuery&);
+template absl::StatusOr<Product> MakeProduct<3>(const Grid<3>&, const ValidQuery<3>&, const ProductSeams<3>&,
                                                 const Monitor*);
-template absl::StatusOr<Product> MakeProduct<4>(const Grid<4>&, const ExtractQuery&, const ProductSeams<4>&,
+template absl::StatusOr<Product> MakeProduct<4>(const Grid<4>&, const ValidQuery<4>&, const ProductSeams<4>&,
                                                 const Monitor*);
 
 }  // namespace ariso

@@ -13,13 +13,15 @@
 // the seconds of the stages this call ran (none for a stage a seam gave).
 // Encoding and writing are the caller's.
 //
-//   ARISO_ASSIGN_OR_RETURN(Product p, MakeProduct(grid, query, ProductSeams<3>{}, &monitor));
+//   ARISO_ASSIGN_OR_RETURN(const ValidQuery<3> valid, ValidateQuery(grid, query));
+//   ARISO_ASSIGN_OR_RETURN(Product p, MakeProduct(grid, valid, ProductSeams<3>{}, &monitor));
 //   p.is_tetrahedra() ? WriteMesh(p.tets->mesh, "out.vtk") : WriteMesh(p.triangles, "out.ply");
 #pragma once
 
 #include <cstddef>
 #include <memory>
 #include <optional>
+#include <utility>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
@@ -61,20 +63,43 @@ struct Product {
   bool is_tetrahedra() const { return tets != nullptr && !triangles_of_tets; }
 };
 
-// Checks a query against a volume before any work and gives the partition
-// options of its request (defaults for full resolution and interval
-// volumes). InvalidArgument: ValidateRequest's errors; band, ROI or cleanup
-// with full resolution; interval isovalues for a 4D volume; a time for a 3D
-// volume without interval isovalues, or outside the volume's time range
-// (4D: the 4th axis in world units) or the interval's layers [0, k - 1]; a
-// boundary without interval isovalues, or with a time.
 template <int D>
-absl::StatusOr<PartitionOptions<D>> ValidateQuery(const Grid<D>& grid, const ExtractQuery& query);
+class ValidQuery;
 
-// Errors: ValidateQuery's, ExtractIsosurface's, LiftToLayers's (an interval
-// volume's lift is transient: LiftBytes tells its size first); Cancelled.
+// Checks a query against a volume before any work: the one check of a query,
+// whose result MakeProduct and EstimateWork take. InvalidArgument:
+// ValidateRequest's errors; band, ROI or cleanup with full resolution;
+// interval isovalues for a 4D volume; a time for a 3D volume without
+// interval isovalues, or outside the volume's time range (4D: the 4th axis
+// in world units) or the interval's layers [0, k - 1]; a boundary without
+// interval isovalues, or with a time.
 template <int D>
-absl::StatusOr<Product> MakeProduct(const Grid<D>& grid, const ExtractQuery& query, const ProductSeams<D>& seams,
+absl::StatusOr<ValidQuery<D>> ValidateQuery(const Grid<D>& grid, const ExtractQuery& query);
+
+// A query ValidateQuery accepted for a grid, with the partition options of
+// its request (defaults for full resolution and interval volumes).
+template <int D>
+class ValidQuery {
+ public:
+  const ExtractQuery& query() const { return query_; }
+  const PartitionOptions<D>& options() const { return options_; }
+
+ private:
+  ValidQuery(ExtractQuery query, PartitionOptions<D> options)
+      : query_(std::move(query)), options_(std::move(options)) {}
+  friend absl::StatusOr<ValidQuery<D>> ValidateQuery<D>(const Grid<D>&, const ExtractQuery&);
+
+  ExtractQuery query_;
+  PartitionOptions<D> options_;
+};
+
+// `query` was validated for `grid`. With a boundary (an interval volume
+// without a time), the product holds both the tetrahedra and their
+// boundary, and its stats are the boundary's. Errors: ExtractIsosurface's,
+// LiftToLayers's (an interval volume's lift is transient: LiftBytes tells
+// its size first); Cancelled.
+template <int D>
+absl::StatusOr<Product> MakeProduct(const Grid<D>& grid, const ValidQuery<D>& query, const ProductSeams<D>& seams,
                                     const Monitor* monitor = nullptr);
 
 }  // namespace ariso

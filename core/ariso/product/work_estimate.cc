@@ -179,8 +179,9 @@ int64_t CutElements(const Grid<D>& grid, const AdaptiveMesh<D>& partition, doubl
 }  // namespace
 
 template <int D>
-absl::StatusOr<WorkEstimate> EstimateWork(const Grid<D>& grid, const ExtractQuery& query, const HeldStages<D>& cached,
+absl::StatusOr<WorkEstimate> EstimateWork(const Grid<D>& grid, const ValidQuery<D>& valid, const HeldStages<D>& cached,
                                           const Monitor* monitor) {
+  const ExtractQuery& query = valid.query();
   const IsosurfaceRequest& r = query.request;
   const bool interval = D == 3 && !query.interval_isovalues.empty();
   const bool four = D == 4 || interval;  // the computation is the 4D isosurface of the volume or of its lift
@@ -235,9 +236,9 @@ absl::StatusOr<WorkEstimate> EstimateWork(const Grid<D>& grid, const ExtractQuer
   return out;
 }
 
-template absl::StatusOr<WorkEstimate> EstimateWork<3>(const Grid<3>&, const ExtractQuery&, const HeldStages<3>&,
+template absl::StatusOr<WorkEstimate> EstimateWork<3>(const Grid<3>&, const ValidQuery<3>&, const HeldStages<3>&,
                                                       const Monitor*);
-template absl::StatusOr<WorkEstimate> EstimateWork<4>(const Grid<4>&, const ExtractQuery&, const HeldStages<4>&,
+template absl::StatusOr<WorkEstimate> EstimateWork<4>(const Grid<4>&, const ValidQuery<4>&, const HeldStages<4>&,
                                                       const Monitor*);
 
 }  // namespace ariso

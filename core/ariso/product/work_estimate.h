@@ -20,7 +20,7 @@
 // comes). An interval volume adds its lift's samples; a topology check
 // (query.analyze) its mesh_check.h cost.
 //
-//   ARISO_ASSIGN_OR_RETURN(WorkEstimate w, EstimateWork(grid, query, HeldStages<3>{}));
+//   ARISO_ASSIGN_OR_RETURN(WorkEstimate w, EstimateWork(grid, valid_query, HeldStages<3>{}));
 //   // w.bytes; w.terms.active_cubes
 #pragma once
 
@@ -43,9 +43,9 @@ struct HeldStages {
   const TetSurface* tets = nullptr;
 };
 
-// `query` must have passed ValidateQuery for `grid`. Errors: Cancelled.
+// `query` was validated for `grid`. Errors: Cancelled.
 template <int D>
-absl::StatusOr<WorkEstimate> EstimateWork(const Grid<D>& grid, const ExtractQuery& query, const HeldStages<D>& cached,
+absl::StatusOr<WorkEstimate> EstimateWork(const Grid<D>& grid, const ValidQuery<D>& query, const HeldStages<D>& cached,
                                           const Monitor* monitor = nullptr);
 
 }  // namespace ariso
