@@ -37,7 +37,7 @@
 #include "ariso/base/synthetic.h"
 #include "ariso/extract/adaptive.h"
 #include "ariso/extract/isosurface.h"
-#include "ariso/io/volume_io.h"
+#include "ariso/volumes/volume_io.h"
 #include "bench_util.h"
 #include "openvdb_mesher.h"
 #include "vtk_flying_edges.h"

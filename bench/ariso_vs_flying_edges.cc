@@ -19,7 +19,7 @@
 #include "ariso/base/resident_memory.h"
 #include "ariso/base/synthetic.h"
 #include "ariso/extract/isosurface.h"
-#include "ariso/io/volume_io.h"
+#include "ariso/volumes/volume_io.h"
 #include "vtk_flying_edges.h"
 #include "vtk_scalar.h"
 

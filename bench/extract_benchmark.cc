@@ -14,8 +14,8 @@
 #include "ariso/base/synthetic.h"
 #include "ariso/extract/adaptive.h"
 #include "ariso/extract/extract_full.h"
-#include "ariso/io/draco_codec.h"
-#include "ariso/io/volume_io.h"
+#include "ariso/meshes/draco_codec.h"
+#include "ariso/volumes/volume_io.h"
 #include "bench_util.h"
 
 namespace {

@@ -31,7 +31,7 @@
 #include "ariso/extract/isosurface.h"
 #include "ariso/fourd/interval_volume.h"
 #include "ariso/fourd/slice.h"
-#include "ariso/io/volume_io.h"
+#include "ariso/volumes/volume_io.h"
 #include "bench_util.h"
 
 namespace {

@@ -34,7 +34,7 @@
 #include <CLI/CLI.hpp>
 
 #include "absl/strings/str_cat.h"
-#include "ariso/io/file_bytes.h"
+#include "ariso/volumes/file_bytes.h"
 #include "cli_common.h"
 #include "connection.h"
 #include "load.h"

@@ -7,7 +7,7 @@
 #include "absl/strings/ascii.h"
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
-#include "ariso/io/file_bytes.h"
+#include "ariso/volumes/file_bytes.h"
 #include "volume_id.h"
 
 namespace ariso::client {

@@ -11,7 +11,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "ariso/io/json.h"
+#include "ariso/base/json.h"
 #include "request_proto.h"
 
 namespace ariso::client {

@@ -24,12 +24,13 @@ set_source_files_properties(${ARISO_TABLE_SOURCE} PROPERTIES COMPILE_OPTIONS "-w
 # one way only (docs/architecture.md; tools/check_layers.py fails the tests on
 # an include that points the wrong way):
 #
-#   base ─┬─ io                      volumes, meshes, codecs, JSON
+#   base ─┬─ volumes                 volume files (NRRD, NIfTI, DICOM, raw, OpenEXR), file access
+#         │    └─ meshes             mesh files (PLY, OBJ, VTK, glb) and codecs (Draco, .tet)
 #         ├─ analysis                checks and distances of meshes
 #         └─ adaptive                the paper's steps 1-5
 #              └─ extract (+ analysis)   extraction, the pipeline
 #                   └─ fourd             slices, interval volumes
-#                        └─ product (+ io)   (volume, query) -> product + stats
+#                        └─ product (+ meshes)   (volume, query) -> product + stats
 function(ariso_layer name)
   cmake_parse_arguments(L "" "" "DEPS;PRIVATE_DEPS;EXTRA_SOURCES" ${ARGN})
   file(GLOB sources CONFIGURE_DEPENDS ariso/${name}/*.cc)
@@ -45,13 +46,13 @@ endfunction()
 ariso_layer(base EXTRA_SOURCES ${ARISO_TABLE_SOURCE}
   DEPS absl::status absl::statusor absl::strings TBB::tbb ariso_sanitize)
 target_include_directories(ariso_base PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-ariso_layer(io DEPS ariso_base
-  PRIVATE_DEPS absl::flat_hash_map absl::flat_hash_set draco::draco OpenEXR::OpenEXR Imath::Imath ZLIB::ZLIB NiftiClib::nifti2 gdcmMSFF)
+ariso_layer(volumes DEPS ariso_base PRIVATE_DEPS OpenEXR::OpenEXR Imath::Imath ZLIB::ZLIB NiftiClib::nifti2 gdcmMSFF)
+ariso_layer(meshes DEPS ariso_volumes PRIVATE_DEPS absl::flat_hash_map absl::flat_hash_set draco::draco ZLIB::ZLIB)
 ariso_layer(analysis DEPS ariso_base PRIVATE_DEPS absl::flat_hash_map absl::flat_hash_set)
 ariso_layer(adaptive DEPS ariso_base PRIVATE_DEPS absl::flat_hash_map absl::flat_hash_set)
 ariso_layer(extract DEPS ariso_adaptive ariso_analysis PRIVATE_DEPS absl::flat_hash_map absl::flat_hash_set)
 ariso_layer(fourd DEPS ariso_extract PRIVATE_DEPS absl::flat_hash_map absl::flat_hash_set)
-ariso_layer(product DEPS ariso_fourd ariso_io)
+ariso_layer(product DEPS ariso_fourd ariso_meshes)
 
 # Everything, for the programs.
 add_library(ariso_core INTERFACE)

@@ -3,7 +3,10 @@
 # libFuzzer for long runs; otherwise each is a program that replays its seed
 # corpus (corpus/NAME/, made by make_corpus.sh) and mutations of it for a
 # few seconds, run by the tests in the release and the sanitizer builds.
-set(targets nrrd raw exr tet draco nifti dicom)
+# Each links the layer whose reader it fuzzes (core/CMakeLists.txt).
+set(volume_targets nrrd raw exr nifti dicom)
+set(mesh_targets tet draco)
+set(targets ${volume_targets} ${mesh_targets})
 if(TARGET ariso_service)
   list(APPEND targets request catalog)
 endif()
@@ -18,7 +21,13 @@ foreach(name ${targets})
     set_tests_properties(Fuzz.${name}CorpusAndMutations PROPERTIES LABELS core)
   endif()
   target_include_directories(fuzz_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(fuzz_${name} PRIVATE ariso_core ariso_warnings)
+  if(name IN_LIST volume_targets)
+    target_link_libraries(fuzz_${name} PRIVATE ariso_volumes ariso_warnings)
+  elseif(name IN_LIST mesh_targets)
+    target_link_libraries(fuzz_${name} PRIVATE ariso_meshes ariso_warnings)
+  else()
+    target_link_libraries(fuzz_${name} PRIVATE ariso_core ariso_warnings)
+  endif()
 endforeach()
 if(TARGET ariso_service)
   target_link_libraries(fuzz_request PRIVATE ariso_proto_convert)

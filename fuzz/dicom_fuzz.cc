@@ -12,7 +12,7 @@
 #include <filesystem>
 #include <string>
 
-#include "ariso/io/volume_io.h"
+#include "ariso/volumes/volume_io.h"
 #include "fuzz_input.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

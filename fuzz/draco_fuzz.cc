@@ -4,7 +4,7 @@
 #include <string_view>
 #include <vector>
 
-#include "ariso/io/draco_codec.h"
+#include "ariso/meshes/draco_codec.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size < 1) return 0;

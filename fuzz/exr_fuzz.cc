@@ -1,6 +1,6 @@
 // OpenEXR volumes (OpenEXR's own parser, then ours on its channels and
 // attributes), with a 1 MiB sample cap (the inputs are small).
-#include "ariso/io/exr_volume.h"
+#include "ariso/volumes/exr_volume.h"
 #include "fuzz_input.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

@@ -1,6 +1,6 @@
 // NIfTI-1/2 headers and samples: the first byte picks .nii (even) or .nii.gz
 // (odd), the rest is the file; a 1 MiB sample cap (the inputs are small).
-#include "ariso/io/nifti.h"
+#include "ariso/volumes/nifti.h"
 #include "fuzz_input.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

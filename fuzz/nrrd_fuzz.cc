@@ -1,5 +1,5 @@
 // NRRD headers and payloads (raw and gzip), with a 1 MiB sample cap (the inputs are small).
-#include "ariso/io/nrrd.h"
+#include "ariso/volumes/nrrd.h"
 #include "fuzz_input.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

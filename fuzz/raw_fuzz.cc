@@ -1,6 +1,6 @@
 // Raw volumes: the first 6 bytes choose the layout (dims 1..32 each, the
 // sample type, endianness, a header to skip), the rest is the file.
-#include "ariso/io/raw.h"
+#include "ariso/volumes/raw.h"
 #include "fuzz_input.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

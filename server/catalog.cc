@@ -14,9 +14,9 @@
 #include "absl/strings/str_cat.h"
 #include "ariso/analysis/value_histogram.h"
 #include "ariso/base/synthetic.h"
-#include "ariso/io/file_bytes.h"
-#include "ariso/io/isolated_read.h"
-#include "ariso/io/volume_io.h"
+#include "ariso/volumes/file_bytes.h"
+#include "ariso/volumes/isolated_read.h"
+#include "ariso/volumes/volume_io.h"
 
 namespace ariso::server {
 namespace {

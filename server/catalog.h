@@ -36,7 +36,7 @@
 
 #include "absl/status/statusor.h"
 #include "ariso/base/grid.h"
-#include "ariso/io/raw.h"
+#include "ariso/volumes/raw.h"
 #include "volume_id.h"  // IsValidVolumeId: the ids a catalog may give
 
 namespace ariso::server {
@@ -78,7 +78,7 @@ struct LoadResult {
 // Loads every entry, several at a time (TBB), in catalog order. Each file
 // is read by a process of its own, `reader kReadEntryFlag TOML` (an
 // ariso-server, whose main hands that to ServeEntryRead; see
-// ariso/io/isolated_read.h: the volume's bytes pass through a pipe, so a
+// ariso/volumes/isolated_read.h: the volume's bytes pass through a pipe, so a
 // volume briefly takes twice its size on the machine while it loads). Each
 // failure is kept with its id, a reader that crashed included; the others
 // still load.

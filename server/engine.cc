@@ -7,8 +7,8 @@
 #include "ariso/base/mesh_world.h"
 #include "ariso/base/status_macros.h"
 #include "ariso/fourd/interval_volume.h"
-#include "ariso/io/gltf.h"
-#include "ariso/io/tet_codec.h"
+#include "ariso/meshes/gltf.h"
+#include "ariso/meshes/tet_codec.h"
 #include "ariso/product/work_estimate.h"
 #include "cache_keys.h"
 

@@ -38,7 +38,7 @@
 #include "absl/status/statusor.h"
 #include "admission.h"
 #include "ariso/extract/isosurface.h"
-#include "ariso/io/draco_codec.h"
+#include "ariso/meshes/draco_codec.h"
 #include "ariso/product/extract_query.h"
 #include "ariso/product/extract_stats.h"
 #include "ariso/product/product.h"

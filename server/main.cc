@@ -17,7 +17,7 @@
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "ariso/base/resident_memory.h"
-#include "ariso/io/file_bytes.h"
+#include "ariso/volumes/file_bytes.h"
 #include "auth.h"
 #include "catalog.h"
 #include "cli_common.h"

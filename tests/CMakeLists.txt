@@ -24,7 +24,8 @@ ariso_test_target(analysis LIBS ariso_extract)
 ariso_test_target(adaptive LIBS ariso_extract)
 ariso_test_target(extract LIBS ariso_extract)
 ariso_test_target(fourd LIBS ariso_fourd)
-ariso_test_target(io LIBS ariso_core ZLIB::ZLIB)
+ariso_test_target(volumes LIBS ariso_volumes ZLIB::ZLIB)
+ariso_test_target(meshes LIBS ariso_meshes ariso_fourd)
 ariso_test_target(data LIBS ariso_core)
 ariso_test_target(cli LIBS ariso_core)
 if(TARGET ariso)
@@ -36,7 +37,7 @@ endif()
 # /usr/bin/python3): real volumes round-trip, bad files are refused.
 if(TARGET ariso)
   add_test(NAME Nifti.NibabelRoundTripsAndBadFiles
-           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/io/nifti_test.py $<TARGET_FILE:ariso> ${ARISO_SHARED_DIR})
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/volumes/nifti_test.py $<TARGET_FILE:ariso> ${ARISO_SHARED_DIR})
   set_tests_properties(Nifti.NibabelRoundTripsAndBadFiles PROPERTIES LABELS core)
   # DICOM series written by pydicom (python3-pydicom), recompressed by gdcmconv.
   set(ARISO_DICOM_SERVICE "")
@@ -44,7 +45,7 @@ if(TARGET ariso)
     set(ARISO_DICOM_SERVICE $<TARGET_FILE:ariso-server> $<TARGET_FILE:ariso-client>)
   endif()
   add_test(NAME Dicom.PydicomSeriesAndBadSeries
-           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/io/dicom_test.py $<TARGET_FILE:ariso> ${ARISO_SHARED_DIR}
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/volumes/dicom_test.py $<TARGET_FILE:ariso> ${ARISO_SHARED_DIR}
                    ${ARISO_DICOM_SERVICE})
   set_tests_properties(Dicom.PydicomSeriesAndBadSeries PROPERTIES LABELS core)
 endif()

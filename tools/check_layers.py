@@ -4,8 +4,9 @@
 The layers and what each may include (docs/architecture.md, core/CMakeLists.txt):
 a file in core/ariso/LAYER/ may include "ariso/L/..." only for L in
 ALLOWED[LAYER]; the tests of an algorithm layer (tests/LAYER/) and the shared
-test helpers (tests/*.h) include no I/O and no product, so they link neither
-Draco, OpenEXR nor zlib. Prints every offending line and exits 1.
+test helpers (tests/*.h) include no file formats (volumes, meshes) and no
+product, so they link neither Draco, OpenEXR nor zlib. Prints every offending
+line and exits 1.
 
   tools/check_layers.py [SOURCE_DIR]
 """
@@ -15,12 +16,13 @@ import sys
 
 ALLOWED = {
     "base": {"base"},
-    "io": {"base", "io"},
+    "volumes": {"base", "volumes"},
+    "meshes": {"base", "volumes", "meshes"},
     "analysis": {"base", "analysis"},
     "adaptive": {"base", "adaptive"},
     "extract": {"base", "adaptive", "analysis", "extract"},
     "fourd": {"base", "adaptive", "analysis", "extract", "fourd"},
-    "product": {"base", "adaptive", "analysis", "extract", "fourd", "io", "product"},
+    "product": {"base", "adaptive", "analysis", "extract", "fourd", "volumes", "meshes", "product"},
 }
 ALGORITHM_TESTS = {"base", "analysis", "adaptive", "extract", "fourd"}
 INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"')
@@ -60,9 +62,9 @@ def main():
     for path in sorted(checked):
         for number, name in includes(path):
             parts = name.split("/")
-            if parts[0] == "ariso" and len(parts) == 3 and parts[1] in ("io", "product"):
+            if parts[0] == "ariso" and len(parts) == 3 and parts[1] in ("volumes", "meshes", "product"):
                 errors.append(f"{path.relative_to(root)}:{number}: an algorithm test or shared helper includes "
-                              f"\"{name}\" (I/O and products are tested in tests/io, tests/data, tests/cli)")
+                              f"\"{name}\" (file formats and products are tested in tests/volumes, tests/meshes, tests/data, tests/cli)")
     for e in errors:
         print(e)
     if errors:

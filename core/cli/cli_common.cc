@@ -10,8 +10,8 @@
 #include "absl/strings/str_cat.h"
 #include "ariso/base/status_macros.h"
 #include "ariso/base/synthetic.h"
-#include "ariso/io/raw.h"
-#include "ariso/io/volume_io.h"
+#include "ariso/volumes/raw.h"
+#include "ariso/volumes/volume_io.h"
 
 namespace ariso::cli {
 

@@ -3,7 +3,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
-#include "ariso/io/json.h"
+#include "ariso/base/json.h"
 #include "cli_common.h"
 #include "commands.h"
 

@@ -7,7 +7,7 @@
 #include <string>
 
 #include "ariso/analysis/mesh_distance.h"
-#include "ariso/io/json.h"
+#include "ariso/base/json.h"
 #include "ariso/product/extract_stats.h"
 
 namespace ariso {

@@ -4,7 +4,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "ariso/base/synthetic.h"
-#include "ariso/io/volume_io.h"
+#include "ariso/volumes/volume_io.h"
 #include "cli_common.h"
 #include "commands.h"
 

@@ -4,9 +4,9 @@
 
 #include <gtest/gtest.h>
 
-#include "ariso/io/draco_codec.h"
-#include "ariso/io/mesh_io.h"
-#include "ariso/io/tet_codec.h"
+#include "ariso/meshes/draco_codec.h"
+#include "ariso/meshes/mesh_io.h"
+#include "ariso/meshes/tet_codec.h"
 #include "test_util.h"
 
 namespace ariso {

@@ -17,8 +17,8 @@
 #include "ariso/analysis/mesh_check.h"
 #include "ariso/extract/isosurface.h"
 #include "ariso/fourd/slice.h"
-#include "ariso/io/draco_codec.h"
-#include "ariso/io/volume_io.h"
+#include "ariso/meshes/draco_codec.h"
+#include "ariso/volumes/volume_io.h"
 #include "test_util.h"
 
 namespace ariso {

@@ -9,7 +9,7 @@
 #include "ariso/analysis/mesh_check.h"
 #include "ariso/extract/extract_elements.h"
 #include "ariso/extract/isosurface.h"
-#include "ariso/io/volume_io.h"
+#include "ariso/volumes/volume_io.h"
 #include "partition_test_util.h"
 #include "test_util.h"
 

@@ -15,9 +15,9 @@
 #include <grpcpp/generic/generic_stub.h>
 
 #include "absl/strings/str_cat.h"
-#include "ariso/io/draco_codec.h"
-#include "ariso/io/mesh_io.h"
-#include "ariso/io/tet_codec.h"
+#include "ariso/meshes/draco_codec.h"
+#include "ariso/meshes/mesh_io.h"
+#include "ariso/meshes/tet_codec.h"
 #include "mesh_fixtures.h"
 #include "server_process.h"
 #include "test_util.h"

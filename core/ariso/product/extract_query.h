@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "ariso/extract/isosurface.h"
-#include "ariso/io/draco_codec.h"
+#include "ariso/meshes/draco_codec.h"
 
 namespace ariso {
 

@@ -54,7 +54,7 @@
 #include "ariso/analysis/mesh_distance.h"
 #include "ariso/base/monitor.h"  // StageSeconds
 #include "ariso/extract/isosurface.h"
-#include "ariso/io/draco_codec.h"
+#include "ariso/meshes/draco_codec.h"
 #include "ariso/product/work_memory.h"
 
 namespace ariso {
