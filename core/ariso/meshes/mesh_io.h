@@ -1,5 +1,7 @@
 // Mesh files: PLY, OBJ and legacy VTK writers, PLY and OBJ readers, and a
-// writer that picks the format from the file extension.
+// writer that picks the format from the file extension (one source file per
+// format, mesh_io_ply.cc, mesh_io_obj.cc, mesh_io_vtk.cc; WriteMesh in
+// mesh_io.cc).
 //
 // Formats written:
 //  - .ply  binary little-endian: `float x y z`, then `float nx ny nz` when the
