@@ -195,58 +195,77 @@ absl::StatusOr<std::vector<std::string>> WellFormedDicomFiles(const std::vector<
   return dicom;
 }
 
-// The series of `files` (the well-formed DICOM files of `folder`, which
-// holds `folder_files` files), read here by GDCM (ReadDicomSeries runs
-// this in a child).
-absl::StatusOr<Volume> ReadSeries(const std::string& folder, const std::vector<std::string>& files, size_t folder_files,
-                                  const ReadOptions& options) {
-  static std::once_flag quiet;  // GDCM's warnings and errors on stderr: ours say it
-  std::call_once(quiet, [] {
-    gdcm::Trace::WarningOff();
-    gdcm::Trace::ErrorOff();
-    gdcm::Trace::DebugOff();
-  });
-  ARISO_ASSIGN_OR_RETURN(const ScannedHeaders scanned, ScanHeaders(files));
+// The DICOM files of the folder in one series, and the series' description
+// (Series Description of its last file, in file name order).
+struct SeriesFiles {
+  std::vector<std::string> files;
+  std::string description;
+};
+using SeriesByUid = std::map<std::string, SeriesFiles>;  // "" for files without a UID
 
-  // The series in the folder, by UID.
-  std::map<std::string, std::vector<std::string>> series;
-  std::map<std::string, std::string> descriptions;
+// Phase 1: the scanned files grouped by Series Instance UID.
+SeriesByUid GroupBySeries(const ScannedHeaders& scanned) {
+  SeriesByUid series;
   for (const auto& [file, values] : scanned.values) {
-    const std::string uid = Text(scanned.Get(file, kSeriesUid));
-    series[uid].push_back(file);
-    descriptions[uid] = Text(scanned.Get(file, kSeriesDescription));
+    SeriesFiles& s = series[Text(scanned.Get(file, kSeriesUid))];
+    s.files.push_back(file);
+    s.description = Text(scanned.Get(file, kSeriesDescription));
   }
+  return series;
+}
+
+// The series for an error message: "UID: N file(s), "description"; ...".
+std::string ListSeries(const SeriesByUid& series) {
+  std::vector<std::string> lines;
+  for (const auto& [uid, s] : series) {
+    lines.push_back(absl::StrCat(uid.empty() ? "(no Series Instance UID)" : uid, ": ", s.files.size(), " file(s)",
+                                 s.description.empty() ? "" : absl::StrCat(", \"", s.description, "\"")));
+  }
+  return absl::StrJoin(lines, "; ");
+}
+
+// Phase 2: the UID of the series to read: `wanted` (ReadOptions::dicom_series)
+// when given, NotFound when the folder does not hold it; else the folder's
+// only series, InvalidArgument listing them when it holds several. An error
+// too when it holds no DICOM file among its `folder_files` files.
+absl::StatusOr<std::string> ChooseSeries(const std::string& folder, size_t folder_files, const SeriesByUid& series,
+                                         const std::string& wanted) {
   if (series.empty()) {
     return absl::InvalidArgumentError(
         absl::StrCat(folder, ": no DICOM file among its ", folder_files, " files (a series is read from its folder)"));
   }
-  const auto list = [&] {
-    std::vector<std::string> lines;
-    for (const auto& [uid, slices] : series) {
-      lines.push_back(absl::StrCat(uid.empty() ? "(no Series Instance UID)" : uid, ": ", slices.size(), " file(s)",
-                                   descriptions[uid].empty() ? "" : absl::StrCat(", \"", descriptions[uid], "\"")));
-    }
-    return absl::StrJoin(lines, "; ");
-  };
-  std::string uid = options.dicom_series;
-  if (uid.empty()) {
+  if (wanted.empty()) {
     if (series.size() > 1) {
       return absl::InvalidArgumentError(absl::StrCat(folder, ": ", series.size(),
                                                      " series in the folder; pick one with its UID (--series UID, "
                                                      "or `series` in the catalog): ",
-                                                     list()));
+                                                     ListSeries(series)));
     }
-    uid = series.begin()->first;
-  } else if (!series.contains(uid)) {
-    return absl::NotFoundError(absl::StrCat(folder, ": no series ", uid, " in the folder; it holds ", list()));
+    return series.begin()->first;
   }
+  if (!series.contains(wanted)) {
+    return absl::NotFoundError(
+        absl::StrCat(folder, ": no series ", wanted, " in the folder; it holds ", ListSeries(series)));
+  }
+  return wanted;
+}
 
-  // Geometry from the headers: one orientation and size, positions along
-  // the normal with equal gaps.
+// The slices of a series in file name order, and the orientation they share
+// (Image Orientation (Patient): row direction, then column direction).
+struct PlacedSlices {
   std::vector<Slice> slices;
   std::vector<double> orientation;
+};
+
+// Phase 3: each file's position, from the headers; InvalidArgument naming
+// the file when one has no valid position or orientation, or when its
+// orientation or its rows and columns differ from the first file's.
+absl::StatusOr<PlacedSlices> PlaceSlices(const std::vector<std::string>& files, const ScannedHeaders& scanned) {
+  PlacedSlices placed;
+  std::vector<Slice>& slices = placed.slices;
+  std::vector<double>& orientation = placed.orientation;
   std::string rows, columns;
-  for (const std::string& file : series[uid]) {
+  for (const std::string& file : files) {
     const std::vector<double> position = Numbers(scanned.Get(file, kPosition));
     const std::vector<double> o = Numbers(scanned.Get(file, kOrientation));
     if (position.size() != 3 || o.size() != 6) {
@@ -272,9 +291,33 @@ absl::StatusOr<Volume> ReadSeries(const std::string& folder, const std::vector<s
     }
     slices.push_back({file, {position[0], position[1], position[2]}, 0});
   }
-  const Vec3 row_dir{orientation[0], orientation[1], orientation[2]},
-      col_dir{orientation[3], orientation[4], orientation[5]};
-  Vec3 normal = Cross(row_dir, col_dir);
+  return placed;
+}
+
+// The geometry of a series: its slices sorted along the slice normal with
+// equal gaps, and the grid's axes and spacing in the patient's coordinates.
+struct Stack {
+  std::vector<Slice> slices;  // by `along`
+  Vec3 row_dir, col_dir, normal;
+  double dx = 1, dy = 1, dz = 0;  // mm between columns, rows and slices
+};
+
+// Phase 4: the slices sorted along the normal (row x column direction), the
+// spacing (Pixel Spacing of the first sorted slice, 1 when absent; the median
+// gap between slices). InvalidArgument for a degenerate orientation, a single
+// slice (series `uid` of `folder`), two slices at one position, a gap
+// unlike the median (a missing slice) and a stack that is not perpendicular
+// to its slices (gantry tilt).
+absl::StatusOr<Stack> SortSlices(const std::string& folder, const std::string& uid, PlacedSlices placed,
+                                 const ScannedHeaders& scanned) {
+  const std::vector<double>& orientation = placed.orientation;
+  Stack stack;
+  stack.slices = std::move(placed.slices);
+  stack.row_dir = {orientation[0], orientation[1], orientation[2]};
+  stack.col_dir = {orientation[3], orientation[4], orientation[5]};
+  std::vector<Slice>& slices = stack.slices;
+  Vec3& normal = stack.normal;
+  normal = Cross(stack.row_dir, stack.col_dir);
   const double length = std::sqrt(Dot(normal, normal));
   if (!(length > 0.5))
     return absl::InvalidArgumentError(absl::StrCat(slices[0].file, ": degenerate Image Orientation"));
@@ -310,16 +353,32 @@ absl::StatusOr<Volume> ReadSeries(const std::string& folder, const std::vector<s
     }
   }
   const std::vector<double> pixel_spacing = Numbers(scanned.Get(slices[0].file, kPixelSpacing));
-  const double dy = pixel_spacing.size() == 2 && pixel_spacing[0] > 0 ? pixel_spacing[0] : 1.0;
-  const double dx = pixel_spacing.size() == 2 && pixel_spacing[1] > 0 ? pixel_spacing[1] : 1.0;
+  stack.dy = pixel_spacing.size() == 2 && pixel_spacing[0] > 0 ? pixel_spacing[0] : 1.0;
+  stack.dx = pixel_spacing.size() == 2 && pixel_spacing[1] > 0 ? pixel_spacing[1] : 1.0;
+  stack.dz = dz;
+  return stack;
+}
 
-  // The samples, slice by slice in order.
-  std::vector<int64_t> dims;
+// The samples of a series as stored, slice after slice, and what turns them
+// into values.
+struct StoredPixels {
+  std::vector<int64_t> dims;  // columns, rows, slices
+  Samples samples;
+  int bits_stored = 0;                             // of the first slice
+  std::vector<std::pair<double, double>> rescale;  // slope, intercept per slice
+};
+
+// Phase 5: the pixel data of the sorted slices, decoded by GDCM into one
+// buffer (at most options.max_bytes; progress "read"). DataLoss naming the
+// file for one GDCM cannot read or decode, or whose data are cut off;
+// InvalidArgument for a color or multi-frame image, or a slice of another
+// size or type than the first.
+absl::StatusOr<StoredPixels> ReadPixels(const std::vector<Slice>& slices, const ReadOptions& options) {
+  StoredPixels pixels;
+  std::vector<int64_t>& dims = pixels.dims;
   std::optional<io_internal::SampleBuffer> buffer;
   std::optional<io_internal::ReadProgress> progress;
-  std::vector<std::pair<double, double>> rescale;
   ScalarType type = ScalarType::kUint8;
-  int bits_stored = 0;
   int64_t slice_bytes = 0;
   for (const Slice& s : slices) {
     io_internal::NoteReading(s.file);
@@ -348,7 +407,7 @@ absl::StatusOr<Volume> ReadSeries(const std::string& folder, const std::vector<s
     }
     if (!buffer) {
       type = t;
-      bits_stored = image.GetPixelFormat().GetBitsStored();
+      pixels.bits_stored = image.GetPixelFormat().GetBitsStored();
       dims = {cols, rows_n, static_cast<int64_t>(slices.size())};
       ARISO_ASSIGN_OR_RETURN(const int64_t total, io_internal::CheckedSampleBytes(dims, type, options.max_bytes));
       slice_bytes = total / dims[2];
@@ -370,26 +429,55 @@ absl::StatusOr<Volume> ReadSeries(const std::string& folder, const std::vector<s
     }
     buffer->Commit(slice_bytes);
     ARISO_RETURN_IF_ERROR(progress->Update(buffer->filled_bytes()));
-    rescale.emplace_back(image.GetSlope(), image.GetIntercept());
+    pixels.rescale.emplace_back(image.GetSlope(), image.GetIntercept());
   }
-  Samples samples = buffer->Take();
-  MaskToBitsStored(samples, bits_stored);
-  auto rescaled = Rescaled(std::move(samples), rescale, dims[0] * dims[1]);
+  pixels.samples = buffer->Take();
+  return pixels;
+}
+
+// Phase 6: the volume: samples masked to Bits Stored and rescaled
+// (Rescaled), the stack's spacing, the first slice's position as origin and
+// Grid::index_to_world from the slice axes. Errors name the folder.
+absl::StatusOr<Volume> SeriesVolume(const std::string& folder, const Stack& stack, StoredPixels pixels) {
+  const std::vector<int64_t>& dims = pixels.dims;
+  MaskToBitsStored(pixels.samples, pixels.bits_stored);
+  auto rescaled = Rescaled(std::move(pixels.samples), pixels.rescale, dims[0] * dims[1]);
   if (!rescaled.ok()) return io_internal::WithPath(folder, rescaled.status());
 
-  const Vec3& p0 = slices[0].position;
+  const Vec3& p0 = stack.slices[0].position;
+  const double dx = stack.dx, dy = stack.dy, dz = stack.dz;
   auto volume = io_internal::MakeVolume(dims, std::move(*rescaled), std::vector<double>{dx, dy, dz},
                                         std::vector<double>{p0[0], p0[1], p0[2]});
   if (!volume.ok()) return io_internal::WithPath(folder, volume.status());
   std::array<double, 12> m{};
   for (size_t r = 0; r < 3; ++r) {
-    m[4 * r + 0] = dx * row_dir[r];
-    m[4 * r + 1] = dy * col_dir[r];
-    m[4 * r + 2] = dz * normal[r];
+    m[4 * r + 0] = dx * stack.row_dir[r];
+    m[4 * r + 1] = dy * stack.col_dir[r];
+    m[4 * r + 2] = dz * stack.normal[r];
     m[4 * r + 3] = p0[r];
   }
   std::get<Grid<3>>(*volume).index_to_world = m;
   return volume;
+}
+
+// The series of `files` (the well-formed DICOM files of `folder`, which
+// holds `folder_files` files), read here by GDCM (ReadDicomSeries runs
+// this in a child): the phases above in order.
+absl::StatusOr<Volume> ReadSeries(const std::string& folder, const std::vector<std::string>& files, size_t folder_files,
+                                  const ReadOptions& options) {
+  static std::once_flag quiet;  // GDCM's warnings and errors on stderr: ours say it
+  std::call_once(quiet, [] {
+    gdcm::Trace::WarningOff();
+    gdcm::Trace::ErrorOff();
+    gdcm::Trace::DebugOff();
+  });
+  ARISO_ASSIGN_OR_RETURN(const ScannedHeaders scanned, ScanHeaders(files));
+  const SeriesByUid series = GroupBySeries(scanned);
+  ARISO_ASSIGN_OR_RETURN(const std::string uid, ChooseSeries(folder, folder_files, series, options.dicom_series));
+  ARISO_ASSIGN_OR_RETURN(PlacedSlices placed, PlaceSlices(series.at(uid).files, scanned));
+  ARISO_ASSIGN_OR_RETURN(const Stack stack, SortSlices(folder, uid, std::move(placed), scanned));
+  ARISO_ASSIGN_OR_RETURN(StoredPixels pixels, ReadPixels(stack.slices, options));
+  return SeriesVolume(folder, stack, std::move(pixels));
 }
 
 }  // namespace
