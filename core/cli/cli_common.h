@@ -23,7 +23,7 @@
 #include "ariso/base/monitor.h"
 #include "ariso/base/move_rule.h"
 #include "ariso/extract/isosurface.h"
-#include "ariso/io/draco_codec.h"
+#include "ariso/meshes/draco_codec.h"
 
 namespace ariso::cli {
 
