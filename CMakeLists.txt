@@ -55,6 +55,10 @@ elseif(ARISO_TSAN)
   target_link_options(ariso_sanitize INTERFACE -fsanitize=thread)
 endif()
 
+# Rooms (folders and their targets) and the rule of their includes.
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+include(cmake/layers.cmake)
+
 add_subdirectory(core)
 if(ARISO_BUILD_SERVICE)
   find_package(Protobuf REQUIRED)
@@ -75,3 +79,4 @@ endif()
 if(ARISO_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+ariso_check_layers()

@@ -44,3 +44,5 @@ endif()
 # isosurface vs 3D extraction of the frame, interval volumes.
 add_executable(ariso_4d_benchmark four_d_benchmark.cc)
 target_link_libraries(ariso_4d_benchmark PRIVATE ariso_core ariso_warnings)
+ariso_room(bench ariso_extract_benchmark ariso_vtk_reference ariso_vs_flying_edges ariso_openvdb_reference
+           ariso_adaptive_comparison ariso_4d_benchmark)

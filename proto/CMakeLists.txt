@@ -13,4 +13,5 @@ protobuf_generate(TARGET ariso_proto LANGUAGE grpc
 # The conversions between the contract's messages and core's types, shared
 # by the server and the clients.
 add_library(ariso_proto_convert STATIC header_proto.cc request_proto.cc)
-target_link_libraries(ariso_proto_convert PUBLIC ariso_proto ariso_core PRIVATE ariso_warnings)
+target_link_libraries(ariso_proto_convert PUBLIC ariso_proto ariso_product ariso_base PRIVATE ariso_warnings)
+ariso_room(proto ariso_proto ariso_proto_convert)

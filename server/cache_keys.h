@@ -28,11 +28,12 @@
 #include <variant>
 #include <vector>
 
-#include "ariso/adaptive/partition.h"
 #include "ariso/base/band.h"
 #include "ariso/base/box.h"
 #include "ariso/base/move_rule.h"
-#include "engine.h"
+#include "ariso/product/extract_query.h"
+#include "ariso/product/product.h"
+#include "stage_cache.h"
 
 namespace ariso::server {
 

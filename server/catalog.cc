@@ -12,8 +12,8 @@
 #include <toml++/toml.h>
 
 #include "absl/strings/str_cat.h"
-#include "ariso/analysis/value_histogram.h"
 #include "ariso/base/synthetic.h"
+#include "ariso/base/value_histogram.h"
 #include "ariso/volumes/file_bytes.h"
 #include "ariso/volumes/isolated_read.h"
 #include "ariso/volumes/volume_io.h"

@@ -6,7 +6,6 @@
 #include "absl/strings/str_cat.h"
 #include "ariso/base/mesh_world.h"
 #include "ariso/base/status_macros.h"
-#include "ariso/fourd/interval_volume.h"
 #include "ariso/meshes/gltf.h"
 #include "ariso/meshes/tet_codec.h"
 #include "ariso/product/work_estimate.h"

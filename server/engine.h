@@ -37,7 +37,6 @@
 
 #include "absl/status/statusor.h"
 #include "admission.h"
-#include "ariso/extract/isosurface.h"
 #include "ariso/meshes/draco_codec.h"
 #include "ariso/product/extract_query.h"
 #include "ariso/product/extract_stats.h"

@@ -18,16 +18,23 @@ function(ariso_test_target layer)
   target_compile_definitions(ariso_${layer}_tests PRIVATE ARISO_SHARED_DIR="${ARISO_SHARED_DIR}"
                                                          ARISO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(ariso_${layer}_tests PROPERTIES LABELS "core;${layer}" DISCOVERY_TIMEOUT 60)
+  ariso_room(tests/${layer} ariso_${layer}_tests)
 endfunction()
-ariso_test_target(base LIBS ariso_base)
-ariso_test_target(analysis LIBS ariso_extract)
-ariso_test_target(adaptive LIBS ariso_extract)
-ariso_test_target(extract LIBS ariso_extract)
-ariso_test_target(fourd LIBS ariso_fourd)
-ariso_test_target(volumes LIBS ariso_volumes ZLIB::ZLIB)
-ariso_test_target(meshes LIBS ariso_meshes ariso_fourd)
-ariso_test_target(data LIBS ariso_core)
-ariso_test_target(cli LIBS ariso_core)
+# The shared helpers (tests/*.h, test_util.cc) include no file format and no
+# product: the algorithm tests link neither.
+add_library(ariso_test_helpers INTERFACE)
+target_link_libraries(ariso_test_helpers INTERFACE ariso_base ariso_analysis ariso_adaptive ariso_extract ariso_fourd)
+ariso_room(tests ariso_test_helpers)
+set(helpers ariso_test_helpers)
+ariso_test_target(base LIBS ariso_base ariso_tablegen_geometry ${helpers})
+ariso_test_target(analysis LIBS ariso_base ariso_analysis ariso_extract ${helpers})
+ariso_test_target(adaptive LIBS ariso_base ariso_adaptive ariso_analysis ariso_extract ${helpers})
+ariso_test_target(extract LIBS ariso_base ariso_analysis ariso_extract ${helpers})
+ariso_test_target(fourd LIBS ariso_base ariso_analysis ariso_extract ariso_fourd ${helpers})
+ariso_test_target(volumes LIBS ariso_volumes ZLIB::ZLIB ${helpers})
+ariso_test_target(meshes LIBS ariso_base ariso_volumes ariso_meshes ariso_analysis ariso_extract ariso_fourd ${helpers})
+ariso_test_target(data LIBS ariso_core ${helpers})
+ariso_test_target(cli LIBS ariso_core ${helpers})
 if(TARGET ariso)
   target_compile_definitions(ariso_cli_tests PRIVATE ARISO_CLI="$<TARGET_FILE:ariso>")
   add_dependencies(ariso_cli_tests ariso)
@@ -50,18 +57,23 @@ if(TARGET ariso)
   set_tests_properties(Dicom.PydicomSeriesAndBadSeries PROPERTIES LABELS core)
 endif()
 
-# Includes point one way only (core/CMakeLists.txt, docs/architecture.md).
-find_package(Python3 COMPONENTS Interpreter REQUIRED)
+# Includes point where their rooms' targets link (cmake/layers.cmake; the
+# build checks it too), and docs/architecture.md's table is the rule's.
 add_test(NAME Layers.IncludesPointOneWay
-         COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/check_layers.py ${PROJECT_SOURCE_DIR})
-set_tests_properties(Layers.IncludesPointOneWay PROPERTIES LABELS core)
+         COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/check_layers.py
+                 --rules ${CMAKE_BINARY_DIR}/layer_rules.json --check-doc docs/architecture.md ${PROJECT_SOURCE_DIR})
+add_test(NAME Layers.CheckerRefusesEveryFormOfAWrongInclude
+         COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/check_layers_test.py)
+set_tests_properties(Layers.IncludesPointOneWay Layers.CheckerRefusesEveryFormOfAWrongInclude PROPERTIES LABELS core)
 
 # Service tests: ariso-server and ariso-client as real processes on loopback.
 if(TARGET ariso-server)
   file(GLOB ARISO_SERVER_TESTS CONFIGURE_DEPENDS server/*.cc)
   add_executable(ariso_server_tests ${ARISO_SERVER_TESTS} test_util.cc)
   target_include_directories(ariso_server_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/server)
-  target_link_libraries(ariso_server_tests PRIVATE ariso_service ariso_load GTest::gtest_main ariso_warnings)
+  target_link_libraries(ariso_server_tests PRIVATE ariso_service ariso_load ariso_proto_convert ariso_test_helpers
+                                                   ariso_meshes ariso_base GTest::gtest_main ariso_warnings)
+  ariso_room(tests/server ariso_server_tests)
   target_compile_definitions(ariso_server_tests PRIVATE
     ARISO_SHARED_DIR="${ARISO_SHARED_DIR}"
     ARISO_SERVER="$<TARGET_FILE:ariso-server>"

@@ -31,6 +31,7 @@
 #include "ariso/base/monitor.h"
 #include "ariso/base/seam.h"
 #include "ariso/extract/isosurface.h"
+#include "ariso/fourd/interval_volume.h"  // LiftBytes: the size of the lift an interval volume makes
 #include "ariso/fourd/slice.h"
 #include "ariso/product/extract_query.h"
 #include "ariso/product/extract_stats.h"

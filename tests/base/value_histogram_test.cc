@@ -1,4 +1,4 @@
-#include "ariso/analysis/value_histogram.h"
+#include "ariso/base/value_histogram.h"
 
 #include <gtest/gtest.h>
 
