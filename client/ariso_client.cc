@@ -79,6 +79,116 @@ ExtractStats StatsOf(const v1::ExtractHeader& h, double total_seconds) {
   return s;
 }
 
+// The `prepare` answer as JSON: what the caches did, the partition's size and
+// the stage timings.
+std::string PrepareJson(const v1::PrepareResponse& response) {
+  JsonWriter j;
+  j.BeginObject();
+  j.Key("cache");
+  j.BeginObject();
+  const CacheReport cache = FromProto(response.cache());
+  j.Member("flags", CacheUseName(cache.flags));
+  j.Member("partition", CacheUseName(cache.partition));
+  j.EndObject();
+  j.Member("boxes", response.adaptive().boxes());
+  j.Member("elements", response.adaptive().elements());
+  j.Member("flags_bytes", static_cast<int64_t>(response.flags_bytes()));
+  j.Member("partition_bytes", static_cast<int64_t>(response.partition_bytes()));
+  j.Key("seconds");
+  j.BeginObject();
+  for (const v1::StageTime& t : response.seconds()) j.Member(t.stage(), t.seconds());
+  j.EndObject();
+  j.EndObject();
+  return j.str();
+}
+
+// The server's counters as JSON: one object per cache, then admission and
+// memory.
+std::string ServerStatsJson(const v1::ServerStats& response) {
+  JsonWriter j;
+  j.BeginObject();
+  j.Key("caches");
+  j.BeginObject();
+  for (const v1::CacheStats& c : response.caches()) {
+    j.Key(c.name());
+    j.BeginObject();
+    j.Member("hits", static_cast<int64_t>(c.hits()));
+    j.Member("misses", static_cast<int64_t>(c.misses()));
+    j.Member("computed", static_cast<int64_t>(c.computed()));
+    j.Member("evictions", static_cast<int64_t>(c.evictions()));
+    j.Member("entries", static_cast<int64_t>(c.entries()));
+    j.Member("bytes", static_cast<int64_t>(c.bytes()));
+    j.EndObject();
+  }
+  j.EndObject();
+  j.Member("cache_budget_bytes", static_cast<int64_t>(response.cache_budget_bytes()));
+  j.Member("cache_used_bytes", static_cast<int64_t>(response.cache_used_bytes()));
+  j.Member("volume_bytes", static_cast<int64_t>(response.volume_bytes()));
+  j.Member("extract_requests", static_cast<int64_t>(response.extract_requests()));
+  j.Member("prepare_requests", static_cast<int64_t>(response.prepare_requests()));
+  j.Member("rejected_busy", static_cast<int64_t>(response.rejected_busy()));
+  j.Member("cancelled_requests", static_cast<int64_t>(response.cancelled_requests()));
+  j.Member("inflight", static_cast<int64_t>(response.inflight()));
+  j.Member("max_inflight", static_cast<int64_t>(response.max_inflight()));
+  j.Member("queued", static_cast<int64_t>(response.queued()));
+  j.Member("waited", static_cast<int64_t>(response.waited()));
+  j.Member("work_used_bytes", static_cast<int64_t>(response.work_used_bytes()));
+  j.Member("work_budget_bytes", static_cast<int64_t>(response.work_budget_bytes()));
+  j.Member("rss_bytes", static_cast<int64_t>(response.rss_bytes()));
+  j.EndObject();
+  return j.str();
+}
+
+// The --server, --token-file, --tls-ca and --timeout options every
+// subcommand shares.
+void AddConnectionOptions(CLI::App& app, Connection* connection) {
+  app.add_option("--server", connection->server, "Server address HOST:PORT")->capture_default_str();
+  app.add_option("--token-file", connection->token_file, "File holding the bearer token the server wants");
+  app.add_option("--tls-ca", connection->tls_ca, "PEM CA certificate: connect with TLS, trusting it");
+  app.add_option("--timeout", connection->timeout, "Deadline of each call, seconds")
+      ->capture_default_str()
+      ->check(CLI::Range(0.001, 1e6));
+}
+
+// Each subcommand: Add* registers it (and its options, into its arguments),
+// Run* runs it with the connected client once it was parsed and returns the
+// exit code.
+
+CLI::App* AddList(CLI::App& app) { return app.add_subcommand("list", "The server's volumes, one line each"); }
+
+int RunList(const Client& client) {
+  v1::ListVolumesResponse response;
+  if (grpc::Status s = client.stub().ListVolumes(client.Context().get(), {}, &response); !s.ok()) return Fail(s);
+  for (const v1::VolumeInfo& v : response.volumes()) {
+    std::string dims;
+    for (int64_t d : v.dims()) absl::StrAppend(&dims, dims.empty() ? "" : "x", d);
+    std::printf("%-20s %uD %-16s %-8s [%g, %g]%s  %s\n", v.id().c_str(), v.dimension(), dims.c_str(),
+                v.scalar_type().c_str(), v.min_value(), v.max_value(),
+                v.has_default_isovalue() ? absl::StrCat("  iso ", v.default_isovalue()).c_str() : "",
+                v.description().c_str());
+  }
+  return 0;
+}
+
+struct InfoArgs {
+  std::string id;
+};
+
+CLI::App* AddInfo(CLI::App& app, InfoArgs* a) {
+  CLI::App* info = app.add_subcommand("info", "One volume's description as JSON");
+  info->add_option("id", a->id, "Volume id")->required();
+  return info;
+}
+
+int RunInfo(const Client& client, const InfoArgs& a) {
+  v1::GetVolumeRequest q;
+  q.set_volume_id(a.id);
+  v1::VolumeInfo v;
+  if (grpc::Status s = client.stub().GetVolume(client.Context(a.id).get(), q, &v); !s.ok()) return Fail(s);
+  std::fputs(VolumeJson(v).c_str(), stdout);
+  return 0;
+}
+
 struct ExtractArgs : cli::PipelineArgs {
   std::string id;
   std::optional<double> iso;
@@ -109,6 +219,41 @@ absl::Status WriteOutput(const v1::ExtractHeader& h, const std::string& bytes, c
   auto mesh = DecodeTet(bytes);
   if (!mesh.ok()) return mesh.status();
   return WriteMesh(*mesh, path, MeshWriteOptions{.world = true});
+}
+
+CLI::App* AddExtract(CLI::App& app, ExtractArgs* a) {
+  CLI::App* extract = app.add_subcommand("extract", "Fetch an isosurface mesh (adaptive unless --full)");
+  extract->add_option("id", a->id, "Volume id")->required();
+  extract->add_option("--iso", a->iso, "Isovalue (default: the volume's default isovalue)");
+  extract->add_option("--band", a->band, "Monotonicity band LO:HI around the isovalue (coarser; cached per band)");
+  extract->add_option("--roi", a->roi, "Region of interest X0,Y0,Z0[,T0]:X1,Y1,Z1[,T1] kept at full resolution");
+  cli::AddSurfaceOptions(extract, a);
+  extract->add_option("--time", a->time,
+                      "4D: the slice at this time (world units of the 4th axis) instead of the tetrahedra; interval "
+                      "volumes: the morphing surface at this layer coordinate");
+  extract->add_option("--isovalues", a->isovalues,
+                      "3D: the interval volume of these increasing isovalues S1,S2[,...] (its tetrahedra, w = layer "
+                      "coordinate; with --time the morphing surface)");
+  extract->add_flag("--boundary", a->boundary, "With --isovalues: the interval volume's boundary surface (Draco)");
+  cli::AddDracoOptions(extract, &a->draco);
+  extract
+      ->add_option("--draco-parts", a->draco.parts,
+                   "Draco streams the server may split the mesh into, encoded in parallel (faster for large "
+                   "meshes; .ply/.obj/.vtk output welds them back; .drc output needs 1)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, kMaxDracoParts));
+  extract->add_option("--out", a->out,
+                      "Mesh file: .drc (the bytes as received), .ply, .obj, .vtk, .glb (glTF 2.0 with Draco, written "
+                      "by the server; its node matrix from the volume's affine when it has one); tetrahedra: .tet (the "
+                      "bytes as received) or "
+                      ".vtk");
+  extract->add_option("--stats", a->stats,
+                      "Write the response header as JSON (the keys of `ariso extract --stats`, plus cache and "
+                      "bytes) to FILE, or - for stdout");
+  extract->add_flag("--no-topology", a->no_topology,
+                    "With --stats: leave the topology check out (components, Euler characteristics: it costs the "
+                    "server time and memory)");
+  return extract;
 }
 
 int RunExtract(const Client& client, const ExtractArgs& a) {
@@ -165,161 +310,70 @@ int RunExtract(const Client& client, const ExtractArgs& a) {
   return 0;
 }
 
+struct PrepareArgs : cli::PipelineArgs {
+  std::string id;
+  std::optional<double> iso;
+};
+
+CLI::App* AddPrepare(CLI::App& app, PrepareArgs* a) {
+  CLI::App* prepare = app.add_subcommand("prepare", "Warm the flags and partition caches for a band");
+  prepare->add_option("id", a->id, "Volume id")->required();
+  prepare->add_option("--band", a->band, "Band LO:HI");
+  prepare->add_option("--iso", a->iso, "Without --band: the single isovalue to prepare");
+  prepare->add_option("--roi", a->roi, "Region of interest, as for extract");
+  cli::AddPartitionOptions(prepare, a);
+  return prepare;
+}
+
+int RunPrepare(const Client& client, const PrepareArgs& a) {
+  if (a.band.empty() && !a.iso) return Usage("prepare needs --band LO:HI or --iso V");
+  const absl::StatusOr<IsosurfaceRequest> r = cli::RequestOf(a, a.iso.value_or(0));
+  if (!r.ok()) return Usage(std::string(r.status().message()));
+  const v1::PrepareRequest q = PrepareRequestOf(a.id, *r);
+  v1::PrepareResponse response;
+  if (grpc::Status s = client.stub().Prepare(client.Context(a.id).get(), q, &response); !s.ok()) return Fail(s);
+  std::printf("%s\n", PrepareJson(response).c_str());
+  return 0;
+}
+
+CLI::App* AddStats(CLI::App& app) {
+  return app.add_subcommand("stats", "The server's cache and request counters as JSON");
+}
+
+int RunStats(const Client& client) {
+  v1::ServerStats response;
+  if (grpc::Status s = client.stub().GetStats(client.Context().get(), {}, &response); !s.ok()) return Fail(s);
+  std::printf("%s\n", ServerStatsJson(response).c_str());
+  return 0;
+}
+
+// Parse, connect (after parsing: --help and bad arguments need no server),
+// run the subcommand given.
 int Main(int argc, char** argv) {
   CLI::App app{
       "ariso-client: isosurfaces from an ariso-server (ariso.v1).\n"
       "Example: ariso-client extract genus2 --out genus2.ply --stats -"};
   app.require_subcommand(1);
   Connection connection;
-  app.add_option("--server", connection.server, "Server address HOST:PORT")->capture_default_str();
-  app.add_option("--token-file", connection.token_file, "File holding the bearer token the server wants");
-  app.add_option("--tls-ca", connection.tls_ca, "PEM CA certificate: connect with TLS, trusting it");
-  app.add_option("--timeout", connection.timeout, "Deadline of each call, seconds")
-      ->capture_default_str()
-      ->check(CLI::Range(0.001, 1e6));
-
-  CLI::App* list = app.add_subcommand("list", "The server's volumes, one line each");
-  std::string info_id;
-  CLI::App* info = app.add_subcommand("info", "One volume's description as JSON");
-  info->add_option("id", info_id, "Volume id")->required();
-
-  ExtractArgs ea;
-  CLI::App* extract = app.add_subcommand("extract", "Fetch an isosurface mesh (adaptive unless --full)");
-  extract->add_option("id", ea.id, "Volume id")->required();
-  extract->add_option("--iso", ea.iso, "Isovalue (default: the volume's default isovalue)");
-  extract->add_option("--band", ea.band, "Monotonicity band LO:HI around the isovalue (coarser; cached per band)");
-  extract->add_option("--roi", ea.roi, "Region of interest X0,Y0,Z0[,T0]:X1,Y1,Z1[,T1] kept at full resolution");
-  cli::AddSurfaceOptions(extract, &ea);
-  extract->add_option("--time", ea.time,
-                      "4D: the slice at this time (world units of the 4th axis) instead of the tetrahedra; interval "
-                      "volumes: the morphing surface at this layer coordinate");
-  extract->add_option("--isovalues", ea.isovalues,
-                      "3D: the interval volume of these increasing isovalues S1,S2[,...] (its tetrahedra, w = layer "
-                      "coordinate; with --time the morphing surface)");
-  extract->add_flag("--boundary", ea.boundary, "With --isovalues: the interval volume's boundary surface (Draco)");
-  cli::AddDracoOptions(extract, &ea.draco);
-  extract
-      ->add_option("--draco-parts", ea.draco.parts,
-                   "Draco streams the server may split the mesh into, encoded in parallel (faster for large "
-                   "meshes; .ply/.obj/.vtk output welds them back; .drc output needs 1)")
-      ->capture_default_str()
-      ->check(CLI::Range(1, kMaxDracoParts));
-  extract->add_option("--out", ea.out,
-                      "Mesh file: .drc (the bytes as received), .ply, .obj, .vtk, .glb (glTF 2.0 with Draco, written "
-                      "by the server; its node matrix from the volume's affine when it has one); tetrahedra: .tet (the "
-                      "bytes as received) or "
-                      ".vtk");
-  extract->add_option("--stats", ea.stats,
-                      "Write the response header as JSON (the keys of `ariso extract --stats`, plus cache and "
-                      "bytes) to FILE, or - for stdout");
-  extract->add_flag("--no-topology", ea.no_topology,
-                    "With --stats: leave the topology check out (components, Euler characteristics: it costs the "
-                    "server time and memory)");
-
-  std::string prepare_id;
-  std::optional<double> prepare_iso;
-  cli::PipelineArgs pa;
-  CLI::App* prepare = app.add_subcommand("prepare", "Warm the flags and partition caches for a band");
-  prepare->add_option("id", prepare_id, "Volume id")->required();
-  prepare->add_option("--band", pa.band, "Band LO:HI");
-  prepare->add_option("--iso", prepare_iso, "Without --band: the single isovalue to prepare");
-  prepare->add_option("--roi", pa.roi, "Region of interest, as for extract");
-  cli::AddPartitionOptions(prepare, &pa);
-
-  CLI::App* stats = app.add_subcommand("stats", "The server's cache and request counters as JSON");
+  AddConnectionOptions(app, &connection);
+  InfoArgs info_args;
+  ExtractArgs extract_args;
+  PrepareArgs prepare_args;
+  // In the order --help lists them.
+  CLI::App* list = AddList(app);
+  CLI::App* info = AddInfo(app, &info_args);
+  CLI::App* extract = AddExtract(app, &extract_args);
+  CLI::App* prepare = AddPrepare(app, &prepare_args);
+  CLI::App* stats = AddStats(app);
   if (const std::optional<int> code = cli::ParseArguments(app, argc, argv, "ariso-client")) return *code;
 
   auto client = Client::Connect(connection);
   if (!client.ok()) return Usage(std::string(client.status().message()));
-
-  if (list->parsed()) {
-    v1::ListVolumesResponse response;
-    if (grpc::Status s = client->stub().ListVolumes(client->Context().get(), {}, &response); !s.ok()) return Fail(s);
-    for (const v1::VolumeInfo& v : response.volumes()) {
-      std::string dims;
-      for (int64_t d : v.dims()) absl::StrAppend(&dims, dims.empty() ? "" : "x", d);
-      std::printf("%-20s %uD %-16s %-8s [%g, %g]%s  %s\n", v.id().c_str(), v.dimension(), dims.c_str(),
-                  v.scalar_type().c_str(), v.min_value(), v.max_value(),
-                  v.has_default_isovalue() ? absl::StrCat("  iso ", v.default_isovalue()).c_str() : "",
-                  v.description().c_str());
-    }
-    return 0;
-  }
-  if (info->parsed()) {
-    v1::GetVolumeRequest q;
-    q.set_volume_id(info_id);
-    v1::VolumeInfo v;
-    if (grpc::Status s = client->stub().GetVolume(client->Context(info_id).get(), q, &v); !s.ok()) return Fail(s);
-    std::fputs(VolumeJson(v).c_str(), stdout);
-    return 0;
-  }
-  if (extract->parsed()) return RunExtract(*client, ea);
-  if (prepare->parsed()) {
-    if (pa.band.empty() && !prepare_iso) return Usage("prepare needs --band LO:HI or --iso V");
-    const absl::StatusOr<IsosurfaceRequest> r = cli::RequestOf(pa, prepare_iso.value_or(0));
-    if (!r.ok()) return Usage(std::string(r.status().message()));
-    const v1::PrepareRequest q = PrepareRequestOf(prepare_id, *r);
-    v1::PrepareResponse response;
-    if (grpc::Status s = client->stub().Prepare(client->Context(prepare_id).get(), q, &response); !s.ok()) {
-      return Fail(s);
-    }
-    JsonWriter j;
-    j.BeginObject();
-    j.Key("cache");
-    j.BeginObject();
-    const CacheReport cache = FromProto(response.cache());
-    j.Member("flags", CacheUseName(cache.flags));
-    j.Member("partition", CacheUseName(cache.partition));
-    j.EndObject();
-    j.Member("boxes", response.adaptive().boxes());
-    j.Member("elements", response.adaptive().elements());
-    j.Member("flags_bytes", static_cast<int64_t>(response.flags_bytes()));
-    j.Member("partition_bytes", static_cast<int64_t>(response.partition_bytes()));
-    j.Key("seconds");
-    j.BeginObject();
-    for (const v1::StageTime& t : response.seconds()) j.Member(t.stage(), t.seconds());
-    j.EndObject();
-    j.EndObject();
-    std::printf("%s\n", j.str().c_str());
-    return 0;
-  }
-  if (stats->parsed()) {
-    v1::ServerStats response;
-    if (grpc::Status s = client->stub().GetStats(client->Context().get(), {}, &response); !s.ok()) return Fail(s);
-    JsonWriter j;
-    j.BeginObject();
-    j.Key("caches");
-    j.BeginObject();
-    for (const v1::CacheStats& c : response.caches()) {
-      j.Key(c.name());
-      j.BeginObject();
-      j.Member("hits", static_cast<int64_t>(c.hits()));
-      j.Member("misses", static_cast<int64_t>(c.misses()));
-      j.Member("computed", static_cast<int64_t>(c.computed()));
-      j.Member("evictions", static_cast<int64_t>(c.evictions()));
-      j.Member("entries", static_cast<int64_t>(c.entries()));
-      j.Member("bytes", static_cast<int64_t>(c.bytes()));
-      j.EndObject();
-    }
-    j.EndObject();
-    j.Member("cache_budget_bytes", static_cast<int64_t>(response.cache_budget_bytes()));
-    j.Member("cache_used_bytes", static_cast<int64_t>(response.cache_used_bytes()));
-    j.Member("volume_bytes", static_cast<int64_t>(response.volume_bytes()));
-    j.Member("extract_requests", static_cast<int64_t>(response.extract_requests()));
-    j.Member("prepare_requests", static_cast<int64_t>(response.prepare_requests()));
-    j.Member("rejected_busy", static_cast<int64_t>(response.rejected_busy()));
-    j.Member("cancelled_requests", static_cast<int64_t>(response.cancelled_requests()));
-    j.Member("inflight", static_cast<int64_t>(response.inflight()));
-    j.Member("max_inflight", static_cast<int64_t>(response.max_inflight()));
-    j.Member("queued", static_cast<int64_t>(response.queued()));
-    j.Member("waited", static_cast<int64_t>(response.waited()));
-    j.Member("work_used_bytes", static_cast<int64_t>(response.work_used_bytes()));
-    j.Member("work_budget_bytes", static_cast<int64_t>(response.work_budget_bytes()));
-    j.Member("rss_bytes", static_cast<int64_t>(response.rss_bytes()));
-    j.EndObject();
-    std::printf("%s\n", j.str().c_str());
-    return 0;
-  }
+  if (list->parsed()) return RunList(*client);
+  if (info->parsed()) return RunInfo(*client, info_args);
+  if (extract->parsed()) return RunExtract(*client, extract_args);
+  if (prepare->parsed()) return RunPrepare(*client, prepare_args);
+  if (stats->parsed()) return RunStats(*client);
   return 2;
 }
 
