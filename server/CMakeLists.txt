@@ -6,5 +6,5 @@ target_link_libraries(ariso_service
   PUBLIC ariso_core ariso_proto ariso_proto_convert gRPC::grpc++
   PRIVATE tomlplusplus::tomlplusplus ariso_warnings)
 
-add_executable(ariso-server main.cc)
+add_executable(ariso-server main.cc signals.cc)
 target_link_libraries(ariso-server PRIVATE ariso_service ariso_cli_common gRPC::grpc++_reflection ariso_warnings)
