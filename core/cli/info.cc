@@ -56,7 +56,8 @@ std::string Describe(const Grid<D>& g, const std::string& input, bool json) {
 Command AddInfo(CLI::App& app) {
   auto args = std::make_shared<InfoArgs>();
   CLI::App* sub = app.add_subcommand("info", "Print a volume's grid size, sample type, spacing and value range");
-  sub->add_option("input", args->input, "Volume file (NRRD, NIfTI, OpenEXR, raw) or synth:NAME[:DIMS[:NOISE[:SEED]]]")
+  sub->add_option("input", args->input,
+                  "Volume file (NRRD, NIfTI, OpenEXR, raw), a DICOM series folder or synth:NAME[:DIMS[:NOISE[:SEED]]]")
       ->required();
   sub->add_flag("--json", args->json, "Print one JSON object instead of text");
   AddRawOptions(sub, &args->raw);
