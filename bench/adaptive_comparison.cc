@@ -155,7 +155,8 @@ int main(int argc, char** argv) {
     const double adaptive_s = Since(start);
     const auto target = static_cast<int64_t>(adaptive.mesh.simplices.size());
     std::string stages;
-    for (const auto& [stage, s] : adaptive.seconds) stages += stage + " " + std::to_string(s).substr(0, 5) + " ";
+    for (const auto& [stage, s] : adaptive.seconds)
+      stages += std::string(ariso::StageName(stage)) + " " + std::to_string(s).substr(0, 5) + " ";
     Row("adaptive", adaptive.mesh, adaptive_s, ref, stages);
 
     // The band, cold, through the cacheable stages; then a new isovalue.

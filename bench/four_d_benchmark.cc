@@ -58,7 +58,7 @@ std::string Stages(const ariso::StageSeconds& seconds) {
   std::string s;
   for (const auto& [stage, t] : seconds) {
     char buf[64];
-    std::snprintf(buf, sizeof buf, "%s%s %.2f", s.empty() ? "" : ", ", stage.c_str(), t);
+    std::snprintf(buf, sizeof buf, "%s%s %.2f", s.empty() ? "" : ", ", std::string(ariso::StageName(stage)).c_str(), t);
     s += buf;
   }
   return s;

@@ -75,7 +75,7 @@ std::string VolumeJson(const v1::VolumeInfo& v) {
 // The header as `ariso extract --stats` writes it, plus cache and bytes.
 ExtractStats StatsOf(const v1::ExtractHeader& h, double total_seconds) {
   ExtractStats s = FromProto(h);
-  s.seconds.emplace_back("total", total_seconds);
+  s.seconds.emplace_back(Stage::kTotal, total_seconds);
   return s;
 }
 

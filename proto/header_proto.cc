@@ -52,7 +52,7 @@ void ToProto(const AdaptiveCounts& a, v1::AdaptiveCounts* out) {
 void ToProto(const StageSeconds& seconds, google::protobuf::RepeatedPtrField<v1::StageTime>* out) {
   for (const auto& [stage, s] : seconds) {
     v1::StageTime* t = out->Add();
-    t->set_stage(stage);
+    t->set_stage(std::string(StageName(stage)));
     t->set_seconds(s);
   }
 }
@@ -177,7 +177,9 @@ ExtractStats FromProto(const v1::ExtractHeader& h) {
     m.orientation_consistent = t.orientation_consistent();
     m.degenerate_simplices = t.degenerate_simplices();
   }
-  for (const v1::StageTime& t : h.seconds()) s.seconds.emplace_back(t.stage(), t.seconds());
+  for (const v1::StageTime& t : h.seconds()) {
+    if (const std::optional<Stage> stage = StageOf(t.stage())) s.seconds.emplace_back(*stage, t.seconds());
+  }
   if (h.has_work()) s.work = FromProto(h.work());
   s.cache = FromProto(h.cache());
   s.bytes = static_cast<int64_t>(h.bytes());

@@ -69,7 +69,7 @@ absl::StatusOr<EncodedMesh> Encode(Product product, const ExtractQuery& query,
       out.encoding = MeshEncoding::kDraco;
     }
   }
-  seconds.emplace_back("encode", watch.Lap());
+  seconds.emplace_back(Stage::kEncode, watch.Lap());
   out.stats = std::move(product.stats);
   return out;
 }

@@ -206,7 +206,8 @@ grpc::Status IsosurfaceServiceImpl::Extract(grpc::ServerContext* context, const 
     std::string stages;  // " (extract 21.8 encode 64.2; work 12 MiB cold)": those that ran, what was admitted
     if (answer.ok() && !answer->seconds.empty()) {
       for (const auto& [stage, seconds] : answer->seconds) {
-        absl::StrAppendFormat(&stages, "%s%s %.1f", stages.empty() ? " (" : " ", stage, 1e3 * seconds);
+        absl::StrAppendFormat(&stages, "%s%s %.1f", stages.empty() ? " (" : " ", std::string(StageName(stage)),
+                              1e3 * seconds);
       }
       if (answer->work) {
         absl::StrAppendFormat(&stages, "; work %.0f MiB %s", static_cast<double>(answer->work->bytes) / (1 << 20),

@@ -129,8 +129,8 @@ absl::Status RunSlices(const Grid<D>& grid, ExtractQuery query, const ProductSea
                           .triangles = slice.stats.triangles,
                           .topology = slice.stats.topology};
     for (const auto& [stage, seconds] : slice.stats.seconds) {
-      if (stage == "slice") s.seconds = seconds;
-      if (stage == "analyze") analyzing += seconds;
+      if (stage == Stage::kSlice) s.seconds = seconds;
+      if (stage == Stage::kAnalyze) analyzing += seconds;
     }
     slicing += s.seconds;
     const auto w = std::chrono::steady_clock::now();
@@ -138,9 +138,9 @@ absl::Status RunSlices(const Grid<D>& grid, ExtractQuery query, const ProductSea
     writing += Seconds(w);
     stats.slices.push_back(std::move(s));
   }
-  stats.seconds.emplace_back("slice", slicing);
-  stats.seconds.emplace_back("write", writing);
-  if (!args.stats.empty()) stats.seconds.emplace_back("slice_analyze", analyzing);
+  stats.seconds.emplace_back(Stage::kSlice, slicing);
+  stats.seconds.emplace_back(Stage::kWrite, writing);
+  if (!args.stats.empty()) stats.seconds.emplace_back(Stage::kSliceAnalyze, analyzing);
   return absl::OkStatus();
 }
 
@@ -184,7 +184,7 @@ int Run(const Grid<D>& grid, const ExtractArgs& args, double isovalue, double lo
   stats.work = std::move(estimate);
   double extract_seconds = 0;
   for (const auto& stage : stats.seconds) extract_seconds += stage.second;
-  stats.seconds.insert(stats.seconds.begin(), {"load", load_seconds});
+  stats.seconds.insert(stats.seconds.begin(), {Stage::kLoad, load_seconds});
   if (!args.boundary.empty()) {
     const auto t = std::chrono::steady_clock::now();
     absl::Status written;
@@ -200,7 +200,7 @@ int Run(const Grid<D>& grid, const ExtractArgs& args, double isovalue, double lo
       written = surface.ok() ? Write(surface->triangles, grid, args.boundary, args, stats) : surface.status();
     }
     if (!written.ok()) return Fail(written);
-    stats.seconds.emplace_back("write_boundary", Seconds(t));
+    stats.seconds.emplace_back(Stage::kWriteBoundary, Seconds(t));
   }
   if (!args.times.empty()) {
     if (auto status = RunSlices(grid, *query, seams, args, stats, progress); !status.ok()) return Fail(status);
@@ -213,7 +213,7 @@ int Run(const Grid<D>& grid, const ExtractArgs& args, double isovalue, double lo
                                      ? Write(product->tets->mesh, grid, args.out, args, stats)
                                      : Write(product->triangles, grid, args.out, args, stats);
     if (!written.ok()) return Fail(written);
-    stats.seconds.emplace_back("write", Seconds(t));
+    stats.seconds.emplace_back(Stage::kWrite, Seconds(t));
   }
   if (const int64_t peak = PeakResidentBytes(); resident >= 0 && peak >= 0) stats.work_peak_bytes = peak - resident;
   if constexpr (D == 3) {
@@ -235,10 +235,10 @@ int Run(const Grid<D>& grid, const ExtractArgs& args, double isovalue, double lo
         if (!sides.ok()) return Fail(sides.status());
         stats.band_sides = *sides;
       }
-      stats.seconds.emplace_back("error", Seconds(t));
+      stats.seconds.emplace_back(Stage::kError, Seconds(t));
     }
   }
-  stats.seconds.emplace_back("total", Seconds(start));
+  stats.seconds.emplace_back(Stage::kTotal, Seconds(start));
   if (!args.stats.empty()) {
     if (auto status = WriteText(args.stats, ExtractStatsJson(stats)); !status.ok()) return Fail(status);
   }

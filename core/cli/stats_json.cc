@@ -152,7 +152,7 @@ std::string ExtractStatsJson(const ExtractStats& s) {
   }
   j.Key("seconds");
   j.BeginObject();
-  for (const auto& [stage, seconds] : s.seconds) j.Member(stage, seconds);
+  for (const auto& [stage, seconds] : s.seconds) j.Member(StageName(stage), seconds);
   j.EndObject();
   if (s.cache) {
     j.Key("cache");

@@ -24,6 +24,10 @@ TEST(HeaderProto, EveryHeaderFieldSurvivesTheStatsRoundTrip) {
   header.clear_bounds_max();
   header.clear_part_bytes();
   header.set_encoding(v1::MESH_ENCODING_DRACO);
+  // Stages are typed in the stats: the names they have (below: unknown ones).
+  for (int i = 0; i < header.seconds_size(); ++i) {
+    header.mutable_seconds(i)->set_stage(std::string(kStageNames[static_cast<size_t>(i) % kStageNames.size()]));
+  }
   v1::ExtractHeader back;
   ToProto(FromProto(header), &back);
   back.set_encoding(header.encoding());
@@ -31,6 +35,18 @@ TEST(HeaderProto, EveryHeaderFieldSurvivesTheStatsRoundTrip) {
   std::string differences;
   differ.ReportDifferencesToString(&differences);
   EXPECT_TRUE(differ.Compare(header, back)) << differences;
+}
+
+TEST(HeaderProto, StagesKeepTheirOrderAndUnknownOnesAreLeftOut) {
+  v1::ExtractHeader header;
+  for (const char* name : {"partition", "queue-of-a-newer-server", "flags", "total"}) {
+    v1::StageTime* t = header.add_seconds();
+    t->set_stage(name);
+    t->set_seconds(static_cast<double>(header.seconds_size()));
+  }
+  const ExtractStats s = FromProto(header);
+  EXPECT_EQ(s.seconds, (StageSeconds{{Stage::kPartition, 1}, {Stage::kFlags, 3}, {Stage::kTotal, 4}}));
+  for (size_t k = 0; k < kStageNames.size(); ++k) EXPECT_EQ(StageOf(kStageNames[k]), static_cast<Stage>(k));
 }
 
 TEST(HeaderProto, TopologyDimensionAndDracoFollowTheEncoding) {

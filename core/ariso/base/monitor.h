@@ -12,9 +12,11 @@
 //   auto mesh = ExtractFull(grid, iso, options, &progress);
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -40,9 +42,44 @@ inline absl::Status CheckCancelled(const Monitor* monitor, std::string_view step
   return absl::CancelledError(std::string(step) + " cancelled");
 }
 
+// The stages whose seconds a product's stats report: one vocabulary from the
+// pipeline to the stats JSON and the proto (StageTime.stage, by name).
+enum class Stage : uint8_t {
+  kLoad,
+  kCleanup,
+  kFlags,
+  kPartition,
+  kConform,
+  kEdges,
+  kExtract,
+  kLift,
+  kSliceIndex,
+  kSlice,
+  kBoundary,
+  kAnalyze,
+  kEncode,
+  kWrite,
+  kWriteBoundary,
+  kSliceAnalyze,
+  kError,
+  kTotal,
+};
+inline constexpr std::array<std::string_view, 18> kStageNames = {
+    "load",  "cleanup",  "flags",   "partition", "conform", "edges",          "extract",       "lift",  "slice_index",
+    "slice", "boundary", "analyze", "encode",    "write",   "write_boundary", "slice_analyze", "error", "total"};
+constexpr std::string_view StageName(Stage stage) { return kStageNames[static_cast<size_t>(stage)]; }
+// The stage a name names; nullopt for one this build does not know (a
+// newer server's).
+inline std::optional<Stage> StageOf(std::string_view name) {
+  for (size_t k = 0; k < kStageNames.size(); ++k) {
+    if (kStageNames[k] == name) return static_cast<Stage>(k);
+  }
+  return std::nullopt;
+}
+
 // Wall-clock seconds per stage, in pipeline order, and the clock that
 // measures them (Lap: seconds since the last lap, or since construction).
-using StageSeconds = std::vector<std::pair<std::string, double>>;
+using StageSeconds = std::vector<std::pair<Stage, double>>;
 
 class Stopwatch {
  public:

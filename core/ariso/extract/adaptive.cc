@@ -15,9 +15,9 @@ absl::StatusOr<BandFlags<D>> PrepareBand(const Grid<D>& grid, const Band& band, 
   ARISO_RETURN_IF_ERROR(CheckBand(band));
   Stopwatch watch;
   ARISO_ASSIGN_OR_RETURN(ValueOverlay overlay, RemoveSmallComponents(grid, band, min_component, monitor));
-  seconds->emplace_back("cleanup", watch.Lap());
+  seconds->emplace_back(Stage::kCleanup, watch.Lap());
   ARISO_ASSIGN_OR_RETURN(BandFlags<D> flags, ComputeBandFlags(grid, band, min_component, std::move(overlay), monitor));
-  seconds->emplace_back("flags", watch.Lap());
+  seconds->emplace_back(Stage::kFlags, watch.Lap());
   return flags;
 }
 
@@ -36,7 +36,7 @@ absl::StatusOr<AdaptiveMesh<D>> PreparePartition(const Grid<D>& grid, const Band
   if (checked) estimated.max_error = 0;
   ARISO_ASSIGN_OR_RETURN(const Partition<D> partition, ComputePartition(grid, flags, estimated, monitor));
   out.boxes = static_cast<int64_t>(partition.boxes.size());
-  seconds->emplace_back("partition", watch.Lap());
+  seconds->emplace_back(Stage::kPartition, watch.Lap());
   std::unique_ptr<FullResolutionSurface> full;
   FarPointsCheck<D> far;
   if constexpr (D == 3) {
@@ -54,9 +54,9 @@ absl::StatusOr<AdaptiveMesh<D>> PreparePartition(const Grid<D>& grid, const Band
   }
   ARISO_ASSIGN_OR_RETURN(out.mesh,
                          Conform(grid, partition, flags, options.move_rule, estimated.max_error, monitor, far));
-  seconds->emplace_back("conform", watch.Lap());
+  seconds->emplace_back(Stage::kConform, watch.Lap());
   ARISO_ASSIGN_OR_RETURN(out.edges, IndexElementEdges(grid, flags.overlay, out.mesh.elements, flags.band, monitor));
-  seconds->emplace_back("edges", watch.Lap());
+  seconds->emplace_back(Stage::kEdges, watch.Lap());
   return out;
 }
 
@@ -68,7 +68,7 @@ absl::StatusOr<Mesh<D>> ExtractAdaptive(const Grid<D>& grid, const BandFlags<D>&
   Stopwatch watch;
   ARISO_ASSIGN_OR_RETURN(Mesh<D> mesh, ExtractElements(grid, flags.overlay, elements.mesh.elements, elements.edges,
                                                        isovalue, options, monitor));
-  seconds->emplace_back("extract", watch.Lap());
+  seconds->emplace_back(Stage::kExtract, watch.Lap());
   return mesh;
 }
 

@@ -96,7 +96,7 @@ absl::StatusOr<Isosurface<D>> ExtractIsosurface(const Grid<D>& grid, const Isosu
     ARISO_ASSIGN_OR_RETURN(const SignLabels<D> labels, ComputeSignLabels(grid, request.isovalue, monitor));
     ARISO_ASSIGN_OR_RETURN(result.mesh,
                            ExtractFull(grid, labels, request.isovalue, {.normals = request.normals}, monitor));
-    result.seconds.emplace_back("extract", watch.Lap());
+    result.seconds.emplace_back(Stage::kExtract, watch.Lap());
     return result;
   }
   ARISO_ASSIGN_OR_RETURN(const AdaptiveStages<D> stages,

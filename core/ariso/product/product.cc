@@ -21,14 +21,14 @@ absl::StatusOr<TetSurface> ComputeTets(const Grid<D>& grid, const ValidQuery<D>&
   } else {
     Stopwatch watch;
     ARISO_ASSIGN_OR_RETURN(const Grid<4> lift, LiftToLayers(grid, q.interval_isovalues));
-    seconds.emplace_back("lift", watch.Lap());
+    seconds.emplace_back(Stage::kLift, watch.Lap());
     ARISO_ASSIGN_OR_RETURN(iso, ExtractIsosurface(lift, LiftedRequest(q.request, lift.dims[3]), monitor));
   }
   for (auto& stage : iso.seconds) seconds.push_back(std::move(stage));
   Stopwatch watch;
   TetSurface out{std::move(iso.mesh), {}, iso.adaptive};
   out.index = IndexForSlicing(out.mesh);
-  seconds.emplace_back("slice_index", watch.Lap());
+  seconds.emplace_back(Stage::kSliceIndex, watch.Lap());
   return out;
 }
 
@@ -94,11 +94,11 @@ absl::StatusOr<Product> MakeProduct(const Grid<D>& grid, const ValidQuery<D>& va
       Stopwatch watch;
       if (q.time) {
         ARISO_ASSIGN_OR_RETURN(p.triangles, SliceAtTime(p.tets->mesh, *q.time, &p.tets->index, monitor));
-        seconds.emplace_back("slice", watch.Lap());
+        seconds.emplace_back(Stage::kSlice, watch.Lap());
         p.stats.time = *q.time;
       } else {
         p.triangles = BoundarySurface(p.tets->mesh);
-        seconds.emplace_back("boundary", watch.Lap());
+        seconds.emplace_back(Stage::kBoundary, watch.Lap());
       }
       p.triangles_of_tets = true;
       p.stats.vertices = static_cast<int64_t>(p.triangles.positions.size());
@@ -114,7 +114,7 @@ absl::StatusOr<Product> MakeProduct(const Grid<D>& grid, const ValidQuery<D>& va
       p.stats.topology = AnalyzeMesh(p.triangles);
       p.stats.topology_dimension = 3;
     }
-    seconds.emplace_back("analyze", watch.Lap());
+    seconds.emplace_back(Stage::kAnalyze, watch.Lap());
   }
   p.stats.seconds = std::move(seconds);
   return p;
