@@ -153,10 +153,17 @@ absl::Status Conformer<D>::CheckMovedElements(const std::vector<int32_t>& dirty,
     int32_t widest = 1;
     for (int32_t id : ids) widest = std::max(widest, set_.boxes[static_cast<size_t>(id)].size(D - 1));
     const auto low = [&](int32_t id) { return set_.boxes[static_cast<size_t>(id)].lo[D - 1]; };
-    constexpr size_t kBatch = size_t{1} << 17;
-    for (size_t first = 0; first < ids.size(); first += kBatch) {
+    // A slab holds at least kMinBatch boxes and, up to kMaxBatch, spans at
+    // least two margins (the longest side and the longest move): each slab
+    // reads the boxes within a margin of it, so thinner slabs read most of
+    // theirs twice (CT head cold: peak 130 -> 95 MB against 2^17 boxes a
+    // slab, no slower; mri_t1_chris, whose slabs are thick, unchanged).
+    constexpr size_t kMinBatch = size_t{1} << 15, kMaxBatch = size_t{1} << 17;
+    const int32_t thick = 2 * (widest + reach_[D - 1]);
+    for (size_t first = 0, last = 0; first < ids.size(); first = last) {
       ARISO_RETURN_IF_ERROR(CheckCancelled());
-      const size_t last = std::min(ids.size(), first + kBatch);
+      last = std::min(ids.size(), first + kMinBatch);
+      while (last < ids.size() && last - first < kMaxBatch && low(ids[last]) - low(ids[first]) < thick) ++last;
       std::vector<int32_t> batch(ids.begin() + static_cast<std::ptrdiff_t>(first),
                                  ids.begin() + static_cast<std::ptrdiff_t>(last));
       std::sort(batch.begin(), batch.end());
