@@ -181,10 +181,8 @@ CLI::App* AddInfo(CLI::App& app, InfoArgs* a) {
 }
 
 int RunInfo(const Client& client, const InfoArgs& a) {
-  v1::GetVolumeRequest q;
-  q.set_volume_id(a.id);
   v1::VolumeInfo v;
-  if (grpc::Status s = client.stub().GetVolume(client.Context(a.id).get(), q, &v); !s.ok()) return Fail(s);
+  if (grpc::Status s = client.GetVolume(a.id, &v); !s.ok()) return Fail(s);
   std::fputs(VolumeJson(v).c_str(), stdout);
   return 0;
 }
@@ -260,10 +258,8 @@ int RunExtract(const Client& client, const ExtractArgs& a) {
   const auto start = std::chrono::steady_clock::now();
   double isovalue = 0;
   if (!a.iso) {
-    v1::GetVolumeRequest q;
-    q.set_volume_id(a.id);
     v1::VolumeInfo info;
-    if (grpc::Status s = client.stub().GetVolume(client.Context(a.id).get(), q, &info); !s.ok()) return Fail(s);
+    if (grpc::Status s = client.GetVolume(a.id, &info); !s.ok()) return Fail(s);
     if (!info.has_default_isovalue()) return Usage("volume '" + a.id + "' has no default isovalue: give --iso");
     isovalue = info.default_isovalue();
   } else {

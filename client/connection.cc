@@ -115,6 +115,12 @@ Received Client::ExtractOnce(const ariso::v1::ExtractRequest& request, std::chro
   return r;
 }
 
+grpc::Status Client::GetVolume(const std::string& id, ariso::v1::VolumeInfo* out) const {
+  ariso::v1::GetVolumeRequest request;
+  request.set_volume_id(id);
+  return stub_->GetVolume(Context(id).get(), request, out);
+}
+
 std::string StatusText(const grpc::Status& s) {
   return absl::StrCat(absl::StatusCodeToString(static_cast<absl::StatusCode>(s.error_code())), ": ", s.error_message());
 }

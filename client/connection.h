@@ -66,6 +66,9 @@ class Client {
       std::optional<std::chrono::system_clock::time_point> deadline = std::nullopt) const;
   ariso::v1::IsosurfaceService::Stub& stub() const { return *stub_; }
 
+  // The description of volume `id` (GetVolume, routed by the volume).
+  grpc::Status GetVolume(const std::string& id, ariso::v1::VolumeInfo* out) const;
+
   // `on_progress` sees the progress messages (when the request asks for
   // them), as they come.
   Received Extract(const ariso::v1::ExtractRequest& request,

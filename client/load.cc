@@ -78,10 +78,8 @@ double Percentile(std::vector<double> v, double p) {
 absl::StatusOr<LoadReport> RunLoad(const Client& client, const LoadOptions& o) {
   if (o.requests <= 0 && o.duration <= 0) return absl::InvalidArgumentError("a load run needs requests or a duration");
   if (!IsLoadMix(o.mix)) return absl::InvalidArgumentError("unknown mix '" + o.mix + "'");
-  v1::GetVolumeRequest get;
-  get.set_volume_id(o.volume);
   v1::VolumeInfo info;
-  if (grpc::Status s = client.stub().GetVolume(client.Context(o.volume).get(), get, &info); !s.ok()) {
+  if (grpc::Status s = client.GetVolume(o.volume, &info); !s.ok()) {
     return absl::Status(static_cast<absl::StatusCode>(s.error_code()), "GetVolume: " + s.error_message());
   }
   LoadReport report;

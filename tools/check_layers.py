@@ -28,13 +28,13 @@ import re
 import sys
 
 INCLUDE = re.compile(r'^\s*#\s*include\s*([<"])([^>"]+)[>"]')
-SOURCES = (".h", ".cc", ".cpp", ".hpp")
+SOURCES = (".h", ".cc")
 TABLE_BEGIN = "<!-- layer table: tools/check_layers.py --table -->"
 TABLE_END = "<!-- end layer table -->"
 
 
 def load_rules(path):
-    """{room folder: set of folders it may include}, from CMake's JSON."""
+    """{room folder: its record (folder, targets, may_include)}, from CMake's JSON."""
     rooms = json.loads(pathlib.Path(path).read_text(encoding="utf-8"))["rooms"]
     return {r["folder"]: r for r in rooms}
 

@@ -1,5 +1,7 @@
-// The stats JSON of `ariso extract --stats` and `ariso-client --stats`: one
-// object with the keys listed in ariso/product/extract_stats.h.
+// The JSON the command lines write: the stats of `ariso extract --stats` and
+// `ariso-client --stats` (one object with the keys listed in
+// ariso/product/extract_stats.h), and a volume's description (`ariso info
+// --json`, `ariso-client info`).
 //
 //   ARISO_RETURN_IF_ERROR(WriteText("-", ExtractStatsJson(stats)));
 #pragma once

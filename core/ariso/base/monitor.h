@@ -12,6 +12,7 @@
 //   auto mesh = ExtractFull(grid, iso, options, &progress);
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <chrono>
@@ -64,9 +65,10 @@ enum class Stage : uint8_t {
   kError,
   kTotal,
 };
-inline constexpr std::array<std::string_view, 18> kStageNames = {
+inline constexpr std::array<std::string_view, static_cast<size_t>(Stage::kTotal) + 1> kStageNames = {
     "load",  "cleanup",  "flags",   "partition", "conform", "edges",          "extract",       "lift",  "slice_index",
     "slice", "boundary", "analyze", "encode",    "write",   "write_boundary", "slice_analyze", "error", "total"};
+static_assert(std::ranges::none_of(kStageNames, &std::string_view::empty), "a Stage without a name");
 constexpr std::string_view StageName(Stage stage) { return kStageNames[static_cast<size_t>(stage)]; }
 // The stage a name names; nullopt for one this build does not know (a
 // newer server's).
