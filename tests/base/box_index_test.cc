@@ -78,5 +78,36 @@ TEST(BoxIndex, AgreesWithAnArrayOfOwners) {
   ExpectIndexAgreesWithAnArray<4>(22, 20, 14);
 }
 
+// A block's cells name its boxes by their place in the block's list of ids
+// (2 bytes a cube): more boxes assigned in one block than a cell can count
+// (boxes halved again and again) make the block drop the ids no cell names.
+TEST(BoxIndex, ABlockAssignedMoreBoxesThanACellCountsKeepsItsOwners) {
+  std::mt19937_64 rng(23);
+  const std::array<int64_t, 3> dims{9, 9, 9};  // one block of 8^3 cubes
+  BoxIndex<3> index(dims);
+  std::vector<int32_t> owner(512, -1);
+  const auto check = [&](int32_t assigned) {
+    for (int32_t z = 0; z < 8; ++z) {
+      for (int32_t y = 0; y < 8; ++y) {
+        for (int32_t x = 0; x < 8; ++x) {
+          ASSERT_EQ(index.Owner({x, y, z}), owner[static_cast<size_t>(x + 8 * (y + 8 * z))])
+              << "cube " << x << "," << y << "," << z << " after " << assigned << " boxes";
+        }
+      }
+    }
+  };
+  for (int32_t id = 0; id < 200000; ++id) {
+    Box<3> b;
+    for (int a = 0; a < 3; ++a) {
+      b.lo[a] = std::uniform_int_distribution<int32_t>(0, 7)(rng);
+      b.hi[a] = std::min(8, b.lo[a] + std::uniform_int_distribution<int32_t>(1, 3)(rng));
+    }
+    index.Assign(b, id);
+    ForEachCube(b, [&](const Coord<3>& c) { owner[static_cast<size_t>(c[0] + 8 * (c[1] + 8 * c[2]))] = id; });
+    if (id % 65521 == 0 || id == 65535 || id == 65536 || id == 65537) check(id);
+  }
+  check(200000);
+}
+
 }  // namespace
 }  // namespace ariso

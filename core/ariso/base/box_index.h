@@ -3,8 +3,9 @@
 // box's neighbours and the boxes around a vertex.
 //
 // Cost, while a conforming step runs (never cached): 8 bytes per aligned
-// block of 8^D cubes, plus 4 bytes per cube of the blocks that more than one
-// box shares (on a smooth field most blocks have one box).
+// block of 8^D cubes, plus, for a block that more than one box shares (on a
+// smooth field most blocks have one), 2 bytes per cube (which of the
+// block's boxes owns it) and 4 bytes per box ever assigned in it (its id).
 //
 //   BoxIndex<3> index(partition);         // or: index(dims), then Assign(box, id)
 //   int32_t owner = index.Owner({3, 4, 5});   // -1 outside the grid
@@ -23,7 +24,7 @@ template <int D>
 class BoxIndex {
  public:
   // Aligned blocks of kSide^D cubes: a block owned by one box costs 8 bytes,
-  // others 4 bytes per cube.
+  // others 2 bytes per cube and 4 per box.
   static constexpr int kShift = 3;
   static constexpr int kSide = 1 << kShift;
   static constexpr int64_t kBlockCubes = int64_t{1} << (kShift * D);
@@ -67,7 +68,8 @@ class BoxIndex {
       local |= static_cast<int64_t>(c[a] & (kSide - 1)) << (kShift * a);
     }
     const int32_t slot = dense_[static_cast<size_t>(block)];
-    return slot < 0 ? uniform_[static_cast<size_t>(block)] : pool_[static_cast<size_t>(slot * kBlockCubes + local)];
+    if (slot < 0) return uniform_[static_cast<size_t>(block)];
+    return ids_[static_cast<size_t>(slot)][cells_[static_cast<size_t>(slot * kBlockCubes + local)]];
   }
   // Owner of cube d of the 2^D cubes around vertex v (bit a of d: the cube
   // below v along axis a), or -1 outside the grid.
@@ -163,36 +165,66 @@ class BoxIndex {
     int32_t& slot = dense_[static_cast<size_t>(block)];
     if (whole) {
       uniform_[static_cast<size_t>(block)] = id;
-      if (slot >= 0) free_.push_back(slot);
+      if (slot >= 0) {
+        free_.push_back(slot);
+        std::vector<int32_t>().swap(ids_[static_cast<size_t>(slot)]);
+      }
       slot = -1;
       return;
     }
     if (slot < 0) {
       if (free_.empty()) {
-        slot = static_cast<int32_t>(pool_.size() / static_cast<size_t>(kBlockCubes));
-        pool_.resize(pool_.size() + static_cast<size_t>(kBlockCubes));
+        slot = static_cast<int32_t>(ids_.size());
+        ids_.emplace_back();
+        cells_.resize(cells_.size() + static_cast<size_t>(kBlockCubes));
       } else {
         slot = free_.back();
         free_.pop_back();
       }
-      std::fill_n(pool_.begin() + slot * kBlockCubes, kBlockCubes, uniform_[static_cast<size_t>(block)]);
+      ids_[static_cast<size_t>(slot)].assign(1, uniform_[static_cast<size_t>(block)]);  // the owner so far: cell 0
+      std::fill_n(cells_.begin() + slot * kBlockCubes, kBlockCubes, uint16_t{0});
     }
-    int32_t* cells = pool_.data() + slot * kBlockCubes;
+    uint16_t* cells = cells_.data() + slot * kBlockCubes;
+    std::vector<int32_t>& ids = ids_[static_cast<size_t>(slot)];
+    if (ids.size() > kMaxLocal) Compact(cells, ids);
+    const auto cell = static_cast<uint16_t>(ids.size());
+    ids.push_back(id);
     ForEachIn<1>(lo, hi, [&](const std::array<int32_t, D>& q) {  // rows along x
       int64_t local = 0;
       for (int a = 0; a < D; ++a) local |= static_cast<int64_t>(q[a]) << (kShift * a);
-      std::fill_n(cells + local, hi[0] - lo[0], id);
+      std::fill_n(cells + local, hi[0] - lo[0], cell);
     });
+  }
+  // Keeps only the ids that some cell of the block names (a block holds at
+  // most kBlockCubes boxes at a time; those before were halved).
+  static void Compact(uint16_t* cells, std::vector<int32_t>& ids) {
+    std::vector<int32_t> renumber(ids.size(), -1);
+    std::vector<int32_t> kept;
+    for (int64_t c = 0; c < kBlockCubes; ++c) {
+      int32_t& to = renumber[cells[c]];
+      if (to < 0) {
+        to = static_cast<int32_t>(kept.size());
+        kept.push_back(ids[cells[c]]);
+      }
+      cells[c] = static_cast<uint16_t>(to);
+    }
+    ids = std::move(kept);
   }
 
   std::array<int64_t, D> dims_{};
   std::array<int64_t, D> cubes_{};
   std::array<int64_t, D> blocks_{};
   std::array<int64_t, D> block_stride_{};
-  std::vector<int32_t> uniform_;  // per block: the owner of its cubes when it has no slot
-  std::vector<int32_t> dense_;    // per block: its slot of kBlockCubes owners in pool_, or -1
-  std::vector<int32_t> pool_;
-  std::vector<int32_t> free_;  // slots no block uses
+  // Cells name a box by its place in the slot's ids: at most kMaxLocal + 1
+  // of them before Compact.
+  static constexpr size_t kMaxLocal = 0xFFFF;
+  static_assert(kBlockCubes <= kMaxLocal, "a block's boxes must fit in a cell");
+
+  std::vector<int32_t> uniform_;           // per block: the owner of its cubes when it has no slot
+  std::vector<int32_t> dense_;             // per block: its slot, or -1
+  std::vector<uint16_t> cells_;            // per slot: kBlockCubes cells, each an index into the slot's ids
+  std::vector<std::vector<int32_t>> ids_;  // per slot: the boxes assigned in its block, in order
+  std::vector<int32_t> free_;              // slots no block uses
 };
 
 }  // namespace ariso
