@@ -142,24 +142,31 @@ absl::Status Conformer<D>::CheckMovedElements(const std::vector<int32_t>& dirty,
     for (int a = 0; a < D; ++a) reach_[a] = std::max(reach_[a], from[a] - to[a]);
   }
   if (all) {
-    // Every element with a moved corner, a slab of boxes across the last
-    // axis at a time: the check's memory follows the slab.
+    // Every element with a moved corner, a slab of boxes at a time across
+    // the axis that cuts into the most slabs: the check's memory follows the
+    // slab. The boxes that can share a corner with a slab's lie less than
+    // the longest box side below it or the longest move above it (a margin)
+    // along that axis.
     std::vector<int32_t> ids = set_.AliveIds();
-    std::stable_sort(ids.begin(), ids.end(), [&](int32_t a, int32_t b) {
-      return set_.boxes[static_cast<size_t>(a)].lo[D - 1] < set_.boxes[static_cast<size_t>(b)].lo[D - 1];
-    });
-    // The boxes that can share a corner with a slab's lie less than the
-    // longest box side below it or the longest move above it.
-    int32_t widest = 1;
-    for (int32_t id : ids) widest = std::max(widest, set_.boxes[static_cast<size_t>(id)].size(D - 1));
-    const auto low = [&](int32_t id) { return set_.boxes[static_cast<size_t>(id)].lo[D - 1]; };
+    Coord<D> widest;
+    widest.fill(1);
+    for (int32_t id : ids) {
+      for (int a = 0; a < D; ++a) widest[a] = std::max(widest[a], set_.boxes[static_cast<size_t>(id)].size(a));
+    }
+    int axis = D - 1;
+    const auto margins = [&](int a) { return (dims_[a] - 1) / (widest[a] + reach_[a]); };
+    for (int a = D - 2; a >= 0; --a) {
+      if (margins(a) > margins(axis)) axis = a;
+    }
+    const auto low = [&](int32_t id) { return set_.boxes[static_cast<size_t>(id)].lo[axis]; };
+    std::stable_sort(ids.begin(), ids.end(), [&](int32_t a, int32_t b) { return low(a) < low(b); });
     // A slab holds at least kMinBatch boxes and, up to kMaxBatch, spans at
-    // least two margins (the longest side and the longest move): each slab
-    // reads the boxes within a margin of it, so thinner slabs read most of
-    // theirs twice (CT head cold: peak 130 -> 95 MB against 2^17 boxes a
-    // slab, no slower; mri_t1_chris, whose slabs are thick, unchanged).
+    // least two margins: each slab reads the boxes within a margin of it, so
+    // thinner slabs read most of theirs twice (CT head cold: peak 130 -> 95 MB
+    // against 2^17 boxes a slab, no slower; mri_t1_chris, whose slabs are
+    // thick, unchanged).
     constexpr size_t kMinBatch = size_t{1} << 15, kMaxBatch = size_t{1} << 17;
-    const int32_t thick = 2 * (widest + reach_[D - 1]);
+    const int32_t thick = 2 * (widest[axis] + reach_[axis]);
     for (size_t first = 0, last = 0; first < ids.size(); first = last) {
       ARISO_RETURN_IF_ERROR(CheckCancelled());
       last = std::min(ids.size(), first + kMinBatch);
@@ -169,7 +176,8 @@ absl::Status Conformer<D>::CheckMovedElements(const std::vector<int32_t>& dirty,
       std::sort(batch.begin(), batch.end());
       CheckedElements suspects;
       for (int32_t id : batch) AppendMovedElements(id, suspects);
-      const int32_t from = low(ids[first]) - reach_[D - 1] - widest, to = low(ids[last - 1]) + widest + reach_[D - 1];
+      const int32_t from = low(ids[first]) - reach_[axis] - widest[axis],
+                    to = low(ids[last - 1]) + widest[axis] + reach_[axis];
       const auto begin = std::partition_point(ids.begin(), ids.end(), [&](int32_t id) { return low(id) < from; });
       const auto end = std::partition_point(begin, ids.end(), [&](int32_t id) { return low(id) <= to; });
       ARISO_RETURN_IF_ERROR(CheckElements(std::move(suspects),
