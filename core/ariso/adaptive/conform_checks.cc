@@ -160,22 +160,22 @@ absl::Status Conformer<D>::CheckMovedElements(const std::vector<int32_t>& dirty,
     }
     const auto low = [&](int32_t id) { return set_.boxes[static_cast<size_t>(id)].lo[axis]; };
     std::stable_sort(ids.begin(), ids.end(), [&](int32_t a, int32_t b) { return low(a) < low(b); });
-    // A slab holds at least kMinBatch boxes and, up to kMaxBatch, spans at
-    // least two margins: each slab reads the boxes within a margin of it, so
-    // thinner slabs read most of theirs twice (CT head cold: peak 130 -> 95 MB
-    // against 2^17 boxes a slab, no slower; mri_t1_chris, whose slabs are
-    // thick, unchanged).
-    constexpr size_t kMinBatch = size_t{1} << 15, kMaxBatch = size_t{1} << 17;
+    // A slab holds at least kMinBatch boxes and spans at least two margins
+    // (each slab reads the boxes within a margin of it, so thinner slabs
+    // read most of theirs twice: CT head cold 130 -> 95 MB against fixed
+    // slabs of 2^17 boxes, no slower), unless its elements to check reach
+    // kMaxSuspects first: the check's memory follows those, and boxes near a
+    // surface hold more of them (noisy 4D spheres: 250k in 2^17 boxes).
+    constexpr size_t kMinBatch = size_t{1} << 15, kMaxSuspects = size_t{1} << 17;
     const int32_t thick = 2 * (widest[axis] + reach_[axis]);
     for (size_t first = 0, last = 0; first < ids.size(); first = last) {
       ARISO_RETURN_IF_ERROR(CheckCancelled());
-      last = std::min(ids.size(), first + kMinBatch);
-      while (last < ids.size() && last - first < kMaxBatch && low(ids[last]) - low(ids[first]) < thick) ++last;
-      std::vector<int32_t> batch(ids.begin() + static_cast<std::ptrdiff_t>(first),
-                                 ids.begin() + static_cast<std::ptrdiff_t>(last));
-      std::sort(batch.begin(), batch.end());
       CheckedElements suspects;
-      for (int32_t id : batch) AppendMovedElements(id, suspects);
+      while (last < ids.size() && (last - first < kMinBatch || (low(ids[last]) - low(ids[first]) < thick &&
+                                                                suspects.elements.size() < kMaxSuspects))) {
+        AppendMovedElements(ids[last++], suspects);
+      }
+      suspects.SortByPiece();
       const int32_t from = low(ids[first]) - reach_[axis] - widest[axis],
                     to = low(ids[last - 1]) + widest[axis] + reach_[axis];
       const auto begin = std::partition_point(ids.begin(), ids.end(), [&](int32_t id) { return low(id) < from; });
