@@ -17,7 +17,6 @@
 #include <numeric>
 #include <queue>
 #include <span>
-#include <type_traits>
 #include <vector>
 
 #include <tbb/parallel_for.h>
@@ -292,41 +291,24 @@ class Conformer {
 template <int D>
 template <class Keep>
 Elements<D> Conformer<D>::MakeElements(const std::vector<int32_t>& ids, Keep&& keep) const {
-  // Two passes over parts of kChunk boxes: which pieces keep(corners)
-  // accepts (a bit per piece) and how many per part, then their elements
-  // written in place, so that only the result is ever allocated (parts
-  // concatenated after kept both at once: mri4d-sized 4D runs peaked there).
+  // Boxes per part: a part of ~1e5 elements (64 bytes each in 3D) is a block
+  // of its own (resident_memory.h: >= kDirectBytes), unmapped as soon as Concatenate
+  // copies it; parts of 4096 boxes stayed resident in the arenas beside the
+  // result (mri_t1_chris cold: peak 299 -> 253 MB, embryo 162 -> 144 MB).
   constexpr size_t kChunk = 32768;
-  using Mask = std::conditional_t<D == 3, uint8_t, uint16_t>;  // bit pick: piece kept
-  std::vector<Mask> kept(ids.size(), 0);
-  const size_t parts = (ids.size() + kChunk - 1) / kChunk;
-  std::vector<size_t> first(parts + 1, 0);
-  tbb::parallel_for(size_t{0}, parts, [&](size_t p) {
-    size_t n = 0;
+  std::vector<std::vector<ElementCorners<D>>> parts((ids.size() + kChunk - 1) / kChunk);
+  tbb::parallel_for(size_t{0}, parts.size(), [&](size_t p) {
     for (size_t k = p * kChunk; k < std::min(ids.size(), (p + 1) * kChunk); ++k) {
-      ForEachPiece(ids[k], [&](unsigned pick, const Box<D>& piece) {
+      ForEachPiece(ids[k], [&](unsigned, const Box<D>& piece) {
         bool moved = false;
-        if (!keep(ElementOf(piece, moved))) return;
-        kept[k] |= static_cast<Mask>(1u << pick);
-        ++n;
+        const ElementCorners<D> e = ElementOf(piece, moved);
+        if (keep(e)) parts[p].push_back(e);
       });
     }
-    first[p + 1] = n;
   });
-  for (size_t p = 0; p < parts; ++p) first[p + 1] += first[p];
   Elements<D> out;
   out.dims = dims_;
-  out.corners.resize(first[parts]);
-  tbb::parallel_for(size_t{0}, parts, [&](size_t p) {
-    size_t at = first[p];
-    for (size_t k = p * kChunk; k < std::min(ids.size(), (p + 1) * kChunk); ++k) {
-      if (kept[k] == 0) continue;
-      ForEachPiece(ids[k], [&](unsigned pick, const Box<D>& piece) {
-        bool moved = false;
-        if (kept[k] >> pick & 1) out.corners[at++] = ElementOf(piece, moved);
-      });
-    }
-  });
+  out.corners = Concatenate(parts);
   return out;
 }
 
