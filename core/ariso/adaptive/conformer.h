@@ -17,6 +17,7 @@
 #include <numeric>
 #include <queue>
 #include <span>
+#include <type_traits>
 #include <vector>
 
 #include <tbb/parallel_for.h>
