@@ -130,6 +130,7 @@ template <int D>
 absl::StatusOr<ConformedMesh<D>> Conform(const Grid<D>& grid, const Partition<D>& partition, const BandFlags<D>& flags,
                                          MoveRule rule, double max_error, const Monitor* monitor,
                                          const std::type_identity_t<FarPointsCheck<D>>& far, Partition<D>* balanced) {
+  ARISO_RETURN_IF_ERROR(CheckElementGrid<D>(partition.dims));
   if (monitor != nullptr) monitor->Progress("conform", 0.0);  // rounds: no known total
   conform_internal::Conformer<D> conformer(grid, partition, flags, rule, max_error, monitor, far);
   return conformer.Run(balanced);

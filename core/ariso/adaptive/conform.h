@@ -106,7 +106,8 @@ using FarPointsCheck = std::function<absl::StatusOr<std::vector<Point<D>>>(
 // checked, `far` (empty: none); the pipeline (adaptive.h) gives one or the
 // other. `balanced`, when given, receives the balanced partition the
 // elements were split from (its boxes in the order of the elements'
-// pieces). Errors: those of `far`; Cancelled.
+// pieces). Errors: InvalidArgument for a grid of more than
+// kMaxElementVertices vertices (elements.h); those of `far`; Cancelled.
 template <int D>
 absl::StatusOr<ConformedMesh<D>> Conform(const Grid<D>& grid, const Partition<D>& partition, const BandFlags<D>& flags,
                                          MoveRule rule = MoveRule::kChecked, double max_error = 0,

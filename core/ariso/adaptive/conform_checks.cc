@@ -26,7 +26,7 @@ ElementCorners<D> Conformer<D>::ElementOf(const Box<D>& piece, bool& moved) cons
       v = Find(v)->to;
       moved = true;
     }
-    e[static_cast<size_t>(c)] = v;
+    e[static_cast<size_t>(c)] = CornerSlot(v);
   }
   return e;
 }

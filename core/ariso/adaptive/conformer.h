@@ -292,7 +292,7 @@ class Conformer {
 template <int D>
 template <class Keep>
 Elements<D> Conformer<D>::MakeElements(const std::vector<int32_t>& ids, Keep&& keep) const {
-  // Boxes per part: a part of ~1e5 elements (64 bytes each in 3D) is a block
+  // Boxes per part: a part of ~1e5 elements (32 bytes each in 3D) is a block
   // of its own (resident_memory.h: >= kDirectBytes), unmapped as soon as Concatenate
   // copies it; parts of 4096 boxes stayed resident in the arenas beside the
   // result (mri_t1_chris cold: peak 299 -> 253 MB, embryo 162 -> 144 MB).

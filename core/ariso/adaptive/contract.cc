@@ -74,7 +74,7 @@ class Contractor {
         if (moved.Contains(v)) {
           v = to[static_cast<size_t>(std::lower_bound(from.begin(), from.end(), v) - from.begin())];
         }
-        out.elements.corners[i][static_cast<size_t>(c)] = v;
+        out.elements.corners[i][static_cast<size_t>(c)] = CornerSlot(v);
       }
     });
     return out;
@@ -99,6 +99,7 @@ struct IndexedPieces {
 
 template <int D>
 absl::StatusOr<Contraction<D>> ContractHangingVertices(const Partition<D>& pieces, const Monitor* monitor) {
+  ARISO_RETURN_IF_ERROR(CheckElementGrid<D>(pieces.dims));
   const IndexedPieces<D> index{pieces};
   Contraction<D> out = Contractor<D, IndexedPieces<D>>(pieces, index, monitor).Run();
   ARISO_RETURN_IF_ERROR(CheckCancelled(monitor, "the contraction"));

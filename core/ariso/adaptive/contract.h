@@ -102,7 +102,8 @@ int64_t FollowMoves(const Pieces& pieces, const Coord<D>& v, Coord<D>& to, int& 
 }
 
 // Every box corner may hang; it builds an index of `pieces` (box_index.h).
-// Cancelled when the monitor asks. (Conform follows the moves of the
+// InvalidArgument for a grid of more than kMaxElementVertices vertices
+// (elements.h); Cancelled when the monitor asks. (Conform follows the moves of the
 // vertices a split made itself, with HangingStep over SplitPieces.)
 template <int D>
 absl::StatusOr<Contraction<D>> ContractHangingVertices(const Partition<D>& pieces, const Monitor* monitor = nullptr);

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "absl/strings/str_cat.h"
+#include "ariso/base/elements.h"
 #include "ariso/base/sign_labels.h"
 #include "ariso/base/status_macros.h"
 #include "ariso/extract/extract_full.h"
@@ -37,6 +38,7 @@ template <int D>
 absl::StatusOr<PartitionOptions<D>> ValidateRequest(const Grid<D>& grid, const IsosurfaceRequest& request) {
   if (!std::isfinite(request.isovalue)) return absl::InvalidArgumentError("the isovalue must be a finite number");
   if (request.full) return PartitionOptions<D>{};
+  ARISO_RETURN_IF_ERROR(CheckElementGrid<D>(grid.dims));
   const Band band = request.band.value_or(Band::Of(request.isovalue));
   ARISO_RETURN_IF_ERROR(CheckBand(band));
   ARISO_RETURN_IF_ERROR(CheckIsovalueInBand(band, request.isovalue));
