@@ -39,6 +39,12 @@ list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 find_package(NiftiClib REQUIRED)  # cmake/FindNiftiClib.cmake
 find_package(GDCM CONFIG REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
+# Zarr: Debian's JSON library and codec libraries (c-blosc 1 and zstd have
+# pkg-config files, no CMake config).
+find_package(nlohmann_json 3 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(BLOSC REQUIRED IMPORTED_TARGET blosc)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 
 # Warnings for our own code only (not for generated tables or dependencies).
 add_library(ariso_warnings INTERFACE)

@@ -32,7 +32,7 @@ set_source_files_properties(${ARISO_TABLE_SOURCE} PROPERTIES COMPILE_OPTIONS "-w
 # exactly the layers its DEPS name (cmake/layers.cmake: the build checks every
 # include against them; docs/architecture.md has the table):
 #
-#   base ─┬─ volumes                 volume files (NRRD, NIfTI, DICOM, raw, OpenEXR), file access
+#   base ─┬─ volumes                 volume files (NRRD, NIfTI, DICOM, raw, OpenEXR, Zarr), file access
 #         │    └─ meshes             mesh files (PLY, OBJ, VTK, glb) and codecs (Draco, .tet)
 #         ├─ analysis                checks and distances of meshes
 #         └─ adaptive                the paper's steps 1-5
@@ -55,7 +55,8 @@ endfunction()
 ariso_layer(base EXTRA_SOURCES ${ARISO_TABLE_SOURCE}
   DEPS absl::status absl::statusor absl::strings TBB::tbb ariso_sanitize)
 target_include_directories(ariso_base PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-ariso_layer(volumes DEPS ariso_base PRIVATE_DEPS OpenEXR::OpenEXR Imath::Imath ZLIB::ZLIB NiftiClib::nifti2 gdcmMSFF)
+ariso_layer(volumes DEPS ariso_base PRIVATE_DEPS OpenEXR::OpenEXR Imath::Imath ZLIB::ZLIB NiftiClib::nifti2 gdcmMSFF
+  nlohmann_json::nlohmann_json PkgConfig::BLOSC PkgConfig::ZSTD)
 ariso_layer(meshes DEPS ariso_base ariso_volumes
   PRIVATE_DEPS absl::flat_hash_map absl::flat_hash_set draco::draco ZLIB::ZLIB)
 ariso_layer(analysis DEPS ariso_base PRIVATE_DEPS absl::flat_hash_map absl::flat_hash_set)

@@ -19,6 +19,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev libqhull-dev libtbb-dev libcli11-dev
   libtomlplusplus-dev zlib1g-dev libnifti2-dev libniftiio-dev libgdcm-dev libgdcm-tools
   clang-format python3 python3-yaml python3-nibabel python3-pydicom curl nginx time
+  nlohmann-json3-dev libblosc-dev libzstd-dev python3-zarr
 )
 for flag in "$@"; do
   case "$flag" in

@@ -46,6 +46,11 @@ if(TARGET ariso)
   add_test(NAME Nifti.NibabelRoundTripsAndBadFiles
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/volumes/nifti_test.py $<TARGET_FILE:ariso> ${ARISO_SHARED_DIR})
   set_tests_properties(Nifti.NibabelRoundTripsAndBadFiles PROPERTIES LABELS core)
+  # Zarr v2 and OME-Zarr groups written by Debian's python3-zarr 2.13, bad
+  # stores, and ariso's own sharded v3 writer read back.
+  add_test(NAME Zarr.PythonZarrRoundTripsAndBadStores
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/volumes/zarr_test.py $<TARGET_FILE:ariso> ${ARISO_SHARED_DIR})
+  set_tests_properties(Zarr.PythonZarrRoundTripsAndBadStores PROPERTIES LABELS core)
   # DICOM series written by pydicom (python3-pydicom), recompressed by gdcmconv.
   set(ARISO_DICOM_SERVICE "")
   if(TARGET ariso-server)

@@ -93,6 +93,10 @@ void AddRawOptions(CLI::App* app, RawArgs* raw) {
   app->add_option("--series", raw->dicom_series,
                   "Series Instance UID to read when the input folder holds several DICOM series")
       ->group("DICOM input");
+  app->add_option("--level", raw->zarr_level,
+                  "OME-Zarr group input: the multiscale level to read (0, the default, is the full resolution)")
+      ->check(CLI::NonNegativeNumber)
+      ->group("Zarr input");
 }
 
 absl::StatusOr<Volume> LoadVolume(const std::string& spec, const RawArgs& raw, const Monitor* monitor) {
@@ -100,6 +104,7 @@ absl::StatusOr<Volume> LoadVolume(const std::string& spec, const RawArgs& raw, c
   ReadOptions options;
   options.monitor = monitor;
   options.dicom_series = raw.dicom_series;
+  options.zarr_level = raw.zarr_level;
   if (!raw.dims.empty() || !raw.type.empty()) {
     if (raw.dims.empty() || raw.type.empty()) {
       return absl::InvalidArgumentError("a raw file needs both --raw-dims and --raw-type");

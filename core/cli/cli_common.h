@@ -84,11 +84,14 @@ struct RawArgs {
   int64_t header_bytes = 0;
   std::vector<double> spacing;
   std::string dicom_series;  // --series: which series of a DICOM folder
+  int zarr_level = 0;        // --level: which level of an OME-Zarr group
 };
-// The raw layout options, and --series for DICOM folders.
+// The raw layout options, --series for DICOM folders and --level for
+// OME-Zarr groups.
 void AddRawOptions(CLI::App* app, RawArgs* raw);
 
-// A volume argument: a file (NRRD, NIfTI, OpenEXR, or raw with --raw-dims/--raw-type), a DICOM series' folder
+// A volume argument: a file (NRRD, NIfTI, OpenEXR, or raw with --raw-dims/--raw-type), a Zarr array or
+// OME-Zarr group folder, a DICOM series' folder
 // or a built-in synthetic volume "synth:NAME[:DIMS[:NOISE[:SEED]]]".
 absl::StatusOr<Volume> LoadVolume(const std::string& spec, const RawArgs& raw, const Monitor* monitor);
 

@@ -292,7 +292,8 @@ Command AddExtract(CLI::App& app) {
       "Example: ariso extract synth:torus --full --out torus.ply --stats -\n"
       "         ariso extract synth:moving-spheres --times 0:23:0.5 --out frame.drc");
   sub->add_option("input", args->input,
-                  "Volume file (NRRD, NIfTI, OpenEXR, raw), a DICOM series folder or synth:NAME[:DIMS[:NOISE[:SEED]]]")
+                  "Volume file (NRRD, NIfTI, OpenEXR, raw), a Zarr or OME-Zarr folder, a DICOM series folder or "
+                  "synth:NAME[:DIMS[:NOISE[:SEED]]]")
       ->required();
   sub->add_option("--iso", args->iso,
                   "Isovalue: vertices with larger values are inside (+). Required for files; synthetic volumes "
@@ -349,9 +350,9 @@ Command AddInterval(CLI::App& app) {
       "outputs its tetrahedra projected to 3D (the point scalar w is the layer coordinate), the boundary "
       "surface, or with --time the surface that morphs between consecutive isovalues.\n"
       "Example: ariso interval synth:sphere --isovalues 0,0.25 --out shell.vtk --boundary shell.ply --stats -");
-  sub->add_option(
-         "input", args->input,
-         "3D volume file (NRRD, NIfTI, OpenEXR, raw), a DICOM series folder or synth:NAME[:DIMS[:NOISE[:SEED]]]")
+  sub->add_option("input", args->input,
+                  "3D volume file (NRRD, NIfTI, OpenEXR, raw), a Zarr or OME-Zarr folder, a DICOM series folder or "
+                  "synth:NAME[:DIMS[:NOISE[:SEED]]]")
       ->required();
   sub->add_option("--isovalues", *isovalues, "Two or more increasing isovalues S1,S2[,S3...]")->required();
   sub->add_option("--band", args->band,

@@ -57,7 +57,8 @@ Command AddInfo(CLI::App& app) {
   auto args = std::make_shared<InfoArgs>();
   CLI::App* sub = app.add_subcommand("info", "Print a volume's grid size, sample type, spacing and value range");
   sub->add_option("input", args->input,
-                  "Volume file (NRRD, NIfTI, OpenEXR, raw), a DICOM series folder or synth:NAME[:DIMS[:NOISE[:SEED]]]")
+                  "Volume file (NRRD, NIfTI, OpenEXR, raw), a Zarr or OME-Zarr folder, a DICOM series folder or "
+                  "synth:NAME[:DIMS[:NOISE[:SEED]]]")
       ->required();
   sub->add_flag("--json", args->json, "Print one JSON object instead of text");
   AddRawOptions(sub, &args->raw);

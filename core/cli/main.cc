@@ -15,7 +15,8 @@ int main(int argc, char** argv) {
   // working-memory estimate is made for.
   ariso::ConfigureAllocator(2, argv);
   CLI::App app{
-      "ariso: isosurfaces of 3D and 4D scalar volumes (NRRD, NIfTI, OpenEXR, raw, or built-in synth:NAME volumes).\n"
+      "ariso: isosurfaces of 3D and 4D scalar volumes (NRRD, NIfTI, OpenEXR, raw, Zarr/OME-Zarr, DICOM, or built-in "
+      "synth:NAME volumes).\n"
       "Run 'ariso COMMAND --help' for the options of a command."};
   app.require_subcommand(1);
   std::map<CLI::App*, ariso::cli::Command> commands;

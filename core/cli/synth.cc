@@ -53,10 +53,10 @@ Command AddConvert(CLI::App& app) {
   };
   auto args = std::make_shared<Args>();
   CLI::App* sub = app.add_subcommand("convert",
-                                     "Convert a volume (NRRD, NIfTI, OpenEXR, raw inputs) "
-                                     "(writes .nrrd or .exr)");
-  sub->add_option("input", args->input, "Volume file or synth:NAME...")->required();
-  sub->add_option("output", args->output, "Output .nrrd or .exr")->required();
+                                     "Convert a volume (NRRD, NIfTI, OpenEXR, raw, Zarr/OME-Zarr, DICOM inputs) "
+                                     "(writes .nrrd, .exr or .zarr: a sharded OME-Zarr 0.5 folder)");
+  sub->add_option("input", args->input, "Volume file or folder, or synth:NAME...")->required();
+  sub->add_option("output", args->output, "Output .nrrd, .exr or .zarr (a new folder)")->required();
   AddRawOptions(sub, &args->raw);
   return [args] {
     TerminalProgress progress;

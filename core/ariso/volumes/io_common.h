@@ -1,7 +1,7 @@
 // Options for the volume readers, and the building blocks they share.
 //
 // ReadOptions is public: every reader (ReadNrrd, ReadRaw, ReadExrVolume,
-// ReadVolume) takes one. `max_bytes` bounds the decoded sample bytes: a file
+// ReadZarr, ReadVolume) takes one. `max_bytes` bounds the decoded sample bytes: a file
 // whose header asks for more fails with InvalidArgument before anything is
 // allocated. `monitor` receives Progress("read", fraction) while samples are
 // read and may cancel the read (absl::CancelledError).
@@ -39,6 +39,9 @@ struct ReadOptions {
   const Monitor* monitor = nullptr;
   // A DICOM folder with several series: the Series Instance UID to read.
   std::string dicom_series{};
+  // An OME-Zarr group: the index of the multiscale level to read (0 is the
+  // full resolution).
+  int zarr_level = 0;
 };
 
 namespace io_internal {

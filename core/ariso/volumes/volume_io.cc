@@ -11,6 +11,7 @@
 #include "ariso/volumes/exr_volume.h"
 #include "ariso/volumes/nifti.h"
 #include "ariso/volumes/nrrd.h"
+#include "ariso/volumes/zarr.h"
 
 namespace ariso {
 namespace {
@@ -30,6 +31,7 @@ bool IsNiftiSizeofHdr(absl::string_view start) {
 
 absl::StatusOr<Volume> ReadVolume(const std::string& path, const ReadOptions& options) {
   std::error_code ec;
+  if (IsZarrFolder(path)) return ReadZarr(path, options);
   if (std::filesystem::is_directory(path, ec)) return ReadDicomSeries(path, options);
   // A NIfTI image file (.img) has no header of its own: its name says it.
   if (HasNiftiExtension(path)) return ReadNifti(path, options);
@@ -47,7 +49,8 @@ absl::StatusOr<Volume> ReadVolume(const std::string& path, const ReadOptions& op
   return absl::InvalidArgumentError(
       absl::StrCat(path, ": unknown volume format (the file starts with ", io_internal::Quote(start),
                    "); supported: NRRD (.nrrd, .nhdr), NIfTI-1/2 (.nii, .nii.gz, .hdr/.img), OpenEXR volumes "
-                   "(.exr) and DICOM series (give their folder); headerless raw samples need their dims and type "
+                   "(.exr), Zarr v2/v3 arrays and OME-Zarr groups (give their folder) and DICOM series (give their "
+                   "folder); headerless raw samples need their dims and type "
                    "(ReadRaw; with the ariso command, --raw-dims and --raw-type)"));
 }
 
@@ -57,8 +60,9 @@ absl::Status WriteVolume(const Grid<D>& grid, const std::string& path) {
     return WriteNrrd(grid, path, /*gzip=*/true);
   }
   if (absl::EndsWithIgnoreCase(path, ".exr")) return WriteExrVolume(grid, path);
-  return absl::InvalidArgumentError(
-      absl::StrCat(path, ": unknown volume extension; use .nrrd, .nhdr (with a .raw.gz data file) or .exr"));
+  if (absl::EndsWithIgnoreCase(path, ".zarr")) return WriteZarr(grid, path);
+  return absl::InvalidArgumentError(absl::StrCat(
+      path, ": unknown volume extension; use .nrrd, .nhdr (with a .raw.gz data file), .exr or .zarr (a folder)"));
 }
 
 template absl::Status WriteVolume<3>(const Grid<3>&, const std::string&);

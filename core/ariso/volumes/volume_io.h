@@ -4,10 +4,13 @@
 // attached or detached header: ReadNrrd), the OpenEXR magic 76 2f 31 01
 // (ReadExrVolume) or a NIfTI sizeof_hdr (348 or 540, either byte order),
 // or by a NIfTI extension (.nii, .nii.gz, .hdr, .img, also gzipped:
-// ReadNifti). A folder is a DICOM series (ReadDicomSeries). Anything else is InvalidArgument naming the file;
+// ReadNifti). A folder holding `.zarray`, `.zgroup` or `zarr.json` is a Zarr
+// array or OME-Zarr group (ReadZarr, level ReadOptions::zarr_level); another
+// folder is a DICOM series (ReadDicomSeries). Anything else is InvalidArgument naming the file;
 // headerless raw files carry no signature and need ReadRaw with a RawFormat.
 // WriteVolume picks the writer by extension: ".nrrd" (gzip NRRD), ".nhdr"
-// (detached header + ".raw.gz" data), ".exr" (float OpenEXR volume).
+// (detached header + ".raw.gz" data), ".exr" (float OpenEXR volume), ".zarr"
+// (a new folder: a sharded OME-Zarr 0.5 group, WriteZarr).
 //
 //   ReadOptions options;
 //   options.monitor = &progress;
