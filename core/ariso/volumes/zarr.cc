@@ -42,9 +42,11 @@ struct MetaError {
 
 [[noreturn]] void Throw(std::string message) { throw MetaError{std::move(message)}; }
 
+// Untrusted JSON for messages: compact, ASCII, at most 60 characters.
 std::string Shown(const json& v) {
-  std::string text = v.dump();
-  return Quote(text);
+  std::string text = v.dump(-1, ' ', /*ensure_ascii=*/true, json::error_handler_t::replace);
+  if (text.size() > 60) text = text.substr(0, 60) + "...";
+  return text;
 }
 
 const json& Field(const json& obj, const char* key) {
