@@ -4,7 +4,7 @@
 # corpus (corpus/NAME/, made by make_corpus.sh) and mutations of it for a
 # few seconds, run by the tests in the release and the sanitizer builds.
 # Each links the layer whose reader it fuzzes (core/CMakeLists.txt).
-set(volume_targets nrrd raw exr nifti dicom)
+set(volume_targets nrrd raw exr nifti dicom zarr)
 set(mesh_targets tet draco)
 set(targets ${volume_targets} ${mesh_targets})
 if(TARGET ariso_service)

@@ -13,7 +13,7 @@ trap 'rm -rf "$tmp"' EXIT
 # Inputs that found bugs (regression-*) stay; the rest is made again.
 mkdir -p "$out"
 find "$out" -type f ! -name 'regression-*' -delete
-mkdir -p "$out"/{nrrd,raw,exr,tet,draco,catalog,request,nifti,dicom}
+mkdir -p "$out"/{nrrd,raw,exr,tet,draco,catalog,request,nifti,dicom,zarr}
 
 "$cli" synth torus --dims 6 --out "$out/nrrd/torus-gzip.nrrd"
 "$cli" synth moving-spheres --dims 4,4,4,3 --out "$out/nrrd/spheres-4d.nrrd"
@@ -92,6 +92,62 @@ for flag in rle jpeg jpegls j2k; do
   for k in 0 1; do gdcmconv "--$flag" "$tmp/explicit-$k.dcm" "$tmp/$flag-$k.dcm"; done
   pair "$flag" "$tmp/$flag-0.dcm" "$tmp/$flag-1.dcm"
 done
+
+# zarr: whole stores packed as records (fuzz/zarr_fuzz.cc): byte 0 picks the
+# level, then [key length: 1][key][value length: 3, little endian][value].
+# python3-zarr's v2 arrays and an OME-Zarr v2 group, a v3 array made here
+# (transpose, big endian, gzip), ariso's own sharded v3 output.
+"$cli" convert synth:torus:6 "$tmp/torus.zarr"
+"$cli" convert synth:moving-spheres:4,4,4,3 "$tmp/spheres-4d.zarr"
+/usr/bin/python3 - "$tmp" "$out/zarr" <<'PY'
+import gzip, json, os, sys
+import numcodecs, numpy as np, zarr
+tmp, out = sys.argv[1], sys.argv[2]
+def pack(name, folder, level=0):
+    records = bytearray([level])
+    for root, _, files in os.walk(folder):
+        for f in sorted(files):
+            path = os.path.join(root, f)
+            key = os.path.relpath(path, folder).encode()
+            value = open(path, "rb").read()
+            records += bytes([len(key)]) + key + len(value).to_bytes(3, "little") + value
+    with open(os.path.join(out, name), "wb") as f:
+        f.write(bytes(records))
+a = (np.arange(120).reshape(4, 5, 6) * 37 % 251).astype("<i2")
+for name, kw in (("v2-blosc-int16", dict(dtype="<i2", compressor=numcodecs.Blosc("lz4", 5, numcodecs.Blosc.SHUFFLE))),
+                 ("v2-zstd-f-float32", dict(dtype="<f4", compressor=numcodecs.Zstd(3), order="F", fill_value=float("nan"))),
+                 ("v2-gzip-nested-uint16-big", dict(dtype=">u2", compressor=numcodecs.GZip(5), dimension_separator="/")),
+                 ("v2-raw-int8", dict(dtype="|i1", compressor=None, fill_value=3))):
+    store = os.path.join(tmp, name)
+    z = zarr.open(store, mode="w", shape=a.shape, chunks=(2, 3, 4), **kw)
+    z[...] = a.astype(kw["dtype"])
+    if name.startswith("v2-zstd"):
+        os.remove(os.path.join(store, "1.1.1"))
+    pack(name, store)
+group = os.path.join(tmp, "ome-v2")
+root = zarr.open_group(group, mode="w")
+root.create_dataset("0", data=a.astype("u1"), chunks=(2, 3, 4), compressor=numcodecs.Zstd(1))
+root.create_dataset("1", data=a[::2, ::2, ::2].astype("u1"), chunks=(2, 2, 2), compressor=None)
+root.attrs["multiscales"] = [{"version": "0.4", "axes": [{"name": n, "type": "space"} for n in "zyx"],
+                              "datasets": [{"path": p, "coordinateTransformations": [
+                                  {"type": "scale", "scale": [s, s, s]}, {"type": "translation", "translation": [1, 2, 3]}]}
+                                  for p, s in (("0", 1.0), ("1", 2.0))]}]
+pack("ome-v2-level0", group, 0)
+pack("ome-v2-level1", group, 1)
+v3 = os.path.join(tmp, "v3-transpose")
+os.makedirs(os.path.join(v3, "c", "0", "0"), exist_ok=True)
+json.dump({"zarr_format": 3, "node_type": "array", "shape": [3, 4, 5], "data_type": "float64",
+           "chunk_grid": {"name": "regular", "configuration": {"chunk_shape": [3, 4, 5]}},
+           "chunk_key_encoding": {"name": "default", "configuration": {"separator": "/"}}, "fill_value": "NaN",
+           "codecs": [{"name": "transpose", "configuration": {"order": [2, 1, 0]}},
+                      {"name": "bytes", "configuration": {"endian": "big"}}, {"name": "gzip", "configuration": {"level": 1}}]},
+          open(os.path.join(v3, "zarr.json"), "w"))
+with open(os.path.join(v3, "c", "0", "0", "0"), "wb") as f:
+    f.write(gzip.compress(np.ascontiguousarray(np.arange(60.0).reshape(3, 4, 5).transpose(2, 1, 0)).astype(">f8").tobytes(), mtime=0))
+pack("v3-transpose-big-gzip", v3)
+pack("v3-sharded-torus", os.path.join(tmp, "torus.zarr"))
+pack("v3-sharded-4d", os.path.join(tmp, "spheres-4d.zarr"))
+PY
 
 cp "$here/../deploy/catalog.example.toml" "$out/catalog/example.toml"
 cat > "$out/catalog/raw.toml" <<'TOML'

@@ -395,6 +395,18 @@ class BadStores(Base):
         with open(os.path.join(store, "2.0.0"), "wb") as f:
             f.write(numcodecs.Blosc().encode(b"\x02" * 100))
         self.refused(store, "chunk '2.0.0'", "blosc data hold 100 bytes, expected 4096")
+        # A chunk whose shape claims 512 MiB but whose data hold 100 bytes costs
+        # what it holds (refused within the 200 MB resident bound of refused()).
+        store = self.store("gzip")
+        self.edit_meta(store, chunks=[512, 1024, 1024])
+        with open(os.path.join(store, "0.0.0"), "wb") as f:
+            f.write(numcodecs.GZip().encode(b"\x02" * 100))
+        self.refused(store, "chunk '0.0.0'", "decodes to 100 bytes, expected 536870912")
+        store = self.store("zstd")
+        self.edit_meta(store, chunks=[512, 1024, 1024])
+        with open(os.path.join(store, "0.0.0"), "wb") as f:
+            f.write(numcodecs.Zstd().encode(b"\x02" * 100))
+        self.refused(store, "chunk '0.0.0'", "decodes to 100 bytes, expected 536870912")
         # A chunk file far larger than a chunk can need is not read.
         store = self.store("zstd")
         with open(os.path.join(store, "0.0.0"), "wb") as f:

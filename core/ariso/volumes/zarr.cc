@@ -28,6 +28,9 @@ using json = nlohmann::json;
 using io_internal::Quote;
 
 constexpr int64_t kMaxChunkBytes = int64_t{1} << 30;
+// Chunks may exceed ReadOptions::max_bytes up to this (a small array in one
+// larger chunk is common).
+constexpr int64_t kMinChunkLimitBytes = int64_t{64} << 20;
 constexpr int64_t kMaxChunks = int64_t{1} << 26;
 constexpr int64_t kMaxShardEntries = int64_t{1} << 20;
 constexpr int64_t kMaxMetadataBytes = int64_t{16} << 20;
@@ -475,19 +478,38 @@ ArrayMeta ParseV3Array(const json& j) {
 // Each decoder returns the decoded bytes or a message (no name: the caller
 // adds the array and the chunk). `exact` is the decoded size when known, else
 // -1 and the output may not exceed `limit`.
+// The output of a stream decoder starts small and grows (doubling, up to
+// `cap` + 1 bytes, the one extra byte to see an overlong stream) as data
+// really arrive: a chunk that lies about its size costs what it decodes to.
+size_t FirstOutputSize(size_t in_size, int64_t cap) {
+  return static_cast<size_t>(
+      std::min<int64_t>(cap + 1, std::max<int64_t>(int64_t{256} << 10, 4 * static_cast<int64_t>(in_size))));
+}
+
+size_t GrownOutputSize(size_t size, int64_t cap) {
+  return static_cast<size_t>(std::min<int64_t>(cap + 1, 2 * static_cast<int64_t>(size)));
+}
+
 absl::StatusOr<std::string> DecodeZstd(std::string_view in, int64_t exact, int64_t limit) {
   const int64_t cap = exact >= 0 ? exact : limit;
   std::unique_ptr<ZSTD_DCtx, size_t (*)(ZSTD_DCtx*)> ctx(ZSTD_createDCtx(), ZSTD_freeDCtx);
   if (ctx == nullptr) return absl::ResourceExhaustedError("cannot create a zstd context");
-  std::string out(static_cast<size_t>(cap) + 1, '\0');
+  std::string out(FirstOutputSize(in.size(), cap), '\0');
   ZSTD_inBuffer ib{in.data(), in.size(), 0};
   ZSTD_outBuffer ob{out.data(), out.size(), 0};
   while (true) {
     const size_t ret = ZSTD_decompressStream(ctx.get(), &ob, &ib);
-    if (ZSTD_isError(ret))
+    if (ZSTD_isError(ret)) {
       return absl::InvalidArgumentError(absl::StrCat("corrupt zstd data: ", ZSTD_getErrorName(ret)));
+    }
     if (static_cast<int64_t>(ob.pos) > cap) {
       return absl::InvalidArgumentError(absl::StrCat("zstd data decode to more than ", cap, " bytes"));
+    }
+    if (ob.pos == ob.size) {  // full: grow (cap + 1 is never reached, see above)
+      out.resize(GrownOutputSize(out.size(), cap));
+      ob.dst = out.data();
+      ob.size = out.size();
+      continue;
     }
     if (ib.pos == ib.size) {
       if (ret == 0) break;
@@ -506,7 +528,7 @@ absl::StatusOr<std::string> DecodeGzip(std::string_view in, int64_t exact, int64
     z_stream* z;
     ~End() { inflateEnd(z); }
   } end{&zs};
-  std::string out(static_cast<size_t>(cap) + 1, '\0');
+  std::string out(FirstOutputSize(in.size(), cap), '\0');
   zs.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(in.data()));
   zs.avail_in = static_cast<uInt>(in.size());
   zs.next_out = reinterpret_cast<Bytef*>(out.data());
@@ -514,11 +536,18 @@ absl::StatusOr<std::string> DecodeGzip(std::string_view in, int64_t exact, int64
   while (true) {
     const int ret = inflate(&zs, Z_NO_FLUSH);
     const int64_t produced = static_cast<int64_t>(out.size()) - zs.avail_out;
-    if (produced > cap)
+    if (produced > cap) {
       return absl::InvalidArgumentError(absl::StrCat("gzip data decode to more than ", cap, " bytes"));
+    }
     if (ret == Z_STREAM_END) {
       out.resize(static_cast<size_t>(produced));
       return out;
+    }
+    if ((ret == Z_OK || ret == Z_BUF_ERROR) && zs.avail_out == 0) {  // full: grow
+      out.resize(GrownOutputSize(out.size(), cap));
+      zs.next_out = reinterpret_cast<Bytef*>(out.data()) + produced;
+      zs.avail_out = static_cast<uInt>(out.size() - static_cast<size_t>(produced));
+      continue;
     }
     if (ret == Z_OK) continue;
     if (ret == Z_BUF_ERROR) {
@@ -702,17 +731,16 @@ class ArrayReader {
   absl::StatusOr<ArrayData> Read() {
     const auto bytes = io_internal::CheckedSampleBytes(m_.shape, m_.type, options_.max_bytes);
     if (!bytes.ok()) return io_internal::WithPath(m_.name, bytes.status());
-    int64_t chunk_elems = 1;
-    for (int64_t c : m_.chunks) {
-      if (__builtin_mul_overflow(chunk_elems, c, &chunk_elems) || chunk_elems > kMaxChunkBytes) {
-        chunk_elems = kMaxChunkBytes + 1;
-        break;
+    // The chunks that are decoded whole: the inner chunks of a sharded array.
+    const std::vector<int64_t>& decoded = m_.sharding ? m_.sharding->inner : m_.chunks;
+    const int64_t chunk_limit = std::min(kMaxChunkBytes, std::max(options_.max_bytes, kMinChunkLimitBytes));
+    int64_t chunk_bytes = static_cast<int64_t>(size_);
+    for (int64_t c : decoded) {
+      if (__builtin_mul_overflow(chunk_bytes, c, &chunk_bytes) || chunk_bytes > chunk_limit) {
+        return absl::InvalidArgumentError(absl::StrCat(m_.name, ": chunks of ", absl::StrJoin(decoded, "x"),
+                                                       " samples are larger than the limit of ", chunk_limit,
+                                                       " bytes a chunk"));
       }
-    }
-    if (chunk_elems * static_cast<int64_t>(size_) > kMaxChunkBytes) {
-      return absl::InvalidArgumentError(absl::StrCat(m_.name, ": chunks of ", absl::StrJoin(m_.chunks, "x"),
-                                                     " samples are larger than the limit of ", kMaxChunkBytes,
-                                                     " bytes a chunk"));
     }
     std::vector<int64_t> counts;
     const int64_t nchunks = ChunkCount(m_.shape, m_.chunks, &counts);
@@ -1248,8 +1276,10 @@ absl::Status WriteZarrGrid(const Grid<D>& grid, const std::string& path, const Z
   const size_t size = ScalarSize(grid.type());
   const char* src = grid.Visit([](const auto& v) { return reinterpret_cast<const char*>(v.data()); });
   std::vector<int64_t> shard_counts, per_shard, inner_counts;
-  ChunkCount(shape, shard, &shard_counts);
   const int64_t entries = ChunkCount(shard, inner, &per_shard);
+  if (ChunkCount(shape, shard, &shard_counts) < 0 || entries < 0) {
+    return absl::InvalidArgumentError(absl::StrCat(path, ": more than ", kMaxChunks, " shards"));
+  }
   const int64_t inner_count = ElementCount(inner);
   std::string raw(static_cast<size_t>(inner_count) * size, '\0');
   std::vector<int64_t> sidx(n, 0);

@@ -32,10 +32,12 @@
 // Memory: the volume's samples (prod(shape) * sample size, checked against
 // ReadOptions::max_bytes before anything is allocated) plus one chunk at a
 // time: its stored bytes and its decoded bytes (for a sharded array, the
-// shard's index and one inner chunk; a shard is never read whole). Chunks
-// larger than 1 GiB decoded, more than 2^26 chunks, stored chunks larger than
-// twice their decoded size plus 1 MiB, and shard indexes above 2^20 entries
-// are refused before anything is read. Progress("read", fraction) is reported
+// shard's index and one inner chunk; a shard is never read whole; a chunk's
+// decoded bytes grow as its data decode, so a chunk that lies costs what it
+// holds). Chunks (inner chunks when sharded) larger than
+// min(1 GiB, max(ReadOptions::max_bytes, 64 MiB)) decoded, more than 2^26
+// chunks, stored chunks larger than twice their decoded size plus 1 MiB, and
+// shard indexes above 2^20 entries are refused before anything is read. Progress("read", fraction) is reported
 // per chunk and a monitor may cancel between chunks.
 //
 // Errors are InvalidArgument naming the array's folder and, for chunk data,
