@@ -80,6 +80,13 @@ absl::StatusOr<CatalogEntry> ParseEntry(const toml::table& t, const std::string&
     if (!s || s->empty()) return absl::InvalidArgumentError(absl::StrCat(at, ": series must be a Series Instance UID"));
     e.dicom_series = *s;
   }
+  if (t.contains("level")) {
+    std::optional<int64_t> level = WholeNumber(*t.get("level"));
+    if (!level || *level < 0 || *level > 1000) {
+      return absl::InvalidArgumentError(absl::StrCat(at, ": level must be an OME-Zarr level, a whole number >= 0"));
+    }
+    e.zarr_level = static_cast<int>(*level);
+  }
   if (t.contains("description")) {
     std::optional<std::string> d = t["description"].value<std::string>();
     if (!d) return absl::InvalidArgumentError(absl::StrCat(at, ": description must be a string"));
@@ -153,8 +160,9 @@ absl::StatusOr<std::vector<CatalogEntry>> ParseCatalog(std::string_view text, co
     const toml::table* t = (*volumes)[i].as_table();
     if (t == nullptr) return absl::InvalidArgumentError(absl::StrCat(where, " is not a table"));
     for (const auto& [key, node] : *t) {
-      static const std::set<std::string, std::less<>> kKeys = {"id",   "path", "isovalue",   "description",  "series",
-                                                               "dims", "type", "big_endian", "header_bytes", "spacing"};
+      static const std::set<std::string, std::less<>> kKeys = {"id",           "path",    "isovalue", "description",
+                                                               "series",       "dims",    "type",     "big_endian",
+                                                               "header_bytes", "spacing", "level"};
       if (!kKeys.contains(key.str())) {
         return absl::InvalidArgumentError(absl::StrCat(where, ": unknown key '", std::string(key.str()), "'"));
       }
@@ -206,6 +214,7 @@ namespace {
 std::string EntryToml(const CatalogEntry& e) {
   toml::table v{{"id", e.id}, {"path", e.path}};
   if (!e.dicom_series.empty()) v.insert("series", e.dicom_series);
+  if (e.zarr_level != 0) v.insert("level", int64_t{e.zarr_level});
   if (e.raw) {
     toml::array dims, spacing;
     for (int64_t d : e.raw->dims) dims.push_back(d);
@@ -222,7 +231,9 @@ std::string EntryToml(const CatalogEntry& e) {
 }
 
 absl::StatusOr<Volume> ReadEntryFile(const CatalogEntry& e, const ReadOptions& options) {
-  return e.raw ? ReadRaw(e.path, *e.raw, options) : ReadVolume(e.path, options);
+  ReadOptions o = options;
+  o.zarr_level = e.zarr_level;
+  return e.raw ? ReadRaw(e.path, *e.raw, o) : ReadVolume(e.path, o);
 }
 
 }  // namespace

@@ -6,12 +6,15 @@
 //   [[volume]]
 //   id = "head"                       # [A-Za-z0-9_.-]{1,64}, unique
 //   path = "volumes/head.nrrd"        # NRRD, NIfTI or OpenEXR (found by content
-//                                     # or extension), a DICOM series' folder, or
+//                                     # or extension), a Zarr array or OME-Zarr
+//                                     # group folder, a DICOM series' folder, or
 //                                     # synth:NAME[:DIMS[:NOISE[:SEED]]]
 //   isovalue = 1150                   # optional: the suggested isovalue
 //   description = "CT head, quarter"  # optional
 //   series = "1.2.840..."             # optional: the Series Instance UID, for a
 //                                     # DICOM folder holding several series
+//   level = 1                         # optional: the multiscale level of an
+//                                     # OME-Zarr group (default 0)
 //
 //   [[volume]]                        # a headerless raw file
 //   id = "scan"
@@ -48,6 +51,7 @@ struct CatalogEntry {
   std::optional<double> isovalue;
   std::string description;
   std::string dicom_series{};  // `series`: which DICOM series of a folder
+  int zarr_level = 0;          // `level`: which level of an OME-Zarr group
 };
 
 // Errors (InvalidArgument, naming the file and the volume): unreadable or

@@ -1,8 +1,11 @@
 // The TOML catalog: entries, paths, errors; loading keeps going past failures.
 #include "catalog.h"
 
+#include <filesystem>
+
 #include <gtest/gtest.h>
 
+#include "absl/strings/str_cat.h"
 #include "test_util.h"
 
 namespace ariso::server {
@@ -69,6 +72,8 @@ TEST(Catalog, ErrorsNameTheProblem) {
        "'dims' must be an array of whole numbers"},
       {"[[volume]]\nid = \"a\"\npath = \"x\"\ndims = [2, 2, 2]\ntype = \"uint8\"\nheader_bytes = 1e300\n",
        "header_bytes must be a count"},
+      {"[[volume]]\nid = \"a\"\npath = \"x\"\nlevel = -1\n", "level must be an OME-Zarr level"},
+      {"[[volume]]\nid = \"a\"\npath = \"x\"\nlevel = 1.5\n", "level must be an OME-Zarr level"},
   };
   for (const auto& [text, needle] : cases) {
     auto entries = ParseCatalog(text, "/d", "cat.toml");
@@ -112,6 +117,41 @@ TEST(Catalog, LoadingKeepsTheVolumesThatLoad) {
   EXPECT_FALSE(loaded[2].volume.ok());
   ASSERT_OK(loaded[3].volume);
   EXPECT_EQ(std::get<Grid<3>>((*loaded[3].volume)->volume).dims, (std::array<int64_t, 3>{64, 64, 93}));
+}
+
+TEST(Catalog, ZarrGroupLevelsLoad) {
+  // An OME-Zarr v2 group of two levels with uncompressed chunks, written here.
+  const std::string dir = testing::TempDir();
+  const std::string group = dir + "/cells.zarr";
+  const std::vector<std::vector<int64_t>> shapes = {{4, 5, 6}, {2, 3, 3}};  // z, y, x
+  for (size_t level = 0; level < shapes.size(); ++level) {
+    const std::vector<int64_t>& shape = shapes[level];
+    const std::string array = group + "/" + std::to_string(level);
+    std::filesystem::create_directories(array);
+    const std::string dims = absl::StrCat("[", shape[0], ", ", shape[1], ", ", shape[2], "]");
+    testing::WriteFile(array + "/.zarray",
+                       absl::StrCat(R"({"zarr_format": 2, "shape": )", dims, R"(, "chunks": )", dims,
+                                    R"(, "dtype": "|u1", "compressor": null, "fill_value": 0, "order": "C",)",
+                                    R"( "filters": null})"));
+    testing::WriteFile(array + "/0.0.0", std::string(static_cast<size_t>(shape[0] * shape[1] * shape[2]), '\x07'));
+  }
+  testing::WriteFile(group + "/.zgroup", R"({"zarr_format": 2})");
+  testing::WriteFile(group + "/.zattrs", R"({"multiscales": [{"version": "0.4", "axes": ["z", "y", "x"],
+      "datasets": [{"path": "0"}, {"path": "1"}]}]})");
+  auto entries = ParseCatalog(
+      "[[volume]]\nid = \"cells\"\npath = \"cells.zarr\"\n\n"
+      "[[volume]]\nid = \"cells.1\"\npath = \"cells.zarr\"\nlevel = 1\n",
+      dir);
+  ASSERT_OK(entries);
+  EXPECT_EQ((*entries)[0].zarr_level, 0);
+  EXPECT_EQ((*entries)[1].zarr_level, 1);
+  const std::vector<LoadResult> loaded = LoadCatalog(*entries, ARISO_SERVER);
+  ASSERT_EQ(loaded.size(), 2u);
+  ASSERT_OK(loaded[0].volume);
+  ASSERT_OK(loaded[1].volume);
+  EXPECT_EQ(std::get<Grid<3>>((*loaded[0].volume)->volume).dims, (std::array<int64_t, 3>{6, 5, 4}));
+  EXPECT_EQ(std::get<Grid<3>>((*loaded[1].volume)->volume).dims, (std::array<int64_t, 3>{3, 3, 2}));
+  EXPECT_EQ(std::get<Grid<3>>((*loaded[1].volume)->volume).range.max, 7.0);
 }
 
 TEST(Catalog, BuiltinHasA3DAndA4DVolumeThatLoad) {
