@@ -51,6 +51,15 @@ if(TARGET ariso)
   add_test(NAME Zarr.PythonZarrRoundTripsAndBadStores
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/volumes/zarr_test.py $<TARGET_FILE:ariso> ${ARISO_SHARED_DIR})
   set_tests_properties(Zarr.PythonZarrRoundTripsAndBadStores PROPERTIES LABELS core)
+  # Zarr v3 against zarrita (npm, tests/volumes/zarrita: ./dev test runs its
+  # npm ci): zarrita's arrays read by ariso, ariso's sharded output read by
+  # zarrita.
+  find_program(ARISO_NODE node)
+  if(ARISO_NODE)
+    add_test(NAME Zarr.ZarritaV3BothWays
+             COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/volumes/zarrita_test.py $<TARGET_FILE:ariso> ${ARISO_SHARED_DIR})
+    set_tests_properties(Zarr.ZarritaV3BothWays PROPERTIES LABELS core)
+  endif()
   # DICOM series written by pydicom (python3-pydicom), recompressed by gdcmconv.
   set(ARISO_DICOM_SERVICE "")
   if(TARGET ariso-server)
