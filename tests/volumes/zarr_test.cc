@@ -279,6 +279,22 @@ TEST(ZarrV3, ShardedWithEmptyInnerChunksAndMissingShards) {
   }
 }
 
+TEST(ZarrV3, AMonitorCancelsBetweenChunks) {
+  Store s;
+  s.PutJson("zarr.json", ArrayJson(kShape, kChunks, "int16", {BytesCodec(false)}));
+  PutChunks<int16_t>(s, "", kShape, kChunks, kC, false, Identity);
+  RecordingMonitor monitor(/*cancel=*/true);
+  ReadOptions options;
+  options.monitor = &monitor;
+  ExpectError(ReadZarr(s.dir(), options).status(), absl::StatusCode::kCancelled, "cancelled");
+  // Without cancelling, progress reaches 1 in steps of chunks (3 x 2 x 2 of them).
+  RecordingMonitor counting;
+  options.monitor = &counting;
+  ExpectPattern(ReadZarr(s.dir(), options), kShape);
+  ASSERT_EQ(counting.fractions().size(), 13u);  // 0, then once per chunk
+  EXPECT_EQ(counting.fractions().back(), 1.0);
+}
+
 TEST(ZarrV3, BadShardsAreRefusedNamingTheShard) {
   const Shape shape = {4, 6, 8}, inner = {2, 3, 4};
   Store s;
