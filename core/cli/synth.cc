@@ -1,10 +1,12 @@
 // ariso synth NAME --dims ... --out FILE: write a synthetic volume.
 #include <cstdio>
 
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "ariso/base/synthetic.h"
 #include "ariso/volumes/volume_io.h"
+#include "ariso/volumes/zarr.h"
 #include "cli_common.h"
 #include "commands.h"
 
@@ -50,6 +52,7 @@ Command AddConvert(CLI::App& app) {
   struct Args {
     std::string input, output;
     RawArgs raw;
+    ZarrWriteOptions zarr;
   };
   auto args = std::make_shared<Args>();
   CLI::App* sub = app.add_subcommand("convert",
@@ -58,11 +61,25 @@ Command AddConvert(CLI::App& app) {
   sub->add_option("input", args->input, "Volume file or folder, or synth:NAME...")->required();
   sub->add_option("output", args->output, "Output .nrrd, .exr or .zarr (a new folder)")->required();
   AddRawOptions(sub, &args->raw);
+  sub->add_option("--zarr-chunk", args->zarr.chunk, "A .zarr output's inner chunk side in samples (default 32)")
+      ->check(CLI::Range(1, 1024))
+      ->group("Zarr output");
+  sub->add_option("--zarr-shard", args->zarr.chunks_per_shard,
+                  "A .zarr output's inner chunks per shard side (default 2: shards of 2x2x2 chunks)")
+      ->check(CLI::Range(1, 64))
+      ->group("Zarr output");
+  sub->add_option("--zarr-codec", args->zarr.codec, "A .zarr output's inner chunk compressor: zstd (default) or gzip")
+      ->check(CLI::IsMember({"zstd", "gzip"}))
+      ->group("Zarr output");
   return [args] {
     TerminalProgress progress;
     auto volume = LoadVolume(args->input, args->raw, &progress);
     if (!volume.ok()) return Fail(volume.status());
-    if (auto status = WriteVolume(*volume, args->output); !status.ok()) return Fail(status);
+    const bool zarr = absl::EndsWithIgnoreCase(args->output, ".zarr");
+    if (auto status = zarr ? WriteZarr(*volume, args->output, args->zarr) : WriteVolume(*volume, args->output);
+        !status.ok()) {
+      return Fail(status);
+    }
     return 0;
   };
 }

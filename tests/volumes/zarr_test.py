@@ -300,6 +300,17 @@ class RoundTrips(Base):
                 self.assertEqual(meta["codecs"][0]["name"], "sharding_indexed")
                 got = self.check(store, samples)
                 np.testing.assert_allclose(got["spacing"][:3], spacing[:3], rtol=1e-6)
+        # Other chunks, shards and the gzip inner codec.
+        samples, _ = real("neghip")
+        store = self.path("gzip.zarr")
+        ariso("convert", os.path.join(SHARED, "data", "neghip.nrrd"), store, "--zarr-chunk", "16", "--zarr-shard", "3",
+              "--zarr-codec", "gzip")
+        meta = load_json(os.path.join(store, "0", "zarr.json"))
+        self.assertEqual(meta["chunk_grid"]["configuration"]["chunk_shape"], [48, 48, 48])
+        sharding = meta["codecs"][0]["configuration"]
+        self.assertEqual(sharding["chunk_shape"], [16, 16, 16])
+        self.assertEqual(sharding["codecs"][1]["name"], "gzip")
+        self.check(store, samples)
 
 
 class BadStores(Base):

@@ -152,6 +152,14 @@ class Zarrita(zarr_test.Base):
                 group = zarr_test.load_json(os.path.join(store, "zarr.json"))
                 scale = group["attributes"]["ome"]["multiscales"][0]["datasets"][0]["coordinateTransformations"][0]
                 np.testing.assert_allclose(scale["scale"][-3:], list(reversed(spacing[:3])), rtol=1e-6)
+        # Inner chunks of 16 in shards of 3x3x3, gzip.
+        samples, _ = zarr_test.real("hydrogen")
+        store = self.path("gzip.zarr")
+        zarr_test.ariso("convert", os.path.join(zarr_test.SHARED, "data", "hydrogen.nrrd"), store, "--zarr-chunk", "16",
+                        "--zarr-shard", "3", "--zarr-codec", "gzip")
+        back, got = zarrita_read(store, "/0")
+        self.assertEqual(got["chunks"], [16, 16, 16])
+        np.testing.assert_array_equal(back, zarr_test.zyx(samples))
 
 
 if __name__ == "__main__":
