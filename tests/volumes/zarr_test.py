@@ -459,6 +459,10 @@ class BadStores(Base):
         store = self.store()
         self.edit_meta(store, shape=[41, 41])
         self.refused(store, "different numbers of axes")
+        # A 2D array (of 4 million missing chunks) is refused before a chunk is read.
+        store = self.store()
+        self.edit_meta(store, shape=[2000, 2000], chunks=[1, 1])
+        self.refused(store, "an array of shape 2000x2000; ariso reads 3 axes")
 
 
 if __name__ == "__main__":

@@ -1012,9 +1012,10 @@ void ApplyTransforms(const json& list, AxesInfo* axes, const std::string& where)
   }
 }
 
-// The volume of an array of `shape` whose axes are `axes` (or unknown).
-absl::StatusOr<Volume> ToVolume(const std::string& name, ArrayData data, const AxesInfo& axes) {
-  const std::vector<int64_t>& shape = data.shape;
+// The axes of an array of `shape` whose kinds are `axes` (or unknown) that
+// the volume keeps, checked before any chunk is read.
+absl::StatusOr<std::vector<size_t>> KeptAxes(const std::string& name, const std::vector<int64_t>& shape,
+                                             const AxesInfo& axes) {
   const size_t n = shape.size();
   std::vector<size_t> kept;
   const auto axis_name = [&](size_t a) {
@@ -1064,6 +1065,14 @@ absl::StatusOr<Volume> ToVolume(const std::string& name, ArrayData data, const A
                                                      "; ariso reads 3 axes (z, y, x) or 4 (t, z, y, x)"));
     }
   }
+  return kept;
+}
+
+// The volume of the axes `kept` of an array read whole.
+absl::StatusOr<Volume> ToVolume(const std::string& name, ArrayData data, const AxesInfo& axes,
+                                const std::vector<size_t>& kept) {
+  const std::vector<int64_t>& shape = data.shape;
+  const size_t n = shape.size();
   std::vector<int64_t> dims;
   std::vector<double> spacing, origin;
   for (size_t i = kept.size(); i-- > 0;) {
@@ -1076,9 +1085,13 @@ absl::StatusOr<Volume> ToVolume(const std::string& name, ArrayData data, const A
   return volume;
 }
 
-absl::StatusOr<ArrayData> ReadArray(ZarrStore& store, const ArrayMeta& meta, const ReadOptions& options) {
+// The array of `meta` as a volume: axes checked, then the chunks read.
+absl::StatusOr<Volume> ReadArrayVolume(ZarrStore& store, const ArrayMeta& meta, const AxesInfo& axes,
+                                       const ReadOptions& options) {
+  ARISO_ASSIGN_OR_RETURN(const std::vector<size_t> kept, KeptAxes(meta.name, meta.shape, axes));
   ArrayReader reader(store, meta, options);
-  return reader.Read();
+  ARISO_ASSIGN_OR_RETURN(ArrayData data, reader.Read());
+  return ToVolume(meta.name, std::move(data), axes, kept);
 }
 
 absl::StatusOr<Volume> ReadGroup(ZarrStore& store, const std::string& prefix, const json& attrs,
@@ -1150,8 +1163,7 @@ absl::StatusOr<Volume> ReadGroup(ZarrStore& store, const std::string& prefix, co
     if (ms.contains("coordinateTransformations")) {
       ApplyTransforms(ms["coordinateTransformations"], &axes, "multiscale");
     }
-    ARISO_ASSIGN_OR_RETURN(ArrayData data, ReadArray(store, *meta, options));
-    return ToVolume(meta->name, std::move(data), axes);
+    return ReadArrayVolume(store, *meta, axes, options);
   } catch (const MetaError& e) {
     return absl::InvalidArgumentError(absl::StrCat(name, ": OME-Zarr metadata: ", e.message));
   } catch (const json::exception& e) {
@@ -1433,8 +1445,7 @@ absl::StatusOr<Volume> ReadZarr(ZarrStore& store, const std::string& prefix, con
     return absl::InvalidArgumentError(
         absl::StrCat(name, ": level ", options.zarr_level, " asked, but this is a Zarr array, not an OME-Zarr group"));
   }
-  ARISO_ASSIGN_OR_RETURN(ArrayData data, ReadArray(store, *meta, options));
-  return ToVolume(name, std::move(data), AxesInfo{});
+  return ReadArrayVolume(store, *meta, AxesInfo{}, options);
 }
 
 absl::StatusOr<Volume> ReadZarr(const std::string& path, const ReadOptions& options) {
