@@ -153,7 +153,8 @@ TEST(ZarrV3, PlainChunksWithZstdGzipAndBothKeyEncodings) {
     s.PutJson("zarr.json", ArrayJson(kShape, kChunks, "int16", {BytesCodec(false), {{"name", "zstd"}}}));
     PutChunks<int16_t>(s, "", kShape, kChunks, kC, false, Zstd);
     ExpectPattern(ReadZarr(s.dir()), kShape);
-    ExpectPattern(ReadVolume(s.dir()), kShape);  // dispatch by folder content
+    ExpectPattern(ReadVolume(s.dir()), kShape);                 // dispatch by folder content
+    ExpectPattern(ReadVolume(s.dir() + "/zarr.json"), kShape);  // the metadata file stands for the folder
   }
   {
     Store s;

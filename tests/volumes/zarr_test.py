@@ -216,6 +216,7 @@ class RoundTrips(Base):
         z[...] = data
         self.assertTrue(os.path.isfile(os.path.join(store, "1", "0", "0")))
         self.check(store, samples)
+        self.check(os.path.join(store, ".zarray"), samples)  # the metadata file stands for the folder
 
     def test_leading_axes_of_size_one_are_dropped(self):
         samples, _ = real("nucleon")

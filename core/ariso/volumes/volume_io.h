@@ -5,7 +5,8 @@
 // (ReadExrVolume) or a NIfTI sizeof_hdr (348 or 540, either byte order),
 // or by a NIfTI extension (.nii, .nii.gz, .hdr, .img, also gzipped:
 // ReadNifti). A folder holding `.zarray`, `.zgroup` or `zarr.json` is a Zarr
-// array or OME-Zarr group (ReadZarr, level ReadOptions::zarr_level); another
+// array or OME-Zarr group (ReadZarr, level ReadOptions::zarr_level; its
+// `.zarray`, `.zgroup` or `zarr.json` file stands for it too); another
 // folder is a DICOM series (ReadDicomSeries). Anything else is InvalidArgument naming the file;
 // headerless raw files carry no signature and need ReadRaw with a RawFormat.
 // WriteVolume picks the writer by extension: ".nrrd" (gzip NRRD), ".nhdr"
