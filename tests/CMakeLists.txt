@@ -31,7 +31,7 @@ ariso_test_target(analysis LIBS ariso_base ariso_analysis ariso_extract ${helper
 ariso_test_target(adaptive LIBS ariso_base ariso_adaptive ariso_analysis ariso_extract ${helpers})
 ariso_test_target(extract LIBS ariso_base ariso_analysis ariso_extract ${helpers})
 ariso_test_target(fourd LIBS ariso_base ariso_analysis ariso_extract ariso_fourd ${helpers})
-ariso_test_target(volumes LIBS ariso_volumes ZLIB::ZLIB ${helpers})
+ariso_test_target(volumes LIBS ariso_volumes ZLIB::ZLIB PkgConfig::ZSTD nlohmann_json::nlohmann_json ${helpers})
 ariso_test_target(meshes LIBS ariso_base ariso_volumes ariso_meshes ariso_analysis ariso_extract ariso_fourd ${helpers})
 ariso_test_target(data LIBS ariso_core ${helpers})
 ariso_test_target(cli LIBS ariso_core ${helpers})
@@ -46,6 +46,20 @@ if(TARGET ariso)
   add_test(NAME Nifti.NibabelRoundTripsAndBadFiles
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/volumes/nifti_test.py $<TARGET_FILE:ariso> ${ARISO_SHARED_DIR})
   set_tests_properties(Nifti.NibabelRoundTripsAndBadFiles PROPERTIES LABELS core)
+  # Zarr v2 and OME-Zarr groups written by Debian's python3-zarr 2.13, bad
+  # stores, and ariso's own sharded v3 writer read back.
+  add_test(NAME Zarr.PythonZarrRoundTripsAndBadStores
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/volumes/zarr_test.py $<TARGET_FILE:ariso> ${ARISO_SHARED_DIR})
+  set_tests_properties(Zarr.PythonZarrRoundTripsAndBadStores PROPERTIES LABELS core)
+  # Zarr v3 against zarrita (npm, tests/volumes/zarrita: ./dev test runs its
+  # npm ci): zarrita's arrays read by ariso, ariso's sharded output read by
+  # zarrita.
+  find_program(ARISO_NODE node)
+  if(ARISO_NODE)
+    add_test(NAME Zarr.ZarritaV3BothWays
+             COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/volumes/zarrita_test.py $<TARGET_FILE:ariso> ${ARISO_SHARED_DIR})
+    set_tests_properties(Zarr.ZarritaV3BothWays PROPERTIES LABELS core)
+  endif()
   # DICOM series written by pydicom (python3-pydicom), recompressed by gdcmconv.
   set(ARISO_DICOM_SERVICE "")
   if(TARGET ariso-server)
