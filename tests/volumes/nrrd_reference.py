@@ -1,0 +1,38 @@
+"""The samples and spacing of an attached NRRD file, read with numpy: the
+reference the volume tests compare ariso's readers against (nifti_test.py,
+zarr_test.py), independent of ariso's own NRRD reader."""
+import gzip
+
+import numpy as np
+
+NRRD_TYPES = {"uint8": "u1", "uchar": "u1", "int8": "i1", "signed char": "i1", "uint16": "u2", "ushort": "u2",
+              "unsigned short": "u2", "int16": "i2", "short": "i2", "uint32": "u4", "int32": "i4", "int": "i4",
+              "float": "f4", "double": "f8"}
+
+
+def read_nrrd(path):
+    """(samples as a Fortran-ordered array, x fastest; spacing) of an attached NRRD."""
+    with open(path, "rb") as f:
+        data = f.read()
+    end = data.index(b"\n\n")
+    fields = {}
+    for line in data[:end].decode().splitlines()[1:]:
+        if line.startswith("#") or ": " not in line:
+            continue
+        key, value = line.split(": ", 1)
+        fields[key.strip()] = value.strip()
+    sizes = [int(s) for s in fields["sizes"].split()]
+    body = data[end + 2:]
+    if fields.get("encoding") in ("gzip", "gz"):
+        body = gzip.decompress(body)
+    order = ">" if fields.get("endian") == "big" else "<"
+    dtype = np.dtype(order + NRRD_TYPES[fields["type"]])
+    samples = np.frombuffer(body, dtype=dtype, count=int(np.prod(sizes))).reshape(sizes, order="F")
+    spacing = [1.0] * len(sizes)
+    if "spacings" in fields:
+        spacing = [float(s) if s != "nan" else 1.0 for s in fields["spacings"].split()]
+    elif "space directions" in fields:
+        vectors = fields["space directions"].replace("none", "").split(")")
+        lengths = [float(np.linalg.norm([float(c) for c in v.strip(" (").split(",")])) for v in vectors if "(" in v]
+        spacing[:len(lengths)] = lengths
+    return samples.astype(dtype.newbyteorder("=")), spacing
