@@ -29,15 +29,6 @@ void ReverseEach(char* p, size_t count) {
   for (size_t i = 0; i < count; ++i, p += N) std::reverse(p, p + N);
 }
 
-void SwapBytes(char* p, size_t count, size_t sample_size) {
-  switch (sample_size) {
-    case 2: ReverseEach<2>(p, count); break;
-    case 4: ReverseEach<4>(p, count); break;
-    case 8: ReverseEach<8>(p, count); break;
-    default: break;
-  }
-}
-
 Samples EmptySamples(ScalarType type) {
   switch (type) {
     case ScalarType::kUint8: return std::vector<uint8_t>();
@@ -53,6 +44,15 @@ Samples EmptySamples(ScalarType type) {
 }
 
 }  // namespace
+
+void SwapBytes(char* p, size_t count, size_t size) {
+  switch (size) {
+    case 2: ReverseEach<2>(p, count); break;
+    case 4: ReverseEach<4>(p, count); break;
+    case 8: ReverseEach<8>(p, count); break;
+    default: break;
+  }
+}
 
 absl::Status WithPath(const std::string& path, const absl::Status& status) {
   if (status.ok()) return status;

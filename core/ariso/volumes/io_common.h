@@ -116,6 +116,10 @@ class ReadProgress {
   int64_t last_reported_ = -1;
 };
 
+// Reverses the bytes of each of `count` values of `size` bytes (2, 4 or 8;
+// other sizes are left as they are) at `p`: between byte orders.
+void SwapBytes(char* p, size_t count, size_t size);
+
 // Bytes of `count` samples of `type` given per-axis sizes, with overflow
 // checks; InvalidArgument (naming the sizes) when a size is < 1 or the bytes
 // exceed `max_bytes`.

@@ -107,11 +107,6 @@ decltype(auto) WithType(ScalarType type, F&& f) {
   return f(uint8_t{});
 }
 
-void SwapEach(char* p, size_t count, size_t size) {
-  if (size < 2) return;
-  for (size_t i = 0; i < count; ++i, p += size) std::reverse(p, p + size);
-}
-
 // ---------------------------------------------------------------- metadata
 
 enum class BytesCodec { kBlosc, kZstd, kGzip, kCrc32c };
@@ -806,7 +801,7 @@ class ArrayReader {
     auto data = DecodeBytes(std::move(stored), codecs.bytes, decoded);
     if (!data.ok()) return ChunkError(m_, key, data.status());
     if (codecs.big_endian != (std::endian::native == std::endian::big)) {
-      SwapEach(data->data(), static_cast<size_t>(ElementCount(chunk)), size_);
+      io_internal::SwapBytes(data->data(), static_cast<size_t>(ElementCount(chunk)), size_);
     }
     CopyChunk(data->data(), chunk, codecs.perm, origin, m_.shape, dst_, size_);
     return absl::OkStatus();
@@ -865,7 +860,8 @@ class ArrayReader {
       }
       table = std::move(checked).value();
     }
-    if (s.index_big_endian != (std::endian::native == std::endian::big)) SwapEach(table.data(), 2 * entries, 8);
+    if (s.index_big_endian != (std::endian::native == std::endian::big))
+      io_internal::SwapBytes(table.data(), 2 * entries, 8);
     const int64_t inner_decoded = ElementCount(s.inner) * static_cast<int64_t>(size_);
     std::vector<int64_t> idx(per_shard.size(), 0);
     int64_t e = 0;
@@ -1332,7 +1328,7 @@ absl::Status WriteZarrGrid(const Grid<D>& grid, const std::string& path, const Z
       }
       if (!any) continue;  // all fill: an empty entry
       if constexpr (std::endian::native == std::endian::big)
-        SwapEach(raw.data(), static_cast<size_t>(inner_count), size);
+        io_internal::SwapBytes(raw.data(), static_cast<size_t>(inner_count), size);
       ARISO_ASSIGN_OR_RETURN(const std::string packed, Compress(raw, options.codec, path));
       index[2 * entry] = body.size();
       index[2 * entry + 1] = packed.size();
@@ -1341,7 +1337,7 @@ absl::Status WriteZarrGrid(const Grid<D>& grid, const std::string& path, const Z
     if (!body.empty()) {
       std::string table(index.size() * 8, '\0');
       std::memcpy(table.data(), index.data(), table.size());
-      if constexpr (std::endian::native == std::endian::big) SwapEach(table.data(), index.size(), 8);
+      if constexpr (std::endian::native == std::endian::big) io_internal::SwapBytes(table.data(), index.size(), 8);
       const uint32_t crc = Crc32c(table);
       for (int i = 0; i < 4; ++i) table.push_back(static_cast<char>(crc >> (8 * i)));
       body += table;
