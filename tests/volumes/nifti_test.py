@@ -22,7 +22,7 @@ import unittest
 import nibabel as nib
 import numpy as np
 
-from nrrd_reference import read_nrrd
+from volume_test_util import info_of_bad_file, read_nrrd
 
 ARISO = SHARED = None
 
@@ -154,14 +154,12 @@ class BadFiles(unittest.TestCase):
         path = os.path.join(self.tmp, name)
         with (gzip.open(path, "wb") if name.endswith(".gz") else open(path, "wb")) as f:
             f.write(data)
-        r = subprocess.run(["/usr/bin/time", "-f", "maxrss %M", ARISO, "info", path], capture_output=True, text=True)
-        self.assertNotEqual(r.returncode, 0, name)
-        message = r.stderr
+        code, message, rss_kib, _ = info_of_bad_file(ARISO, path)
+        self.assertNotEqual(code, 0, name)
         self.assertIn(path, message)
         for needle in needles:
             self.assertIn(needle, message)
         self.assertNotIn("Segmentation", message)
-        rss_kib = int(message.rsplit("maxrss ", 1)[1])
         self.assertLess(rss_kib, 200 * 1024, f"{name}: {rss_kib} KiB resident for a bad file")
         return message
 

@@ -1,7 +1,10 @@
-"""The samples and spacing of an attached NRRD file, read with numpy: the
-reference the volume tests compare ariso's readers against (nifti_test.py,
-zarr_test.py), independent of ariso's own NRRD reader."""
+"""What the volume tests (nifti_test.py, zarr_test.py) share: an attached
+NRRD file's samples and spacing read with numpy, the reference they compare
+ariso's readers against (independent of ariso's own NRRD reader), and
+`ariso info` of a bad file measured as a user meets it."""
 import gzip
+import subprocess
+import time
 
 import numpy as np
 
@@ -36,3 +39,11 @@ def read_nrrd(path):
         lengths = [float(np.linalg.norm([float(c) for c in v.strip(" (").split(",")])) for v in vectors if "(" in v]
         spacing[:len(lengths)] = lengths
     return samples.astype(dtype.newbyteorder("=")), spacing
+
+
+def info_of_bad_file(ariso, path):
+    """`ariso info PATH` under /usr/bin/time: (exit code, stderr, peak RSS in KiB, seconds)."""
+    start = time.monotonic()
+    r = subprocess.run(["/usr/bin/time", "-f", "maxrss %M", ariso, "info", path], capture_output=True, text=True)
+    seconds = time.monotonic() - start
+    return r.returncode, r.stderr, int(r.stderr.rsplit("maxrss ", 1)[1]), seconds

@@ -20,14 +20,13 @@ import shutil
 import subprocess
 import sys
 import tempfile
-import time
 import unittest
 
 import numcodecs
 import numpy as np
 import zarr
 
-from nrrd_reference import read_nrrd
+from volume_test_util import info_of_bad_file, read_nrrd
 
 ARISO = SHARED = None
 
@@ -305,17 +304,13 @@ class BadStores(Base):
             json.dump(meta, f)
 
     def refused(self, store, *needles):
-        start = time.monotonic()
-        r = subprocess.run(["/usr/bin/time", "-f", "maxrss %M", ARISO, "info", store], capture_output=True, text=True)
-        seconds = time.monotonic() - start
-        self.assertNotEqual(r.returncode, 0, store)
-        message = r.stderr
+        code, message, rss_kib, seconds = info_of_bad_file(ARISO, store)
+        self.assertNotEqual(code, 0, store)
         self.assertIn(store, message)
         for needle in needles:
             self.assertIn(needle, message)
         self.assertNotIn("Segmentation", message)
         self.assertNotIn("terminate", message)
-        rss_kib = int(message.rsplit("maxrss ", 1)[1])
         self.assertLess(rss_kib, 200 * 1024, f"{store}: {rss_kib} KiB resident for a bad store")
         self.assertLess(seconds, 10, f"{store}: {seconds:.1f} s for a bad store")
         return message
