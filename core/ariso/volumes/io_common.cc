@@ -30,17 +30,7 @@ void ReverseEach(char* p, size_t count) {
 }
 
 Samples EmptySamples(ScalarType type) {
-  switch (type) {
-    case ScalarType::kUint8: return std::vector<uint8_t>();
-    case ScalarType::kInt8: return std::vector<int8_t>();
-    case ScalarType::kUint16: return std::vector<uint16_t>();
-    case ScalarType::kInt16: return std::vector<int16_t>();
-    case ScalarType::kUint32: return std::vector<uint32_t>();
-    case ScalarType::kInt32: return std::vector<int32_t>();
-    case ScalarType::kFloat32: return std::vector<float>();
-    case ScalarType::kFloat64: return std::vector<double>();
-  }
-  return std::vector<uint8_t>();
+  return WithScalarType(type, [](auto zero) { return Samples(std::vector<decltype(zero)>()); });
 }
 
 }  // namespace

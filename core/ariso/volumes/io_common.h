@@ -116,6 +116,22 @@ class ReadProgress {
   int64_t last_reported_ = -1;
 };
 
+// f(T{}) for the sample type T that `type` names.
+template <class F>
+decltype(auto) WithScalarType(ScalarType type, F&& f) {
+  switch (type) {
+    case ScalarType::kUint8: return f(uint8_t{});
+    case ScalarType::kInt8: return f(int8_t{});
+    case ScalarType::kUint16: return f(uint16_t{});
+    case ScalarType::kInt16: return f(int16_t{});
+    case ScalarType::kUint32: return f(uint32_t{});
+    case ScalarType::kInt32: return f(int32_t{});
+    case ScalarType::kFloat32: return f(float{});
+    case ScalarType::kFloat64: return f(double{});
+  }
+  return f(uint8_t{});
+}
+
 // Reverses the bytes of each of `count` values of `size` bytes (2, 4 or 8;
 // other sizes are left as they are) at `p`: between byte orders.
 void SwapBytes(char* p, size_t count, size_t size);

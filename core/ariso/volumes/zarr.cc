@@ -92,21 +92,6 @@ json ParseJson(std::string_view text, const std::string& what) {
   return j;
 }
 
-template <class F>
-decltype(auto) WithType(ScalarType type, F&& f) {
-  switch (type) {
-    case ScalarType::kUint8: return f(uint8_t{});
-    case ScalarType::kInt8: return f(int8_t{});
-    case ScalarType::kUint16: return f(uint16_t{});
-    case ScalarType::kInt16: return f(int16_t{});
-    case ScalarType::kUint32: return f(uint32_t{});
-    case ScalarType::kInt32: return f(int32_t{});
-    case ScalarType::kFloat32: return f(float{});
-    case ScalarType::kFloat64: return f(double{});
-  }
-  return f(uint8_t{});
-}
-
 // ---------------------------------------------------------------- metadata
 
 enum class BytesCodec { kBlosc, kZstd, kGzip, kCrc32c };
@@ -237,7 +222,7 @@ std::array<char, 8> ParseFill(const json& v, ScalarType type) {
     Throw(absl::StrCat("fill_value ", Quote(s), " is not an integer of type ", std::string(ScalarName(type))));
   }
   if (!v.is_number()) Throw(absl::StrCat("fill_value ", Shown(v), " is not a number"));
-  WithType(type, [&](auto zero) {
+  io_internal::WithScalarType(type, [&](auto zero) {
     using T = decltype(zero);
     if constexpr (std::is_floating_point_v<T>) {
       put(static_cast<T>(v.get<double>()));
@@ -764,7 +749,7 @@ class ArrayReader {
 
     ArrayData out{m_.shape, {}};
     const int64_t count = ElementCount(m_.shape);
-    WithType(m_.type, [&](auto zero) {
+    io_internal::WithScalarType(m_.type, [&](auto zero) {
       using T = decltype(zero);
       T fill{};
       std::memcpy(&fill, m_.fill.data(), sizeof(T));
