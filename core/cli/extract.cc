@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
@@ -18,6 +19,7 @@
 #include "ariso/product/extract_stats.h"
 #include "ariso/product/product.h"
 #include "ariso/product/work_estimate.h"
+#include "ariso/volumes/zarr.h"
 #include "cli_common.h"
 #include "commands.h"
 #include "stats_json.h"
@@ -40,7 +42,20 @@ struct ExtractArgs : PipelineArgs {
   std::vector<double> isovalues;  // empty for ariso extract
   std::string boundary;
   bool glb_plain = false;
+  std::optional<int> brick;  // ariso extract --brick; unset: kDefaultZarrBrick for Zarr stores, else 0
 };
+
+// Zarr stores are meshed in bricks unless the command line says otherwise
+// (docs/bricks.md): a multiple of every max box, and of the usual chunks.
+constexpr int kDefaultZarrBrick = 256;
+
+// A Zarr array or group folder, or its metadata file (as ReadVolume takes them).
+bool IsZarrInput(const std::string& path) {
+  const std::filesystem::path p(path);
+  const std::string name = p.filename().string();
+  return IsZarrFolder(path) || ((name == ".zarray" || name == ".zgroup" || name == "zarr.json") &&
+                                IsZarrFolder(p.has_parent_path() ? p.parent_path().string() : "."));
+}
 
 double Seconds(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
@@ -100,6 +115,11 @@ std::string NumberedPath(const std::string& path, size_t i) {
 absl::StatusOr<ExtractQuery> QueryOf(const ExtractArgs& args, double isovalue) {
   ExtractQuery q;
   ARISO_ASSIGN_OR_RETURN(q.request, RequestOf(args, isovalue));
+  if (args.brick) {
+    q.request.brick = *args.brick;
+  } else if (IsZarrInput(args.input) && !args.full && args.min_component <= 1 && args.isovalues.empty()) {
+    q.request.brick = kDefaultZarrBrick;
+  }
   q.interval_isovalues = args.isovalues;
   q.time = args.time;
   // Without a time, an interval volume's stats describe its boundary, not
@@ -320,6 +340,12 @@ Command AddExtract(CLI::App& app) {
                   "4D only: slices at T0, T0+STEP, ... up to T1 (T0:T1:STEP), from one 4D extraction, written "
                   "to --out with a number: out.drc -> out_0000.drc, out_0001.drc, ...")
       ->excludes(time);
+  sub->add_option("--brick", args->brick,
+                  "Mesh in bricks of N cubes a side (a multiple of --max-box), one at a time, welded: the same "
+                  "crack-free mesh (without --band the same topology) from memory for one brick; the cubes on "
+                  "faces between bricks stay at full resolution (docs/bricks.md). 0: the whole volume at once. "
+                  "Default: 256 for Zarr stores (when adaptive without --min-component), else 0")
+      ->check(CLI::Range(0, 1 << 20));
   AddPipelineOptions(sub, args.get());
   return [args] {
     const auto start = std::chrono::steady_clock::now();

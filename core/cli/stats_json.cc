@@ -78,6 +78,15 @@ std::string ExtractStatsJson(const ExtractStats& s) {
     }
     j.EndArray();
   }
+  if (s.bricks) {
+    j.Key("bricks");
+    j.BeginObject();
+    j.Member("brick", s.bricks->brick);
+    j.Member("bricks", s.bricks->bricks);
+    j.Member("skipped", s.bricks->skipped);
+    j.Member("seam_vertices", s.bricks->seam_vertices);
+    j.EndObject();
+  }
   if (s.topology) {
     j.Key("topology");
     WriteTopology(j, *s.topology, s.topology_dimension);

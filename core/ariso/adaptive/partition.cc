@@ -76,6 +76,12 @@ class BlockPartitioner {
   bool Accepts(const Box<D>& part) {
     if (part.is_unit()) return true;
     if (options_.roi && part.Overlaps(*options_.roi)) return false;
+    for (int a = 0; a < D; ++a) {
+      if ((options_.unit_faces[a][0] && part.lo[a] == 0) ||
+          (options_.unit_faces[a][1] && part.hi[a] == flags_.lo.dims[a] - 1)) {
+        return false;
+      }
+    }
     if (!mono_.HasMP(part)) return false;
     return options_.max_error <= 0 || error_.Estimate(part) <= options_.max_error;
   }

@@ -192,12 +192,14 @@ absl::StatusOr<Mesh<D>> ExtractElements(const Grid<D>& grid, const ValueOverlay&
     // 4. Positions (and normals) from the edge alone.
     mesh.positions.resize(edge_of.size());
     if (options.normals) mesh.normals.resize(edge_of.size());
+    if (options.vertex_edges) options.vertex_edges->resize(edge_of.size());
     tbb::parallel_for(size_t{0}, edge_of.size(), [&](size_t v) {
       const uint32_t slot = edges.slots[edge_of[v]];
       const ElementCorners<D>& element = elements.corners[edges.active[slot / kEdges]];
       const CubeEdge& edge = CubeEdges<D>()[slot % kEdges];
       const int64_t u = std::min(element[edge.lo], element[edge.hi]);
       const int64_t w = std::max(element[edge.lo], element[edge.hi]);
+      if (options.vertex_edges) (*options.vertex_edges)[v] = {u, w};
       auto pu = CoordsOf<int64_t>(grid.dims, u);
       const auto pw = CoordsOf<int64_t>(grid.dims, w);
       int axis = -1, differing = 0;

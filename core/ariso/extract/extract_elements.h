@@ -27,6 +27,10 @@
 //   ARISO_ASSIGN_OR_RETURN(Mesh<3> mesh, ExtractElements(grid, overlay, elements, edges, 0.5, {}));
 #pragma once
 
+#include <array>
+#include <cstdint>
+#include <vector>
+
 #include "absl/status/statusor.h"
 #include "ariso/base/elements.h"
 #include "ariso/base/grid.h"
@@ -39,6 +43,10 @@ namespace ariso {
 
 struct ElementExtractOptions {
   bool normals = false;  // vertex normals from the gradient of the (overlaid) field
+  // When set, receives for each vertex the element edge it lies on: its
+  // ends {u, w}, u < w, as linear indices of the grid (16 bytes a vertex).
+  // Bricks weld their seams by it (weld_bricks.h).
+  std::vector<std::array<int64_t, 2>>* vertex_edges = nullptr;
 };
 
 // `edges` indexes `elements` for a band that holds `isovalue`.

@@ -6,6 +6,7 @@
 #include "ariso/base/elements.h"
 #include "ariso/base/sign_labels.h"
 #include "ariso/base/status_macros.h"
+#include "ariso/extract/bricked.h"
 #include "ariso/extract/extract_full.h"
 
 namespace ariso {
@@ -35,16 +36,33 @@ absl::StatusOr<PartitionOptions<D>> PartitionOptionsOf(const IsosurfaceRequest& 
 }
 
 template <int D>
-absl::StatusOr<PartitionOptions<D>> ValidateRequest(const Grid<D>& grid, const IsosurfaceRequest& request) {
+absl::StatusOr<PartitionOptions<D>> ValidateRequest(const std::array<int64_t, D>& dims,
+                                                    const IsosurfaceRequest& request) {
   if (!std::isfinite(request.isovalue)) return absl::InvalidArgumentError("the isovalue must be a finite number");
-  if (request.full) return PartitionOptions<D>{};
-  ARISO_RETURN_IF_ERROR(CheckElementGrid<D>(grid.dims));
+  if (request.brick < 0) return absl::InvalidArgumentError(absl::StrCat("brick ", request.brick, " must be >= 0"));
+  if (request.full) {
+    if (request.brick > 0) return absl::InvalidArgumentError("bricks apply to adaptive extraction only, not to full");
+    return PartitionOptions<D>{};
+  }
+  if (request.brick > 0) {
+    if (request.max_box < 1 || request.brick % request.max_box != 0) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("brick ", request.brick, " must be a multiple of max box ", request.max_box));
+    }
+    if (request.min_component > 1) {
+      return absl::InvalidArgumentError(
+          "cleanup (min_component) does not work on bricks: a component may cross bricks and no brick sees it "
+          "whole; use brick 0");
+    }
+  } else {
+    ARISO_RETURN_IF_ERROR(CheckElementGrid<D>(dims));  // a brick's own grid is checked when it is meshed
+  }
   const Band band = request.band.value_or(Band::Of(request.isovalue));
   ARISO_RETURN_IF_ERROR(CheckBand(band));
   ARISO_RETURN_IF_ERROR(CheckIsovalueInBand(band, request.isovalue));
   if (request.min_component < 0) return absl::InvalidArgumentError("min_component must be >= 0");
   ARISO_ASSIGN_OR_RETURN(const PartitionOptions<D> options, PartitionOptionsOf<D>(request));
-  ARISO_RETURN_IF_ERROR(CheckPartitionOptions<D>(grid.dims, options));
+  ARISO_RETURN_IF_ERROR(CheckPartitionOptions<D>(dims, options));
   return options;
 }
 
@@ -92,6 +110,7 @@ template <int D>
 absl::StatusOr<Isosurface<D>> ExtractIsosurface(const Grid<D>& grid, const IsosurfaceRequest& request,
                                                 const PartitionOptions<D>& options, const Monitor* monitor,
                                                 const StageSeams<D>& seams) {
+  if (request.brick > 0) return ExtractBricked(SourceOf(grid), request, monitor);
   Isosurface<D> result;
   if (request.full) {
     Stopwatch watch;
@@ -127,8 +146,10 @@ template absl::StatusOr<AdaptiveStages<4>> PrepareStages<4>(const Grid<4>&, cons
                                                             StageSeconds*, const Monitor*);
 template absl::StatusOr<PartitionOptions<3>> PartitionOptionsOf<3>(const IsosurfaceRequest&);
 template absl::StatusOr<PartitionOptions<4>> PartitionOptionsOf<4>(const IsosurfaceRequest&);
-template absl::StatusOr<PartitionOptions<3>> ValidateRequest<3>(const Grid<3>&, const IsosurfaceRequest&);
-template absl::StatusOr<PartitionOptions<4>> ValidateRequest<4>(const Grid<4>&, const IsosurfaceRequest&);
+template absl::StatusOr<PartitionOptions<3>> ValidateRequest<3>(const std::array<int64_t, 3>&,
+                                                                const IsosurfaceRequest&);
+template absl::StatusOr<PartitionOptions<4>> ValidateRequest<4>(const std::array<int64_t, 4>&,
+                                                                const IsosurfaceRequest&);
 template AdaptiveCounts CountsOf<3>(const IsosurfaceRequest&, const BandFlags<3>&, const AdaptiveMesh<3>&);
 template AdaptiveCounts CountsOf<4>(const IsosurfaceRequest&, const BandFlags<4>&, const AdaptiveMesh<4>&);
 

@@ -49,6 +49,9 @@ struct IsosurfaceRequest {
   double max_error = 0;                     // voxels: the partition's error bound (partition.h); 0: none
   // Region of interest, grid vertex coordinates (D values each), or empty.
   std::vector<int64_t> roi_lo = {}, roi_hi = {};
+  // Cubes a side of the bricks the volume is meshed in, one at a time
+  // (bricked.h): a multiple of max_box; 0: the whole grid at once.
+  int brick = 0;
 };
 
 // What the adaptive stages did.
@@ -67,11 +70,20 @@ struct AdaptiveCounts {
   std::vector<ConformRound> rounds;  // Conform's, in order (cached partitions keep theirs)
 };
 
+// What a bricked extraction did (bricked.h).
+struct BrickCounts {
+  int brick = 0;              // cubes a side
+  int64_t bricks = 0;         // of the volume
+  int64_t skipped = 0;        // that no isovalue of the band crosses
+  int64_t seam_vertices = 0;  // on faces that bricks share
+};
+
 template <int D>
 struct Isosurface {
   Mesh<D> mesh;
   StageSeconds seconds;
-  std::optional<AdaptiveCounts> adaptive;
+  std::optional<AdaptiveCounts> adaptive;  // bricked: summed over the bricks, no rounds
+  std::optional<BrickCounts> bricks;
 };
 
 // The cacheable stages of an adaptive extraction, and where they come from.
@@ -93,8 +105,10 @@ absl::StatusOr<AdaptiveStages<D>> PrepareStages(const Grid<D>& grid, const Isosu
                                                 const PartitionOptions<D>& options, const StageSeams<D>& seams,
                                                 StageSeconds* seconds, const Monitor* monitor = nullptr);
 
+// With request.brick > 0 the grid is meshed in bricks (bricked.h) and the
+// seams are not used (bricks are not cached).
 // Errors: InvalidArgument for a non-finite isovalue, an isovalue outside the
-// band, bad partition options or ROI; ResourceExhausted for meshes beyond
+// band, bad partition options, ROI or brick; ResourceExhausted for meshes beyond
 // 2^32 - 1 vertices; Cancelled when the monitor asks.
 template <int D>
 absl::StatusOr<Isosurface<D>> ExtractIsosurface(const Grid<D>& grid, const IsosurfaceRequest& request,
@@ -112,8 +126,14 @@ absl::StatusOr<PartitionOptions<D>> PartitionOptionsOf(const IsosurfaceRequest& 
 
 // Checks a request against a grid before any work, with the errors of
 // ExtractIsosurface, and gives its partition options (defaults when full).
+// A brick must be a multiple of max_box, adaptive, without cleanup.
 template <int D>
-absl::StatusOr<PartitionOptions<D>> ValidateRequest(const Grid<D>& grid, const IsosurfaceRequest& request);
+absl::StatusOr<PartitionOptions<D>> ValidateRequest(const std::array<int64_t, D>& dims,
+                                                    const IsosurfaceRequest& request);
+template <int D>
+absl::StatusOr<PartitionOptions<D>> ValidateRequest(const Grid<D>& grid, const IsosurfaceRequest& request) {
+  return ValidateRequest<D>(grid.dims, request);
+}
 
 // The counts of an adaptive extraction from its stages.
 template <int D>

@@ -13,6 +13,9 @@
 //    adaptive only: "band": [lo, hi], "min_component", "max_box", "ratio",
 //                   "cleanup_vertices", "boxes", "balanced_boxes", "elements",
 //                   "all_elements", "hanging_moved", "refinements",
+//    bricked (--brick N, bricked.h): "bricks": {"brick", "bricks", "skipped",
+//                                              "seam_vertices"}; the adaptive counts
+//                                              are summed over the bricks,
 //    "topology": {"components", "euler", "euler_per_component": [...],
 //                 "boundary_edges", "border_boundary_edges", "nonmanifold_edges",
 //                 "orientation_consistent",
@@ -86,6 +89,7 @@ struct ExtractStats {
   std::vector<double> isovalues;           // an interval volume's (then `isovalue` is unused)
   std::optional<double> interval_volume;   // world units
   std::optional<AdaptiveCounts> adaptive;  // mode "adaptive" only
+  std::optional<BrickCounts> bricks;       // bricked extraction only
   std::optional<MeshTopology> topology;
   int topology_dimension = 3;  // of the mesh `topology` describes: triangles 3, tetrahedra 4
   struct Slice {

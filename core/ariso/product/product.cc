@@ -26,7 +26,7 @@ absl::StatusOr<TetSurface> ComputeTets(const Grid<D>& grid, const ValidQuery<D>&
   }
   for (auto& stage : iso.seconds) seconds.push_back(std::move(stage));
   Stopwatch watch;
-  TetSurface out{std::move(iso.mesh), {}, iso.adaptive};
+  TetSurface out{std::move(iso.mesh), {}, iso.adaptive, iso.bricks};
   out.index = IndexForSlicing(out.mesh);
   seconds.emplace_back(Stage::kSliceIndex, watch.Lap());
   return out;
@@ -41,6 +41,9 @@ absl::StatusOr<ValidQuery<D>> ValidateQuery(const Grid<D>& grid, const ExtractQu
     return absl::InvalidArgumentError("band, roi and min_component apply to adaptive extraction only, not to full");
   }
   const bool interval = !q.interval_isovalues.empty();
+  if (interval && r.brick > 0) {
+    return absl::InvalidArgumentError("interval volumes are not made in bricks yet: use brick 0");
+  }
   if (interval && D == 4) return absl::InvalidArgumentError("interval volumes are made from 3D volumes only");
   if (q.time && D == 3 && !interval) {
     return absl::InvalidArgumentError("a slice time applies to 4D volumes and interval volumes only");
@@ -79,6 +82,7 @@ absl::StatusOr<Product> MakeProduct(const Grid<D>& grid, const ValidQuery<D>& va
       ARISO_ASSIGN_OR_RETURN(Isosurface<3> iso, ExtractIsosurface(grid, r, valid.options(), monitor, seams.stages));
       p.stats = MakeExtractStats(iso.mesh, r.isovalue, mode);
       p.stats.adaptive = iso.adaptive;
+      p.stats.bricks = iso.bricks;
       seconds = std::move(iso.seconds);
       p.triangles = std::move(iso.mesh);
     }
@@ -87,6 +91,7 @@ absl::StatusOr<Product> MakeProduct(const Grid<D>& grid, const ValidQuery<D>& va
         p.tets, ThroughSeam(seams.tets, [&] { return ComputeTets(grid, valid, seams.stages, seconds, monitor); }));
     p.stats = MakeExtractStats(p.tets->mesh, r.isovalue, mode);
     p.stats.adaptive = p.tets->counts;
+    p.stats.bricks = p.tets->bricks;
     if (!q.interval_isovalues.empty()) {
       SetIntervalStats(p.stats, q.interval_isovalues, TetrahedraVolume(p.tets->mesh));
     }

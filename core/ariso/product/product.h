@@ -46,6 +46,7 @@ struct TetSurface {
   Mesh<4> mesh;
   SliceIndex index;
   std::optional<AdaptiveCounts> counts;
+  std::optional<BrickCounts> bricks;
   size_t memory_bytes() const { return sizeof(*this) + mesh.memory_bytes() + index.memory_bytes(); }
 };
 

@@ -1,0 +1,114 @@
+#include "ariso/extract/weld_bricks.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "absl/strings/str_cat.h"
+#include "ariso/base/grid_index.h"
+#include "ariso/base/status_macros.h"
+
+namespace ariso {
+
+template <int D>
+BrickWelder<D>::BrickWelder(const std::array<int64_t, D>& dims, const std::array<double, D>& spacing,
+                            const std::array<double, D>& origin) {
+  mesh_.grid_dims = dims;
+  mesh_.spacing = spacing;
+  mesh_.origin = origin;
+}
+
+template <int D>
+absl::Status BrickWelder<D>::Add(Mesh<D> mesh, const std::vector<std::array<int64_t, 2>>& vertex_edges,
+                                 const std::array<int64_t, D>& offset,
+                                 const std::array<std::array<bool, 2>, D>& seams) {
+  const size_t n = mesh.positions.size();
+  if (vertex_edges.size() != n) {
+    return absl::InternalError(
+        absl::StrCat("a brick mesh of ", n, " vertices came with ", vertex_edges.size(), " edges"));
+  }
+  const bool normals = !mesh.normals.empty();
+  if (n > 0 && !mesh_.positions.empty() && normals != !mesh_.normals.empty()) {
+    return absl::InternalError("brick meshes with and without normals");
+  }
+  const auto& dims = mesh.grid_dims;
+  std::array<int64_t, D> volume_stride{};
+  int64_t step = 1;
+  for (int a = 0; a < D; ++a) {
+    volume_stride[a] = step;
+    step *= mesh_.grid_dims[a];
+  }
+  std::vector<uint32_t> id(n);
+  const auto make = [&](size_t v) -> absl::StatusOr<uint32_t> {
+    if (mesh_.positions.size() >= std::numeric_limits<uint32_t>::max()) {
+      return absl::ResourceExhaustedError("the welded mesh would exceed 2^32 - 1 vertices");
+    }
+    Point<D> p = mesh.positions[v];
+    for (int a = 0; a < D; ++a) p[a] = static_cast<float>(static_cast<double>(p[a]) + static_cast<double>(offset[a]));
+    mesh_.positions.push_back(p);
+    if (normals) mesh_.normals.push_back(mesh.normals[v]);
+    return static_cast<uint32_t>(mesh_.positions.size() - 1);
+  };
+  for (size_t v = 0; v < n; ++v) {
+    const auto pu = CoordsOf<int64_t>(dims, vertex_edges[v][0]);
+    const auto pw = CoordsOf<int64_t>(dims, vertex_edges[v][1]);
+    bool on_seam = false;
+    for (int a = 0; a < D && !on_seam; ++a) {
+      for (int side = 0; side < 2; ++side) {
+        const int64_t plane = side == 0 ? 0 : dims[a] - 1;
+        on_seam |= seams[a][side] && pu[a] == plane && pw[a] == plane;
+      }
+    }
+    if (!on_seam) {
+      ARISO_ASSIGN_OR_RETURN(id[v], make(v));
+      continue;
+    }
+    int axis = -1, differing = 0;
+    for (int a = 0; a < D; ++a) {
+      if (pu[a] != pw[a]) {
+        axis = a;
+        ++differing;
+      }
+    }
+    if (differing != 1 || pw[axis] - pu[axis] != 1) {
+      return absl::InternalError("a seam vertex does not lie on a unit grid edge (a brick without unit faces?)");
+    }
+    int64_t u = 0;
+    for (int a = 0; a < D; ++a) u += (pu[a] + offset[a]) * volume_stride[a];
+    const auto [it, inserted] = seam_.try_emplace(u * D + axis, 0);
+    if (inserted) {
+      ARISO_ASSIGN_OR_RETURN(it->second, make(v));
+    } else if (normals) {
+      Point<D>& m = mesh_.normals[it->second];
+      for (int a = 0; a < D; ++a) m[a] += mesh.normals[v][a];
+      welded_.push_back(it->second);
+    }
+    id[v] = it->second;
+  }
+  mesh_.simplices.reserve(mesh_.simplices.size() + mesh.simplices.size());
+  for (Simplex<D> s : mesh.simplices) {
+    for (uint32_t& v : s) v = id[v];
+    mesh_.simplices.push_back(s);
+  }
+  return absl::OkStatus();
+}
+
+template <int D>
+Mesh<D> BrickWelder<D>::Finish() && {
+  std::sort(welded_.begin(), welded_.end());
+  welded_.erase(std::unique(welded_.begin(), welded_.end()), welded_.end());
+  for (const uint32_t v : welded_) {
+    Point<D>& m = mesh_.normals[v];
+    double len = 0;
+    for (float c : m) len += static_cast<double>(c) * c;
+    len = std::sqrt(len);
+    for (float& c : m) c = len > 0 ? static_cast<float>(c / len) : 0.0f;
+  }
+  seam_ = {};
+  return std::move(mesh_);
+}
+
+template class BrickWelder<3>;
+template class BrickWelder<4>;
+
+}  // namespace ariso

@@ -1,0 +1,60 @@
+// Welding the meshes of bricks into one mesh of the volume (docs/bricks.md).
+//
+// A brick is a box of the volume's grid whose mesh was extracted on its own
+// grid (vertex 0 of the brick's grid is volume vertex `offset`), with the
+// faces it shares with neighbours kept at unit cubes
+// (PartitionOptions::unit_faces). On such a face, a vertex lies on a unit
+// grid edge of the face and both sides compute it from the same two samples,
+// so the welder makes it once: it keys the vertex by that edge in the
+// volume's indices. Every other vertex belongs to one brick and is new.
+// Positions move by the brick's offset; the normal of a seam vertex is the
+// mean of its bricks' normals (each brick's gradient is one-sided at its
+// face; their mean is the central difference, up to the normalization).
+//
+// Vertices and simplices come in the order the bricks are added; the result
+// is the same for any thread count of the bricks' own extraction.
+// Memory: the welded mesh (mesh.h), plus per seam vertex one hash entry
+// (about 24 bytes) while the welder lives.
+//
+//   BrickWelder<3> welder(volume.dims, volume.spacing, volume.origin);
+//   for (each brick) ARISO_RETURN_IF_ERROR(welder.Add(std::move(mesh), edges, offset, unit_faces));
+//   Mesh<3> whole = std::move(welder).Finish();
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "absl/container/flat_hash_map.h"
+#include "absl/status/status.h"
+#include "ariso/base/mesh.h"
+
+namespace ariso {
+
+template <int D>
+class BrickWelder {
+ public:
+  // The volume's grid: its vertex counts and index-to-world map (grid.h).
+  BrickWelder(const std::array<int64_t, D>& dims, const std::array<double, D>& spacing,
+              const std::array<double, D>& origin);
+
+  // Adds the mesh of the brick whose grid starts at volume vertex `offset`;
+  // `vertex_edges` are its vertices' edges (ElementExtractOptions) in the
+  // brick grid's indices, `seams` the brick's faces shared with a neighbour.
+  // Internal when a vertex on a seam does not lie on a unit grid edge of it
+  // (a brick made without unit faces); ResourceExhausted past 2^32 - 1
+  // vertices.
+  absl::Status Add(Mesh<D> mesh, const std::vector<std::array<int64_t, 2>>& vertex_edges,
+                   const std::array<int64_t, D>& offset, const std::array<std::array<bool, 2>, D>& seams);
+
+  int64_t seam_vertices() const { return static_cast<int64_t>(seam_.size()); }
+
+  Mesh<D> Finish() &&;
+
+ private:
+  Mesh<D> mesh_;
+  absl::flat_hash_map<int64_t, uint32_t> seam_;  // volume edge key -> vertex
+  std::vector<uint32_t> welded_;                 // seam vertices made by more than one brick
+};
+
+}  // namespace ariso
