@@ -1,0 +1,254 @@
+// Bricked extraction (bricked.h) on many random fields, with bricks of 1-3
+// maximum boxes (2 to 24 cubes) so that seams are everywhere, as
+// docs/design.md §2.7 states it: welded, the mesh is crack-free, manifold
+// and oriented; without a band it has the full-resolution topology
+// (components and Euler characteristic per component); with a band, a
+// region of interest or an error bound it stays crack-free. Every trial has
+// its own seed, printed on failure; ARISO_ADAPTIVE_SEED replays one,
+// ARISO_ADAPTIVE_TRIALS changes the count.
+#include <cmath>
+#include <random>
+#include <set>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "adaptive_test_util.h"
+#include "ariso/analysis/mesh_check.h"
+#include "ariso/extract/bricked.h"
+#include "ariso/extract/isosurface.h"
+#include "dimension_test_util.h"
+
+namespace ariso {
+namespace {
+
+using testing::ExpectCrackFree;
+using testing::ExpectFullResolutionTopology;
+using testing::ForEachSeed;
+using testing::RandomField;
+using testing::Trials;
+
+struct Setting {
+  int max_box, ratio;
+};
+constexpr Setting kSettings[] = {{8, 4}, {4, 2}, {2, 4}, {4, 4}, {8, 1}};
+
+// A random field and a bricked request on it; `rng` goes on for the trial's
+// further draws.
+template <int D>
+struct Trial {
+  Trial(uint64_t seed, int64_t max_size)
+      : rng(seed),
+        g(RandomField<D>(rng, 5, max_size, std::uniform_real_distribution<double>(0, 0.3)(rng))),
+        s(kSettings[seed % std::size(kSettings)]) {
+    request.isovalue = std::uniform_real_distribution<double>(-0.3, 0.3)(rng);
+    request.max_box = s.max_box;
+    request.ratio = s.ratio;
+    request.brick = s.max_box * std::uniform_int_distribution<int>(1, 3)(rng);
+  }
+  std::string Describe() const {
+    return ::testing::PrintToString(D) + "D, iso " + ::testing::PrintToString(request.isovalue) + ", max box " +
+           ::testing::PrintToString(s.max_box) + ", ratio " + ::testing::PrintToString(s.ratio) + ", brick " +
+           ::testing::PrintToString(request.brick);
+  }
+  std::mt19937_64 rng;
+  Grid<D> g;
+  Setting s;
+  IsosurfaceRequest request;
+};
+
+// The seam planes of a trial: coordinates (multiples of the brick) inside
+// the grid on each axis.
+template <int D>
+bool OnSeam(const Point<D>& p, const std::array<int64_t, D>& dims, int brick) {
+  for (int a = 0; a < D; ++a) {
+    const double c = p[a];
+    if (c > 0 && c < static_cast<double>(dims[a] - 1) && std::fmod(c, brick) == 0) return true;
+  }
+  return false;
+}
+
+template <int D>
+std::pair<int64_t, int64_t> CheckSameTopology(uint64_t seed, int64_t max_size) {
+  Trial<D> t(seed, max_size);
+  SCOPED_TRACE(::testing::Message() << "replay with ARISO_ADAPTIVE_SEED=" << seed << " (" << t.Describe() << ")");
+  return ExpectFullResolutionTopology(t.g, t.request);
+}
+
+template <class T>
+class BrickedProperty : public ::testing::Test {};
+TYPED_TEST_SUITE(BrickedProperty, testing::Dimensions);
+
+TYPED_TEST(BrickedProperty, SameTopologyAsFullResolution) {
+  constexpr int D = TypeParam::kDim;
+  ForEachSeed(D == 3 ? 11000000 : 12000000, Trials(D == 3 ? 1500 : 300),
+              [](uint64_t seed) { CheckSameTopology<D>(seed, D == 3 ? 33 : 9); });
+}
+
+// The seeds the unbricked property tests keep as counterexamples
+// (adaptive_property_test.cc), bricked.
+TEST(BrickedProperty, CounterexampleSeedsBricked) {
+  CheckSameTopology<4>(2002669, 9);
+  for (uint64_t seed : {1000023, 1000066, 1000619, 1000643, 1000844, 1000845, 3000142, 3000185, 3000698}) {
+    CheckSameTopology<3>(seed, 33);
+  }
+}
+
+// With a band, a region of interest or an error bound (no cleanup: refused
+// on bricks), crack-free at the band's ends and inside.
+template <int D>
+void CheckBandRoiErrorCrackFree(uint64_t seed, int64_t max_size) {
+  Trial<D> t(seed, max_size);
+  IsosurfaceRequest& r = t.request;
+  const double iso = r.isovalue;
+  const double below = std::uniform_real_distribution<double>(0, 0.3)(t.rng);
+  const double above = std::uniform_real_distribution<double>(0, 0.3)(t.rng);
+  if (seed % 3 != 2) r.band = Band{iso - below, iso + above};
+  if (seed % 2 == 1) {
+    r.roi_lo.resize(D);
+    r.roi_hi.resize(D);
+    for (int a = 0; a < D; ++a) {
+      const int64_t n = t.g.dims[a];
+      r.roi_lo[a] = std::uniform_int_distribution<int64_t>(0, n - 2)(t.rng);
+      r.roi_hi[a] = std::uniform_int_distribution<int64_t>(r.roi_lo[a] + 1, n - 1)(t.rng);
+    }
+  }
+  if (seed % 3 == 2 && D == 3) r.max_error = std::array{0.25, 0.5, 1.0}[seed / 3 % 3];
+  SCOPED_TRACE(::testing::Message() << "replay with ARISO_ADAPTIVE_SEED=" << seed << " (" << t.Describe() << ", band "
+                                    << (r.band ? r.band->lo : iso) << ":" << (r.band ? r.band->hi : iso) << ", roi "
+                                    << r.roi_lo.size() << ", max error " << r.max_error << ")");
+  const Band band = r.band.value_or(Band::Of(iso));
+  for (const double at : {band.lo, iso, band.hi, (band.lo + iso) / 2}) {
+    r.isovalue = at;
+    auto bricked = ExtractIsosurface(t.g, r);
+    ASSERT_TRUE(bricked.ok()) << bricked.status();
+    ExpectCrackFree(AnalyzeMesh(bricked->mesh));
+  }
+}
+
+TYPED_TEST(BrickedProperty, BandRoiAndErrorBoundStayCrackFree) {
+  constexpr int D = TypeParam::kDim;
+  ForEachSeed(D == 3 ? 13000000 : 14000000, Trials(D == 3 ? 600 : 150),
+              [](uint64_t seed) { CheckBandRoiErrorCrackFree<D>(seed, D == 3 ? 33 : 9); });
+}
+
+// A vertex on a seam is a vertex of the full-resolution surface (both
+// bricks keep unit cubes there), and the welded mesh has one vertex there:
+// as many seam vertices as the full-resolution mesh has on the seam planes.
+TYPED_TEST(BrickedProperty, SeamVerticesAreTheFullResolutionOnes) {
+  constexpr int D = TypeParam::kDim;
+  ForEachSeed(D == 3 ? 15000000 : 16000000, Trials(D == 3 ? 200 : 50), [](uint64_t seed) {
+    Trial<D> t(seed, D == 3 ? 33 : 9);
+    SCOPED_TRACE(::testing::Message() << "replay with ARISO_ADAPTIVE_SEED=" << seed << " (" << t.Describe() << ")");
+    auto bricked = ExtractIsosurface(t.g, t.request);
+    IsosurfaceRequest full_request = t.request;
+    full_request.full = true;
+    full_request.brick = 0;
+    auto full = ExtractIsosurface(t.g, full_request);
+    ASSERT_TRUE(bricked.ok() && full.ok()) << bricked.status() << full.status();
+    std::multiset<std::array<float, D>> on_full;
+    for (const auto& p : full->mesh.positions) {
+      if (OnSeam<D>(p, t.g.dims, t.request.brick)) on_full.insert(p);
+    }
+    int64_t on_bricked = 0;
+    for (const auto& p : bricked->mesh.positions) {
+      if (!OnSeam<D>(p, t.g.dims, t.request.brick)) continue;
+      ++on_bricked;
+      // Positions agree to the rounding of the brick's own coordinates.
+      bool found = false;
+      for (auto it = on_full.begin(); it != on_full.end() && !found; ++it) {
+        float d = 0;
+        for (int a = 0; a < D; ++a) d = std::max(d, std::abs((*it)[a] - p[a]));
+        found = d < 1e-4f;
+      }
+      EXPECT_TRUE(found) << "a seam vertex at " << ::testing::PrintToString(p) << " is no full-resolution vertex";
+    }
+    EXPECT_EQ(on_bricked, static_cast<int64_t>(on_full.size()));
+    ASSERT_TRUE(bricked->bricks.has_value());
+    EXPECT_EQ(bricked->bricks->brick, t.request.brick);
+  });
+}
+
+// Bricks whose samples all lie on one side of the isovalue are skipped: as
+// many as a scan of the grid brick by brick counts, and the sphere in the
+// others stays whole.
+TEST(Bricked, SkipsTheBricksTheIsovalueDoesNotCross) {
+  // A sphere of radius 10 around (12, 12, 12) in a 49^3 grid, bricks of 16:
+  // only bricks near the corner hold values on both sides of 0.
+  std::vector<float> v(49 * 49 * 49);
+  for (int z = 0; z < 49; ++z)
+    for (int y = 0; y < 49; ++y)
+      for (int x = 0; x < 49; ++x)
+        v[(z * 49 + y) * 49 + x] =
+            static_cast<float>(10 - std::sqrt((x - 12.0) * (x - 12) + (y - 12.0) * (y - 12) + (z - 12.0) * (z - 12)));
+  const Grid<3> g = *MakeGrid<3>({49, 49, 49}, std::move(v));
+  int64_t crossed = 0;
+  for (int bz = 0; bz < 3; ++bz)
+    for (int by = 0; by < 3; ++by)
+      for (int bx = 0; bx < 3; ++bx) {
+        bool above = false, below = false;
+        for (int z = 16 * bz; z <= 16 * bz + 16; ++z)
+          for (int y = 16 * by; y <= 16 * by + 16; ++y)
+            for (int x = 16 * bx; x <= 16 * bx + 16; ++x) (g.Value(g.Index({x, y, z})) > 0 ? above : below) = true;
+        crossed += above && below;
+      }
+  auto r = ExtractIsosurface(g, {.isovalue = 0, .brick = 16});
+  ASSERT_TRUE(r.ok()) << r.status();
+  ASSERT_TRUE(r->bricks.has_value());
+  EXPECT_EQ(r->bricks->bricks, 27);
+  EXPECT_EQ(r->bricks->skipped, 27 - crossed);
+  EXPECT_LT(crossed, 27);
+  const MeshTopology t = AnalyzeMesh(r->mesh);
+  ExpectCrackFree(t);
+  EXPECT_EQ(t.components, 1);
+  EXPECT_EQ(t.euler, 2);
+}
+
+TEST(Bricked, RefusesWhatBricksCannotDo) {
+  std::mt19937_64 rng(7);
+  const Grid<3> g = RandomField<3>(rng, 17, 17, 0.1);
+  const auto code = [&](IsosurfaceRequest r) { return ExtractIsosurface(g, r).status().code(); };
+  EXPECT_EQ(code({.isovalue = 0, .min_component = 20, .brick = 8}), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(code({.isovalue = 0, .full = true, .brick = 8}), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(code({.isovalue = 0, .max_box = 8, .brick = 12}), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(code({.isovalue = 0, .brick = -8}), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(code({.isovalue = 0, .min_component = 1, .brick = 8}), absl::StatusCode::kOk);  // 1: no cleanup
+  // A brick larger than the grid is one brick, with no seam: the unbricked mesh.
+  auto one = ExtractIsosurface(g, {.isovalue = 0, .brick = 64});
+  auto whole = ExtractIsosurface(g, {.isovalue = 0});
+  ASSERT_TRUE(one.ok() && whole.ok());
+  EXPECT_EQ(one->mesh.simplices, whole->mesh.simplices);
+  EXPECT_EQ(one->mesh.positions, whole->mesh.positions);
+  EXPECT_EQ(one->bricks->seam_vertices, 0);
+}
+
+// Normals at seam vertices: the mean of the two bricks' one-sided normals,
+// close to the field's true normal on a smooth sphere, of unit length.
+TEST(Bricked, SeamNormalsAreUnitAndFollowTheField) {
+  std::vector<float> v(41 * 41 * 41);
+  for (int z = 0; z < 41; ++z)
+    for (int y = 0; y < 41; ++y)
+      for (int x = 0; x < 41; ++x)
+        v[(z * 41 + y) * 41 + x] = static_cast<float>(
+            15 - std::sqrt((x - 20.3) * (x - 20.3) + (y - 19.6) * (y - 19.6) + (z - 20.1) * (z - 20.1)));
+  const Grid<3> g = *MakeGrid<3>({41, 41, 41}, std::move(v));
+  auto r = ExtractIsosurface(g, {.isovalue = 0, .normals = true, .brick = 8});
+  ASSERT_TRUE(r.ok()) << r.status();
+  ASSERT_EQ(r->mesh.normals.size(), r->mesh.positions.size());
+  int64_t seam = 0;
+  for (size_t i = 0; i < r->mesh.positions.size(); ++i) {
+    const Point<3>& p = r->mesh.positions[i];
+    if (!OnSeam<3>(p, g.dims, 8)) continue;
+    ++seam;
+    const Point<3>& n = r->mesh.normals[i];
+    EXPECT_NEAR(std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]), 1.0, 1e-5);
+    // The field grows inwards: normals (from + to -) point outwards.
+    const std::array<double, 3> out = {p[0] - 20.3, p[1] - 19.6, p[2] - 20.1};
+    const double len = std::sqrt(out[0] * out[0] + out[1] * out[1] + out[2] * out[2]);
+    EXPECT_GT((n[0] * out[0] + n[1] * out[1] + n[2] * out[2]) / len, 0.995) << ::testing::PrintToString(p);
+  }
+  EXPECT_GT(seam, 100);
+}
+
+}  // namespace
+}  // namespace ariso
