@@ -5,9 +5,12 @@
 // The adaptive surface (RealDataAdaptive) without band has the
 // full-resolution topology; with a band (1 % of the value range on each
 // side) and a cleanup it stays crack-free and manifold; the 4D volume gives
-// a closed tetrahedral mesh. The large volumes (embryo, walnut_ct,
+// a closed tetrahedral mesh; in bricks of 32 and 64 it keeps the unbricked
+// topology. The large volumes (embryo, walnut_ct,
 // mri_t1_chris, mri4d_asl_mpld) take 5-40 s each there (docs/adaptive.md);
 // the sanitizer run leaves this suite out.
+#include <array>
+#include <cstdio>
 #include <ostream>
 #include <vector>
 
@@ -117,8 +120,8 @@ TEST_P(RealDataAdaptive, TopologyOfFullResolutionAndCrackFreeWithBand) {
 }
 
 // What a client decodes is what was computed, also for one that welds by
-// position: each 3D volume's surface at its first isovalue, full and
-// adaptive, written as Draco at 14 and 11 bits, decoded by Debian's
+// position: each 3D volume's surface at its first isovalue, full,
+// adaptive and adaptive in bricks of 32, written as Draco at 14 and 11 bits, decoded by Debian's
 // draco_decoder, welded by VTK's vtkCleanPolyData (exact positions; edges
 // counted with numpy, VTK 9.1's vtkFeatureEdges fails on 3 M triangles), has
 // the computed triangles, components and Euler characteristic, no
@@ -147,13 +150,15 @@ print(len(tris), k.GetNumberOfExtractedRegions(), m.GetNumberOfPoints() - len(co
 )");
 
   const double iso = c.isovalues[0];
-  for (const bool full : {true, false}) {
-    auto result = ExtractIsosurface(*g, {.isovalue = iso, .full = full});
+  // Full, adaptive, adaptive in bricks of 32 (welded: a seam point is one vertex).
+  for (const int kind : {0, 1, 2}) {
+    const bool full = kind == 0;
+    auto result = ExtractIsosurface(*g, {.isovalue = iso, .full = full, .brick = kind == 2 ? 32 : 0});
     ASSERT_TRUE(result.ok()) << result.status();
     const MeshTopology t = AnalyzeMesh(result->mesh);
     for (const int bits : {14, 11}) {
-      SCOPED_TRACE(::testing::Message() << c.file << " at " << iso << (full ? " full" : " adaptive") << ", " << bits
-                                        << " bits");
+      constexpr std::array<const char*, 3> kKinds = {" full", " adaptive", " bricked"};
+      SCOPED_TRACE(::testing::Message() << c.file << " at " << iso << kKinds[kind] << ", " << bits << " bits");
       DracoReport report;
       ASSERT_TRUE(WriteDraco(result->mesh, dir + "/m.drc", {.position_bits = bits}, true, &report).ok());
       EXPECT_EQ(report.shared, 0);
@@ -167,6 +172,36 @@ print(len(tris), k.GetNumberOfExtractedRegions(), m.GetNumberOfPoints() - len(co
           << "triangles, components, Euler characteristic, boundary and non-manifold edges after welding";
     }
   }
+}
+
+// Bricks of 32 and 64 cubes (bricked.h) against the unbricked surface: the
+// same components and Euler characteristic per component (the
+// full-resolution topology), crack-free across the seams; the count each
+// costs is printed (docs/bricks.md has the table).
+TEST_P(RealDataAdaptive, BricksOf32And64KeepTheTopology) {
+  const Case& c = GetParam();
+  auto volume = ReadVolume(testing::SharedData(c.file));
+  ASSERT_TRUE(volume.ok()) << volume.status();
+  const double iso = c.isovalues[0];
+  std::visit(
+      [&](const auto& g) {
+        auto whole = ExtractIsosurface(g, {.isovalue = iso});
+        ASSERT_TRUE(whole.ok()) << whole.status();
+        const MeshTopology w = AnalyzeMesh(whole->mesh);
+        for (const int brick : {32, 64}) {
+          SCOPED_TRACE(::testing::Message() << c.file << " at " << iso << ", bricks of " << brick);
+          auto bricked = ExtractIsosurface(g, {.isovalue = iso, .brick = brick});
+          ASSERT_TRUE(bricked.ok()) << bricked.status();
+          const MeshTopology b = AnalyzeMesh(bricked->mesh);
+          testing::ExpectCrackFree(b);
+          EXPECT_EQ(b.components, w.components);
+          EXPECT_EQ(SortedEuler(b), SortedEuler(w));
+          std::printf("%s at %g, bricks of %d: %lld simplices, %.3fx the unbricked\n", c.file, iso, brick,
+                      static_cast<long long>(b.simplices),
+                      static_cast<double>(b.simplices) / static_cast<double>(w.simplices));
+        }
+      },
+      *volume);
 }
 
 INSTANTIATE_TEST_SUITE_P(SharedData, RealDataAdaptive, ::testing::ValuesIn(kVolumes), CaseName);

@@ -133,7 +133,7 @@ TYPED_TEST(BrickedProperty, BandRoiAndErrorBoundStayCrackFree) {
 }
 
 // A vertex on a seam is a vertex of the full-resolution surface (both
-// bricks keep unit cubes there), and the welded mesh has one vertex there:
+// bricks cut it into unit squares), and the welded mesh has one vertex there:
 // as many seam vertices as the full-resolution mesh has on the seam planes.
 TYPED_TEST(BrickedProperty, SeamVerticesAreTheFullResolutionOnes) {
   constexpr int D = TypeParam::kDim;
@@ -220,6 +220,21 @@ TEST(Bricked, RefusesWhatBricksCannotDo) {
   EXPECT_EQ(one->mesh.simplices, whole->mesh.simplices);
   EXPECT_EQ(one->mesh.positions, whole->mesh.positions);
   EXPECT_EQ(one->bricks->seam_vertices, 0);
+}
+
+// One brick at a time or several at once (the budget), the same mesh.
+TEST(Bricked, SameMeshForAnyBudget) {
+  std::mt19937_64 rng(11);
+  const Grid<3> g = RandomField<3>(rng, 30, 40, 0.1);
+  const IsosurfaceRequest request{.isovalue = 0.05, .normals = true, .max_box = 4, .brick = 8};
+  auto one = ExtractBricked(SourceOf(g), request, {.memory_bytes = 1});
+  auto many = ExtractBricked(SourceOf(g), request, {.memory_bytes = int64_t{1} << 40});
+  ASSERT_TRUE(one.ok() && many.ok()) << one.status() << many.status();
+  EXPECT_GT(one->mesh.simplices.size(), 100u);
+  EXPECT_EQ(one->mesh.simplices, many->mesh.simplices);
+  EXPECT_EQ(one->mesh.positions, many->mesh.positions);
+  EXPECT_EQ(one->mesh.normals, many->mesh.normals);
+  EXPECT_EQ(one->bricks->seam_vertices, many->bricks->seam_vertices);
 }
 
 // Normals at seam vertices: the mean of the two bricks' one-sided normals,

@@ -76,10 +76,13 @@ class BlockPartitioner {
   bool Accepts(const Box<D>& part) {
     if (part.is_unit()) return true;
     if (options_.roi && part.Overlaps(*options_.roi)) return false;
+    // On a unit face, the part's face must be one cube's (it may reach deeper).
     for (int a = 0; a < D; ++a) {
       if ((options_.unit_faces[a][0] && part.lo[a] == 0) ||
           (options_.unit_faces[a][1] && part.hi[a] == flags_.lo.dims[a] - 1)) {
-        return false;
+        for (int b = 0; b < D; ++b) {
+          if (b != a && part.hi[b] - part.lo[b] > 1) return false;
+        }
       }
     }
     if (!mono_.HasMP(part)) return false;

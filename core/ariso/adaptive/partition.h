@@ -7,11 +7,10 @@
 // then axis order), trying only candidates with fewer parts than the result
 // its 2^D children already reached; a candidate succeeds when every part has
 // the monotonicity property (monotonicity.h), no part's sides differ by more
-// than `ratio`, no part of more than one cube meets the region of interest
-// or touches a unit face (below), and with a max_error no part's estimated error (box_error.h)
-// exceeds it. Otherwise the block keeps its children's result. Blocks cut by
-// the grid's end keep their children's result (grids need not be powers of
-// two). Every box is dyadic and inside the grid.
+// than `ratio`, no part of more than one cube meets the region of interest,
+// no part's face on a unit face (below) is more than one cube's, and with a max_error no part's estimated error
+// (box_error.h) exceeds it. Otherwise the block keeps its children's result. Blocks cut by the grid's end keep their
+// children's result (grids need not be powers of two). Every box is dyadic and inside the grid.
 //
 // Parallel over top-level blocks (TBB); the boxes come in block order and
 // are the same for any thread count. Scratch per thread: see
@@ -37,9 +36,10 @@ struct PartitionOptions {
   // Region of interest in grid vertex coordinates: cubes inside stay unit
   // cubes. For D = 4 the last axis is time.
   std::optional<Box<D>> roi = std::nullopt;
-  // Faces of the grid, [axis][0: low end, 1: high end], whose touching cubes
-  // stay unit cubes: the faces a brick shares with its neighbours
-  // (bricked.h), so that both sides make the same vertices there.
+  // Faces of the grid, [axis][0: low end, 1: high end], cut into unit
+  // squares: a box touching one has a face of one cube there (it may reach
+  // deeper, within `ratio`). These are the faces a brick shares with its
+  // neighbours (bricked.h), so that both sides make the same vertices there.
   std::array<std::array<bool, 2>, D> unit_faces{};
   MoveRule move_rule = MoveRule::kChecked;
   // Voxels, 0: no bound. A box is merged only where its surface lies

@@ -5,6 +5,9 @@
 #include <utility>
 #include <vector>
 
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "ariso/base/status_macros.h"
@@ -92,6 +95,7 @@ void AddCounts(const AdaptiveCounts& brick, AdaptiveCounts& total) {
 template <int D>
 BrickSource<D> SourceOf(const Grid<D>& grid) {
   return {.dims = grid.dims,
+          .type = grid.type(),
           .spacing = grid.spacing,
           .origin = grid.origin,
           .read = [&grid](const std::array<int64_t, D>& lo, const std::array<int64_t, D>& hi) {
@@ -100,8 +104,81 @@ BrickSource<D> SourceOf(const Grid<D>& grid) {
 }
 
 template <int D>
+int64_t BrickBytes(const BrickSource<D>& source, int brick) {
+  int64_t samples = 1;
+  for (int a = 0; a < D; ++a) samples *= std::min<int64_t>(brick, source.dims[a] - 1) + 1;
+  return samples * (ScalarSize(source.type) + kBrickStageBytes);
+}
+
+namespace {
+
+// One brick of the volume: where it lies and which faces it shares.
+template <int D>
+struct BrickPlace {
+  std::array<int64_t, D> lo{}, hi{};  // vertices lo..hi-1
+  std::array<std::array<bool, 2>, D> seams{};
+};
+
+// What meshing one brick gave, for the welder.
+template <int D>
+struct MeshedBrick {
+  bool skipped = false;
+  Mesh<D> mesh;
+  std::vector<std::array<int64_t, 2>> edges;  // per vertex (ElementExtractOptions::vertex_edges)
+  StageSeconds seconds;
+  AdaptiveCounts counts;
+};
+
+// Reads the brick and runs the adaptive stages on it, its shared faces cut
+// into unit squares and the region of interest clipped to it.
+template <int D>
+absl::StatusOr<MeshedBrick<D>> MeshBrick(const BrickSource<D>& source, const IsosurfaceRequest& request,
+                                         const PartitionOptions<D>& volume_options, const BrickPlace<D>& place,
+                                         const Monitor* monitor) {
+  MeshedBrick<D> out;
+  Stopwatch watch;
+  ARISO_ASSIGN_OR_RETURN(const Grid<D> grid, source.read(place.lo, place.hi));
+  out.seconds.emplace_back(Stage::kLoad, watch.Lap());
+  for (int a = 0; a < D; ++a) {
+    if (grid.dims[a] != place.hi[a] - place.lo[a]) return absl::InternalError("a brick's region came with other dims");
+  }
+  if (!Crossed(grid.range, request.band.value_or(Band::Of(request.isovalue)))) {
+    out.skipped = true;
+    return out;
+  }
+  IsosurfaceRequest brick_request = request;
+  brick_request.brick = 0;
+  brick_request.roi_lo.clear();
+  brick_request.roi_hi.clear();
+  if (volume_options.roi) {
+    std::vector<int64_t> roi_lo(D), roi_hi(D);
+    bool inside = true;
+    for (int a = 0; a < D; ++a) {
+      roi_lo[a] = std::max<int64_t>(volume_options.roi->lo[a], place.lo[a]) - place.lo[a];
+      roi_hi[a] = std::min<int64_t>(volume_options.roi->hi[a], place.hi[a] - 1) - place.lo[a];
+      inside &= roi_lo[a] < roi_hi[a];
+    }
+    if (inside) {
+      brick_request.roi_lo = std::move(roi_lo);
+      brick_request.roi_hi = std::move(roi_hi);
+    }
+  }
+  ARISO_ASSIGN_OR_RETURN(PartitionOptions<D> options, ValidateRequest(grid, brick_request));
+  options.unit_faces = place.seams;
+  ARISO_ASSIGN_OR_RETURN(const AdaptiveStages<D> stages,
+                         PrepareStages(grid, brick_request, options, {}, &out.seconds, monitor));
+  ARISO_ASSIGN_OR_RETURN(
+      out.mesh, ExtractAdaptive(grid, *stages.flags, *stages.partition, request.isovalue,
+                                {.normals = request.normals, .vertex_edges = &out.edges}, &out.seconds, monitor));
+  out.counts = CountsOf(brick_request, *stages.flags, *stages.partition);
+  return out;
+}
+
+}  // namespace
+
+template <int D>
 absl::StatusOr<Isosurface<D>> ExtractBricked(const BrickSource<D>& source, const IsosurfaceRequest& request,
-                                             const Monitor* monitor) {
+                                             const BrickedOptions& options, const Monitor* monitor) {
   ARISO_ASSIGN_OR_RETURN(const PartitionOptions<D> volume_options, ValidateRequest<D>(source.dims, request));
   if (request.brick <= 0) return absl::InvalidArgumentError("a bricked extraction needs a brick > 0");
   const int64_t side = request.brick;
@@ -111,6 +188,21 @@ absl::StatusOr<Isosurface<D>> ExtractBricked(const BrickSource<D>& source, const
     bricks[a] = (source.dims[a] - 1 + side - 1) / side;
     total *= bricks[a];
   }
+  const auto place_of = [&](int64_t b) {
+    BrickPlace<D> place;
+    for (int a = 0; a < D; ++a) {
+      place.lo[a] = b % bricks[a] * side;
+      b /= bricks[a];
+      place.hi[a] = std::min(place.lo[a] + side, source.dims[a] - 1) + 1;
+      place.seams[a] = {place.lo[a] > 0, place.hi[a] < source.dims[a]};
+    }
+    return place;
+  };
+  // Bricks in flight: as many as the budget holds (at least one), no more
+  // than there are threads.
+  const int64_t in_flight =
+      std::clamp<int64_t>(options.memory_bytes / std::max<int64_t>(1, BrickBytes(source, request.brick)), 1,
+                          tbb::this_task_arena::max_concurrency());
   Isosurface<D> result;
   result.bricks = BrickCounts{.brick = request.brick, .bricks = total};
   AdaptiveCounts counts;
@@ -120,60 +212,29 @@ absl::StatusOr<Isosurface<D>> ExtractBricked(const BrickSource<D>& source, const
   BrickWelder<D> welder(source.dims, source.spacing, source.origin);
   const CancelOnly inner(monitor);
   StageProgress progress(monitor, "bricks", total);
-  IsosurfaceRequest brick_request = request;
-  brick_request.brick = 0;
   result.seconds.emplace_back(Stage::kLoad, 0.0);
-  for (int64_t b = 0; b < total; ++b) {
+  std::vector<absl::StatusOr<MeshedBrick<D>>> window;
+  for (int64_t first = 0; first < total; first += in_flight) {
     ARISO_RETURN_IF_ERROR(CheckCancelled(monitor, "bricked extraction"));
-    std::array<int64_t, D> lo{}, hi{};
-    std::array<std::array<bool, 2>, D> seams{};
-    int64_t rest = b;
-    for (int a = 0; a < D; ++a) {
-      lo[a] = rest % bricks[a] * side;
-      rest /= bricks[a];
-      hi[a] = std::min(lo[a] + side, source.dims[a] - 1) + 1;
-      seams[a] = {lo[a] > 0, hi[a] < source.dims[a]};
-    }
-    Stopwatch watch;
-    ARISO_ASSIGN_OR_RETURN(const Grid<D> grid, source.read(lo, hi));
-    result.seconds.front().second += watch.Lap();
-    for (int a = 0; a < D; ++a) {
-      if (grid.dims[a] != hi[a] - lo[a]) return absl::InternalError("a brick's region came with other dims");
-    }
-    if (!Crossed(grid.range, counts.band)) {
-      ++result.bricks->skipped;
+    const int64_t n = std::min(in_flight, total - first);
+    window.assign(static_cast<size_t>(n), absl::UnknownError("not meshed"));
+    tbb::parallel_for(int64_t{0}, n, [&](int64_t k) {
+      window[static_cast<size_t>(k)] = MeshBrick(source, request, volume_options, place_of(first + k), &inner);
+    });
+    for (int64_t k = 0; k < n; ++k) {
+      auto& meshed = window[static_cast<size_t>(k)];
+      if (!meshed.ok()) return std::move(meshed).status();
+      AddSeconds(meshed->seconds, result.seconds);
+      if (meshed->skipped) {
+        ++result.bricks->skipped;
+      } else {
+        AddCounts(meshed->counts, counts);
+        ARISO_RETURN_IF_ERROR(
+            welder.Add(std::move(meshed->mesh), meshed->edges, place_of(first + k).lo, place_of(first + k).seams));
+      }
+      meshed = absl::UnknownError("welded");  // frees the brick
       progress.Add(1);
-      continue;
     }
-    // The region of interest in the brick's indices, when it has a cube there.
-    brick_request.roi_lo.clear();
-    brick_request.roi_hi.clear();
-    if (volume_options.roi) {
-      std::vector<int64_t> roi_lo(D), roi_hi(D);
-      bool inside = true;
-      for (int a = 0; a < D; ++a) {
-        roi_lo[a] = std::max<int64_t>(volume_options.roi->lo[a], lo[a]) - lo[a];
-        roi_hi[a] = std::min<int64_t>(volume_options.roi->hi[a], hi[a] - 1) - lo[a];
-        inside &= roi_lo[a] < roi_hi[a];
-      }
-      if (inside) {
-        brick_request.roi_lo = std::move(roi_lo);
-        brick_request.roi_hi = std::move(roi_hi);
-      }
-    }
-    ARISO_ASSIGN_OR_RETURN(PartitionOptions<D> options, ValidateRequest(grid, brick_request));
-    options.unit_faces = seams;
-    StageSeconds seconds;
-    ARISO_ASSIGN_OR_RETURN(const AdaptiveStages<D> stages,
-                           PrepareStages(grid, brick_request, options, {}, &seconds, &inner));
-    std::vector<std::array<int64_t, 2>> edges;
-    ARISO_ASSIGN_OR_RETURN(Mesh<D> mesh,
-                           ExtractAdaptive(grid, *stages.flags, *stages.partition, request.isovalue,
-                                           {.normals = request.normals, .vertex_edges = &edges}, &seconds, &inner));
-    AddSeconds(seconds, result.seconds);
-    AddCounts(CountsOf(brick_request, *stages.flags, *stages.partition), counts);
-    ARISO_RETURN_IF_ERROR(welder.Add(std::move(mesh), edges, lo, seams));
-    progress.Add(1);
   }
   result.bricks->seam_vertices = welder.seam_vertices();
   result.mesh = std::move(welder).Finish();
@@ -184,7 +245,8 @@ absl::StatusOr<Isosurface<D>> ExtractBricked(const BrickSource<D>& source, const
 #define ARISO_INSTANTIATE(D)                                                                                \
   template BrickSource<D> SourceOf<D>(const Grid<D>&);                                                      \
   template absl::StatusOr<Isosurface<D>> ExtractBricked<D>(const BrickSource<D>&, const IsosurfaceRequest&, \
-                                                           const Monitor*);
+                                                           const BrickedOptions&, const Monitor*);          \
+  template int64_t BrickBytes<D>(const BrickSource<D>&, int);
 ARISO_INSTANTIATE(3)
 ARISO_INSTANTIATE(4)
 #undef ARISO_INSTANTIATE

@@ -6,7 +6,7 @@
 // unbricked ones; the last brick on an axis is shorter). A brick's grid is
 // its cubes' vertices: neighbours share the samples of their common face.
 // Each brick runs the adaptive stages (isosurface.h) on its own grid with
-//   - the faces it shares with a neighbour kept at unit cubes
+//   - the faces it shares with a neighbour cut into unit squares
 //     (PartitionOptions::unit_faces), so both sides make the same vertices
 //     there, and its adaptive inside keeps its topology against those fixed
 //     curves: welded, the mesh is crack-free and without a band has the
@@ -18,12 +18,13 @@
 // read but not meshed. Cleanup (min_component) is refused: a component may
 // cross bricks, and no brick sees it whole.
 //
-// Bricks are meshed one at a time in volume order (x fastest), each stage
-// parallel inside (TBB); the mesh is the same for any thread count. Memory:
-// one brick's samples and adaptive stages (a 256^3 uint8 brick: about 17 MB
-// of samples and 4-20 bytes per sample of stages), plus the welded mesh and
-// its seam table (weld_bricks.h). Stage seconds are summed over the bricks
-// ("load" is the reading); progress is reported as stage "bricks".
+// Bricks are meshed in volume order (x fastest), as many at once as
+// BrickedOptions::memory_bytes holds by BrickBytes (at least one, at most
+// one per thread), each stage parallel inside (TBB), and welded in that
+// order: the mesh is the same for any thread count and budget. Memory: the
+// bricks in flight (BrickBytes each), plus the welded mesh and its seam
+// table (weld_bricks.h). Stage seconds are summed over the bricks ("load"
+// is the reading); progress is reported as stage "bricks".
 //
 //   BrickSource<3> source = SourceOf(grid);   // or a reader of a file's regions
 //   ARISO_ASSIGN_OR_RETURN(Isosurface<3> iso, ExtractBricked(source, {.isovalue = 60.5, .brick = 64}));
@@ -36,6 +37,7 @@
 #include "absl/status/statusor.h"
 #include "ariso/base/grid.h"
 #include "ariso/base/monitor.h"
+#include "ariso/base/scalar_type.h"
 #include "ariso/extract/isosurface.h"
 
 namespace ariso {
@@ -44,9 +46,11 @@ namespace ariso {
 template <int D>
 struct BrickSource {
   std::array<int64_t, D> dims{};
+  ScalarType type = ScalarType::kFloat32;
   std::array<double, D> spacing = UnitSpacing<D>();
   std::array<double, D> origin{};
-  // The samples of vertices lo..hi-1 on each axis as a grid of dims hi - lo.
+  // The samples of vertices lo..hi-1 on each axis as a grid of dims hi - lo;
+  // called from several threads at once.
   std::function<absl::StatusOr<Grid<D>>(const std::array<int64_t, D>& lo, const std::array<int64_t, D>& hi)> read;
 };
 
@@ -54,12 +58,24 @@ struct BrickSource {
 template <int D>
 BrickSource<D> SourceOf(const Grid<D>& grid);
 
+// What one brick in flight may hold at most: its samples, and its adaptive
+// stages at kBrickStageBytes a sample (measured peaks beyond the samples were
+// 4-21 bytes a voxel, docs/adaptive.md; docs/bricks.md compares this with
+// the peak resident memory).
+inline constexpr int64_t kBrickStageBytes = 32;
+template <int D>
+int64_t BrickBytes(const BrickSource<D>& source, int brick);
+
+struct BrickedOptions {
+  int64_t memory_bytes = int64_t{1} << 30;  // for the bricks in flight
+};
+
 // `request.brick` > 0 and the request valid for a grid of `source.dims`
 // (ValidateRequest). Errors: ValidateRequest's; `read`'s; a region whose
 // grid has other dims; ExtractIsosurface's of a brick; ResourceExhausted for
 // a welded mesh beyond 2^32 - 1 vertices; Cancelled.
 template <int D>
 absl::StatusOr<Isosurface<D>> ExtractBricked(const BrickSource<D>& source, const IsosurfaceRequest& request,
-                                             const Monitor* monitor = nullptr);
+                                             const BrickedOptions& options = {}, const Monitor* monitor = nullptr);
 
 }  // namespace ariso

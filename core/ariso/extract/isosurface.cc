@@ -110,8 +110,12 @@ template <int D>
 absl::StatusOr<Isosurface<D>> ExtractIsosurface(const Grid<D>& grid, const IsosurfaceRequest& request,
                                                 const PartitionOptions<D>& options, const Monitor* monitor,
                                                 const StageSeams<D>& seams) {
-  if (request.brick > 0) return ExtractBricked(SourceOf(grid), request, monitor);
+  // A brick that holds the whole grid: the unbricked run, without a copy.
+  bool one_brick = true;
+  for (int a = 0; a < D; ++a) one_brick &= grid.dims[a] - 1 <= request.brick;
+  if (request.brick > 0 && !one_brick) return ExtractBricked(SourceOf(grid), request, {}, monitor);
   Isosurface<D> result;
+  if (request.brick > 0) result.bricks = BrickCounts{.brick = request.brick, .bricks = 1};
   if (request.full) {
     Stopwatch watch;
     ARISO_ASSIGN_OR_RETURN(const SignLabels<D> labels, ComputeSignLabels(grid, request.isovalue, monitor));

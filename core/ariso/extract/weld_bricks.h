@@ -2,7 +2,7 @@
 //
 // A brick is a box of the volume's grid whose mesh was extracted on its own
 // grid (vertex 0 of the brick's grid is volume vertex `offset`), with the
-// faces it shares with neighbours kept at unit cubes
+// faces it shares with neighbours cut into unit squares
 // (PartitionOptions::unit_faces). On such a face, a vertex lies on a unit
 // grid edge of the face and both sides compute it from the same two samples,
 // so the welder makes it once: it keys the vertex by that edge in the
