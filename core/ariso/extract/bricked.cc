@@ -104,10 +104,21 @@ BrickSource<D> SourceOf(const Grid<D>& grid) {
 }
 
 template <int D>
+int64_t BrickVertices(const std::array<int64_t, D>& dims, int brick) {
+  int64_t vertices = 1;
+  for (int a = 0; a < D; ++a) vertices *= std::min<int64_t>(brick, dims[a] - 1) + 1;
+  return vertices;
+}
+
+template <int D>
 int64_t BrickBytes(const BrickSource<D>& source, int brick) {
-  int64_t samples = 1;
-  for (int a = 0; a < D; ++a) samples *= std::min<int64_t>(brick, source.dims[a] - 1) + 1;
-  return samples * (ScalarSize(source.type) + kBrickStageBytes);
+  return BrickVertices<D>(source.dims, brick) * (static_cast<int64_t>(ScalarSize(source.type)) + kBrickStageBytes);
+}
+
+template <int D>
+int64_t BricksInFlight(const BrickSource<D>& source, int brick, const BrickedOptions& options) {
+  return std::clamp<int64_t>(options.memory_bytes / std::max<int64_t>(1, BrickBytes(source, brick)), 1,
+                             tbb::this_task_arena::max_concurrency());
 }
 
 namespace {
@@ -198,11 +209,7 @@ absl::StatusOr<Isosurface<D>> ExtractBricked(const BrickSource<D>& source, const
     }
     return place;
   };
-  // Bricks in flight: as many as the budget holds (at least one), no more
-  // than there are threads.
-  const int64_t in_flight =
-      std::clamp<int64_t>(options.memory_bytes / std::max<int64_t>(1, BrickBytes(source, request.brick)), 1,
-                          tbb::this_task_arena::max_concurrency());
+  const int64_t in_flight = BricksInFlight(source, request.brick, options);
   Isosurface<D> result;
   result.bricks = BrickCounts{.brick = request.brick, .bricks = total};
   AdaptiveCounts counts;
@@ -246,7 +253,9 @@ absl::StatusOr<Isosurface<D>> ExtractBricked(const BrickSource<D>& source, const
   template BrickSource<D> SourceOf<D>(const Grid<D>&);                                                      \
   template absl::StatusOr<Isosurface<D>> ExtractBricked<D>(const BrickSource<D>&, const IsosurfaceRequest&, \
                                                            const BrickedOptions&, const Monitor*);          \
-  template int64_t BrickBytes<D>(const BrickSource<D>&, int);
+  template int64_t BrickBytes<D>(const BrickSource<D>&, int);                                               \
+  template int64_t BrickVertices<D>(const std::array<int64_t, D>&, int);                                    \
+  template int64_t BricksInFlight<D>(const BrickSource<D>&, int, const BrickedOptions&);
 ARISO_INSTANTIATE(3)
 ARISO_INSTANTIATE(4)
 #undef ARISO_INSTANTIATE

@@ -65,10 +65,17 @@ BrickSource<D> SourceOf(const Grid<D>& grid);
 inline constexpr int64_t kBrickStageBytes = 32;
 template <int D>
 int64_t BrickBytes(const BrickSource<D>& source, int brick);
+// The vertices of the largest brick of `brick` cubes a side of a grid.
+template <int D>
+int64_t BrickVertices(const std::array<int64_t, D>& dims, int brick);
 
 struct BrickedOptions {
   int64_t memory_bytes = int64_t{1} << 30;  // for the bricks in flight
 };
+// How many bricks ExtractBricked meshes at once: as many as the budget
+// holds by BrickBytes, at least one, at most one per thread.
+template <int D>
+int64_t BricksInFlight(const BrickSource<D>& source, int brick, const BrickedOptions& options);
 
 // `request.brick` > 0 and the request valid for a grid of `source.dims`
 // (ValidateRequest). Errors: ValidateRequest's; `read`'s; a region whose

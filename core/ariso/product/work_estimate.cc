@@ -1,5 +1,7 @@
 #include "ariso/product/work_estimate.h"
 
+#include "ariso/extract/bricked.h"
+
 #include <algorithm>
 #include <cmath>
 #include <functional>
@@ -9,6 +11,7 @@
 
 #include "ariso/analysis/band_survey.h"
 #include "ariso/base/status_macros.h"
+#include "ariso/extract/bricked.h"
 #include "ariso/fourd/interval_volume.h"
 #include "ariso/fourd/slice.h"
 
@@ -227,6 +230,21 @@ absl::StatusOr<WorkEstimate> EstimateWork(const Grid<D>& grid, const ValidQuery<
     }
   }
   double bytes = Apply(kCosts[model], t, r.normals);
+  if (out.kind == "cold" && r.brick > 0) {
+    // Bricked (bricked.h): the cold run's share of the bricks in flight, their
+    // copies of the samples, and the welded mesh (at most about full
+    // resolution's).
+    const int64_t brick_vertices = BrickVertices<D>(grid.dims, r.brick);
+    if (brick_vertices < grid.num_vertices()) {
+      out.kind = "bricked";
+      const double in_flight = static_cast<double>(BricksInFlight(SourceOf(grid), r.brick, {}));
+      const double share = std::min(
+          1.0, in_flight * static_cast<double>(brick_vertices) / static_cast<double>(std::max<int64_t>(1, t.vertices)));
+      bytes = bytes * share + in_flight * static_cast<double>(brick_vertices * ScalarSize(grid.type())) +
+              4.0 * D * static_cast<double>(t.iso_vertices) * (r.normals ? 2 : 1) +
+              4.0 * D * static_cast<double>(t.iso_simplices);
+    }
+  }
   // The topology check of the product (mesh_check.h: 16 bytes per vertex, 24 per simplex), at most
   // full resolution's or the index's size.
   if (query.analyze)
