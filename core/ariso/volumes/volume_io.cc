@@ -2,6 +2,7 @@
 
 #include <array>
 #include <filesystem>
+#include <optional>
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
@@ -31,14 +32,7 @@ bool IsNiftiSizeofHdr(absl::string_view start) {
 
 absl::StatusOr<Volume> ReadVolume(const std::string& path, const ReadOptions& options) {
   std::error_code ec;
-  if (IsZarrFolder(path)) return ReadZarr(path, options);
-  // The metadata file of a Zarr array or group stands for its folder.
-  const std::filesystem::path as_path(path);
-  const std::string name = as_path.filename().string();
-  if (name == ".zarray" || name == ".zgroup" || name == "zarr.json") {
-    const std::string folder = as_path.has_parent_path() ? as_path.parent_path().string() : ".";
-    if (IsZarrFolder(folder)) return ReadZarr(folder, options);
-  }
+  if (const std::optional<std::string> zarr = ZarrFolderOf(path)) return ReadZarr(*zarr, options);
   if (std::filesystem::is_directory(path, ec)) return ReadDicomSeries(path, options);
   // A NIfTI image file (.img) has no header of its own: its name says it.
   if (HasNiftiExtension(path)) return ReadNifti(path, options);

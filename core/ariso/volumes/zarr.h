@@ -29,6 +29,11 @@
 // grid has dims {X, Y, Z} (and {X, Y, Z, T} for (T, Z, Y, X)).
 // A missing chunk (or shard, or empty inner chunk) holds the fill value.
 //
+// ReadZarr reads the box that is the whole array. The steps live in
+// zarr_metadata.h (metadata, axes), zarr_codecs.h (one chunk's bytes
+// decoded) and zarr_region.h (a box from its chunks); the writer is
+// zarr_writer.cc.
+//
 // Memory: the volume's samples (prod(shape) * sample size, checked against
 // ReadOptions::max_bytes before anything is allocated) plus one chunk at a
 // time: its stored bytes and its decoded bytes (for a sharded array, the
@@ -107,6 +112,9 @@ bool IsZarrFolder(const std::string& path);
 absl::StatusOr<Volume> ReadZarr(const std::string& path, const ReadOptions& options = {});
 // The array or group at `prefix` ("" for the root, else "a/b") of `store`.
 absl::StatusOr<Volume> ReadZarr(ZarrStore& store, const std::string& prefix, const ReadOptions& options = {});
+// `path` itself when it is a Zarr folder, its folder when it is the
+// `.zarray`, `.zgroup` or `zarr.json` of one; nullopt otherwise.
+std::optional<std::string> ZarrFolderOf(const std::string& path);
 
 struct ZarrWriteOptions {
   int64_t chunk = 32;            // inner chunk side (space axes)
