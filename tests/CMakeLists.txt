@@ -31,7 +31,7 @@ ariso_test_target(analysis LIBS ariso_base ariso_analysis ariso_extract ${helper
 ariso_test_target(adaptive LIBS ariso_base ariso_adaptive ariso_analysis ariso_extract ${helpers})
 ariso_test_target(extract LIBS ariso_base ariso_analysis ariso_extract ${helpers})
 ariso_test_target(fourd LIBS ariso_base ariso_analysis ariso_extract ariso_fourd ${helpers})
-ariso_test_target(volumes LIBS ariso_volumes ZLIB::ZLIB PkgConfig::ZSTD nlohmann_json::nlohmann_json ${helpers})
+ariso_test_target(volumes LIBS ariso_base ariso_volumes ZLIB::ZLIB PkgConfig::ZSTD nlohmann_json::nlohmann_json ${helpers})
 ariso_test_target(meshes LIBS ariso_base ariso_volumes ariso_meshes ariso_analysis ariso_extract ariso_fourd ${helpers})
 ariso_test_target(data LIBS ariso_core ${helpers})
 ariso_test_target(cli LIBS ariso_core ${helpers})

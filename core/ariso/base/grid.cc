@@ -77,8 +77,8 @@ absl::StatusOr<Grid<D>> MakeGrid(const std::array<int64_t, D>& dims, Samples sam
   Grid<D> g;
   g.dims = dims;
   for (int a = 0; a < D; ++a) {
-    g.spacing[a] = std::isfinite(spacing[a]) && spacing[a] != 0 ? spacing[a] : 1.0;
-    g.origin[a] = std::isfinite(origin[a]) ? origin[a] : 0.0;
+    g.spacing[a] = KnownSpacing(spacing[a]);
+    g.origin[a] = KnownOrigin(origin[a]);
   }
   g.range = ComputeValueRange(samples);
   g.samples = std::move(samples);

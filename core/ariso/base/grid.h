@@ -15,6 +15,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <optional>
 #include <variant>
@@ -102,9 +103,14 @@ struct Grid {
   }
 };
 
+// What a grid keeps of a spacing or an origin a file gives: an unknown
+// (non-finite, or zero) spacing is 1, an unknown origin 0.
+inline double KnownSpacing(double s) { return std::isfinite(s) && s != 0 ? s : 1.0; }
+inline double KnownOrigin(double o) { return std::isfinite(o) ? o : 0.0; }
+
 // Checks dims (each >= 1, product without overflow and equal to the sample
-// count), fills unit spacing / zero origin when not given, computes the value
-// range.
+// count), fills unit spacing / zero origin when not given (KnownSpacing,
+// KnownOrigin), computes the value range.
 template <int D>
 absl::StatusOr<Grid<D>> MakeGrid(const std::array<int64_t, D>& dims, Samples samples,
                                  const std::array<double, D>& spacing = UnitSpacing<D>(),

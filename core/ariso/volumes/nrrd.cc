@@ -531,6 +531,15 @@ absl::Status ReadSamples(InputFile& header_file, const Layout& layout, const Rea
   return absl::OkStatus();
 }
 
+// A 4D file whose last size is 1 is read as 3D.
+void DropUnitTime(Layout& layout) {
+  if (layout.sizes.size() == 4 && layout.sizes[3] == 1) {
+    layout.sizes.pop_back();
+    layout.spacing.pop_back();
+    layout.origin.pop_back();
+  }
+}
+
 std::string NrrdTypeName(ScalarType type) {
   switch (type) {
     case ScalarType::kFloat32: return "float";
@@ -612,16 +621,42 @@ absl::StatusOr<Volume> ReadNrrd(const std::string& path, const ReadOptions& opti
   SampleBuffer buffer(layout->type, layout->bytes);
   ARISO_RETURN_IF_ERROR(ReadSamples(file, *layout, options, buffer));
   buffer.FromByteOrder(layout->big_endian);
-  std::vector<int64_t> dims = layout->sizes;
-  if (dims.size() == 4 && dims[3] == 1) {
-    dims.pop_back();
-    layout->spacing.pop_back();
-    layout->origin.pop_back();
-  }
-  auto volume = io_internal::MakeVolume(dims, buffer.Take(), layout->spacing, layout->origin);
+  DropUnitTime(*layout);
+  auto volume = io_internal::MakeVolume(layout->sizes, buffer.Take(), layout->spacing, layout->origin);
   if (!volume.ok()) return WithPath(path, volume.status());
   return volume;
 }
+
+namespace io_internal {
+
+absl::StatusOr<std::optional<NrrdRawSamples>> LocateRawNrrdSamples(const std::string& path, int64_t max_bytes) {
+  ARISO_ASSIGN_OR_RETURN(InputFile file, InputFile::Open(path));
+  auto text = ReadHeaderText(file);
+  if (!text.ok()) return WithPath(path, text.status());
+  auto layout = Interpret(*text, path, max_bytes);
+  if (!layout.ok()) return WithPath(path, layout.status());
+  if (layout->encoding != Encoding::kRaw || layout->data_files.size() > 1) return std::optional<NrrdRawSamples>();
+  NrrdRawSamples out;
+  const bool attached = layout->data_files.empty();
+  std::optional<InputFile> data_file;
+  if (!attached) {
+    ARISO_ASSIGN_OR_RETURN(InputFile f, InputFile::Open(layout->data_files[0]));
+    data_file.emplace(std::move(f));
+  }
+  InputFile& data = attached ? file : *data_file;
+  ARISO_ASSIGN_OR_RETURN(out.offset, RawStart(data, attached ? layout->data_offset : 0, *layout, layout->bytes));
+  out.data_path = data.path();
+  out.bytes = layout->bytes;
+  out.type = layout->type;
+  out.big_endian = layout->big_endian;
+  DropUnitTime(*layout);
+  out.dims = std::move(layout->sizes);
+  out.spacing = std::move(layout->spacing);
+  out.origin = std::move(layout->origin);
+  return std::optional<NrrdRawSamples>(std::move(out));
+}
+
+}  // namespace io_internal
 
 template <int D>
 absl::Status WriteNrrd(const Grid<D>& grid, const std::string& path, bool gzip) {

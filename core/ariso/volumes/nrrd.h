@@ -34,11 +34,15 @@
 //   ARISO_RETURN_IF_ERROR(WriteNrrd(std::get<Grid<3>>(v), "/tmp/copy.nrrd"));
 #pragma once
 
+#include <cstdint>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "ariso/base/grid.h"
+#include "ariso/base/scalar_type.h"
 #include "ariso/volumes/io_common.h"
 
 namespace ariso {
@@ -48,5 +52,30 @@ absl::StatusOr<Volume> ReadNrrd(const std::string& path, const ReadOptions& opti
 template <int D>
 absl::Status WriteNrrd(const Grid<D>& grid, const std::string& path, bool gzip = true);
 absl::Status WriteNrrd(const Volume& volume, const std::string& path, bool gzip = true);
+
+namespace io_internal {
+
+// Where the samples of a NRRD file lie when they can be read in place
+// (volume_source.h maps them): encoding raw, attached, or detached in one
+// data file.
+struct NrrdRawSamples {
+  std::string data_path;  // the header's file when attached
+  int64_t offset = 0;     // of the first sample in data_path (after line and byte skips)
+  int64_t bytes = 0;      // of all samples
+  ScalarType type = ScalarType::kUint8;
+  bool big_endian = false;
+  // As ReadNrrd's grid has them (a 4D file whose last size is 1 is 3D), but
+  // unknown spacings and origins are nan (MakeGrid: 1 and 0).
+  std::vector<int64_t> dims;
+  std::vector<double> spacing, origin;
+};
+
+// The header at `path` parsed as ReadNrrd parses it, with its errors (sizes
+// checked against `max_bytes`); for raw samples, whether the data file
+// holds them (DataLoss "truncated: ..." when it is shorter). nullopt for
+// gzip data or data in several files.
+absl::StatusOr<std::optional<NrrdRawSamples>> LocateRawNrrdSamples(const std::string& path, int64_t max_bytes);
+
+}  // namespace io_internal
 
 }  // namespace ariso

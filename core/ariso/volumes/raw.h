@@ -32,4 +32,17 @@ struct RawFormat {
 
 absl::StatusOr<Volume> ReadRaw(const std::string& path, const RawFormat& format, const ReadOptions& options = {});
 
+namespace io_internal {
+
+// ReadRaw's checks, for the mapped source (volume_source.h) too. The bytes of
+// the samples `format` describes, once it is checked (dims, spacing,
+// header_bytes, sizes against `max_bytes`); errors name `path`.
+absl::StatusOr<int64_t> CheckRawFormat(const std::string& path, const RawFormat& format, int64_t max_bytes);
+// DataLoss when a file of `file_size` bytes is too short for the header and
+// `bytes` of samples, InvalidArgument (with the header_bytes that would fit)
+// when it is longer.
+absl::Status CheckRawFileSize(const std::string& path, const RawFormat& format, int64_t bytes, int64_t file_size);
+
+}  // namespace io_internal
+
 }  // namespace ariso

@@ -9,6 +9,9 @@
 // `.zarray`, `.zgroup` or `zarr.json` file stands for it too); another
 // folder is a DICOM series (ReadDicomSeries). Anything else is InvalidArgument naming the file;
 // headerless raw files carry no signature and need ReadRaw with a RawFormat.
+// To read a volume region by region instead of whole (volumes larger than
+// memory), open it with OpenVolumeSource (volume_source.h), which picks the
+// reader the same way.
 // WriteVolume picks the writer by extension: ".nrrd" (gzip NRRD), ".nhdr"
 // (detached header + ".raw.gz" data), ".exr" (float OpenEXR volume), ".zarr"
 // (a new folder: a sharded OME-Zarr 0.5 group, WriteZarr).

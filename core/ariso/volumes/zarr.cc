@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <filesystem>
+#include <limits>
 #include <utility>
 #include <vector>
 
@@ -17,6 +18,38 @@ namespace ariso {
 namespace {
 
 using zarr_internal::VolumeArray;
+
+// A Zarr array read region by region (volume_source.h).
+class ZarrSource final : public VolumeSource {
+ public:
+  ZarrSource(std::shared_ptr<ZarrStore> store, VolumeArray array, VolumeShape shape, int64_t max_bytes)
+      : store_(std::move(store)), array_(std::move(array)), shape_(shape), max_bytes_(max_bytes) {}
+
+  const VolumeShape& shape() const override { return shape_; }
+
+  absl::StatusOr<Volume> ReadRegion(const std::array<int64_t, 4>& lo, const std::array<int64_t, 4>& hi,
+                                    const Monitor* monitor) const override {
+    ARISO_RETURN_IF_ERROR(io_internal::CheckRegion(array_.meta.name, shape_, lo, hi, max_bytes_).status());
+    // The box of the array: grid axis g is array axis kept[dimension - 1 - g];
+    // the other array axes have size 1.
+    const size_t n = array_.meta.shape.size();
+    std::vector<int64_t> box_lo(n, 0), box_hi(n, 1);
+    const int d = array_.dimension();
+    for (int g = 0; g < d; ++g) {
+      const size_t a = array_.kept[static_cast<size_t>(d - 1 - g)];
+      box_lo[a] = lo[g];
+      box_hi[a] = hi[g];
+    }
+    ARISO_ASSIGN_OR_RETURN(Samples samples, zarr_internal::ReadArrayBox(*store_, array_.meta, box_lo, box_hi, monitor));
+    return io_internal::RegionVolume(shape_, lo, hi, std::move(samples));
+  }
+
+ private:
+  std::shared_ptr<ZarrStore> store_;
+  VolumeArray array_;
+  VolumeShape shape_;
+  int64_t max_bytes_;
+};
 
 std::string RootOf(const std::string& path) {
   std::string root = path;
@@ -98,6 +131,35 @@ absl::StatusOr<Volume> ReadZarr(ZarrStore& store, const std::string& prefix, con
 absl::StatusOr<Volume> ReadZarr(const std::string& path, const ReadOptions& options) {
   LocalZarrStore store(RootOf(path));
   return ReadZarr(store, "", options);
+}
+
+absl::StatusOr<std::unique_ptr<VolumeSource>> OpenZarrSource(std::shared_ptr<ZarrStore> store,
+                                                             const std::string& prefix, const ReadOptions& options) {
+  ARISO_ASSIGN_OR_RETURN(VolumeArray array, zarr_internal::OpenVolumeArray(*store, prefix, options));
+  const zarr_internal::ArrayMeta& meta = array.meta;
+  // The volume may exceed max_bytes (regions may not), but its byte count
+  // must not overflow.
+  const auto bytes = io_internal::CheckedSampleBytes(meta.shape, meta.type, std::numeric_limits<int64_t>::max());
+  if (!bytes.ok()) return io_internal::WithPath(meta.name, bytes.status());
+  ARISO_RETURN_IF_ERROR(zarr_internal::CheckChunkLimits(meta, options.max_bytes));
+  VolumeShape shape;
+  shape.dimension = array.dimension();
+  shape.type = meta.type;
+  const std::vector<int64_t> dims = array.GridDims();
+  const std::vector<double> spacing = array.GridSpacing(), origin = array.GridOrigin();
+  const std::vector<int64_t>& decoded = meta.sharding ? meta.sharding->inner : meta.chunks;
+  for (int g = 0; g < shape.dimension; ++g) {
+    shape.dims[g] = dims[g];
+    shape.spacing[g] = KnownSpacing(spacing[g]);
+    shape.origin[g] = KnownOrigin(origin[g]);
+    shape.chunk[g] = decoded[array.kept[static_cast<size_t>(shape.dimension - 1 - g)]];
+  }
+  return std::unique_ptr<VolumeSource>(
+      std::make_unique<ZarrSource>(std::move(store), std::move(array), shape, options.max_bytes));
+}
+
+absl::StatusOr<std::unique_ptr<VolumeSource>> OpenZarrSource(const std::string& path, const ReadOptions& options) {
+  return OpenZarrSource(std::make_shared<LocalZarrStore>(RootOf(path)), "", options);
 }
 
 }  // namespace ariso

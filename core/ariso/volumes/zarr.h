@@ -29,21 +29,23 @@
 // grid has dims {X, Y, Z} (and {X, Y, Z, T} for (T, Z, Y, X)).
 // A missing chunk (or shard, or empty inner chunk) holds the fill value.
 //
-// ReadZarr reads the box that is the whole array. The steps live in
-// zarr_metadata.h (metadata, axes), zarr_codecs.h (one chunk's bytes
-// decoded) and zarr_region.h (a box from its chunks); the writer is
-// zarr_writer.cc.
+// ReadZarr reads the box that is the whole array, with the same chunk path
+// as a region read (OpenZarrSource, volume_source.h), which reads only the
+// chunks a region overlaps. The steps live in zarr_metadata.h (metadata,
+// axes), zarr_codecs.h (one chunk's bytes decoded) and zarr_region.h (a box
+// from its chunks); the writer is zarr_writer.cc.
 //
 // Memory: the volume's samples (prod(shape) * sample size, checked against
-// ReadOptions::max_bytes before anything is allocated) plus one chunk at a
-// time: its stored bytes and its decoded bytes (for a sharded array, the
-// shard's index and one inner chunk; a shard is never read whole; a chunk's
-// decoded bytes grow as its data decode, so a chunk that lies costs what it
-// holds). Chunks (inner chunks when sharded) larger than
-// min(1 GiB, max(ReadOptions::max_bytes, 64 MiB)) decoded, more than 2^26
-// chunks, stored chunks larger than twice their decoded size plus 1 MiB, and
-// shard indexes above 2^20 entries are refused before anything is read. Progress("read", fraction) is reported
-// per chunk and a monitor may cancel between chunks.
+// ReadOptions::max_bytes before anything is allocated; for a source, each
+// region's) plus one chunk at a time: its stored bytes and its decoded bytes
+// (for a sharded array, the shard's index and one inner chunk; a shard is
+// never read whole; a chunk's decoded bytes grow as its data decode, so a
+// chunk that lies costs what it holds). Chunks (inner chunks when sharded)
+// larger than min(1 GiB, max(ReadOptions::max_bytes, 64 MiB)) decoded, more
+// than 2^26 chunks, stored chunks larger than twice their decoded size plus
+// 1 MiB, and shard indexes above 2^20 entries are refused before anything is
+// read. Progress("read", fraction) is reported per chunk and a monitor may
+// cancel between chunks.
 //
 // Errors are InvalidArgument naming the array's folder and, for chunk data,
 // the chunk's key: metadata that is not JSON or not a supported array, a
@@ -66,6 +68,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -74,11 +77,15 @@
 #include "absl/status/statusor.h"
 #include "ariso/base/grid.h"
 #include "ariso/volumes/io_common.h"
+#include "ariso/volumes/volume_source.h"
 
 namespace ariso {
 
 // Where a Zarr hierarchy's keys live ("0/.zarray", "0/c/1/2/3", ...). An
-// object store can implement it later; ReadZarr needs only these three.
+// object store can implement it later; ReadZarr needs only these three. A
+// source (OpenZarrSource) calls them from every thread that reads a region,
+// so a store given to one must be safe to call concurrently (LocalZarrStore
+// is: it keeps no state but its root).
 class ZarrStore {
  public:
   virtual ~ZarrStore() = default;
@@ -115,6 +122,14 @@ absl::StatusOr<Volume> ReadZarr(ZarrStore& store, const std::string& prefix, con
 // `path` itself when it is a Zarr folder, its folder when it is the
 // `.zarray`, `.zgroup` or `zarr.json` of one; nullopt otherwise.
 std::optional<std::string> ZarrFolderOf(const std::string& path);
+
+// The same array, opened for region reads (volume_source.h): the metadata
+// and limits are checked as ReadZarr checks them, except that the volume may
+// exceed ReadOptions::max_bytes (each region may not).
+absl::StatusOr<std::unique_ptr<VolumeSource>> OpenZarrSource(const std::string& path, const ReadOptions& options = {});
+absl::StatusOr<std::unique_ptr<VolumeSource>> OpenZarrSource(std::shared_ptr<ZarrStore> store,
+                                                             const std::string& prefix,
+                                                             const ReadOptions& options = {});
 
 struct ZarrWriteOptions {
   int64_t chunk = 32;            // inner chunk side (space axes)
