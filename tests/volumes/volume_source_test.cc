@@ -483,7 +483,8 @@ std::string BigEndianInt16(int64_t count) { return std::string(static_cast<size_
 
 TEST(VolumeSource, TruncatedFilesFailAtOpen) {
   const std::string dir = TempDir();
-  RawFormat format{.dims = {8, 8, 8}, .type = ScalarType::kInt16, .big_endian = true, .header_bytes = 16};
+  RawFormat format{
+      .dims = {8, 8, 8}, .type = ScalarType::kInt16, .big_endian = true, .header_bytes = 16, .spacing = {}};
   testing::WriteFile(dir + "/short.raw", std::string(16, 'H') + BigEndianInt16(511));
   ExpectError(OpenRawSource(dir + "/short.raw", format).status(), absl::StatusCode::kDataLoss,
               "truncated: expected 1024 bytes of samples, got 1022");
@@ -594,7 +595,9 @@ TEST(VolumeSource, MappedRegionsKeepResidentMemoryFarBelowTheFile) {
   RecordProperty("rss_file_growth_kib", static_cast<int>(file_growth / 1024));
   // Without releasing, the file's 512 MiB end up resident.
   EXPECT_LT(file_growth, int64_t{16} << 20);
-  if (!kFreedMemoryIsKept) EXPECT_LT(growth, int64_t{48} << 20);
+  if (!kFreedMemoryIsKept) {
+    EXPECT_LT(growth, int64_t{48} << 20);
+  }
 }
 
 }  // namespace
