@@ -51,6 +51,12 @@ if(TARGET ariso)
   add_test(NAME Zarr.PythonZarrRoundTripsAndBadStores
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/volumes/zarr_test.py $<TARGET_FILE:ariso> ${ARISO_SHARED_DIR})
   set_tests_properties(Zarr.PythonZarrRoundTripsAndBadStores PROPERTIES LABELS core)
+  # Bricked extraction of a 256 MiB Zarr store and the same samples as a
+  # mapped raw NRRD (python3-zarr and numpy write them): peak RSS below half
+  # the volume, the unbricked topology, the same mesh from both; a 4D store.
+  add_test(NAME Bricked.ZarrAndMappedNrrdStayBelowTheVolume
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/volumes/bricked_test.py $<TARGET_FILE:ariso>)
+  set_tests_properties(Bricked.ZarrAndMappedNrrdStayBelowTheVolume PROPERTIES LABELS core)
   # Zarr v3 against zarrita (npm, tests/volumes/zarrita: ./dev test runs its
   # npm ci): zarrita's arrays read by ariso, ariso's sharded output read by
   # zarrita.

@@ -99,27 +99,51 @@ void AddRawOptions(CLI::App* app, RawArgs* raw) {
       ->group("Zarr input");
 }
 
-absl::StatusOr<Volume> LoadVolume(const std::string& spec, const RawArgs& raw, const Monitor* monitor) {
-  if (IsSyntheticSpec(spec)) return ParseSyntheticSpec(spec);
+namespace {
+
+ReadOptions ReadOptionsOf(const RawArgs& raw, const Monitor* monitor) {
   ReadOptions options;
   options.monitor = monitor;
   options.dicom_series = raw.dicom_series;
   options.zarr_level = raw.zarr_level;
-  if (!raw.dims.empty() || !raw.type.empty()) {
-    if (raw.dims.empty() || raw.type.empty()) {
-      return absl::InvalidArgumentError("a raw file needs both --raw-dims and --raw-type");
-    }
-    RawFormat format;
-    format.dims = raw.dims;
-    auto type = ParseScalarType(raw.type);
-    if (!type.ok()) return type.status();
-    format.type = *type;
-    format.big_endian = raw.big_endian;
-    format.header_bytes = raw.header_bytes;
-    format.spacing = raw.spacing;
-    return ReadRaw(spec, format, options);
+  return options;
+}
+
+// The raw layout of the options, or nullopt when they name none.
+absl::StatusOr<std::optional<RawFormat>> RawFormatOf(const RawArgs& raw) {
+  if (raw.dims.empty() && raw.type.empty()) return std::nullopt;
+  if (raw.dims.empty() || raw.type.empty()) {
+    return absl::InvalidArgumentError("a raw file needs both --raw-dims and --raw-type");
   }
+  RawFormat format;
+  format.dims = raw.dims;
+  ARISO_ASSIGN_OR_RETURN(format.type, ParseScalarType(raw.type));
+  format.big_endian = raw.big_endian;
+  format.header_bytes = raw.header_bytes;
+  format.spacing = raw.spacing;
+  return format;
+}
+
+}  // namespace
+
+absl::StatusOr<Volume> LoadVolume(const std::string& spec, const RawArgs& raw, const Monitor* monitor) {
+  if (IsSyntheticSpec(spec)) return ParseSyntheticSpec(spec);
+  const ReadOptions options = ReadOptionsOf(raw, monitor);
+  ARISO_ASSIGN_OR_RETURN(const std::optional<RawFormat> format, RawFormatOf(raw));
+  if (format) return ReadRaw(spec, *format, options);
   return ReadVolume(spec, options);
+}
+
+absl::StatusOr<std::unique_ptr<VolumeSource>> OpenSource(const std::string& spec, const RawArgs& raw,
+                                                         const Monitor* monitor) {
+  if (IsSyntheticSpec(spec)) {
+    ARISO_ASSIGN_OR_RETURN(Volume volume, ParseSyntheticSpec(spec));
+    return InMemorySource(std::move(volume));
+  }
+  const ReadOptions options = ReadOptionsOf(raw, monitor);
+  ARISO_ASSIGN_OR_RETURN(const std::optional<RawFormat> format, RawFormatOf(raw));
+  if (format) return OpenRawSource(spec, *format, options);
+  return OpenVolumeSource(spec, options);
 }
 
 TerminalProgress::TerminalProgress() : enabled_(isatty(STDERR_FILENO) == 1) {}

@@ -24,6 +24,7 @@
 #include "ariso/base/move_rule.h"
 #include "ariso/extract/isosurface.h"
 #include "ariso/meshes/draco_codec.h"
+#include "ariso/volumes/volume_source.h"
 
 namespace ariso::cli {
 
@@ -94,6 +95,11 @@ void AddRawOptions(CLI::App* app, RawArgs* raw);
 // OME-Zarr group folder, a DICOM series' folder
 // or a built-in synthetic volume "synth:NAME[:DIMS[:NOISE[:SEED]]]".
 absl::StatusOr<Volume> LoadVolume(const std::string& spec, const RawArgs& raw, const Monitor* monitor);
+// The same volume opened to be read by region (volume_source.h): Zarr
+// stores by chunk, uncompressed NRRD and raw files memory-mapped, other
+// formats (and synthetic fields) read whole first.
+absl::StatusOr<std::unique_ptr<VolumeSource>> OpenSource(const std::string& spec, const RawArgs& raw,
+                                                         const Monitor* monitor);
 
 // Progress lines on stderr, only when stderr is a terminal:
 //   "  read     42%"  rewritten in place, cleared when done.

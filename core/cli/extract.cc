@@ -43,6 +43,7 @@ struct ExtractArgs : PipelineArgs {
   std::string boundary;
   bool glb_plain = false;
   std::optional<int> brick;  // ariso extract --brick; unset: kDefaultZarrBrick for Zarr stores, else 0
+  int64_t memory_mb = BrickedOptions{}.memory_bytes >> 20;
 };
 
 // Zarr stores are meshed in bricks unless the command line says otherwise
@@ -63,8 +64,8 @@ double Seconds(std::chrono::steady_clock::time_point since) {
 
 // Writes a mesh of `grid` to `path` by its extension with the options of the
 // command; for Draco, adds what quantization did to `stats`.
-template <int D, int G>
-absl::Status Write(const Mesh<D>& mesh, const Grid<G>& grid, const std::string& path, const ExtractArgs& args,
+template <int D, class V>
+absl::Status Write(const Mesh<D>& mesh, const V& grid, const std::string& path, const ExtractArgs& args,
                    ExtractStats& stats) {
   const MeshWriteOptions options{
       .world = true, .normals = args.normals, .index_to_world = grid.index_to_world, .glb_draco = !args.glb_plain};
@@ -110,16 +111,19 @@ std::string NumberedPath(const std::string& path, size_t i) {
   return path.substr(0, cut) + number + path.substr(cut);
 }
 
+// The bricks of the command line: --brick, or the default.
+int BrickOf(const ExtractArgs& args) {
+  if (args.brick) return *args.brick;
+  const bool brickable = !args.full && args.min_component <= 1 && args.isovalues.empty();
+  return brickable && IsZarrInput(args.input) ? kDefaultZarrBrick : 0;
+}
+
 // The query of the command line: the isosurface request, the interval
 // isovalues of `ariso interval`, --time (--times slices in RunSlices).
 absl::StatusOr<ExtractQuery> QueryOf(const ExtractArgs& args, double isovalue) {
   ExtractQuery q;
   ARISO_ASSIGN_OR_RETURN(q.request, RequestOf(args, isovalue));
-  if (args.brick) {
-    q.request.brick = *args.brick;
-  } else if (IsZarrInput(args.input) && !args.full && args.min_component <= 1 && args.isovalues.empty()) {
-    q.request.brick = kDefaultZarrBrick;
-  }
+  q.request.brick = BrickOf(args);
   q.interval_isovalues = args.isovalues;
   q.time = args.time;
   // Without a time, an interval volume's stats describe its boundary, not
@@ -130,8 +134,8 @@ absl::StatusOr<ExtractQuery> QueryOf(const ExtractArgs& args, double isovalue) {
 }
 
 // --times: slices of one 4D extraction (kept in `seams`), written and counted.
-template <int D>
-absl::Status RunSlices(const Grid<D>& grid, ExtractQuery query, const ProductSeams<D>& seams, const ExtractArgs& args,
+template <int D, class V, class Make>
+absl::Status RunSlices(const V& grid, ExtractQuery query, const Make& make, const ExtractArgs& args,
                        ExtractStats& stats, const TerminalProgress& progress) {
   ARISO_ASSIGN_OR_RETURN(const std::vector<double> times, ParseTimes(args.times));
   if (args.out.empty()) return absl::InvalidArgumentError("--times needs --out FILE (written as FILE_0000.ext, ...)");
@@ -142,7 +146,7 @@ absl::Status RunSlices(const Grid<D>& grid, ExtractQuery query, const ProductSea
     progress.Progress("slice", static_cast<double>(i) / static_cast<double>(times.size()));
     query.time = times[i];
     ARISO_ASSIGN_OR_RETURN(const ValidQuery<D> valid, ValidateQuery(grid, query));
-    ARISO_ASSIGN_OR_RETURN(Product slice, MakeProduct(grid, valid, seams, &progress));
+    ARISO_ASSIGN_OR_RETURN(Product slice, make(valid));
     ExtractStats::Slice s{.time = times[i],
                           .file = NumberedPath(args.out, i),
                           .vertices = slice.stats.vertices,
@@ -164,9 +168,12 @@ absl::Status RunSlices(const Grid<D>& grid, ExtractQuery query, const ProductSea
   return absl::OkStatus();
 }
 
-template <int D>
-int Run(const Grid<D>& grid, const ExtractArgs& args, double isovalue, double load_seconds,
+// `grid` is the volume in memory (Grid<D>) or read by region, bricked
+// (BrickSource<D>).
+template <int D, class V>
+int Run(const V& grid, const ExtractArgs& args, double isovalue, double load_seconds,
         std::chrono::steady_clock::time_point start, const TerminalProgress& progress) {
+  constexpr bool kInMemory = std::is_same_v<V, Grid<D>>;
   auto query = QueryOf(args, isovalue);
   if (!query.ok()) return Fail(query.status());
   const bool interval = !args.isovalues.empty();
@@ -184,6 +191,14 @@ int Run(const Grid<D>& grid, const ExtractArgs& args, double isovalue, double lo
     }
     return kept;
   };
+  const BrickedOptions bricked{.memory_bytes = args.memory_mb << 20};
+  const auto make = [&](const ValidQuery<D>& v) {
+    if constexpr (kInMemory) {
+      return MakeProduct(grid, v, seams, &progress);
+    } else {
+      return MakeProduct(grid, v, bricked, seams.tets, &progress);
+    }
+  };
   const absl::StatusOr<ValidQuery<D>> valid = ValidateQuery(grid, *query);
   if (!valid.ok()) return Fail(valid.status());
   // With --stats, the working memory: estimated as the server admits it, and
@@ -191,14 +206,20 @@ int Run(const Grid<D>& grid, const ExtractArgs& args, double isovalue, double lo
   std::optional<WorkEstimate> estimate;
   int64_t resident = -1;
   if (!args.stats.empty()) {
-    auto e = EstimateWork(grid, *valid, HeldStages<D>{}, &progress);
+    auto e = [&]() -> absl::StatusOr<WorkEstimate> {
+      if constexpr (kInMemory) {
+        return EstimateWork(grid, *valid, HeldStages<D>{}, &progress);
+      } else {
+        return EstimateBrickedWork(grid, *valid, bricked);
+      }
+    }();
     if (!e.ok()) return Fail(e.status());
     estimate = std::move(*e);
     ReleaseFreeMemory();
     resident = ResidentBytes();
     if (!ResetPeakResident()) resident = -1;
   }
-  auto product = MakeProduct(grid, *valid, seams, &progress);
+  auto product = make(*valid);
   if (!product.ok()) return Fail(product.status());
   ExtractStats& stats = product->stats;
   stats.work = std::move(estimate);
@@ -216,14 +237,14 @@ int Run(const Grid<D>& grid, const ExtractArgs& args, double isovalue, double lo
       boundary.boundary = true;
       boundary.analyze = false;
       absl::StatusOr<ValidQuery<D>> b = ValidateQuery(grid, boundary);
-      absl::StatusOr<Product> surface = b.ok() ? MakeProduct(grid, *b, seams, &progress) : b.status();
+      absl::StatusOr<Product> surface = b.ok() ? make(*b) : b.status();
       written = surface.ok() ? Write(surface->triangles, grid, args.boundary, args, stats) : surface.status();
     }
     if (!written.ok()) return Fail(written);
     stats.seconds.emplace_back(Stage::kWriteBoundary, Seconds(t));
   }
   if (!args.times.empty()) {
-    if (auto status = RunSlices(grid, *query, seams, args, stats, progress); !status.ok()) return Fail(status);
+    if (auto status = RunSlices<D>(grid, *query, make, args, stats, progress); !status.ok()) return Fail(status);
   } else if (!args.out.empty()) {
     const auto t = std::chrono::steady_clock::now();
     progress.Progress("write", 0.0);  // no finer progress inside the writers
@@ -236,13 +257,14 @@ int Run(const Grid<D>& grid, const ExtractArgs& args, double isovalue, double lo
     stats.seconds.emplace_back(Stage::kWrite, Seconds(t));
   }
   if (const int64_t peak = PeakResidentBytes(); resident >= 0 && peak >= 0) stats.work_peak_bytes = peak - resident;
-  if constexpr (D == 3) {
+  if constexpr (D == 3 && kInMemory) {
     if (args.error) {
       const auto t = std::chrono::steady_clock::now();
       progress.Progress("error", 0.0);
       const IsosurfaceRequest& request = query->request;
       IsosurfaceRequest full = request;
       full.full = true;
+      full.brick = 0;
       auto reference = ExtractIsosurface(grid, full, &progress);
       if (!reference.ok()) return Fail(reference.status());
       auto error = CompareMeshes(reference->mesh, product->triangles);
@@ -346,6 +368,12 @@ Command AddExtract(CLI::App& app) {
                   "faces between bricks stay at full resolution (docs/bricks.md). 0: the whole volume at once. "
                   "Default: 256 for Zarr stores (when adaptive without --min-component), else 0")
       ->check(CLI::Range(0, 1 << 20));
+  sub->add_option("--memory-mb", args->memory_mb,
+                  "With bricks: the memory for the bricks meshed at once (each takes its samples and about 16 "
+                  "bytes a sample; at least one runs). A bricked volume file that can be read by region (Zarr, "
+                  "uncompressed NRRD, raw) is never read whole")
+      ->capture_default_str()
+      ->check(CLI::Range(int64_t{1}, int64_t{1} << 30));
   AddPipelineOptions(sub, args.get());
   return [args] {
     const auto start = std::chrono::steady_clock::now();
@@ -359,10 +387,25 @@ Command AddExtract(CLI::App& app) {
     } else if (!IsSyntheticSpec(args->input)) {
       return Fail(std::string("extract needs --iso VALUE"));
     }
+    // Bricked, the volume is read brick by brick (--error compares with the
+    // whole volume at full resolution: it reads it whole).
+    if (BrickOf(*args) > 0 && !args->error && !IsSyntheticSpec(args->input)) {
+      auto source = OpenSource(args->input, args->raw, &progress);
+      if (!source.ok()) return Fail(source.status());
+      const double load_seconds = Seconds(start);
+      if ((*source)->shape().dimension == 3) {
+        return Run<3>(BricksOf<3>(**source), *args, isovalue, load_seconds, start, progress);
+      }
+      return Run<4>(BricksOf<4>(**source), *args, isovalue, load_seconds, start, progress);
+    }
     auto volume = LoadVolume(args->input, args->raw, &progress);
     if (!volume.ok()) return Fail(volume.status());
     const double load_seconds = Seconds(start);
-    return std::visit([&](const auto& g) { return Run(g, *args, isovalue, load_seconds, start, progress); }, *volume);
+    return std::visit(
+        [&](const auto& g) {
+          return Run<std::decay_t<decltype(g)>::kDim>(g, *args, isovalue, load_seconds, start, progress);
+        },
+        *volume);
   };
 }
 
@@ -413,7 +456,7 @@ Command AddInterval(CLI::App& app) {
     const Grid<3>* grid = std::get_if<Grid<3>>(&*volume);
     if (grid == nullptr) return Fail(std::string("interval volumes are made from 3D volumes; this one is 4D"));
     const double load_seconds = Seconds(start);
-    return Run(*grid, *args, 0.0, load_seconds, start, progress);
+    return Run<3>(*grid, *args, 0.0, load_seconds, start, progress);
   };
 }
 

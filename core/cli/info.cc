@@ -19,16 +19,17 @@ struct InfoArgs {
 template <int D>
 std::string Describe(const Grid<D>& g, const std::string& input, bool json) {
   if (json) {
-    VolumeFacts facts{.input = input,
-                      .dimension = D,
-                      .grid = {g.dims.begin(), g.dims.end()},
-                      .type = std::string(ScalarName(g.type())),
-                      .spacing = {g.spacing.begin(), g.spacing.end()},
-                      .origin = {g.origin.begin(), g.origin.end()},
-                      .min = g.range.min,
-                      .max = g.range.max,
-                      .non_finite = g.range.non_finite,
-                      .bytes = static_cast<int64_t>(g.sample_bytes())};
+    VolumeFacts facts;
+    facts.input = input;
+    facts.dimension = D;
+    facts.grid = {g.dims.begin(), g.dims.end()};
+    facts.type = std::string(ScalarName(g.type()));
+    facts.spacing = {g.spacing.begin(), g.spacing.end()};
+    facts.origin = {g.origin.begin(), g.origin.end()};
+    facts.min = g.range.min;
+    facts.max = g.range.max;
+    facts.non_finite = g.range.non_finite;
+    facts.bytes = static_cast<int64_t>(g.sample_bytes());
     if (g.index_to_world) facts.index_to_world.assign(g.index_to_world->begin(), g.index_to_world->end());
     return VolumeFactsJson(facts);
   }

@@ -98,6 +98,7 @@ BrickSource<D> SourceOf(const Grid<D>& grid) {
           .type = grid.type(),
           .spacing = grid.spacing,
           .origin = grid.origin,
+          .index_to_world = grid.index_to_world,
           .read = [&grid](const std::array<int64_t, D>& lo, const std::array<int64_t, D>& hi) {
             return CopyRegion<D>(grid, lo, hi);
           }};

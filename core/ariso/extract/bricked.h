@@ -33,6 +33,7 @@
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <optional>
 
 #include "absl/status/statusor.h"
 #include "ariso/base/grid.h"
@@ -49,6 +50,7 @@ struct BrickSource {
   ScalarType type = ScalarType::kFloat32;
   std::array<double, D> spacing = UnitSpacing<D>();
   std::array<double, D> origin{};
+  std::optional<std::array<double, 12>> index_to_world;  // as Grid's, for the writers
   // The samples of vertices lo..hi-1 on each axis as a grid of dims hi - lo;
   // called from several threads at once.
   std::function<absl::StatusOr<Grid<D>>(const std::array<int64_t, D>& lo, const std::array<int64_t, D>& hi)> read;
@@ -58,11 +60,11 @@ struct BrickSource {
 template <int D>
 BrickSource<D> SourceOf(const Grid<D>& grid);
 
-// What one brick in flight may hold at most: its samples, and its adaptive
-// stages at kBrickStageBytes a sample (measured peaks beyond the samples were
-// 4-21 bytes a voxel, docs/adaptive.md; docs/bricks.md compares this with
-// the peak resident memory).
-inline constexpr int64_t kBrickStageBytes = 32;
+// What one brick in flight holds: its samples, and its adaptive stages at
+// kBrickStageBytes a sample. Whole volumes measured 4-21 bytes a voxel
+// beyond the samples (docs/adaptive.md), most of it near the surface, which
+// few bricks are full of; docs/bricks.md compares this with peak RSS.
+inline constexpr int64_t kBrickStageBytes = 16;
 template <int D>
 int64_t BrickBytes(const BrickSource<D>& source, int brick);
 // The vertices of the largest brick of `brick` cubes a side of a grid.

@@ -30,11 +30,13 @@
 #include "ariso/base/mesh.h"
 #include "ariso/base/monitor.h"
 #include "ariso/base/seam.h"
+#include "ariso/extract/bricked.h"
 #include "ariso/extract/isosurface.h"
 #include "ariso/fourd/interval_volume.h"  // LiftBytes: the size of the lift an interval volume makes
 #include "ariso/fourd/slice.h"
 #include "ariso/product/extract_query.h"
 #include "ariso/product/extract_stats.h"
+#include "ariso/volumes/volume_source.h"
 
 namespace ariso {
 
@@ -77,6 +79,10 @@ class ValidQuery;
 // interval isovalues, or with a time.
 template <int D>
 absl::StatusOr<ValidQuery<D>> ValidateQuery(const Grid<D>& grid, const ExtractQuery& query);
+// The same for a volume read by region (bricked.h): the query must be
+// bricked (request.brick > 0) and not an interval volume.
+template <int D>
+absl::StatusOr<ValidQuery<D>> ValidateQuery(const BrickSource<D>& source, const ExtractQuery& query);
 
 // A query ValidateQuery accepted for a grid, with the partition options of
 // its request (defaults for full resolution and interval volumes).
@@ -89,7 +95,8 @@ class ValidQuery {
  private:
   ValidQuery(ExtractQuery query, PartitionOptions<D> options)
       : query_(std::move(query)), options_(std::move(options)) {}
-  friend absl::StatusOr<ValidQuery<D>> ValidateQuery<D>(const Grid<D>&, const ExtractQuery&);
+  template <int E, class Volume>
+  friend absl::StatusOr<ValidQuery<E>> ValidateQueryOf(const Volume&, const ExtractQuery&);
 
   ExtractQuery query_;
   PartitionOptions<D> options_;
@@ -103,5 +110,18 @@ class ValidQuery {
 template <int D>
 absl::StatusOr<Product> MakeProduct(const Grid<D>& grid, const ValidQuery<D>& query, const ProductSeams<D>& seams,
                                     const Monitor* monitor = nullptr);
+// The product of a bricked query of a volume read by region
+// (ValidateQuery's second form): ExtractBricked's mesh, then as above (a 4D
+// volume's slices at times, its tetrahedra through `tets`). Errors:
+// ExtractBricked's.
+template <int D>
+absl::StatusOr<Product> MakeProduct(const BrickSource<D>& source, const ValidQuery<D>& query,
+                                    const BrickedOptions& options, const Seam<TetSurface>& tets = {},
+                                    const Monitor* monitor = nullptr);
+
+// The regions of a volume opened by region (volume_source.h) as a brick
+// source; `source` is of dimension D and outlives the result.
+template <int D>
+BrickSource<D> BricksOf(const VolumeSource& source);
 
 }  // namespace ariso

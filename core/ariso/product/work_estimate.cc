@@ -254,6 +254,21 @@ absl::StatusOr<WorkEstimate> EstimateWork(const Grid<D>& grid, const ValidQuery<
   return out;
 }
 
+template <int D>
+absl::StatusOr<WorkEstimate> EstimateBrickedWork(const BrickSource<D>& source, const ValidQuery<D>& query,
+                                                 const BrickedOptions& options) {
+  const int brick = query.query().request.brick;
+  WorkEstimate out;
+  out.kind = "bricked";
+  out.terms.vertices = BrickVertices<D>(source.dims, brick);
+  out.bytes = BricksInFlight(source, brick, options) * BrickBytes(source, brick);
+  return out;
+}
+
+template absl::StatusOr<WorkEstimate> EstimateBrickedWork<3>(const BrickSource<3>&, const ValidQuery<3>&,
+                                                             const BrickedOptions&);
+template absl::StatusOr<WorkEstimate> EstimateBrickedWork<4>(const BrickSource<4>&, const ValidQuery<4>&,
+                                                             const BrickedOptions&);
 template absl::StatusOr<WorkEstimate> EstimateWork<3>(const Grid<3>&, const ValidQuery<3>&, const HeldStages<3>&,
                                                       const Monitor*);
 template absl::StatusOr<WorkEstimate> EstimateWork<4>(const Grid<4>&, const ValidQuery<4>&, const HeldStages<4>&,

@@ -48,4 +48,11 @@ template <int D>
 absl::StatusOr<WorkEstimate> EstimateWork(const Grid<D>& grid, const ValidQuery<D>& query, const HeldStages<D>& cached,
                                           const Monitor* monitor = nullptr);
 
+// A bricked query of a volume read by region, before any sample is read
+// (kind "bricked"): the bricks in flight at BrickBytes each (bricked.h). The
+// welded mesh is not in it (nothing tells its size before the bricks run).
+template <int D>
+absl::StatusOr<WorkEstimate> EstimateBrickedWork(const BrickSource<D>& source, const ValidQuery<D>& query,
+                                                 const BrickedOptions& options);
+
 }  // namespace ariso

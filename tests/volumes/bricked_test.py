@@ -1,0 +1,146 @@
+#!/usr/bin/python3
+"""Bricked extraction of volumes read by region (docs/bricks.md), against
+files written by independent writers: a 256 MiB uint8 Zarr v2 store written
+chunk by chunk by Debian's python3-zarr 2.13 and the same samples as a raw
+NRRD written by numpy (memory-mapped by ariso).
+
+- `ariso extract STORE --brick 128` never holds the volume: its peak RSS
+  (/usr/bin/time's maximum resident set) stays below half the volume's bytes;
+- the mesh has the unbricked mesh's components and Euler characteristic and
+  no crack, and its .ply (read back by VTK's vtkPLYReader) has the triangles
+  the stats say;
+- the Zarr store and the mapped NRRD give the same .ply, byte for byte, and
+  a 4D store (t, z, y, x) meshes in 4D bricks with the unbricked topology.
+
+  bricked_test.py ARISO
+"""
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import unittest
+
+import numpy as np
+import zarr
+
+ARISO = None
+
+
+def spheres_field(shape, seed):
+    """100 + 2 * distance to the nearest of four spheres, float32 (z, y, x)."""
+    rng = np.random.default_rng(seed)
+    z, y, x = (np.arange(n, dtype=np.float32) for n in shape)
+    d = np.full(shape, np.inf, dtype=np.float32)
+    for _ in range(4):
+        c = [rng.uniform(0.2 * n, 0.8 * n) for n in shape]
+        r = np.float32(rng.uniform(20, 60))
+        dist = np.sqrt((z - c[0])[:, None, None] ** 2 + (y - c[1])[None, :, None] ** 2 +
+                       (x - c[2])[None, None, :] ** 2) - r
+        np.minimum(d, dist, out=d)
+    return 100 + 2 * d
+
+
+def run(*args):
+    r = subprocess.run(["/usr/bin/time", "-f", "%M", ARISO, *args], capture_output=True, text=True)
+    if r.returncode != 0:
+        raise AssertionError(f"ariso {' '.join(args)} exited {r.returncode}: {r.stderr}")
+    peak_kb = int(r.stderr.strip().splitlines()[-1])
+    return r, peak_kb * 1024
+
+
+def stats_of(path):
+    with open(path) as f:
+        return json.load(f)
+
+
+def vtk_triangles(ply):
+    script = ("import sys\nfrom vtkmodules.vtkIOPLY import vtkPLYReader\n"
+              "r = vtkPLYReader(); r.SetFileName(sys.argv[1]); r.Update()\n"
+              "print(r.GetOutput().GetNumberOfPolys())\n")
+    r = subprocess.run(["/usr/bin/python3", "-c", script, ply], capture_output=True, text=True, check=True)
+    return int(r.stdout)
+
+
+class Bricked(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.dir = tempfile.mkdtemp(prefix="ariso-bricked-")
+        # 512 x 512 x 1024 uint8 (x fastest): 256 MiB, written 64 slices at a time.
+        cls.shape = (1024, 512, 512)
+        cls.store = os.path.join(cls.dir, "big.zarr")
+        cls.nrrd = os.path.join(cls.dir, "big.nrrd")
+        a = zarr.open(cls.store, mode="w", shape=cls.shape, chunks=(128, 128, 128), dtype="u1")
+        with open(cls.nrrd, "wb") as f:
+            f.write(b"NRRD0004\ntype: uint8\ndimension: 3\nsizes: 512 512 1024\nencoding: raw\n\n")
+            field = None
+            for z0 in range(0, cls.shape[0], 64):
+                if field is None:
+                    field = spheres_field((cls.shape[0] // 4, cls.shape[1] // 4, cls.shape[2] // 4), 3)
+                # The field at quarter resolution, repeated 4x per axis (smooth, cheap to make).
+                part = np.repeat(np.repeat(np.repeat(field[z0 // 4:(z0 + 64) // 4], 4, 0), 4, 1), 4, 2)
+                block = np.clip(np.rint(part), 0, 255).astype("u1")
+                a[z0:z0 + 64] = block
+                f.write(block.tobytes())
+        cls.volume_bytes = int(np.prod(cls.shape))
+
+    @classmethod
+    def tearDownClass(cls):
+        shutil.rmtree(cls.dir, ignore_errors=True)
+
+    def extract(self, volume, name, *extra, iso="140.5", ext=".ply"):
+        out = os.path.join(self.dir, name + ext)
+        stats = os.path.join(self.dir, name + ".json")
+        _, peak = run("extract", volume, "--iso", iso, "--out", out, "--stats", stats, *extra)
+        return out, stats_of(stats), peak
+
+    def test_bricks_keep_memory_below_the_volume_and_the_topology(self):
+        ply, s, peak = self.extract(self.store, "zarr128", "--brick", "128", "--threads", "2")
+        self.assertEqual(s["bricks"]["brick"], 128)
+        self.assertGreater(s["bricks"]["skipped"], 0)
+        self.assertLess(peak, self.volume_bytes // 2, "the bricked run held the volume")
+        whole_ply, whole, whole_peak = self.extract(self.store, "zarr0", "--brick", "0")
+        self.assertGreater(whole_peak, self.volume_bytes, "the unbricked run reads the volume whole")
+        t, w = s["topology"], whole["topology"]
+        self.assertEqual((t["components"], t["euler"]), (w["components"], w["euler"]))
+        self.assertEqual(t["boundary_edges"], 0)
+        self.assertEqual(t["nonmanifold_edges"], 0)
+        self.assertGreater(s["triangles"], 10000)
+        self.assertEqual(vtk_triangles(ply), s["triangles"])
+        # The same samples memory-mapped from a raw NRRD: the same mesh.
+        mapped_ply, mapped, mapped_peak = self.extract(self.nrrd, "nrrd128", "--brick", "128", "--threads", "2")
+        self.assertLess(mapped_peak, self.volume_bytes // 2, "the mapped run kept the volume's pages")
+        with open(ply, "rb") as a, open(mapped_ply, "rb") as b:
+            self.assertTrue(a.read() == b.read(), "Zarr and mapped NRRD bricks gave different meshes")
+
+    def test_a_4d_store_meshes_in_4d_bricks(self):
+        # 8 frames of 48^3 float32, a sphere moving along x; (t, z, y, x) chunks of one frame.
+        path = os.path.join(self.dir, "moving.zarr")
+        a = zarr.open(path, mode="w", shape=(8, 48, 48, 48), chunks=(1, 24, 24, 24), dtype="<f4")
+        z, y, x = np.meshgrid(*(np.arange(48, dtype=np.float32),) * 3, indexing="ij")
+        for t in range(8):
+            a[t] = 12 - np.sqrt((x - 14 - 2.5 * t) ** 2 + (y - 23.3) ** 2 + (z - 24.1) ** 2)
+        _, s, _ = self.extract(path, "moving8", "--brick", "8", iso="0.5", ext=".tet")
+        _, w, _ = self.extract(path, "moving0", "--brick", "0", iso="0.5", ext=".tet")
+        self.assertEqual(s["dimension"], 4)
+        self.assertGreater(s["bricks"]["bricks"], 1)
+        self.assertEqual((s["topology"]["components"], s["topology"]["euler"]),
+                         (w["topology"]["components"], w["topology"]["euler"]))
+        self.assertEqual(s["topology"]["boundary_faces"], 0)
+        self.assertEqual(s["topology"]["nonmanifold_faces"], 0)
+
+    def test_what_bricks_refuse(self):
+        r = subprocess.run([ARISO, "extract", self.store, "--iso", "140.5", "--min-component", "20", "--brick", "64"],
+                           capture_output=True, text=True)
+        self.assertNotEqual(r.returncode, 0)
+        self.assertIn("cleanup", r.stderr)
+        r = subprocess.run([ARISO, "extract", self.store, "--iso", "140.5", "--brick", "12"],
+                           capture_output=True, text=True)
+        self.assertNotEqual(r.returncode, 0)
+        self.assertIn("multiple of max box", r.stderr)
+
+
+if __name__ == "__main__":
+    ARISO = sys.argv[1]
+    unittest.main(argv=sys.argv[:1])
