@@ -56,7 +56,8 @@ int Fail(const absl::Status& s) {
 
 std::string VolumeJson(const v1::VolumeInfo& v) {
   return VolumeFactsJson(
-      {.id = v.id(),
+      {.input = "",
+       .id = v.id(),
        .dimension = static_cast<int>(v.dimension()),
        .grid = {v.dims().begin(), v.dims().end()},
        .type = v.scalar_type(),

@@ -42,13 +42,14 @@ struct ExtractArgs : PipelineArgs {
   std::vector<double> isovalues;  // empty for ariso extract
   std::string boundary;
   bool glb_plain = false;
-  std::optional<int> brick;  // ariso extract --brick; unset: kDefaultZarrBrick for Zarr stores, else 0
+  std::optional<int> brick;  // ariso extract --brick; unset: DefaultZarrBrick for Zarr stores, else 0
   int64_t memory_mb = BrickedOptions{}.memory_bytes >> 20;
 };
 
 // Zarr stores are meshed in bricks unless the command line says otherwise
 // (docs/bricks.md): a multiple of every max box, and of the usual chunks.
-constexpr int kDefaultZarrBrick = 256;
+// A brick of about 256^3 samples: 256 cubes a side in 3D, 64 in 4D.
+constexpr int DefaultZarrBrick(int dimension) { return dimension == 3 ? 256 : 64; }
 
 // A Zarr array or group folder, or its metadata file (as ReadVolume takes them).
 bool IsZarrInput(const std::string& path) {
@@ -112,18 +113,18 @@ std::string NumberedPath(const std::string& path, size_t i) {
 }
 
 // The bricks of the command line: --brick, or the default.
-int BrickOf(const ExtractArgs& args) {
+int BrickOf(const ExtractArgs& args, int dimension) {
   if (args.brick) return *args.brick;
   const bool brickable = !args.full && args.min_component <= 1 && args.isovalues.empty();
-  return brickable && IsZarrInput(args.input) ? kDefaultZarrBrick : 0;
+  return brickable && IsZarrInput(args.input) ? DefaultZarrBrick(dimension) : 0;
 }
 
 // The query of the command line: the isosurface request, the interval
 // isovalues of `ariso interval`, --time (--times slices in RunSlices).
-absl::StatusOr<ExtractQuery> QueryOf(const ExtractArgs& args, double isovalue) {
+absl::StatusOr<ExtractQuery> QueryOf(const ExtractArgs& args, double isovalue, int dimension) {
   ExtractQuery q;
   ARISO_ASSIGN_OR_RETURN(q.request, RequestOf(args, isovalue));
-  q.request.brick = BrickOf(args);
+  q.request.brick = BrickOf(args, dimension);
   q.interval_isovalues = args.isovalues;
   q.time = args.time;
   // Without a time, an interval volume's stats describe its boundary, not
@@ -174,7 +175,7 @@ template <int D, class V>
 int Run(const V& grid, const ExtractArgs& args, double isovalue, double load_seconds,
         std::chrono::steady_clock::time_point start, const TerminalProgress& progress) {
   constexpr bool kInMemory = std::is_same_v<V, Grid<D>>;
-  auto query = QueryOf(args, isovalue);
+  auto query = QueryOf(args, isovalue, D);
   if (!query.ok()) return Fail(query.status());
   const bool interval = !args.isovalues.empty();
   const bool slicing = args.time || !args.times.empty();
@@ -366,7 +367,7 @@ Command AddExtract(CLI::App& app) {
                   "Mesh in bricks of N cubes a side (a multiple of --max-box), one at a time, welded: the same "
                   "crack-free mesh (without --band the same topology) from memory for one brick; the cubes on "
                   "faces between bricks stay at full resolution (docs/bricks.md). 0: the whole volume at once. "
-                  "Default: 256 for Zarr stores (when adaptive without --min-component), else 0")
+                  "Default: 256 for 3D Zarr stores, 64 for 4D ones (when adaptive without --min-component), else 0")
       ->check(CLI::Range(0, 1 << 20));
   sub->add_option("--memory-mb", args->memory_mb,
                   "With bricks: the memory for the bricks meshed at once (each takes its samples and about 16 "
@@ -389,7 +390,7 @@ Command AddExtract(CLI::App& app) {
     }
     // Bricked, the volume is read brick by brick (--error compares with the
     // whole volume at full resolution: it reads it whole).
-    if (BrickOf(*args) > 0 && !args->error && !IsSyntheticSpec(args->input)) {
+    if (BrickOf(*args, 3) > 0 && !args->error && !IsSyntheticSpec(args->input)) {
       auto source = OpenSource(args->input, args->raw, &progress);
       if (!source.ok()) return Fail(source.status());
       const double load_seconds = Seconds(start);
