@@ -4,7 +4,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
@@ -50,14 +49,6 @@ struct ExtractArgs : PipelineArgs {
 // (docs/bricks.md): a multiple of every max box, and of the usual chunks.
 // A brick of about 256^3 samples: 256 cubes a side in 3D, 64 in 4D.
 constexpr int DefaultZarrBrick(int dimension) { return dimension == 3 ? 256 : 64; }
-
-// A Zarr array or group folder, or its metadata file (as ReadVolume takes them).
-bool IsZarrInput(const std::string& path) {
-  const std::filesystem::path p(path);
-  const std::string name = p.filename().string();
-  return IsZarrFolder(path) || ((name == ".zarray" || name == ".zgroup" || name == "zarr.json") &&
-                                IsZarrFolder(p.has_parent_path() ? p.parent_path().string() : "."));
-}
 
 double Seconds(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
@@ -116,7 +107,7 @@ std::string NumberedPath(const std::string& path, size_t i) {
 int BrickOf(const ExtractArgs& args, int dimension) {
   if (args.brick) return *args.brick;
   const bool brickable = !args.full && args.min_component <= 1 && args.isovalues.empty();
-  return brickable && IsZarrInput(args.input) ? DefaultZarrBrick(dimension) : 0;
+  return brickable && ZarrFolderOf(args.input) ? DefaultZarrBrick(dimension) : 0;
 }
 
 // The query of the command line: the isosurface request, the interval
@@ -195,6 +186,9 @@ int Run(const V& grid, const ExtractArgs& args, double isovalue, double load_sec
   const BrickedOptions bricked{.memory_bytes = args.memory_mb << 20};
   const auto make = [&](const ValidQuery<D>& v) {
     if constexpr (kInMemory) {
+      if (v.query().request.brick > 0 && !IsOneBrick<D>(grid.dims, v.query().request.brick)) {
+        return MakeProduct(SourceOf(grid), v, bricked, seams.tets, &progress);  // with --memory-mb
+      }
       return MakeProduct(grid, v, seams, &progress);
     } else {
       return MakeProduct(grid, v, bricked, seams.tets, &progress);
@@ -226,7 +220,14 @@ int Run(const V& grid, const ExtractArgs& args, double isovalue, double load_sec
   stats.work = std::move(estimate);
   double extract_seconds = 0;
   for (const auto& stage : stats.seconds) extract_seconds += stage.second;
-  stats.seconds.insert(stats.seconds.begin(), {Stage::kLoad, load_seconds});
+  // Bricks add their reads to the load (opening the volume).
+  const auto load = std::find_if(stats.seconds.begin(), stats.seconds.end(),
+                                 [](const auto& stage) { return stage.first == Stage::kLoad; });
+  if (load != stats.seconds.end()) {
+    load->second += load_seconds;
+  } else {
+    stats.seconds.insert(stats.seconds.begin(), {Stage::kLoad, load_seconds});
+  }
   if (!args.boundary.empty()) {
     const auto t = std::chrono::steady_clock::now();
     absl::Status written;
@@ -390,7 +391,7 @@ Command AddExtract(CLI::App& app) {
     }
     // Bricked, the volume is read brick by brick (--error compares with the
     // whole volume at full resolution: it reads it whole).
-    if (BrickOf(*args, 3) > 0 && !args->error && !IsSyntheticSpec(args->input)) {
+    if (BrickOf(*args, 3) > 0 /* bricked in 3D and 4D alike */ && !args->error && !IsSyntheticSpec(args->input)) {
       auto source = OpenSource(args->input, args->raw, &progress);
       if (!source.ok()) return Fail(source.status());
       const double load_seconds = Seconds(start);

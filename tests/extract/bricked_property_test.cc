@@ -32,6 +32,8 @@ struct Setting {
   int max_box, ratio;
 };
 constexpr Setting kSettings[] = {{8, 4}, {4, 2}, {2, 4}, {4, 4}, {8, 1}};
+// 4D grids are 5-9 vertices a side: boxes and bricks small enough for seams.
+constexpr Setting kSettings4[] = {{2, 4}, {4, 2}, {2, 1}, {4, 4}};
 
 // A random field and a bricked request on it; `rng` goes on for the trial's
 // further draws.
@@ -40,11 +42,11 @@ struct Trial {
   Trial(uint64_t seed, int64_t max_size)
       : rng(seed),
         g(RandomField<D>(rng, 5, max_size, std::uniform_real_distribution<double>(0, 0.3)(rng))),
-        s(kSettings[seed % std::size(kSettings)]) {
+        s(D == 3 ? kSettings[seed % std::size(kSettings)] : kSettings4[seed % std::size(kSettings4)]) {
     request.isovalue = std::uniform_real_distribution<double>(-0.3, 0.3)(rng);
     request.max_box = s.max_box;
     request.ratio = s.ratio;
-    request.brick = s.max_box * std::uniform_int_distribution<int>(1, 3)(rng);
+    request.brick = s.max_box * std::uniform_int_distribution<int>(1, D == 3 ? 3 : 1)(rng);
   }
   std::string Describe() const {
     return ::testing::PrintToString(D) + "D, iso " + ::testing::PrintToString(request.isovalue) + ", max box " +
@@ -68,6 +70,14 @@ bool OnSeam(const Point<D>& p, const std::array<int64_t, D>& dims, int brick) {
   return false;
 }
 
+double Sq(double x) { return x * x; }
+
+// Whether the trial's grid has more than one brick (a seam).
+template <int D>
+bool HasSeams(const Trial<D>& t) {
+  return !IsOneBrick<D>(t.g.dims, t.request.brick);
+}
+
 template <int D>
 std::pair<int64_t, int64_t> CheckSameTopology(uint64_t seed, int64_t max_size) {
   Trial<D> t(seed, max_size);
@@ -81,8 +91,15 @@ TYPED_TEST_SUITE(BrickedProperty, testing::Dimensions);
 
 TYPED_TEST(BrickedProperty, SameTopologyAsFullResolution) {
   constexpr int D = TypeParam::kDim;
-  ForEachSeed(D == 3 ? 11000000 : 12000000, Trials(D == 3 ? 1500 : 300),
-              [](uint64_t seed) { CheckSameTopology<D>(seed, D == 3 ? 33 : 9); });
+  int trials = 0, seamed = 0;
+  ForEachSeed(D == 3 ? 11000000 : 12000000, Trials(D == 3 ? 1500 : 300), [&](uint64_t seed) {
+    CheckSameTopology<D>(seed, D == 3 ? 33 : 9);
+    ++trials;
+    seamed += HasSeams(Trial<D>(seed, D == 3 ? 33 : 9));
+  });
+  if (trials > 20) {
+    EXPECT_GT(seamed, trials * 3 / 4) << "most trials must have seams";
+  }
 }
 
 // The seeds the unbricked property tests keep as counterexamples
@@ -213,8 +230,9 @@ TEST(Bricked, RefusesWhatBricksCannotDo) {
   EXPECT_EQ(code({.isovalue = 0, .max_box = 8, .brick = 12}), absl::StatusCode::kInvalidArgument);
   EXPECT_EQ(code({.isovalue = 0, .brick = -8}), absl::StatusCode::kInvalidArgument);
   EXPECT_EQ(code({.isovalue = 0, .min_component = 1, .brick = 8}), absl::StatusCode::kOk);  // 1: no cleanup
-  // A brick larger than the grid is one brick, with no seam: the unbricked mesh.
-  auto one = ExtractIsosurface(g, {.isovalue = 0, .brick = 64});
+  // A brick larger than the grid is one brick, with no seam: the unbricked
+  // mesh (ExtractBricked itself, as a volume read by region meets it).
+  auto one = ExtractBricked(SourceOf(g), {.isovalue = 0, .brick = 64});
   auto whole = ExtractIsosurface(g, {.isovalue = 0});
   ASSERT_TRUE(one.ok() && whole.ok());
   EXPECT_EQ(one->mesh.simplices, whole->mesh.simplices);
@@ -237,32 +255,68 @@ TEST(Bricked, SameMeshForAnyBudget) {
   EXPECT_EQ(one->bricks->seam_vertices, many->bricks->seam_vertices);
 }
 
-// Normals at seam vertices: the mean of the two bricks' one-sided normals,
-// close to the field's true normal on a smooth sphere, of unit length.
-TEST(Bricked, SeamNormalsAreUnitAndFollowTheField) {
-  std::vector<float> v(41 * 41 * 41);
-  for (int z = 0; z < 41; ++z)
-    for (int y = 0; y < 41; ++y)
-      for (int x = 0; x < 41; ++x)
-        v[(z * 41 + y) * 41 + x] = static_cast<float>(
-            15 - std::sqrt((x - 20.3) * (x - 20.3) + (y - 19.6) * (y - 19.6) + (z - 20.1) * (z - 20.1)));
-  const Grid<3> g = *MakeGrid<3>({41, 41, 41}, std::move(v));
-  auto r = ExtractIsosurface(g, {.isovalue = 0, .normals = true, .brick = 8});
-  ASSERT_TRUE(r.ok()) << r.status();
-  ASSERT_EQ(r->mesh.normals.size(), r->mesh.positions.size());
+// A brick whose read fails fails the extraction with the brick named; a
+// read of other dims is refused; a monitor that cancels stops it.
+TEST(Bricked, ReadErrorsAndCancellationStopIt) {
+  std::mt19937_64 rng(5);
+  const Grid<3> g = RandomField<3>(rng, 33, 33, 0.1);
+  const IsosurfaceRequest request{.isovalue = 0.05, .max_box = 4, .brick = 8};
+  BrickSource<3> failing = SourceOf(g);
+  failing.read = [&g](const std::array<int64_t, 3>& lo, const std::array<int64_t, 3>& hi,
+                      const Monitor* monitor) -> absl::StatusOr<Grid<3>> {
+    if (lo[0] == 8 && lo[1] == 16) return absl::DataLossError("chunk 1.2.0 is truncated");
+    return SourceOf(g).read(lo, hi, monitor);
+  };
+  auto failed = ExtractBricked(failing, request);
+  EXPECT_EQ(failed.status().code(), absl::StatusCode::kDataLoss);
+  EXPECT_NE(failed.status().message().find("brick 8,16,"), std::string::npos) << failed.status();
+  EXPECT_NE(failed.status().message().find("chunk 1.2.0 is truncated"), std::string::npos) << failed.status();
+  BrickSource<3> wrong = SourceOf(g);
+  wrong.read = [&g](const std::array<int64_t, 3>& lo, const std::array<int64_t, 3>&, const Monitor* monitor) {
+    return SourceOf(g).read(lo, {lo[0] + 2, lo[1] + 2, lo[2] + 2}, monitor);
+  };
+  EXPECT_EQ(ExtractBricked(wrong, request).status().code(), absl::StatusCode::kInternal);
+  struct Cancel : Monitor {
+    bool Cancelled() const override { return true; }
+  } cancel;
+  EXPECT_EQ(ExtractBricked(SourceOf(g), request, {}, &cancel).status().code(), absl::StatusCode::kCancelled);
+}
+
+// Normals at seam vertices are the full-resolution ones: each brick reads a
+// halo of one sample for its gradients, so its border gets central
+// differences, not one-sided ones. On f = R^2 - r^2 a one-sided difference
+// is off by one unit of the second derivative (1 - cos up to 2e-3 here).
+TEST(Bricked, SeamNormalsAreTheFullResolutionOnes) {
+  constexpr int64_t n = 33;
+  std::vector<float> v(n * n * n);
+  for (int64_t z = 0; z < n; ++z)
+    for (int64_t y = 0; y < n; ++y)
+      for (int64_t x = 0; x < n; ++x)
+        v[static_cast<size_t>((z * n + y) * n + x)] =
+            static_cast<float>(64 - (Sq(static_cast<double>(x) - 16.3) + Sq(static_cast<double>(y) - 15.6) +
+                                     Sq(static_cast<double>(z) - 16.1)));
+  const Grid<3> g = *MakeGrid<3>({n, n, n}, std::move(v));
+  auto bricked = ExtractIsosurface(g, {.isovalue = 0, .normals = true, .max_box = 4, .brick = 8});
+  auto full = ExtractIsosurface(g, {.isovalue = 0, .normals = true, .full = true});
+  ASSERT_TRUE(bricked.ok() && full.ok());
+  ASSERT_EQ(bricked->mesh.normals.size(), bricked->mesh.positions.size());
   int64_t seam = 0;
-  for (size_t i = 0; i < r->mesh.positions.size(); ++i) {
-    const Point<3>& p = r->mesh.positions[i];
+  double worst = 0;
+  for (size_t i = 0; i < bricked->mesh.positions.size(); ++i) {
+    const Point<3>& p = bricked->mesh.positions[i];
     if (!OnSeam<3>(p, g.dims, 8)) continue;
     ++seam;
-    const Point<3>& n = r->mesh.normals[i];
-    EXPECT_NEAR(std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]), 1.0, 1e-5);
-    // The field grows inwards: normals (from + to -) point outwards.
-    const std::array<double, 3> out = {p[0] - 20.3, p[1] - 19.6, p[2] - 20.1};
-    const double len = std::sqrt(out[0] * out[0] + out[1] * out[1] + out[2] * out[2]);
-    EXPECT_GT((n[0] * out[0] + n[1] * out[1] + n[2] * out[2]) / len, 0.995) << ::testing::PrintToString(p);
+    const Point<3>& b = bricked->mesh.normals[i];
+    EXPECT_NEAR(std::sqrt(b[0] * b[0] + b[1] * b[1] + b[2] * b[2]), 1.0, 1e-5);
+    for (size_t j = 0; j < full->mesh.positions.size(); ++j) {
+      const Point<3>& q = full->mesh.positions[j];
+      if (std::abs(q[0] - p[0]) + std::abs(q[1] - p[1]) + std::abs(q[2] - p[2]) > 1e-4f) continue;
+      const Point<3>& f = full->mesh.normals[j];
+      worst = std::max(worst, 1.0 - (b[0] * f[0] + b[1] * f[1] + b[2] * f[2]));
+    }
   }
   EXPECT_GT(seam, 100);
+  EXPECT_LT(worst, 1e-6) << "a seam normal is not the central-difference one";
 }
 
 }  // namespace

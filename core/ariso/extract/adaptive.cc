@@ -62,7 +62,7 @@ absl::StatusOr<AdaptiveMesh<D>> PreparePartition(const Grid<D>& grid, const Band
 
 template <int D>
 absl::StatusOr<Mesh<D>> ExtractAdaptive(const Grid<D>& grid, const BandFlags<D>& flags, const AdaptiveMesh<D>& elements,
-                                        double isovalue, const ElementExtractOptions& options, StageSeconds* seconds,
+                                        double isovalue, const ElementExtractOptions<D>& options, StageSeconds* seconds,
                                         const Monitor* monitor) {
   ARISO_RETURN_IF_ERROR(CheckIsovalueInBand(flags.band, isovalue));
   Stopwatch watch;
@@ -78,7 +78,7 @@ absl::StatusOr<Mesh<D>> ExtractAdaptive(const Grid<D>& grid, const BandFlags<D>&
   template absl::StatusOr<AdaptiveMesh<D>> PreparePartition<D>(                                                    \
       const Grid<D>&, const BandFlags<D>&, const PartitionOptions<D>&, StageSeconds*, const Monitor*);             \
   template absl::StatusOr<Mesh<D>> ExtractAdaptive<D>(const Grid<D>&, const BandFlags<D>&, const AdaptiveMesh<D>&, \
-                                                      double, const ElementExtractOptions&, StageSeconds*,         \
+                                                      double, const ElementExtractOptions<D>&, StageSeconds*,      \
                                                       const Monitor*);
 ARISO_INSTANTIATE(3)
 ARISO_INSTANTIATE(4)

@@ -54,7 +54,7 @@ absl::StatusOr<AdaptiveMesh<D>> PreparePartition(const Grid<D>& grid, const Band
 // Step 6: the isosurface at `isovalue`, which must lie inside the band.
 template <int D>
 absl::StatusOr<Mesh<D>> ExtractAdaptive(const Grid<D>& grid, const BandFlags<D>& flags, const AdaptiveMesh<D>& elements,
-                                        double isovalue, const ElementExtractOptions& options, StageSeconds* seconds,
+                                        double isovalue, const ElementExtractOptions<D>& options, StageSeconds* seconds,
                                         const Monitor* monitor = nullptr);
 
 }  // namespace ariso

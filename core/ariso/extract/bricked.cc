@@ -5,6 +5,7 @@
 #include <utility>
 #include <vector>
 
+#include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
@@ -99,15 +100,22 @@ BrickSource<D> SourceOf(const Grid<D>& grid) {
           .spacing = grid.spacing,
           .origin = grid.origin,
           .index_to_world = grid.index_to_world,
-          .read = [&grid](const std::array<int64_t, D>& lo, const std::array<int64_t, D>& hi) {
+          .read = [&grid](const std::array<int64_t, D>& lo, const std::array<int64_t, D>& hi, const Monitor*) {
             return CopyRegion<D>(grid, lo, hi);
           }};
 }
 
 template <int D>
+std::array<int64_t, D> BrickDims(const std::array<int64_t, D>& dims, int brick) {
+  std::array<int64_t, D> out{};
+  for (int a = 0; a < D; ++a) out[a] = std::min<int64_t>(brick, dims[a] - 1) + 1;
+  return out;
+}
+
+template <int D>
 int64_t BrickVertices(const std::array<int64_t, D>& dims, int brick) {
   int64_t vertices = 1;
-  for (int a = 0; a < D; ++a) vertices *= std::min<int64_t>(brick, dims[a] - 1) + 1;
+  for (const int64_t d : BrickDims<D>(dims, brick)) vertices *= d;
   return vertices;
 }
 
@@ -118,8 +126,11 @@ int64_t BrickBytes(const BrickSource<D>& source, int brick) {
 
 template <int D>
 int64_t BricksInFlight(const BrickSource<D>& source, int brick, const BrickedOptions& options) {
+  const int64_t threads =
+      std::min<int64_t>(tbb::this_task_arena::max_concurrency(),
+                        tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
   return std::clamp<int64_t>(options.memory_bytes / std::max<int64_t>(1, BrickBytes(source, brick)), 1,
-                             tbb::this_task_arena::max_concurrency());
+                             std::max<int64_t>(1, threads));
 }
 
 namespace {
@@ -149,7 +160,27 @@ absl::StatusOr<MeshedBrick<D>> MeshBrick(const BrickSource<D>& source, const Iso
                                          const Monitor* monitor) {
   MeshedBrick<D> out;
   Stopwatch watch;
-  ARISO_ASSIGN_OR_RETURN(const Grid<D> grid, source.read(place.lo, place.hi));
+  // With normals, the brick's samples and one more on each side (where the
+  // volume has them), so that its border gets central differences.
+  std::array<int64_t, D> halo_lo = place.lo, halo_hi = place.hi, inner{};
+  if (request.normals) {
+    for (int a = 0; a < D; ++a) {
+      halo_lo[a] = std::max<int64_t>(0, place.lo[a] - 1);
+      halo_hi[a] = std::min(source.dims[a], place.hi[a] + 1);
+      inner[a] = place.lo[a] - halo_lo[a];
+    }
+  }
+  auto read = source.read(halo_lo, halo_hi, monitor);
+  if (!read.ok()) {
+    return absl::Status(read.status().code(),
+                        absl::StrCat("brick ", absl::StrJoin(place.lo, ","), ":", absl::StrJoin(place.hi, ","), ": ",
+                                     read.status().message()));
+  }
+  std::optional<Grid<D>> halo;
+  if (request.normals) halo = *std::move(read);
+  std::array<int64_t, D> inner_hi{};
+  for (int a = 0; a < D; ++a) inner_hi[a] = inner[a] + place.hi[a] - place.lo[a];
+  ARISO_ASSIGN_OR_RETURN(const Grid<D> grid, halo ? CopyRegion<D>(*halo, inner, inner_hi) : std::move(read));
   out.seconds.emplace_back(Stage::kLoad, watch.Lap());
   for (int a = 0; a < D; ++a) {
     if (grid.dims[a] != place.hi[a] - place.lo[a]) return absl::InternalError("a brick's region came with other dims");
@@ -179,9 +210,12 @@ absl::StatusOr<MeshedBrick<D>> MeshBrick(const BrickSource<D>& source, const Iso
   options.unit_faces = place.seams;
   ARISO_ASSIGN_OR_RETURN(const AdaptiveStages<D> stages,
                          PrepareStages(grid, brick_request, options, {}, &out.seconds, monitor));
-  ARISO_ASSIGN_OR_RETURN(
-      out.mesh, ExtractAdaptive(grid, *stages.flags, *stages.partition, request.isovalue,
-                                {.normals = request.normals, .vertex_edges = &out.edges}, &out.seconds, monitor));
+  ARISO_ASSIGN_OR_RETURN(out.mesh, ExtractAdaptive(grid, *stages.flags, *stages.partition, request.isovalue,
+                                                   {.normals = request.normals,
+                                                    .vertex_edges = &out.edges,
+                                                    .gradient_grid = halo ? &*halo : nullptr,
+                                                    .gradient_offset = inner},
+                                                   &out.seconds, monitor));
   out.counts = CountsOf(brick_request, *stages.flags, *stages.partition);
   return out;
 }
@@ -237,8 +271,8 @@ absl::StatusOr<Isosurface<D>> ExtractBricked(const BrickSource<D>& source, const
         ++result.bricks->skipped;
       } else {
         AddCounts(meshed->counts, counts);
-        ARISO_RETURN_IF_ERROR(
-            welder.Add(std::move(meshed->mesh), meshed->edges, place_of(first + k).lo, place_of(first + k).seams));
+        const BrickPlace<D> place = place_of(first + k);
+        ARISO_RETURN_IF_ERROR(welder.Add(std::move(meshed->mesh), meshed->edges, place.lo, place.seams));
       }
       meshed = absl::UnknownError("welded");  // frees the brick
       progress.Add(1);
@@ -256,6 +290,7 @@ absl::StatusOr<Isosurface<D>> ExtractBricked(const BrickSource<D>& source, const
                                                            const BrickedOptions&, const Monitor*);          \
   template int64_t BrickBytes<D>(const BrickSource<D>&, int);                                               \
   template int64_t BrickVertices<D>(const std::array<int64_t, D>&, int);                                    \
+  template std::array<int64_t, D> BrickDims<D>(const std::array<int64_t, D>&, int);                         \
   template int64_t BricksInFlight<D>(const BrickSource<D>&, int, const BrickedOptions&);
 ARISO_INSTANTIATE(3)
 ARISO_INSTANTIATE(4)

@@ -12,6 +12,9 @@
 //     curves: welded, the mesh is crack-free and without a band has the
 //     full-resolution topology, like the unbricked one;
 //   - the region of interest clipped to the brick;
+//   - with normals, its samples read with a halo of one sample on each side
+//     (where the volume has one), which the normals' gradients use: every
+//     normal, on seams and beside them, is the unbricked one;
 // and its mesh is welded into the volume's (weld_bricks.h). A brick that no
 // isovalue of the band crosses (its finite samples all at or below the
 // band's low end, or all above its high end, and no NaN or infinity) is
@@ -52,8 +55,10 @@ struct BrickSource {
   std::array<double, D> origin{};
   std::optional<std::array<double, 12>> index_to_world;  // as Grid's, for the writers
   // The samples of vertices lo..hi-1 on each axis as a grid of dims hi - lo;
-  // called from several threads at once.
-  std::function<absl::StatusOr<Grid<D>>(const std::array<int64_t, D>& lo, const std::array<int64_t, D>& hi)> read;
+  // called from several threads at once; `monitor` may cancel.
+  std::function<absl::StatusOr<Grid<D>>(const std::array<int64_t, D>& lo, const std::array<int64_t, D>& hi,
+                                        const Monitor* monitor)>
+      read;
 };
 
 // Regions of a grid in memory, copied out; the grid must outlive the source.
@@ -70,12 +75,21 @@ int64_t BrickBytes(const BrickSource<D>& source, int brick);
 // The vertices of the largest brick of `brick` cubes a side of a grid.
 template <int D>
 int64_t BrickVertices(const std::array<int64_t, D>& dims, int brick);
+// The dims of that brick.
+template <int D>
+std::array<int64_t, D> BrickDims(const std::array<int64_t, D>& dims, int brick);
+// True when one brick holds the whole grid.
+template <int D>
+bool IsOneBrick(const std::array<int64_t, D>& dims, int brick) {
+  return BrickDims<D>(dims, brick) == dims;
+}
 
 struct BrickedOptions {
   int64_t memory_bytes = int64_t{1} << 30;  // for the bricks in flight
 };
 // How many bricks ExtractBricked meshes at once: as many as the budget
-// holds by BrickBytes, at least one, at most one per thread.
+// holds by BrickBytes, at least one, at most one per thread (the TBB
+// global_control limit, as --threads sets it, or the arena's).
 template <int D>
 int64_t BricksInFlight(const BrickSource<D>& source, int brick, const BrickedOptions& options);
 

@@ -113,7 +113,7 @@ void CancelFolds(std::vector<Simplex<D>>& simplices, size_t vertices) {
 template <int D>
 absl::StatusOr<Mesh<D>> ExtractElements(const Grid<D>& grid, const ValueOverlay& overlay, const Elements<D>& elements,
                                         const ElementEdges<D>& edges, double isovalue,
-                                        const ElementExtractOptions& options, const Monitor* monitor) {
+                                        const ElementExtractOptions<D>& options, const Monitor* monitor) {
   constexpr int kEdges = kCubeEdges<D>;
   if (!std::isfinite(isovalue)) return absl::InvalidArgumentError("the isovalue must be a finite number");
   if (elements.dims != grid.dims) return absl::InvalidArgumentError("the elements do not belong to this grid");
@@ -124,6 +124,16 @@ absl::StatusOr<Mesh<D>> ExtractElements(const Grid<D>& grid, const ValueOverlay&
   if (edges.cuttable.size() != edges.active.size() || edges.first.size() != edges.active.size() ||
       (!edges.active.empty() && edges.active.back() >= elements.corners.size())) {
     return absl::InvalidArgumentError("the edge index does not belong to these elements");
+  }
+  if (const Grid<D>* g = options.gradient_grid) {
+    bool holds = g->type() == grid.type() && overlay.size() == 0;
+    for (int a = 0; a < D; ++a) {
+      holds &= options.gradient_offset[a] >= 0 && options.gradient_offset[a] + grid.dims[a] <= g->dims[a];
+    }
+    if (!holds) {
+      return absl::InvalidArgumentError(
+          "the gradient grid must hold the grid, have its sample type, and come without a cleanup overlay");
+    }
   }
   Mesh<D> mesh;
   mesh.grid_dims = grid.dims;
@@ -227,7 +237,20 @@ absl::StatusOr<Mesh<D>> ExtractElements(const Grid<D>& grid, const ValueOverlay&
       for (int a = 0; a < D; ++a) {
         pos[a] = static_cast<float>(static_cast<double>(p0[a]) + t * static_cast<double>(p1[a] - p0[a]));
       }
-      if (options.normals) {
+      if (options.normals && options.gradient_grid != nullptr) {
+        // The same points in the halo grid.
+        const Grid<D>& h = *options.gradient_grid;
+        const auto& halo = std::get<std::decay_t<decltype(samples)>>(h.samples);
+        const auto halo_value = [&](int64_t i) { return static_cast<double>(halo[static_cast<size_t>(i)]); };
+        std::array<int64_t, D> q0 = p0, q1 = p1;
+        for (int a = 0; a < D; ++a) {
+          q0[a] += options.gradient_offset[a];
+          q1[a] += options.gradient_offset[a];
+        }
+        const auto halo_strides = h.strides();
+        mesh.normals[v] = BlendNormal<D>(Gradient<D>(halo_value, h.dims, halo_strides, q0, h.Index(q0)),
+                                         Gradient<D>(halo_value, h.dims, halo_strides, q1, h.Index(q1)), t);
+      } else if (options.normals) {
         mesh.normals[v] = BlendNormal<D>(Gradient<D>(value, grid.dims, strides, p0, i0),
                                          Gradient<D>(value, grid.dims, strides, p1, i1), t);
       }
@@ -240,10 +263,10 @@ absl::StatusOr<Mesh<D>> ExtractElements(const Grid<D>& grid, const ValueOverlay&
 }
 
 template absl::StatusOr<Mesh<3>> ExtractElements<3>(const Grid<3>&, const ValueOverlay&, const Elements<3>&,
-                                                    const ElementEdges<3>&, double, const ElementExtractOptions&,
+                                                    const ElementEdges<3>&, double, const ElementExtractOptions<3>&,
                                                     const Monitor*);
 template absl::StatusOr<Mesh<4>> ExtractElements<4>(const Grid<4>&, const ValueOverlay&, const Elements<4>&,
-                                                    const ElementEdges<4>&, double, const ElementExtractOptions&,
+                                                    const ElementEdges<4>&, double, const ElementExtractOptions<4>&,
                                                     const Monitor*);
 
 }  // namespace ariso

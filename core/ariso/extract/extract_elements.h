@@ -41,20 +41,29 @@
 
 namespace ariso {
 
+template <int D>
 struct ElementExtractOptions {
   bool normals = false;  // vertex normals from the gradient of the (overlaid) field
   // When set, receives for each vertex the element edge it lies on: its
   // ends {u, w}, u < w, as linear indices of the grid (16 bytes a vertex).
   // Bricks weld their seams by it (weld_bricks.h).
   std::vector<std::array<int64_t, 2>>* vertex_edges = nullptr;
+  // When set, normals come from the gradient of this grid, of the same
+  // sample type, whose vertex `gradient_offset` is the grid's vertex 0 (a
+  // brick's samples with a halo around them, so that its border gets the
+  // central differences of the whole volume). Not with a cleanup overlay.
+  const Grid<D>* gradient_grid = nullptr;
+  std::array<int64_t, D> gradient_offset{};
 };
 
 // `edges` indexes `elements` for a band that holds `isovalue`.
 // Errors: InvalidArgument for a non-finite isovalue, one outside the edges'
-// band, elements of another grid or an index of other elements; Cancelled.
+// band, elements of another grid or an index of other elements, a gradient
+// grid of another type or that does not hold the grid, or with an overlay;
+// Cancelled.
 template <int D>
 absl::StatusOr<Mesh<D>> ExtractElements(const Grid<D>& grid, const ValueOverlay& overlay, const Elements<D>& elements,
                                         const ElementEdges<D>& edges, double isovalue,
-                                        const ElementExtractOptions& options = {}, const Monitor* monitor = nullptr);
+                                        const ElementExtractOptions<D>& options = {}, const Monitor* monitor = nullptr);
 
 }  // namespace ariso

@@ -54,9 +54,9 @@ absl::StatusOr<PartitionOptions<D>> ValidateRequest(const std::array<int64_t, D>
           "cleanup (min_component) does not work on bricks: a component may cross bricks and no brick sees it "
           "whole; use brick 0");
     }
-  } else {
-    ARISO_RETURN_IF_ERROR(CheckElementGrid<D>(dims));  // a brick's own grid is checked when it is meshed
   }
+  // Every brick's grid (the whole grid unbricked) must fit the elements' vertex ids.
+  ARISO_RETURN_IF_ERROR(CheckElementGrid<D>(request.brick > 0 ? BrickDims<D>(dims, request.brick) : dims));
   const Band band = request.band.value_or(Band::Of(request.isovalue));
   ARISO_RETURN_IF_ERROR(CheckBand(band));
   ARISO_RETURN_IF_ERROR(CheckIsovalueInBand(band, request.isovalue));
@@ -111,9 +111,9 @@ absl::StatusOr<Isosurface<D>> ExtractIsosurface(const Grid<D>& grid, const Isosu
                                                 const PartitionOptions<D>& options, const Monitor* monitor,
                                                 const StageSeams<D>& seams) {
   // A brick that holds the whole grid: the unbricked run, without a copy.
-  bool one_brick = true;
-  for (int a = 0; a < D; ++a) one_brick &= grid.dims[a] - 1 <= request.brick;
-  if (request.brick > 0 && !one_brick) return ExtractBricked(SourceOf(grid), request, {}, monitor);
+  if (request.brick > 0 && !IsOneBrick<D>(grid.dims, request.brick)) {
+    return ExtractBricked(SourceOf(grid), request, {}, monitor);
+  }
   Isosurface<D> result;
   if (request.brick > 0) result.bricks = BrickCounts{.brick = request.brick, .bricks = 1};
   if (request.full) {

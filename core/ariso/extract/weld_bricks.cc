@@ -1,7 +1,5 @@
 #include "ariso/extract/weld_bricks.h"
 
-#include <algorithm>
-#include <cmath>
 #include <limits>
 
 #include "absl/strings/str_cat.h"
@@ -78,10 +76,6 @@ absl::Status BrickWelder<D>::Add(Mesh<D> mesh, const std::vector<std::array<int6
     const auto [it, inserted] = seam_.try_emplace(u * D + axis, 0);
     if (inserted) {
       ARISO_ASSIGN_OR_RETURN(it->second, make(v));
-    } else if (normals) {
-      Point<D>& m = mesh_.normals[it->second];
-      for (int a = 0; a < D; ++a) m[a] += mesh.normals[v][a];
-      welded_.push_back(it->second);
     }
     id[v] = it->second;
   }
@@ -95,15 +89,6 @@ absl::Status BrickWelder<D>::Add(Mesh<D> mesh, const std::vector<std::array<int6
 
 template <int D>
 Mesh<D> BrickWelder<D>::Finish() && {
-  std::sort(welded_.begin(), welded_.end());
-  welded_.erase(std::unique(welded_.begin(), welded_.end()), welded_.end());
-  for (const uint32_t v : welded_) {
-    Point<D>& m = mesh_.normals[v];
-    double len = 0;
-    for (float c : m) len += static_cast<double>(c) * c;
-    len = std::sqrt(len);
-    for (float& c : m) c = len > 0 ? static_cast<float>(c / len) : 0.0f;
-  }
   seam_ = {};
   return std::move(mesh_);
 }

@@ -7,9 +7,9 @@
 // grid edge of the face and both sides compute it from the same two samples,
 // so the welder makes it once: it keys the vertex by that edge in the
 // volume's indices. Every other vertex belongs to one brick and is new.
-// Positions move by the brick's offset; the normal of a seam vertex is the
-// mean of its bricks' normals (each brick's gradient is one-sided at its
-// face; their mean is the central difference, up to the normalization).
+// Positions move by the brick's offset; a seam vertex keeps the position and
+// normal of the first brick that made it (bricks compute both from the same
+// samples: the normals from a halo of one sample, bricked.h).
 //
 // Vertices and simplices come in the order the bricks are added; the result
 // is the same for any thread count of the bricks' own extraction.
@@ -54,7 +54,6 @@ class BrickWelder {
  private:
   Mesh<D> mesh_;
   absl::flat_hash_map<int64_t, uint32_t> seam_;  // volume edge key -> vertex
-  std::vector<uint32_t> welded_;                 // seam vertices made by more than one brick
 };
 
 }  // namespace ariso

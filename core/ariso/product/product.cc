@@ -142,7 +142,6 @@ absl::StatusOr<ValidQuery<D>> ValidateQuery(const BrickSource<D>& source, const 
   if (q.request.brick <= 0) {
     return absl::InvalidArgumentError("a volume read by region is meshed in bricks: the query needs a brick > 0");
   }
-  if (!q.interval_isovalues.empty()) return absl::InvalidArgumentError("interval volumes are not made in bricks yet");
   return ValidateQueryOf<D>(source, q);
 }
 
@@ -187,11 +186,12 @@ BrickSource<D> BricksOf(const VolumeSource& source) {
     out.origin[a] = shape.origin[a];
   }
   out.index_to_world = shape.index_to_world;
-  out.read = [&source](const std::array<int64_t, D>& lo, const std::array<int64_t, D>& hi) -> absl::StatusOr<Grid<D>> {
+  out.read = [&source](const std::array<int64_t, D>& lo, const std::array<int64_t, D>& hi,
+                       const Monitor* monitor) -> absl::StatusOr<Grid<D>> {
     std::array<int64_t, 4> lo4{}, hi4{1, 1, 1, 1};
     std::copy(lo.begin(), lo.end(), lo4.begin());
     std::copy(hi.begin(), hi.end(), hi4.begin());
-    ARISO_ASSIGN_OR_RETURN(Volume region, source.ReadRegion(lo4, hi4));
+    ARISO_ASSIGN_OR_RETURN(Volume region, source.ReadRegion(lo4, hi4, monitor));
     Grid<D>* grid = std::get_if<Grid<D>>(&region);
     if (grid == nullptr) return absl::InternalError("a region of another dimension");
     return std::move(*grid);

@@ -1,7 +1,5 @@
 #include "ariso/product/work_estimate.h"
 
-#include "ariso/extract/bricked.h"
-
 #include <algorithm>
 #include <cmath>
 #include <functional>
