@@ -5,7 +5,9 @@ chunk by chunk by Debian's python3-zarr 2.13 and the same samples as a raw
 NRRD written by numpy (memory-mapped by ariso).
 
 - `ariso extract STORE --brick 128` never holds the volume: its peak RSS
-  (/usr/bin/time's maximum resident set) stays below half the volume's bytes;
+  (/usr/bin/time's maximum resident set) stays below half the volume's bytes
+  (not asserted for an AddressSanitizer build, whose quarantine keeps freed
+  memory resident);
 - the mesh has the unbricked mesh's components and Euler characteristic and
   no crack, and its .ply (read back by VTK's vtkPLYReader) has the triangles
   the stats say;
@@ -26,6 +28,14 @@ import numpy as np
 import zarr
 
 ARISO = None
+
+
+def sanitized(binary):
+    """An AddressSanitizer build: its quarantine keeps freed memory resident,
+    so peak RSS says nothing about what the bricks hold (the release build's
+    run asserts the bounds)."""
+    r = subprocess.run(["ldd", binary], capture_output=True, text=True)
+    return "libasan" in r.stdout
 
 
 def spheres_field(shape, seed):
@@ -99,7 +109,8 @@ class Bricked(unittest.TestCase):
         ply, s, peak = self.extract(self.store, "zarr128", "--brick", "128", "--threads", "2")
         self.assertEqual(s["bricks"]["brick"], 128)
         self.assertGreater(s["bricks"]["skipped"], 0)
-        self.assertLess(peak, self.volume_bytes // 2, "the bricked run held the volume")
+        if not sanitized(ARISO):
+            self.assertLess(peak, self.volume_bytes // 2, "the bricked run held the volume")
         whole_ply, whole, whole_peak = self.extract(self.store, "zarr0", "--brick", "0")
         self.assertGreater(whole_peak, self.volume_bytes, "the unbricked run reads the volume whole")
         t, w = s["topology"], whole["topology"]
@@ -110,7 +121,8 @@ class Bricked(unittest.TestCase):
         self.assertEqual(vtk_triangles(ply), s["triangles"])
         # The same samples memory-mapped from a raw NRRD: the same mesh.
         mapped_ply, mapped, mapped_peak = self.extract(self.nrrd, "nrrd128", "--brick", "128", "--threads", "2")
-        self.assertLess(mapped_peak, self.volume_bytes // 2, "the mapped run kept the volume's pages")
+        if not sanitized(ARISO):
+            self.assertLess(mapped_peak, self.volume_bytes // 2, "the mapped run kept the volume's pages")
         with open(ply, "rb") as a, open(mapped_ply, "rb") as b:
             self.assertTrue(a.read() == b.read(), "Zarr and mapped NRRD bricks gave different meshes")
 
