@@ -39,13 +39,14 @@ def sanitized(binary):
 
 
 def spheres_field(shape, seed):
-    """100 + 2 * distance to the nearest of four spheres, float32 (z, y, x)."""
+    """100 + 2 * distance to the nearest of four spheres, float32 (z, y, x);
+    radii 20-60 on a field whose shortest axis is 128, in proportion on others."""
     rng = np.random.default_rng(seed)
     z, y, x = (np.arange(n, dtype=np.float32) for n in shape)
     d = np.full(shape, np.inf, dtype=np.float32)
     for _ in range(4):
         c = [rng.uniform(0.2 * n, 0.8 * n) for n in shape]
-        r = np.float32(rng.uniform(20, 60))
+        r = np.float32(rng.uniform(20, 60) * min(shape) / 128)  # as large as the volume allows
         dist = np.sqrt((z - c[0])[:, None, None] ** 2 + (y - c[1])[None, :, None] ** 2 +
                        (x - c[2])[None, None, :] ** 2) - r
         np.minimum(d, dist, out=d)
@@ -77,13 +78,15 @@ class Bricked(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
         cls.dir = tempfile.mkdtemp(prefix="ariso-bricked-")
-        # 512 x 512 x 1024 uint8 (x fastest): 256 MiB, written 64 slices at a time.
-        cls.shape = (1024, 512, 512)
+        # 512 x 512 x 1024 uint8 (x fastest): 256 MiB, written 64 slices at a
+        # time; an eighth of it under AddressSanitizer (no memory bound there).
+        cls.shape = (512, 256, 256) if sanitized(ARISO) else (1024, 512, 512)
         cls.store = os.path.join(cls.dir, "big.zarr")
         cls.nrrd = os.path.join(cls.dir, "big.nrrd")
         a = zarr.open(cls.store, mode="w", shape=cls.shape, chunks=(128, 128, 128), dtype="u1")
         with open(cls.nrrd, "wb") as f:
-            f.write(b"NRRD0004\ntype: uint8\ndimension: 3\nsizes: 512 512 1024\nencoding: raw\n\n")
+            z, y, x = cls.shape
+            f.write(b"NRRD0004\ntype: uint8\ndimension: 3\nsizes: %d %d %d\nencoding: raw\n\n" % (x, y, z))
             field = None
             for z0 in range(0, cls.shape[0], 64):
                 if field is None:
@@ -108,8 +111,9 @@ class Bricked(unittest.TestCase):
     def test_bricks_keep_memory_below_the_volume_and_the_topology(self):
         ply, s, peak = self.extract(self.store, "zarr128", "--brick", "128", "--threads", "2")
         self.assertEqual(s["bricks"]["brick"], 128)
-        self.assertGreater(s["bricks"]["skipped"], 0)
+        self.assertGreater(s["bricks"]["bricks"], 8)
         if not sanitized(ARISO):
+            self.assertGreater(s["bricks"]["skipped"], 0)
             self.assertLess(peak, self.volume_bytes // 2, "the bricked run held the volume")
         whole_ply, whole, whole_peak = self.extract(self.store, "zarr0", "--brick", "0")
         self.assertGreater(whole_peak, self.volume_bytes, "the unbricked run reads the volume whole")
@@ -117,7 +121,8 @@ class Bricked(unittest.TestCase):
         self.assertEqual((t["components"], t["euler"]), (w["components"], w["euler"]))
         self.assertEqual(t["boundary_edges"], 0)
         self.assertEqual(t["nonmanifold_edges"], 0)
-        self.assertGreater(s["triangles"], 10000)
+        self.assertGreater(s["triangles"], 500 if sanitized(ARISO) else 10000)
+        self.assertGreater(s["bricks"]["seam_vertices"], 0)
         self.assertEqual(vtk_triangles(ply), s["triangles"])
         # The same samples memory-mapped from a raw NRRD: the same mesh.
         mapped_ply, mapped, mapped_peak = self.extract(self.nrrd, "nrrd128", "--brick", "128", "--threads", "2")
