@@ -14,10 +14,11 @@ Blosc/LZ4 compressor), so making them needs no more memory than a chunk.
               (one frame each): three spheres of radius 40-80 moving on
               straight lines across the frames, the same distance field in
               float32 (value 100 + 2 * distance + noise sigma 3).
+  spheres4d-smooth  the same without the noise (a smooth time-varying field).
   small       256x256x512 uint8 (32 MiB), chunks 64^3, the spheres2g recipe
               at an eighth of the size (radius 8-28): for the memory test.
 
-  bench/make_big_zarr.py OUT_DIR [spheres2g] [spheres4d] [small]
+  bench/make_big_zarr.py OUT_DIR [spheres2g] [spheres4d] [spheres4d-smooth] [small]
 A store already there (its .zarray present) is kept.
 """
 import os
@@ -61,7 +62,7 @@ def write_3d(path, shape, chunk, count, rmin, rmax, seed):
         print(f"{path}: {min(z0 + chunk, shape[0])}/{shape[0]} slices", file=sys.stderr)
 
 
-def write_4d(path, frames, side, seed):
+def write_4d(path, frames, side, seed, sigma=3.0):
     rng = np.random.default_rng(seed)
     start, radii = spheres(rng, 3, (side,) * 3, 40, 80)
     end, _ = spheres(rng, 3, (side,) * 3, 40, 80)
@@ -71,7 +72,7 @@ def write_4d(path, frames, side, seed):
         s = t / max(1, frames - 1)
         centres = (1 - s) * start + s * end
         d = distance_block((0, 0, 0), (side,) * 3, centres, radii)
-        a[t] = 100 + 2 * d + noise.normal(0, 3, d.shape).astype(np.float32)
+        a[t] = 100 + 2 * d + (noise.normal(0, sigma, d.shape).astype(np.float32) if sigma > 0 else 0)
         print(f"{path}: frame {t + 1}/{frames}", file=sys.stderr)
 
 
@@ -79,7 +80,7 @@ def main():
     if len(sys.argv) < 2:
         sys.exit(__doc__)
     out = sys.argv[1]
-    names = sys.argv[2:] or ["spheres2g", "spheres4d", "small"]
+    names = sys.argv[2:] or ["spheres2g", "spheres4d", "spheres4d-smooth", "small"]
     os.makedirs(out, exist_ok=True)
     for name in names:
         path = os.path.join(out, name + ".zarr")
@@ -89,6 +90,8 @@ def main():
             write_3d(path, (1024, 1024, 2048), 256, 6, 60, 220, 7)
         elif name == "spheres4d":
             write_4d(path, 64, 256, 8)
+        elif name == "spheres4d-smooth":
+            write_4d(path, 64, 256, 8, sigma=0)
         elif name == "small":
             write_3d(path, (512, 256, 256), 64, 6, 8, 28, 9)
         else:
