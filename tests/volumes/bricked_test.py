@@ -147,6 +147,29 @@ class Bricked(unittest.TestCase):
         self.assertEqual(s["topology"]["boundary_faces"], 0)
         self.assertEqual(s["topology"]["nonmanifold_faces"], 0)
 
+    def test_zarr_stores_are_bricked_by_default(self):
+        # A small 3D store (bricks of 256 cubes unless told) and a 4D one (64).
+        small = os.path.join(self.dir, "small.zarr")
+        a = zarr.open(small, mode="w", shape=(40, 40, 40), chunks=(16, 16, 16), dtype="<f4")
+        z, y, x = np.meshgrid(*(np.arange(40, dtype=np.float32),) * 3, indexing="ij")
+        a[:] = 12 - np.sqrt((x - 19.3) ** 2 + (y - 20.6) ** 2 + (z - 18.2) ** 2)
+        _, s, _ = self.extract(small, "default3", iso="0.5")
+        self.assertEqual(s["bricks"]["brick"], 256)
+        _, s, _ = self.extract(small, "brick8", "--brick", "8", iso="0.5")
+        self.assertEqual(s["bricks"]["bricks"], 125)
+        # Where bricks cannot go, the default falls back to the whole volume.
+        for extra in (["--full"], ["--min-component", "20"]):
+            _, s, _ = self.extract(small, "whole", *extra, iso="0.5")
+            self.assertNotIn("bricks", s, extra)
+        moving = os.path.join(self.dir, "moving4.zarr")
+        m = zarr.open(moving, mode="w", shape=(3, 24, 24, 24), chunks=(1, 24, 24, 24), dtype="<f4")
+        z, y, x = np.meshgrid(*(np.arange(24, dtype=np.float32),) * 3, indexing="ij")
+        for t in range(3):
+            m[t] = 8 - np.sqrt((x - 10 - t) ** 2 + (y - 11.5) ** 2 + (z - 12.2) ** 2)
+        _, s, _ = self.extract(moving, "default4", iso="0.5", ext=".tet")
+        self.assertEqual(s["dimension"], 4)
+        self.assertEqual(s["bricks"]["brick"], 64)
+
     def test_what_bricks_refuse(self):
         r = subprocess.run([ARISO, "extract", self.store, "--iso", "140.5", "--min-component", "20", "--brick", "64"],
                            capture_output=True, text=True)
