@@ -136,10 +136,6 @@ absl::StatusOr<Volume> LoadVolume(const std::string& spec, const RawArgs& raw, c
 
 absl::StatusOr<std::unique_ptr<VolumeSource>> OpenSource(const std::string& spec, const RawArgs& raw,
                                                          const Monitor* monitor) {
-  if (IsSyntheticSpec(spec)) {
-    ARISO_ASSIGN_OR_RETURN(Volume volume, ParseSyntheticSpec(spec));
-    return InMemorySource(std::move(volume));
-  }
   const ReadOptions options = ReadOptionsOf(raw, monitor);
   ARISO_ASSIGN_OR_RETURN(const std::optional<RawFormat> format, RawFormatOf(raw));
   if (format) return OpenRawSource(spec, *format, options);

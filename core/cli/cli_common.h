@@ -95,9 +95,9 @@ void AddRawOptions(CLI::App* app, RawArgs* raw);
 // OME-Zarr group folder, a DICOM series' folder
 // or a built-in synthetic volume "synth:NAME[:DIMS[:NOISE[:SEED]]]".
 absl::StatusOr<Volume> LoadVolume(const std::string& spec, const RawArgs& raw, const Monitor* monitor);
-// The same volume opened to be read by region (volume_source.h): Zarr
+// The same volume file opened to be read by region (volume_source.h): Zarr
 // stores by chunk, uncompressed NRRD and raw files memory-mapped, other
-// formats (and synthetic fields) read whole first.
+// formats read whole first. Not for synthetic specs (LoadVolume makes them).
 absl::StatusOr<std::unique_ptr<VolumeSource>> OpenSource(const std::string& spec, const RawArgs& raw,
                                                          const Monitor* monitor);
 

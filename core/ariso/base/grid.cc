@@ -1,10 +1,13 @@
 #include "ariso/base/grid.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+#include "ariso/base/status_macros.h"
 
 namespace ariso {
 
@@ -85,9 +88,50 @@ absl::StatusOr<Grid<D>> MakeGrid(const std::array<int64_t, D>& dims, Samples sam
   return g;
 }
 
+template <int D>
+absl::StatusOr<Grid<D>> CopyRegion(const Grid<D>& grid, const std::array<int64_t, D>& lo,
+                                   const std::array<int64_t, D>& hi) {
+  std::array<int64_t, D> dims{};
+  std::array<double, D> origin{};
+  int64_t count = 1;
+  for (int a = 0; a < D; ++a) {
+    if (lo[a] < 0 || hi[a] > grid.dims[a] || lo[a] >= hi[a]) {
+      return absl::InvalidArgumentError(absl::StrCat("the region ", absl::StrJoin(lo, ","), ":", absl::StrJoin(hi, ","),
+                                                     " is empty or outside the grid"));
+    }
+    dims[a] = hi[a] - lo[a];
+    origin[a] = grid.origin[a] + grid.spacing[a] * static_cast<double>(lo[a]);
+    count *= dims[a];
+  }
+  Samples samples = grid.Visit([&](const auto& v) -> Samples {
+    using T = typename std::decay_t<decltype(v)>::value_type;
+    std::vector<T> out(static_cast<size_t>(count));
+    const int64_t rows = count / dims[0];
+    for (int64_t r = 0; r < rows; ++r) {
+      std::array<int64_t, D> p = lo;
+      int64_t rest = r;
+      for (int a = 1; a < D; ++a) {
+        p[a] += rest % dims[a];
+        rest /= dims[a];
+      }
+      const auto first = v.begin() + grid.Index(p);
+      std::copy(first, first + dims[0], out.begin() + r * dims[0]);
+    }
+    return out;
+  });
+  ARISO_ASSIGN_OR_RETURN(Grid<D> region, MakeGrid<D>(dims, std::move(samples), grid.spacing, origin));
+  region.index_to_world = grid.index_to_world;
+  return region;
+}
+
 template absl::StatusOr<Grid<3>> MakeGrid<3>(const std::array<int64_t, 3>&, Samples, const std::array<double, 3>&,
                                              const std::array<double, 3>&);
 template absl::StatusOr<Grid<4>> MakeGrid<4>(const std::array<int64_t, 4>&, Samples, const std::array<double, 4>&,
                                              const std::array<double, 4>&);
+
+template absl::StatusOr<Grid<3>> CopyRegion<3>(const Grid<3>&, const std::array<int64_t, 3>&,
+                                               const std::array<int64_t, 3>&);
+template absl::StatusOr<Grid<4>> CopyRegion<4>(const Grid<4>&, const std::array<int64_t, 4>&,
+                                               const std::array<int64_t, 4>&);
 
 }  // namespace ariso

@@ -116,6 +116,14 @@ absl::StatusOr<Grid<D>> MakeGrid(const std::array<int64_t, D>& dims, Samples sam
                                  const std::array<double, D>& spacing = UnitSpacing<D>(),
                                  const std::array<double, D>& origin = {});
 
+// The samples of vertices lo..hi-1 on each axis as a grid of dims hi - lo,
+// the same type and spacing, origin = origin + lo * spacing, index_to_world
+// kept (it maps the whole grid's indices). InvalidArgument for a region that
+// is empty or reaches outside the grid. Memory: the region's samples.
+template <int D>
+absl::StatusOr<Grid<D>> CopyRegion(const Grid<D>& grid, const std::array<int64_t, D>& lo,
+                                   const std::array<int64_t, D>& hi);
+
 // A volume read from a file whose dimension is known only at run time.
 using Volume = std::variant<Grid<3>, Grid<4>>;
 

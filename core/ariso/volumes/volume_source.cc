@@ -137,16 +137,18 @@ class InMemory final : public VolumeSource {
 
   absl::StatusOr<Volume> ReadRegion(const std::array<int64_t, 4>& lo, const std::array<int64_t, 4>& hi,
                                     const Monitor* monitor) const override {
-    ARISO_ASSIGN_OR_RETURN(const int64_t bytes,
-                           io_internal::CheckRegion("in-memory volume", shape_, lo, hi, max_bytes_));
-    Samples samples = SamplesOfType(shape_.type, bytes / static_cast<int64_t>(ScalarSize(shape_.type)));
-    const char* src = std::visit(
-        [](const auto& g) {
-          return std::visit([](const auto& v) { return reinterpret_cast<const char*>(v.data()); }, g.samples);
+    ARISO_RETURN_IF_ERROR(io_internal::CheckRegion("in-memory volume", shape_, lo, hi, max_bytes_).status());
+    ARISO_RETURN_IF_ERROR(CheckCancelled(monitor, "region read"));
+    return std::visit(
+        [&](const auto& grid) -> absl::StatusOr<Volume> {
+          constexpr int D = std::decay_t<decltype(grid)>::kDim;
+          std::array<int64_t, D> l{}, h{};
+          std::copy_n(lo.begin(), D, l.begin());
+          std::copy_n(hi.begin(), D, h.begin());
+          ARISO_ASSIGN_OR_RETURN(Grid<D> region, CopyRegion<D>(grid, l, h));
+          return Volume(std::move(region));
         },
         volume_);
-    ARISO_RETURN_IF_ERROR(CopyBox(src, shape_, lo, hi, BytesOf(samples), monitor, [](int64_t, int64_t) {}));
-    return io_internal::RegionVolume(shape_, lo, hi, std::move(samples));
   }
 
  private:
@@ -221,10 +223,6 @@ std::unique_ptr<VolumeSource> InMemorySource(Grid<D> grid) {
 }
 template std::unique_ptr<VolumeSource> InMemorySource<3>(Grid<3>);
 template std::unique_ptr<VolumeSource> InMemorySource<4>(Grid<4>);
-
-std::unique_ptr<VolumeSource> InMemorySource(Volume volume) {
-  return std::make_unique<InMemory>(std::move(volume), kNoLimit);
-}
 
 absl::StatusOr<std::unique_ptr<VolumeSource>> OpenRawSource(const std::string& path, const RawFormat& format,
                                                             const ReadOptions& options) {

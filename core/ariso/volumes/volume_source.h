@@ -97,11 +97,11 @@ absl::StatusOr<std::unique_ptr<VolumeSource>> OpenVolumeSource(const std::string
 // A headerless raw file (raw.h: the same checks as ReadRaw), memory-mapped.
 absl::StatusOr<std::unique_ptr<VolumeSource>> OpenRawSource(const std::string& path, const RawFormat& format,
                                                             const ReadOptions& options = {});
-// A source over a grid already in memory (tests and the unbricked path).
+// A source over a grid already in memory (as OpenVolumeSource makes for the
+// formats it reads whole).
 // Memory: the grid.
 template <int D>
 std::unique_ptr<VolumeSource> InMemorySource(Grid<D> grid);
-std::unique_ptr<VolumeSource> InMemorySource(Volume volume);
 
 namespace io_internal {
 
