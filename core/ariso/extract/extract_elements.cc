@@ -199,7 +199,12 @@ absl::StatusOr<Mesh<D>> ExtractElements(const Grid<D>& grid, const ValueOverlay&
     CancelFolds<D>(mesh.simplices, edge_of.size());
     if (progress.Cancelled()) return;
 
-    // 4. Positions (and normals) from the edge alone.
+    // 4. Positions (and normals) from the edge alone. The normals' gradients
+    // read the grid, or the gradient grid around it (without an overlay then).
+    const Grid<D>& field = options.gradient_grid != nullptr ? *options.gradient_grid : grid;
+    const auto& field_samples = std::get<std::decay_t<decltype(samples)>>(field.samples);
+    const auto field_value = [&](int64_t i) { return overlay.Value(field_samples, i); };
+    const auto field_strides = field.strides();
     mesh.positions.resize(edge_of.size());
     if (options.normals) mesh.normals.resize(edge_of.size());
     if (options.vertex_edges) options.vertex_edges->resize(edge_of.size());
@@ -237,22 +242,14 @@ absl::StatusOr<Mesh<D>> ExtractElements(const Grid<D>& grid, const ValueOverlay&
       for (int a = 0; a < D; ++a) {
         pos[a] = static_cast<float>(static_cast<double>(p0[a]) + t * static_cast<double>(p1[a] - p0[a]));
       }
-      if (options.normals && options.gradient_grid != nullptr) {
-        // The same points in the halo grid.
-        const Grid<D>& h = *options.gradient_grid;
-        const auto& halo = std::get<std::decay_t<decltype(samples)>>(h.samples);
-        const auto halo_value = [&](int64_t i) { return static_cast<double>(halo[static_cast<size_t>(i)]); };
-        std::array<int64_t, D> q0 = p0, q1 = p1;
+      if (options.normals) {
+        std::array<int64_t, D> q0 = p0, q1 = p1;  // the same points in the field
         for (int a = 0; a < D; ++a) {
           q0[a] += options.gradient_offset[a];
           q1[a] += options.gradient_offset[a];
         }
-        const auto halo_strides = h.strides();
-        mesh.normals[v] = BlendNormal<D>(Gradient<D>(halo_value, h.dims, halo_strides, q0, h.Index(q0)),
-                                         Gradient<D>(halo_value, h.dims, halo_strides, q1, h.Index(q1)), t);
-      } else if (options.normals) {
-        mesh.normals[v] = BlendNormal<D>(Gradient<D>(value, grid.dims, strides, p0, i0),
-                                         Gradient<D>(value, grid.dims, strides, p1, i1), t);
+        mesh.normals[v] = BlendNormal<D>(Gradient<D>(field_value, field.dims, field_strides, q0, field.Index(q0)),
+                                         Gradient<D>(field_value, field.dims, field_strides, q1, field.Index(q1)), t);
       }
     });
     progress.Add(1);
