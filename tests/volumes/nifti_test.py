@@ -22,7 +22,7 @@ import unittest
 import nibabel as nib
 import numpy as np
 
-from volume_test_util import info_of_bad_file, read_nrrd
+from volume_test_util import expect_refused, read_nrrd
 
 ARISO = SHARED = None
 
@@ -154,14 +154,7 @@ class BadFiles(unittest.TestCase):
         path = os.path.join(self.tmp, name)
         with (gzip.open(path, "wb") if name.endswith(".gz") else open(path, "wb")) as f:
             f.write(data)
-        code, message, rss_kib, _ = info_of_bad_file(ARISO, path)
-        self.assertNotEqual(code, 0, name)
-        self.assertIn(path, message)
-        for needle in needles:
-            self.assertIn(needle, message)
-        self.assertNotIn("Segmentation", message)
-        self.assertLess(rss_kib, 200 * 1024, f"{name}: {rss_kib} KiB resident for a bad file")
-        return message
+        return expect_refused(self, ARISO, path, *needles)[0]
 
     def with_header(self, offset, values, dtype):
         data = bytearray(self.bytes)

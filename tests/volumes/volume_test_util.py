@@ -41,9 +41,18 @@ def read_nrrd(path):
     return samples.astype(dtype.newbyteorder("=")), spacing
 
 
-def info_of_bad_file(ariso, path):
-    """`ariso info PATH` under /usr/bin/time: (exit code, stderr, peak RSS in KiB, seconds)."""
+def expect_refused(test, ariso, path, *needles):
+    """`ariso info PATH` of a bad file under /usr/bin/time, checked on `test`
+    (a unittest.TestCase): it fails, naming the file and each needle, without
+    a crash and within 200 MiB resident. Returns (message, seconds)."""
     start = time.monotonic()
     r = subprocess.run(["/usr/bin/time", "-f", "maxrss %M", ariso, "info", path], capture_output=True, text=True)
     seconds = time.monotonic() - start
-    return r.returncode, r.stderr, int(r.stderr.rsplit("maxrss ", 1)[1]), seconds
+    message, rss_kib = r.stderr, int(r.stderr.rsplit("maxrss ", 1)[1])
+    test.assertNotEqual(r.returncode, 0, path)
+    test.assertIn(path, message)
+    for needle in needles:
+        test.assertIn(needle, message)
+    test.assertNotIn("Segmentation", message)
+    test.assertLess(rss_kib, 200 * 1024, f"{path}: {rss_kib} KiB resident for a bad file")
+    return message, seconds

@@ -26,7 +26,7 @@ import numcodecs
 import numpy as np
 import zarr
 
-from volume_test_util import info_of_bad_file, read_nrrd
+from volume_test_util import expect_refused, read_nrrd
 
 ARISO = SHARED = None
 
@@ -304,16 +304,14 @@ class BadStores(Base):
             json.dump(meta, f)
 
     def refused(self, store, *needles):
-        code, message, rss_kib, seconds = info_of_bad_file(ARISO, store)
-        self.assertNotEqual(code, 0, store)
-        self.assertIn(store, message)
-        for needle in needles:
-            self.assertIn(needle, message)
-        self.assertNotIn("Segmentation", message)
+        message, seconds = expect_refused(self, ARISO, store, *needles)
         self.assertNotIn("terminate", message)
-        self.assertLess(rss_kib, 200 * 1024, f"{store}: {rss_kib} KiB resident for a bad store")
         self.assertLess(seconds, 10, f"{store}: {seconds:.1f} s for a bad store")
         return message
+
+    def write_chunk(self, store, key, data):
+        with open(os.path.join(store, key), "wb") as f:
+            f.write(data)
 
     def test_metadata_that_is_not_json_or_missing(self):
         store = self.store()
@@ -357,37 +355,30 @@ class BadStores(Base):
 
     def test_wrong_decoded_size(self):
         store = self.store("none")
-        with open(os.path.join(store, "0.0.1"), "wb") as f:
-            f.write(b"\x01" * 1000)
+        self.write_chunk(store, "0.0.1", b"\x01" * 1000)
         self.refused(store, "chunk '0.0.1'", "decodes to 1000 bytes, expected 4096")
         store = self.store("zstd")
-        with open(os.path.join(store, "2.0.0"), "wb") as f:
-            f.write(numcodecs.Zstd().encode(b"\x02" * 5000))
+        self.write_chunk(store, "2.0.0", numcodecs.Zstd().encode(b"\x02" * 5000))
         self.refused(store, "chunk '2.0.0'", "more than 4096 bytes")
         store = self.store("gzip")
-        with open(os.path.join(store, "2.0.0"), "wb") as f:
-            f.write(numcodecs.GZip().encode(b"\x02" * 100))
+        self.write_chunk(store, "2.0.0", numcodecs.GZip().encode(b"\x02" * 100))
         self.refused(store, "chunk '2.0.0'", "decodes to 100 bytes, expected 4096")
         store = self.store("blosc-lz4-shuffle")
-        with open(os.path.join(store, "2.0.0"), "wb") as f:
-            f.write(numcodecs.Blosc().encode(b"\x02" * 100))
+        self.write_chunk(store, "2.0.0", numcodecs.Blosc().encode(b"\x02" * 100))
         self.refused(store, "chunk '2.0.0'", "blosc data hold 100 bytes, expected 4096")
         # A chunk whose shape claims 512 MiB but whose data hold 100 bytes costs
         # what it holds (refused within the 200 MB resident bound of refused()).
         store = self.store("gzip")
         self.edit_meta(store, chunks=[512, 1024, 1024])
-        with open(os.path.join(store, "0.0.0"), "wb") as f:
-            f.write(numcodecs.GZip().encode(b"\x02" * 100))
+        self.write_chunk(store, "0.0.0", numcodecs.GZip().encode(b"\x02" * 100))
         self.refused(store, "chunk '0.0.0'", "decodes to 100 bytes, expected 536870912")
         store = self.store("zstd")
         self.edit_meta(store, chunks=[512, 1024, 1024])
-        with open(os.path.join(store, "0.0.0"), "wb") as f:
-            f.write(numcodecs.Zstd().encode(b"\x02" * 100))
+        self.write_chunk(store, "0.0.0", numcodecs.Zstd().encode(b"\x02" * 100))
         self.refused(store, "chunk '0.0.0'", "decodes to 100 bytes, expected 536870912")
         # A chunk file far larger than a chunk can need is not read.
         store = self.store("zstd")
-        with open(os.path.join(store, "0.0.0"), "wb") as f:
-            f.write(b"\x00" * (3 << 20))
+        self.write_chunk(store, "0.0.0", b"\x00" * (3 << 20))
         self.refused(store, "chunk '0.0.0'", "more than a chunk of 4096 decoded bytes can need")
 
     def test_unknown_codecs_dtypes_filters_and_orders(self):
