@@ -15,6 +15,7 @@
 #include "ariso/extract/isosurface.h"
 #include "ariso/meshes/draco_codec.h"
 #include "ariso/meshes/mesh_io.h"
+#include "ariso/meshes/mesh_parts.h"
 #include "ariso/product/extract_stats.h"
 #include "ariso/product/product.h"
 #include "ariso/product/work_estimate.h"
@@ -74,6 +75,49 @@ absl::Status Write(const Mesh<D>& mesh, const V& grid, const std::string& path, 
   } else {
     return WriteMesh(mesh, path, options);
   }
+}
+
+// The line that tells what was made.
+void PrintSurface(int dimension, double isovalue, uint64_t vertices, uint64_t simplices, double seconds,
+                  const char* arrow, const char* out) {
+  std::fprintf(stderr, "ariso: %s isosurface at %g: %llu vertices, %llu %s in %.3f s%s%s\n",
+               dimension == 3 ? "3D" : "4D", isovalue, static_cast<unsigned long long>(vertices),
+               static_cast<unsigned long long>(simplices), dimension == 3 ? "triangles" : "tetrahedra", seconds, arrow,
+               out);
+}
+
+// Whether the mesh goes to --out brick by brick instead of being held
+// (docs/bricks.md): a bricked extraction whose mesh nothing else reads (no
+// --stats topology, slices, boundary or --error) to a format written run by
+// run.
+template <int D>
+bool InParts(const ExtractArgs& args, const ExtractQuery& query, const std::array<int64_t, D>& dims) {
+  return query.request.brick > 0 && !IsOneBrick<D>(dims, query.request.brick) && !args.out.empty() &&
+         args.stats.empty() && args.boundary.empty() && !args.time && args.times.empty() && !args.error &&
+         args.isovalues.empty() && WritesChunks(D, args.out);
+}
+
+// The bricked extraction written to --out brick by brick (MeshPartsWriter).
+template <int D>
+int RunInParts(const BrickSource<D>& source, const ValidQuery<D>& valid, const ExtractArgs& args,
+               const BrickedOptions& bricked, const TerminalProgress& progress) {
+  Mesh<D> frame;
+  frame.grid_dims = source.dims;
+  frame.spacing = source.spacing;
+  frame.origin = source.origin;
+  const MeshWriteOptions options{.world = true, .normals = args.normals, .index_to_world = source.index_to_world};
+  auto writer = MeshPartsWriter<D>::Open(args.out, frame, options);
+  if (!writer.ok()) return Fail(writer.status());
+  const MeshParts<D> parts = [&](Mesh<D> part) { return (*writer)->Add(part); };
+  const auto iso = ExtractBricked(source, valid.query().request, bricked, &progress, parts);
+  if (!iso.ok()) return Fail(iso.status());
+  progress.Progress("write", 0.0);
+  if (const absl::Status written = (*writer)->Close(); !written.ok()) return Fail(written);
+  double seconds = 0;
+  for (const auto& stage : iso->seconds) seconds += stage.second;
+  PrintSurface(D, valid.query().request.isovalue, (*writer)->vertices(), (*writer)->simplices(), seconds, " -> ",
+               args.out.c_str());
+  return 0;
 }
 
 // --times T0:T1:STEP: T0, T0 + STEP, ... up to T1.
@@ -196,6 +240,13 @@ int Run(const V& grid, const ExtractArgs& args, double isovalue, double load_sec
   };
   const absl::StatusOr<ValidQuery<D>> valid = ValidateQuery(grid, *query);
   if (!valid.ok()) return Fail(valid.status());
+  if (InParts<D>(args, *query, grid.dims)) {
+    if constexpr (kInMemory) {
+      return RunInParts(SourceOf(grid), *valid, args, bricked, progress);
+    } else {
+      return RunInParts(grid, *valid, args, bricked, progress);
+    }
+  }
   // With --stats, the working memory: estimated as the server admits it, and
   // measured (the peak resident memory above what the loaded volume left).
   std::optional<WorkEstimate> estimate;
@@ -297,9 +348,7 @@ int Run(const V& grid, const ExtractArgs& args, double isovalue, double load_sec
     const auto [vertices, simplices] =
         product->tets ? std::pair{product->tets->mesh.positions.size(), product->tets->mesh.simplices.size()}
                       : std::pair{product->triangles.positions.size(), product->triangles.simplices.size()};
-    std::fprintf(stderr, "ariso: %s isosurface at %g: %lld vertices, %lld %s in %.3f s%s%s\n", D == 3 ? "3D" : "4D",
-                 isovalue, static_cast<long long>(vertices), static_cast<long long>(simplices),
-                 D == 3 ? "triangles" : "tetrahedra", extract_seconds, args.time ? "" : written, args.time ? "" : out);
+    PrintSurface(D, isovalue, vertices, simplices, extract_seconds, args.time ? "" : written, args.time ? "" : out);
   }
   if (args.time) {
     std::fprintf(stderr, "ariso: slice at time %g: %lld vertices, %lld triangles%s%s\n", *args.time,

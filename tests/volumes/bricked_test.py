@@ -12,7 +12,10 @@ NRRD written by numpy (memory-mapped by ariso).
   no crack, and its .ply (read back by VTK's vtkPLYReader) has the triangles
   the stats say;
 - the Zarr store and the mapped NRRD give the same .ply, byte for byte, and
-  a 4D store (t, z, y, x) meshes in 4D bricks with the unbricked topology.
+  a 4D store (t, z, y, x) meshes in 4D bricks with the unbricked topology;
+- without --stats the mesh is written brick by brick (mesh_parts.h), never
+  held: the same bytes as the held mesh's file (.ply, .obj, .vtk, .tet),
+  within the same memory bound, and no spool file left beside it.
 
   bricked_test.py ARISO
 """
@@ -108,6 +111,18 @@ class Bricked(unittest.TestCase):
         _, peak = run("extract", volume, "--iso", iso, "--out", out, "--stats", stats, *extra)
         return out, stats_of(stats), peak
 
+    def assert_written_in_parts_alike(self, held, volume, *extra, iso="140.5"):
+        """The run without --stats (the mesh written brick by brick) writes
+        the bytes of `held` (a run with --stats, which holds the mesh);
+        returns its peak RSS."""
+        base, ext = os.path.splitext(held)
+        parts = base + "-parts" + ext
+        r, peak = run("extract", volume, "--iso", iso, "--out", parts, *extra)
+        with open(held, "rb") as a, open(parts, "rb") as b:
+            self.assertTrue(a.read() == b.read(), f"{parts}: not the bytes of the held mesh's file")
+        self.assertEqual([f for f in os.listdir(self.dir) if f.endswith(".spool")], [], "a spool file was left")
+        return peak
+
     def test_bricks_keep_memory_below_the_volume_and_the_topology(self):
         ply, s, peak = self.extract(self.store, "zarr128", "--brick", "128", "--threads", "2")
         self.assertEqual(s["bricks"]["brick"], 128)
@@ -130,6 +145,11 @@ class Bricked(unittest.TestCase):
             self.assertLess(mapped_peak, self.volume_bytes // 2, "the mapped run kept the volume's pages")
         with open(ply, "rb") as a, open(mapped_ply, "rb") as b:
             self.assertTrue(a.read() == b.read(), "Zarr and mapped NRRD bricks gave different meshes")
+        # Written brick by brick, from both.
+        for volume in (self.store, self.nrrd):
+            peak = self.assert_written_in_parts_alike(ply, volume, "--brick", "128", "--threads", "2")
+            if not sanitized(ARISO):
+                self.assertLess(peak, self.volume_bytes // 2, "the run written in parts held the volume")
 
     def test_a_4d_store_meshes_in_4d_bricks(self):
         # 8 frames of 48^3 float32, a sphere moving along x; (t, z, y, x) chunks of one frame.
@@ -138,8 +158,11 @@ class Bricked(unittest.TestCase):
         z, y, x = np.meshgrid(*(np.arange(48, dtype=np.float32),) * 3, indexing="ij")
         for t in range(8):
             a[t] = 12 - np.sqrt((x - 14 - 2.5 * t) ** 2 + (y - 23.3) ** 2 + (z - 24.1) ** 2)
-        _, s, _ = self.extract(path, "moving8", "--brick", "8", iso="0.5", ext=".tet")
+        tet, s, _ = self.extract(path, "moving8", "--brick", "8", iso="0.5", ext=".tet")
         _, w, _ = self.extract(path, "moving0", "--brick", "0", iso="0.5", ext=".tet")
+        self.assert_written_in_parts_alike(tet, path, "--brick", "8", iso="0.5")
+        vtk, _, _ = self.extract(path, "moving8v", "--brick", "8", iso="0.5", ext=".vtk")
+        self.assert_written_in_parts_alike(vtk, path, "--brick", "8", iso="0.5")
         self.assertEqual(s["dimension"], 4)
         self.assertGreater(s["bricks"]["bricks"], 1)
         self.assertEqual((s["topology"]["components"], s["topology"]["euler"]),
@@ -157,6 +180,9 @@ class Bricked(unittest.TestCase):
         self.assertEqual(s["bricks"]["brick"], 256)
         _, s, _ = self.extract(small, "brick8", "--brick", "8", iso="0.5")
         self.assertEqual(s["bricks"]["bricks"], 125)
+        for ext in (".ply", ".obj", ".vtk"):
+            held, _, _ = self.extract(small, "normals8", "--brick", "8", "--normals", iso="0.5", ext=ext)
+            self.assert_written_in_parts_alike(held, small, "--brick", "8", "--normals", iso="0.5")
         # Where bricks cannot go, the default falls back to the whole volume.
         for extra in (["--full"], ["--min-component", "20"]):
             _, s, _ = self.extract(small, "whole", *extra, iso="0.5")

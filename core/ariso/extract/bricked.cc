@@ -187,7 +187,8 @@ absl::StatusOr<MeshedBrick<D>> MeshBrick(const BrickSource<D>& source, const Iso
 
 template <int D>
 absl::StatusOr<Isosurface<D>> ExtractBricked(const BrickSource<D>& source, const IsosurfaceRequest& request,
-                                             const BrickedOptions& options, const Monitor* monitor) {
+                                             const BrickedOptions& options, const Monitor* monitor,
+                                             const MeshParts<D>& parts) {
   ARISO_ASSIGN_OR_RETURN(const PartitionOptions<D> volume_options, ValidateRequest<D>(source.dims, request));
   if (request.brick <= 0) return absl::InvalidArgumentError("a bricked extraction needs a brick > 0");
   const int64_t side = request.brick;
@@ -214,7 +215,7 @@ absl::StatusOr<Isosurface<D>> ExtractBricked(const BrickSource<D>& source, const
   counts.band = request.band.value_or(Band::Of(request.isovalue));
   counts.max_box = request.max_box;
   counts.ratio = request.ratio;
-  BrickWelder<D> welder(source.dims, source.spacing, source.origin);
+  BrickWelder<D> welder(source.dims, source.spacing, source.origin, parts);
   const CancelOnly inner(monitor);
   StageProgress progress(monitor, "bricks", total);
   result.seconds.emplace_back(Stage::kLoad, 0.0);
@@ -247,13 +248,13 @@ absl::StatusOr<Isosurface<D>> ExtractBricked(const BrickSource<D>& source, const
   return result;
 }
 
-#define ARISO_INSTANTIATE(D)                                                                                \
-  template BrickSource<D> SourceOf<D>(const Grid<D>&);                                                      \
-  template absl::StatusOr<Isosurface<D>> ExtractBricked<D>(const BrickSource<D>&, const IsosurfaceRequest&, \
-                                                           const BrickedOptions&, const Monitor*);          \
-  template int64_t BrickBytes<D>(const BrickSource<D>&, int);                                               \
-  template int64_t BrickVertices<D>(const std::array<int64_t, D>&, int);                                    \
-  template std::array<int64_t, D> BrickDims<D>(const std::array<int64_t, D>&, int);                         \
+#define ARISO_INSTANTIATE(D)                                                                                        \
+  template BrickSource<D> SourceOf<D>(const Grid<D>&);                                                              \
+  template absl::StatusOr<Isosurface<D>> ExtractBricked<D>(                                                         \
+      const BrickSource<D>&, const IsosurfaceRequest&, const BrickedOptions&, const Monitor*, const MeshParts<D>&); \
+  template int64_t BrickBytes<D>(const BrickSource<D>&, int);                                                       \
+  template int64_t BrickVertices<D>(const std::array<int64_t, D>&, int);                                            \
+  template std::array<int64_t, D> BrickDims<D>(const std::array<int64_t, D>&, int);                                 \
   template int64_t BricksInFlight<D>(const BrickSource<D>&, int, const BrickedOptions&);
 ARISO_INSTANTIATE(3)
 ARISO_INSTANTIATE(4)

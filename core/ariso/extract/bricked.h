@@ -25,8 +25,8 @@
 // BrickedOptions::memory_bytes holds by BrickBytes (at least one, at most
 // one per thread), each stage parallel inside (TBB), and welded in that
 // order: the mesh is the same for any thread count and budget. Memory: the
-// bricks in flight (BrickBytes each), plus the welded mesh and its seam
-// table (weld_bricks.h). Stage seconds are summed over the bricks ("load"
+// bricks in flight (BrickBytes each), plus the welded mesh (unless handed
+// on in parts) and its seam table (weld_bricks.h). Stage seconds are summed over the bricks ("load"
 // is the reading); progress is reported as stage "bricks".
 //
 //   BrickSource<3> source = SourceOf(grid);   // or a reader of a file's regions
@@ -43,6 +43,7 @@
 #include "ariso/base/monitor.h"
 #include "ariso/base/scalar_type.h"
 #include "ariso/extract/isosurface.h"
+#include "ariso/extract/weld_bricks.h"
 
 namespace ariso {
 
@@ -94,11 +95,15 @@ template <int D>
 int64_t BricksInFlight(const BrickSource<D>& source, int brick, const BrickedOptions& options);
 
 // `request.brick` > 0 and the request valid for a grid of `source.dims`
-// (ValidateRequest). Errors: ValidateRequest's; `read`'s; a region whose
-// grid has other dims; ExtractIsosurface's of a brick; ResourceExhausted for
-// a welded mesh beyond 2^32 - 1 vertices; Cancelled.
+// (ValidateRequest). With `parts`, the mesh is handed to it brick by brick
+// as each is welded (weld_bricks.h; a mesh_parts.h writer writes them) and
+// the result's mesh holds the frame alone. Errors: ValidateRequest's;
+// `read`'s; a region whose grid has other dims; ExtractIsosurface's of a
+// brick; ResourceExhausted for a welded mesh beyond 2^32 - 1 vertices;
+// those of `parts`; Cancelled.
 template <int D>
 absl::StatusOr<Isosurface<D>> ExtractBricked(const BrickSource<D>& source, const IsosurfaceRequest& request,
-                                             const BrickedOptions& options = {}, const Monitor* monitor = nullptr);
+                                             const BrickedOptions& options = {}, const Monitor* monitor = nullptr,
+                                             const MeshParts<D>& parts = {});
 
 }  // namespace ariso

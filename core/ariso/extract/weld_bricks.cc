@@ -10,7 +10,8 @@ namespace ariso {
 
 template <int D>
 BrickWelder<D>::BrickWelder(const std::array<int64_t, D>& dims, const std::array<double, D>& spacing,
-                            const std::array<double, D>& origin) {
+                            const std::array<double, D>& origin, MeshParts<D> parts)
+    : parts_(std::move(parts)) {
   mesh_.grid_dims = dims;
   mesh_.spacing = spacing;
   mesh_.origin = origin;
@@ -26,9 +27,15 @@ absl::Status BrickWelder<D>::Add(Mesh<D> mesh, const std::vector<std::array<int6
         absl::StrCat("a brick mesh of ", n, " vertices came with ", vertex_edges.size(), " edges"));
   }
   const bool normals = !mesh.normals.empty();
-  if (n > 0 && !mesh_.positions.empty() && normals != !mesh_.normals.empty()) {
+  if (n > 0 && vertices_ > 0 && normals != has_normals_) {
     return absl::InternalError("brick meshes with and without normals");
   }
+  if (n > 0) has_normals_ = normals;
+  // The brick's new vertices and its simplices in the welded numbering.
+  Mesh<D> part;
+  part.grid_dims = mesh_.grid_dims;
+  part.spacing = mesh_.spacing;
+  part.origin = mesh_.origin;
   const auto& dims = mesh.grid_dims;
   std::array<int64_t, D> volume_stride{};
   int64_t step = 1;
@@ -38,14 +45,14 @@ absl::Status BrickWelder<D>::Add(Mesh<D> mesh, const std::vector<std::array<int6
   }
   std::vector<uint32_t> id(n);
   const auto make = [&](size_t v) -> absl::StatusOr<uint32_t> {
-    if (mesh_.positions.size() >= std::numeric_limits<uint32_t>::max()) {
+    if (vertices_ >= std::numeric_limits<uint32_t>::max()) {
       return absl::ResourceExhaustedError("the welded mesh would exceed 2^32 - 1 vertices");
     }
     Point<D> p = mesh.positions[v];
     for (int a = 0; a < D; ++a) p[a] = static_cast<float>(static_cast<double>(p[a]) + static_cast<double>(offset[a]));
-    mesh_.positions.push_back(p);
-    if (normals) mesh_.normals.push_back(mesh.normals[v]);
-    return static_cast<uint32_t>(mesh_.positions.size() - 1);
+    part.positions.push_back(p);
+    if (normals) part.normals.push_back(mesh.normals[v]);
+    return static_cast<uint32_t>(vertices_++);
   };
   for (size_t v = 0; v < n; ++v) {
     const auto pu = CoordsOf<int64_t>(dims, vertex_edges[v][0]);
@@ -79,11 +86,14 @@ absl::Status BrickWelder<D>::Add(Mesh<D> mesh, const std::vector<std::array<int6
     }
     id[v] = it->second;
   }
-  mesh_.simplices.reserve(mesh_.simplices.size() + mesh.simplices.size());
-  for (Simplex<D> s : mesh.simplices) {
+  part.simplices = std::move(mesh.simplices);
+  for (Simplex<D>& s : part.simplices) {
     for (uint32_t& v : s) v = id[v];
-    mesh_.simplices.push_back(s);
   }
+  if (parts_) return parts_(std::move(part));
+  mesh_.positions.insert(mesh_.positions.end(), part.positions.begin(), part.positions.end());
+  mesh_.normals.insert(mesh_.normals.end(), part.normals.begin(), part.normals.end());
+  mesh_.simplices.insert(mesh_.simplices.end(), part.simplices.begin(), part.simplices.end());
   return absl::OkStatus();
 }
 

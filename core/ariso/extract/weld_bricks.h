@@ -12,9 +12,12 @@
 // samples: the normals from a halo of one sample, bricked.h).
 //
 // Vertices and simplices come in the order the bricks are added; the result
-// is the same for any thread count of the bricks' own extraction.
-// Memory: the welded mesh (mesh.h), plus per seam vertex one hash entry
-// (about 24 bytes) while the welder lives.
+// is the same for any thread count of the bricks' own extraction. Given
+// `parts`, the welder hands each brick's new vertices and its simplices (in
+// the welded mesh's numbering) to it instead of keeping them, and Finish()
+// gives a mesh with the frame alone.
+// Memory: the welded mesh (mesh.h) unless `parts`, plus per seam vertex one
+// hash entry (about 24 bytes) while the welder lives.
 //
 //   BrickWelder<3> welder(volume.dims, volume.spacing, volume.origin);
 //   for (each brick) ARISO_RETURN_IF_ERROR(welder.Add(std::move(mesh), edges, offset, unit_faces));
@@ -23,6 +26,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "absl/container/flat_hash_map.h"
@@ -31,19 +35,23 @@
 
 namespace ariso {
 
+// Where a welder hands its parts (see above).
+template <int D>
+using MeshParts = std::function<absl::Status(Mesh<D> part)>;
+
 template <int D>
 class BrickWelder {
  public:
   // The volume's grid: its vertex counts and index-to-world map (grid.h).
   BrickWelder(const std::array<int64_t, D>& dims, const std::array<double, D>& spacing,
-              const std::array<double, D>& origin);
+              const std::array<double, D>& origin, MeshParts<D> parts = {});
 
   // Adds the mesh of the brick whose grid starts at volume vertex `offset`;
   // `vertex_edges` are its vertices' edges (ElementExtractOptions) in the
   // brick grid's indices, `seams` the brick's faces shared with a neighbour.
   // Internal when a vertex on a seam does not lie on a unit grid edge of it
   // (a brick made without unit faces); ResourceExhausted past 2^32 - 1
-  // vertices.
+  // vertices; the errors of `parts`.
   absl::Status Add(Mesh<D> mesh, const std::vector<std::array<int64_t, 2>>& vertex_edges,
                    const std::array<int64_t, D>& offset, const std::array<std::array<bool, 2>, D>& seams);
 
@@ -52,7 +60,10 @@ class BrickWelder {
   Mesh<D> Finish() &&;
 
  private:
-  Mesh<D> mesh_;
+  MeshParts<D> parts_;
+  Mesh<D> mesh_;           // the welded mesh, or (with parts_) its frame
+  uint64_t vertices_ = 0;  // welded so far
+  bool has_normals_ = false;
   absl::flat_hash_map<int64_t, uint32_t> seam_;  // volume edge key -> vertex
 };
 

@@ -16,12 +16,32 @@ std::string Extension(const std::string& path) {
 
 }  // namespace
 
-absl::Status WriteMesh(const Mesh<3>& mesh, const std::string& path, const MeshWriteOptions& options,
-                       const DracoOptions& draco) {
+bool WritesChunks(int dimension, const std::string& path) {
+  const std::string ext = Extension(path);
+  return dimension == 3 ? ext == ".ply" || ext == ".obj" || ext == ".vtk" : ext == ".vtk" || ext == ".tet";
+}
+
+absl::Status WriteMesh(const MeshChunks<3>& mesh, const std::string& path, const MeshWriteOptions& options) {
   const std::string ext = Extension(path);
   if (ext == ".ply") return WritePly(mesh, path, options);
   if (ext == ".obj") return WriteObj(mesh, path, options);
   if (ext == ".vtk") return WriteVtk(mesh, path, options);
+  return absl::InvalidArgumentError(absl::StrCat("cannot write a triangle mesh to '", path, "': unknown extension '",
+                                                 ext, "' (use .ply, .obj, .drc, .glb or .vtk)"));
+}
+
+absl::Status WriteMesh(const MeshChunks<4>& mesh, const std::string& path, const MeshWriteOptions& options,
+                       const TetOptions& tet) {
+  const std::string ext = Extension(path);
+  if (ext == ".vtk") return WriteVtk(mesh, path, options);
+  if (ext == ".tet") return WriteTet(mesh, path, tet);
+  return absl::InvalidArgumentError(absl::StrCat("cannot write a 4D tetrahedral mesh to '", path,
+                                                 "': unknown extension '", ext, "' (tetrahedra go to .vtk or .tet)"));
+}
+
+absl::Status WriteMesh(const Mesh<3>& mesh, const std::string& path, const MeshWriteOptions& options,
+                       const DracoOptions& draco) {
+  const std::string ext = Extension(path);
   if (ext == ".drc") return WriteDraco(mesh, path, draco, options.world);
   if (ext == ".glb") {
     GltfOptions gltf{
@@ -30,20 +50,14 @@ absl::Status WriteMesh(const Mesh<3>& mesh, const std::string& path, const MeshW
       gltf.to_world = options.world ? GridFrameToWorld(mesh.spacing, mesh.origin, *m) : *m;
     return WriteGlb(mesh, path, gltf);
   }
-  return absl::InvalidArgumentError(absl::StrCat("cannot write a triangle mesh to '", path, "': unknown extension '",
-                                                 ext, "' (use .ply, .obj, .drc, .glb or .vtk)"));
+  if (WritesChunks(3, path)) ARISO_RETURN_IF_ERROR(ValidateMesh(mesh));
+  return WriteMesh(ChunksOf(mesh), path, options);
 }
 
 absl::Status WriteMesh(const Mesh<4>& mesh, const std::string& path, const MeshWriteOptions& options,
                        const TetOptions& tet) {
-  const std::string ext = Extension(path);
-  if (ext == ".vtk") return WriteVtk(mesh, path, options);
-  if (ext == ".tet") {
-    ARISO_ASSIGN_OR_RETURN(std::string bytes, EncodeTet(mesh, tet));
-    return WriteFileBytes(path, bytes);
-  }
-  return absl::InvalidArgumentError(absl::StrCat("cannot write a 4D tetrahedral mesh to '", path,
-                                                 "': unknown extension '", ext, "' (tetrahedra go to .vtk or .tet)"));
+  if (WritesChunks(4, path)) ARISO_RETURN_IF_ERROR(ValidateMesh(mesh));
+  return WriteMesh(ChunksOf(mesh), path, options, tet);
 }
 
 }  // namespace ariso

@@ -64,6 +64,7 @@
 #include "ariso/base/mesh_world.h"
 #include "ariso/meshes/draco_codec.h"
 #include "ariso/meshes/gltf.h"
+#include "ariso/meshes/mesh_chunks.h"
 #include "ariso/meshes/tet_codec.h"
 #include "ariso/meshes/validate_mesh.h"
 #include "ariso/volumes/file_bytes.h"
@@ -83,6 +84,12 @@ absl::Status WritePly(const Mesh<3>& mesh, const std::string& path, const MeshWr
 absl::Status WriteObj(const Mesh<3>& mesh, const std::string& path, const MeshWriteOptions& options = {});
 absl::Status WriteVtk(const Mesh<3>& mesh, const std::string& path, const MeshWriteOptions& options = {});
 absl::Status WriteVtk(const Mesh<4>& mesh, const std::string& path, const MeshWriteOptions& options = {});
+// The same bytes from a mesh read run by run (mesh_chunks.h), which they
+// take to be valid: the mesh_parts.h writer checks each part as it comes.
+absl::Status WritePly(const MeshChunks<3>& mesh, const std::string& path, const MeshWriteOptions& options = {});
+absl::Status WriteObj(const MeshChunks<3>& mesh, const std::string& path, const MeshWriteOptions& options = {});
+absl::Status WriteVtk(const MeshChunks<3>& mesh, const std::string& path, const MeshWriteOptions& options = {});
+absl::Status WriteVtk(const MeshChunks<4>& mesh, const std::string& path, const MeshWriteOptions& options = {});
 
 // Dispatches on the extension (case-insensitive): .ply, .obj, .drc, .glb, .vtk for
 // Mesh<3>; .vtk and .tet (tet_codec.h; `options` do not apply) for Mesh<4>. Other extensions: InvalidArgument naming
@@ -90,6 +97,16 @@ absl::Status WriteVtk(const Mesh<4>& mesh, const std::string& path, const MeshWr
 absl::Status WriteMesh(const Mesh<3>& mesh, const std::string& path, const MeshWriteOptions& options = {},
                        const DracoOptions& draco = {});
 absl::Status WriteMesh(const Mesh<4>& mesh, const std::string& path, const MeshWriteOptions& options = {},
+                       const TetOptions& tet = {});
+
+// Whether a mesh of `dimension` read run by run can be written to `path`:
+// .ply, .obj, .vtk in 3D, .vtk, .tet in 4D (.drc and .glb are encoded from
+// the whole mesh).
+bool WritesChunks(int dimension, const std::string& path);
+// WriteMesh of a mesh read run by run, for those extensions; others:
+// InvalidArgument.
+absl::Status WriteMesh(const MeshChunks<3>& mesh, const std::string& path, const MeshWriteOptions& options = {});
+absl::Status WriteMesh(const MeshChunks<4>& mesh, const std::string& path, const MeshWriteOptions& options = {},
                        const TetOptions& tet = {});
 
 absl::StatusOr<Mesh<3>> ReadPly(const std::string& path);

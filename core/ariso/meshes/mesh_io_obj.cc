@@ -28,44 +28,50 @@ bool ParseFloat(std::string_view s, float& out) {
 
 }  // namespace
 
-absl::Status WriteObj(const Mesh<3>& mesh, const std::string& path, const MeshWriteOptions& options) {
-  ARISO_RETURN_IF_ERROR(ValidateMesh(mesh));
-  const bool normals = options.normals && !mesh.normals.empty();
+absl::Status WriteObj(const MeshChunks<3>& mesh, const std::string& path, const MeshWriteOptions& options) {
+  const bool normals = options.normals && mesh.normals;
   BufferedWriter out(path);
   ARISO_RETURN_IF_ERROR(out.status());
   out.Write("# written by ariso\n");
-  for (size_t i = 0; i < mesh.positions.size(); ++i) {
-    const Point<3> p = OutputPosition(mesh, i, options);
-    out.Write("v");
+  const auto put = [&](const char* tag, const Point<3>& p) {
+    out.Write(tag);
     for (float x : p) {
       out.Write(" ");
       out.PutText(x);
     }
     out.Write("\n");
-  }
+  };
+  ARISO_RETURN_IF_ERROR(mesh.each_vertices([&](const Mesh<3>& run) {
+    for (size_t i = 0; i < run.positions.size(); ++i) put("v", OutputPosition(run, i, options));
+    return out.status();
+  }));
   if (normals) {
-    for (size_t i = 0; i < mesh.normals.size(); ++i) {
-      out.Write("vn");
-      for (float x : OutputNormal(mesh, i, options)) {
+    ARISO_RETURN_IF_ERROR(mesh.each_vertices([&](const Mesh<3>& run) {
+      for (size_t i = 0; i < run.normals.size(); ++i) put("vn", OutputNormal(run, i, options));
+      return out.status();
+    }));
+  }
+  ARISO_RETURN_IF_ERROR(mesh.each_simplices([&](std::span<const Simplex<3>> run) {
+    for (const Simplex<3>& t : run) {
+      out.Write("f");
+      for (uint32_t v : t) {
         out.Write(" ");
-        out.PutText(x);
+        out.PutText(uint64_t{v} + 1);
+        if (normals) {
+          out.Write("//");
+          out.PutText(uint64_t{v} + 1);
+        }
       }
       out.Write("\n");
     }
-  }
-  for (const Simplex<3>& t : mesh.simplices) {
-    out.Write("f");
-    for (uint32_t v : t) {
-      out.Write(" ");
-      out.PutText(uint64_t{v} + 1);
-      if (normals) {
-        out.Write("//");
-        out.PutText(uint64_t{v} + 1);
-      }
-    }
-    out.Write("\n");
-  }
+    return out.status();
+  }));
   return out.Close();
+}
+
+absl::Status WriteObj(const Mesh<3>& mesh, const std::string& path, const MeshWriteOptions& options) {
+  ARISO_RETURN_IF_ERROR(ValidateMesh(mesh));
+  return WriteObj(ChunksOf(mesh), path, options);
 }
 
 absl::StatusOr<Mesh<3>> ParseObj(std::string_view bytes, const std::string& name) {

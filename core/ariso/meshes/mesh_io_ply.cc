@@ -160,30 +160,40 @@ absl::Status ParsePlyHeader(std::string_view bytes, const std::string& name, std
 
 }  // namespace
 
-absl::Status WritePly(const Mesh<3>& mesh, const std::string& path, const MeshWriteOptions& options) {
-  ARISO_RETURN_IF_ERROR(ValidateMesh(mesh));
+absl::Status WritePly(const MeshChunks<3>& mesh, const std::string& path, const MeshWriteOptions& options) {
   constexpr auto kLittle = std::endian::little;
-  const uint64_t n = mesh.positions.size();
-  const bool normals = options.normals && !mesh.normals.empty();
+  const uint64_t n = mesh.vertices;
+  const bool normals = options.normals && mesh.normals;
   const bool signed_indices = n <= static_cast<uint64_t>(std::numeric_limits<int32_t>::max()) + 1;
   BufferedWriter out(path);
   ARISO_RETURN_IF_ERROR(out.status());
   out.Write(absl::StrCat("ply\nformat binary_little_endian 1.0\ncomment written by ariso\nelement vertex ", n,
                          "\nproperty float x\nproperty float y\nproperty float z\n",
                          normals ? "property float nx\nproperty float ny\nproperty float nz\n" : "", "element face ",
-                         mesh.simplices.size(), "\nproperty list uchar ", signed_indices ? "int" : "uint",
+                         mesh.simplices, "\nproperty list uchar ", signed_indices ? "int" : "uint",
                          " vertex_indices\nend_header\n"));
-  for (uint64_t i = 0; i < n; ++i) {
-    for (float x : OutputPosition(mesh, i, options)) out.Put(x, kLittle);
-    if (normals) {
-      for (float x : OutputNormal(mesh, i, options)) out.Put(x, kLittle);
+  ARISO_RETURN_IF_ERROR(mesh.each_vertices([&](const Mesh<3>& run) {
+    for (size_t i = 0; i < run.positions.size(); ++i) {
+      for (float x : OutputPosition(run, i, options)) out.Put(x, kLittle);
+      if (normals) {
+        for (float x : OutputNormal(run, i, options)) out.Put(x, kLittle);
+      }
     }
-  }
-  for (const Simplex<3>& t : mesh.simplices) {
-    out.Put(uint8_t{3}, kLittle);
-    for (uint32_t v : t) out.Put(v, kLittle);  // same bytes as int32 for v < 2^31
-  }
+    return out.status();
+  }));
+  ARISO_RETURN_IF_ERROR(mesh.each_simplices([&](std::span<const Simplex<3>> run) {
+    for (const Simplex<3>& t : run) {
+      out.Put(uint8_t{3}, kLittle);
+      for (uint32_t v : t) out.Put(v, kLittle);  // same bytes as int32 for v < 2^31
+    }
+    return out.status();
+  }));
   return out.Close();
+}
+
+absl::Status WritePly(const Mesh<3>& mesh, const std::string& path, const MeshWriteOptions& options) {
+  ARISO_RETURN_IF_ERROR(ValidateMesh(mesh));
+  return WritePly(ChunksOf(mesh), path, options);
 }
 
 absl::StatusOr<Mesh<3>> ParsePly(std::string_view bytes, const std::string& name) {

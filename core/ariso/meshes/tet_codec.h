@@ -28,6 +28,7 @@
 
 #include "absl/status/statusor.h"
 #include "ariso/base/mesh.h"
+#include "ariso/meshes/mesh_chunks.h"
 
 namespace ariso {
 
@@ -38,6 +39,11 @@ struct TetOptions {
 // Errors: InvalidArgument for bits outside 4..24 or an invalid mesh
 // (ValidateMesh); ResourceExhausted past 2^32 - 1 vertices.
 absl::StatusOr<std::string> EncodeTet(const Mesh<4>& mesh, const TetOptions& options = {});
+// The same bytes written to `path` from a mesh read run by run, taken to be
+// valid (mesh_parts.h checks its parts), holding neither the stream nor the
+// mesh: about 1 MB beside what the runs hold. Errors: EncodeTet's, and I/O
+// errors naming the path.
+absl::Status WriteTet(const MeshChunks<4>& mesh, const std::string& path, const TetOptions& options = {});
 
 absl::StatusOr<Mesh<4>> DecodeTet(std::string_view bytes);
 

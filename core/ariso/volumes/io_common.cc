@@ -122,6 +122,13 @@ absl::Status OutputFile::Write(const void* data, size_t n) {
   return absl::OkStatus();
 }
 
+absl::Status OutputFile::WriteAt(int64_t offset, const void* data, size_t n) {
+  if (fseeko(file_.get(), static_cast<off_t>(offset), SEEK_SET) != 0) return ErrnoStatus(path_, "seek in", errno);
+  ARISO_RETURN_IF_ERROR(Write(data, n));
+  if (fseeko(file_.get(), 0, SEEK_END) != 0) return ErrnoStatus(path_, "seek in", errno);
+  return absl::OkStatus();
+}
+
 absl::Status OutputFile::Close() {
   std::FILE* f = file_.release();
   if (f == nullptr) return absl::OkStatus();

@@ -91,6 +91,8 @@ class OutputFile {
 
   const std::string& path() const { return path_; }
   absl::Status Write(const void* data, size_t n);
+  // Writes over the bytes at `offset` (already written), then goes on at the end.
+  absl::Status WriteAt(int64_t offset, const void* data, size_t n);
   absl::Status Close();
 
  private:
