@@ -404,7 +404,8 @@ Command AddExtract(CLI::App& app) {
   sub->add_option("--out", args->out,
                   "Mesh file: .ply .obj .drc .glb .vtk for 3D and 4D slices (.glb: glTF 2.0 with Draco, its node "
                   "matrix from a NIfTI affine); for the 4D tetrahedra .vtk (4th coordinate "
-                  "as point scalar w) or .tet (compact, docs/tet-format.md)");
+                  "as point scalar w) or .tet (compact, docs/tet-format.md). With --brick and without --stats, "
+                  ".ply .obj .vtk .tet are written brick by brick, the mesh never held (spooled beside FILE)");
   auto* time =
       sub->add_option("--time", args->time,
                       "4D only: output the 3D slice of the tetrahedral isosurface at this time (world units of the "

@@ -215,7 +215,7 @@ absl::StatusOr<Isosurface<D>> ExtractBricked(const BrickSource<D>& source, const
   counts.band = request.band.value_or(Band::Of(request.isovalue));
   counts.max_box = request.max_box;
   counts.ratio = request.ratio;
-  BrickWelder<D> welder(source.dims, source.spacing, source.origin, parts);
+  BrickWelder<D> welder(source.dims, source.spacing, source.origin, request.brick, parts);
   const CancelOnly inner(monitor);
   StageProgress progress(monitor, "bricks", total);
   result.seconds.emplace_back(Stage::kLoad, 0.0);

@@ -1,5 +1,6 @@
 #include "ariso/extract/weld_bricks.h"
 
+#include <algorithm>
 #include <limits>
 
 #include "absl/strings/str_cat.h"
@@ -10,8 +11,9 @@ namespace ariso {
 
 template <int D>
 BrickWelder<D>::BrickWelder(const std::array<int64_t, D>& dims, const std::array<double, D>& spacing,
-                            const std::array<double, D>& origin, MeshParts<D> parts)
-    : parts_(std::move(parts)) {
+                            const std::array<double, D>& origin, int brick, MeshParts<D> parts)
+    : parts_(std::move(parts)), brick_(std::max(brick, 1)) {
+  for (int a = 0; a < D; ++a) bricks_[a] = std::max<int64_t>((dims[a] - 1 + brick_ - 1) / brick_, 1);
   mesh_.grid_dims = dims;
   mesh_.spacing = spacing;
   mesh_.origin = origin;
@@ -37,12 +39,21 @@ absl::Status BrickWelder<D>::Add(Mesh<D> mesh, const std::vector<std::array<int6
   part.spacing = mesh_.spacing;
   part.origin = mesh_.origin;
   const auto& dims = mesh.grid_dims;
-  std::array<int64_t, D> volume_stride{};
-  int64_t step = 1;
+  std::array<int64_t, D> volume_stride{}, brick_stride{};
+  int64_t step = 1, brick_step = 1;
   for (int a = 0; a < D; ++a) {
     volume_stride[a] = step;
     step *= mesh_.grid_dims[a];
+    brick_stride[a] = brick_step;
+    brick_step *= bricks_[a];
   }
+  // The bricks containing volume vertex c (or, along the edge's axis, its
+  // cube) are at most the one of c's cube, clamped to the last brick.
+  const auto last_sharer = [&](const std::array<int64_t, D>& c) {
+    int64_t id = 0;
+    for (int a = 0; a < D; ++a) id += std::min(c[a] / brick_, bricks_[a] - 1) * brick_stride[a];
+    return id;
+  };
   std::vector<uint32_t> id(n);
   const auto make = [&](size_t v) -> absl::StatusOr<uint32_t> {
     if (vertices_ >= std::numeric_limits<uint32_t>::max()) {
@@ -79,12 +90,26 @@ absl::Status BrickWelder<D>::Add(Mesh<D> mesh, const std::vector<std::array<int6
       return absl::InternalError("a seam vertex does not lie on a unit grid edge (a brick without unit faces?)");
     }
     int64_t u = 0;
-    for (int a = 0; a < D; ++a) u += (pu[a] + offset[a]) * volume_stride[a];
+    std::array<int64_t, D> c{};
+    for (int a = 0; a < D; ++a) {
+      c[a] = pu[a] + offset[a];
+      u += c[a] * volume_stride[a];
+    }
     const auto [it, inserted] = seam_.try_emplace(u * D + axis, 0);
     if (inserted) {
       ARISO_ASSIGN_OR_RETURN(it->second, make(v));
+      expiring_[last_sharer(c)].push_back(u * D + axis);
+      ++seam_vertices_;
     }
     id[v] = it->second;
+  }
+  // Forget the seam vertices no brick after this one shares.
+  std::array<int64_t, D> at{};
+  for (int a = 0; a < D; ++a) at[a] = offset[a];
+  const int64_t self = last_sharer(at);
+  while (!expiring_.empty() && expiring_.begin()->first <= self) {
+    for (int64_t key : expiring_.begin()->second) seam_.erase(key);
+    expiring_.erase(expiring_.begin());
   }
   part.simplices = std::move(mesh.simplices);
   for (Simplex<D>& s : part.simplices) {
@@ -100,6 +125,7 @@ absl::Status BrickWelder<D>::Add(Mesh<D> mesh, const std::vector<std::array<int6
 template <int D>
 Mesh<D> BrickWelder<D>::Finish() && {
   seam_ = {};
+  expiring_ = {};
   return std::move(mesh_);
 }
 

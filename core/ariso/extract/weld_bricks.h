@@ -16,8 +16,12 @@
 // `parts`, the welder hands each brick's new vertices and its simplices (in
 // the welded mesh's numbering) to it instead of keeping them, and Finish()
 // gives a mesh with the frame alone.
-// Memory: the welded mesh (mesh.h) unless `parts`, plus per seam vertex one
-// hash entry (about 24 bytes) while the welder lives.
+// Bricks come in volume order (x fastest; a skipped brick is simply not
+// added): a seam vertex is forgotten once the last brick that shares it is
+// added, so the table holds only the seams ahead of the bricks welded.
+// Memory: the welded mesh (mesh.h) unless `parts`, plus about 40 bytes per
+// seam vertex still to be shared (on a slab of bricks in 3D: the faces
+// between the bricks welded and those to come).
 //
 //   BrickWelder<3> welder(volume.dims, volume.spacing, volume.origin);
 //   for (each brick) ARISO_RETURN_IF_ERROR(welder.Add(std::move(mesh), edges, offset, unit_faces));
@@ -27,6 +31,7 @@
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <vector>
 
 #include "absl/container/flat_hash_map.h"
@@ -42,9 +47,10 @@ using MeshParts = std::function<absl::Status(Mesh<D> part)>;
 template <int D>
 class BrickWelder {
  public:
-  // The volume's grid: its vertex counts and index-to-world map (grid.h).
+  // The volume's grid: its vertex counts and index-to-world map (grid.h);
+  // its bricks' side in cubes (bricked.h).
   BrickWelder(const std::array<int64_t, D>& dims, const std::array<double, D>& spacing,
-              const std::array<double, D>& origin, MeshParts<D> parts = {});
+              const std::array<double, D>& origin, int brick, MeshParts<D> parts = {});
 
   // Adds the mesh of the brick whose grid starts at volume vertex `offset`;
   // `vertex_edges` are its vertices' edges (ElementExtractOptions) in the
@@ -55,7 +61,8 @@ class BrickWelder {
   absl::Status Add(Mesh<D> mesh, const std::vector<std::array<int64_t, 2>>& vertex_edges,
                    const std::array<int64_t, D>& offset, const std::array<std::array<bool, 2>, D>& seams);
 
-  int64_t seam_vertices() const { return static_cast<int64_t>(seam_.size()); }
+  // Distinct seam vertices made so far.
+  int64_t seam_vertices() const { return seam_vertices_; }
 
   Mesh<D> Finish() &&;
 
@@ -64,7 +71,12 @@ class BrickWelder {
   Mesh<D> mesh_;           // the welded mesh, or (with parts_) its frame
   uint64_t vertices_ = 0;  // welded so far
   bool has_normals_ = false;
+  int64_t brick_ = 1;
+  std::array<int64_t, D> bricks_{};              // per axis
   absl::flat_hash_map<int64_t, uint32_t> seam_;  // volume edge key -> vertex
+  // The keys of seam_ by the last brick (linear id) that shares them.
+  std::map<int64_t, std::vector<int64_t>> expiring_;
+  int64_t seam_vertices_ = 0;
 };
 
 }  // namespace ariso
