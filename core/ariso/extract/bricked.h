@@ -26,8 +26,9 @@
 // one per thread), each stage parallel inside (TBB), and welded in that
 // order: the mesh is the same for any thread count and budget. Memory: the
 // bricks in flight (BrickBytes each), plus the welded mesh (unless handed
-// on in parts) and its seam table (weld_bricks.h). Stage seconds are summed over the bricks ("load"
-// is the reading); progress is reported as stage "bricks".
+// on in parts) and its seam table (weld_bricks.h). Stage seconds are
+// summed over the bricks ("load" is the reading); progress is reported as
+// stage "bricks".
 //
 //   BrickSource<3> source = SourceOf(grid);   // or a reader of a file's regions
 //   ARISO_ASSIGN_OR_RETURN(Isosurface<3> iso, ExtractBricked(source, {.isovalue = 60.5, .brick = 64}));
