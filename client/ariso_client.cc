@@ -159,7 +159,10 @@ CLI::App* AddList(CLI::App& app) { return app.add_subcommand("list", "The server
 
 int RunList(const Client& client) {
   v1::ListVolumesResponse response;
-  if (grpc::Status s = client.stub().ListVolumes(client.Context().get(), {}, &response); !s.ok()) return Fail(s);
+  if (grpc::Status s =
+          client.Call("", [&](grpc::ClientContext& c) { return client.stub().ListVolumes(&c, {}, &response); });
+      !s.ok())
+    return Fail(s);
   for (const v1::VolumeInfo& v : response.volumes()) {
     std::string dims;
     for (int64_t d : v.dims()) absl::StrAppend(&dims, dims.empty() ? "" : "x", d);
@@ -328,7 +331,10 @@ int RunPrepare(const Client& client, const PrepareArgs& a) {
   if (!r.ok()) return Usage(std::string(r.status().message()));
   const v1::PrepareRequest q = PrepareRequestOf(a.id, *r);
   v1::PrepareResponse response;
-  if (grpc::Status s = client.stub().Prepare(client.Context(a.id).get(), q, &response); !s.ok()) return Fail(s);
+  if (grpc::Status s =
+          client.Call(a.id, [&](grpc::ClientContext& c) { return client.stub().Prepare(&c, q, &response); });
+      !s.ok())
+    return Fail(s);
   std::printf("%s\n", PrepareJson(response).c_str());
   return 0;
 }
@@ -339,7 +345,10 @@ CLI::App* AddStats(CLI::App& app) {
 
 int RunStats(const Client& client) {
   v1::ServerStats response;
-  if (grpc::Status s = client.stub().GetStats(client.Context().get(), {}, &response); !s.ok()) return Fail(s);
+  if (grpc::Status s =
+          client.Call("", [&](grpc::ClientContext& c) { return client.stub().GetStats(&c, {}, &response); });
+      !s.ok())
+    return Fail(s);
   std::printf("%s\n", ServerStatsJson(response).c_str());
   return 0;
 }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <thread>
+#include <utility>
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/match.h"
@@ -20,15 +21,37 @@ std::string RetryConfig() {
                       R"("backoffMultiplier": 2, "retryableStatusCodes": ["UNAVAILABLE"]}}]})");
 }
 
-// An Extract stream that broke and is worth asking again: UNAVAILABLE after
-// its first message (before it, gRPC has retried), or the stream reset under
-// it (a balancer whose replica died mid-answer resets the stream: INTERNAL
-// "Received RST_STREAM ...", seen with nginx in Cluster.AReplicaKilled...).
-bool Broken(const Received& r) {
-  if (r.status.error_code() == grpc::StatusCode::UNAVAILABLE) return r.messages > 0;
-  return r.status.error_code() == grpc::StatusCode::INTERNAL &&
-         (absl::StrContains(r.status.error_message(), "RST_STREAM") ||
-          absl::StrContains(r.status.error_message(), "Stream removed"));
+// A call that broke and is worth asking again (connection.h): UNAVAILABLE
+// (after gRPC's own retries, which end within about 2 s: nginx holds every
+// replica down for longer after failures, and a replica that restarts
+// answers UNAVAILABLE until its volumes are loaded); CANCELLED (never
+// ours); or a stream reset under it (INTERNAL "Received RST_STREAM ...").
+bool Broken(const grpc::Status& status) {
+  switch (status.error_code()) {
+    case grpc::StatusCode::UNAVAILABLE: return true;
+    case grpc::StatusCode::CANCELLED: return true;
+    case grpc::StatusCode::INTERNAL:
+      return absl::StrContains(status.error_message(), "RST_STREAM") ||
+             absl::StrContains(status.error_message(), "Stream removed");
+    default: return false;
+  }
+}
+
+// Calls once(attempt) -> {result, status} while the status is
+// Broken and attempts and time are left, with backoff, the statuses retried
+// to `broken`; returns the last attempt's result.
+template <class Once>
+auto Retrying(std::chrono::system_clock::time_point deadline, std::vector<grpc::Status>& broken, Once&& once) {
+  auto backoff = std::chrono::milliseconds(100);
+  for (int attempt = 1;; ++attempt) {
+    auto [result, status] = once(attempt);
+    if (!Broken(status) || attempt == kMaxAttempts || std::chrono::system_clock::now() + backoff >= deadline) {
+      return result;
+    }
+    broken.push_back(status);
+    std::this_thread::sleep_for(backoff);
+    backoff = std::min(2 * backoff, std::chrono::milliseconds(2000));
+  }
 }
 
 }  // namespace
@@ -70,16 +93,28 @@ Received Client::Extract(const ariso::v1::ExtractRequest& request,
                          const std::function<void(const ariso::v1::Progress&)>& on_progress) const {
   const auto deadline =
       std::chrono::system_clock::now() + std::chrono::microseconds(static_cast<int64_t>(timeout_ * 1e6));
-  auto backoff = std::chrono::milliseconds(100);
-  for (int attempt = 1;; ++attempt) {
-    Received r = ExtractOnce(request, deadline, on_progress);
-    r.attempts = attempt;
-    if (!Broken(r) || attempt == kMaxAttempts || std::chrono::system_clock::now() + backoff >= deadline) {
-      return r;
-    }
-    std::this_thread::sleep_for(backoff);
-    backoff = std::min(2 * backoff, std::chrono::milliseconds(2000));
-  }
+  std::vector<grpc::Status> broken;
+  Received r = Retrying(deadline, broken, [&](int attempt) {
+    Received once = ExtractOnce(request, deadline, on_progress);
+    once.attempts = attempt;
+    grpc::Status status = once.status;
+    return std::pair{std::move(once), std::move(status)};
+  });
+  r.broken = std::move(broken);
+  return r;
+}
+
+grpc::Status Client::Call(const std::string& volume_id, const std::function<grpc::Status(grpc::ClientContext&)>& call,
+                          std::vector<grpc::Status>* broken) const {
+  const auto deadline =
+      std::chrono::system_clock::now() + std::chrono::microseconds(static_cast<int64_t>(timeout_ * 1e6));
+  std::vector<grpc::Status> retried;
+  grpc::Status status = Retrying(deadline, retried, [&](int) {
+    grpc::Status s = call(*Context(volume_id, deadline));
+    return std::pair{s, s};
+  });
+  if (broken != nullptr) *broken = std::move(retried);
+  return status;
 }
 
 Received Client::ExtractOnce(const ariso::v1::ExtractRequest& request, std::chrono::system_clock::time_point deadline,
@@ -118,7 +153,7 @@ Received Client::ExtractOnce(const ariso::v1::ExtractRequest& request, std::chro
 grpc::Status Client::GetVolume(const std::string& id, ariso::v1::VolumeInfo* out) const {
   ariso::v1::GetVolumeRequest request;
   request.set_volume_id(id);
-  return stub_->GetVolume(Context(id).get(), request, out);
+  return Call(id, [&](grpc::ClientContext& context) { return stub_->GetVolume(&context, request, out); });
 }
 
 std::string StatusText(const grpc::Status& s) {

@@ -2,15 +2,21 @@
 // service tests: a channel (plaintext or TLS) with the bearer token, and one
 // Extract call received whole.
 //
-// Retries: every call is idempotent, so UNAVAILABLE (a replica that died or
-// restarts, a balancer with no replica up for a moment) is retried with
-// exponential backoff (0.1 s doubling to 2 s, at most 5 attempts, within the
-// call's deadline): by gRPC's service config while no answer has come, and
-// by Extract itself when a stream breaks after its first message (progress
-// or header), which gRPC cannot retry, or is reset under it (INTERNAL
-// "Received RST_STREAM", what nginx does when the replica dies mid-answer). A replica dying mid-run costs latency,
-// not failed queries.
-//
+// Retries: every call is idempotent, and none of ours is ever cancelled by
+// the client itself (a deadline ends it as DEADLINE_EXCEEDED), so a call
+// that broke because a replica died is asked again, with exponential backoff
+// (0.1 s doubling to 2 s, at most 5 attempts, within the call's deadline).
+// What breaks a call through nginx, at each point (docs/reliability.md, "A
+// replica that dies mid-call"): UNAVAILABLE before any answer (which gRPC's
+// service config retries too, up to 5 times, before Extract and Call do),
+// also "Received http2 header with status: 502" while nginx holds every
+// replica down (for fail_timeout after each failure) and "loading its
+// volumes" from a replica that restarts; INTERNAL "Received RST_STREAM with
+// error code 2" once nginx has begun the answer (between chunks, after the
+// last one, or after progress messages); CANCELLED, which the clients never
+// cause themselves. Extract and Call retry those. A server that is not
+// there at all is reported UNAVAILABLE after about 10 s of retries. A broken attempt's messages are
+// dropped: Received holds the last attempt's alone.
 //   Connection connection;  connection.server = "127.0.0.1:50051";
 //   ARISO_ASSIGN_OR_RETURN(Client client, Client::Connect(connection));
 //   Received r = client.Extract(request);
@@ -46,9 +52,10 @@ struct Received {
   std::string bytes;
   int chunks = 0;
   size_t largest_chunk = 0;
-  std::vector<size_t> chunk_ends;  // where each chunk ends in `bytes`
-  int messages = 0;                // of the last attempt
-  int attempts = 1;                // Extract calls made (retries after a broken stream + 1)
+  std::vector<size_t> chunk_ends;    // where each chunk ends in `bytes`
+  int messages = 0;                  // of the last attempt
+  int attempts = 1;                  // Extract calls made (retries after a broken stream + 1)
+  std::vector<grpc::Status> broken;  // the statuses of the attempts retried
 };
 
 inline constexpr int kMaxAttempts = 5;
@@ -65,6 +72,12 @@ class Client {
       const std::string& volume_id = "",
       std::optional<std::chrono::system_clock::time_point> deadline = std::nullopt) const;
   ariso::v1::IsosurfaceService::Stub& stub() const { return *stub_; }
+
+  // A unary call, `call(context)` with Context(volume_id), made again while
+  // it breaks as above; `broken` (when given) receives the statuses of the
+  // attempts retried.
+  grpc::Status Call(const std::string& volume_id, const std::function<grpc::Status(grpc::ClientContext&)>& call,
+                    std::vector<grpc::Status>* broken = nullptr) const;
 
   // The description of volume `id` (GetVolume, routed by the volume).
   grpc::Status GetVolume(const std::string& id, ariso::v1::VolumeInfo* out) const;

@@ -54,6 +54,11 @@ ExtractQuery QueryOf(const LoadOptions& o, const v1::VolumeInfo& info, const std
   return q;
 }
 
+// "CANCELLED", as the report names a status.
+std::string CodeName(const grpc::Status& s) {
+  return absl::StatusCodeToString(static_cast<absl::StatusCode>(s.error_code()));
+}
+
 std::string Rate(const HitCount& n) {
   return n.hits + n.misses > 0 ? absl::StrFormat("%.2f", n.rate()) : std::string("-");
 }
@@ -87,12 +92,17 @@ absl::StatusOr<LoadReport> RunLoad(const Client& client, const LoadOptions& o) {
   prepare.band = o.band;
   v1::PrepareResponse prepared;
   const auto t0 = Clock::now();
-  if (grpc::Status s =
-          client.stub().Prepare(client.Context(o.volume).get(), PrepareRequestOf(o.volume, prepare), &prepared);
+  const v1::PrepareRequest prepare_request = PrepareRequestOf(o.volume, prepare);
+  std::vector<grpc::Status> prepare_broken;
+  if (grpc::Status s = client.Call(
+          o.volume, [&](grpc::ClientContext& c) { return client.stub().Prepare(&c, prepare_request, &prepared); },
+          &prepare_broken);
       !s.ok()) {
     return absl::Status(static_cast<absl::StatusCode>(s.error_code()), "Prepare: " + s.error_message());
   }
   report.prepare_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  report.retries += static_cast<int64_t>(prepare_broken.size());
+  for (const grpc::Status& b : prepare_broken) ++report.retried[CodeName(b)];
 
   std::mutex mutex;
   std::atomic<int64_t> next = 0;
@@ -116,8 +126,9 @@ absl::StatusOr<LoadReport> RunLoad(const Client& client, const LoadOptions& o) {
         const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t).count();
         std::lock_guard lock(mutex);
         report.retries += got.attempts - 1;
+        for (const grpc::Status& b : got.broken) ++report.retried[CodeName(b)];
         if (!got.status.ok()) {
-          const std::string code = absl::StatusCodeToString(static_cast<absl::StatusCode>(got.status.error_code()));
+          const std::string code = CodeName(got.status);
           ++report.errors[code];
           report.error_example.try_emplace(code, got.status.error_message());
           continue;
@@ -176,6 +187,10 @@ std::string LoadJson(const LoadOptions& o, const LoadReport& r) {
   j.Member("mesh", r.mesh.rate());
   j.EndObject();
   j.Member("retries", r.retries);
+  j.Key("retried");
+  j.BeginObject();
+  for (const auto& [code, n] : r.retried) j.Member(code, n);
+  j.EndObject();
   j.Member("prepare_ms", r.prepare_ms);
   j.EndObject();
   return j.str() + "\n";
@@ -193,6 +208,8 @@ std::string LoadText(const LoadOptions& o, const LoadReport& r) {
                       Rate(r.flags), Rate(r.partition), Rate(r.mesh),
                       completed > 0 ? static_cast<double>(r.bytes) / completed / 1024 : 0.0,
                       static_cast<int>(r.retries)));
+  for (const auto& [code, n] : r.retried)
+    absl::StrAppend(&out, n, " attempts broke with ", code, " and were retried\n");
   for (const auto& [code, n] : r.errors) {
     absl::StrAppend(&out, n, " failed with ", code, " (the first: ", r.error_example.at(code), ")\n");
   }

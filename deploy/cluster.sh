@@ -3,13 +3,16 @@
 # testing the scale-out set-up of deploy/nginx/ariso.conf on one machine.
 #
 #   deploy/cluster.sh up --replicas N --dir DIR [--catalog FILE] [--port P] [--balance hash|round-robin]
-#                        [-- SERVER_ARGS...]
+#                        [--fail-timeout S] [-- SERVER_ARGS...]
 #       starts N replicas (ports picked free) and nginx in front of them on
 #       127.0.0.1:P (default: a free port), everything under DIR (logs,
 #       nginx's config, pid and temp files); prints one line
 #       `replica HOST:PORT PID` per replica and one `balancer HOST:PORT`.
 #       Without --catalog the replicas serve the built-in volumes.
 #       --balance round-robin drops the consistent hash (for comparing).
+#       --fail-timeout S: how long nginx holds a replica down after it
+#       failed (fail_timeout; 5 as in deploy/nginx/ariso.conf), shorter for
+#       tests that kill replicas one after the other.
 #   deploy/cluster.sh restart --dir DIR --replica K
 #       starts replica K (1..N) again on its port (after it died or was
 #       killed); prints its `replica` line.
@@ -27,7 +30,7 @@ die() { echo "cluster.sh: $*" >&2; exit 2; }
 
 command=${1:-}
 [[ -n "$command" ]] && shift
-replicas=3 dir="" catalog="" port="" replica="" balance=hash
+replicas=3 dir="" catalog="" port="" replica="" balance=hash fail_timeout=5
 server_args=()
 while [[ $# -gt 0 ]]; do
   case "$1" in
@@ -37,6 +40,7 @@ while [[ $# -gt 0 ]]; do
     --port) port=$2; shift 2 ;;
     --replica) replica=$2; shift 2 ;;
     --balance) balance=$2; shift 2 ;;
+    --fail-timeout) fail_timeout=$2; shift 2 ;;
     --) shift; server_args=("$@"); break ;;
     *) die "unknown argument $1 (see the top of $0)" ;;
   esac
@@ -94,7 +98,9 @@ case "$command" in
     for k in $(seq 1 "$replicas"); do start_replica "$k" 0; done
     [[ -n "$port" ]] || port=$(free_port)
     # deploy/nginx/ariso.conf with these replicas and this address.
-    upstreams=$(awk '{printf "%s    server %s max_fails=1 fail_timeout=5s;", (NR > 1 ? "\\n" : ""), $2}' "$dir/replicas")
+    [[ "$fail_timeout" =~ ^[0-9]+$ && "$fail_timeout" -ge 1 ]] || die "--fail-timeout wants whole seconds >= 1"
+    upstreams=$(awk -v t="$fail_timeout" '{printf "%s    server %s max_fails=1 fail_timeout=%ss;", (NR > 1 ? "\\n" : ""), $2, t}' \
+      "$dir/replicas")
     [[ "$balance" == hash || "$balance" == round-robin ]] || die "--balance is hash or round-robin"
     sed -e "/# cluster.sh: replicas/d" \
         -e "s|^\(\s*\)listen .*# cluster.sh: listen|\1listen 127.0.0.1:$port http2;|" \

@@ -14,6 +14,7 @@
 #include "absl/status/statusor.h"
 #include "absl/strings/ascii.h"
 #include "absl/strings/match.h"
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "ariso/base/resident_memory.h"
 #include "ariso/base/status_macros.h"
@@ -54,6 +55,7 @@ struct Flags {
   int threads = 0;
   std::string tls_cert, tls_key, token_file;
   bool quiet = false;
+  std::string test_pause;  // POINT:MS
 };
 
 void AddFlags(CLI::App& app, Flags* f) {
@@ -89,6 +91,25 @@ void AddFlags(CLI::App& app, Flags* f) {
                  "File holding a bearer token; requests then need 'authorization: Bearer TOKEN' "
                  "(health and reflection stay open). Needs TLS, or --listen on loopback or a unix socket");
   app.add_flag("--quiet", f->quiet, "No line per request on stderr");
+  app.add_option("--test-pause", f->test_pause,
+                 "For tests only: POINT:MS, every call stops MS milliseconds at POINT (header: an Extract computed, "
+                 "before its header; chunk: after its first chunk when more follow; end: after its last chunk; "
+                 "prepare: a Prepare done, before its answer), after printing 'ariso-server: test pause at POINT', "
+                 "so that a test can kill the server there (docs/reliability.md)");
+}
+
+// --test-pause POINT:MS.
+absl::StatusOr<std::optional<ariso::server::TestPause>> TestPauseOf(const std::string& text) {
+  if (text.empty()) return std::nullopt;
+  const size_t colon = text.find(':');
+  ariso::server::TestPause pause;
+  pause.point = text.substr(0, colon);
+  if (colon == std::string::npos || !ariso::server::IsosurfaceServiceImpl::IsPausePoint(pause.point) ||
+      !absl::SimpleAtoi(text.substr(colon + 1), &pause.ms) || pause.ms < 1 || pause.ms > 600000) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "--test-pause wants POINT:MS with POINT header, chunk, end or prepare and MS in 1..600000, got '", text, "'"));
+  }
+  return pause;
 }
 
 struct Security {
@@ -195,6 +216,11 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "ariso-server: %s\n", std::string(security.status().message()).c_str());
     return 2;
   }
+  const absl::StatusOr<std::optional<ariso::server::TestPause>> pause = TestPauseOf(flags.test_pause);
+  if (!pause.ok()) {
+    std::fprintf(stderr, "ariso-server: %s\n", std::string(pause.status().message()).c_str());
+    return 2;
+  }
   std::unique_ptr<tbb::global_control> limit;
   if (flags.threads > 0) {
     limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
@@ -211,7 +237,7 @@ int main(int argc, char** argv) {
   // deploy/k8s) see NOT_SERVING and the methods UNAVAILABLE until the volumes
   // are loaded.
   std::optional<ariso::server::Engine> engine;  // outlives the server's calls
-  ariso::server::IsosurfaceServiceImpl service({.log = !flags.quiet});
+  ariso::server::IsosurfaceServiceImpl service({.log = !flags.quiet, .pause = *pause});
   int port = 0;
   const std::unique_ptr<grpc::Server> server = Listen(flags.listen, security->credentials, &service, &port);
   if (server == nullptr) {

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <mutex>
+#include <thread>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
@@ -160,6 +161,17 @@ double SecondsSince(std::chrono::steady_clock::time_point t) {
 
 }  // namespace
 
+bool IsosurfaceServiceImpl::IsPausePoint(const std::string& point) {
+  return point == "header" || point == "chunk" || point == "end" || point == "prepare";
+}
+
+void IsosurfaceServiceImpl::PauseAt(const char* point) const {
+  if (!options_.pause || options_.pause->point != point) return;
+  std::fprintf(stderr, "ariso-server: test pause at %s\n", point);
+  std::fflush(stderr);
+  std::this_thread::sleep_for(std::chrono::milliseconds(options_.pause->ms));
+}
+
 absl::StatusOr<const Engine*> IsosurfaceServiceImpl::Loaded() const {
   const Engine* engine = engine_.load(std::memory_order_acquire);
   if (engine == nullptr) return absl::UnavailableError("ariso-server is loading its volumes; retry shortly");
@@ -229,6 +241,7 @@ grpc::Status IsosurfaceServiceImpl::Extract(grpc::ServerContext* context, const 
   };
   if (!answer.ok()) return cancelled(monitor.Stopped(answer.status()));
   const auto gone = [&] { return monitor.Stopped(absl::CancelledError()); };  // a write failed
+  PauseAt("header");
   if (!writer->Write(header)) return cancelled(gone());
   const std::string& bytes = answer->mesh->bytes;
   std::vector<uint64_t> ends;  // of the parts
@@ -240,8 +253,10 @@ grpc::Status IsosurfaceServiceImpl::Extract(grpc::ServerContext* context, const 
       v1::ExtractResponse chunk;
       chunk.set_chunk(bytes.substr(at, std::min<size_t>(end - at, kChunkBytes)));
       if (!writer->Write(chunk)) return cancelled(gone());
+      if (at == 0 && chunk.chunk().size() < bytes.size()) PauseAt("chunk");
     }
   }
+  PauseAt("end");
   return grpc::Status::OK;
 }
 
@@ -271,6 +286,7 @@ grpc::Status IsosurfaceServiceImpl::Prepare(grpc::ServerContext* context, const 
   response->set_partition_bytes(answer->partition_bytes);
   if (answer->work) ToProto(*answer->work, response->mutable_work());
   ariso::ToProto(answer->seconds, response->mutable_seconds());
+  PauseAt("prepare");
   return grpc::Status::OK;
 }
 

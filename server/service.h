@@ -15,6 +15,7 @@
 #pragma once
 
 #include <atomic>
+#include <optional>
 #include <string>
 
 #include <grpcpp/grpcpp.h>
@@ -24,13 +25,29 @@
 
 namespace ariso::server {
 
+// For tests only (ariso-server --test-pause): a call that reaches `point`
+// prints "ariso-server: test pause at POINT" on stderr and waits `ms`
+// milliseconds there, so that a test can kill the process at that point of
+// a call (docs/reliability.md, "A replica that dies mid-call"). Points:
+// "header" (an Extract computed, before its header), "chunk" (after its
+// first chunk, when more follow), "end" (after its last chunk, before its
+// status), "prepare" (a Prepare done, before its answer).
+struct TestPause {
+  std::string point;
+  int ms = 0;
+};
+
 struct ServiceOptions {
   bool log = true;  // one line per request on stderr
+  std::optional<TestPause> pause;
 };
 
 class IsosurfaceServiceImpl final : public ariso::v1::IsosurfaceService::Service {
  public:
   explicit IsosurfaceServiceImpl(ServiceOptions options) : options_(std::move(options)) {}
+
+  // The points a TestPause may name.
+  static bool IsPausePoint(const std::string& point);
 
   // From now on the methods answer from `engine`, which must outlive the
   // server's calls.
@@ -50,6 +67,8 @@ class IsosurfaceServiceImpl final : public ariso::v1::IsosurfaceService::Service
  private:
   // The engine once the volumes are loaded (Serve), or a status to answer.
   absl::StatusOr<const Engine*> Loaded() const;
+  // Waits there when options_.pause names `point` (TestPause).
+  void PauseAt(const char* point) const;
 
   std::atomic<const Engine*> engine_{nullptr};
   const ServiceOptions options_;

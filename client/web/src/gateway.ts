@@ -9,11 +9,16 @@
 // from its descriptor: a method added to proto/ is forwarded without a
 // change here.
 //
-// Retries: every ariso.v1 call is idempotent, so an upstream UNAVAILABLE (a
-// replica that died or restarts) is tried again with exponential backoff,
+// Retries: every ariso.v1 call is idempotent, so a call that broke because
+// its replica died (UNAVAILABLE before an answer; CANCELLED, or INTERNAL
+// for a reset stream, once nginx had begun answering: docs/reliability.md,
+// "A replica that dies mid-call") is tried again with exponential backoff,
 // 0.1 s doubling to 2 s, at most 5 attempts, within the call's deadline and
-// while the browser waits; a stream only until its first message went to
-// the browser.
+// while the browser waits (a call the browser cancelled is not). A stream's
+// progress messages go to the browser as they come; its other messages
+// (the header and the mesh's chunks) are held until the upstream's stream
+// ended well, so that a broken attempt's part of a mesh never reaches the
+// browser. That holds one mesh per call in the gateway's memory.
 import * as fs from "node:fs";
 import * as http from "node:http";
 import * as path from "node:path";
@@ -53,12 +58,20 @@ function callOptions(request: { volumeId?: string }, context: HandlerContext, de
 
 export const MAX_ATTEMPTS = 5;
 
+// Whether an upstream failure is a broken call worth making again (above):
+// not one the browser cancelled.
+function broken(e: unknown, context: HandlerContext) {
+  const error = ConnectError.from(e);
+  if (context.signal.aborted) return false;
+  return error.code === Code.Unavailable || error.code === Code.Canceled ||
+         (error.code === Code.Internal && /RST_STREAM|Stream removed|stream closed/i.test(error.rawMessage));
+}
+
 // After failed attempt `attempt`: waits and says true when another is worth
-// making (UNAVAILABLE, attempts and time left, the browser still there).
+// making (a broken call, attempts and time left, the browser still there).
 async function retryAfter(e: unknown, attempt: number, context: HandlerContext, deadline: number) {
   const wait = Math.min(100 * 2 ** (attempt - 1), 2000);
-  if (ConnectError.from(e).code !== Code.Unavailable || attempt >= MAX_ATTEMPTS || context.signal.aborted ||
-      performance.now() + wait >= deadline) {
+  if (!broken(e, context) || attempt >= MAX_ATTEMPTS || performance.now() + wait >= deadline) {
     return false;
   }
   await new Promise((resolve) => setTimeout(resolve, wait));
@@ -90,17 +103,23 @@ function forwarder(client: Client, method: DescMethod, options: GatewayOptions) 
   if (method.methodKind === "server_streaming") {
     return async function* (request: { volumeId?: string }, context: HandlerContext) {
       const start = performance.now(), deadline = deadlineOf(context);
-      for (let attempt = 1, sent = false; ; ++attempt) {
+      for (let attempt = 1; ; ++attempt) {
+        const held: unknown[] = [];
         try {
           for await (const message of call(request, callOptions(request, context, deadline))) {
-            sent = true;
-            yield message;
+            if ((message as { part?: { case?: string } }).part?.case === "progress") {
+              yield message;
+            } else {
+              held.push(message);
+            }
           }
-          log(request, start, "ok");
-          return;
         } catch (e) {
-          if (sent || !(await retryAfter(e, attempt, context, deadline))) throw failed(e, request, start);
+          if (!(await retryAfter(e, attempt, context, deadline))) throw failed(e, request, start);
+          continue;
         }
+        log(request, start, attempt > 1 ? `ok after ${attempt} attempts` : "ok");
+        yield* held;
+        return;
       }
     };
   }
@@ -109,7 +128,7 @@ function forwarder(client: Client, method: DescMethod, options: GatewayOptions) 
     for (let attempt = 1; ; ++attempt) {
       try {
         const response = await call(request, callOptions(request, context, deadline));
-        log(request, start, "ok");
+        log(request, start, attempt > 1 ? `ok after ${attempt} attempts` : "ok");
         return response;
       } catch (e) {
         if (!(await retryAfter(e, attempt, context, deadline))) throw failed(e, request, start);
