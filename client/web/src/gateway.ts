@@ -13,7 +13,7 @@
 // its replica died (UNAVAILABLE before an answer; CANCELLED, or INTERNAL
 // for a reset stream, once nginx had begun answering: docs/reliability.md,
 // "A replica that dies mid-call") is tried again with exponential backoff,
-// 0.1 s doubling to 2 s, at most 5 attempts, within the call's deadline and
+// 0.1 s doubling to 2 s, at most 8 attempts, within the call's deadline and
 // while the browser waits (a call the browser cancelled is not). A stream's
 // progress messages go to the browser as they come; its other messages
 // (the header and the mesh's chunks) are held until the upstream's stream
@@ -56,7 +56,9 @@ function callOptions(request: { volumeId?: string }, context: HandlerContext, de
   return { headers, signal: context.signal, timeoutMs: Math.max(1, Math.round(deadline - performance.now())) };
 }
 
-export const MAX_ATTEMPTS = 5;
+// 0.1 + 0.2 + ... + 2 s: about 7 s of retries, longer than nginx holds a
+// failed replica down (fail_timeout 5 s) and than a replica takes to load.
+export const MAX_ATTEMPTS = 8;
 
 // Whether an upstream failure is a broken call worth making again (above):
 // not one the browser cancelled.

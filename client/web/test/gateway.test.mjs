@@ -215,7 +215,7 @@ test("an upstream that stays down gives UNAVAILABLE after the retries, naming it
       const c = ConnectError.from(e);
       return c.code === Code.Unavailable && c.rawMessage.includes(`127.0.0.1:${port}`);
     });
-    assert.ok(performance.now() - start < 5000);
+    assert.ok(performance.now() - start < 10000);  // the retries take about 7 s
   } finally {
     await g.stop();
   }
