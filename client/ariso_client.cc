@@ -303,9 +303,15 @@ int RunExtract(const Client& client, const ExtractArgs& a) {
     const std::string at = header->interval_isovalues_size() > 0
                                ? absl::StrCat("interval of ", header->interval_isovalues_size(), " isovalues")
                                : absl::StrCat("at ", header->isovalue());
-    std::fprintf(stderr, "ariso-client: %s %s: %s, %zu bytes, cache %s, %.3f s%s%s\n", a.id.c_str(), at.c_str(),
+    // Attempts that broke (a replica that died mid-call) and were made again.
+    std::string retried;
+    for (const grpc::Status& b : received.broken) {
+      absl::StrAppend(&retried, retried.empty() ? ", retried after " : ", ",
+                      absl::StatusCodeToString(static_cast<absl::StatusCode>(b.error_code())));
+    }
+    std::fprintf(stderr, "ariso-client: %s %s: %s, %zu bytes, cache %s, %.3f s%s%s%s\n", a.id.c_str(), at.c_str(),
                  MeshSummary(*header).c_str(), bytes.size(), CacheSummary(header->cache()).c_str(), total,
-                 a.out.empty() ? "" : " -> ", a.out.c_str());
+                 retried.c_str(), a.out.empty() ? "" : " -> ", a.out.c_str());
   }
   return 0;
 }

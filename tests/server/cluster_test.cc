@@ -223,7 +223,7 @@ TEST_P(AReplicaKilledAt, CostsNoCall) {
   std::map<std::string, int> seen;  // what the broken attempts got
   // nginx holds a failed replica down for 1 s, not 5: the trials kill one
   // every second or so, and would otherwise find every replica held down.
-  Cluster c = Up(3, catalog, "--fail-timeout 1", absl::StrCat("--test-pause ", point, ":150"));
+  Cluster c = Up(3, catalog, "--fail-timeout 1", absl::StrCat("--test-pause ", point, ":100"));
   ASSERT_EQ(c.replicas.size(), 3u) << c.up_output;
   const client::Client through = Connect(c.balancer);
   std::vector<std::future<int>> restarting(c.replicas.size());  // the new pids

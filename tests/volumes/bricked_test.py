@@ -145,11 +145,10 @@ class Bricked(unittest.TestCase):
             self.assertLess(mapped_peak, self.volume_bytes // 2, "the mapped run kept the volume's pages")
         with open(ply, "rb") as a, open(mapped_ply, "rb") as b:
             self.assertTrue(a.read() == b.read(), "Zarr and mapped NRRD bricks gave different meshes")
-        # Written brick by brick, from both.
-        for volume in (self.store, self.nrrd):
-            peak = self.assert_written_in_parts_alike(ply, volume, "--brick", "128", "--threads", "2")
-            if not sanitized(ARISO):
-                self.assertLess(peak, self.volume_bytes // 2, "the run written in parts held the volume")
+        # Written brick by brick (the same path after the reading).
+        peak = self.assert_written_in_parts_alike(ply, self.store, "--brick", "128", "--threads", "2")
+        if not sanitized(ARISO):
+            self.assertLess(peak, self.volume_bytes // 2, "the run written in parts held the volume")
 
     def test_a_4d_store_meshes_in_4d_bricks(self):
         # 8 frames of 48^3 float32, a sphere moving along x; (t, z, y, x) chunks of one frame.

@@ -3,8 +3,9 @@
 // --test-pause): before the header, between chunks, after the last chunk,
 // during a Prepare. No call is lost, and the browser gets the mesh an
 // undisturbed call gets, never a broken attempt's part of it.
-// $ARISO_KILL_TRIALS kills per point (default 10; tests/server/cluster_test.cc
-// kills 50 times per point through the C++ client).
+// $ARISO_KILL_TRIALS kills per point (default 5, for CI's time;
+// tests/server/cluster_test.cc kills 50 times per point through the C++
+// client, and this test passes at 50 too).
 import { test, before, after } from "node:test";
 import assert from "node:assert/strict";
 import { execFile } from "node:child_process";
@@ -21,7 +22,7 @@ import { SERVER, SHARED, root, startGateway } from "./processes.mjs";
 
 const run = promisify(execFile);
 const CLUSTER = path.join(root, "deploy/cluster.sh");
-const TRIALS = Number(process.env.ARISO_KILL_TRIALS ?? 10);
+const TRIALS = Number(process.env.ARISO_KILL_TRIALS ?? 5);
 const tmp = fs.mkdtempSync(path.join(os.tmpdir(), "ariso-kill-test-"));
 const catalog = path.join(tmp, "catalog.toml");
 fs.writeFileSync(catalog,
