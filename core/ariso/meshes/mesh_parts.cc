@@ -1,6 +1,6 @@
 #include "ariso/meshes/mesh_parts.h"
 
-#include <cmath>
+#include <algorithm>
 #include <filesystem>
 #include <span>
 #include <system_error>
@@ -9,6 +9,7 @@
 #include "absl/strings/str_cat.h"
 #include "ariso/base/status_macros.h"
 #include "ariso/meshes/mesh_writer.h"
+#include "ariso/meshes/validate_mesh.h"
 #include "ariso/volumes/io_common.h"
 
 namespace ariso {
@@ -25,47 +26,25 @@ void PutAll(BufferedWriter& out, std::span<const T> items) {
   out.Write(std::string_view(reinterpret_cast<const char*>(items.data()), items.size_bytes()));
 }
 
-// Reads `count` items of T from `file`, `run` at a time, calling f on each run.
-template <class T, class F>
-absl::Status ReadRuns(io_internal::InputFile& file, uint64_t count, std::vector<T>& run, F&& f) {
-  for (uint64_t done = 0; done < count;) {
-    const size_t n = static_cast<size_t>(std::min<uint64_t>(kRun, count - done));
-    run.resize(n);
-    ARISO_ASSIGN_OR_RETURN(const int64_t got,
-                           file.Read(reinterpret_cast<char*>(run.data()), static_cast<int64_t>(n * sizeof(T))));
-    if (got != static_cast<int64_t>(n * sizeof(T))) {
-      return absl::DataLossError(absl::StrCat(file.path(), ": the spool file is shorter than what was written"));
-    }
-    ARISO_RETURN_IF_ERROR(f());
-    done += n;
+// Fills `items` from `file`; DataLoss when the file ends before.
+template <class T>
+absl::Status ReadInto(io_internal::InputFile& file, std::vector<T>& items) {
+  const auto bytes = static_cast<int64_t>(items.size() * sizeof(T));
+  ARISO_ASSIGN_OR_RETURN(const int64_t got, file.Read(reinterpret_cast<char*>(items.data()), bytes));
+  if (got != bytes) {
+    return absl::DataLossError(absl::StrCat(file.path(), ": the spool file is shorter than what was written"));
   }
   return absl::OkStatus();
 }
 
-template <int D>
-absl::Status CheckPart(const Mesh<D>& part, uint64_t vertices, bool any_vertices, bool normals) {
-  const uint64_t n = part.positions.size();
-  if (!part.normals.empty() && part.normals.size() != n) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("a mesh part has ", part.normals.size(), " normals for ", n, " positions"));
-  }
-  if (n > 0 && any_vertices && normals != !part.normals.empty()) {
-    return absl::InvalidArgumentError("mesh parts with normals and parts without");
-  }
-  for (const auto* points : {&part.positions, &part.normals}) {
-    for (const Point<D>& p : *points) {
-      for (float x : p) {
-        if (!std::isfinite(x)) return absl::InvalidArgumentError("a mesh part has a non-finite coordinate");
-      }
-    }
-  }
-  for (const Simplex<D>& s : part.simplices) {
-    for (uint32_t v : s) {
-      if (v >= vertices + n) {
-        return absl::InvalidArgumentError(
-            absl::StrCat("a mesh part refers to vertex ", v, " but the mesh has ", vertices + n, " so far"));
-      }
-    }
+// Reads `count` items of T from `file`, `run` at a time, calling f on each run.
+template <class T, class F>
+absl::Status ReadRuns(io_internal::InputFile& file, uint64_t count, std::vector<T>& run, F&& f) {
+  for (uint64_t done = 0; done < count;) {
+    run.resize(static_cast<size_t>(std::min<uint64_t>(kRun, count - done)));
+    ARISO_RETURN_IF_ERROR(ReadInto(file, run));
+    ARISO_RETURN_IF_ERROR(f());
+    done += run.size();
   }
   return absl::OkStatus();
 }
@@ -117,9 +96,11 @@ void MeshPartsWriter<D>::RemoveSpool() const {
 template <int D>
 absl::Status MeshPartsWriter<D>::Add(const Mesh<D>& part) {
   if (positions_ == nullptr) return absl::FailedPreconditionError("the mesh parts writer is closed");
-  ARISO_RETURN_IF_ERROR(CheckPart(part, vertices_, any_vertices_, chunks_.normals));
-  if (!part.positions.empty() && !any_vertices_) {
-    any_vertices_ = true;
+  ARISO_RETURN_IF_ERROR(ValidateMesh(part, vertices_));
+  if (!part.positions.empty()) {
+    if (vertices_ > 0 && chunks_.normals != !part.normals.empty()) {
+      return absl::InvalidArgumentError("mesh parts with normals and parts without");
+    }
     chunks_.normals = !part.normals.empty();
   }
   PutAll<Point<D>>(*positions_, part.positions);
@@ -159,13 +140,7 @@ absl::Status MeshPartsWriter<D>::Close() {
     return ReadRuns(positions, count, run.positions, [&]() -> absl::Status {
       if (normals) {
         run.normals.resize(run.positions.size());
-        ARISO_ASSIGN_OR_RETURN(const int64_t got,
-                               normal_file.Read(reinterpret_cast<char*>(run.normals.data()),
-                                                static_cast<int64_t>(run.normals.size() * sizeof(Point<D>))));
-        if (got != static_cast<int64_t>(run.normals.size() * sizeof(Point<D>))) {
-          return absl::DataLossError(
-              absl::StrCat(normal_file.path(), ": the spool file is shorter than what was written"));
-        }
+        ARISO_RETURN_IF_ERROR(ReadInto(normal_file, run.normals));
       }
       return f(run);
     });

@@ -68,8 +68,7 @@ class MeshPartsWriter {
   MeshWriteOptions options_;
   TetOptions tet_;
   std::unique_ptr<mesh_io_internal::BufferedWriter> positions_, normals_, simplices_file_;
-  uint64_t vertices_ = 0, simplices_ = 0;
-  bool any_vertices_ = false;  // whether a part brought vertices (and so whether normals are set)
+  uint64_t vertices_ = 0, simplices_ = 0;  // chunks_.normals is set once vertices_ > 0
 };
 
 }  // namespace ariso

@@ -75,10 +75,6 @@ absl::Status Corrupt(std::string_view what) {
   return absl::DataLossError(absl::StrCat("corrupt .tet data: ", std::string(what)));
 }
 
-}  // namespace
-
-namespace {
-
 // Deflates what is put into it (level 6, as compress2), handing the output
 // to `sink` a buffer at a time: the bytes do not depend on how the input is
 // split.

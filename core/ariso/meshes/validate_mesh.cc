@@ -7,16 +7,16 @@
 namespace ariso {
 
 template <int D>
-absl::Status ValidateMesh(const Mesh<D>& mesh) {
+absl::Status ValidateMesh(const Mesh<D>& mesh, uint64_t earlier_vertices) {
   const uint64_t n = mesh.positions.size();
   if (!mesh.normals.empty() && mesh.normals.size() != n) {
     return absl::InvalidArgumentError(absl::StrCat("mesh has ", mesh.normals.size(), " normals for ", n, " positions"));
   }
   for (size_t s = 0; s < mesh.simplices.size(); ++s) {
     for (uint32_t v : mesh.simplices[s]) {
-      if (v >= n) {
-        return absl::InvalidArgumentError(
-            absl::StrCat("simplex ", s, " refers to vertex ", v, " but the mesh has ", n, " positions"));
+      if (v >= earlier_vertices + n) {
+        return absl::InvalidArgumentError(absl::StrCat("simplex ", s, " refers to vertex ", v, " but the mesh has ",
+                                                       earlier_vertices + n, " positions"));
       }
     }
   }
@@ -33,7 +33,7 @@ absl::Status ValidateMesh(const Mesh<D>& mesh) {
   return absl::OkStatus();
 }
 
-template absl::Status ValidateMesh<3>(const Mesh<3>&);
-template absl::Status ValidateMesh<4>(const Mesh<4>&);
+template absl::Status ValidateMesh<3>(const Mesh<3>&, uint64_t);
+template absl::Status ValidateMesh<4>(const Mesh<4>&, uint64_t);
 
 }  // namespace ariso
