@@ -206,10 +206,7 @@ int Cancel(const Client& client, const std::string& id, double iso, const Band& 
       std::this_thread::sleep_for(std::chrono::milliseconds(1));
       ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - at).count();
     }
-    std::printf(
-        "| %.1f | %s | %.0f |\n", deadline,
-        status.ok() ? "done" : absl::StatusCodeToString(static_cast<absl::StatusCode>(status.error_code())).c_str(),
-        ms);
+    std::printf("| %.1f | %s | %.0f |\n", deadline, status.ok() ? "done" : client::CodeName(status).c_str(), ms);
     if (!status.ok()) freed.push_back(ms);
   }
   std::printf("\nworst %.0f ms after the deadline (target 100 ms)\n\n",

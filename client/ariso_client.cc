@@ -306,8 +306,7 @@ int RunExtract(const Client& client, const ExtractArgs& a) {
     // Attempts that broke (a replica that died mid-call) and were made again.
     std::string retried;
     for (const grpc::Status& b : received.broken) {
-      absl::StrAppend(&retried, retried.empty() ? ", retried after " : ", ",
-                      absl::StatusCodeToString(static_cast<absl::StatusCode>(b.error_code())));
+      absl::StrAppend(&retried, retried.empty() ? ", retried after " : ", ", client::CodeName(b));
     }
     std::fprintf(stderr, "ariso-client: %s %s: %s, %zu bytes, cache %s, %.3f s%s%s%s\n", a.id.c_str(), at.c_str(),
                  MeshSummary(*header).c_str(), bytes.size(), CacheSummary(header->cache()).c_str(), total,

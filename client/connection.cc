@@ -37,14 +37,14 @@ bool Broken(const grpc::Status& status) {
   }
 }
 
-// Calls once(attempt) -> {result, status} while the status is
+// Calls once() -> {result, status} while the status is
 // Broken and attempts and time are left, with backoff, the statuses retried
 // to `broken`; returns the last attempt's result.
 template <class Once>
 auto Retrying(std::chrono::system_clock::time_point deadline, std::vector<grpc::Status>& broken, Once&& once) {
   auto backoff = std::chrono::milliseconds(100);
   for (int attempt = 1;; ++attempt) {
-    auto [result, status] = once(attempt);
+    auto [result, status] = once();
     if (!Broken(status) || attempt == kMaxAttempts || std::chrono::system_clock::now() + backoff >= deadline) {
       return result;
     }
@@ -94,9 +94,8 @@ Received Client::Extract(const ariso::v1::ExtractRequest& request,
   const auto deadline =
       std::chrono::system_clock::now() + std::chrono::microseconds(static_cast<int64_t>(timeout_ * 1e6));
   std::vector<grpc::Status> broken;
-  Received r = Retrying(deadline, broken, [&](int attempt) {
+  Received r = Retrying(deadline, broken, [&] {
     Received once = ExtractOnce(request, deadline, on_progress);
-    once.attempts = attempt;
     grpc::Status status = once.status;
     return std::pair{std::move(once), std::move(status)};
   });
@@ -109,7 +108,7 @@ grpc::Status Client::Call(const std::string& volume_id, const std::function<grpc
   const auto deadline =
       std::chrono::system_clock::now() + std::chrono::microseconds(static_cast<int64_t>(timeout_ * 1e6));
   std::vector<grpc::Status> retried;
-  grpc::Status status = Retrying(deadline, retried, [&](int) {
+  grpc::Status status = Retrying(deadline, retried, [&] {
     grpc::Status s = call(*Context(volume_id, deadline));
     return std::pair{s, s};
   });
@@ -156,8 +155,10 @@ grpc::Status Client::GetVolume(const std::string& id, ariso::v1::VolumeInfo* out
   return Call(id, [&](grpc::ClientContext& context) { return stub_->GetVolume(&context, request, out); });
 }
 
-std::string StatusText(const grpc::Status& s) {
-  return absl::StrCat(absl::StatusCodeToString(static_cast<absl::StatusCode>(s.error_code())), ": ", s.error_message());
+std::string StatusText(const grpc::Status& s) { return absl::StrCat(CodeName(s), ": ", s.error_message()); }
+
+std::string CodeName(const grpc::Status& s) {
+  return absl::StatusCodeToString(static_cast<absl::StatusCode>(s.error_code()));
 }
 
 }  // namespace ariso::client

@@ -54,8 +54,7 @@ struct Received {
   size_t largest_chunk = 0;
   std::vector<size_t> chunk_ends;    // where each chunk ends in `bytes`
   int messages = 0;                  // of the last attempt
-  int attempts = 1;                  // Extract calls made (retries after a broken stream + 1)
-  std::vector<grpc::Status> broken;  // the statuses of the attempts retried
+  std::vector<grpc::Status> broken;  // the statuses of the attempts retried (Extract calls made: one more)
 };
 
 inline constexpr int kMaxAttempts = 5;
@@ -98,5 +97,7 @@ class Client {
 
 // "NOT_FOUND: no volume 'x' on this server".
 std::string StatusText(const grpc::Status& status);
+// "NOT_FOUND": the status's code as reports name it.
+std::string CodeName(const grpc::Status& status);
 
 }  // namespace ariso::client

@@ -54,11 +54,6 @@ ExtractQuery QueryOf(const LoadOptions& o, const v1::VolumeInfo& info, const std
   return q;
 }
 
-// "CANCELLED", as the report names a status.
-std::string CodeName(const grpc::Status& s) {
-  return absl::StatusCodeToString(static_cast<absl::StatusCode>(s.error_code()));
-}
-
 std::string Rate(const HitCount& n) {
   return n.hits + n.misses > 0 ? absl::StrFormat("%.2f", n.rate()) : std::string("-");
 }
@@ -125,7 +120,7 @@ absl::StatusOr<LoadReport> RunLoad(const Client& client, const LoadOptions& o) {
         const Received got = client.Extract(r);
         const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t).count();
         std::lock_guard lock(mutex);
-        report.retries += got.attempts - 1;
+        report.retries += static_cast<int64_t>(got.broken.size());
         for (const grpc::Status& b : got.broken) ++report.retried[CodeName(b)];
         if (!got.status.ok()) {
           const std::string code = CodeName(got.status);
