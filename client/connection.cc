@@ -74,7 +74,8 @@ absl::StatusOr<Client> Client::Connect(const Connection& c) {
   client.timeout_ = c.timeout;
   grpc::ChannelArguments arguments;
   arguments.SetServiceConfigJSON(RetryConfig());
-  client.stub_ = ariso::v1::IsosurfaceService::NewStub(grpc::CreateCustomChannel(c.server, credentials, arguments));
+  client.channel_ = grpc::CreateCustomChannel(c.server, credentials, arguments);
+  client.stub_ = ariso::v1::IsosurfaceService::NewStub(client.channel_);
   return client;
 }
 
@@ -99,8 +100,18 @@ Received Client::Extract(const ariso::v1::ExtractRequest& request,
     grpc::Status status = once.status;
     return std::pair{std::move(once), std::move(status)};
   });
+  r.status = Reported(std::move(r.status), broken);
   r.broken = std::move(broken);
   return r;
+}
+
+grpc::Status Client::Reported(grpc::Status last, const std::vector<grpc::Status>& broken) const {
+  if (last.error_code() != grpc::StatusCode::DEADLINE_EXCEEDED || channel_->GetState(false) == GRPC_CHANNEL_READY) {
+    return last;
+  }
+  if (broken.empty()) return grpc::Status(grpc::StatusCode::UNAVAILABLE, "no server reached before the deadline");
+  return grpc::Status(broken.back().error_code(), absl::StrCat(broken.back().error_message(), " (", broken.size() + 1,
+                                                               " attempts, until the deadline passed)"));
 }
 
 grpc::Status Client::Call(const std::string& volume_id, const std::function<grpc::Status(grpc::ClientContext&)>& call,
@@ -112,6 +123,7 @@ grpc::Status Client::Call(const std::string& volume_id, const std::function<grpc
     grpc::Status s = call(*Context(volume_id, deadline));
     return std::pair{s, s};
   });
+  status = Reported(std::move(status), retried);
   if (broken != nullptr) *broken = std::move(retried);
   return status;
 }

@@ -15,7 +15,8 @@
 // error code 2" once nginx has begun the answer (between chunks, after the
 // last one, or after progress messages); CANCELLED, which the clients never
 // cause themselves. Extract and Call retry those. A server that is not
-// there at all is reported UNAVAILABLE after about 10 s of retries. A broken attempt's messages are
+// there at all is reported UNAVAILABLE after about 10 s of retries (or
+// when the deadline passes, if sooner). A broken attempt's messages are
 // dropped: Received holds the last attempt's alone.
 //   Connection connection;  connection.server = "127.0.0.1:50051";
 //   ARISO_ASSIGN_OR_RETURN(Client client, Client::Connect(connection));
@@ -90,6 +91,14 @@ class Client {
   Received ExtractOnce(const ariso::v1::ExtractRequest& request, std::chrono::system_clock::time_point deadline,
                        const std::function<void(const ariso::v1::Progress&)>& on_progress) const;
 
+  // The status a retried call reports: its last attempt's, except that a
+  // deadline passed while the channel still cannot reach a server is
+  // reported as the break that kept it away (a plaintext client of a TLS
+  // server: UNAVAILABLE "Socket closed", not DEADLINE_EXCEEDED), or as
+  // UNAVAILABLE when no attempt broke before it.
+  grpc::Status Reported(grpc::Status last, const std::vector<grpc::Status>& broken) const;
+
+  std::shared_ptr<grpc::Channel> channel_;
   std::shared_ptr<ariso::v1::IsosurfaceService::Stub> stub_;
   std::string token_;
   double timeout_ = 600;

@@ -864,7 +864,7 @@ TEST(ServiceSecurity, TlsAndBearerToken) {
   ssl.pem_root_certs = testing::ReadFile(dir + "/cert.pem");
   ExpectTokenChecked(server, dir, absl::StrCat(" --tls-ca ", dir, "/cert.pem"), grpc::SslCredentials(ssl));
   // Plaintext to a TLS server fails.
-  const auto plain = Client(server, "--token-file " + dir + "/token --timeout 5 list");
+  const auto plain = Client(server, "--token-file " + dir + "/token --timeout 2 list");
   EXPECT_EQ(plain.exit_code, 1);
   EXPECT_EQ(plain.err.rfind("ariso-client: UNAVAILABLE", 0), 0u) << plain.err;
 }
