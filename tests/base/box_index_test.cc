@@ -67,7 +67,10 @@ void ExpectIndexAgreesWithAnArray(uint64_t seed, int trials, int64_t max_size) {
       });
       std::sort(want.begin(), want.end());
       want.erase(std::unique(want.begin(), want.end()), want.end());
-      index.Neighbours(b, static_cast<int32_t>(id), got);
+      got.clear();
+      index.ForEachNeighbour(b, static_cast<int32_t>(id), [&](int32_t n) { got.push_back(n); });
+      std::sort(got.begin(), got.end());
+      got.erase(std::unique(got.begin(), got.end()), got.end());
       ASSERT_EQ(got, want) << "trial " << trial << " box " << id;
     }
   }

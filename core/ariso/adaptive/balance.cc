@@ -1,6 +1,7 @@
 #include "ariso/adaptive/balance.h"
 
 #include <algorithm>
+#include <limits>
 #include <numeric>
 
 #include <tbb/blocked_range.h>
@@ -58,14 +59,22 @@ absl::Status Rebalance(BoxSet<D>& set, const Monitor* monitor, const std::vector
   std::vector<int8_t> axis;
   std::vector<int32_t> halves;
   tbb::enumerable_thread_specific<std::vector<int32_t>> pushed, around;
-  // The axis `box` (id) must be halved along because of some neighbour, or
-  // -1; `neighbours` receives them.
+  // The axis `box` (id) must be halved along because of its neighbour of
+  // lowest id that asks for one, or -1; `neighbours` receives them (some
+  // more than once).
   const auto first_axis = [&](const Box<D>& box, int32_t id, std::vector<int32_t>& neighbours) {
-    set.index.Neighbours(box, id, neighbours);
-    for (int32_t n : neighbours) {
-      if (const int a = AxisToSplit(box, boxes[static_cast<size_t>(n)]); a >= 0) return a;
-    }
-    return -1;
+    neighbours.clear();
+    int32_t first = std::numeric_limits<int32_t>::max();
+    int axis = -1;
+    set.index.ForEachNeighbour(box, id, [&](int32_t n) {
+      neighbours.push_back(n);
+      if (n > first) return;
+      if (const int a = AxisToSplit(box, boxes[static_cast<size_t>(n)]); a >= 0) {
+        first = n;
+        axis = a;
+      }
+    });
+    return axis;
   };
   while (!wave.empty()) {
     if (IsCancelled(monitor)) return absl::CancelledError("balancing cancelled");

@@ -18,7 +18,7 @@ template <int D>
 std::vector<int32_t> Conformer<D>::Surroundings(const std::vector<int32_t>& seeds, int rings) {
   for (int32_t id : ringed_) ring_[static_cast<size_t>(id)] = -1;
   ring_.resize(set_.boxes.size(), -1);
-  std::vector<int32_t> ids, neighbours;
+  std::vector<int32_t> ids;
   for (int32_t id : seeds) {
     if (!set_.alive[static_cast<size_t>(id)] || ring_[static_cast<size_t>(id)] >= 0) continue;
     ring_[static_cast<size_t>(id)] = 0;
@@ -28,12 +28,11 @@ std::vector<int32_t> Conformer<D>::Surroundings(const std::vector<int32_t>& seed
     if ((k & 1023) == 0 && Cancelled()) break;
     const int32_t id = ids[k];
     if (ring_[static_cast<size_t>(id)] >= rings) continue;
-    set_.index.Neighbours(set_.boxes[static_cast<size_t>(id)], id, neighbours);
-    for (int32_t n : neighbours) {
-      if (ring_[static_cast<size_t>(n)] >= 0) continue;
+    set_.index.ForEachNeighbour(set_.boxes[static_cast<size_t>(id)], id, [&](int32_t n) {
+      if (ring_[static_cast<size_t>(n)] >= 0) return;
       ring_[static_cast<size_t>(n)] = static_cast<int8_t>(ring_[static_cast<size_t>(id)] + 1);
       ids.push_back(n);
-    }
+    });
   }
   ringed_ = ids;
   std::sort(ids.begin(), ids.end());

@@ -96,18 +96,20 @@ class BoxIndex {
     return n;
   }
 
-  // The distinct boxes other than `self` owning a cube next to `box` (sharing
-  // at least a vertex with it), in increasing id order.
-  void Neighbours(const Box<D>& box, int32_t self, std::vector<int32_t>& out) const {
-    out.clear();
+  // Calls f(id) for each box other than `self` owning a cube next to `box`
+  // (sharing at least a vertex with it), in no order and some more than
+  // once: the callers cope with repeats at less than a sort's cost.
+  template <class F>
+  void ForEachNeighbour(const Box<D>& box, int32_t self, F&& f) const {
+    // Runs along x, and the two x-ends of a row, repeat ids: the last few
+    // are skipped at once.
+    std::array<int32_t, 4> last;
+    last.fill(-1);
+    size_t next = 0;
     auto add = [&](int32_t id) {
-      // Runs along x, and the two x-ends of a row, repeat ids: the last
-      // few are skipped at once, the rest by the sort below.
-      if (id < 0 || id == self) return;
-      for (size_t k = out.size(), seen = 0; k > 0 && seen < 4; --k, ++seen) {
-        if (out[k - 1] == id) return;
-      }
-      out.push_back(id);
+      if (id < 0 || id == self || id == last[0] || id == last[1] || id == last[2] || id == last[3]) return;
+      last[next++ & 3] = id;
+      f(id);
     };
     const int32_t x0 = std::max<int32_t>(box.lo[0] - 1, 0);
     const auto x1 = static_cast<int32_t>(std::min<int64_t>(box.hi[0], cubes_[0] - 1));
@@ -138,8 +140,6 @@ class BoxIndex {
         }
       }
     });
-    std::sort(out.begin(), out.end());
-    out.erase(std::unique(out.begin(), out.end()), out.end());
   }
 
  private:
