@@ -120,36 +120,38 @@ class BoxIndex {
       shell_end[a] = box.hi[a] + 1;
     }
     ForEachIn<1>(shell_lo, shell_end, [&](const Coord<D>& row) {
-      Coord<D> c = row;
       bool valid = true, interior = true;
+      int64_t block = 0, local = 0;  // of the row's cube at x = 0
       for (int a = 1; a < D; ++a) {
-        valid &= c[a] >= 0 && c[a] < cubes_[a];
-        interior &= c[a] >= box.lo[a] && c[a] < box.hi[a];
+        valid &= row[a] >= 0 && row[a] < cubes_[a];
+        interior &= row[a] >= box.lo[a] && row[a] < box.hi[a];
+        block += (row[a] >> kShift) * block_stride_[a];
+        local |= static_cast<int64_t>(row[a] & (kSide - 1)) << (kShift * a);
       }
-      if (valid && interior) {  // only the two cubes beyond the box's x ends
-        c[0] = box.lo[0] - 1;
-        add(Owner(c));
-        c[0] = box.hi[0];
-        add(Owner(c));
-      } else if (valid) {
-        // A block owned by one box is read once.
-        for (int32_t x = x0; x <= x1;) {
-          c[0] = x;
-          add(Owner(c));
-          x = OwnedWhole(c) ? ((x >> kShift) + 1) << kShift : x + 1;
-        }
+      if (!valid) return;
+      // The owner of the row's cube x (inside the grid); `whole`: its block has one.
+      bool whole = false;
+      const auto owner = [&](int32_t x) {
+        const auto b = static_cast<size_t>(block + (x >> kShift));  // block_stride_[0] is 1
+        const int32_t slot = dense_[b];
+        whole = slot < 0;
+        if (whole) return uniform_[b];
+        return ids_[static_cast<size_t>(slot)]
+                   [cells_[static_cast<size_t>(slot * kBlockCubes + (local | (x & (kSide - 1))))]];
+      };
+      if (interior) {  // only the two cubes beyond the box's x ends
+        if (box.lo[0] > 0) add(owner(box.lo[0] - 1));
+        if (box.hi[0] < cubes_[0]) add(owner(box.hi[0]));
+        return;
+      }
+      for (int32_t x = x0; x <= x1;) {  // a block owned by one box is read once
+        add(owner(x));
+        x = whole ? ((x >> kShift) + 1) << kShift : x + 1;
       }
     });
   }
 
  private:
-  // Whether the block of cube c (inside the grid) has one owner.
-  bool OwnedWhole(const Coord<D>& c) const {
-    int64_t block = 0;
-    for (int a = 0; a < D; ++a) block += (c[a] >> kShift) * block_stride_[a];
-    return dense_[static_cast<size_t>(block)] < 0;
-  }
-
   void AssignInBlock(const std::array<int64_t, D>& b, const Box<D>& box, int32_t id) {
     int64_t block = 0;
     bool whole = true;
