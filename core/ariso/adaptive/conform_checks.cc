@@ -159,7 +159,14 @@ absl::Status Conformer<D>::CheckMovedElements(const std::vector<int32_t>& dirty,
       if (margins(a) > margins(axis)) axis = a;
     }
     const auto low = [&](int32_t id) { return set_.boxes[static_cast<size_t>(id)].lo[axis]; };
-    std::stable_sort(ids.begin(), ids.end(), [&](int32_t a, int32_t b) { return low(a) < low(b); });
+    {  // a stable counting sort by low()
+      std::vector<size_t> start(static_cast<size_t>(dims_[axis]) + 1, 0);
+      for (int32_t id : ids) ++start[static_cast<size_t>(low(id)) + 1];
+      std::partial_sum(start.begin(), start.end(), start.begin());
+      std::vector<int32_t> sorted(ids.size());
+      for (int32_t id : ids) sorted[start[static_cast<size_t>(low(id))]++] = id;
+      ids = std::move(sorted);
+    }
     // A slab holds at least kMinBatch boxes and spans at least two margins
     // (each slab reads the boxes within a margin of it, so thinner slabs
     // read most of theirs twice: CT head cold 130 -> 95 MB against fixed

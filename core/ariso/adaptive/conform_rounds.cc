@@ -5,6 +5,7 @@
 #include <limits>
 
 #include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_sort.h>
 
@@ -13,6 +14,28 @@
 #include "ariso/base/status_macros.h"
 
 namespace ariso::conform_internal {
+namespace {
+
+// The vertices f(k, out) appends to `out` for k in [0, n), called in
+// parallel, sorted and each once (so the same for any thread count).
+template <class F>
+std::vector<int64_t> SortedUnion(size_t n, F&& f) {
+  tbb::enumerable_thread_specific<std::vector<int64_t>> local;
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1024), [&](const tbb::blocked_range<size_t>& r) {
+    std::vector<int64_t>& out = local.local();
+    for (size_t k = r.begin(); k < r.end(); ++k) f(k, out);
+  });
+  std::vector<int64_t> all;
+  for (std::vector<int64_t>& part : local) {
+    all.insert(all.end(), part.begin(), part.end());
+    part = {};
+  }
+  tbb::parallel_sort(all.begin(), all.end());
+  all.erase(std::unique(all.begin(), all.end()), all.end());
+  return all;
+}
+
+}  // namespace
 
 template <int D>
 std::vector<int32_t> Conformer<D>::Surroundings(const std::vector<int32_t>& seeds, int rings) {
@@ -76,17 +99,15 @@ absl::Status Conformer<D>::SplitAndContract(const std::vector<int32_t>& region, 
   // rings 0-1: a vertex elsewhere that did not hang still does not). Those
   // of re-split boxes are on them; of those the region's ring-2 boxes make,
   // the ones on a re-split box.
-  std::vector<int64_t> created, outer;
-  for (int32_t id : region) {
-    AppendCreated(set_.boxes[static_cast<size_t>(id)], axes_[static_cast<size_t>(id)], dims_,
-                  ring(id) <= kResplitRing ? created : outer);
-  }
-  for (int64_t v : outer) {
-    if (OnResplitBox(At(v))) created.push_back(v);
-  }
-  outer = {};
-  tbb::parallel_sort(created.begin(), created.end());
-  created.erase(std::unique(created.begin(), created.end()), created.end());
+  const std::vector<int64_t> created = SortedUnion(region.size(), [&](size_t k, std::vector<int64_t>& out) {
+    const int32_t id = region[k];
+    const size_t before = out.size();
+    AppendCreated(set_.boxes[static_cast<size_t>(id)], axes_[static_cast<size_t>(id)], dims_, out);
+    if (ring(id) <= kResplitRing) return;
+    out.erase(std::remove_if(out.begin() + static_cast<std::ptrdiff_t>(before), out.end(),
+                             [&](int64_t v) { return !OnResplitBox(At(v)); }),
+              out.end());
+  });
   std::vector<int64_t> follow = created;
   std::sort(stale.begin(), stale.end());
   std::vector<uint8_t> live(follow.size(), 1);
@@ -96,25 +117,28 @@ absl::Status Conformer<D>::SplitAndContract(const std::vector<int32_t>& region, 
     // A move that is not chained has `from` on a box touching the re-split
     // one its vertex or target is on: on a re-split box it is followed, on
     // one of ring 2 if its target is on a re-split box.
-    for (int32_t id : region) {
+    const std::vector<int64_t> near = SortedUnion(region.size(), [&](size_t k, std::vector<int64_t>& out) {
+      const int32_t id = region[k];
       const bool resplit_box = ring(id) <= kResplitRing;
       ForEachMarked<D>(moved_, dims_, set_.boxes[static_cast<size_t>(id)], [&](int64_t v) {
         const MoveRecord& m = *Find(v);
-        if (!m.chained && (resplit_box || OnResplitBox(At(m.to)))) follow.push_back(v);
+        if (!m.chained && (resplit_box || OnResplitBox(At(m.to)))) out.push_back(v);
       });
-    }
+    });
     MarkResplitBlocks(region);
-    for (const MoveRecord& m : moves_) {
-      if (m.chained && ChainTouchesResplit(m)) follow.push_back(m.from);
-    }
-    std::sort(follow.begin(), follow.end());
+    const std::vector<int64_t> chains = SortedUnion(moves_.size(), [&](size_t k, std::vector<int64_t>& out) {
+      if (moves_[k].chained && ChainTouchesResplit(moves_[k])) out.push_back(moves_[k].from);
+    });
+    follow.insert(follow.end(), near.begin(), near.end());
+    follow.insert(follow.end(), chains.begin(), chains.end());
+    tbb::parallel_sort(follow.begin(), follow.end());
     follow.erase(std::unique(follow.begin(), follow.end()), follow.end());
     // A vertex that no split makes any more does not move.
     live.assign(follow.size(), 1);
-    for (size_t k = 0; k < follow.size(); ++k) {
+    tbb::parallel_for(size_t{0}, follow.size(), [&](size_t k) {
       live[k] = std::binary_search(created.begin(), created.end(), follow[k]) ||
                 !std::binary_search(stale.begin(), stale.end(), follow[k]);
-    }
+    });
   }
   std::vector<MoveRecord> found(follow.size());
   std::vector<uint8_t> moves(follow.size(), 0);

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
@@ -149,15 +150,14 @@ class Conformer {
       pieces.push_back(piece);
       ids.push_back(id);
     }
-    // Into piece order, by id.
+    // Into piece order, by id (each id once), in parallel.
     void SortByPiece() {
-      std::vector<size_t> order(ids.size());
-      std::iota(order.begin(), order.end(), size_t{0});
-      std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return ids[a] < ids[b]; });
+      std::vector<uint32_t> order(ids.size());
+      std::iota(order.begin(), order.end(), uint32_t{0});
+      tbb::parallel_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return ids[a] < ids[b]; });
       const auto permute = [&](auto& v) {
-        std::remove_reference_t<decltype(v)> sorted;
-        sorted.reserve(v.size());
-        for (size_t k : order) sorted.push_back(v[k]);
+        std::remove_reference_t<decltype(v)> sorted(v.size());
+        tbb::parallel_for(size_t{0}, order.size(), [&](size_t k) { sorted[k] = v[order[k]]; });
         v = std::move(sorted);
       };
       permute(elements);
