@@ -99,7 +99,7 @@ absl::Status Conformer<D>::SplitAndContract(const std::vector<int32_t>& region, 
   // rings 0-1: a vertex elsewhere that did not hang still does not). Those
   // of re-split boxes are on them; of those the region's ring-2 boxes make,
   // the ones on a re-split box.
-  const std::vector<int64_t> created = SortedUnion(region.size(), [&](size_t k, std::vector<int64_t>& out) {
+  std::vector<int64_t> created = SortedUnion(region.size(), [&](size_t k, std::vector<int64_t>& out) {
     const int32_t id = region[k];
     const size_t before = out.size();
     AppendCreated(set_.boxes[static_cast<size_t>(id)], axes_[static_cast<size_t>(id)], dims_, out);
@@ -108,7 +108,8 @@ absl::Status Conformer<D>::SplitAndContract(const std::vector<int32_t>& region, 
                              [&](int64_t v) { return !OnResplitBox(At(v)); }),
               out.end());
   });
-  std::vector<int64_t> follow = created;
+  // (Over the whole partition, the vertices followed are those made.)
+  std::vector<int64_t> follow = all ? std::move(created) : created;
   std::sort(stale.begin(), stale.end());
   std::vector<uint8_t> live(follow.size(), 1);
   if (!all) {
@@ -140,25 +141,27 @@ absl::Status Conformer<D>::SplitAndContract(const std::vector<int32_t>& region, 
                 !std::binary_search(stale.begin(), stale.end(), follow[k]);
     });
   }
-  std::vector<MoveRecord> found(follow.size());
-  std::vector<uint8_t> moves(follow.size(), 0);
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, follow.size(), 4096), [&](const tbb::blocked_range<size_t>& r) {
+  // The moves of the followed vertices that move, in their order (by `from`).
+  constexpr size_t kChunk = 4096;
+  std::vector<std::vector<MoveRecord>> parts((follow.size() + kChunk - 1) / kChunk);
+  tbb::parallel_for(size_t{0}, parts.size(), [&](size_t p) {
     if (Cancelled()) return;
-    for (size_t k = r.begin(); k < r.end(); ++k) {
+    for (size_t k = p * kChunk; k < std::min(follow.size(), (p + 1) * kChunk); ++k) {
       if (!live[k]) continue;
       Coord<D> to{};
       int steps = 0;
       const int64_t host = FollowMoves<D>(pieces_, At(follow[k]), to, steps);
       if (host < 0) continue;
-      found[k] = {follow[k], VertexId<D>(dims_, to), SplitPieces<D>::BoxOf(host), steps > 1 ? 1 : 0};
-      moves[k] = 1;
+      parts[p].push_back({follow[k], VertexId<D>(dims_, to), SplitPieces<D>::BoxOf(host), steps > 1 ? 1 : 0});
     }
   });
   ARISO_RETURN_IF_ERROR(CheckCancelled());
+  std::vector<MoveRecord> found = Concatenate(parts);
   // Merge: the old records of vertices neither followed nor stale stay.
+  // Over the whole partition no old record stays: the moves are those found.
   std::vector<MoveRecord> merged;
-  merged.reserve(moves_.size() + follow.size() / 4);
-  size_t i = 0, k = 0, s = 0;
+  if (!all) merged.reserve(moves_.size() + found.size() / 4);
+  size_t i = 0, k = 0, s = 0, f = 0;
   while (i < moves_.size() || k < follow.size()) {
     const int64_t old_v = i < moves_.size() ? moves_[i].from : std::numeric_limits<int64_t>::max();
     const int64_t new_v = k < follow.size() ? follow[k] : std::numeric_limits<int64_t>::max();
@@ -174,10 +177,11 @@ absl::Status Conformer<D>::SplitAndContract(const std::vector<int32_t>& region, 
       continue;
     }
     const bool had = old_v == new_v;
-    if (moves[k]) {
-      merged.push_back(found[k]);
+    if (f < found.size() && found[f].from == new_v) {
+      if (!all) merged.push_back(found[f]);
       moved_.Insert(new_v);
-      if (!had || !(moves_[i] == found[k])) changed.push_back(new_v);
+      if (!had || !(moves_[i] == found[f])) changed.push_back(new_v);
+      ++f;
     } else if (had) {
       moved_.Erase(new_v);
       changed.push_back(new_v);
@@ -185,7 +189,7 @@ absl::Status Conformer<D>::SplitAndContract(const std::vector<int32_t>& region, 
     i += had;
     ++k;
   }
-  moves_ = std::move(merged);
+  moves_ = all ? std::move(found) : std::move(merged);
   moved_.Index();
   return absl::OkStatus();
 }
