@@ -172,8 +172,10 @@ absl::Status Conformer<D>::CheckMovedElements(const std::vector<int32_t>& dirty,
     // read most of theirs twice: CT head cold 130 -> 95 MB against fixed
     // slabs of 2^17 boxes, no slower), unless its elements to check reach
     // kMaxSuspects first: the check's memory follows those, and boxes near a
-    // surface hold more of them (noisy 4D spheres: 250k in 2^17 boxes).
-    constexpr size_t kMinBatch = size_t{1} << 15, kMaxSuspects = size_t{1} << 17;
+    // surface hold more of them (noisy 4D spheres: 250k in 2^17 boxes). At
+    // 2^16 rather than 2^17 they cost 3-7 % more time and peak lower: 4D
+    // asl 163 -> 119 MB, mri_t1_chris with a band 217 -> 204.
+    constexpr size_t kMinBatch = size_t{1} << 15, kMaxSuspects = size_t{1} << 16;
     const int32_t thick = 2 * (widest[axis] + reach_[axis]);
     for (size_t first = 0, last = 0; first < ids.size(); first = last) {
       ARISO_RETURN_IF_ERROR(CheckCancelled());
