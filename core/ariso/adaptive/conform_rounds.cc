@@ -17,7 +17,11 @@ namespace ariso::conform_internal {
 namespace {
 
 // The vertices f(k, out) appends to `out` for k in [0, n), called in
-// parallel, sorted and each once (so the same for any thread count).
+// parallel, sorted and each once (so the same for any thread count). Boxes
+// next to each other make many of the same vertices: each thread's list
+// drops its repeats before the lists are joined into one of their size
+// (with a band, the first round of mri_t1_chris made a spike from 139 to
+// 220 MB here, joining them whole into a list that grew by doubling).
 template <class F>
 std::vector<int64_t> SortedUnion(size_t n, F&& f) {
   tbb::enumerable_thread_specific<std::vector<int64_t>> local;
@@ -25,10 +29,19 @@ std::vector<int64_t> SortedUnion(size_t n, F&& f) {
     std::vector<int64_t>& out = local.local();
     for (size_t k = r.begin(); k < r.end(); ++k) f(k, out);
   });
+  std::vector<std::vector<int64_t>*> parts;
+  for (std::vector<int64_t>& part : local) parts.push_back(&part);
+  tbb::parallel_for(size_t{0}, parts.size(), [&](size_t p) {
+    std::sort(parts[p]->begin(), parts[p]->end());
+    parts[p]->erase(std::unique(parts[p]->begin(), parts[p]->end()), parts[p]->end());
+  });
+  size_t total = 0;
+  for (const std::vector<int64_t>* part : parts) total += part->size();
   std::vector<int64_t> all;
-  for (std::vector<int64_t>& part : local) {
-    all.insert(all.end(), part.begin(), part.end());
-    part = {};
+  all.reserve(total);
+  for (std::vector<int64_t>* part : parts) {
+    all.insert(all.end(), part->begin(), part->end());
+    *part = {};
   }
   tbb::parallel_sort(all.begin(), all.end());
   all.erase(std::unique(all.begin(), all.end()), all.end());
