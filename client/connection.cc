@@ -37,15 +37,35 @@ bool Broken(const grpc::Status& status) {
   }
 }
 
-// Calls once() -> {result, status} while the status is
-// Broken and attempts and time are left, with backoff, the statuses retried
-// to `broken`; returns the last attempt's result.
+// The status a retried call reports: its last attempt's, except that a
+// deadline passed while `channel` still cannot reach a server is reported
+// as the break that kept it away (a plaintext client of a TLS server:
+// UNAVAILABLE "Socket closed", not DEADLINE_EXCEEDED), or as UNAVAILABLE
+// when no attempt broke before it.
+grpc::Status Reported(grpc::Channel& channel, grpc::Status last, const std::vector<grpc::Status>& broken) {
+  if (last.error_code() != grpc::StatusCode::DEADLINE_EXCEEDED || channel.GetState(false) == GRPC_CHANNEL_READY) {
+    return last;
+  }
+  if (broken.empty()) return grpc::Status(grpc::StatusCode::UNAVAILABLE, "no server reached before the deadline");
+  return grpc::Status(broken.back().error_code(), absl::StrCat(broken.back().error_message(), " (", broken.size() + 1,
+                                                               " attempts, until the deadline passed)"));
+}
+
+grpc::Status& StatusOf(grpc::Status& status) { return status; }
+grpc::Status& StatusOf(Received& received) { return received.status; }
+
+// Calls once() (a Received or a status) while its status is Broken and
+// attempts and time are left, with backoff, the statuses retried to
+// `broken`; returns the last attempt's result, with its status Reported.
 template <class Once>
-auto Retrying(std::chrono::system_clock::time_point deadline, std::vector<grpc::Status>& broken, Once&& once) {
+auto Retrying(grpc::Channel& channel, std::chrono::system_clock::time_point deadline, std::vector<grpc::Status>& broken,
+              Once&& once) {
   auto backoff = std::chrono::milliseconds(100);
   for (int attempt = 1;; ++attempt) {
-    auto [result, status] = once();
+    auto result = once();
+    grpc::Status& status = StatusOf(result);
     if (!Broken(status) || attempt == kMaxAttempts || std::chrono::system_clock::now() + backoff >= deadline) {
+      status = Reported(channel, std::move(status), broken);
       return result;
     }
     broken.push_back(status);
@@ -85,45 +105,24 @@ std::unique_ptr<grpc::ClientContext> Client::Context(
   if (!token_.empty()) context->AddMetadata("authorization", "Bearer " + token_);
   // Metadata must be plain text: a malformed id is left to the server to refuse.
   if (IsValidVolumeId(volume_id)) context->AddMetadata("x-ariso-volume", volume_id);
-  context->set_deadline(deadline.value_or(std::chrono::system_clock::now() +
-                                          std::chrono::microseconds(static_cast<int64_t>(timeout_ * 1e6))));
+  context->set_deadline(deadline.value_or(Deadline()));
   return context;
 }
 
 Received Client::Extract(const ariso::v1::ExtractRequest& request,
                          const std::function<void(const ariso::v1::Progress&)>& on_progress) const {
-  const auto deadline =
-      std::chrono::system_clock::now() + std::chrono::microseconds(static_cast<int64_t>(timeout_ * 1e6));
+  const auto deadline = Deadline();
   std::vector<grpc::Status> broken;
-  Received r = Retrying(deadline, broken, [&] {
-    Received once = ExtractOnce(request, deadline, on_progress);
-    grpc::Status status = once.status;
-    return std::pair{std::move(once), std::move(status)};
-  });
-  r.status = Reported(std::move(r.status), broken);
+  Received r = Retrying(*channel_, deadline, broken, [&] { return ExtractOnce(request, deadline, on_progress); });
   r.broken = std::move(broken);
   return r;
 }
 
-grpc::Status Client::Reported(grpc::Status last, const std::vector<grpc::Status>& broken) const {
-  if (last.error_code() != grpc::StatusCode::DEADLINE_EXCEEDED || channel_->GetState(false) == GRPC_CHANNEL_READY) {
-    return last;
-  }
-  if (broken.empty()) return grpc::Status(grpc::StatusCode::UNAVAILABLE, "no server reached before the deadline");
-  return grpc::Status(broken.back().error_code(), absl::StrCat(broken.back().error_message(), " (", broken.size() + 1,
-                                                               " attempts, until the deadline passed)"));
-}
-
 grpc::Status Client::Call(const std::string& volume_id, const std::function<grpc::Status(grpc::ClientContext&)>& call,
                           std::vector<grpc::Status>* broken) const {
-  const auto deadline =
-      std::chrono::system_clock::now() + std::chrono::microseconds(static_cast<int64_t>(timeout_ * 1e6));
+  const auto deadline = Deadline();
   std::vector<grpc::Status> retried;
-  grpc::Status status = Retrying(deadline, retried, [&] {
-    grpc::Status s = call(*Context(volume_id, deadline));
-    return std::pair{s, s};
-  });
-  status = Reported(std::move(status), retried);
+  grpc::Status status = Retrying(*channel_, deadline, retried, [&] { return call(*Context(volume_id, deadline)); });
   if (broken != nullptr) *broken = std::move(retried);
   return status;
 }

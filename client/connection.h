@@ -91,12 +91,10 @@ class Client {
   Received ExtractOnce(const ariso::v1::ExtractRequest& request, std::chrono::system_clock::time_point deadline,
                        const std::function<void(const ariso::v1::Progress&)>& on_progress) const;
 
-  // The status a retried call reports: its last attempt's, except that a
-  // deadline passed while the channel still cannot reach a server is
-  // reported as the break that kept it away (a plaintext client of a TLS
-  // server: UNAVAILABLE "Socket closed", not DEADLINE_EXCEEDED), or as
-  // UNAVAILABLE when no attempt broke before it.
-  grpc::Status Reported(grpc::Status last, const std::vector<grpc::Status>& broken) const;
+  // Now + the connection's timeout.
+  std::chrono::system_clock::time_point Deadline() const {
+    return std::chrono::system_clock::now() + std::chrono::microseconds(static_cast<int64_t>(timeout_ * 1e6));
+  }
 
   std::shared_ptr<grpc::Channel> channel_;
   std::shared_ptr<ariso::v1::IsosurfaceService::Stub> stub_;

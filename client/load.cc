@@ -75,6 +75,16 @@ double Percentile(std::vector<double> v, double p) {
   return v[std::min(v.size() - 1, static_cast<size_t>(p * static_cast<double>(v.size())))];
 }
 
+void LoadReport::AddRetried(const std::vector<grpc::Status>& broken) {
+  for (const grpc::Status& b : broken) ++retried[CodeName(b)];
+}
+
+int64_t LoadReport::retries() const {
+  int64_t n = 0;
+  for (const auto& [code, count] : retried) n += count;
+  return n;
+}
+
 absl::StatusOr<LoadReport> RunLoad(const Client& client, const LoadOptions& o) {
   if (o.requests <= 0 && o.duration <= 0) return absl::InvalidArgumentError("a load run needs requests or a duration");
   if (!IsLoadMix(o.mix)) return absl::InvalidArgumentError("unknown mix '" + o.mix + "'");
@@ -96,8 +106,7 @@ absl::StatusOr<LoadReport> RunLoad(const Client& client, const LoadOptions& o) {
     return absl::Status(static_cast<absl::StatusCode>(s.error_code()), "Prepare: " + s.error_message());
   }
   report.prepare_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-  report.retries += static_cast<int64_t>(prepare_broken.size());
-  for (const grpc::Status& b : prepare_broken) ++report.retried[CodeName(b)];
+  report.AddRetried(prepare_broken);
 
   std::mutex mutex;
   std::atomic<int64_t> next = 0;
@@ -120,8 +129,7 @@ absl::StatusOr<LoadReport> RunLoad(const Client& client, const LoadOptions& o) {
         const Received got = client.Extract(r);
         const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t).count();
         std::lock_guard lock(mutex);
-        report.retries += static_cast<int64_t>(got.broken.size());
-        for (const grpc::Status& b : got.broken) ++report.retried[CodeName(b)];
+        report.AddRetried(got.broken);
         if (!got.status.ok()) {
           const std::string code = CodeName(got.status);
           ++report.errors[code];
@@ -181,7 +189,7 @@ std::string LoadJson(const LoadOptions& o, const LoadReport& r) {
   j.Member("partition", r.partition.rate());
   j.Member("mesh", r.mesh.rate());
   j.EndObject();
-  j.Member("retries", r.retries);
+  j.Member("retries", r.retries());
   j.Key("retried");
   j.BeginObject();
   for (const auto& [code, n] : r.retried) j.Member(code, n);
@@ -202,7 +210,7 @@ std::string LoadText(const LoadOptions& o, const LoadReport& r) {
       absl::StrFormat("cache hit rates: flags %s, partition %s, mesh %s; %.1f KiB per query; %d retries\n",
                       Rate(r.flags), Rate(r.partition), Rate(r.mesh),
                       completed > 0 ? static_cast<double>(r.bytes) / completed / 1024 : 0.0,
-                      static_cast<int>(r.retries)));
+                      static_cast<int>(r.retries())));
   for (const auto& [code, n] : r.retried)
     absl::StrAppend(&out, n, " attempts broke with ", code, " and were retried\n");
   for (const auto& [code, n] : r.errors) {

@@ -60,11 +60,15 @@ struct LoadReport {
   std::map<std::string, int64_t> errors;             // status name -> failed queries
   std::map<std::string, std::string> error_example;  // status name -> the first one's message
   int64_t bytes = 0;                                 // mesh bytes received
-  int64_t retries = 0;                               // attempts beyond the first (client/connection.h)
   std::map<std::string, int64_t> retried;            // status name -> attempts that broke and were retried
   HitCount flags, partition, mesh;
   double seconds = 0;  // wall clock of the run
   double prepare_ms = 0;
+
+  // Counts the attempts of one call that broke and were retried.
+  void AddRetried(const std::vector<grpc::Status>& broken);
+  // Attempts beyond the first, over all calls (client/connection.h).
+  int64_t retries() const;
 };
 
 inline constexpr std::array<std::string_view, 4> kLoadMixes = {"repeat", "sweep", "explore", "mixed"};
