@@ -106,18 +106,7 @@ absl::StatusOr<ConformedMesh<D>> Conformer<D>::Run(Partition<D>* balanced) {
     balanced->boxes.clear();
     for (int32_t id : ids) balanced->boxes.push_back(set_.boxes[static_cast<size_t>(id)]);
   }
-  // Elements whose corners are all above the band or all at or below it
-  // carry no surface for any of its isovalues.
-  const SignLabels<D>& lo = flags_.lo;
-  const SignLabels<D>& hi = flags_.labels_hi();
-  out.elements = MakeElements(ids, [&](const ElementCorners<D>& e) {
-    bool all_above = true, all_below = true;
-    for (int64_t v : e) {
-      all_above &= hi.AtVertex(v);
-      all_below &= !lo.AtVertex(v);
-    }
-    return !all_above && !all_below;
-  });
+  out.elements = MakeElements(ids, [&](const ElementCorners<D>& e) { return CarriesSurface(e); });
   return out;
 }
 

@@ -32,12 +32,47 @@ ElementCorners<D> Conformer<D>::ElementOf(const Box<D>& piece, bool& moved) cons
 }
 
 template <int D>
-void Conformer<D>::AppendMovedElements(int32_t id, CheckedElements& out) const {
-  ForEachPiece(id, [&](unsigned pick, const Box<D>& piece) {
-    bool moved = false;
-    const ElementCorners<D> e = ElementOf(piece, moved);
-    if (moved) out.Add(e, piece, int64_t{id} << D | pick);
+void Conformer<D>::ElementRun::DropBefore(size_t k) {
+  const size_t n = Begin(k);
+  const auto drop = [&](auto& v) { v.erase(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(n)); };
+  drop(elements.elements.corners);
+  drop(elements.ids);
+  drop(moved);
+  starts.erase(starts.begin(), starts.begin() + static_cast<std::ptrdiff_t>(k - first));
+  for (size_t& s : starts) s -= n;
+  first = k;
+}
+
+template <int D>
+void Conformer<D>::ExtendRun(std::span<const int32_t> ids, size_t to, ElementRun& run) const {
+  const size_t from = run.end();
+  constexpr size_t kChunk = 1024;
+  std::vector<ElementRun> parts((std::max(to, from) - from + kChunk - 1) / kChunk);
+  tbb::parallel_for(size_t{0}, parts.size(), [&](size_t p) {
+    ElementRun& part = parts[p];
+    for (size_t k = from + p * kChunk; k < std::min(to, from + (p + 1) * kChunk); ++k) {
+      ForEachPiece(ids[k], [&](unsigned pick, const Box<D>& piece) {
+        bool moved = false;
+        const ElementCorners<D> e = ElementOf(piece, moved);
+        if (!CarriesSurface(e)) return;
+        part.elements.elements.corners.push_back(e);
+        part.elements.ids.push_back(int64_t{ids[k]} << D | pick);
+        part.moved.push_back(moved);
+      });
+      part.starts.push_back(part.moved.size());
+    }
   });
+  for (ElementRun& part : parts) {  // in order, each part freed once moved
+    const size_t base = run.moved.size();
+    const auto join = [](auto& all, auto& some) {
+      all.insert(all.end(), some.begin(), some.end());
+      some = {};
+    };
+    join(run.elements.elements.corners, part.elements.elements.corners);
+    join(run.elements.ids, part.elements.ids);
+    join(run.moved, part.moved);
+    for (size_t k = 1; k < part.starts.size(); ++k) run.starts.push_back(base + part.starts[k]);
+  }
 }
 
 template <int D>
@@ -45,6 +80,7 @@ typename Conformer<D>::CheckedElements Conformer<D>::Sharing(const std::vector<E
                                                              std::span<const int32_t> among,
                                                              std::span<const int64_t> skip, bool suspects) {
   CheckedElements out;
+  out.elements.dims = dims_;
   if (of.empty()) return out;
   // Their corners, and the boxes that can hold a piece corner moving onto
   // one: moves only lower coordinates, by at most reach_ along each axis.
@@ -83,11 +119,8 @@ typename Conformer<D>::CheckedElements Conformer<D>::Sharing(const std::vector<E
         bool moved = false;
         const ElementCorners<D> e = ElementOf(piece, moved);
         if ((suspects && !moved) || DistinctCornersIn<D>(e, marked_) < D) return;
-        if (suspects) {
-          parts[p].Add(e, piece, id);
-        } else {
-          parts[p].elements.push_back(e);
-        }
+        parts[p].elements.corners.push_back(e);
+        parts[p].ids.push_back(id);
       });
     }
   });
@@ -95,8 +128,7 @@ typename Conformer<D>::CheckedElements Conformer<D>::Sharing(const std::vector<E
     for (int64_t v : e) marked_.Erase(v);
   }
   for (CheckedElements& part : parts) {  // in piece order, each part freed once moved
-    out.elements.insert(out.elements.end(), part.elements.begin(), part.elements.end());
-    out.pieces.insert(out.pieces.end(), part.pieces.begin(), part.pieces.end());
+    out.elements.corners.insert(out.elements.corners.end(), part.elements.corners.begin(), part.elements.corners.end());
     out.ids.insert(out.ids.end(), part.ids.begin(), part.ids.end());
     part = {};
   }
@@ -104,25 +136,16 @@ typename Conformer<D>::CheckedElements Conformer<D>::Sharing(const std::vector<E
 }
 
 template <int D>
-absl::Status Conformer<D>::CheckElements(CheckedElements suspects, std::span<const int32_t> among, Halving& halve) {
-  if (suspects.elements.empty()) return absl::OkStatus();
-  // With every element sharing D of their corners: those decide the faces
-  // on their corners (move_check.h).
-  std::vector<int32_t> check(suspects.elements.size());
-  std::iota(check.begin(), check.end(), 0);
-  Elements<D> elements;
-  elements.dims = dims_;
-  elements.corners = std::move(suspects.elements);
-  {
-    const CheckedElements around = Sharing(elements.corners, among, suspects.ids, false);
-    elements.corners.insert(elements.corners.end(), around.elements.begin(), around.elements.end());
-  }
-  ARISO_ASSIGN_OR_RETURN(const std::vector<int32_t> failing,
-                         FailingElements(grid_, flags_.overlay, flags_.band, elements, check, monitor_));
+absl::Status Conformer<D>::CheckElements(const CheckedElements& elements, const std::vector<int32_t>& check,
+                                         Halving& halve) {
+  if (check.empty()) return absl::OkStatus();
+  ARISO_ASSIGN_OR_RETURN(
+      const std::vector<int32_t> failing,
+      FailingElements(grid_, flags_.overlay, flags_.band, elements.elements, check, elements.ids, monitor_));
   // Refine where the element's corners moved across a threshold, or if none
   // did, where any of them moved.
   for (int32_t k : failing) {
-    const Box<D>& piece = suspects.pieces[static_cast<size_t>(k)];
+    const Box<D> piece = pieces_.Piece(elements.ids[static_cast<size_t>(k)]);
     std::vector<int64_t> corners, crossing;
     for (int c = 0; c < (1 << D); ++c) {
       const int64_t v = VertexId<D>(dims_, piece.corner(c));
@@ -171,26 +194,38 @@ absl::Status Conformer<D>::CheckMovedElements(const std::vector<int32_t>& dirty,
     // (each slab reads the boxes within a margin of it, so thinner slabs
     // read most of theirs twice: CT head cold 130 -> 95 MB against fixed
     // slabs of 2^17 boxes, no slower), unless its elements to check reach
-    // kMaxSuspects first: the check's memory follows those, and boxes near a
-    // surface hold more of them (noisy 4D spheres: 250k in 2^17 boxes). At
-    // 2^16 rather than 2^17 they cost 3-7 % more time and peak lower: 4D
-    // asl 163 -> 119 MB, mri_t1_chris with a band 217 -> 204.
-    constexpr size_t kMinBatch = size_t{1} << 15, kMaxSuspects = size_t{1} << 16;
+    // kMaxChecks first: the check's memory follows those, and boxes near a
+    // surface hold more of them (noisy 4D spheres: 250k in 2^17 boxes; 4D
+    // asl peaks at 119 MB with 2^14, 152 with 2^15).
+    // The elements of the slab and its margins are made once, as the slabs
+    // slide along: each box's once, all of them handed to the check (it
+    // finds those that share corners with the slab's itself), but those
+    // that carry no surface (they make no simplex to check, and pass).
+    constexpr size_t kMinBatch = size_t{1} << 15, kMaxChecks = size_t{1} << 14;
     const int32_t thick = 2 * (widest[axis] + reach_[axis]);
+    ElementRun run;
+    run.elements.elements.dims = dims_;
     for (size_t first = 0, last = 0; first < ids.size(); first = last) {
       ARISO_RETURN_IF_ERROR(CheckCancelled());
-      CheckedElements suspects;
-      while (last < ids.size() && (last - first < kMinBatch || (low(ids[last]) - low(ids[first]) < thick &&
-                                                                suspects.elements.size() < kMaxSuspects))) {
-        AppendMovedElements(ids[last++], suspects);
+      size_t checks = 0;
+      while (last < ids.size() &&
+             (last - first < kMinBatch || (low(ids[last]) - low(ids[first]) < thick && checks < kMaxChecks))) {
+        if (last == run.end()) ExtendRun(ids, std::min(ids.size(), last + kMinBatch), run);
+        checks += static_cast<size_t>(std::count(run.moved.begin() + static_cast<std::ptrdiff_t>(run.Begin(last)),
+                                                 run.moved.begin() + static_cast<std::ptrdiff_t>(run.End(last)), 1));
+        ++last;
       }
-      suspects.SortByPiece();
       const int32_t from = low(ids[first]) - reach_[axis] - widest[axis],
                     to = low(ids[last - 1]) + widest[axis] + reach_[axis];
       const auto begin = std::partition_point(ids.begin(), ids.end(), [&](int32_t id) { return low(id) < from; });
       const auto end = std::partition_point(begin, ids.end(), [&](int32_t id) { return low(id) <= to; });
-      ARISO_RETURN_IF_ERROR(CheckElements(std::move(suspects),
-                                          std::span<const int32_t>(&*begin, static_cast<size_t>(end - begin)), halve));
+      run.DropBefore(static_cast<size_t>(begin - ids.begin()));
+      ExtendRun(ids, static_cast<size_t>(end - ids.begin()), run);
+      std::vector<int32_t> check;
+      for (size_t k = run.Begin(first); k < run.End(last - 1); ++k) {
+        if (run.moved[k]) check.push_back(static_cast<int32_t>(k));
+      }
+      ARISO_RETURN_IF_ERROR(CheckElements(run.elements, check, halve));
     }
     return absl::OkStatus();
   }
@@ -205,7 +240,16 @@ absl::Status Conformer<D>::CheckMovedElements(const std::vector<int32_t>& dirty,
   boxes.erase(std::unique(boxes.begin(), boxes.end()), boxes.end());
   const Elements<D> changed = MakeElements(boxes, [](const ElementCorners<D>&) { return true; });
   const std::vector<int32_t> alive = set_.AliveIds();
-  return CheckElements(Sharing(changed.corners, alive, {}, true), alive, halve);
+  CheckedElements elements = Sharing(changed.corners, alive, {}, true);
+  std::vector<int32_t> check(elements.ids.size());
+  std::iota(check.begin(), check.end(), 0);
+  // With every element sharing D of their corners: those decide the faces
+  // on their corners (move_check.h).
+  CheckedElements around = Sharing(elements.elements.corners, alive, elements.ids, false);
+  elements.elements.corners.insert(elements.elements.corners.end(), around.elements.corners.begin(),
+                                   around.elements.corners.end());
+  elements.ids.insert(elements.ids.end(), around.ids.begin(), around.ids.end());
+  return CheckElements(elements, check, halve);
 }
 
 // The grid cube holding point p (clamped into the grid).
@@ -258,15 +302,17 @@ absl::Status Conformer<D>::CheckError(const std::vector<int32_t>& dirty, bool al
 }
 
 template ElementCorners<3> Conformer<3>::ElementOf(const Box<3>&, bool&) const;
-template void Conformer<3>::AppendMovedElements(int32_t, CheckedElements&) const;
-template void Conformer<4>::AppendMovedElements(int32_t, CheckedElements&) const;
+template void Conformer<3>::ElementRun::DropBefore(size_t);
+template void Conformer<4>::ElementRun::DropBefore(size_t);
+template void Conformer<3>::ExtendRun(std::span<const int32_t>, size_t, ElementRun&) const;
+template void Conformer<4>::ExtendRun(std::span<const int32_t>, size_t, ElementRun&) const;
 template ElementCorners<4> Conformer<4>::ElementOf(const Box<4>&, bool&) const;
 template Conformer<3>::CheckedElements Conformer<3>::Sharing(const std::vector<ElementCorners<3>>&,
                                                              std::span<const int32_t>, std::span<const int64_t>, bool);
 template Conformer<4>::CheckedElements Conformer<4>::Sharing(const std::vector<ElementCorners<4>>&,
                                                              std::span<const int32_t>, std::span<const int64_t>, bool);
-template absl::Status Conformer<3>::CheckElements(CheckedElements, std::span<const int32_t>, Halving&);
-template absl::Status Conformer<4>::CheckElements(CheckedElements, std::span<const int32_t>, Halving&);
+template absl::Status Conformer<3>::CheckElements(const CheckedElements&, const std::vector<int32_t>&, Halving&);
+template absl::Status Conformer<4>::CheckElements(const CheckedElements&, const std::vector<int32_t>&, Halving&);
 template absl::Status Conformer<3>::CheckMovedElements(const std::vector<int32_t>&, bool, Halving&);
 template absl::Status Conformer<4>::CheckMovedElements(const std::vector<int32_t>&, bool, Halving&);
 template absl::Status Conformer<3>::CheckError(const std::vector<int32_t>&, bool, Halving&);

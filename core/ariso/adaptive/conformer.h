@@ -14,14 +14,11 @@
 #include <cstdint>
 #include <functional>
 #include <map>
-#include <numeric>
 #include <queue>
 #include <span>
-#include <type_traits>
 #include <vector>
 
 #include <tbb/parallel_for.h>
-#include <tbb/parallel_sort.h>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
@@ -134,50 +131,57 @@ class Conformer {
       if ((pick & ~axes) == 0) f(pick, pieces_.Piece(int64_t{id} << D | pick));
     }
   }
+  // Whether an element carries a surface for an isovalue of the band: not
+  // all its corners above it, nor all at or below it.
+  bool CarriesSurface(const ElementCorners<D>& e) const {
+    const SignLabels<D>& hi = flags_.labels_hi();
+    bool all_above = true, all_below = true;
+    for (int64_t v : e) {
+      all_above &= hi.AtVertex(v);
+      all_below &= !flags_.lo.AtVertex(v);
+    }
+    return !all_above && !all_below;
+  }
   // The element of a piece: its corners through the moves (`moved`: one
   // of them moved).
   ElementCorners<D> ElementOf(const Box<D>& piece, bool& moved) const;
   // The elements of boxes `ids` that keep(corners) accepts, in piece order.
   template <class Keep>
   Elements<D> MakeElements(const std::vector<int32_t>& ids, Keep&& keep) const;
-  // Elements with the pieces they come from and the pieces' ids (SplitPieces).
+  // Elements with the ids of the pieces they come from (SplitPieces). 40
+  // bytes each in 3D, 72 in 4D.
   struct CheckedElements {
-    std::vector<ElementCorners<D>> elements;
-    std::vector<Box<D>> pieces;
+    Elements<D> elements;
     std::vector<int64_t> ids;
-    void Add(const ElementCorners<D>& e, const Box<D>& piece, int64_t id) {
-      elements.push_back(e);
-      pieces.push_back(piece);
-      ids.push_back(id);
-    }
-    // Into piece order, by id (each id once), in parallel.
-    void SortByPiece() {
-      std::vector<uint32_t> order(ids.size());
-      std::iota(order.begin(), order.end(), uint32_t{0});
-      tbb::parallel_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return ids[a] < ids[b]; });
-      const auto permute = [&](auto& v) {
-        std::remove_reference_t<decltype(v)> sorted(v.size());
-        tbb::parallel_for(size_t{0}, order.size(), [&](size_t k) { sorted[k] = v[order[k]]; });
-        v = std::move(sorted);
-      };
-      permute(elements);
-      permute(pieces);
-      permute(ids);
-    }
   };
-  // Appends the elements of box `id`'s pieces that have a moved corner, in
-  // piece order.
-  void AppendMovedElements(int32_t id, CheckedElements& out) const;
+  // The elements of the boxes ids[first, end()) of a sequence of box ids,
+  // the range sliding forward along it (ExtendRun, DropBefore), with per
+  // element whether a corner moved (one byte more).
+  struct ElementRun {
+    CheckedElements elements;
+    std::vector<uint8_t> moved;
+    std::vector<size_t> starts{0};  // the run's box k has elements [starts[k], starts[k + 1])
+    size_t first = 0;
+    size_t end() const { return first + starts.size() - 1; }
+    // Of the sequence's box k (first <= k < end()): its elements.
+    size_t Begin(size_t k) const { return starts[k - first]; }
+    size_t End(size_t k) const { return starts[k - first + 1]; }
+    // The boxes before the sequence's box k leave.
+    void DropBefore(size_t k);
+  };
+  // Adds the elements of boxes ids[run.end(), to) to `run`, made in parallel.
+  void ExtendRun(std::span<const int32_t> ids, size_t to, ElementRun& run) const;
   // The elements with at least D distinct corners among those of `of`
   // (those of `of` with D distinct corners among them), in piece order.
   // Only the boxes `among` (ids) are looked at.
   // Pieces `skip` (sorted ids) are left out. As `suspects`: only those with
-  // a moved corner, with their pieces and ids; else the elements alone.
+  // a moved corner.
   CheckedElements Sharing(const std::vector<ElementCorners<D>>& of, std::span<const int32_t> among,
                           std::span<const int64_t> skip, bool suspects);
-  // The exact local check (move_check.h) of `suspects` (in piece order),
-  // with the elements of boxes `among`; failures to `halve`.
-  absl::Status CheckElements(CheckedElements suspects, std::span<const int32_t> among, Halving& halve);
+  // The exact local check (move_check.h) of the elements `check` (indices)
+  // of `elements`, which hold every element sharing D corners with them;
+  // failures to `halve`.
+  absl::Status CheckElements(const CheckedElements& elements, const std::vector<int32_t>& check, Halving& halve);
   // The check of the elements with a moved corner whose check can have
   // changed since the boxes `dirty` changed (every one when `all`).
   absl::Status CheckMovedElements(const std::vector<int32_t>& dirty, bool all, Halving& halve);

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
+#include <numeric>
+#include <span>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -85,13 +87,12 @@ bool PatchSimplex(const ElementCorners<D>& e, const IsoPatch<D>& patch, uint32_t
   return true;
 }
 
-// The faces that `keep` accepts of the simplices left after folds cancel in
-// pairs, as extraction cancels them (extract_elements.cc): of each set of
-// equal simplices (`simplices` sorted by keys) |even - odd| of the majority
-// orientation stay.
-template <int D, class Keep>
-void FacesAfterFolds(const std::vector<KeyedSimplex<D>>& simplices, const Keep& keep,
-                     std::vector<KeyedFace<D>>& faces) {
+// Calls emit(face) for the faces that `keep` accepts of the simplices left
+// after folds cancel in pairs, as extraction cancels them
+// (extract_elements.cc): of each set of equal simplices (`simplices` sorted
+// by keys) |even - odd| of the majority orientation stay.
+template <int D, class Keep, class Emit>
+void FacesAfterFolds(std::span<const KeyedSimplex<D>> simplices, const Keep& keep, Emit&& emit) {
   for (size_t i = 0; i < simplices.size();) {
     size_t j = i;
     int net = 0;
@@ -108,7 +109,7 @@ void FacesAfterFolds(const std::vector<KeyedSimplex<D>>& simplices, const Keep& 
         face.element = simplices[k].element;
         // The face opposite vertex f has orientation (-1)^f; its keys stay sorted.
         face.sign = static_cast<int8_t>(((f & 1) != 0) != simplices[k].odd ? -1 : 1);
-        faces.push_back(face);
+        emit(face);
       }
     }
     i = j;
@@ -252,14 +253,14 @@ class ElementChecker {
     faces_.clear();
     // The faces whose grid vertices are all corners of E.
     FacesAfterFolds<D>(
-        simplices_,
+        std::span<const Simplex>(simplices_),
         [&](const std::array<Key, D - 1>& face) {
           for (const Key& k : face) {
             if (!InCorners(k.u) || !InCorners(k.w)) return false;
           }
           return true;
         },
-        faces_);
+        [&](const Face& face) { faces_.push_back(face); });
     std::sort(faces_.begin(), faces_.end(), [](const Face& a, const Face& b) { return a.sorted < b.sorted; });
     return AllFacesManifold<D>(grid_.dims, faces_, [](size_t, size_t) { return false; });
   }
@@ -283,7 +284,7 @@ class ElementChecker {
 template <int D>
 std::vector<int32_t> FailingElementsAt(const Grid<D>& grid, const ValueOverlay& overlay, double threshold,
                                        const Elements<D>& elements, const std::vector<int32_t>& check,
-                                       const Monitor* monitor) {
+                                       std::span<const int64_t> order, const Monitor* monitor) {
   using Simplex = KeyedSimplex<D>;
   using Face = KeyedFace<D>;
   // A face of a checked element spans at least D of its corners, so only
@@ -316,20 +317,39 @@ std::vector<int32_t> FailingElementsAt(const Grid<D>& grid, const ValueOverlay& 
   });
   if (IsCancelled(monitor)) return {};
   std::vector<Simplex> simplices = Concatenate(parts);
-  tbb::parallel_sort(simplices.begin(), simplices.end(), [](const Simplex& a, const Simplex& b) {
-    return a.sorted != b.sorted ? a.sorted < b.sorted : a.element < b.element;
+  tbb::parallel_sort(simplices.begin(), simplices.end(), [&](const Simplex& a, const Simplex& b) {
+    return a.sorted != b.sorted ? a.sorted < b.sorted
+                                : order[static_cast<size_t>(a.element)] < order[static_cast<size_t>(b.element)];
   });
-  std::vector<Face> faces;
-  // Only faces on checked corners can hold a checked element's face.
-  FacesAfterFolds<D>(
-      simplices,
-      [&](const std::array<Key, D - 1>& face) {
-        for (const Key& k : face) {
-          if (!marked.Contains(k.u) || !marked.Contains(k.w)) return false;
-        }
-        return true;
-      },
-      faces);
+  // Only faces on checked corners can hold a checked element's face. In
+  // parallel over chunks of the simplices that start where a run of equal
+  // ones does: counted, then written in place (the faces of one pass, in
+  // one array of their size: faces are what a slab's check peaks with).
+  constexpr size_t kRun = size_t{1} << 16;
+  const auto run_start = [&](size_t i) {
+    i = std::min(i, simplices.size());
+    while (i > 0 && i < simplices.size() && simplices[i].sorted == simplices[i - 1].sorted) ++i;
+    return i;
+  };
+  const auto keep = [&](const std::array<Key, D - 1>& face) {
+    for (const Key& k : face) {
+      if (!marked.Contains(k.u) || !marked.Contains(k.w)) return false;
+    }
+    return true;
+  };
+  const auto chunk = [&](size_t p) {
+    const size_t first = run_start(p * kRun);
+    return std::span<const Simplex>(simplices).subspan(first, run_start((p + 1) * kRun) - first);
+  };
+  std::vector<size_t> offsets((simplices.size() + kRun - 1) / kRun + 1, 0);
+  tbb::parallel_for(size_t{0}, offsets.size() - 1,
+                    [&](size_t p) { FacesAfterFolds<D>(chunk(p), keep, [&](const Face&) { ++offsets[p + 1]; }); });
+  std::partial_sum(offsets.begin(), offsets.end(), offsets.begin());
+  std::vector<Face> faces(offsets.back());
+  tbb::parallel_for(size_t{0}, offsets.size() - 1, [&](size_t p) {
+    size_t at = offsets[p];
+    FacesAfterFolds<D>(chunk(p), keep, [&](const Face& face) { faces[at++] = face; });
+  });
   std::vector<Simplex>().swap(simplices);
   tbb::parallel_sort(faces.begin(), faces.end(), [](const Face& a, const Face& b) { return a.sorted < b.sorted; });
   std::vector<int32_t> bad;
@@ -349,7 +369,8 @@ std::vector<int32_t> FailingElementsAt(const Grid<D>& grid, const ValueOverlay& 
 template <int D>
 absl::StatusOr<std::vector<int32_t>> FailingElements(const Grid<D>& grid, const ValueOverlay& overlay, const Band& band,
                                                      const Elements<D>& elements,
-                                                     const std::vector<int32_t>& all_checks, const Monitor* monitor) {
+                                                     const std::vector<int32_t>& all_checks,
+                                                     std::span<const int64_t> order, const Monitor* monitor) {
   // An element with every corner above hi, or every one at or below lo,
   // spans no face at any isovalue (a face's vertices pair a + corner with
   // a - one): it passes.
@@ -368,7 +389,7 @@ absl::StatusOr<std::vector<int32_t>> FailingElements(const Grid<D>& grid, const 
   if (check.empty()) return std::vector<int32_t>{};
   if (band.single()) {
     std::sort(check.begin(), check.end());
-    std::vector<int32_t> out = FailingElementsAt(grid, overlay, band.lo, elements, check, monitor);
+    std::vector<int32_t> out = FailingElementsAt(grid, overlay, band.lo, elements, check, order, monitor);
     ARISO_RETURN_IF_ERROR(CheckCancelled(monitor, "the move check"));
     return out;
   }
@@ -416,9 +437,9 @@ absl::StatusOr<std::vector<int32_t>> FailingElements(const Grid<D>& grid, const 
 
 template absl::StatusOr<std::vector<int32_t>> FailingElements<3>(const Grid<3>&, const ValueOverlay&, const Band&,
                                                                  const Elements<3>&, const std::vector<int32_t>&,
-                                                                 const Monitor*);
+                                                                 std::span<const int64_t>, const Monitor*);
 template absl::StatusOr<std::vector<int32_t>> FailingElements<4>(const Grid<4>&, const ValueOverlay&, const Band&,
                                                                  const Elements<4>&, const std::vector<int32_t>&,
-                                                                 const Monitor*);
+                                                                 std::span<const int64_t>, const Monitor*);
 
 }  // namespace ariso

@@ -25,13 +25,16 @@
 // below its lo, pass at once: no face is spanned by their corners.
 //
 // Parallel over the elements to check (TBB), same result for any thread
-// count. Extra memory: a bit per grid vertex, and 16 bytes per corner of an
-// element touching a checked element.
+// count, and for any order of `elements`: where equal simplices of
+// different elements cancel in part, those of the elements lowest in
+// `order` stay. Extra memory: a bit per grid vertex, and 16 bytes per
+// corner of an element touching a checked element.
 //
-//   std::vector<int32_t> bad = FailingElements(grid, flags.overlay, flags.band, elements, suspects);
+//   std::vector<int32_t> bad = FailingElements(grid, flags.overlay, flags.band, elements, suspects, piece_ids);
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "absl/status/statusor.h"
@@ -44,10 +47,11 @@
 namespace ariso {
 
 // The elements of `check` (indices into `elements.corners`, any order) that
-// fail, sorted. Cancelled when the monitor asks.
+// fail, sorted; order[k] is element k's id (distinct ids, e.g. their pieces).
+// Cancelled when the monitor asks.
 template <int D>
 absl::StatusOr<std::vector<int32_t>> FailingElements(const Grid<D>& grid, const ValueOverlay& overlay, const Band& band,
                                                      const Elements<D>& elements, const std::vector<int32_t>& check,
-                                                     const Monitor* monitor = nullptr);
+                                                     std::span<const int64_t> order, const Monitor* monitor = nullptr);
 
 }  // namespace ariso
