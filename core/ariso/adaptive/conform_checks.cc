@@ -195,13 +195,14 @@ absl::Status Conformer<D>::CheckMovedElements(const std::vector<int32_t>& dirty,
     // read most of theirs twice: CT head cold 130 -> 95 MB against fixed
     // slabs of 2^17 boxes, no slower), unless its elements to check reach
     // kMaxChecks first: the check's memory follows those, and boxes near a
-    // surface hold more of them (noisy 4D spheres: 250k in 2^17 boxes; 4D
-    // asl peaks at 119 MB with 2^14, 152 with 2^15).
+    // surface hold more of them (noisy 4D spheres: 250k in 2^17 boxes). At
+    // 2^15 with edge keys of 8 bytes, 4D asl peaks at 120-123 MB (at 2^14:
+    // 117-119, 7 % slower on mri_t1_chris; with keys of 16 bytes: 152).
     // The elements of the slab and its margins are made once, as the slabs
     // slide along: each box's once, all of them handed to the check (it
     // finds those that share corners with the slab's itself), but those
     // that carry no surface (they make no simplex to check, and pass).
-    constexpr size_t kMinBatch = size_t{1} << 15, kMaxChecks = size_t{1} << 14;
+    constexpr size_t kMinBatch = size_t{1} << 15, kMaxChecks = size_t{1} << 15;
     const int32_t thick = 2 * (widest[axis] + reach_[axis]);
     ElementRun run;
     run.elements.elements.dims = dims_;

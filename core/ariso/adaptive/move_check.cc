@@ -20,12 +20,16 @@
 namespace ariso {
 namespace {
 
-// An edge key (extract_elements.cc): the grid vertices u < w of an element edge.
+// An edge key (extract_elements.cc): the grid vertices u < w of an element
+// edge, in 8 bytes (elements name vertices by 32-bit slots, elements.h),
+// ordered by u, then w.
 struct Key {
-  int64_t u, w;
+  uint64_t bits;
+  int64_t u() const { return static_cast<int64_t>(bits >> 32); }
+  int64_t w() const { return static_cast<int64_t>(bits & 0xffffffffu); }
   auto operator<=>(const Key&) const = default;
 };
-Key MakeKey(int64_t a, int64_t b) { return {std::min(a, b), std::max(a, b)}; }
+Key MakeKey(uint32_t a, uint32_t b) { return {uint64_t{std::min(a, b)} << 32 | std::max(a, b)}; }
 
 // Sorts `k` (n entries) and returns the parity of the permutation.
 template <size_t N>
@@ -47,7 +51,8 @@ bool OnGridBorder(const std::array<int64_t, D>& dims, const std::array<Key, D - 
   for (int a = 0; a < D; ++a) {
     for (const int64_t end : {int64_t{0}, dims[a] - 1}) {
       bool all = true;
-      for (const Key& k : face) all &= CoordsOf<int64_t>(dims, k.u)[a] == end && CoordsOf<int64_t>(dims, k.w)[a] == end;
+      for (const Key& k : face)
+        all &= CoordsOf<int64_t>(dims, k.u())[a] == end && CoordsOf<int64_t>(dims, k.w())[a] == end;
       if (all) return true;
     }
   }
@@ -55,14 +60,15 @@ bool OnGridBorder(const std::array<int64_t, D>& dims, const std::array<Key, D - 
 }
 
 // A patch simplex as the edge keys of its vertices, sorted, with its
-// orientation relative to that order, and the element that made it.
+// orientation relative to that order, and the element that made it: 32
+// bytes in 3D, 40 in 4D.
 template <int D>
 struct KeyedSimplex {
   std::array<Key, D> sorted;
   int32_t element;
   bool odd;
 };
-// A face of one, with the orientation it induces.
+// A face of one, with the orientation it induces: 24 bytes in 3D, 32 in 4D.
 template <int D>
 struct KeyedFace {
   std::array<Key, D - 1> sorted;
@@ -256,7 +262,7 @@ class ElementChecker {
         std::span<const Simplex>(simplices_),
         [&](const std::array<Key, D - 1>& face) {
           for (const Key& k : face) {
-            if (!InCorners(k.u) || !InCorners(k.w)) return false;
+            if (!InCorners(k.u()) || !InCorners(k.w())) return false;
           }
           return true;
         },
@@ -309,7 +315,7 @@ std::vector<int32_t> FailingElementsAt(const Grid<D>& grid, const ValueOverlay& 
           if (!PatchSimplex<D>(e, patch, s, static_cast<int32_t>(k), simplex)) continue;
           // A face kept below needs D - 1 vertices on checked corners.
           int on_marked = 0;
-          for (const Key& key : simplex.sorted) on_marked += marked.Contains(key.u) && marked.Contains(key.w);
+          for (const Key& key : simplex.sorted) on_marked += marked.Contains(key.u()) && marked.Contains(key.w());
           if (on_marked >= D - 1) parts[p].push_back(simplex);
         }
       }
@@ -333,7 +339,7 @@ std::vector<int32_t> FailingElementsAt(const Grid<D>& grid, const ValueOverlay& 
   };
   const auto keep = [&](const std::array<Key, D - 1>& face) {
     for (const Key& k : face) {
-      if (!marked.Contains(k.u) || !marked.Contains(k.w)) return false;
+      if (!marked.Contains(k.u()) || !marked.Contains(k.w())) return false;
     }
     return true;
   };
