@@ -152,11 +152,60 @@ VertexSet CornersOf(int64_t vertices, const Elements<D>& elements, const std::ve
   return corners;
 }
 
+// Of each vertex of `marked` (by its rank), the elements having it as a
+// corner, among those with D distinct corners marked (the others share
+// fewer than D corners with any element whose corners are all marked), in
+// no particular order: 4 bytes per such corner and per marked vertex.
+// Counted, then filled, in parallel.
+class Incidences {
+ public:
+  template <int D>
+  Incidences(const Elements<D>& elements, const VertexSet& marked, int64_t vertices) : marked_(marked) {
+    const auto each = [&](size_t k, auto&& f) {
+      const ElementCorners<D>& e = elements.corners[k];
+      if (DistinctCornersIn<D>(e, marked) < D) return;
+      for (size_t i = 0; i < e.size(); ++i) {
+        if (marked.Contains(e[i]) && std::find(e.begin(), e.begin() + static_cast<std::ptrdiff_t>(i), e[i]) ==
+                                         e.begin() + static_cast<std::ptrdiff_t>(i))
+          f(marked.Rank(e[i]));
+      }
+    };
+    std::vector<std::atomic<uint32_t>> cursor(static_cast<size_t>(marked.Rank(vertices)) + 1);
+    const size_t n = elements.corners.size();
+    tbb::parallel_for(size_t{0}, n, [&](size_t k) {
+      each(k, [&](int64_t r) { cursor[static_cast<size_t>(r) + 1].fetch_add(1, std::memory_order_relaxed); });
+    });
+    offsets_.resize(cursor.size());
+    uint32_t total = 0;
+    for (size_t r = 0; r < cursor.size(); ++r) {
+      total += cursor[r].load(std::memory_order_relaxed);
+      offsets_[r] = total;
+      cursor[r].store(total, std::memory_order_relaxed);
+    }
+    elements_.resize(total);
+    tbb::parallel_for(size_t{0}, n, [&](size_t k) {
+      each(k, [&](int64_t r) {
+        elements_[cursor[static_cast<size_t>(r)].fetch_add(1, std::memory_order_relaxed)] = static_cast<int32_t>(k);
+      });
+    });
+  }
+  // The elements at marked vertex v.
+  std::span<const int32_t> At(int64_t v) const {
+    const auto r = static_cast<size_t>(marked_.Rank(v));
+    return {elements_.data() + offsets_[r], offsets_[r + 1] - offsets_[r]};
+  }
+
+ private:
+  const VertexSet& marked_;
+  std::vector<uint32_t> offsets_;
+  std::vector<int32_t> elements_;
+};
+
 template <int D, class Samples>
 class ElementChecker {
  public:
   ElementChecker(const Grid<D>& grid, const Samples& samples, const ValueOverlay& overlay, const Band& band,
-                 const Elements<D>& elements, const std::vector<std::pair<int64_t, int32_t>>& incidences)
+                 const Elements<D>& elements, const Incidences& incidences)
       : grid_(grid), samples_(samples), overlay_(overlay), band_(band), elements_(elements), incidences_(incidences) {}
 
   bool Passes(int32_t id) {
@@ -168,8 +217,8 @@ class ElementChecker {
     // The elements sharing at least D corners with E (E among them).
     around_.clear();
     for (int64_t v : corners_) {
-      auto it = std::lower_bound(incidences_.begin(), incidences_.end(), std::make_pair(v, int32_t{-1}));
-      for (; it != incidences_.end() && it->first == v; ++it) around_.push_back(it->second);
+      const std::span<const int32_t> at = incidences_.At(v);
+      around_.insert(around_.end(), at.begin(), at.end());
     }
     std::sort(around_.begin(), around_.end());
     size_t kept = 0;
@@ -276,7 +325,7 @@ class ElementChecker {
   const ValueOverlay& overlay_;
   const Band& band_;
   const Elements<D>& elements_;
-  const std::vector<std::pair<int64_t, int32_t>>& incidences_;
+  const Incidences& incidences_;
   std::vector<int64_t> corners_;
   std::vector<int32_t> around_;
   std::vector<Near> near_;
@@ -399,24 +448,10 @@ absl::StatusOr<std::vector<int32_t>> FailingElements(const Grid<D>& grid, const 
     ARISO_RETURN_IF_ERROR(CheckCancelled(monitor, "the move check"));
     return out;
   }
-  // The corners of the checked elements, and every (corner, element) pair
-  // among them, sorted.
-  const VertexSet marked = CornersOf(grid.num_vertices(), elements, check);
-  const size_t n = elements.corners.size();
-  constexpr size_t kChunk = 1 << 14;
-  std::vector<std::vector<std::pair<int64_t, int32_t>>> parts((n + kChunk - 1) / kChunk);
-  tbb::parallel_for(size_t{0}, parts.size(), [&](size_t p) {
-    for (size_t k = p * kChunk; k < std::min(n, (p + 1) * kChunk); ++k) {
-      ElementCorners<D> c = elements.corners[k];
-      std::sort(c.begin(), c.end());
-      for (size_t i = 0; i < c.size(); ++i) {
-        if ((i == 0 || c[i] != c[i - 1]) && marked.Contains(c[i])) parts[p].emplace_back(c[i], static_cast<int32_t>(k));
-      }
-    }
-  });
-  std::vector<std::pair<int64_t, int32_t>> incidences;
-  for (auto& p : parts) incidences.insert(incidences.end(), p.begin(), p.end());
-  tbb::parallel_sort(incidences.begin(), incidences.end());
+  // The corners of the checked elements, and the elements at each.
+  VertexSet marked = CornersOf(grid.num_vertices(), elements, check);
+  marked.Index();
+  const Incidences incidences(elements, marked, grid.num_vertices());
 
   std::vector<uint8_t> failed(check.size(), 0);
   std::atomic<bool> stop = false;
