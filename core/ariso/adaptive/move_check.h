@@ -27,8 +27,11 @@
 // Parallel over the elements to check (TBB), same result for any thread
 // count, and for any order of `elements`: where equal simplices of
 // different elements cancel in part, those of the elements lowest in
-// `order` stay. Extra memory: a bit per grid vertex, and 16 bytes per
-// corner of an element touching a checked element.
+// `order` stay. Extra memory: a bit per grid vertex (the checked
+// elements' corners) and half a bit for its rank with a band; per element
+// with D of them as corners, with a band 4 bytes per such corner; at one
+// isovalue, 32 bytes per simplex and 24 per face on them (3D; 40 and 32 in
+// 4D).
 //
 //   std::vector<int32_t> bad = FailingElements(grid, flags.overlay, flags.band, elements, suspects, piece_ids);
 #pragma once
