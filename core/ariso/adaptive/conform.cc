@@ -79,7 +79,9 @@ absl::StatusOr<ConformedMesh<D>> Conformer<D>::Run(Partition<D>* balanced) {
       }
     }
     if (checked && flags_.band.single()) KeepTopology(touched, all, halve);
-    // The checks wait for a round that refines nothing before them.
+    // The checks wait for a round that refines nothing before them (and
+    // peak without the spare array of the moves' merge).
+    if (halve.empty()) std::vector<MoveRecord>().swap(spare_moves_);
     if (checked && halve.empty()) {
       ARISO_RETURN_IF_ERROR(CheckMovedElements(unchecked_moves, all_moves, halve));
       unchecked_moves.clear();

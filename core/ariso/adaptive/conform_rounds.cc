@@ -172,7 +172,8 @@ absl::Status Conformer<D>::SplitAndContract(const std::vector<int32_t>& region, 
   std::vector<MoveRecord> found = Concatenate(parts);
   // Merge: the old records of vertices neither followed nor stale stay.
   // Over the whole partition no old record stays: the moves are those found.
-  std::vector<MoveRecord> merged;
+  std::vector<MoveRecord>& merged = spare_moves_;
+  merged.clear();
   if (!all) merged.reserve(moves_.size() + found.size() / 4);
   size_t i = 0, k = 0, s = 0, f = 0;
   while (i < moves_.size() || k < follow.size()) {
@@ -202,7 +203,11 @@ absl::Status Conformer<D>::SplitAndContract(const std::vector<int32_t>& region, 
     i += had;
     ++k;
   }
-  moves_ = all ? std::move(found) : std::move(merged);
+  if (all) {
+    moves_ = std::move(found);
+  } else {
+    moves_.swap(merged);  // the old array serves the next local round
+  }
   moved_.Index();
   return absl::OkStatus();
 }

@@ -283,6 +283,10 @@ class Conformer {
   VertexSet queued_;               // KeepTopology's queue
   VertexSet marked_;               // Sharing's
   Coord<D> reach_{};               // the longest move along each axis
+  // A local round merges the moves into this array and swaps it in (the
+  // old one is the next round's: a fresh array's first touch cost the CT
+  // head's local rounds 0.33 -> 0.29 s); freed before the checks.
+  std::vector<MoveRecord> spare_moves_;
   const SplitPieces<D> pieces_{set_.boxes, set_.index, axes_};
   std::array<int64_t, D> blocks_{};      // blocks of BoxIndex<D>::kSide cubes per axis
   std::vector<uint8_t> resplit_blocks_;  // per index block: MarkResplitBlocks
