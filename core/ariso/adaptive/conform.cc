@@ -40,12 +40,16 @@ absl::StatusOr<ConformedMesh<D>> Conformer<D>::Run(Partition<D>* balanced) {
     const RoundClock clock(round);
     // Around the changed boxes; but where that is most of the partition, a
     // round over all of it costs less (a box of a local round costs about
-    // twice as much: mri35 took 4.05 s for 65 % of its boxes, 3.38 s for all).
+    // twice as much: mri35 took 4.05 s for 65 % of its boxes, 3.38 s for
+    // all). In 4D from half of it: a round over all also tests every
+    // unsafe move's topology again, on one thread, and 4D's test reads 80
+    // neighbours (asl's second round: 0.79 s over all, 0.60 s for 39 % of
+    // the boxes; the same meshes either way).
     std::vector<int32_t> region;
     if (!first) region = Surroundings(changed, kCreatorRing);
     ARISO_RETURN_IF_ERROR(CheckCancelled());
-    const bool all =
-        first || region.size() * 3 > static_cast<size_t>(std::count(set_.alive.begin(), set_.alive.end(), 1));
+    const size_t alive = static_cast<size_t>(std::count(set_.alive.begin(), set_.alive.end(), 1));
+    const bool all = first || region.size() * (D == 4 ? 2 : 3) > alive;
     if (all) region = set_.AliveIds();
     round.full = all;
     round.boxes = static_cast<int64_t>(region.size());
