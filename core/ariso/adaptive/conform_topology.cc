@@ -5,6 +5,9 @@
 #include <functional>
 #include <queue>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include "ariso/adaptive/conformer.h"
 
 namespace ariso::conform_internal {
@@ -45,8 +48,8 @@ int Conformer<D>::RootsAround(int64_t v, std::array<int32_t, (1 << D)>& roots) c
 }
 
 template <int D>
-void Conformer<D>::QueueDependents(int64_t v,
-                                   std::priority_queue<int64_t, std::vector<int64_t>, std::greater<>>& queue) {
+template <class F>
+void Conformer<D>::ForEachNewDependent(int64_t v, F&& f) {
   std::array<int32_t, (1 << D)> roots;
   const int n = RootsAround(v, roots);
   for (int k = 0; k < n; ++k) {
@@ -54,15 +57,60 @@ void Conformer<D>::QueueDependents(int64_t v,
                      [&](int64_t w) {
                        if (w > v && !queued_.Contains(w)) {
                          queued_.Insert(w);
-                         queue.push(w);
+                         f(w);
                        }
                      });
   }
 }
 
 template <int D>
-void Conformer<D>::KeepTopology(const std::vector<int64_t>& touched, bool all, Halving& halve) {
+void Conformer<D>::QueueDependents(int64_t v,
+                                   std::priority_queue<int64_t, std::vector<int64_t>, std::greater<>>& queue) {
+  ForEachNewDependent(v, [&](int64_t w) { queue.push(w); });
+}
+
+template <int D>
+bool Conformer<D>::FlipKeepsTopology(int64_t v, SimpleVertexTest<D>& simple, BlockMonotonicity<D>& mono) const {
   const SignLabels<D>& labels = flags_.lo;
+  const auto plus = [&](int64_t i) { return labels.AtVertex(i) != (i < v && unsafe_.Contains(i)); };
+  if (!simple(dims_, v, plus)) return false;
+  std::array<int32_t, (1 << D)> roots;
+  const int n = RootsAround(v, roots);
+  for (int k = 0; k < n; ++k) {
+    if (!mono.HasMPFlipped(labels, unsafe_, partition_.boxes[static_cast<size_t>(roots[static_cast<size_t>(k)])], v))
+      return false;
+  }
+  return true;
+}
+
+template <int D>
+void Conformer<D>::KeepTopology(const std::vector<int64_t>& touched, bool all, Halving& halve) {
+  if (all) {
+    // Every unsafe flip, in vertex order (touched is): first all tested in
+    // parallel as if none before them were refused, then walked in order,
+    // tested again where a refusal before it changed what its test reads
+    // (its dependents): the sequential verdicts (docs/adaptive.md, "Rounds").
+    std::vector<uint8_t> keeps(touched.size());
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, touched.size(), 256), [&](const tbb::blocked_range<size_t>& r) {
+      auto& [simple, mono] = tests_.local();
+      for (size_t k = r.begin(); k < r.end(); ++k) {
+        keeps[k] = unsafe_.Contains(touched[k]) && FlipKeepsTopology(touched[k], simple, mono);
+      }
+    });
+    for (size_t k = 0; k < touched.size(); ++k) {
+      const int64_t v = touched[k];
+      bool keep = keeps[k] != 0;
+      if (queued_.Contains(v)) {
+        queued_.Erase(v);
+        keep = FlipKeepsTopology(v, simple_, mono_);
+      }
+      if (keep || !unsafe_.Contains(v)) continue;
+      Refine(*Find(v), halve);
+      unsafe_.Erase(v);
+      ForEachNewDependent(v, [](int64_t) {});
+    }
+    return;
+  }
   std::priority_queue<int64_t, std::vector<int64_t>, std::greater<>> queue;
   for (int64_t v : touched) {
     if (unsafe_.Contains(v) && !queued_.Contains(v)) {
@@ -76,19 +124,7 @@ void Conformer<D>::KeepTopology(const std::vector<int64_t>& touched, bool all, H
     queue.pop();
     queued_.Erase(v);
     if (!unsafe_.Contains(v)) continue;
-    // v's flip after every unsafe flip before it: v simple, and the
-    // partition's boxes around v keeping MP.
-    const auto plus = [&](int64_t i) { return labels.AtVertex(i) != (i < v && unsafe_.Contains(i)); };
-    bool ok = simple_(dims_, v, plus);
-    if (ok) {
-      std::array<int32_t, (1 << D)> roots;
-      const int n = RootsAround(v, roots);
-      for (int k = 0; k < n && ok; ++k) {
-        ok = mono_.HasMPFlipped(labels, unsafe_, partition_.boxes[static_cast<size_t>(roots[static_cast<size_t>(k)])],
-                                v);
-      }
-    }
-    if (ok) continue;
+    if (FlipKeepsTopology(v, simple_, mono_)) continue;
     Refine(*Find(v), halve);
     unsafe_.Erase(v);
     if (!all) QueueDependents(v, queue);

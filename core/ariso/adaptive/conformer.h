@@ -18,6 +18,7 @@
 #include <span>
 #include <vector>
 
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
 #include "absl/status/status.h"
@@ -262,8 +263,15 @@ class Conformer {
   // increasing order; returns their count.
   int RootsAround(int64_t v, std::array<int32_t, (1 << D)>& roots) const;
   // The unsafe vertices after `v` whose test (KeepTopology) reads v's flip:
-  // those on the partition's boxes around v (their MP) and next to v.
+  // those on the partition's boxes around v (their MP) and next to v, each
+  // once (marked in queued_).
   void QueueDependents(int64_t v, std::priority_queue<int64_t, std::vector<int64_t>, std::greater<>>& queue);
+  template <class F>
+  void ForEachNewDependent(int64_t v, F&& f);
+  // Whether v's flip, after every unsafe flip before it, keeps the
+  // topology: v simple, and the partition's boxes around v keeping MP.
+  // Reads unsafe_; the tests are the caller's (one pair per thread).
+  bool FlipKeepsTopology(int64_t v, SimpleVertexTest<D>& simple, BlockMonotonicity<D>& mono) const;
 
   const Grid<D>& grid_;
   const Partition<D>& partition_;
@@ -295,6 +303,8 @@ class Conformer {
   std::vector<int32_t> ringed_;  // the boxes whose ring_ is set
   SimpleVertexTest<D> simple_;   // its memo serves every round
   BlockMonotonicity<D> mono_;
+  // The same per thread, for a full round's tests in parallel.
+  tbb::enumerable_thread_specific<std::pair<SimpleVertexTest<D>, BlockMonotonicity<D>>> tests_;
 };
 
 template <int D>
