@@ -64,14 +64,10 @@ void Conformer<D>::ExtendRun(std::span<const int32_t> ids, size_t to, ElementRun
   });
   for (ElementRun& part : parts) {  // in order, each part freed once moved
     const size_t base = run.moved.size();
-    const auto join = [](auto& all, auto& some) {
-      all.insert(all.end(), some.begin(), some.end());
-      some = {};
-    };
-    join(run.elements.elements.corners, part.elements.elements.corners);
-    join(run.elements.ids, part.elements.ids);
-    join(run.moved, part.moved);
+    run.elements.Append(part.elements);
+    run.moved.insert(run.moved.end(), part.moved.begin(), part.moved.end());
     for (size_t k = 1; k < part.starts.size(); ++k) run.starts.push_back(base + part.starts[k]);
+    part = {};
   }
 }
 
@@ -127,11 +123,7 @@ typename Conformer<D>::CheckedElements Conformer<D>::Sharing(const std::vector<E
   for (const ElementCorners<D>& e : of) {
     for (int64_t v : e) marked_.Erase(v);
   }
-  for (CheckedElements& part : parts) {  // in piece order, each part freed once moved
-    out.elements.corners.insert(out.elements.corners.end(), part.elements.corners.begin(), part.elements.corners.end());
-    out.ids.insert(out.ids.end(), part.ids.begin(), part.ids.end());
-    part = {};
-  }
+  for (CheckedElements& part : parts) out.Append(part);  // in piece order
   return out;
 }
 
@@ -247,9 +239,7 @@ absl::Status Conformer<D>::CheckMovedElements(const std::vector<int32_t>& dirty,
   // With every element sharing D of their corners: those decide the faces
   // on their corners (move_check.h).
   CheckedElements around = Sharing(elements.elements.corners, alive, elements.ids, false);
-  elements.elements.corners.insert(elements.elements.corners.end(), around.elements.corners.begin(),
-                                   around.elements.corners.end());
-  elements.ids.insert(elements.ids.end(), around.ids.begin(), around.ids.end());
+  elements.Append(around);
   return CheckElements(elements, check, halve);
 }
 

@@ -64,13 +64,8 @@ void Conformer<D>::ForEachNewDependent(int64_t v, F&& f) {
 }
 
 template <int D>
-void Conformer<D>::QueueDependents(int64_t v,
-                                   std::priority_queue<int64_t, std::vector<int64_t>, std::greater<>>& queue) {
-  ForEachNewDependent(v, [&](int64_t w) { queue.push(w); });
-}
-
-template <int D>
-bool Conformer<D>::FlipKeepsTopology(int64_t v, SimpleVertexTest<D>& simple, BlockMonotonicity<D>& mono) const {
+bool Conformer<D>::FlipKeepsTopology(int64_t v) {
+  auto& [simple, mono] = tests_.local();
   const SignLabels<D>& labels = flags_.lo;
   const auto plus = [&](int64_t i) { return labels.AtVertex(i) != (i < v && unsafe_.Contains(i)); };
   if (!simple(dims_, v, plus)) return false;
@@ -92,17 +87,15 @@ void Conformer<D>::KeepTopology(const std::vector<int64_t>& touched, bool all, H
     // (its dependents): the sequential verdicts (docs/adaptive.md, "Rounds").
     std::vector<uint8_t> keeps(touched.size());
     tbb::parallel_for(tbb::blocked_range<size_t>(0, touched.size(), 256), [&](const tbb::blocked_range<size_t>& r) {
-      auto& [simple, mono] = tests_.local();
-      for (size_t k = r.begin(); k < r.end(); ++k) {
-        keeps[k] = unsafe_.Contains(touched[k]) && FlipKeepsTopology(touched[k], simple, mono);
-      }
+      for (size_t k = r.begin(); k < r.end(); ++k)
+        keeps[k] = unsafe_.Contains(touched[k]) && FlipKeepsTopology(touched[k]);
     });
     for (size_t k = 0; k < touched.size(); ++k) {
       const int64_t v = touched[k];
       bool keep = keeps[k] != 0;
       if (queued_.Contains(v)) {
         queued_.Erase(v);
-        keep = FlipKeepsTopology(v, simple_, mono_);
+        keep = FlipKeepsTopology(v);
       }
       if (keep || !unsafe_.Contains(v)) continue;
       Refine(*Find(v), halve);
@@ -111,23 +104,26 @@ void Conformer<D>::KeepTopology(const std::vector<int64_t>& touched, bool all, H
     }
     return;
   }
+  // Around what changed: in vertex order, each with the flips before it,
+  // a refusal queueing the flips whose test reads it.
   std::priority_queue<int64_t, std::vector<int64_t>, std::greater<>> queue;
+  const auto push = [&](int64_t w) { queue.push(w); };
   for (int64_t v : touched) {
     if (unsafe_.Contains(v) && !queued_.Contains(v)) {
       queued_.Insert(v);
       queue.push(v);
     }
-    if (!all) QueueDependents(v, queue);
+    ForEachNewDependent(v, push);
   }
   while (!queue.empty()) {
     const int64_t v = queue.top();
     queue.pop();
     queued_.Erase(v);
     if (!unsafe_.Contains(v)) continue;
-    if (FlipKeepsTopology(v, simple_, mono_)) continue;
+    if (FlipKeepsTopology(v)) continue;
     Refine(*Find(v), halve);
     unsafe_.Erase(v);
-    if (!all) QueueDependents(v, queue);
+    ForEachNewDependent(v, push);
   }
 }
 
@@ -135,10 +131,6 @@ template int Conformer<3>::RootsAround(int64_t, std::array<int32_t, 8>&) const;
 template int Conformer<4>::RootsAround(int64_t, std::array<int32_t, 16>&) const;
 template std::vector<int64_t> Conformer<3>::ClassifyMoves(const std::vector<int64_t>&, Halving&);
 template std::vector<int64_t> Conformer<4>::ClassifyMoves(const std::vector<int64_t>&, Halving&);
-template void Conformer<3>::QueueDependents(int64_t,
-                                            std::priority_queue<int64_t, std::vector<int64_t>, std::greater<>>&);
-template void Conformer<4>::QueueDependents(int64_t,
-                                            std::priority_queue<int64_t, std::vector<int64_t>, std::greater<>>&);
 template void Conformer<3>::KeepTopology(const std::vector<int64_t>&, bool, Halving&);
 template void Conformer<4>::KeepTopology(const std::vector<int64_t>&, bool, Halving&);
 

@@ -154,6 +154,12 @@ class Conformer {
   struct CheckedElements {
     Elements<D> elements;
     std::vector<int64_t> ids;
+    // Appends `more`, leaving it empty (its memory freed).
+    void Append(CheckedElements& more) {
+      elements.corners.insert(elements.corners.end(), more.elements.corners.begin(), more.elements.corners.end());
+      ids.insert(ids.end(), more.ids.begin(), more.ids.end());
+      more = {};
+    }
   };
   // The elements of the boxes ids[first, end()) of a sequence of box ids,
   // the range sliding forward along it (ExtendRun, DropBefore), with per
@@ -262,16 +268,16 @@ class Conformer {
   // The boxes of the initial partition around vertex v, each once, in
   // increasing order; returns their count.
   int RootsAround(int64_t v, std::array<int32_t, (1 << D)>& roots) const;
-  // The unsafe vertices after `v` whose test (KeepTopology) reads v's flip:
-  // those on the partition's boxes around v (their MP) and next to v, each
-  // once (marked in queued_).
-  void QueueDependents(int64_t v, std::priority_queue<int64_t, std::vector<int64_t>, std::greater<>>& queue);
+  // Calls f(w) for the unsafe vertices w after `v` whose test
+  // (KeepTopology) reads v's flip: those on the partition's boxes around v
+  // (their MP) and next to v; each once until the test takes it (marked in
+  // queued_).
   template <class F>
   void ForEachNewDependent(int64_t v, F&& f);
   // Whether v's flip, after every unsafe flip before it, keeps the
   // topology: v simple, and the partition's boxes around v keeping MP.
-  // Reads unsafe_; the tests are the caller's (one pair per thread).
-  bool FlipKeepsTopology(int64_t v, SimpleVertexTest<D>& simple, BlockMonotonicity<D>& mono) const;
+  // Reads unsafe_; safe to call from several threads at once.
+  bool FlipKeepsTopology(int64_t v);
 
   const Grid<D>& grid_;
   const Partition<D>& partition_;
@@ -301,9 +307,7 @@ class Conformer {
   std::vector<int64_t> marked_blocks_;
   std::vector<int8_t> ring_;     // per box: its ring in the last Surroundings, or -1
   std::vector<int32_t> ringed_;  // the boxes whose ring_ is set
-  SimpleVertexTest<D> simple_;   // its memo serves every round
-  BlockMonotonicity<D> mono_;
-  // The same per thread, for a full round's tests in parallel.
+  // FlipKeepsTopology's tests, per thread; their memos serve every round.
   tbb::enumerable_thread_specific<std::pair<SimpleVertexTest<D>, BlockMonotonicity<D>>> tests_;
 };
 
