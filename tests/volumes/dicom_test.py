@@ -89,6 +89,7 @@ class Series(unittest.TestCase):
 
     def setUp(self):
         self.tmp = tempfile.mkdtemp(prefix="ariso-dicom-")
+        self.addCleanup(shutil.rmtree, self.tmp, ignore_errors=True)
 
     def folder(self, name):
         return os.path.join(self.tmp, name)

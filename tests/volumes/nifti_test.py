@@ -14,6 +14,7 @@ claims.
 import gzip
 import json
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -47,6 +48,7 @@ def samples_of(path, tmp):
 class RoundTrips(unittest.TestCase):
     def setUp(self):
         self.tmp = tempfile.mkdtemp(prefix="ariso-nifti-")
+        self.addCleanup(shutil.rmtree, self.tmp, ignore_errors=True)
 
     def path(self, name):
         return os.path.join(self.tmp, name)
@@ -144,6 +146,7 @@ class RoundTrips(unittest.TestCase):
 class BadFiles(unittest.TestCase):
     def setUp(self):
         self.tmp = tempfile.mkdtemp(prefix="ariso-nifti-bad-")
+        self.addCleanup(shutil.rmtree, self.tmp, ignore_errors=True)
         samples, _ = read_nrrd(os.path.join(SHARED, "data", "ct_head_headsq.nrrd"))
         self.good = os.path.join(self.tmp, "good.nii")
         nib.save(nib.Nifti1Image(samples, np.eye(4)), self.good)

@@ -29,6 +29,7 @@ before(async () => {
 after(async () => {
   await gateway?.stop();
   await server?.stop();
+  fs.rmSync(tmp, { recursive: true, force: true });
 });
 
 const direct = () => createClient(IsosurfaceService, createGrpcTransport({ baseUrl: `http://${server.address}` }));

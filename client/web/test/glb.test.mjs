@@ -3,7 +3,7 @@
 // Google's Draco decoder (draco3d, the library three's DRACOLoader wraps).
 // Each has the triangle count and bounds of the .ply of the same request,
 // and a NIfTI volume's affine is the node's matrix.
-import { test } from "node:test";
+import { after, test } from "node:test";
 import assert from "node:assert/strict";
 import { execFile } from "node:child_process";
 import * as fs from "node:fs";
@@ -21,6 +21,7 @@ import { CLIENT, SHARED, root, startServer } from "./processes.mjs";
 const ARISO = process.env.ARISO_CLI ?? path.join(root, "build/release/core/ariso");
 const run = (command, args) => promisify(execFile)(command, args, { maxBuffer: 1 << 28 });
 const tmp = fs.mkdtempSync(path.join(os.tmpdir(), "ariso-glb-"));
+after(() => fs.rmSync(tmp, { recursive: true, force: true }));
 
 // The triangle count and bounds of one of our binary little-endian .ply files.
 function readPly(file) {
