@@ -42,9 +42,9 @@ absl::StatusOr<ConformedMesh<D>> Conformer<D>::Run(Partition<D>* balanced) {
     // round over all of it costs less (a box of a local round costs about
     // twice as much: mri35 took 4.05 s for 65 % of its boxes, 3.38 s for
     // all). In 4D from half of it: a round over all also tests every
-    // unsafe move's topology again, on one thread, and 4D's test reads 80
-    // neighbours (asl's second round: 0.79 s over all, 0.60 s for 39 % of
-    // the boxes; the same meshes either way).
+    // unsafe move's topology again, and 4D's test reads 80 neighbours
+    // (asl's second round: 0.70 s over all, 0.48 s for 39 % of the boxes;
+    // the same meshes either way).
     std::vector<int32_t> region;
     if (!first) region = Surroundings(changed, kCreatorRing);
     ARISO_RETURN_IF_ERROR(CheckCancelled());

@@ -80,50 +80,51 @@ bool Conformer<D>::FlipKeepsTopology(int64_t v) {
 
 template <int D>
 void Conformer<D>::KeepTopology(const std::vector<int64_t>& touched, bool all, Halving& halve) {
+  // The flips to test: every unsafe one (all), or those touched and their
+  // dependents, in vertex order.
+  std::vector<int64_t> tests;
   if (all) {
-    // Every unsafe flip, in vertex order (touched is): first all tested in
-    // parallel as if none before them were refused, then walked in order,
-    // tested again where a refusal before it changed what its test reads
-    // (its dependents): the sequential verdicts (docs/adaptive.md, "Rounds").
-    std::vector<uint8_t> keeps(touched.size());
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, touched.size(), 256), [&](const tbb::blocked_range<size_t>& r) {
-      for (size_t k = r.begin(); k < r.end(); ++k)
-        keeps[k] = unsafe_.Contains(touched[k]) && FlipKeepsTopology(touched[k]);
-    });
-    for (size_t k = 0; k < touched.size(); ++k) {
-      const int64_t v = touched[k];
-      bool keep = keeps[k] != 0;
-      if (queued_.Contains(v)) {
-        queued_.Erase(v);
-        keep = FlipKeepsTopology(v);
+    tests = touched;
+  } else {
+    for (int64_t v : touched) {
+      if (unsafe_.Contains(v) && !queued_.Contains(v)) {
+        queued_.Insert(v);
+        tests.push_back(v);
       }
-      if (keep || !unsafe_.Contains(v)) continue;
-      Refine(*Find(v), halve);
-      unsafe_.Erase(v);
-      ForEachNewDependent(v, [](int64_t) {});
+      ForEachNewDependent(v, [&](int64_t w) { tests.push_back(w); });
     }
-    return;
+    std::sort(tests.begin(), tests.end());
+    for (int64_t v : tests) queued_.Erase(v);
   }
-  // Around what changed: in vertex order, each with the flips before it,
-  // a refusal queueing the flips whose test reads it.
-  std::priority_queue<int64_t, std::vector<int64_t>, std::greater<>> queue;
-  const auto push = [&](int64_t w) { queue.push(w); };
-  for (int64_t v : touched) {
-    if (unsafe_.Contains(v) && !queued_.Contains(v)) {
-      queued_.Insert(v);
-      queue.push(v);
+  // First all tested in parallel as if none before them were refused, then
+  // walked in order, tested again where a refusal before it changed what
+  // its test reads (its dependents, marked in queued_; those not in
+  // `tests` join the walk): the sequential verdicts (docs/adaptive.md,
+  // "Rounds").
+  std::vector<uint8_t> keeps(tests.size());
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, tests.size(), 16), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t k = r.begin(); k < r.end(); ++k) keeps[k] = unsafe_.Contains(tests[k]) && FlipKeepsTopology(tests[k]);
+  });
+  std::priority_queue<int64_t, std::vector<int64_t>, std::greater<>> joined;
+  for (size_t k = 0; k < tests.size() || !joined.empty();) {
+    const bool listed = joined.empty() || (k < tests.size() && tests[k] < joined.top());
+    const int64_t v = listed ? tests[k] : joined.top();
+    bool keep = listed && keeps[k] != 0;
+    if (listed) {
+      ++k;
+    } else {
+      joined.pop();
     }
-    ForEachNewDependent(v, push);
-  }
-  while (!queue.empty()) {
-    const int64_t v = queue.top();
-    queue.pop();
-    queued_.Erase(v);
-    if (!unsafe_.Contains(v)) continue;
-    if (FlipKeepsTopology(v)) continue;
+    if (queued_.Contains(v)) {  // all joined ones are
+      queued_.Erase(v);
+      keep = unsafe_.Contains(v) && FlipKeepsTopology(v);
+    }
+    if (keep || !unsafe_.Contains(v)) continue;
     Refine(*Find(v), halve);
     unsafe_.Erase(v);
-    ForEachNewDependent(v, push);
+    ForEachNewDependent(v, [&](int64_t w) {
+      if (!std::binary_search(tests.begin(), tests.end(), w)) joined.push(w);
+    });
   }
 }
 
