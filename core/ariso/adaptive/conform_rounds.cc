@@ -17,35 +17,22 @@ namespace ariso::conform_internal {
 namespace {
 
 // The vertices f(k, out) appends to `out` for k in [0, n), called in
-// parallel, sorted and each once (so the same for any thread count). Boxes
-// next to each other make many of the same vertices: each thread's list
-// drops its repeats before the lists are joined into one of their size
-// (with a band, the first round of mri_t1_chris made a spike from 139 to
-// 220 MB here, joining them whole into a list that grew by doubling).
+// parallel, sorted and each once (so the same for any thread count),
+// gathered in `set` (empty before and after). Boxes next to each other
+// make many of the same vertices; a set drops the repeats as they come,
+// where sorting the threads' lists took mri_t1_chris 0.27 of 0.63 s.
 template <class F>
-std::vector<int64_t> SortedUnion(size_t n, F&& f) {
+std::vector<int64_t> SortedUnion(SharedVertexSet& set, size_t n, F&& f) {
   tbb::enumerable_thread_specific<std::vector<int64_t>> local;
   tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1024), [&](const tbb::blocked_range<size_t>& r) {
     std::vector<int64_t>& out = local.local();
-    for (size_t k = r.begin(); k < r.end(); ++k) f(k, out);
+    for (size_t k = r.begin(); k < r.end(); ++k) {
+      f(k, out);
+      for (int64_t v : out) set.Insert(v);
+      out.clear();
+    }
   });
-  std::vector<std::vector<int64_t>*> parts;
-  for (std::vector<int64_t>& part : local) parts.push_back(&part);
-  tbb::parallel_for(size_t{0}, parts.size(), [&](size_t p) {
-    std::sort(parts[p]->begin(), parts[p]->end());
-    parts[p]->erase(std::unique(parts[p]->begin(), parts[p]->end()), parts[p]->end());
-  });
-  size_t total = 0;
-  for (const std::vector<int64_t>* part : parts) total += part->size();
-  std::vector<int64_t> all;
-  all.reserve(total);
-  for (std::vector<int64_t>* part : parts) {
-    all.insert(all.end(), part->begin(), part->end());
-    *part = {};
-  }
-  tbb::parallel_sort(all.begin(), all.end());
-  all.erase(std::unique(all.begin(), all.end()), all.end());
-  return all;
+  return set.Take();
 }
 
 }  // namespace
@@ -112,7 +99,7 @@ absl::Status Conformer<D>::SplitAndContract(const std::vector<int32_t>& region, 
   // rings 0-1: a vertex elsewhere that did not hang still does not). Those
   // of re-split boxes are on them; of those the region's ring-2 boxes make,
   // the ones on a re-split box.
-  std::vector<int64_t> created = SortedUnion(region.size(), [&](size_t k, std::vector<int64_t>& out) {
+  std::vector<int64_t> created = SortedUnion(queued_, region.size(), [&](size_t k, std::vector<int64_t>& out) {
     const int32_t id = region[k];
     const size_t before = out.size();
     AppendCreated(set_.boxes[static_cast<size_t>(id)], axes_[static_cast<size_t>(id)], dims_, out);
@@ -131,7 +118,7 @@ absl::Status Conformer<D>::SplitAndContract(const std::vector<int32_t>& region, 
     // A move that is not chained has `from` on a box touching the re-split
     // one its vertex or target is on: on a re-split box it is followed, on
     // one of ring 2 if its target is on a re-split box.
-    const std::vector<int64_t> near = SortedUnion(region.size(), [&](size_t k, std::vector<int64_t>& out) {
+    const std::vector<int64_t> near = SortedUnion(queued_, region.size(), [&](size_t k, std::vector<int64_t>& out) {
       const int32_t id = region[k];
       const bool resplit_box = ring(id) <= kResplitRing;
       ForEachMarked<D>(moved_, dims_, set_.boxes[static_cast<size_t>(id)], [&](int64_t v) {
@@ -140,7 +127,7 @@ absl::Status Conformer<D>::SplitAndContract(const std::vector<int32_t>& region, 
       });
     });
     MarkResplitBlocks(region);
-    const std::vector<int64_t> chains = SortedUnion(moves_.size(), [&](size_t k, std::vector<int64_t>& out) {
+    const std::vector<int64_t> chains = SortedUnion(queued_, moves_.size(), [&](size_t k, std::vector<int64_t>& out) {
       if (moves_[k].chained && ChainTouchesResplit(moves_[k])) out.push_back(moves_[k].from);
     });
     follow.insert(follow.end(), near.begin(), near.end());

@@ -294,9 +294,11 @@ class Conformer {
   std::vector<MoveRecord> moves_;  // sorted by from
   VertexSet moved_;                // their `from`s
   VertexSet unsafe_;               // sign-changing moves' `from`s that stand unless refused
-  VertexSet queued_;               // KeepTopology's queue
-  VertexSet marked_;               // Sharing's
-  Coord<D> reach_{};               // the longest move along each axis
+  // KeepTopology's queue; and, never at once, where SplitAndContract
+  // gathers its lists of vertices (SortedUnion). Empty between them.
+  SharedVertexSet queued_;
+  VertexSet marked_;  // Sharing's
+  Coord<D> reach_{};  // the longest move along each axis
   // A local round merges the moves into this array and swaps it in (the
   // old one is the next round's: a fresh array's first touch cost the CT
   // head's local rounds 0.33 -> 0.29 s); freed before the checks.
