@@ -7,7 +7,6 @@
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
-#include <tbb/parallel_sort.h>
 
 #include "ariso/adaptive/conformer.h"
 #include "ariso/adaptive/contract.h"
@@ -16,13 +15,13 @@
 namespace ariso::conform_internal {
 namespace {
 
-// The vertices f(k, out) appends to `out` for k in [0, n), called in
-// parallel, sorted and each once (so the same for any thread count),
-// gathered in `set` (empty before and after). Boxes next to each other
-// make many of the same vertices; a set drops the repeats as they come,
-// where sorting the threads' lists took mri_t1_chris 0.27 of 0.63 s.
+// Inserts into `set` the vertices f(k, out) appends to `out` for k in
+// [0, n), called in parallel; set.Take() then has them sorted and each once
+// (so the same for any thread count). Boxes next to each other make many of
+// the same vertices; a set drops the repeats as they come, where sorting
+// the threads' lists took mri_t1_chris 0.27 of 0.63 s.
 template <class F>
-std::vector<int64_t> SortedUnion(SharedVertexSet& set, size_t n, F&& f) {
+void Gather(SharedVertexSet& set, size_t n, F&& f) {
   tbb::enumerable_thread_specific<std::vector<int64_t>> local;
   tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1024), [&](const tbb::blocked_range<size_t>& r) {
     std::vector<int64_t>& out = local.local();
@@ -32,7 +31,6 @@ std::vector<int64_t> SortedUnion(SharedVertexSet& set, size_t n, F&& f) {
       out.clear();
     }
   });
-  return set.Take();
 }
 
 }  // namespace
@@ -99,7 +97,7 @@ absl::Status Conformer<D>::SplitAndContract(const std::vector<int32_t>& region, 
   // rings 0-1: a vertex elsewhere that did not hang still does not). Those
   // of re-split boxes are on them; of those the region's ring-2 boxes make,
   // the ones on a re-split box.
-  std::vector<int64_t> created = SortedUnion(queued_, region.size(), [&](size_t k, std::vector<int64_t>& out) {
+  Gather(queued_, region.size(), [&](size_t k, std::vector<int64_t>& out) {
     const int32_t id = region[k];
     const size_t before = out.size();
     AppendCreated(set_.boxes[static_cast<size_t>(id)], axes_[static_cast<size_t>(id)], dims_, out);
@@ -108,17 +106,21 @@ absl::Status Conformer<D>::SplitAndContract(const std::vector<int32_t>& region, 
                              [&](int64_t v) { return !OnResplitBox(At(v)); }),
               out.end());
   });
+  std::vector<int64_t> created = queued_.Take();
   // (Over the whole partition, the vertices followed are those made.)
-  std::vector<int64_t> follow = all ? std::move(created) : created;
+  std::vector<int64_t> follow;
   std::sort(stale.begin(), stale.end());
-  std::vector<uint8_t> live(follow.size(), 1);
-  if (!all) {
+  std::vector<uint8_t> live;
+  if (all) {
+    follow = std::move(created);
+    live.assign(follow.size(), 1);
+  } else {
     // And the moves whose chain (inside the box from `to` to `from`: every
     // move lowers coordinates only) touches a re-split box.
     // A move that is not chained has `from` on a box touching the re-split
     // one its vertex or target is on: on a re-split box it is followed, on
     // one of ring 2 if its target is on a re-split box.
-    const std::vector<int64_t> near = SortedUnion(queued_, region.size(), [&](size_t k, std::vector<int64_t>& out) {
+    Gather(queued_, region.size(), [&](size_t k, std::vector<int64_t>& out) {
       const int32_t id = region[k];
       const bool resplit_box = ring(id) <= kResplitRing;
       ForEachMarked<D>(moved_, dims_, set_.boxes[static_cast<size_t>(id)], [&](int64_t v) {
@@ -127,13 +129,11 @@ absl::Status Conformer<D>::SplitAndContract(const std::vector<int32_t>& region, 
       });
     });
     MarkResplitBlocks(region);
-    const std::vector<int64_t> chains = SortedUnion(queued_, moves_.size(), [&](size_t k, std::vector<int64_t>& out) {
+    Gather(queued_, moves_.size(), [&](size_t k, std::vector<int64_t>& out) {
       if (moves_[k].chained && ChainTouchesResplit(moves_[k])) out.push_back(moves_[k].from);
     });
-    follow.insert(follow.end(), near.begin(), near.end());
-    follow.insert(follow.end(), chains.begin(), chains.end());
-    tbb::parallel_sort(follow.begin(), follow.end());
-    follow.erase(std::unique(follow.begin(), follow.end()), follow.end());
+    tbb::parallel_for(size_t{0}, created.size(), [&](size_t k) { queued_.Insert(created[k]); });
+    follow = queued_.Take();
     // A vertex that no split makes any more does not move.
     live.assign(follow.size(), 1);
     tbb::parallel_for(size_t{0}, follow.size(), [&](size_t k) {

@@ -295,7 +295,7 @@ class Conformer {
   VertexSet moved_;                // their `from`s
   VertexSet unsafe_;               // sign-changing moves' `from`s that stand unless refused
   // KeepTopology's queue; and, never at once, where SplitAndContract
-  // gathers its lists of vertices (SortedUnion). Empty between them.
+  // gathers its lists of vertices (Gather). Empty between them.
   SharedVertexSet queued_;
   VertexSet marked_;  // Sharing's
   Coord<D> reach_{};  // the longest move along each axis
