@@ -57,24 +57,25 @@ absl::Status Rebalance(BoxSet<D>& set, const Monitor* monitor, const std::vector
   }
   std::vector<uint8_t> in_wave(boxes.size(), 0);
   std::vector<int8_t> axis;
+  std::vector<int32_t> asker;  // per wave box with an axis: the neighbour that asked
   std::vector<int32_t> halves;
   tbb::enumerable_thread_specific<std::vector<int32_t>> pushed, around;
   // The axis `box` (id) must be halved along because of its neighbour of
-  // lowest id that asks for one, or -1; `neighbours` receives them (some
-  // more than once).
-  const auto first_axis = [&](const Box<D>& box, int32_t id, std::vector<int32_t>& neighbours) {
+  // lowest id that asks for one (`first`), or -1; `neighbours` receives
+  // them (some more than once).
+  const auto first_axis = [&](const Box<D>& box, int32_t id, std::vector<int32_t>& neighbours, int32_t& first) {
     neighbours.clear();
-    int32_t first = std::numeric_limits<int32_t>::max();
-    int axis = -1;
+    first = std::numeric_limits<int32_t>::max();
+    int along = -1;
     set.index.ForEachNeighbour(box, id, [&](int32_t n) {
       neighbours.push_back(n);
       if (n > first) return;
       if (const int a = AxisToSplit(box, boxes[static_cast<size_t>(n)]); a >= 0) {
         first = n;
-        axis = a;
+        along = a;
       }
     });
-    return axis;
+    return along;
   };
   while (!wave.empty()) {
     if (IsCancelled(monitor)) return absl::CancelledError("balancing cancelled");
@@ -85,6 +86,7 @@ absl::Status Rebalance(BoxSet<D>& set, const Monitor* monitor, const std::vector
     // along, and (for one that stays) the neighbours outside the wave that
     // must split because of it (those inside see it themselves).
     axis.assign(wave.size(), -1);
+    asker.resize(wave.size());
     tbb::parallel_for(tbb::blocked_range<size_t>(0, wave.size(), 256), [&](const tbb::blocked_range<size_t>& r) {
       if (IsCancelled(monitor)) return;
       std::vector<int32_t>& neighbours = around.local();
@@ -95,7 +97,7 @@ absl::Status Rebalance(BoxSet<D>& set, const Monitor* monitor, const std::vector
         // A unit cube never splits; when every box is in the wave, it has
         // nothing to push either.
         if (everyone && box.is_unit()) continue;
-        axis[k] = static_cast<int8_t>(first_axis(box, id, neighbours));
+        axis[k] = static_cast<int8_t>(first_axis(box, id, neighbours, asker[k]));
         if (axis[k] >= 0 || everyone) continue;  // its halves check both ways in the next wave
         for (int32_t n : neighbours) {
           if (!in_wave[static_cast<size_t>(n)] && AxisToSplit(boxes[static_cast<size_t>(n)], box) >= 0)
@@ -104,10 +106,12 @@ absl::Status Rebalance(BoxSet<D>& set, const Monitor* monitor, const std::vector
       }
     });
     // Then the halvings, in wave order, each checked again against the
-    // neighbours as the halvings before it left them (a neighbour's halving
-    // can lift the reason); the next wave is their halves, the neighbours
-    // pushed and the boxes whose reason was lifted (they look both ways
-    // then).
+    // neighbours as the halvings before it left them where the neighbour
+    // that asked was halved (that can lift the reason, or let another ask
+    // first; while it stands, it is still the first: halves have higher ids
+    // than every box before them); the next wave is their halves, the
+    // neighbours pushed and the boxes whose reason was lifted (they look
+    // both ways then).
     if (IsCancelled(monitor)) return absl::CancelledError("balancing cancelled");
     std::vector<int32_t> next;
     std::vector<int32_t>& neighbours = around.local();
@@ -115,7 +119,9 @@ absl::Status Rebalance(BoxSet<D>& set, const Monitor* monitor, const std::vector
       if ((k & 0xFFF) == 0 && IsCancelled(monitor)) return absl::CancelledError("balancing cancelled");
       in_wave[static_cast<size_t>(wave[k])] = 0;
       if (axis[k] < 0) continue;
-      const int a = first_axis(boxes[static_cast<size_t>(wave[k])], wave[k], neighbours);
+      const int a = alive[static_cast<size_t>(asker[k])]
+                        ? axis[k]
+                        : first_axis(boxes[static_cast<size_t>(wave[k])], wave[k], neighbours, asker[k]);
       if (a < 0) {  // it stays, but did not queue the neighbours it may split: next wave
         next.push_back(wave[k]);
         continue;
