@@ -57,9 +57,10 @@ struct BoxSet {
   // Halves box `id` along `axes` (a bit set), appending the pieces' ids.
   void Halve(int32_t id, unsigned axes, std::vector<int32_t>& pieces) {
     alive[static_cast<size_t>(id)] = 0;
-    std::vector<Box<D>> halves;
-    AppendPieces(boxes[static_cast<size_t>(id)], axes, halves);
-    for (const Box<D>& half : halves) pieces.push_back(Add(half, root[static_cast<size_t>(id)]));
+    const Box<D> box = boxes[static_cast<size_t>(id)];  // Add may move the array
+    for (unsigned pick = 0; pick < (1u << D); ++pick) {
+      if ((pick & ~axes) == 0) pieces.push_back(Add(PieceOf(box, axes, pick), root[static_cast<size_t>(id)]));
+    }
   }
   std::vector<int32_t> AliveIds() const {
     std::vector<int32_t> ids;
