@@ -51,7 +51,7 @@
 // 2 more bytes per box (split axes), 24 bytes per moved vertex, four bits
 // per grid vertex (moved, unsafe, queued, marked) and 4 bytes per 64 (the
 // moved set's ranks), the elements checked at a time (the first time, a
-// slab of at least 2^15 boxes and at most 2^16 elements to check once it
+// slab of at least 2^15 boxes and at most 2^15 elements to check once it
 // has them, 96 bytes each with their neighbours) and the check's
 // (move_check.h), and what `far` keeps.
 //
