@@ -109,11 +109,8 @@ absl::Status Conformer<D>::SplitAndContract(const std::vector<int32_t>& region, 
   std::vector<int64_t> created = queued_.Take();
   // (Over the whole partition, the vertices followed are those made.)
   std::vector<int64_t> follow;
-  std::sort(stale.begin(), stale.end());
-  std::vector<uint8_t> live;
   if (all) {
     follow = std::move(created);
-    live.assign(follow.size(), 1);
   } else {
     // And the moves whose chain (inside the box from `to` to `from`: every
     // move lowers coordinates only) touches a re-split box.
@@ -134,8 +131,11 @@ absl::Status Conformer<D>::SplitAndContract(const std::vector<int32_t>& region, 
     });
     tbb::parallel_for(size_t{0}, created.size(), [&](size_t k) { queued_.Insert(created[k]); });
     follow = queued_.Take();
-    // A vertex that no split makes any more does not move.
-    live.assign(follow.size(), 1);
+  }
+  // A vertex that no split makes any more does not move.
+  std::sort(stale.begin(), stale.end());
+  std::vector<uint8_t> live(follow.size(), 1);
+  if (!all) {
     tbb::parallel_for(size_t{0}, follow.size(), [&](size_t k) {
       live[k] = std::binary_search(created.begin(), created.end(), follow[k]) ||
                 !std::binary_search(stale.begin(), stale.end(), follow[k]);
