@@ -267,10 +267,14 @@ TEST_P(AReplicaKilledAt, CostsNoCall) {
     ASSERT_TRUE(r.status.ok()) << client::StatusText(r.status) << " after " << r.broken.size()
                                << " broken attempts; nginx:\n"
                                << testing::Run("tail -n 30 " + c.dir + "/error.log " + c.dir + "/access.log").out;
-    if (point != "prepare") ASSERT_TRUE(r.bytes == undisturbed.bytes) << "another mesh";
+    if (point != "prepare") {
+      ASSERT_TRUE(r.bytes == undisturbed.bytes) << "another mesh";
+    }
     // Once a chunk went out, nginx cannot ask another replica: the client
     // saw the broken stream (so the kill landed mid-call).
-    if (point == "chunk" || point == "end") EXPECT_FALSE(r.broken.empty());
+    if (point == "chunk" || point == "end") {
+      EXPECT_FALSE(r.broken.empty());
+    }
     for (const grpc::Status& b : r.broken) ++seen[client::StatusText(b)];
     if (r.broken.empty()) ++seen["nothing (nginx or gRPC asked another replica)"];
     // Up again on its port while the next trials run (a call that reaches
@@ -285,7 +289,7 @@ TEST_P(AReplicaKilledAt, CostsNoCall) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Cluster, AReplicaKilledAt, ::testing::Values("header", "chunk", "end", "prepare"),
-                         [](const ::testing::TestParamInfo<std::string>& info) { return info.param; });
+                         [](const ::testing::TestParamInfo<std::string>& param) { return param.param; });
 
 }  // namespace
 }  // namespace ariso
