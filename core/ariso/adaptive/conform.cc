@@ -75,13 +75,7 @@ absl::StatusOr<ConformedMesh<D>> Conformer<D>::Run(Partition<D>* balanced) {
       unchecked_error.clear();
     }
     Halving halve;
-    std::vector<int64_t> touched = ClassifyMoves(moved, halve);
-    if (all) {  // the topology test of every unsafe move, in order
-      touched.clear();
-      for (const MoveRecord& m : moves_) {
-        if (unsafe_.Contains(m.from)) touched.push_back(m.from);
-      }
-    }
+    const std::vector<int64_t> touched = ClassifyMoves(moved, halve);
     if (checked && flags_.band.single()) KeepTopology(touched, all, halve);
     // The checks wait for a round that refines nothing before them (and
     // peak without the spare array of the moves' merge).

@@ -84,7 +84,9 @@ void Conformer<D>::KeepTopology(const std::vector<int64_t>& touched, bool all, H
   // dependents, in vertex order.
   std::vector<int64_t> tests;
   if (all) {
-    tests = touched;
+    for (const MoveRecord& m : moves_) {
+      if (unsafe_.Contains(m.from)) tests.push_back(m.from);
+    }
   } else {
     for (int64_t v : touched) {
       if (unsafe_.Contains(v) && !queued_.Contains(v)) {

@@ -122,7 +122,8 @@ class Conformer {
   // Without a band: the unsafe moves whose flip does not keep the topology
   // go to `halve` (docs/adaptive.md, move rule 2), tested in vertex order
   // as if every unsafe flip before each were made; `touched` lists the
-  // unsafe vertices whose premise may have changed (all: every one).
+  // vertices whose unsafe status or move changed (all: every unsafe flip
+  // is tested).
   void KeepTopology(const std::vector<int64_t>& touched, bool all, Halving& halve);
   // Calls f(pick, piece) for the pieces of box `id`, in piece order.
   template <class F>
