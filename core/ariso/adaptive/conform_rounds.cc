@@ -157,38 +157,50 @@ absl::Status Conformer<D>::SplitAndContract(const std::vector<int32_t>& region, 
   });
   ARISO_RETURN_IF_ERROR(CheckCancelled());
   std::vector<MoveRecord> found = Concatenate(parts);
-  // Merge: the old records of vertices neither followed nor stale stay.
-  // Over the whole partition no old record stays: the moves are those found.
+  // Merge: the old records of vertices neither followed nor stale stay,
+  // copied a run at a time (a local round follows few of them: copied one
+  // by one, 805k records took mri_t1_chris 0.16 s in 18 rounds). Over the
+  // whole partition no old record stays: the moves are those found.
   std::vector<MoveRecord>& merged = spare_moves_;
   merged.clear();
   if (!all) merged.reserve(moves_.size() + found.size() / 4);
-  size_t i = 0, k = 0, s = 0, f = 0;
-  while (i < moves_.size() || k < follow.size()) {
-    const int64_t old_v = i < moves_.size() ? moves_[i].from : std::numeric_limits<int64_t>::max();
-    const int64_t new_v = k < follow.size() ? follow[k] : std::numeric_limits<int64_t>::max();
-    if (old_v < new_v) {  // not followed: gone if stale (every one when all is split again)
-      while (s < stale.size() && stale[s] < old_v) ++s;
-      if (all || (s < stale.size() && stale[s] == old_v)) {
-        changed.push_back(old_v);
-        moved_.Erase(old_v);
-      } else {
-        merged.push_back(moves_[i]);
-      }
-      ++i;
-      continue;
+  size_t i = 0, s = 0, f = 0;
+  const auto gone = [&](int64_t v) {
+    changed.push_back(v);
+    moved_.Erase(v);
+  };
+  // The old records before vertex v, not followed: kept, or every one gone
+  // when all is split again.
+  const auto pass_until = [&](int64_t v) {
+    if (i == moves_.size() || moves_[i].from >= v) return;
+    const auto end = std::lower_bound(moves_.begin() + static_cast<std::ptrdiff_t>(i), moves_.end(), v,
+                                      [](const MoveRecord& m, int64_t x) { return m.from < x; });
+    const auto j = static_cast<size_t>(end - moves_.begin());
+    if (all) {
+      for (; i < j; ++i) gone(moves_[i].from);
+    } else {
+      merged.insert(merged.end(), moves_.begin() + static_cast<std::ptrdiff_t>(i), end);
+      i = j;
     }
-    const bool had = old_v == new_v;
+  };
+  for (size_t k = 0;; ++k) {
+    const int64_t new_v = k < follow.size() ? follow[k] : std::numeric_limits<int64_t>::max();
+    for (; s < stale.size() && stale[s] < new_v; ++s) {  // not followed and stale: gone
+      pass_until(stale[s]);
+      if (i < moves_.size() && moves_[i].from == stale[s]) gone(moves_[i++].from);
+    }
+    pass_until(new_v);
+    if (k == follow.size()) break;
+    const bool had = i < moves_.size() && moves_[i].from == new_v;
     if (f < found.size() && found[f].from == new_v) {
       if (!all) merged.push_back(found[f]);
       moved_.Insert(new_v);
       if (!had || !(moves_[i] == found[f])) changed.push_back(new_v);
       ++f;
     } else if (had) {
-      moved_.Erase(new_v);
-      changed.push_back(new_v);
+      gone(new_v);
     }
     i += had;
-    ++k;
   }
   if (all) {
     moves_ = std::move(found);
