@@ -209,15 +209,15 @@ class ElementChecker {
       : grid_(grid), samples_(samples), overlay_(overlay), band_(band), elements_(elements), incidences_(incidences) {}
 
   bool Passes(int32_t id) {
-    const ElementCorners<D>& e = elements_.corners[static_cast<size_t>(id)];
-    corners_.assign(e.begin(), e.end());
+    corners_ = elements_.corners[static_cast<size_t>(id)];
     std::sort(corners_.begin(), corners_.end());
-    corners_.erase(std::unique(corners_.begin(), corners_.end()), corners_.end());
-    if (corners_.size() < static_cast<size_t>(D)) return true;  // spans no face
+    distinct_ = static_cast<int>(std::unique(corners_.begin(), corners_.end()) - corners_.begin());
+    if (distinct_ < D) return true;  // spans no face
+    std::fill(corners_.begin() + distinct_, corners_.end(), corners_[0]);
     // The elements sharing at least D corners with E (E among them).
     around_.clear();
-    for (int64_t v : corners_) {
-      const std::span<const int32_t> at = incidences_.At(v);
+    for (int i = 0; i < distinct_; ++i) {
+      const std::span<const int32_t> at = incidences_.At(corners_[static_cast<size_t>(i)]);
       around_.insert(around_.end(), at.begin(), at.end());
     }
     std::sort(around_.begin(), around_.end());
@@ -230,9 +230,13 @@ class ElementChecker {
     }
     around_.resize(kept);
     // Their corners' values and which corners are E's, then the isovalues
-    // where a label around E changes.
+    // where a label around E changes (those of E's corners once).
     near_.resize(around_.size());
     thresholds_.assign(1, band_.lo);
+    const auto threshold = [&](double value) {
+      if (value > band_.lo && value <= band_.hi) thresholds_.push_back(value);
+    };
+    for (int i = 0; i < distinct_; ++i) threshold(overlay_.Value(samples_, corners_[static_cast<size_t>(i)]));
     for (size_t i = 0; i < around_.size(); ++i) {
       Near& x = near_[i];
       x.corners = &elements_.corners[static_cast<size_t>(around_[i])];
@@ -240,9 +244,11 @@ class ElementChecker {
       for (int c = 0; c < (1 << D); ++c) {
         const int64_t v = (*x.corners)[static_cast<size_t>(c)];
         x.value[static_cast<size_t>(c)] = overlay_.Value(samples_, v);
-        if (InCorners(v)) x.inside |= 1u << c;
-        const double value = x.value[static_cast<size_t>(c)];
-        if (value > band_.lo && value <= band_.hi) thresholds_.push_back(value);
+        if (InCorners(v)) {
+          x.inside |= 1u << c;
+        } else {
+          threshold(x.value[static_cast<size_t>(c)]);
+        }
       }
     }
     std::sort(thresholds_.begin(), thresholds_.end());
@@ -265,7 +271,13 @@ class ElementChecker {
     std::vector<Simplex> simplices;  // then: those with a face on E's corners
   };
 
-  bool InCorners(int64_t v) const { return std::binary_search(corners_.begin(), corners_.end(), v); }
+  // Compared with all 2^D slots at once, no branch (faster than a binary
+  // search of the few distinct ones).
+  bool InCorners(int64_t v) const {
+    bool in = false;
+    for (int64_t u : corners_) in |= u == v;
+    return in;
+  }
 
   // The simplices of x's patch at `labels` with a face on E's corners: D - 1
   // of their vertices on edges between E's corners.
@@ -326,7 +338,8 @@ class ElementChecker {
   const Band& band_;
   const Elements<D>& elements_;
   const Incidences& incidences_;
-  std::vector<int64_t> corners_;
+  ElementCorners<D> corners_;  // E's distinct corners, sorted, then repeats of the first
+  int distinct_ = 0;
   std::vector<int32_t> around_;
   std::vector<Near> near_;
   std::vector<double> thresholds_;
