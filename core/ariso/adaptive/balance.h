@@ -23,6 +23,7 @@
 
 #include <cstdint>
 #include <numeric>
+#include <utility>
 #include <vector>
 
 #include "absl/status/status.h"
@@ -37,9 +38,10 @@ namespace ariso {
 // and the index names an alive box for each cube.
 template <int D>
 struct BoxSet {
-  // Stops early (an incomplete set) when `monitor` cancels.
-  explicit BoxSet(const Partition<D>& partition, const Monitor* monitor = nullptr)
-      : boxes(partition.boxes), alive(boxes.size(), 1), root(boxes.size()), index(partition.dims) {
+  // Stops early (an incomplete set) when `monitor` cancels. The boxes of a
+  // partition moved in become the set's, not copied.
+  explicit BoxSet(Partition<D> partition, const Monitor* monitor = nullptr)
+      : boxes(std::move(partition.boxes)), alive(boxes.size(), 1), root(boxes.size()), index(partition.dims) {
     std::iota(root.begin(), root.end(), 0);
     for (size_t i = 0; i < boxes.size(); ++i) {
       if ((i & 4095) == 0 && IsCancelled(monitor)) break;

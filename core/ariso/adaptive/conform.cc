@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <utility>
 
 #include "ariso/adaptive/balance.h"
 #include "ariso/adaptive/conformer.h"
@@ -116,18 +117,18 @@ template absl::StatusOr<ConformedMesh<4>> Conformer<4>::Run(Partition<4>*);
 }  // namespace conform_internal
 
 template <int D>
-absl::StatusOr<ConformedMesh<D>> Conform(const Grid<D>& grid, const Partition<D>& partition, const BandFlags<D>& flags,
+absl::StatusOr<ConformedMesh<D>> Conform(const Grid<D>& grid, Partition<D> partition, const BandFlags<D>& flags,
                                          MoveRule rule, double max_error, const Monitor* monitor,
                                          const std::type_identity_t<FarPointsCheck<D>>& far, Partition<D>* balanced) {
   ARISO_RETURN_IF_ERROR(CheckElementGrid<D>(partition.dims));
   if (monitor != nullptr) monitor->Progress("conform", 0.0);  // rounds: no known total
-  conform_internal::Conformer<D> conformer(grid, partition, flags, rule, max_error, monitor, far);
+  conform_internal::Conformer<D> conformer(grid, std::move(partition), flags, rule, max_error, monitor, far);
   return conformer.Run(balanced);
 }
 
-template absl::StatusOr<ConformedMesh<3>> Conform<3>(const Grid<3>&, const Partition<3>&, const BandFlags<3>&, MoveRule,
+template absl::StatusOr<ConformedMesh<3>> Conform<3>(const Grid<3>&, Partition<3>, const BandFlags<3>&, MoveRule,
                                                      double, const Monitor*, const FarPointsCheck<3>&, Partition<3>*);
-template absl::StatusOr<ConformedMesh<4>> Conform<4>(const Grid<4>&, const Partition<4>&, const BandFlags<4>&, MoveRule,
+template absl::StatusOr<ConformedMesh<4>> Conform<4>(const Grid<4>&, Partition<4>, const BandFlags<4>&, MoveRule,
                                                      double, const Monitor*, const FarPointsCheck<4>&, Partition<4>*);
 
 }  // namespace ariso

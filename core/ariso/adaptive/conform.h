@@ -104,12 +104,14 @@ using FarPointsCheck = std::function<absl::StatusOr<std::vector<Point<D>>>(
 
 // The error bound is either estimated, `max_error` (voxels, 0: none), or
 // checked, `far` (empty: none); the pipeline (adaptive.h) gives one or the
-// other. `balanced`, when given, receives the balanced partition the
+// other. `partition` is taken by value: moved in, its boxes become the
+// conforming step's own (24 bytes a box in 3D, 32 in 4D, held once, not
+// twice). `balanced`, when given, receives the balanced partition the
 // elements were split from (its boxes in the order of the elements'
 // pieces). Errors: InvalidArgument for a grid of more than
 // kMaxElementVertices vertices (elements.h); those of `far`; Cancelled.
 template <int D>
-absl::StatusOr<ConformedMesh<D>> Conform(const Grid<D>& grid, const Partition<D>& partition, const BandFlags<D>& flags,
+absl::StatusOr<ConformedMesh<D>> Conform(const Grid<D>& grid, Partition<D> partition, const BandFlags<D>& flags,
                                          MoveRule rule = MoveRule::kChecked, double max_error = 0,
                                          const Monitor* monitor = nullptr,
                                          const std::type_identity_t<FarPointsCheck<D>>& far = {},

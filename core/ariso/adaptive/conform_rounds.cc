@@ -142,10 +142,16 @@ absl::Status Conformer<D>::SplitAndContract(const std::vector<int32_t>& region, 
     });
   }
   // The moves of the followed vertices that move, in their order (by `from`).
-  constexpr size_t kChunk = 4096;
+  // Each part reserves room for a record per vertex, 1.5 MB at 2^16: mapped
+  // from the system and resident only as written (resident_memory.h), so a
+  // part copied into `found` goes back at once.
+  // Parts of 4096, kept in the allocator's arenas once freed, lifted the
+  // band [45, 65] of mri_t1_chris to its peak, 19 MB above it.
+  constexpr size_t kChunk = size_t{1} << 16;
   std::vector<std::vector<MoveRecord>> parts((follow.size() + kChunk - 1) / kChunk);
   tbb::parallel_for(size_t{0}, parts.size(), [&](size_t p) {
     if (Cancelled()) return;
+    parts[p].reserve(std::min(follow.size(), (p + 1) * kChunk) - p * kChunk);
     for (size_t k = p * kChunk; k < std::min(follow.size(), (p + 1) * kChunk); ++k) {
       if (!live[k]) continue;
       Coord<D> to{};

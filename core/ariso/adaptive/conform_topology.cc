@@ -53,13 +53,12 @@ void Conformer<D>::ForEachNewDependent(int64_t v, F&& f) {
   std::array<int32_t, (1 << D)> roots;
   const int n = RootsAround(v, roots);
   for (int k = 0; k < n; ++k) {
-    ForEachMarked<D>(unsafe_, dims_, partition_.boxes[static_cast<size_t>(roots[static_cast<size_t>(k)])],
-                     [&](int64_t w) {
-                       if (w > v && !queued_.Contains(w)) {
-                         queued_.Insert(w);
-                         f(w);
-                       }
-                     });
+    ForEachMarked<D>(unsafe_, dims_, set_.boxes[static_cast<size_t>(roots[static_cast<size_t>(k)])], [&](int64_t w) {
+      if (w > v && !queued_.Contains(w)) {
+        queued_.Insert(w);
+        f(w);
+      }
+    });
   }
 }
 
@@ -72,7 +71,7 @@ bool Conformer<D>::FlipKeepsTopology(int64_t v) {
   std::array<int32_t, (1 << D)> roots;
   const int n = RootsAround(v, roots);
   for (int k = 0; k < n; ++k) {
-    if (!mono.HasMPFlipped(labels, unsafe_, partition_.boxes[static_cast<size_t>(roots[static_cast<size_t>(k)])], v))
+    if (!mono.HasMPFlipped(labels, unsafe_, set_.boxes[static_cast<size_t>(roots[static_cast<size_t>(k)])], v))
       return false;
   }
   return true;

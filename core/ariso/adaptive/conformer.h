@@ -16,6 +16,7 @@
 #include <map>
 #include <queue>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include <tbb/enumerable_thread_specific.h>
@@ -80,17 +81,16 @@ void ForEachMarked(const VertexSet& set, const std::array<int64_t, D>& dims, con
 template <int D>
 class Conformer {
  public:
-  Conformer(const Grid<D>& grid, const Partition<D>& partition, const BandFlags<D>& flags, MoveRule rule,
-            double max_error, const Monitor* monitor, const FarPointsCheck<D>& far)
+  Conformer(const Grid<D>& grid, Partition<D> partition, const BandFlags<D>& flags, MoveRule rule, double max_error,
+            const Monitor* monitor, const FarPointsCheck<D>& far)
       : grid_(grid),
-        partition_(partition),
         flags_(flags),
         rule_(rule),
         max_error_(max_error),
         monitor_(monitor),
         far_(far),
         dims_(partition.dims),
-        set_(partition, monitor),
+        set_(std::move(partition), monitor),
         error_(grid, flags.overlay, flags.band),
         moved_(grid.num_vertices()),
         unsafe_(grid.num_vertices()),
@@ -281,7 +281,6 @@ class Conformer {
   bool FlipKeepsTopology(int64_t v);
 
   const Grid<D>& grid_;
-  const Partition<D>& partition_;
   const BandFlags<D>& flags_;
   const MoveRule rule_;
   const double max_error_;

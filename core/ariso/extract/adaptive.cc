@@ -1,6 +1,7 @@
 #include "ariso/extract/adaptive.h"
 
 #include <memory>
+#include <utility>
 
 #include "ariso/adaptive/box_error.h"
 #include "ariso/adaptive/cleanup.h"
@@ -34,7 +35,7 @@ absl::StatusOr<AdaptiveMesh<D>> PreparePartition(const Grid<D>& grid, const Band
   const bool checked = ChecksErrorExactly(flags, options.max_error);
   PartitionOptions<D> estimated = options;
   if (checked) estimated.max_error = 0;
-  ARISO_ASSIGN_OR_RETURN(const Partition<D> partition, ComputePartition(grid, flags, estimated, monitor));
+  ARISO_ASSIGN_OR_RETURN(Partition<D> partition, ComputePartition(grid, flags, estimated, monitor));
   out.boxes = static_cast<int64_t>(partition.boxes.size());
   seconds->emplace_back(Stage::kPartition, watch.Lap());
   std::unique_ptr<FullResolutionSurface> full;
@@ -52,8 +53,8 @@ absl::StatusOr<AdaptiveMesh<D>> PreparePartition(const Grid<D>& grid, const Band
       };
     }
   }
-  ARISO_ASSIGN_OR_RETURN(out.mesh,
-                         Conform(grid, partition, flags, options.move_rule, estimated.max_error, monitor, far));
+  ARISO_ASSIGN_OR_RETURN(
+      out.mesh, Conform(grid, std::move(partition), flags, options.move_rule, estimated.max_error, monitor, far));
   seconds->emplace_back(Stage::kConform, watch.Lap());
   ARISO_ASSIGN_OR_RETURN(out.edges, IndexElementEdges(grid, flags.overlay, out.mesh.elements, flags.band, monitor));
   seconds->emplace_back(Stage::kEdges, watch.Lap());
