@@ -4,11 +4,16 @@
 # paper's rule, and full resolution, with triangles (tetrahedra in 4D), the
 # stage sum and its conform part, the rounds of Conform (full / local, the
 # seconds of each kind), the peak RSS (/usr/bin/time's maximum resident set)
-# and the bytes per voxel beyond the volume and the mesh (peak RSS less that
-# of the same process at full resolution, which holds the volume and a
-# larger mesh: so the figure is a lower bound of the adaptive run's own
-# working memory, as the issue counts it). OpenVDB and Flying Edges +
-# decimation are in bench/adaptive_comparison.cc's rows.
+# and the working memory in bytes per voxel, two ways:
+#  - "beyond volume and mesh": the peak less that of the same process with
+#    the volume and no surface (full resolution at an isovalue above every
+#    sample: the program, its libraries and the volume) and less the mesh
+#    it returns (4D bytes per vertex and per simplex, mesh.h);
+#  - "beyond full res.": the peak less that of the same process at full
+#    resolution, which holds the volume and a larger mesh, and works on it:
+#    a lower bound.
+# OpenVDB and Flying Edges + decimation are in bench/adaptive_comparison.cc's
+# rows.
 #
 #   bench/cold_adaptive.sh                        # the cases below
 #   bench/cold_adaptive.sh 'embryo.nrrd 60.5 --band 55:65'
@@ -47,8 +52,8 @@ run() {
   cat "$tmp/time"
 }
 
-echo "| case | rule | simplices | % of full | stage sum s | conform s | rounds full / local (s) | peak RSS MB | B/voxel beyond full res. |"
-echo "|---|---|---|---|---|---|---|---|---|"
+echo "| case | rule | simplices | % of full | stage sum s | conform s | rounds full / local (s) | peak RSS MB | B/voxel beyond volume and mesh | B/voxel beyond full res. |"
+echo "|---|---|---|---|---|---|---|---|---|---|"
 for c in "${cases[@]}"; do
   read -r file iso rest <<<"$c"
   path=$file
@@ -56,25 +61,29 @@ for c in "${cases[@]}"; do
   # shellcheck disable=SC2086
   full_kb=$(run "$path" --iso "$iso" --full)
   full=$(/usr/bin/python3 -c "import json; s=json.load(open('$tmp/s.json')); print(s['triangles'] or s['tetrahedra'])")
+  empty_kb=$(run "$path" --iso 1e30 --full)
   for rule in checked paper; do
     # shellcheck disable=SC2086
     kb=$(run "$path" --iso "$iso" $rest --move-rule "$rule")
-    /usr/bin/python3 - "$tmp/s.json" "$c" "$rule" "$kb" "$full_kb" "$full" << 'EOF'
+    /usr/bin/python3 - "$tmp/s.json" "$c" "$rule" "$kb" "$full_kb" "$full" "$empty_kb" << 'EOF'
 import json, sys
 s = json.load(open(sys.argv[1]))
 case, rule, kb, full_kb, full = sys.argv[2], sys.argv[3], int(sys.argv[4]), int(sys.argv[5]), int(sys.argv[6])
+empty_kb = int(sys.argv[7])
 n = s["triangles"] or s["tetrahedra"]
 sec = s["seconds"]
 stages = sum(sec.get(k, 0) for k in ("cleanup", "flags", "partition", "conform", "edges", "extract"))
 voxels = 1
 for d in s["grid"]:
     voxels *= d
+mesh = 4 * s["dimension"] * (s["vertices"] + n)  # float coordinates, uint32 corners
 rounds = s.get("conform_rounds", [])
 full_r = [r for r in rounds if r["full"]]
 local_r = [r for r in rounds if not r["full"]]
 print(f"| {case} | {rule} | {n:,} | {100 * n / max(full, 1):.1f} | {stages:.2f} | {sec.get('conform', 0):.2f} | "
       f"{len(full_r)} / {len(local_r)} ({sum(r['seconds'] for r in full_r):.2f} / {sum(r['seconds'] for r in local_r):.2f}) | "
-      f"{kb / 1024:.0f} | {max(kb - full_kb, 0) * 1024 / voxels:.1f} |")
+      f"{kb / 1024:.0f} | {max(kb * 1024 - empty_kb * 1024 - mesh, 0) / voxels:.1f} | "
+      f"{max(kb - full_kb, 0) * 1024 / voxels:.1f} |")
 EOF
   done
 done
