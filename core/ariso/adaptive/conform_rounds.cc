@@ -144,9 +144,9 @@ absl::Status Conformer<D>::SplitAndContract(const std::vector<int32_t>& region, 
   // The moves of the followed vertices that move, in their order (by `from`).
   // Each part reserves room for a record per vertex, 1.5 MB at 2^16: mapped
   // from the system and resident only as written (resident_memory.h), so a
-  // part copied into `found` goes back at once.
-  // Parts of 4096, kept in the allocator's arenas once freed, lifted the
-  // band [45, 65] of mri_t1_chris to its peak, 19 MB above it.
+  // part copied into `found` goes back at once. Parts of 4096 stayed in the
+  // allocator's arenas once freed, beside `found`: 19 MB at the peak of
+  // mri_t1_chris with its band [45, 65].
   constexpr size_t kChunk = size_t{1} << 16;
   std::vector<std::vector<MoveRecord>> parts((follow.size() + kChunk - 1) / kChunk);
   tbb::parallel_for(size_t{0}, parts.size(), [&](size_t p) {
