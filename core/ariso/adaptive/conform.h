@@ -48,7 +48,7 @@
 //
 // Memory: the kept elements (elements.h); while it runs, the BoxSet of the
 // balanced boxes (balance.h: 29 bytes per box ever made and a BoxIndex),
-// 2 more bytes per box (split axes), 24 bytes per moved vertex, four bits
+// 2 more bytes per box (split axes), 16 bytes per moved vertex, four bits
 // per grid vertex (moved, unsafe, queued, marked) and 4 bytes per 64 (the
 // moved set's ranks), the elements checked at a time (the first time, a
 // slab of at least 2^15 boxes and at most 2^15 elements to check once it

@@ -142,11 +142,11 @@ absl::Status Conformer<D>::SplitAndContract(const std::vector<int32_t>& region, 
     });
   }
   // The moves of the followed vertices that move, in their order (by `from`).
-  // Each part reserves room for a record per vertex, 1.5 MB at 2^16: mapped
+  // Each part reserves room for a record per vertex, 1 MiB at 2^16: mapped
   // from the system and resident only as written (resident_memory.h), so a
   // part copied into `found` goes back at once. Parts of 4096 stayed in the
-  // allocator's arenas once freed, beside `found`: 19 MB at the peak of
-  // mri_t1_chris with its band [45, 65].
+  // allocator's arenas once freed, beside `found`: 19 MB (of 24-byte
+  // records) at the peak of mri_t1_chris with its band [45, 65].
   constexpr size_t kChunk = size_t{1} << 16;
   std::vector<std::vector<MoveRecord>> parts((follow.size() + kChunk - 1) / kChunk);
   tbb::parallel_for(size_t{0}, parts.size(), [&](size_t p) {
@@ -158,7 +158,8 @@ absl::Status Conformer<D>::SplitAndContract(const std::vector<int32_t>& region, 
       int steps = 0;
       const int64_t host = FollowMoves<D>(pieces_, At(follow[k]), to, steps);
       if (host < 0) continue;
-      parts[p].push_back({follow[k], VertexId<D>(dims_, to), SplitPieces<D>::BoxOf(host), steps > 1 ? 1 : 0});
+      parts[p].push_back(
+          {CornerSlot(follow[k]), CornerSlot(VertexId<D>(dims_, to)), SplitPieces<D>::BoxOf(host), steps > 1 ? 1 : 0});
     }
   });
   ARISO_RETURN_IF_ERROR(CheckCancelled());

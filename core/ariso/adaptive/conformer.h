@@ -41,10 +41,10 @@
 
 namespace ariso::conform_internal {
 
-// A hanging vertex's move, by linear vertex ids; Conform keeps them sorted
-// by `from`. 24 bytes.
+// A hanging vertex's move, by vertex slots (elements.h: Conform takes grids
+// of at most 2^32 vertices); Conform keeps them sorted by `from`. 16 bytes.
 struct MoveRecord {
-  int64_t from = 0, to = 0;
+  uint32_t from = 0, to = 0;
   int32_t host = 0;     // the balanced box whose piece's face held `from`
   int32_t chained = 0;  // 1: more than one move (its target hung too)
   bool operator==(const MoveRecord&) const = default;
