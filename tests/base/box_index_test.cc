@@ -82,8 +82,9 @@ TEST(BoxIndex, AgreesWithAnArrayOfOwners) {
 }
 
 // A block's cells name its boxes by their place in the block's list of ids
-// (2 bytes a cube): more boxes assigned in one block than a cell can count
-// (boxes halved again and again) make the block drop the ids no cell names.
+// (1 byte a cube, 2 once more than 255 boxes stand in it): more boxes
+// assigned in one block than a cell can count (boxes halved again and
+// again) make the block drop the ids no cell names.
 TEST(BoxIndex, ABlockAssignedMoreBoxesThanACellCountsKeepsItsOwners) {
   std::mt19937_64 rng(23);
   const std::array<int64_t, 3> dims{9, 9, 9};  // one block of 8^3 cubes
@@ -107,9 +108,93 @@ TEST(BoxIndex, ABlockAssignedMoreBoxesThanACellCountsKeepsItsOwners) {
     }
     index.Assign(b, id);
     ForEachCube(b, [&](const Coord<3>& c) { owner[static_cast<size_t>(c[0] + 8 * (c[1] + 8 * c[2]))] = id; });
-    if (id % 65521 == 0 || id == 65535 || id == 65536 || id == 65537) check(id);
+    if (id % 65521 == 0 || id == 65535 || id == 65536 || id == 65537 || (id >= 250 && id <= 262)) check(id);
   }
   check(200000);
+}
+
+// A block where every cube is a box of its own (512 standing at once, past
+// the 256 a byte names), then one box over all of it, then unit cubes
+// again: the owners and neighbours follow each step, in 3D and 4D.
+template <int D>
+void ExpectUnitCubesPastAByte() {
+  std::array<int64_t, D> dims;
+  dims.fill(18);  // 2^D blocks of 8^D cubes, and a part block on each axis
+  BoxIndex<D> index(dims);
+  std::map<Coord<D>, int32_t> owner;
+  std::vector<Box<D>> boxes;
+  const auto assign = [&](const Box<D>& b) {
+    const auto id = static_cast<int32_t>(boxes.size());
+    boxes.push_back(b);
+    index.Assign(b, id);
+    ForEachCube(b, [&](const Coord<D>& c) { owner[c] = id; });
+  };
+  const auto check = [&](const char* step) {
+    Coord<D> lo{}, end;
+    for (int a = 0; a < D; ++a) end[a] = static_cast<int32_t>(dims[a] - 1);
+    ForEachIn(lo, end, [&](const Coord<D>& c) {
+      const auto it = owner.find(c);
+      ASSERT_EQ(index.Owner(c), it == owner.end() ? -1 : it->second) << step;
+    });
+    // The neighbours of a unit cube in the middle of block 0, against its shell.
+    Coord<D> mid;
+    mid.fill(3);
+    const int32_t self = index.Owner(mid);
+    std::vector<int32_t> want, got;
+    Coord<D> shell_lo, shell_end;
+    for (int a = 0; a < D; ++a) {
+      shell_lo[a] = mid[a] - 1;
+      shell_end[a] = mid[a] + 2;
+    }
+    ForEachIn(shell_lo, shell_end, [&](const Coord<D>& q) {
+      if (q != mid && index.Owner(q) != self) want.push_back(index.Owner(q));
+    });
+    Box<D> cube;
+    for (int a = 0; a < D; ++a) {
+      cube.lo[a] = mid[a];
+      cube.hi[a] = mid[a] + 1;
+    }
+    index.ForEachNeighbour(cube, self, [&](int32_t n) { got.push_back(n); });
+    for (auto* v : {&want, &got}) {
+      std::sort(v->begin(), v->end());
+      v->erase(std::unique(v->begin(), v->end()), v->end());
+    }
+    EXPECT_EQ(got, want) << step;
+  };
+  Box<D> all;
+  for (int a = 0; a < D; ++a) {
+    all.lo[a] = 0;
+    all.hi[a] = static_cast<int32_t>(dims[a] - 1);
+  }
+  assign(all);
+  const auto unit_cubes_of_block0 = [&] {
+    Coord<D> lo{}, end;
+    end.fill(8);
+    ForEachIn(lo, end, [&](const Coord<D>& c) {
+      Box<D> b;
+      for (int a = 0; a < D; ++a) {
+        b.lo[a] = c[a];
+        b.hi[a] = c[a] + 1;
+      }
+      assign(b);
+    });
+  };
+  unit_cubes_of_block0();
+  check("unit cubes");
+  Box<D> block0;
+  for (int a = 0; a < D; ++a) {
+    block0.lo[a] = 0;
+    block0.hi[a] = 8;
+  }
+  assign(block0);
+  check("one box over the block");
+  unit_cubes_of_block0();
+  check("unit cubes again");
+}
+
+TEST(BoxIndex, ABlockOfUnitCubesPastWhatAByteNamesKeepsItsOwners) {
+  ExpectUnitCubesPastAByte<3>();
+  ExpectUnitCubesPastAByte<4>();
 }
 
 }  // namespace

@@ -4,8 +4,10 @@
 //
 // Cost, while a conforming step runs (never cached): 8 bytes per aligned
 // block of 8^D cubes, plus, for a block that more than one box shares (on a
-// smooth field most blocks have one), 2 bytes per cube (which of the
-// block's boxes owns it) and 4 bytes per box ever assigned in it (its id).
+// smooth field most blocks have one), 1 byte per cube (which of the block's
+// boxes owns it; 2 bytes in a block where more than 255 boxes stand at
+// once, 5 % of the blocks of a noisy MRI with a band) and 4 bytes per box
+// ever assigned in it (its id).
 //
 //   BoxIndex<3> index(partition);         // or: index(dims), then Assign(box, id)
 //   int32_t owner = index.Owner({3, 4, 5});   // -1 outside the grid
@@ -14,6 +16,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "ariso/base/box.h"
@@ -24,7 +27,7 @@ template <int D>
 class BoxIndex {
  public:
   // Aligned blocks of kSide^D cubes: a block owned by one box costs 8 bytes,
-  // others 2 bytes per cube and 4 per box.
+  // others 1 or 2 bytes per cube and 4 per box.
   static constexpr int kShift = 3;
   static constexpr int kSide = 1 << kShift;
   static constexpr int64_t kBlockCubes = int64_t{1} << (kShift * D);
@@ -39,7 +42,7 @@ class BoxIndex {
       n *= blocks_[a];
     }
     uniform_.assign(static_cast<size_t>(n), -1);
-    dense_.assign(static_cast<size_t>(n), -1);
+    dense_.assign(static_cast<size_t>(n), kUniform);
   }
 
   // Box i of `partition` owning its cubes.
@@ -67,9 +70,7 @@ class BoxIndex {
       block += (c[a] >> kShift) * block_stride_[a];
       local |= static_cast<int64_t>(c[a] & (kSide - 1)) << (kShift * a);
     }
-    const int32_t slot = dense_[static_cast<size_t>(block)];
-    if (slot < 0) return uniform_[static_cast<size_t>(block)];
-    return ids_[static_cast<size_t>(slot)][cells_[static_cast<size_t>(slot * kBlockCubes + local)]];
+    return OwnerIn(static_cast<size_t>(block), local);
   }
   // Owner of cube d of the 2^D cubes around vertex v (bit a of d: the cube
   // below v along axis a), or -1 outside the grid.
@@ -133,11 +134,8 @@ class BoxIndex {
       bool whole = false;
       const auto owner = [&](int32_t x) {
         const auto b = static_cast<size_t>(block + (x >> kShift));  // block_stride_[0] is 1
-        const int32_t slot = dense_[b];
-        whole = slot < 0;
-        if (whole) return uniform_[b];
-        return ids_[static_cast<size_t>(slot)]
-                   [cells_[static_cast<size_t>(slot * kBlockCubes + (local | (x & (kSide - 1))))]];
+        whole = dense_[b] == kUniform;
+        return OwnerIn(b, local | (x & (kSide - 1)));
       };
       if (interior) {  // only the two cubes beyond the box's x ends
         if (box.lo[0] > 0) add(owner(box.lo[0] - 1));
@@ -167,66 +165,123 @@ class BoxIndex {
     int32_t& slot = dense_[static_cast<size_t>(block)];
     if (whole) {
       uniform_[static_cast<size_t>(block)] = id;
-      if (slot >= 0) {
-        free_.push_back(slot);
-        std::vector<int32_t>().swap(ids_[static_cast<size_t>(slot)]);
-      }
-      slot = -1;
+      if (slot >= 0) narrow_.Release(slot);
+      if (slot < kUniform) wide_.Release(kUniform - 1 - slot);
+      slot = kUniform;
       return;
     }
-    if (slot < 0) {
-      if (free_.empty()) {
-        slot = static_cast<int32_t>(ids_.size());
-        ids_.emplace_back();
-        cells_.resize(cells_.size() + static_cast<size_t>(kBlockCubes));
+    if (slot == kUniform) {
+      slot = narrow_.Take();
+      narrow_.ids[static_cast<size_t>(slot)].assign(1, uniform_[static_cast<size_t>(block)]);  // the owner so far
+    }
+    if (slot >= 0 && !narrow_.Room(slot)) {  // more than 255 boxes stand in the block: 2 bytes a cube
+      const int32_t w = wide_.Take();
+      std::copy_n(narrow_.Cells(slot), kBlockCubes, wide_.Cells(w));
+      wide_.ids[static_cast<size_t>(w)] = std::move(narrow_.ids[static_cast<size_t>(slot)]);
+      narrow_.Release(slot);
+      slot = kUniform - 1 - w;
+    }
+    const auto fill = [&](auto& slots, int32_t s) {
+      const auto cell = slots.Add(s, id);
+      auto* cells = slots.Cells(s);
+      ForEachIn<1>(lo, hi, [&](const std::array<int32_t, D>& q) {  // rows along x
+        int64_t local = 0;
+        for (int a = 0; a < D; ++a) local |= static_cast<int64_t>(q[a]) << (kShift * a);
+        std::fill_n(cells + local, hi[0] - lo[0], cell);
+      });
+    };
+    if (slot >= 0) {
+      fill(narrow_, slot);
+      return;
+    }
+    const int32_t w = kUniform - 1 - slot;
+    wide_.Room(w);  // always: compacted, a block names at most kBlockCubes boxes
+    fill(wide_, w);
+  }
+  // The owner of cube `local` of block `block`.
+  int32_t OwnerIn(size_t block, int64_t local) const {
+    const int32_t slot = dense_[block];
+    if (slot >= 0) return narrow_.Owner(slot, local);
+    if (slot == kUniform) return uniform_[block];
+    return wide_.Owner(kUniform - 1 - slot, local);
+  }
+
+  // The blocks several boxes share, kBlockCubes cells each: a cell names a
+  // box by its place in the slot's ids, at most 2^(8 * sizeof(Cell)) of them.
+  template <class Cell>
+  struct Slots {
+    std::vector<Cell> cells;
+    std::vector<std::vector<int32_t>> ids;  // per slot: the boxes assigned in its block, in order
+    std::vector<int32_t> free;              // slots no block uses
+
+    static constexpr size_t kMost = size_t{std::numeric_limits<Cell>::max()} + 1;
+    Cell* Cells(int32_t s) { return cells.data() + s * kBlockCubes; }
+    int32_t Owner(int32_t s, int64_t local) const {
+      return ids[static_cast<size_t>(s)][cells[static_cast<size_t>(s * kBlockCubes + local)]];
+    }
+    // A slot with every cell 0 and no ids.
+    int32_t Take() {
+      int32_t s;
+      if (free.empty()) {
+        s = static_cast<int32_t>(ids.size());
+        ids.emplace_back();
+        cells.resize(cells.size() + static_cast<size_t>(kBlockCubes));
       } else {
-        slot = free_.back();
-        free_.pop_back();
+        s = free.back();
+        free.pop_back();
       }
-      ids_[static_cast<size_t>(slot)].assign(1, uniform_[static_cast<size_t>(block)]);  // the owner so far: cell 0
-      std::fill_n(cells_.begin() + slot * kBlockCubes, kBlockCubes, uint16_t{0});
+      std::fill_n(Cells(s), kBlockCubes, Cell{0});
+      return s;
     }
-    uint16_t* cells = cells_.data() + slot * kBlockCubes;
-    std::vector<int32_t>& ids = ids_[static_cast<size_t>(slot)];
-    if (ids.size() > kMaxLocal) Compact(cells, ids);
-    const auto cell = static_cast<uint16_t>(ids.size());
-    ids.push_back(id);
-    ForEachIn<1>(lo, hi, [&](const std::array<int32_t, D>& q) {  // rows along x
-      int64_t local = 0;
-      for (int a = 0; a < D; ++a) local |= static_cast<int64_t>(q[a]) << (kShift * a);
-      std::fill_n(cells + local, hi[0] - lo[0], cell);
-    });
-  }
-  // Keeps only the ids that some cell of the block names (a block holds at
-  // most kBlockCubes boxes at a time; those before were halved).
-  static void Compact(uint16_t* cells, std::vector<int32_t>& ids) {
-    std::vector<int32_t> renumber(ids.size(), -1);
-    std::vector<int32_t> kept;
-    for (int64_t c = 0; c < kBlockCubes; ++c) {
-      int32_t& to = renumber[cells[c]];
-      if (to < 0) {
-        to = static_cast<int32_t>(kept.size());
-        kept.push_back(ids[cells[c]]);
+    void Release(int32_t s) {
+      free.push_back(s);
+      std::vector<int32_t>().swap(ids[static_cast<size_t>(s)]);
+    }
+    // Whether slot s can name one more box, once the ids no cell names are
+    // dropped.
+    bool Room(int32_t s) {
+      if (ids[static_cast<size_t>(s)].size() < kMost) return true;
+      Compact(s);
+      return ids[static_cast<size_t>(s)].size() < kMost;
+    }
+    // Adds box `id` to slot s's ids (Room said there is room), returning
+    // the cell value that names it.
+    Cell Add(int32_t s, int32_t id) {
+      std::vector<int32_t>& list = ids[static_cast<size_t>(s)];
+      list.push_back(id);
+      return static_cast<Cell>(list.size() - 1);
+    }
+    // Keeps only the ids that some cell of the block names (those before
+    // were assigned over).
+    void Compact(int32_t s) {
+      std::vector<int32_t>& list = ids[static_cast<size_t>(s)];
+      Cell* c = Cells(s);
+      std::vector<int32_t> renumber(list.size(), -1);
+      std::vector<int32_t> kept;
+      for (int64_t k = 0; k < kBlockCubes; ++k) {
+        int32_t& to = renumber[c[k]];
+        if (to < 0) {
+          to = static_cast<int32_t>(kept.size());
+          kept.push_back(list[c[k]]);
+        }
+        c[k] = static_cast<Cell>(to);
       }
-      cells[c] = static_cast<uint16_t>(to);
+      list = std::move(kept);
     }
-    ids = std::move(kept);
-  }
+  };
 
   std::array<int64_t, D> dims_{};
   std::array<int64_t, D> cubes_{};
   std::array<int64_t, D> blocks_{};
   std::array<int64_t, D> block_stride_{};
-  // Cells name a box by its place in the slot's ids: at most kMaxLocal + 1
-  // of them before Compact.
-  static constexpr size_t kMaxLocal = 0xFFFF;
-  static_assert(kBlockCubes <= kMaxLocal, "a block's boxes must fit in a cell");
+  static_assert(kBlockCubes <= 0x10000, "a block's boxes must fit in 2-byte cells");
+  // dense_ of a block one box owns; below it, kUniform - 1 - w names wide slot w.
+  static constexpr int32_t kUniform = -1;
 
-  std::vector<int32_t> uniform_;           // per block: the owner of its cubes when it has no slot
-  std::vector<int32_t> dense_;             // per block: its slot, or -1
-  std::vector<uint16_t> cells_;            // per slot: kBlockCubes cells, each an index into the slot's ids
-  std::vector<std::vector<int32_t>> ids_;  // per slot: the boxes assigned in its block, in order
-  std::vector<int32_t> free_;              // slots no block uses
+  std::vector<int32_t> uniform_;  // per block: the owner of its cubes when it has no slot
+  std::vector<int32_t> dense_;    // per block: its narrow slot (>= 0), kUniform, or a wide slot
+  Slots<uint8_t> narrow_;         // blocks with at most 256 boxes standing
+  Slots<uint16_t> wide_;          // the others
 };
 
 }  // namespace ariso
