@@ -106,9 +106,11 @@ absl::Status Conformer<D>::SplitAndContract(const std::vector<int32_t>& region, 
                              [&](int64_t v) { return !OnResplitBox(At(v)); }),
               out.end());
   });
-  std::vector<int64_t> created = queued_.Take();
+  // As vertex slots (a move's, 4 bytes: Conform takes grids of at most 2^32
+  // vertices): over all, this list is as long as the moves.
+  std::vector<uint32_t> created = queued_.Take<uint32_t>();
   // (Over the whole partition, the vertices followed are those made.)
-  std::vector<int64_t> follow;
+  std::vector<uint32_t> follow;
   if (all) {
     follow = std::move(created);
   } else {
@@ -130,7 +132,7 @@ absl::Status Conformer<D>::SplitAndContract(const std::vector<int32_t>& region, 
       if (moves_[k].chained && ChainTouchesResplit(moves_[k])) out.push_back(moves_[k].from);
     });
     tbb::parallel_for(size_t{0}, created.size(), [&](size_t k) { queued_.Insert(created[k]); });
-    follow = queued_.Take();
+    follow = queued_.Take<uint32_t>();
   }
   // A vertex that no split makes any more does not move.
   std::sort(stale.begin(), stale.end());
@@ -159,7 +161,7 @@ absl::Status Conformer<D>::SplitAndContract(const std::vector<int32_t>& region, 
       const int64_t host = FollowMoves<D>(pieces_, At(follow[k]), to, steps);
       if (host < 0) continue;
       parts[p].push_back(
-          {CornerSlot(follow[k]), CornerSlot(VertexId<D>(dims_, to)), SplitPieces<D>::BoxOf(host), steps > 1 ? 1 : 0});
+          {follow[k], CornerSlot(VertexId<D>(dims_, to)), SplitPieces<D>::BoxOf(host), steps > 1 ? 1 : 0});
     }
   });
   ARISO_RETURN_IF_ERROR(CheckCancelled());

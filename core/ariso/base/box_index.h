@@ -5,9 +5,9 @@
 // Cost, while a conforming step runs (never cached): 8 bytes per aligned
 // block of 8^D cubes, plus, for a block that more than one box shares (on a
 // smooth field most blocks have one), 1 byte per cube (which of the block's
-// boxes owns it; 2 bytes in a block where more than 255 boxes stand at
-// once, 5 % of the blocks of a noisy MRI with a band) and 4 bytes per box
-// ever assigned in it (its id).
+// boxes owns it; 2 bytes in a block whose standing boxes outgrow the 256
+// names a byte holds, about 5 % of the blocks of a noisy MRI with a band)
+// and 4 bytes per box ever assigned in it (its id).
 //
 //   BoxIndex<3> index(partition);         // or: index(dims), then Assign(box, id)
 //   int32_t owner = index.Owner({3, 4, 5});   // -1 outside the grid
@@ -174,7 +174,7 @@ class BoxIndex {
       slot = narrow_.Take();
       narrow_.ids[static_cast<size_t>(slot)].assign(1, uniform_[static_cast<size_t>(block)]);  // the owner so far
     }
-    if (slot >= 0 && !narrow_.Room(slot)) {  // more than 255 boxes stand in the block: 2 bytes a cube
+    if (slot >= 0 && !narrow_.Room(slot)) {  // 256 boxes stand in the block, and one more comes: 2 bytes a cube
       const int32_t w = wide_.Take();
       std::copy_n(narrow_.Cells(slot), kBlockCubes, wide_.Cells(w));
       wide_.ids[static_cast<size_t>(w)] = std::move(narrow_.ids[static_cast<size_t>(slot)]);

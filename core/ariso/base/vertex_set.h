@@ -74,15 +74,17 @@ class SharedVertexSet {
   void Erase(int64_t v) { words_[static_cast<size_t>(v >> 6)] &= ~(uint64_t{1} << (v & 63)); }
   bool Contains(int64_t v) const { return (words_[static_cast<size_t>(v >> 6)] >> (v & 63) & 1) != 0; }
   // The vertices inserted since the last Take, in increasing order, each
-  // once; the set is empty after.
-  std::vector<int64_t> Take() {
+  // once; the set is empty after. Id: their type (uint32_t, half the
+  // memory, for a set of at most 2^32 vertices).
+  template <class Id = int64_t>
+  std::vector<Id> Take() {
     std::vector<size_t> start(used_.size() + 1, 0);
     ForEachGroup([&](size_t g, size_t w) { start[g + 1] += static_cast<size_t>(std::popcount(words_[w])); });
     std::partial_sum(start.begin(), start.end(), start.begin());
-    std::vector<int64_t> out(start.back());
+    std::vector<Id> out(start.back());
     ForEachGroup([&](size_t g, size_t w) {
       for (uint64_t bits = words_[w]; bits != 0; bits &= bits - 1)
-        out[start[g]++] = static_cast<int64_t>(w * 64) + std::countr_zero(bits);
+        out[start[g]++] = static_cast<Id>(w * 64 + static_cast<size_t>(std::countr_zero(bits)));
       words_[w] = 0;
     });
     std::fill(used_.begin(), used_.end(), 0);
