@@ -13,7 +13,7 @@ namespace {
 // Lists with repeats, clustered and spread, inserted from threads at once:
 // Take gives their sorted union, each once, and leaves the set empty for the
 // next lists (the grid's last vertex and sizes that are not a multiple of a
-// block among them).
+// block among them); as 8-byte ids, or as 4-byte slots in every third round.
 TEST(SharedVertexSet, TakeIsTheSortedUnionOfWhatThreadsInserted) {
   std::mt19937_64 rng(5);
   for (int trial = 0; trial < 40; ++trial) {
@@ -31,7 +31,12 @@ TEST(SharedVertexSet, TakeIsTheSortedUnionOfWhatThreadsInserted) {
       for (size_t k = 0; k < std::min<size_t>(inserted.size(), 100); ++k) ASSERT_TRUE(set.Contains(inserted[k]));
       std::sort(inserted.begin(), inserted.end());
       inserted.erase(std::unique(inserted.begin(), inserted.end()), inserted.end());
-      ASSERT_EQ(set.Take(), inserted) << "trial " << trial << " round " << round;
+      if (round == 2) {
+        const std::vector<uint32_t> slots(inserted.begin(), inserted.end());
+        ASSERT_EQ(set.Take<uint32_t>(), slots) << "trial " << trial;
+      } else {
+        ASSERT_EQ(set.Take(), inserted) << "trial " << trial << " round " << round;
+      }
       ASSERT_TRUE(set.Take().empty());
     }
   }
