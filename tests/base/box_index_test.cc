@@ -10,6 +10,36 @@
 namespace ariso {
 namespace {
 
+// Sorted, each once.
+std::vector<int32_t> Distinct(std::vector<int32_t> ids) {
+  std::sort(ids.begin(), ids.end());
+  ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+  return ids;
+}
+
+// The boxes other than `self` owning a cube of the shell one cube thick
+// around `b`, by asking the owner of each: what ForEachNeighbour must give.
+template <int D>
+std::vector<int32_t> ShellOwners(const BoxIndex<D>& index, const Box<D>& b, int32_t self) {
+  std::vector<int32_t> out;
+  Coord<D> shell_lo;
+  for (int a = 0; a < D; ++a) shell_lo[a] = b.lo[a] - 1;
+  ForEachIn(shell_lo, PastEnd(b.hi), [&](const Coord<D>& q) {
+    bool shell = false;
+    for (int a = 0; a < D; ++a) shell |= q[a] < b.lo[a] || q[a] >= b.hi[a];
+    const int32_t o = index.Owner(q);
+    if (shell && o >= 0 && o != self) out.push_back(o);
+  });
+  return Distinct(std::move(out));
+}
+
+template <int D>
+std::vector<int32_t> Neighbours(const BoxIndex<D>& index, const Box<D>& b, int32_t self) {
+  std::vector<int32_t> out;
+  index.ForEachNeighbour(b, self, [&](int32_t n) { out.push_back(n); });
+  return Distinct(std::move(out));
+}
+
 // The sparse index (one owner per 8^D block where one box owns it) against
 // a plain array of owners, through random boxes assigned over each other
 // (blocks go dense and back to one owner), with Neighbours against a scan.
@@ -51,27 +81,11 @@ void ExpectIndexAgreesWithAnArray(uint64_t seed, int trials, int64_t max_size) {
       for (int a = 0; a < D; ++a) inside &= c[a] >= 0 && c[a] < dims[a] - 1;
       EXPECT_EQ(index.Owner(c), inside ? expected(c) : -1) << "trial " << trial;
     });
-    // Neighbours of each box that still owns a cube, against the cubes
-    // around it.
-    std::vector<int32_t> got;
+    // Neighbours of each box, against the cubes around it.
     for (size_t id = 0; id < boxes.size(); ++id) {
-      const Box<D>& b = boxes[id];
-      std::vector<int32_t> want;
-      Coord<D> shell_lo;
-      for (int a = 0; a < D; ++a) shell_lo[a] = b.lo[a] - 1;
-      ForEachIn(shell_lo, PastEnd(b.hi), [&](const Coord<D>& q) {
-        bool shell = false;
-        for (int a = 0; a < D; ++a) shell |= q[a] < b.lo[a] || q[a] >= b.hi[a];
-        const int32_t o = index.Owner(q);
-        if (shell && o >= 0 && o != static_cast<int32_t>(id)) want.push_back(o);
-      });
-      std::sort(want.begin(), want.end());
-      want.erase(std::unique(want.begin(), want.end()), want.end());
-      got.clear();
-      index.ForEachNeighbour(b, static_cast<int32_t>(id), [&](int32_t n) { got.push_back(n); });
-      std::sort(got.begin(), got.end());
-      got.erase(std::unique(got.begin(), got.end()), got.end());
-      ASSERT_EQ(got, want) << "trial " << trial << " box " << id;
+      const auto self = static_cast<int32_t>(id);
+      ASSERT_EQ(Neighbours(index, boxes[id], self), ShellOwners(index, boxes[id], self))
+          << "trial " << trial << " box " << id;
     }
   }
 }
@@ -82,7 +96,7 @@ TEST(BoxIndex, AgreesWithAnArrayOfOwners) {
 }
 
 // A block's cells name its boxes by their place in the block's list of ids
-// (1 byte a cube, 2 once more than 255 boxes stand in it): more boxes
+// (1 byte a cube, 2 once its standing boxes outgrow 256): more boxes
 // assigned in one block than a cell can count (boxes halved again and
 // again) make the block drop the ids no cell names.
 TEST(BoxIndex, ABlockAssignedMoreBoxesThanACellCountsKeepsItsOwners) {
@@ -122,10 +136,9 @@ void ExpectUnitCubesPastAByte() {
   dims.fill(18);  // 2^D blocks of 8^D cubes, and a part block on each axis
   BoxIndex<D> index(dims);
   std::map<Coord<D>, int32_t> owner;
-  std::vector<Box<D>> boxes;
+  int32_t next = 0;
   const auto assign = [&](const Box<D>& b) {
-    const auto id = static_cast<int32_t>(boxes.size());
-    boxes.push_back(b);
+    const int32_t id = next++;
     index.Assign(b, id);
     ForEachCube(b, [&](const Coord<D>& c) { owner[c] = id; });
   };
@@ -139,53 +152,18 @@ void ExpectUnitCubesPastAByte() {
     // The neighbours of a unit cube in the middle of block 0, against its shell.
     Coord<D> mid;
     mid.fill(3);
+    const Box<D> cube{mid, PastEnd(mid)};
     const int32_t self = index.Owner(mid);
-    std::vector<int32_t> want, got;
-    Coord<D> shell_lo, shell_end;
-    for (int a = 0; a < D; ++a) {
-      shell_lo[a] = mid[a] - 1;
-      shell_end[a] = mid[a] + 2;
-    }
-    ForEachIn(shell_lo, shell_end, [&](const Coord<D>& q) {
-      if (q != mid && index.Owner(q) != self) want.push_back(index.Owner(q));
-    });
-    Box<D> cube;
-    for (int a = 0; a < D; ++a) {
-      cube.lo[a] = mid[a];
-      cube.hi[a] = mid[a] + 1;
-    }
-    index.ForEachNeighbour(cube, self, [&](int32_t n) { got.push_back(n); });
-    for (auto* v : {&want, &got}) {
-      std::sort(v->begin(), v->end());
-      v->erase(std::unique(v->begin(), v->end()), v->end());
-    }
-    EXPECT_EQ(got, want) << step;
+    EXPECT_EQ(Neighbours(index, cube, self), ShellOwners(index, cube, self)) << step;
   };
   Box<D> all;
-  for (int a = 0; a < D; ++a) {
-    all.lo[a] = 0;
-    all.hi[a] = static_cast<int32_t>(dims[a] - 1);
-  }
+  all.hi.fill(static_cast<int32_t>(dims[0] - 1));
   assign(all);
-  const auto unit_cubes_of_block0 = [&] {
-    Coord<D> lo{}, end;
-    end.fill(8);
-    ForEachIn(lo, end, [&](const Coord<D>& c) {
-      Box<D> b;
-      for (int a = 0; a < D; ++a) {
-        b.lo[a] = c[a];
-        b.hi[a] = c[a] + 1;
-      }
-      assign(b);
-    });
-  };
+  Box<D> block0;
+  block0.hi.fill(8);
+  const auto unit_cubes_of_block0 = [&] { ForEachCube(block0, [&](const Coord<D>& c) { assign({c, PastEnd(c)}); }); };
   unit_cubes_of_block0();
   check("unit cubes");
-  Box<D> block0;
-  for (int a = 0; a < D; ++a) {
-    block0.lo[a] = 0;
-    block0.hi[a] = 8;
-  }
   assign(block0);
   check("one box over the block");
   unit_cubes_of_block0();
