@@ -174,7 +174,7 @@ class BoxIndex {
       slot = narrow_.Take();
       narrow_.ids[static_cast<size_t>(slot)].assign(1, uniform_[static_cast<size_t>(block)]);  // the owner so far
     }
-    if (slot >= 0 && !narrow_.Room(slot)) {  // 256 boxes stand in the block, and one more comes: 2 bytes a cube
+    if (slot >= 0 && !narrow_.MakeRoom(slot)) {  // 256 boxes stand in the block, and one more comes: 2 bytes a cube
       const int32_t w = wide_.Take();
       std::copy_n(narrow_.Cells(slot), kBlockCubes, wide_.Cells(w));
       wide_.ids[static_cast<size_t>(w)] = std::move(narrow_.ids[static_cast<size_t>(slot)]);
@@ -195,7 +195,7 @@ class BoxIndex {
       return;
     }
     const int32_t w = kUniform - 1 - slot;
-    wide_.Room(w);  // always: compacted, a block names at most kBlockCubes boxes
+    wide_.MakeRoom(w);  // always: compacted, a block names at most kBlockCubes boxes
     fill(wide_, w);
   }
   // The owner of cube `local` of block `block`.
@@ -237,14 +237,14 @@ class BoxIndex {
       free.push_back(s);
       std::vector<int32_t>().swap(ids[static_cast<size_t>(s)]);
     }
-    // Whether slot s can name one more box, once the ids no cell names are
-    // dropped.
-    bool Room(int32_t s) {
+    // Whether slot s can name one more box, dropping the ids no cell names
+    // first when it is full.
+    bool MakeRoom(int32_t s) {
       if (ids[static_cast<size_t>(s)].size() < kMost) return true;
       Compact(s);
       return ids[static_cast<size_t>(s)].size() < kMost;
     }
-    // Adds box `id` to slot s's ids (Room said there is room), returning
+    // Adds box `id` to slot s's ids (MakeRoom said there is room), returning
     // the cell value that names it.
     Cell Add(int32_t s, int32_t id) {
       std::vector<int32_t>& list = ids[static_cast<size_t>(s)];
