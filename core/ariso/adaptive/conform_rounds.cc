@@ -134,10 +134,12 @@ absl::Status Conformer<D>::SplitAndContract(const std::vector<int32_t>& region, 
     tbb::parallel_for(size_t{0}, created.size(), [&](size_t k) { queued_.Insert(created[k]); });
     follow = queued_.Take<uint32_t>();
   }
-  // A vertex that no split makes any more does not move.
+  // A vertex that no split makes any more does not move (over all, every
+  // followed vertex was made).
   std::sort(stale.begin(), stale.end());
-  std::vector<uint8_t> live(follow.size(), 1);
+  std::vector<uint8_t> live;
   if (!all) {
+    live.resize(follow.size());
     tbb::parallel_for(size_t{0}, follow.size(), [&](size_t k) {
       live[k] = std::binary_search(created.begin(), created.end(), follow[k]) ||
                 !std::binary_search(stale.begin(), stale.end(), follow[k]);
@@ -155,7 +157,7 @@ absl::Status Conformer<D>::SplitAndContract(const std::vector<int32_t>& region, 
     if (Cancelled()) return;
     parts[p].reserve(std::min(follow.size(), (p + 1) * kChunk) - p * kChunk);
     for (size_t k = p * kChunk; k < std::min(follow.size(), (p + 1) * kChunk); ++k) {
-      if (!live[k]) continue;
+      if (!all && !live[k]) continue;
       Coord<D> to{};
       int steps = 0;
       const int64_t host = FollowMoves<D>(pieces_, At(follow[k]), to, steps);
